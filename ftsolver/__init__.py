@@ -1,0 +1,24 @@
+"""ftsolver: minimum-time rest-to-rest motion by the floating-time method.
+
+>>> from ftsolver import SlidingMass, solve
+>>> res = solve(SlidingMass(mass=1.0, force_limits=(-10, 10), distance=10.0), segments=200)
+>>> round(res.t_f, 4)
+2.0
+"""
+
+from .systems import (
+    InverseDynamicsSystem,
+    MechanicalSystem,
+    Path,
+    SlidingMass,
+    TwoLinkArm,
+    polar_line,
+    polar_manipulator,
+)
+from .solver import STENCILS, Result, SwitchPoint, solve
+
+__all__ = [
+    "solve", "Result", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",
+    "SlidingMass", "TwoLinkArm", "InverseDynamicsSystem", "polar_manipulator", "polar_line",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,544 @@
+"""The models: each system's parameters and its equations of motion, in one place.
+
+Every system here is a fully actuated mechanical system written in the form
+
+    f = M(q) qdd + h(q, qd) + c(q) * sign(qd)                              (1)
+
+with ``M`` the mass matrix, ``h`` the velocity- and position-dependent forces
+(Coriolis/centrifugal terms quadratic in ``qd``, viscous damping linear in ``qd``,
+gravity and springs independent of it) and ``c >= 0`` the Coulomb friction
+magnitudes acting on each joint.  The solver (:mod:`ftsolver.solver`) and the
+Gymnasium environments (:mod:`envs`) both use these methods; neither has a copy
+of the physics.
+
+Array conventions: ``q``, ``qd``, ``qdd`` and forces have shape ``(..., n)``;
+mass matrices ``(..., n, n)``.  All units are SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+__all__ = [
+    "MechanicalSystem",
+    "SlidingMass",
+    "TwoLinkArm",
+    "InverseDynamicsSystem",
+    "polar_manipulator",
+    "Path",
+]
+
+
+def _finite(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name}={value!r} is not finite; pass a finite number.")
+    return value
+
+
+def _check_limits(name: str, limits) -> np.ndarray:
+    arr = np.asarray(limits, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(
+            f"{name}={limits!r} must be a (low, high) pair per actuator, shape (n, 2)."
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}={limits!r} contains NaN or inf; pass finite bounds.")
+    bad = np.nonzero(arr[:, 0] >= arr[:, 1])[0]
+    if bad.size:
+        k = int(bad[0])
+        raise ValueError(
+            f"{name}[{k}]=({arr[k, 0]}, {arr[k, 1]}): the low bound must be below the "
+            "high bound, e.g. (-10, 10)."
+        )
+    return arr
+
+
+class MechanicalSystem:
+    """Interface shared by all systems: equation (1) of the module docstring."""
+
+    n_dof: int
+
+    @property
+    def limits(self) -> np.ndarray:
+        """Actuator bounds, shape (n, 2): ``limits[k] = (low_k, high_k)``."""
+        raise NotImplementedError
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def bias_forces(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def coulomb(self, q: np.ndarray) -> np.ndarray:
+        """Coulomb friction magnitude per joint, shape (..., n); zero by default."""
+        return np.zeros(np.shape(q))
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Actuator forces that produce ``qdd`` at state ``(q, qd)``: equation (1).
+
+        At ``qd == 0`` the Coulomb term takes the sign of ``qdd`` (the motion that is
+        starting), which is what the floating-time rest nodes need.
+        """
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        qdd = np.asarray(qdd, float)
+        M = self.mass_matrix(q)
+        f = np.einsum("...ij,...j->...i", M, qdd) + self.bias_forces(q, qd)
+        sgn = np.where(qd != 0.0, np.sign(qd), np.sign(qdd))
+        return f + self.coulomb(q) * sgn
+
+    def forward_dynamics(self, q, qd, f) -> np.ndarray:
+        """Accelerations under forces ``f`` while moving (``qd != 0`` for friction).
+
+        Sticking of Coulomb friction at rest is the integrator's business
+        (it needs events); here the sign of ``qd`` is used, and at ``qd == 0`` the
+        friction opposes the net applied force, capped by the friction magnitude.
+        """
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        f = np.asarray(f, float)
+        rhs = f - self.bias_forces(q, qd)
+        c = self.coulomb(q)
+        fric = np.where(qd != 0.0, c * np.sign(qd), np.clip(rhs, -c, c))
+        return np.linalg.solve(self.mass_matrix(q), (rhs - fric)[..., None])[..., 0]
+
+    def default_path(self, segments: int) -> "Path":
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Path:
+    """A joint-space path given by its nodes.
+
+    :param nodes: joint coordinates ``q_i`` of the nodes, shape (s+2, n), ``i = 0..s+1``.
+    :param s: path parameter at each node, shape (s+2,); only its spacing matters
+        (it sets the ratio of neighbouring segments used by the solver's search bracket).
+    :param rest: indices of interior nodes where the motion must come to rest
+        (a reversal of direction); the ends are always rest nodes.
+    :param cartesian: optional end-effector coordinates of the nodes, shape (s+2, 2).
+    """
+
+    nodes: np.ndarray
+    s: np.ndarray
+    rest: tuple[int, ...] = ()
+    cartesian: np.ndarray | None = None
+
+    @classmethod
+    def from_nodes(cls, nodes, s=None, rest=(), cartesian=None) -> "Path":
+        q = np.asarray(nodes, dtype=float)
+        if q.ndim == 1:
+            q = q[:, None]
+        if q.ndim != 2 or q.shape[0] < 3:
+            raise ValueError(
+                f"path nodes have shape {np.shape(nodes)}; need (s+2, n) with s+2 >= 3 nodes."
+            )
+        if not np.all(np.isfinite(q)):
+            raise ValueError("path nodes contain NaN or inf; pass finite coordinates.")
+        if s is None:
+            s = np.linspace(0.0, 1.0, q.shape[0])
+        s = np.asarray(s, dtype=float)
+        if s.shape != (q.shape[0],) or np.any(np.diff(s) <= 0):
+            raise ValueError("path parameter s must be strictly increasing, one value per node.")
+        step = np.linalg.norm(np.diff(q, axis=0), axis=1)
+        if np.any(step == 0.0):
+            i = int(np.nonzero(step == 0.0)[0][0])
+            raise ValueError(
+                f"path nodes {i} and {i + 1} coincide (zero-length segment); "
+                "remove repeated nodes or use fewer segments."
+            )
+        return cls(q, s, tuple(int(r) for r in rest), cartesian)
+
+    @property
+    def segments(self) -> int:
+        """Number of intervals, ``s + 1``."""
+        return self.nodes.shape[0] - 1
+
+
+# --------------------------------------------------------------------------- mass
+@dataclass(frozen=True)
+class SlidingMass(MechanicalSystem):
+    """A point mass on a straight line (Example 380, Exercises 7-10).
+
+    ``m xdd = f - mu m g sign(xd) - c xd - k x``; at rest Coulomb friction holds the
+    mass while ``|f - k x| <= mu m g`` (static and kinetic coefficients are equal).
+
+    :param mass: m [kg], > 0.
+    :param force_limits: (low, high) bounds of the control force f [N]; low < 0 < high.
+    :param distance: l [m], the rest-to-rest displacement from x = 0 (either sign).
+    :param mu: Coulomb friction coefficient [-], >= 0.
+    :param damping: viscous coefficient c [N s/m], >= 0.
+    :param stiffness: spring to the wall k [N/m], >= 0 (its rest length at x = 0).
+    :param g: gravitational acceleration [m/s^2], > 0.
+    """
+
+    mass: float = 1.0
+    force_limits: tuple[float, float] = (-10.0, 10.0)
+    distance: float = 10.0
+    mu: float = 0.0
+    damping: float = 0.0
+    stiffness: float = 0.0
+    g: float = 9.81
+    n_dof: int = field(default=1, init=False, repr=False)
+
+    def __post_init__(self):
+        for name in ("mass", "distance", "mu", "damping", "stiffness", "g"):
+            _finite(name, getattr(self, name))
+        if self.mass <= 0:
+            raise ValueError(f"mass={self.mass} must be positive (kg).")
+        if self.g <= 0:
+            raise ValueError(f"g={self.g} must be positive (m/s^2).")
+        for name in ("mu", "damping", "stiffness"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 0.")
+        lim = _check_limits("force_limits", self.force_limits)[0]
+        if not (lim[0] < 0.0 < lim[1]):
+            raise ValueError(
+                f"force_limits={tuple(self.force_limits)} must bracket zero (low < 0 < high) "
+                "for a rest-to-rest motion."
+            )
+        if self.distance == 0.0:
+            raise ValueError("distance=0 is a zero-length path; pass a nonzero distance (m).")
+        fric = self.mu * self.mass * self.g
+        push = lim[1] if self.distance > 0 else -lim[0]
+        if push <= fric:
+            raise ValueError(
+                f"the force limit {push} N in the direction of motion does not exceed the "
+                f"friction mu*m*g = {fric:.6g} N: the mass cannot start; raise the limit or "
+                "lower mu."
+            )
+
+    @property
+    def limits(self) -> np.ndarray:
+        return np.array([self.force_limits], dtype=float)
+
+    def mass_matrix(self, q):
+        q = np.asarray(q, float)
+        return np.full(q.shape[:-1] + (1, 1), self.mass)
+
+    def bias_forces(self, q, qd):
+        return self.damping * np.asarray(qd, float) + self.stiffness * np.asarray(q, float)
+
+    def coulomb(self, q):
+        return np.full(np.shape(q), self.mu * self.mass * self.g)
+
+    def default_path(self, segments: int) -> Path:
+        return self.waypoint_path([0.0, self.distance], segments)
+
+    def waypoint_path(self, waypoints: Sequence[float], segments: int) -> Path:
+        """Rest-to-rest through ``waypoints`` (Exercise 8: P1 -> P2 -> P3).
+
+        The mass must stop at every waypoint where the direction reverses; the
+        ``segments`` intervals are shared out in proportion to the legs' lengths.
+        """
+        w = np.asarray(waypoints, dtype=float)
+        if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)):
+            raise ValueError(f"waypoints={waypoints!r}: need at least two finite positions.")
+        legs = np.diff(w)
+        if np.any(legs == 0):
+            raise ValueError(f"waypoints={list(w)} repeat a position; remove the repeat.")
+        segments = _check_segments(segments, minimum=2 * legs.size)
+        share = np.maximum(2, np.round(segments * np.abs(legs) / np.abs(legs).sum())).astype(int)
+        share[-1] = max(2, segments - share[:-1].sum())
+        nodes, s_par, rest = [w[:1]], [np.zeros(1)], []
+        s0 = 0.0
+        for k, (a, b, m) in enumerate(zip(w[:-1], w[1:], share)):
+            nodes.append(np.linspace(a, b, m + 1)[1:])
+            s_par.append(s0 + np.abs(np.linspace(0, b - a, m + 1)[1:]))
+            s0 += abs(b - a)
+            if k < legs.size - 1:
+                rest.append(sum(len(n) for n in nodes) - 1)
+        # Rest is needed only where the direction reverses; a waypoint passed in the
+        # same direction does not have to stop.
+        rest = [r for r, k in zip(rest, range(legs.size - 1)) if legs[k] * legs[k + 1] < 0]
+        return Path.from_nodes(np.concatenate(nodes), np.concatenate(s_par), rest)
+
+
+def _check_segments(segments, minimum: int = 2) -> int:
+    if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
+        raise ValueError(f"segments={segments!r} must be an integer >= {minimum}.")
+    if segments < minimum:
+        raise ValueError(f"segments={segments} is too few; use at least {minimum}.")
+    return int(segments)
+
+
+# --------------------------------------------------------------------------- 2R arm
+@dataclass(frozen=True)
+class TwoLinkArm(MechanicalSystem):
+    """Planar 2R arm with point masses at the link tips (Example 385, eq. 14.118-14.120).
+
+    Joint angles ``q = (theta, phi)``: ``theta`` of link 1 from the +X axis, ``phi`` of
+    link 2 relative to link 1.  Gravity acts along -Y.  From the Lagrangian of the two
+    tip masses (with the ERRATA's signs)::
+
+        P = A thdd + B phdd + C thd phd + D phd^2 + M
+        Q = B thdd + F phdd + G thd^2 + N
+        A = m1 l1^2 + m2 (l1^2 + l2^2 + 2 l1 l2 cos phi),  B = m2 (l2^2 + l1 l2 cos phi)
+        C = -2 m2 l1 l2 sin phi,  D = -m2 l1 l2 sin phi,  F = m2 l2^2,  G = m2 l1 l2 sin phi
+        M = (m1 + m2) g l1 cos theta + m2 g l2 cos(theta + phi),  N = m2 g l2 cos(theta + phi)
+
+    :param m1, m2: tip masses [kg].
+    :param l1, l2: link lengths [m].
+    :param torque_limits: ((low_P, high_P), (low_Q, high_Q)) [N m].
+    :param g: gravitational acceleration [m/s^2] (0 for a horizontal arm).
+    """
+
+    m1: float = 1.0
+    m2: float = 1.0
+    l1: float = 1.0
+    l2: float = 1.0
+    torque_limits: tuple = ((-100.0, 100.0), (-100.0, 100.0))
+    g: float = 9.81
+    n_dof: int = field(default=2, init=False, repr=False)
+
+    def __post_init__(self):
+        for name in ("m1", "m2", "l1", "l2"):
+            if _finite(name, getattr(self, name)) <= 0:
+                raise ValueError(f"{name}={getattr(self, name)} must be positive.")
+        if _finite("g", self.g) < 0:
+            raise ValueError(f"g={self.g} must be >= 0.")
+        lim = _check_limits("torque_limits", self.torque_limits)
+        if lim.shape[0] != 2:
+            raise ValueError(f"torque_limits={self.torque_limits!r}: need two (low, high) pairs.")
+        object.__setattr__(self, "torque_limits", tuple(map(tuple, lim.tolist())))
+
+    @property
+    def limits(self) -> np.ndarray:
+        return np.array(self.torque_limits, dtype=float)
+
+    def mass_matrix(self, q):
+        q = np.asarray(q, float)
+        c2 = np.cos(q[..., 1])
+        m1, m2, l1, l2 = self.m1, self.m2, self.l1, self.l2
+        A = m1 * l1**2 + m2 * (l1**2 + l2**2 + 2 * l1 * l2 * c2)
+        B = m2 * (l2**2 + l1 * l2 * c2)
+        F = np.full_like(A, m2 * l2**2)
+        return np.stack([np.stack([A, B], -1), np.stack([B, F], -1)], -2)
+
+    def bias_forces(self, q, qd):
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        th, ph = q[..., 0], q[..., 1]
+        thd, phd = qd[..., 0], qd[..., 1]
+        m1, m2, l1, l2, g = self.m1, self.m2, self.l1, self.l2, self.g
+        h = m2 * l1 * l2 * np.sin(ph)
+        M = (m1 + m2) * g * l1 * np.cos(th) + m2 * g * l2 * np.cos(th + ph)
+        N = m2 * g * l2 * np.cos(th + ph)
+        P = -2 * h * thd * phd - h * phd**2 + M
+        Q = h * thd**2 + N
+        return np.stack([P, Q], -1)
+
+    # ---- kinematics
+    def forward_kinematics(self, q) -> np.ndarray:
+        """End-effector (X, Y), shape (..., 2)."""
+        q = np.asarray(q, float)
+        th, ph = q[..., 0], q[..., 1]
+        x = self.l1 * np.cos(th) + self.l2 * np.cos(th + ph)
+        y = self.l1 * np.sin(th) + self.l2 * np.sin(th + ph)
+        return np.stack([x, y], -1)
+
+    def elbow_position(self, q) -> np.ndarray:
+        q = np.asarray(q, float)
+        return self.l1 * np.stack([np.cos(q[..., 0]), np.sin(q[..., 0])], -1)
+
+    def jacobian(self, q) -> np.ndarray:
+        """d(X, Y)/d(theta, phi), shape (..., 2, 2)."""
+        q = np.asarray(q, float)
+        th, ph = q[..., 0], q[..., 1]
+        s1, c1 = np.sin(th), np.cos(th)
+        s12, c12 = np.sin(th + ph), np.cos(th + ph)
+        l1, l2 = self.l1, self.l2
+        return np.stack(
+            [
+                np.stack([-l1 * s1 - l2 * s12, -l2 * s12], -1),
+                np.stack([l1 * c1 + l2 * c12, l2 * c12], -1),
+            ],
+            -2,
+        )
+
+    def inverse_kinematics(self, xy, elbow: str = "up") -> np.ndarray:
+        """Joint angles reaching ``xy`` (shape (..., 2)).
+
+        ``elbow="up"`` puts the elbow on the left of the base-to-tip line (``phi < 0``),
+        ``"down"`` on its right (``phi > 0``).  Raises ``ValueError`` outside the workspace
+        ``|l1 - l2| <= r <= l1 + l2``.
+        """
+        if elbow not in ("up", "down"):
+            raise ValueError(f'elbow={elbow!r}: use "up" or "down".')
+        xy = np.asarray(xy, float)
+        X, Y = xy[..., 0], xy[..., 1]
+        r2 = X**2 + Y**2
+        c2 = (r2 - self.l1**2 - self.l2**2) / (2 * self.l1 * self.l2)
+        if np.any(np.abs(c2) > 1.0) or not np.all(np.isfinite(c2)):
+            bad = np.argmax(np.abs(np.nan_to_num(c2, nan=np.inf)))
+            p = xy.reshape(-1, 2)[int(bad)]
+            raise ValueError(
+                f"point ({p[0]:.6g}, {p[1]:.6g}) is outside the workspace "
+                f"{abs(self.l1 - self.l2):.6g} <= r <= {self.l1 + self.l2:.6g} m; "
+                "move the target inside it."
+            )
+        s2 = np.sqrt(np.clip(1.0 - c2**2, 0.0, None)) * (-1.0 if elbow == "up" else 1.0)
+        ph = np.arctan2(s2, c2)
+        th = np.arctan2(Y, X) - np.arctan2(self.l2 * s2, self.l1 + self.l2 * c2)
+        return np.stack([np.unwrap(th) if th.ndim else th, ph], -1)
+
+    def cartesian_path(
+        self, fn: Callable[[np.ndarray], tuple], elbow: str = "up", segments: int = 200,
+        min_sin_phi: float = 1e-3,
+    ) -> Path:
+        """Joint-space path of ``fn(s) -> (X, Y)``, ``s`` in [0, 1], by inverse kinematics.
+
+        Nodes are equally spaced in ``s``.  A path that passes through a singular pose
+        (``|sin phi| < min_sin_phi``: arm stretched out or folded) is rejected: there the
+        joint rates of a Cartesian path are unbounded.
+        """
+        segments = _check_segments(segments)
+        s = np.linspace(0.0, 1.0, segments + 1)
+        X, Y = fn(s)
+        xy = np.stack(np.broadcast_arrays(np.asarray(X, float), np.asarray(Y, float)), -1)
+        q = self.inverse_kinematics(xy, elbow)
+        sp = np.abs(np.sin(q[:, 1]))
+        if np.any(sp < min_sin_phi):
+            i = int(np.argmin(sp))
+            raise ValueError(
+                f"the path passes through a singular pose at s={s[i]:.4g} "
+                f"(X, Y)=({xy[i, 0]:.6g}, {xy[i, 1]:.6g}), |sin phi|={sp[i]:.2e}: "
+                "keep the path away from r = |l1-l2| and r = l1+l2."
+            )
+        return Path.from_nodes(q, s, cartesian=xy)
+
+    def line(self, start, end, elbow: str = "up", segments: int = 200) -> Path:
+        """Straight line from ``start`` to ``end`` (each (X, Y)), nodes equally spaced."""
+        a = np.asarray(start, float)
+        b = np.asarray(end, float)
+        if a.shape != (2,) or b.shape != (2,) or not np.all(np.isfinite([a, b])):
+            raise ValueError(f"start={start!r}, end={end!r}: pass finite (X, Y) pairs.")
+        if np.allclose(a, b):
+            raise ValueError("start and end coincide: a zero-length path.")
+        return self.cartesian_path(
+            lambda s: (a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s), elbow, segments
+        )
+
+    def default_path(self, segments: int) -> Path:
+        return self.line((1.0, 1.5), (-1.0, 1.5), "up", segments)
+
+
+# --------------------------------------------------------------------------- generic
+@dataclass(frozen=True)
+class InverseDynamicsSystem(MechanicalSystem):
+    """Any fully actuated system given by ``forces = inverse_dynamics(q, qd, qdd)``.
+
+    The callable must accept arrays of shape (..., n) (or single states, shape (n,);
+    it is then called node by node) and be of the mechanical form (1): affine in
+    ``qdd`` and at most quadratic in ``qd``.  The solver checks this and says so if not.
+
+    :param inverse_dynamics: callable returning forces, shape (..., n).
+    :param force_limits: (low, high) per actuator, shape (n, 2).
+    :param coulomb_friction: optional Coulomb magnitudes per joint, shape (n,).
+    """
+
+    inverse_dynamics_fn: Callable
+    force_limits: tuple
+    coulomb_friction: tuple | None = None
+    name: str = "system"
+
+    def __post_init__(self):
+        lim = _check_limits("force_limits", self.force_limits)
+        object.__setattr__(self, "force_limits", tuple(map(tuple, lim.tolist())))
+        object.__setattr__(self, "n_dof", lim.shape[0])
+        if self.coulomb_friction is not None:
+            c = np.asarray(self.coulomb_friction, float)
+            if c.shape != (lim.shape[0],) or np.any(c < 0) or not np.all(np.isfinite(c)):
+                raise ValueError(
+                    f"coulomb_friction={self.coulomb_friction!r}: need {lim.shape[0]} "
+                    "finite values >= 0."
+                )
+
+    @property
+    def limits(self) -> np.ndarray:
+        return np.array(self.force_limits, dtype=float)
+
+    def _call(self, q, qd, qdd):
+        q, qd, qdd = np.broadcast_arrays(*(np.asarray(a, float) for a in (q, qd, qdd)))
+        try:
+            out = np.asarray(self.inverse_dynamics_fn(q, qd, qdd), float)
+            if out.shape == q.shape:
+                return out
+        except Exception:  # the callable is not vectorized: go node by node
+            pass
+        flat = [np.asarray(self.inverse_dynamics_fn(a, b, c), float)
+                for a, b, c in zip(q.reshape(-1, q.shape[-1]), qd.reshape(-1, q.shape[-1]),
+                                   qdd.reshape(-1, q.shape[-1]))]
+        return np.asarray(flat).reshape(q.shape)
+
+    def mass_matrix(self, q):
+        q = np.asarray(q, float)
+        n = self.n_dof
+        z = np.zeros_like(q)
+        f0 = self._call(q, z, z)
+        cols = [self._call(q, z, np.broadcast_to(np.eye(n)[j], q.shape)) - f0 for j in range(n)]
+        return np.stack(cols, -1)
+
+    def bias_forces(self, q, qd):
+        return self._call(q, qd, np.zeros_like(np.asarray(q, float)))
+
+    def coulomb(self, q):
+        if self.coulomb_friction is None:
+            return np.zeros(np.shape(q))
+        return np.broadcast_to(np.asarray(self.coulomb_friction, float), np.shape(q)).copy()
+
+    def inverse_dynamics(self, q, qd, qdd):
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        sgn = np.where(qd != 0.0, np.sign(qd), np.sign(np.asarray(qdd, float)))
+        return self._call(q, qd, qdd) + self.coulomb(q) * sgn
+
+
+def polar_manipulator(
+    m1: float = 5.0, m2: float = 3.0, l1: float = 0.5, torque_limit: float = 100.0,
+    force_limit: float = 80.0, g: float = 9.81,
+) -> InverseDynamicsSystem:
+    """The polar (RP) manipulator of Exercise 13 through the generic entry.
+
+    Joint coordinates ``q = (theta, r)``: base rotation from +X and slider extension.
+    Link 1 is a point mass ``m1`` at the fixed radius ``l1``; the slider a point mass
+    ``m2`` at radius ``r`` (the exercise's figure does not give the geometry; this is
+    our reading).  Gravity along -Y.  From the Lagrangian
+    ``L = (m1 l1^2 + m2 r^2) thd^2 / 2 + m2 rd^2 / 2 - (m1 l1 + m2 r) g sin theta``::
+
+        Q = (m1 l1^2 + m2 r^2) thdd + 2 m2 r rd thd + (m1 l1 + m2 r) g cos theta
+        P = m2 rdd - m2 r thd^2 + m2 g sin theta
+
+    Actuator 0 is the torque Q [N m], actuator 1 the force P [N].
+    """
+
+    def inverse_dynamics(q, qd, qdd):
+        th, r = q[..., 0], q[..., 1]
+        thd, rd = qd[..., 0], qd[..., 1]
+        Q = (m1 * l1**2 + m2 * r**2) * qdd[..., 0] + 2 * m2 * r * rd * thd \
+            + (m1 * l1 + m2 * r) * g * np.cos(th)
+        P = m2 * qdd[..., 1] - m2 * r * thd**2 + m2 * g * np.sin(th)
+        return np.stack([Q, P], -1)
+
+    return InverseDynamicsSystem(
+        inverse_dynamics, ((-torque_limit, torque_limit), (-force_limit, force_limit)),
+        name="polar RP manipulator",
+    )
+
+
+def polar_line(start=(1.5, 1.0), end=(-1.0, 0.5), segments: int = 200) -> Path:
+    """Straight Cartesian line for the polar manipulator, as a (theta, r) path."""
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    s = np.linspace(0.0, 1.0, _check_segments(segments) + 1)
+    xy = a + (b - a) * s[:, None]
+    r = np.hypot(xy[:, 0], xy[:, 1])
+    if np.any(r < 1e-6):
+        raise ValueError("the line passes through the base, where theta is undefined.")
+    th = np.unwrap(np.arctan2(xy[:, 1], xy[:, 0]))
+    return Path.from_nodes(np.stack([th, r], -1), s, cartesian=xy)
