@@ -1,0 +1,35 @@
+# Two commands do all the set-up on a fresh machine:
+#   make demo   - the main job (solve the chapter's examples; figures in results/demo)
+#   make test   - the test-suite
+# Both create .venv at the repo root and install into it, idempotently: the install
+# step reruns only when pyproject.toml changes.  torch 2.13.0 (a CPU build) goes in
+# first so that nothing pulls a multi-GB CUDA build.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-$(shell cksum pyproject.toml | cut -d' ' -f1)
+
+.PHONY: demo test bench install clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --disable-pip-version-check torch==2.13.0
+	$(BIN)/python -m pip install -q --disable-pip-version-check -e '.[all]'
+	rm -f $(VENV)/.installed-*
+	touch $@
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q -n 2
+
+demo: $(STAMP)
+	$(BIN)/python -m ftsolver demo --out results/demo
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/solver_convergence.py
+	$(BIN)/python benchmarks/solver_speed.py
+
+clean:
+	rm -rf $(VENV) .pytest_cache

@@ -1,0 +1,295 @@
+"""Brachistochrone path planning by floating times (Example 384).
+
+Problem: a bead released at rest at ``start`` slides to ``end`` under gravity ``g``
+(along -Y), optionally against Coulomb friction and linear/quadratic drag.  The end
+points are fixed, the path is free.  As in the chapter, the node abscissae ``x_i`` are
+fixed (``i = 0..s+1``) and the ordinates ``y_i`` of the interior nodes are the
+unknowns; the floating time of every straight segment follows from the motion along
+it, and their sum ``t_f`` is minimized over the ``y_i``.
+
+Models (per unit mass, so the result does not depend on the mass):
+
+* Coulomb friction with the normal force taken as ``m g cos(slope)`` (the weight's
+  normal component; the centripetal part is neglected, as in the classical problem
+  with friction).  Along a segment of slope angle ``theta`` the friction force is
+  ``mu m g cos(theta)``, so the work lost is ``mu m g |dx|``: the speed is the closed
+  form ``v^2 = 2 g (y_A - y - mu |x - x_A|)`` whatever the shape.  The optimum is then
+  again a cycloid, in axes rotated by ``atan(mu)`` with gravity ``g sqrt(1 + mu^2)``
+  (:func:`cycloid`).  Paths must advance monotonically in x (they do: the grid is).
+* Drag ``m (c1 v + c2 v^2)`` opposing the motion, ``c1`` in 1/s, ``c2`` in 1/m.  No
+  closed form: each segment's motion is integrated in time with ``substeps`` RK4
+  steps and its floating time found by Newton on the segment length (twice).
+
+Without drag every segment's floating time is exact for the straight segment
+(``tau = 2 L / (v_i + v_{i+1})``, constant acceleration), so the discrete optimum is
+the time of a real, admissible path: never below the true minimum.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq, minimize
+
+from .systems import _check_segments, _finite
+
+__all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
+
+
+@dataclass(frozen=True)
+class BrachistochroneResult:
+    """Optimal path of the bead.  ``N = s + 2`` nodes.
+
+    :param t_f: travel time [s] (``inf`` if ``success`` is False).
+    :param x, y: node coordinates [m], shape (N,).
+    :param t: node times [s], shape (N,).
+    :param speed: speed at the nodes [m/s], shape (N,).
+    :param tau: floating times of the segments [s], shape (N-1,).
+    :param heading: direction of motion on each segment [rad] from +X (down is
+        negative), shape (N-1,).
+    """
+
+    t_f: float
+    x: np.ndarray
+    y: np.ndarray
+    t: np.ndarray
+    speed: np.ndarray
+    tau: np.ndarray
+    heading: np.ndarray
+    success: bool
+    status: int
+    message: str
+    g: float
+    mu: float
+    drag_linear: float
+    drag_quadratic: float
+    iterations: int = 0
+    params: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def segments(self) -> int:
+        return len(self.tau)
+
+    def state(self, t) -> np.ndarray:
+        """(x, y, speed) at time(s) ``t``, shape (..., 3), by arc length along the
+        segments (constant acceleration on each, exact without drag)."""
+        tt = np.clip(np.asarray(t, float), 0.0, self.t_f)
+        i = np.clip(np.searchsorted(self.t, tt, side="right") - 1, 0, self.segments - 1)
+        dt = tt - self.t[i]
+        v0, v1 = self.speed[i], self.speed[i + 1]
+        acc = (v1 - v0) / self.tau[i]
+        v = v0 + acc * dt
+        L = np.hypot(np.diff(self.x), np.diff(self.y))[i]
+        frac = np.where(L > 0, (v0 * dt + 0.5 * acc * dt**2) / L, 0.0)
+        x = self.x[i] + frac * (self.x[i + 1] - self.x[i])
+        y = self.y[i] + frac * (self.y[i + 1] - self.y[i])
+        return np.stack([x, y, v], -1)
+
+    def heading_at(self, t) -> np.ndarray:
+        """Direction of motion [rad] at time(s) ``t`` (the control of the env)."""
+        tt = np.clip(np.asarray(t, float), 0.0, self.t_f)
+        i = np.clip(np.searchsorted(self.t, tt, side="right") - 1, 0, self.segments - 1)
+        return self.heading[i]
+
+    def summary(self) -> str:
+        s = f"t_f = {self.t_f:.9g} s  ({self.segments} segments)"
+        return s if self.success else s + f"\nFAILED: {self.message}"
+
+    def to_dict(self) -> dict:
+        return {"t_f": self.t_f, "success": self.success, "message": self.message,
+                "segments": self.segments, "x": self.x.tolist(), "y": self.y.tolist(),
+                "t": self.t.tolist()}
+
+    def plot(self, path=None, title=None):
+        from .plotting import plot_brachistochrone
+
+        return plot_brachistochrone(self, path=path, title=title)
+
+
+def cycloid(start, end, g: float, mu: float = 0.0, n: int = 400):
+    """Closed-form optimum without drag: ``(t_f, x, y)`` of the (rotated) cycloid.
+
+    With Coulomb friction (normal force ``m g cos(slope)``) the energy equation is
+    that of a frictionless bead under gravity ``g sqrt(1+mu^2)`` pointing along
+    ``(-mu, -1)/sqrt(1+mu^2)``; in axes aligned with it the optimum is the cycloid
+    ``x' = r (b - sin b)``, ``y' = r (1 - cos b)`` (eq. 14.110-14.114), ``t_f = b_B sqrt(r/g')``.
+    """
+    (xa, ya), (xb, yb) = np.asarray(start, float), np.asarray(end, float)
+    ge = g * math.hypot(1.0, mu)
+    down = np.array([-mu, -1.0]) / math.hypot(1.0, mu)  # effective gravity direction
+    along = np.array([-down[1], down[0]])  # +90 deg from "down": towards +x
+    d = np.array([xb - xa, yb - ya])
+    X, Y = float(d @ along), float(d @ down)  # horizontal / drop in rotated axes
+    if Y <= 0 or X <= 0:
+        raise ValueError(f"end={tuple(end)} is not reachable from start={tuple(start)} with mu={mu}.")
+    b = brentq(lambda b: (b - math.sin(b)) / (1 - math.cos(b)) - X / Y, 1e-4, 2 * math.pi - 1e-4,
+               xtol=1e-15)
+    r = Y / (1 - math.cos(b))
+    beta = np.linspace(0, b, n)
+    pts = np.outer(r * (beta - np.sin(beta)), along) + np.outer(r * (1 - np.cos(beta)), down)
+    return b * math.sqrt(r / ge), xa + pts[:, 0], ya + pts[:, 1]
+
+
+def _grid(xa, xb, n_seg, grid):
+    sig = np.linspace(0.0, 1.0, n_seg + 1)
+    if grid == "uniform":
+        w = sig
+    elif grid == "graded":
+        # Near the start the optimum falls vertically (x ~ t^3, y ~ t^2): crowd the
+        # nodes there, x ~ sigma^2, blending into uniform spacing at the end.
+        w = sig**2 * (2.0 - sig)
+    else:
+        raise ValueError(f'grid={grid!r}: use "uniform" or "graded".')
+    return xa + (xb - xa) * w
+
+
+def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
+    """Floating times of all segments for a batch of ordinate vectors.
+
+    ``Y`` has shape (B, N) (complex allowed, for complex-step derivatives).  Returns
+    ``(tau (B, N-1), E (B, N))`` with E = v^2 at the nodes.
+    """
+    dx = np.diff(x)
+    dY = np.diff(Y, axis=1)
+    L = np.sqrt(dx**2 + dY**2)
+    if c1 == 0.0 and c2 == 0.0:
+        E = 2.0 * g * ((ya - Y) - mu * np.abs(x - x[0]))
+        v = np.sqrt(E)
+        return 2.0 * L / (v[:, :-1] + v[:, 1:]), E
+    B, N = Y.shape
+    gt = g * (-dY - mu * np.abs(dx)) / L  # along-path gravity minus friction
+    E = np.zeros((B, N), dtype=Y.dtype)
+    tau = np.zeros((B, N - 1), dtype=Y.dtype)
+    for k in range(N - 1):
+        v0 = np.sqrt(E[:, k])
+        acc = lambda v: gt[:, k] - c1 * v - c2 * v * v
+        # Floating time of the segment: integrate (s, v) in time with RK4 over a
+        # trial duration, then correct it by Newton on s(tau) = L; twice.  The first
+        # trial is the drag-free (constant acceleration) time.
+        a0 = gt[:, k]
+        v1 = np.sqrt(v0 * v0 + 2.0 * a0 * L[:, k])
+        T = 2.0 * L[:, k] / (v0 + v1)
+        for _ in range(2):
+            h = T / substeps
+            s_, v = 0.0, v0
+            for _ in range(substeps):
+                k1s, k1v = v, acc(v)
+                k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
+                k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
+                k4s, k4v = v + h * k3v, acc(v + h * k3v)
+                s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
+                v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+            dT = (L[:, k] - s_) / v
+            T = T + dT
+            v = v + acc(v) * dT
+        tau[:, k] = T
+        E[:, k + 1] = v * v
+    return tau, E
+
+
+def solve_brachistochrone(
+    start=(0.0, 1.0),
+    end=(1.0, 0.0),
+    g: float = 10.0,
+    segments: int = 100,
+    mu: float = 0.0,
+    drag_linear: float = 0.0,
+    drag_quadratic: float = 0.0,
+    grid: str = "graded",
+    substeps: int = 8,
+    tol: float = 1e-13,
+    maxiter: int = 20000,
+) -> BrachistochroneResult:
+    """Fastest path from ``start`` to ``end`` (Example 384).
+
+    :param start, end: (x, y) [m]; ``end`` to the right of ``start`` (x_B > x_A).
+    :param g: gravitational acceleration [m/s^2] along -Y.
+    :param segments: number of straight segments ``s + 1``.
+    :param mu: Coulomb friction coefficient (normal force ``m g cos(slope)``).
+    :param drag_linear: ``c1`` [1/s] of the drag ``m (c1 v + c2 v^2)``.
+    :param drag_quadratic: ``c2`` [1/m].
+    :param grid: ``"graded"`` (nodes crowded near the start, default) or ``"uniform"``
+        (the chapter's equal spacing in x).
+    :param substeps: RK4 steps per segment and Newton pass when there is drag.
+    :returns: :class:`BrachistochroneResult`; ``success=False`` if the end cannot be
+        reached (e.g. friction too strong) or the optimizer failed.
+    """
+    xa, ya = (_finite("start", v) for v in start)
+    xb, yb = (_finite("end", v) for v in end)
+    g = _finite("g", g)
+    mu = _finite("mu", mu)
+    c1 = _finite("drag_linear", drag_linear)
+    c2 = _finite("drag_quadratic", drag_quadratic)
+    n_seg = _check_segments(segments, minimum=2)
+    if g <= 0:
+        raise ValueError(f"g={g} must be positive (m/s^2).")
+    if mu < 0 or c1 < 0 or c2 < 0:
+        raise ValueError(f"mu={mu}, drag_linear={c1}, drag_quadratic={c2} must be >= 0.")
+    if not xb > xa:
+        raise ValueError(
+            f"end x={xb} must be to the right of start x={xa}: the path is a function "
+            "y(x) on a grid in x; mirror the problem if needed."
+        )
+    if substeps < 1:
+        raise ValueError(f"substeps={substeps} must be >= 1.")
+    params = dict(start=(xa, ya), end=(xb, yb), grid=grid, substeps=substeps)
+    x = _grid(xa, xb, n_seg, grid)
+    N = x.size
+
+    def fail(msg, status=1):
+        nan = np.full(N, np.nan)
+        return BrachistochroneResult(math.inf, x, nan, nan, nan, nan[:-1], nan[:-1], False, status,
+                                     msg, g, mu, c1, c2, 0, params)
+
+    # Energy reachable without drag: the bead must stay below the friction-loss line.
+    ceiling = ya - mu * (x - xa)
+    if yb >= ceiling[-1]:
+        return fail(
+            f"the end is not reachable: with mu={mu} the bead released at rest at start can "
+            f"at best reach y < {ceiling[-1]:.6g} at x={xb} (end y={yb})."
+        )
+    scale = ya - ceiling[-1] + (ya - yb)
+
+    def total(yi):
+        Y = np.concatenate([[ya], yi, [yb]])[None, :]
+        tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+        return tau.sum(), E
+
+    h = 1e-30 * scale
+
+    def fun(yi):
+        Y = np.concatenate([[ya], yi, [yb]])
+        B = yi.size
+        Yc = np.tile(Y.astype(complex), (B + 1, 1))
+        Yc[np.arange(1, B + 1), np.arange(1, B + 1)] += 1j * h  # complex-step derivatives
+        tau, E = _segment_times(x, Yc, ya, g, mu, c1, c2, substeps)
+        T = tau.sum(axis=1)
+        if not np.all(np.isfinite(T)) or np.any(E[0, 1:].real <= 0) or np.any(np.abs(T.imag) > 1e300):
+            return 1e6, np.zeros(B)
+        return T[0].real, T[1:].imag / h
+
+    # Start from the straight line, kept just under the reachable ceiling.
+    y0 = ya + (yb - ya) * (x - xa) / (xb - xa)
+    margin = 1e-9 * scale
+    bounds = [(None, c - margin) for c in ceiling[1:-1]]
+    y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * scale)
+    if c1 > 0 or c2 > 0:  # start from the drag-free optimum
+        pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, substeps, tol, maxiter)
+        if pre.success:
+            y0 = pre.y[1:-1]
+    res = minimize(fun, y0, jac=True, method="L-BFGS-B", bounds=bounds,
+                   options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
+    T, E = total(res.x)
+    if not np.isfinite(T) or np.any(E[0, 1:] <= 0) or T >= 1e5:
+        return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
+    Y = np.concatenate([[ya], res.x, [yb]])
+    tau, E = _segment_times(x, Y[None, :], ya, g, mu, c1, c2, substeps)
+    tau, v = tau[0], np.sqrt(np.maximum(E[0], 0.0))
+    t = np.concatenate([[0.0], np.cumsum(tau)])
+    heading = np.arctan2(np.diff(Y), np.diff(x))
+    ok = bool(res.success) or "REL_REDUCTION" in str(res.message)
+    msg = "optimal path found" if ok else f"optimizer stopped: {res.message}"
+    return BrachistochroneResult(float(t[-1]), x, Y, t, v, tau, heading, ok, 0 if ok else 3, msg,
+                                 g, mu, c1, c2, int(res.nit), params)

@@ -1,0 +1,15 @@
+import os
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def unsaturated_nodes(res):
+    """Nodes where no actuator sits on a bound."""
+    return [i for i in range(len(res.t)) if not res.saturation[i].any()]
+
+
+@pytest.fixture
+def unsat():
+    return unsaturated_nodes

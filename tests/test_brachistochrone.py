@@ -1,0 +1,96 @@
+"""Example 384 against the cycloid, computed here from eq. 14.110-14.114."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from ftsolver.brachistochrone import solve_brachistochrone
+
+
+def cycloid_time(dx, drop, g):
+    """x = r(b - sin b), y = r(1 - cos b), t = b sqrt(r/g), through (dx, drop)."""
+    b = brentq(lambda b: (b - math.sin(b)) - dx / drop * (1 - math.cos(b)), 1e-3, 2 * math.pi - 1e-3)
+    r = drop / (1 - math.cos(b))
+    return b * math.sqrt(r / g)
+
+
+@pytest.mark.parametrize("xb", [1.0, 2.0])
+def test_example_384_within_0_02_percent_and_never_below(xb):
+    T = cycloid_time(xb, 1.0, 10.0)
+    res = solve_brachistochrone((0.0, 1.0), (xb, 0.0), g=10.0, segments=100)
+    assert res.success, res.message
+    assert res.t_f >= T * (1 - 1e-12)
+    assert (res.t_f - T) / T <= 2e-4
+
+
+def test_uniform_grid_converges_to_the_cycloid_from_above():
+    T = cycloid_time(1.0, 1.0, 10.0)
+    errs = [solve_brachistochrone(end=(1.0, 0.0), segments=n, grid="uniform").t_f - T for n in (25, 50, 100)]
+    assert all(e > 0 for e in errs)
+    assert errs[0] > errs[1] > errs[2]
+
+
+def test_coulomb_rotated_cycloid_is_a_lower_bound():
+    """With the normal force m g cos(slope) the energy is that of gravity g sqrt(1+mu^2)
+    along (-mu, -1): the rotated cycloid is optimal over all curves in that model.  It
+    starts with a short arc moving backwards in x (where real friction would not give
+    energy back), so the monotone-in-x optimum lies slightly above it."""
+    mu = 0.1
+    ge = 10.0 * math.hypot(1, mu)
+    n = np.array([-mu, -1.0]) / math.hypot(1, mu)
+    along = np.array([-n[1], n[0]])
+    d = np.array([1.0, -1.0])
+    T = cycloid_time(d @ along, d @ n, ge)
+    res = solve_brachistochrone(end=(1.0, 0.0), segments=200, mu=mu)
+    assert res.success
+    assert T <= res.t_f <= T * (1 + 5e-4)
+    assert res.t_f > solve_brachistochrone(end=(1.0, 0.0), segments=200).t_f
+
+
+def bead_time_on_polyline(x, y, g, mu, c1, c2):
+    """Integrate the bead along the polyline with solve_ivp, segment by segment."""
+    t, v = 0.0, 0.0
+    for k in range(len(x) - 1):
+        L = math.hypot(x[k + 1] - x[k], y[k + 1] - y[k])
+        gt = g * (-(y[k + 1] - y[k]) - mu * abs(x[k + 1] - x[k])) / L
+        end = lambda t_, s: s[0] - L
+        end.terminal = True
+        sol = solve_ivp(lambda t_, s: [s[1], gt - c1 * s[1] - c2 * s[1] ** 2], (0, 10), [0.0, v],
+                        events=end, rtol=1e-11, atol=1e-13)
+        t += sol.t_events[0][0]
+        v = sol.y_events[0][0][1]
+    return t
+
+
+def test_drag_times_match_an_independent_integration():
+    res = solve_brachistochrone(end=(1.0, 0.0), segments=40, drag_linear=0.5, drag_quadratic=0.3, mu=0.05)
+    assert res.success, res.message
+    T = bead_time_on_polyline(res.x, res.y, 10.0, 0.05, 0.5, 0.3)
+    assert res.t_f == pytest.approx(T, rel=1e-5)
+    free = solve_brachistochrone(end=(1.0, 0.0), segments=40, mu=0.05)
+    assert res.t_f > free.t_f
+    # the drag-free optimum's path, run with drag, is slower than the drag optimum
+    assert bead_time_on_polyline(free.x, free.y, 10.0, 0.05, 0.5, 0.3) > res.t_f
+
+
+def test_unreachable_end_is_reported():
+    res = solve_brachistochrone(end=(3.0, 0.5), mu=0.3)
+    assert not res.success and math.isinf(res.t_f)
+    assert "not reachable" in res.message
+    with pytest.raises(ValueError, match="right of start"):
+        solve_brachistochrone(end=(-1.0, 0.0))
+    with pytest.raises(ValueError, match="g=-10.0 must be positive"):
+        solve_brachistochrone(g=-10.0)
+
+
+def test_state_follows_the_path():
+    res = solve_brachistochrone(end=(1.0, 0.0), segments=50)
+    s = res.state(res.t)
+    np.testing.assert_allclose(s[:, 0], res.x, atol=1e-12)
+    np.testing.assert_allclose(s[:, 1], res.y, atol=1e-12)
+    # energy: v^2 = 2 g (y_A - y) all along, also between nodes
+    mid = res.state(0.5 * (res.t[1:] + res.t[:-1]))
+    np.testing.assert_allclose(mid[:, 2] ** 2, 20.0 * (1.0 - mid[:, 1]), rtol=1e-9, atol=1e-12)

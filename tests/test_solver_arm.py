@@ -1,0 +1,105 @@
+"""The 2R arm and the generic n-DOF entry, against toppra (an independent method)."""
+
+import numpy as np
+import pytest
+
+from ftsolver import InverseDynamicsSystem, TwoLinkArm, polar_line, polar_manipulator, solve
+from ftsolver.solver import _coefficients, _stencil_kinematics
+
+toppra_ref = pytest.importorskip("ftsolver.toppra_ref")
+pytest.importorskip("toppra")
+
+LINES = {
+    "Y=1.5": ((1.0, 1.5), (-1.0, 1.5)),  # Example 385
+    "Y=0": ((1.9, 0.0), (0.5, 0.0)),  # Example 386
+}
+
+
+@pytest.fixture(scope="module")
+def converged():
+    arm = TwoLinkArm()
+    return {(name, el): solve(arm, arm.line(a, b, el, 3200)).t_f
+            for name, (a, b) in LINES.items() for el in ("up", "down")}
+
+
+@pytest.mark.parametrize("name", LINES)
+@pytest.mark.parametrize("elbow", ["up", "down"])
+def test_agrees_with_toppra_at_a_fine_grid(name, elbow, converged):
+    arm = TwoLinkArm()
+    a, b = LINES[name]
+    t_toppra = toppra_ref.toppra_time(arm, toppra_ref.arm_line_path(arm, a, b, elbow), 3001)
+    assert abs(converged[name, elbow] - t_toppra) / t_toppra < 1e-3
+
+
+@pytest.mark.parametrize("name", LINES)
+@pytest.mark.parametrize("elbow", ["up", "down"])
+def test_200_segments_within_0_1_percent_of_converged(name, elbow, converged, unsat):
+    arm = TwoLinkArm()
+    res = solve(arm, arm.line(*LINES[name], elbow, 200))
+    assert res.success, res.message
+    assert abs(res.t_f - converged[name, elbow]) / converged[name, elbow] < 1e-3
+    lim = arm.limits
+    w = lim[:, 1] - lim[:, 0]
+    assert np.all(res.forces <= lim[:, 1] + 1e-9 * w) and np.all(res.forces >= lim[:, 0] - 1e-9 * w)
+    # at least one actuator saturated at every node except where the pattern switches
+    switch_nodes = {sw.node for sw in res.switches} | {sw.node - 1 for sw in res.switches}
+    assert set(unsat(res)) <= switch_nodes
+
+
+def test_example_386_has_three_switches_and_385_one():
+    arm = TwoLinkArm()
+    for elbow in ("up", "down"):
+        assert len(solve(arm, arm.line(*LINES["Y=0"], elbow)).switches) == 3
+        assert len(solve(arm, arm.line(*LINES["Y=1.5"], elbow)).switches) == 1
+
+
+def test_mirror_symmetry_of_the_horizontal_line():
+    """X -> -X with the elbow flipped and time reversed maps the Y=1.5 motion onto
+    itself: both branches take the same time (gravity is along -Y)."""
+    arm = TwoLinkArm()
+    up = solve(arm, arm.line(*LINES["Y=1.5"], "up", 300)).t_f
+    down = solve(arm, arm.line(*LINES["Y=1.5"], "down", 300)).t_f
+    assert up == pytest.approx(down, rel=1e-9)
+
+
+def test_node_forces_equal_the_models_inverse_dynamics():
+    """The kernel's closed-form coefficients reproduce M qdd + h(q, qd) at the nodes."""
+    arm = TwoLinkArm(m1=1.5, m2=0.5, l1=1.0, l2=0.7)
+    res = solve(arm, arm.line((1.2, 0.9), (-0.6, 1.1), "down", 150))
+    for stencil in ("consistent", "chapter"):
+        r = solve(arm, res.path, stencil=stencil)
+        C = _coefficients(arm, r.q)
+        qd, qdd = _stencil_kinematics(C, 1.0 / r.tau, {"consistent": 0, "chapter": 1}[stencil])
+        f = arm.inverse_dynamics(r.q, qd, qdd)
+        np.testing.assert_allclose(f[1:-1], r.forces[1:-1], rtol=1e-9, atol=1e-9)
+
+
+def test_generic_entry_reproduces_the_arm():
+    arm = TwoLinkArm()
+    generic = InverseDynamicsSystem(arm.inverse_dynamics, arm.torque_limits)
+    path = arm.line(*LINES["Y=0"], "up", 200)
+    assert solve(generic, path).t_f == pytest.approx(solve(arm, path).t_f, rel=1e-10)
+
+    def scalar_only(q, qd, qdd):  # not vectorized: called node by node
+        assert np.ndim(q) == 1
+        return arm.inverse_dynamics(q, qd, qdd)
+
+    slow = InverseDynamicsSystem(scalar_only, arm.torque_limits)
+    assert solve(slow, path).t_f == pytest.approx(solve(arm, path).t_f, rel=1e-10)
+
+
+def test_polar_manipulator_exercise_13(unsat):
+    res = solve(polar_manipulator(), polar_line((1.5, 1.0), (-1.0, 0.5), 200))
+    assert res.success, res.message
+    assert len(unsat(res)) <= 2 * len(res.switches)
+    fine = solve(polar_manipulator(), polar_line((1.5, 1.0), (-1.0, 0.5), 1600)).t_f
+    assert abs(res.t_f - fine) / fine < 1e-3
+
+
+def test_non_mechanical_velocity_dependence_is_rejected():
+    def cubic_drag(q, qd, qdd):
+        return qdd + qd**3
+
+    sys_ = InverseDynamicsSystem(cubic_drag, [(-1.0, 1.0)])
+    with pytest.raises(ValueError, match="not of the mechanical form"):
+        solve(sys_, np.linspace(0, 1, 20))
