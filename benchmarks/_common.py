@@ -1,0 +1,26 @@
+"""Helpers shared by the benchmark scripts: where results go, how they are written."""
+
+from __future__ import annotations
+
+import os
+import platform
+import shlex
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(ROOT, "results")
+
+
+def command() -> str:
+    """The exact command that produced a result, relative to the repo root."""
+    script = os.path.relpath(os.path.abspath(sys.argv[0]), ROOT)
+    return " ".join([".venv/bin/python", script, *map(shlex.quote, sys.argv[1:])])
+
+
+def machine() -> dict:
+    import numpy
+
+    return {"python": platform.python_version(), "numpy": numpy.__version__,
+            "machine": platform.machine(), "cpus": os.cpu_count(),
+            "date": time.strftime("%Y-%m-%d %H:%M:%S")}
