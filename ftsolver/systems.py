@@ -30,6 +30,7 @@ __all__ = [
     "InverseDynamicsSystem",
     "polar_manipulator",
     "Path",
+    "two_link_terms",
 ]
 
 
@@ -269,6 +270,27 @@ def _check_segments(segments, minimum: int = 2) -> int:
 
 
 # --------------------------------------------------------------------------- 2R arm
+def two_link_terms(th, ph, thd, phd, m1, m2, l1, l2, g):
+    """The 2R equations of motion, the only copy (eq. 14.118-14.120 with the ERRATA).
+
+    Works elementwise on floats and on numpy arrays, and compiles with numba (the
+    environments' integrator uses the compiled twin of this very function).
+    Returns ``(A, B, F, hP, hQ)``: the mass matrix ``[[A, B], [B, F]]`` and the
+    velocity and gravity torques, so that ``P = A thdd + B phdd + hP`` and
+    ``Q = B thdd + F phdd + hQ``.
+    """
+    c2 = np.cos(ph)
+    h = m2 * l1 * l2 * np.sin(ph)
+    A = m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2)
+    B = m2 * (l2 * l2 + l1 * l2 * c2)
+    F = m2 * l2 * l2 + 0.0 * c2
+    N = m2 * g * l2 * np.cos(th + ph)
+    M = (m1 + m2) * g * l1 * np.cos(th) + N
+    hP = -2.0 * h * thd * phd - h * phd * phd + M
+    hQ = h * thd * thd + N
+    return A, B, F, hP, hQ
+
+
 @dataclass(frozen=True)
 class TwoLinkArm(MechanicalSystem):
     """Planar 2R arm with point masses at the link tips (Example 385, eq. 14.118-14.120).
@@ -312,27 +334,46 @@ class TwoLinkArm(MechanicalSystem):
     def limits(self) -> np.ndarray:
         return np.array(self.torque_limits, dtype=float)
 
+    @property
+    def params(self) -> tuple:
+        """(m1, m2, l1, l2, g): the argument tuple of :func:`two_link_terms`."""
+        return (self.m1, self.m2, self.l1, self.l2, self.g)
+
     def mass_matrix(self, q):
         q = np.asarray(q, float)
-        c2 = np.cos(q[..., 1])
-        m1, m2, l1, l2 = self.m1, self.m2, self.l1, self.l2
-        A = m1 * l1**2 + m2 * (l1**2 + l2**2 + 2 * l1 * l2 * c2)
-        B = m2 * (l2**2 + l1 * l2 * c2)
-        F = np.full_like(A, m2 * l2**2)
+        z = np.zeros_like(q[..., 0])
+        A, B, F, _, _ = two_link_terms(q[..., 0], q[..., 1], z, z, *self.params)
+        F = np.broadcast_to(F, np.shape(A))
         return np.stack([np.stack([A, B], -1), np.stack([B, F], -1)], -2)
 
     def bias_forces(self, q, qd):
         q = np.asarray(q, float)
         qd = np.asarray(qd, float)
-        th, ph = q[..., 0], q[..., 1]
-        thd, phd = qd[..., 0], qd[..., 1]
-        m1, m2, l1, l2, g = self.m1, self.m2, self.l1, self.l2, self.g
-        h = m2 * l1 * l2 * np.sin(ph)
-        M = (m1 + m2) * g * l1 * np.cos(th) + m2 * g * l2 * np.cos(th + ph)
-        N = m2 * g * l2 * np.cos(th + ph)
-        P = -2 * h * thd * phd - h * phd**2 + M
-        Q = h * thd**2 + N
-        return np.stack([P, Q], -1)
+        _, _, _, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
+        return np.stack([hP, hQ], -1)
+
+    def line_geometry(self, start, end, s, elbow: str = "up"):
+        """Exact path geometry of the line ``start -> end`` at parameters ``s`` in [0, 1]:
+        ``(q, dq/ds, d2q/ds2)``, each shape (len(s), 2), from the inverse kinematics and
+        the Jacobian (``J q' = X'``, ``J q'' = -J' q'``)."""
+        a = np.asarray(start, float)
+        b = np.asarray(end, float)
+        s = np.atleast_1d(np.asarray(s, float))
+        xy = a + (b - a) * s[:, None]
+        q = self.inverse_kinematics(xy, elbow)
+        J = self.jacobian(q)
+        qs = np.linalg.solve(J, np.broadcast_to(b - a, xy.shape)[..., None])[..., 0]
+        th, ph = q[:, 0], q[:, 1]
+        w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
+        l1, l2 = self.l1, self.l2
+        c1, s1 = np.cos(th), np.sin(th)
+        c12, s12 = np.cos(th + ph), np.sin(th + ph)
+        Jd = np.stack([
+            np.stack([-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12], -1),
+            np.stack([-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12], -1),
+        ], -2)
+        qss = np.linalg.solve(J, -np.einsum("nij,nj->ni", Jd, qs)[..., None])[..., 0]
+        return q, qs, qss
 
     # ---- kinematics
     def forward_kinematics(self, q) -> np.ndarray:

@@ -31,29 +31,7 @@ def arm_line_path(arm: TwoLinkArm, start, end, elbow: str = "up"):
 
     class LinePath(toppra.interpolator.AbstractGeometricPath):
         def __call__(self, s, order=0):
-            s = np.atleast_1d(np.asarray(s, float))
-            xy = a + (b - a) * s[:, None]
-            q = arm.inverse_kinematics(xy, elbow)
-            if order == 0:
-                out = q
-            else:
-                J = arm.jacobian(q)
-                qs = np.linalg.solve(J, np.broadcast_to(b - a, xy.shape)[..., None])[..., 0]
-                if order == 1:
-                    out = qs
-                else:
-                    th, ph = q[:, 0], q[:, 1]
-                    w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
-                    l1, l2 = arm.l1, arm.l2
-                    c1, s1 = np.cos(th), np.sin(th)
-                    c12, s12 = np.cos(th + ph), np.sin(th + ph)
-                    Jd = np.stack([
-                        np.stack([-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12], -1),
-                        np.stack([-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12], -1),
-                    ], -2)
-                    rhs = -np.einsum("nij,nj->ni", Jd, qs)
-                    out = np.linalg.solve(J, rhs[..., None])[..., 0]
-            return out
+            return arm.line_geometry(a, b, s, elbow)[order]
 
         @property
         def dof(self):
