@@ -1,0 +1,27 @@
+"""Gymnasium environments for bounded-force, rest-to-rest, minimum-time tasks.
+
+Importing this package registers:
+
+* ``ftgym/SlidingMass-v0``   (:class:`envs.sliding_mass.SlidingMassEnv`)
+* ``ftgym/TwoLinkLine-v0``   (:class:`envs.two_link.TwoLinkLineEnv`)
+* ``ftgym/Brachistochrone-v0`` (:class:`envs.brachistochrone.BrachistochroneEnv`)
+
+``gym.make("envs:ftgym/SlidingMass-v0")`` imports and registers in one go.  Every env
+knows its optimum: ``env.unwrapped.optimal()`` (ftsolver).
+"""
+
+from gymnasium.envs.registration import register, registry
+
+ENV_IDS = ("ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0")
+
+_SPECS = {
+    "ftgym/SlidingMass-v0": ("envs.sliding_mass:SlidingMassEnv", 500),
+    "ftgym/TwoLinkLine-v0": ("envs.two_link:TwoLinkLineEnv", 400),
+    "ftgym/Brachistochrone-v0": ("envs.brachistochrone:BrachistochroneEnv", 300),
+}
+
+for _id, (_entry, _steps) in _SPECS.items():
+    if _id not in registry:
+        register(id=_id, entry_point=_entry, max_episode_steps=_steps)
+
+__all__ = ["ENV_IDS"]

@@ -1,0 +1,234 @@
+"""Policies that know the optimum: the solver's control with feedback, and the
+switching-curve law of Example 371 for the mass.  All have SB3's ``predict``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+
+def _land_on_curve(sim, y, curve, goal):
+    """The largest action in [-1, 1] whose one-step prediction lands on the optimal
+    phase curve ``pd = curve(p)``; +1 if the curve is out of reach from below (or
+    reached by +1 itself: the accelerating arc), -1 if out of reach from above."""
+
+    def gap(a):
+        p1, pd1 = sim(y, a)
+        return pd1 - curve(min(p1, goal))
+
+    g_hi = gap(1.0)
+    if g_hi <= 1e-6 * (abs(y[1]) + 1e-9) + 1e-12:
+        return 1.0
+    prev, g_prev = 1.0, g_hi
+    for a in np.linspace(0.75, -1.0, 8):  # the first crossing from the top
+        g = gap(a)
+        if g <= 0.0:
+            return brentq(gap, a, prev, xtol=1e-12)
+        prev, g_prev = a, g
+    return -1.0
+
+
+def _deadbeat(sim, y, target, scale, a0, iterations=4):
+    """Actions for two steps that bring the state to ``target`` two steps later
+    (projected Gauss-Newton on the env's own integrator); returns the first step's.
+    ``a0`` holds both steps' actions, flattened (as many as tracked states)."""
+    target = np.asarray(target, float)
+    a = np.array(a0, float)
+    n = a.size // 2
+
+    def F(av):
+        return (sim(sim(y, av[:n]), av[n:]) - target) / scale
+
+    for _ in range(iterations):
+        r = F(a)
+        J = np.empty((r.size, a.size))
+        for j in range(a.size):
+            d = np.zeros(a.size)
+            d[j] = 1e-7 if a[j] < 1 - 1e-7 else -1e-7
+            J[:, j] = (F(a + d) - r) / d[j]
+        step, *_ = np.linalg.lstsq(J, -r, rcond=None)
+        a = np.clip(a + step, -1.0, 1.0)
+    return a[:n]
+
+
+class _PhaseCurve:
+    """The optimum as a phase-plane curve pd*(p) of the path coordinate p (increasing),
+    interpolated in pd^2 (exact for the constant-acceleration arcs of a bang-bang)."""
+
+    def __init__(self, p_nodes, pd_nodes):
+        order = np.argsort(p_nodes)
+        self.p = np.asarray(p_nodes, float)[order]
+        self.pd2 = np.maximum(np.asarray(pd_nodes, float)[order], 0.0) ** 2
+
+    def __call__(self, p):
+        return math.sqrt(float(np.interp(p, self.p, self.pd2)))
+
+
+class OraclePolicy:
+    """Plays the solver's optimal motion with feedback along it (phase-plane feedback).
+
+    The optimum is turned into its phase-plane curve: the path speed as a function of
+    the path coordinate (for the mass, ``xd*(x)``; for the arm, ``sd*(s)`` on the line).
+    Every step the policy picks the action whose one-step prediction by the env's own
+    integrator lands on that curve; where the curve is out of reach it saturates (full
+    push below the curve, full braking above it): the optimal bang-bang, with its
+    switch found from the state rather than from the clock.  In the last two steps a
+    two-step deadbeat brings the system to rest at the goal.  In the arm's torque mode
+    the chosen path acceleration becomes torques by computed-torque with a PD term
+    that keeps the tip on the line (clipped to the limits); the brachistochrone bead
+    steers towards the optimal path's point one step ahead.
+
+    It reads the env's physical state and parameters (``env.unwrapped``), so it drives
+    that one env; ``predict`` has SB3's signature.
+
+    :param env: the environment (wrapped or not) that this policy drives.
+    """
+
+    def __init__(self, env, gain: float = 60.0):
+        self.env = env
+        self.gain = gain
+        self._key = None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        u = self.env.unwrapped
+        name = type(u).__name__
+        if name == "SlidingMassEnv":
+            a = self._mass(u)
+        elif name == "TwoLinkLineEnv":
+            a = self._arm(u)
+        elif name == "BrachistochroneEnv":
+            a = self._bead(u)
+        else:
+            raise TypeError(f"OraclePolicy does not know {name}")
+        a = np.atleast_1d(np.asarray(a, np.float32))
+        return (a[None, :] if np.ndim(observation) > 1 else a), state
+
+    def _curve(self, u, make):
+        ref = u.optimal()
+        if self._key is not ref:
+            self._key, self._c = ref, make(ref)
+        return self._c
+
+    # ---- the mass: p = x sign(l)
+    def _mass(self, u):
+        sgn = 1.0 if u.distance > 0 else -1.0
+        curve = self._curve(u, lambda r: _PhaseCurve(sgn * r.q[:, 0], sgn * r.qd[:, 0]))
+        goal = abs(u.distance)
+        lim = u.torque_limits
+
+        def sim(y, a):
+            f = u.action_to_force([a], lim)[0]
+            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], f, u.dt)
+            return np.array([sgn * x1, sgn * v1])
+
+        y = np.array([sgn * u.state[0], sgn * u.state[1]])
+        b = (abs(lim[0, 0 if sgn > 0 else 1]) + u.system.mu * u.system.mass * u.system.g) / u.system.mass
+        if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
+            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
+                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
+        else:
+            a = _land_on_curve(sim, y, curve, goal)
+        return a if sgn > 0 else -a
+
+    # ---- the arm: p = s on the line
+    def _arm(self, u):
+        from envs.two_link import _interp, _sdd_interval, path_step
+
+        def make(ref):
+            s = ref.path.s
+            U = 1.0 / ref.tau
+            p = np.concatenate([[U[0]], U])
+            w = np.concatenate([U, [U[-1]]])
+            Dp = np.append(np.diff(s), s[-2] - s[-1])
+            Dm = np.insert(np.diff(s), 0, s[0] - s[1])
+            return _PhaseCurve(s, (w * w * Dp + p * p * Dm) / (w + p))
+
+        curve = self._curve(u, make)
+
+        def sim(y, a):
+            s1, sd1, _ = path_step(float(y[0]), float(y[1]), 0.5 * (a + 1.0), u.dt, u.substeps, u._tab, u._lo, u._hi)
+            return np.array([s1, sd1])
+
+        if u.control == "path":
+            y = np.array([u.s, u.sd])
+        else:  # project the arm's state onto the line
+            tip = u.arm.forward_kinematics(u.state[:2])
+            d = u.end - u.start
+            J = u.arm.jacobian(u.state[:2])
+            y = np.array([(tip - u.start) @ d / (d @ d), (J @ u.state[2:]) @ d / (d @ d)])
+        lo_s, hi_s = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
+        b = max(-lo_s, 1e-9)
+        near_end = y[1] <= 2 * u.dt * b and 1.0 - y[0] < 0.05
+        if near_end and u.control == "torque":
+            lim = u.torque_limits
+            sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
+            target = np.concatenate([u.q_goal, [0.0, 0.0]])
+            return _deadbeat(sim_q, u.state.copy(), target, np.array([1e-3, 1e-3, 0.05, 0.05]), np.zeros(4))
+        if near_end:
+            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
+                                [0.0, 0.0])[0])
+        else:
+            a = _land_on_curve(sim, y, curve, 1.0)
+        if u.control == "path":
+            return [a]
+        # computed torque: the chosen path acceleration plus PD onto the line
+        s = min(max(y[0], 0.0), 1.0)
+        sdd = lo_s + 0.5 * (a + 1.0) * (hi_s - lo_s)
+        r = _interp(u._tab, s)
+        tau_ff = r[:2] * sdd + r[2:4] * y[1] ** 2 + r[4:]
+        q_ref, qs_ref, _ = u.arm.line_geometry(u.start, u.end, [s], u.elbow)
+        e = q_ref[0] - u.state[:2]
+        ed = qs_ref[0] * y[1] - u.state[2:]
+        M = u.arm.mass_matrix(u.state[:2])
+        tau = tau_ff + M @ (self.gain**2 * e + 2 * self.gain * ed)
+        return u.force_to_action(tau, u.torque_limits)
+
+    # ---- the bead: pursuit of the optimal path one step ahead
+    def _bead(self, u):
+        ref = u.optimal()
+        x, y, v = u.state
+        t_ahead = u.time + u.dt
+        target = ref.state(min(t_ahead, ref.t_f))[:2] if t_ahead < ref.t_f else u.b
+        if np.hypot(*(u.b - [x, y])) < 1.5 * max(abs(v), 1e-3) * u.dt:
+            target = u.b
+        h = math.atan2(target[1] - y, target[0] - x)
+        return [float(np.clip(h / (math.pi / 2), -1.0, 1.0))]
+
+
+class SwitchingCurvePolicy:
+    """The analytic time-optimal feedback of Example 371, extended to Coulomb friction.
+
+    For ``m xdd = f - mu m g sign(xd)`` with ``f`` in ``[f_lo, f_hi]``: braking from
+    speed ``v`` towards the goal at distance ``e`` takes the distance ``v^2 / (2 b)``,
+    ``b = (|f_brake| + mu m g) / m``.  Push towards the goal below that switching curve,
+    brake on or above it; in the last step play the force that lands on the curve.
+    Damping and springs are not part of the law (it is then no longer optimal).
+    """
+
+    def __init__(self, env):
+        self.env = env
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        u = self.env.unwrapped
+        s = u.system
+        sgn = 1.0 if s.distance > 0 else -1.0
+        lim = u.torque_limits
+        brake = abs(lim[0, 0 if sgn > 0 else 1])
+        b = (brake + s.mu * s.mass * s.g) / s.mass
+        goal = abs(s.distance)
+        curve = lambda p: math.sqrt(max(2.0 * b * (goal - p), 0.0))
+
+        def sim(y, a):
+            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], u.action_to_force([a], lim)[0], u.dt)
+            return np.array([sgn * x1, sgn * v1])
+
+        y = np.array([sgn * u.state[0], sgn * u.state[1]])
+        if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
+            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
+                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
+        else:
+            a = _land_on_curve(sim, y, curve, goal)
+        a = np.array([a if sgn > 0 else -a], np.float32)
+        return (a[None, :] if np.ndim(observation) > 1 else a), state

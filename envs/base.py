@@ -1,0 +1,153 @@
+"""What the three environments share: actions, timing, rewards, the oracle, rendering."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+OBS_BOUND = 50.0
+"""Observations are normalized to O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
+
+
+class MinimumTimeEnv(gym.Env):
+    """Base class: a bounded-force, rest-to-rest (or point-to-point) minimum-time task.
+
+    Subclasses provide the physics (``_integrate``), the goal predicate, the
+    observation, the instance sampling and the drawing.  Conventions:
+
+    * the action lies in ``Box(-1, 1)`` and is mapped linearly onto the actuator
+      limits (-1 the lower, +1 the upper bound); actions outside are clipped; a NaN or
+      infinite action raises ``ValueError``;
+    * the action is held over the step (zero-order hold) of ``dt`` seconds;
+    * reward ``-dt`` per step, so the return is minus the elapsed time in seconds;
+      a failure adds ``-(max_time - time)``, the penalty of waiting until the time
+      limit, so that failing early never pays;
+    * ``info``: ``time`` [s] since reset, ``is_success``, and the physical state.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    def __init__(self, dt: float, max_time: float, render_mode: str | None = None):
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt={dt!r} must be a positive number of seconds.")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r}: use one of {self.metadata['render_modes']}.")
+        self.dt = float(dt)
+        self.max_time = float(max_time)
+        self.render_mode = render_mode
+        self.time = 0.0
+        self._optimal = None
+        self._screen = None
+        self._clock = None
+
+    # ------------------------------------------------------------------ actions
+    @staticmethod
+    def _unit_action(action, n: int) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.size != n:
+            raise ValueError(f"action has {a.size} components, expected {n}.")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action={np.asarray(action).tolist()} contains NaN or inf; pass finite values in [-1, 1].")
+        return np.clip(a, -1.0, 1.0)
+
+    @staticmethod
+    def action_to_force(a, limits: np.ndarray) -> np.ndarray:
+        """Map ``a`` in [-1, 1]^n linearly onto ``[low_k, high_k]``."""
+        lo, hi = limits[:, 0], limits[:, 1]
+        return lo + 0.5 * (np.asarray(a, float) + 1.0) * (hi - lo)
+
+    @staticmethod
+    def force_to_action(f, limits: np.ndarray) -> np.ndarray:
+        lo, hi = limits[:, 0], limits[:, 1]
+        return np.clip(2.0 * (np.asarray(f, float) - lo) / (hi - lo) - 1.0, -1.0, 1.0)
+
+    # ------------------------------------------------------------------ oracle
+    def optimal(self):
+        """The solver's optimum for the current instance (cached per instance)."""
+        if self._optimal is None:
+            self._optimal = self._solve_optimal()
+        return self._optimal
+
+    def _solve_optimal(self):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'.")
+            return None
+        try:
+            import pygame
+        except ImportError as exc:  # pragma: no cover
+            raise gym.error.DependencyNotInstalled(
+                "pygame is not installed; run `pip install 'ftgym[render]'`"
+            ) from exc
+        W, H = 600, 400
+        if self._screen is None:
+            # no pygame.init(): it would open the audio device as well
+            if self.render_mode == "human":
+                pygame.display.init()
+                self._screen = pygame.display.set_mode((W, H))
+            else:
+                self._screen = pygame.Surface((W, H))
+            self._clock = pygame.time.Clock()
+        surf = pygame.Surface((W, H))
+        surf.fill((255, 255, 255))
+        self._draw(pygame, surf, W, H)
+        if self.render_mode == "human":
+            self._screen.blit(surf, (0, 0))
+            pygame.event.pump()
+            self._clock.tick(self.metadata["render_fps"])
+            pygame.display.flip()
+            return None
+        return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
+
+    def _draw(self, pygame, surf, W, H):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def close(self):
+        if self._screen is not None:
+            import pygame
+
+            if self.render_mode == "human":
+                pygame.display.quit()
+            self._screen = None
+
+    def __getstate__(self):
+        d = self.__dict__.copy()
+        d["_screen"] = None
+        d["_clock"] = None
+        return d
+
+
+def box(low, high) -> spaces.Box:
+    return spaces.Box(np.asarray(low, np.float32), np.asarray(high, np.float32), dtype=np.float32)
+
+
+def sample_uniform(rng: np.random.Generator, ranges: dict[str, tuple[float, float]]) -> dict[str, float]:
+    """One draw per documented range; a range (a, a) is a fixed value."""
+    return {k: float(rng.uniform(lo, hi)) if hi > lo else float(lo) for k, (lo, hi) in ranges.items()}
+
+
+def check_ranges(name: str, ranges: dict, allowed: tuple[str, ...]) -> dict:
+    out = {}
+    for k, v in ranges.items():
+        if k not in allowed:
+            raise ValueError(f"{name}: unknown parameter {k!r}; choose from {allowed}.")
+        lo, hi = (float(v), float(v)) if np.isscalar(v) else map(float, v)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ValueError(f"{name}[{k!r}]={v!r}: need finite (low, high) with low <= high.")
+        out[k] = (lo, hi)
+    return out
+
+
+def ghost_color():
+    return (170, 170, 250)
+
+
+Info = dict[str, Any]

@@ -1,0 +1,212 @@
+"""ftgym/Brachistochrone-v0: steer a bead from A to B in minimum time (Example 384)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ftsolver.brachistochrone import solve_brachistochrone
+
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+
+RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
+
+
+def bead_step(x, y, v, heading, dt, g, mu, c1, c2, substeps=8):
+    """Advance the bead along a straight chute of direction ``heading`` for ``dt``.
+
+    The same model as the solver: along the chute the acceleration is
+    ``-g sin(h) - mu g cos(h) sign(v) - c1 v - c2 v|v|`` (normal force m g cos(h));
+    the bead may run back down the chute (signed speed along it).  Without drag the
+    motion is piecewise constant-acceleration, integrated exactly with the stop
+    event; with drag by RK4 sub-steps.  Returns (x, y, v_signed, s) with s the signed
+    distance travelled along the chute.
+    """
+    ch, sh = math.cos(heading), math.sin(heading)
+    grav = -g * sh
+    fr = mu * g * ch
+    s = 0.0
+    if c1 == 0.0 and c2 == 0.0:
+        t_left = dt
+        for _ in range(4):
+            if v == 0.0:
+                if abs(grav) <= fr:
+                    break
+                a = grav - math.copysign(fr, grav)
+            else:
+                a = grav - math.copysign(fr, v)
+            t_stop = -v / a if (a != 0.0 and v * a < 0.0) else math.inf
+            t = min(t_left, t_stop)
+            s += v * t + 0.5 * a * t * t
+            v = 0.0 if t == t_stop else v + a * t
+            t_left -= t
+            if t_left <= 0.0:
+                break
+    else:
+        if v == 0.0 and abs(grav) <= fr:
+            return x, y, 0.0, 0.0  # held by static friction
+        h = dt / substeps
+        start = math.copysign(1.0, grav)  # at rest the bead starts the way gravity pulls
+        f = lambda v_: (grav - fr * (math.copysign(1.0, v_) if v_ != 0.0 else start)
+                        - c1 * v_ - c2 * v_ * abs(v_))
+        for _ in range(substeps):
+            k1 = f(v)
+            k2 = f(v + 0.5 * h * k1)
+            k3 = f(v + 0.5 * h * k2)
+            k4 = f(v + h * k3)
+            s += h * (v + h / 6.0 * (k1 + k2 + k3))
+            v += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x + s * ch, y + s * sh, v, s
+
+
+class BrachistochroneEnv(MinimumTimeEnv):
+    """
+    ## Description
+    A bead released at rest at A(0, 1) slides under gravity (g = 10 m/s^2 along -Y, as
+    in Example 384) and must reach B(1, 0) as fast as possible.  The agent steers: at
+    every step it chooses the direction of the chute the bead slides along.  Coulomb
+    friction (normal force ``m g cos(slope)``) and linear/quadratic drag are the
+    solver's models (``ftsolver.brachistochrone``); the optimum without drag is the
+    cycloid.
+
+    ## Action Space
+    ``Box(-1, 1, (1,))`` mapped linearly onto the heading in [-90, +90] degrees from +X
+    (-1 straight down, +1 straight up), held over the step.  Clipped; NaN raises.
+
+    ## Observation Space
+    ``Box(-50, 50, float32)`` (values clipped to it): (x - x_B, y - y_B) over the distance |AB| (2), speed
+    over sqrt(2 g |AB|) (1); with ``randomize`` also B over 2 m (2).
+
+    ## Rewards
+    ``-dt`` per step; a failure (passing B by more than ``pos_tol`` in x, or falling
+    more than 2 |AB| below B) adds ``-(max_time - time)``.
+
+    ## Starting State
+    At rest at A.
+
+    ## Episode End
+    Terminated with success when the bead's path during the step passes within
+    ``pos_tol`` (5 mm) of B; ``info["time"]`` is then the time of closest approach
+    (the arrival time), not the end of the step.  Arriving 5 mm early at ~4.5 m/s
+    saves about 1 ms, 0.2 % of the optimal 0.577 s.  Truncated by ``TimeLimit``
+    (300 steps).
+
+    ## Arguments
+    ``b`` (the goal), ``g``, ``mu``, ``drag_linear``, ``drag_quadratic``, ``dt``
+    (0.01 s: 58 steps for the default optimum), ``pos_tol``, ``randomize`` /
+    ``task_distribution`` (ranges of ``bx``, ``by``), ``render_mode``.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    def __init__(self, b=(1.0, 0.0), g=10.0, mu=0.0, drag_linear=0.0, drag_quadratic=0.0, dt=0.01,
+                 pos_tol=5e-3, randomize=False, task_distribution=None, max_time=3.0, render_mode=None):
+        super().__init__(dt, max_time, render_mode)
+        for name, v in (("g", g), ("mu", mu), ("drag_linear", drag_linear), ("drag_quadratic", drag_quadratic)):
+            if not math.isfinite(v) or v < 0 or (name == "g" and v == 0):
+                raise ValueError(f"{name}={v!r} must be finite and {'> 0' if name == 'g' else '>= 0'}.")
+        self.a = np.array([0.0, 1.0])
+        self._base_b = tuple(map(float, b))
+        self.g, self.mu, self.c1, self.c2 = float(g), float(mu), float(drag_linear), float(drag_quadratic)
+        self.torque_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
+        self.pos_tol = float(pos_tol)
+        self.randomize = bool(randomize or task_distribution)
+        self.task_distribution = check_ranges("task_distribution",
+                                              task_distribution or (RANDOM_RANGES if self.randomize else {}),
+                                              ("bx", "by"))
+        n_obs = 3 + (2 if self.randomize else 0)
+        self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
+        self.action_space = box([-1.0], [1.0])
+        self._set_instance(self._base_b)
+        self.state = np.array([0.0, 1.0, 0.0])
+
+    def _set_instance(self, b):
+        b = np.asarray(b, float)
+        if not b[0] > self.a[0] or b[1] >= self.a[1] - self.mu * (b[0] - self.a[0]):
+            raise ValueError(f"b={tuple(b)} is not reachable from A(0, 1) with mu={self.mu}: it must lie to the "
+                             "right of A and below the friction-loss line.")
+        self.b = b
+        self.dist = float(np.linalg.norm(self.b - self.a))
+        self.vscale = math.sqrt(2 * self.g * self.dist)
+        self._optimal = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        b = self._base_b
+        if self.randomize:
+            p = sample_uniform(self.np_random, self.task_distribution)
+            b = (p.get("bx", b[0]), p.get("by", b[1]))
+        if options and "b" in options:
+            b = tuple(options["b"])
+        if not np.allclose(b, self.b):
+            self._set_instance(b)
+        self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
+        self.time = 0.0
+        return self._obs(), self._info(False, False)
+
+    def step(self, action):
+        a = self._unit_action(action, 1)
+        h = a[0] * math.pi / 2
+        x0, y0, v0 = self.state
+        v0 = abs(v0)  # the bead keeps its speed when the chute turns (no centripetal loss)
+        x1, y1, v1, s = bead_step(x0, y0, v0, h, self.dt, self.g, self.mu, self.c1, self.c2)
+        # closest approach to B on the chord of this step
+        d = np.array([x1 - x0, y1 - y0])
+        rel = self.b - np.array([x0, y0])
+        w = float(np.clip(rel @ d / (d @ d), 0.0, 1.0)) if d @ d > 0 else 0.0
+        miss = float(np.linalg.norm(rel - w * d))
+        success = miss <= self.pos_tol
+        t_before = self.time
+        self.time = t_before + self.dt
+        if success:
+            # the arrival time: when the bead has run w |s| along this step's chute
+            self.time = t_before + self._time_to_travel(v0, h, w * abs(s))
+        self.state = np.array([x1, y1, v1])
+        failed = not success and (x1 > self.b[0] + self.pos_tol or y1 < self.b[1] - 2 * self.dist)
+        reward = -(self.time - t_before) - ((self.max_time - self.time) if failed else 0.0)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), reward, bool(success or failed), False, self._info(success, failed, h)
+
+    def _time_to_travel(self, v0, h, dist):
+        lo, hi = 0.0, self.dt
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if abs(bead_step(0.0, 0.0, v0, h, mid, self.g, self.mu, self.c1, self.c2)[3]) < dist:
+                lo = mid
+            else:
+                hi = mid
+        return hi
+
+    def _obs(self):
+        x, y, v = self.state
+        o = [(x - self.b[0]) / self.dist, (y - self.b[1]) / self.dist, abs(v) / self.vscale]
+        if self.randomize:
+            o += [self.b[0] / 2.0, self.b[1] / 2.0]
+        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+
+    def _info(self, success, failed, heading=0.0):
+        return {"time": self.time, "is_success": bool(success), "failed": bool(failed), "x": float(self.state[0]),
+                "y": float(self.state[1]), "speed": float(abs(self.state[2])), "heading": float(heading)}
+
+    def _solve_optimal(self):
+        return solve_brachistochrone(tuple(self.a), tuple(self.b), self.g, 100, self.mu, self.c1, self.c2)
+
+    def _draw(self, pygame, surf, W, H):
+        xs = [self.a[0], self.b[0], 0.0]
+        ys = [self.a[1], self.b[1], self.b[1] - 0.5 * self.dist]
+        x0, x1, y0, y1 = min(xs) - 0.1, max(xs) + 0.1, min(ys) - 0.1, max(ys) + 0.1
+        sc = min((W - 40) / (x1 - x0), (H - 40) / (y1 - y0))
+        P = lambda p: (int(20 + sc * (p[0] - x0)), int(H - 20 - sc * (p[1] - y0)))
+        try:
+            ref = self.optimal()
+            if ref.success:
+                pygame.draw.lines(surf, ghost_color(), False, [P(p) for p in zip(ref.x, ref.y)], 2)
+                g = ref.state(min(self.time, ref.t_f))
+                pygame.draw.circle(surf, ghost_color(), P(g[:2]), 7, 2)
+        except Exception:  # pragma: no cover
+            pass
+        pygame.draw.circle(surf, (0, 160, 0), P(self.b), 8, 2)
+        pygame.draw.circle(surf, (200, 60, 60), P(self.state[:2]), 7)

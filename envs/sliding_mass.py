@@ -1,0 +1,244 @@
+"""ftgym/SlidingMass-v0: a mass pushed rest to rest along a line in minimum time."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+
+from ftsolver import SlidingMass, solve
+
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+
+RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
+
+
+def _linear_model(system: SlidingMass):
+    """(m, c, k, friction) read off the model's own equations (1): no private copy."""
+    m = float(system.mass_matrix(np.zeros(1))[0, 0])
+    k = float(system.bias_forces(np.ones(1), np.zeros(1))[0] - system.bias_forces(np.zeros(1), np.zeros(1))[0])
+    c = float(system.bias_forces(np.zeros(1), np.ones(1))[0] - system.bias_forces(np.zeros(1), np.zeros(1))[0])
+    fr = float(system.coulomb(np.zeros(1))[0])
+    return m, c, k, fr
+
+
+class _Propagator:
+    """Exact solution of ``m xdd + c xd + k x = u`` with u constant over an interval:
+    ``y(t) = Phi(t) y0 + Gamma(t) u / m`` (matrix exponential of the augmented system)."""
+
+    def __init__(self, m, c, k):
+        self.A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
+        self._cache = {}
+
+    def __call__(self, t):
+        key = float(t)
+        if key not in self._cache:
+            E = expm(self.A * t)
+            self._cache[key] = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
+            if len(self._cache) > 64:
+                self._cache.pop(next(iter(self._cache)))
+        return self._cache[key]
+
+
+def step_mass(x, v, f, dt, m, fr, prop: _Propagator, k, eps=1e-12):
+    """Advance the mass over ``dt`` under the constant force ``f``, exactly.
+
+    Coulomb friction by events: while moving, friction opposes the velocity; when the
+    velocity reaches zero the mass sticks if ``|f - k x| <= fr`` (static = kinetic
+    coefficient), else it moves off in the direction of the net force.
+    """
+    t_left = dt
+    for _ in range(8):  # a step holds at most a few stick/slip events
+        if v == 0.0:
+            net = f - k * x
+            if abs(net) <= fr:
+                return x, 0.0
+            s = 1.0 if net > 0 else -1.0
+        else:
+            s = 1.0 if v > 0 else -1.0
+        u = (f - s * fr) / m
+        p00, p01, p10, p11, g0, g1 = prop(t_left)
+        x1 = p00 * x + p01 * v + g0 * u
+        v1 = p10 * x + p11 * v + g1 * u
+        if v1 * s > 0.0 or fr == 0.0:
+            return x1, v1
+        # the velocity reaches zero inside the interval: locate the event
+        lo, hi = 0.0, t_left
+        if prop.A[1, 0] == 0.0 and prop.A[1, 1] == 0.0:
+            hi = min(t_left, -v / u) if u != 0 else t_left
+        else:
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                q = prop(mid)
+                if (q[2] * x + q[3] * v + q[5] * u) * s > 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+                if hi - lo < eps * dt:
+                    break
+        q = prop(hi)
+        x = q[0] * x + q[1] * v + q[4] * u
+        v = 0.0
+        t_left -= hi
+        if t_left <= eps * dt:
+            return x, 0.0
+    return x, v
+
+
+class SlidingMassEnv(MinimumTimeEnv):
+    """
+    ## Description
+    A point mass on a straight line (Example 380 of the chapter, Exercises 7-10) must
+    move from rest at ``x = 0`` to rest at ``x = distance`` in minimum time under a
+    bounded force.  ``m xdd = f - mu m g sign(xd) - c xd - k x``; at rest Coulomb
+    friction holds the mass while ``|f - k x| <= mu m g``.  The optimum is bang-bang
+    with one switch; ``env.unwrapped.optimal()`` returns it (ftsolver).
+
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``, mapped linearly onto ``[f_low, f_high]`` [N] (so -1 is
+    the lower limit even when the limits are asymmetric), held over the step.
+    Out-of-range actions are clipped; NaN or inf raises ``ValueError``.
+
+    ## Observation Space
+    ``Box(-50, 50, float32)`` (values clipped to it):
+
+    | index | observation | unit |
+    |---|---|---|
+    | 0 | (x - distance) / L | - |
+    | 1 | xd / V | - |
+    | 2.. | with ``randomize``: distance / L, mu, damping / 0.5 | - |
+
+    with ``L = max |distance|`` of the task distribution and ``V = sqrt(L f_high / m)``.
+
+    ## Rewards
+    ``-dt`` per step (the return is minus the elapsed time in seconds).  No shaping.
+
+    ## Starting State
+    At rest at ``x = 0``.
+
+    ## Episode End
+    Terminated (success) when ``|x - distance| <= pos_tol`` and ``|xd| <= vel_tol``;
+    defaults ``pos_tol = 5e-5 |distance|``, ``vel_tol = 1e-3 sqrt(|distance| f_high / m)``:
+    from inside that set the goal is at most ``0.0152 sqrt(|distance| m / f_high)`` away
+    for a frictionless mass, 0.76 % of its optimal time (friction only shortens the
+    braking), so stopping at the tolerance saves less than 1 %.  Truncated by
+    ``TimeLimit`` (500 steps).
+
+    ## Arguments
+    ``mass, force_limits, distance, mu, damping, stiffness, g`` (see
+    ``ftsolver.SlidingMass``), ``dt`` (0.02 s: 100 steps for the default optimum of
+    2 s), ``randomize`` / ``task_distribution`` (ranges sampled per ``reset``; default
+    ranges ``RANDOM_RANGES``), ``pos_tol``, ``vel_tol``, ``render_mode``.
+
+    >>> import gymnasium as gym, envs
+    >>> env = gym.make("ftgym/SlidingMass-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> round(env.unwrapped.optimal().t_f, 6)
+    2.0
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    def __init__(self, mass=1.0, force_limits=(-10.0, 10.0), distance=10.0, mu=0.0, damping=0.0,
+                 stiffness=0.0, g=9.81, dt=0.02, randomize=False, task_distribution=None,
+                 pos_tol=None, vel_tol=None, max_time=10.0, render_mode=None):
+        super().__init__(dt, max_time, render_mode)
+        self._base = dict(mass=mass, force_limits=tuple(force_limits), distance=distance, mu=mu,
+                          damping=damping, stiffness=stiffness, g=g)
+        self.system = SlidingMass(**self._base)  # validates the parameters
+        self.randomize = bool(randomize or task_distribution)
+        self.task_distribution = check_ranges(
+            "task_distribution", task_distribution or (RANDOM_RANGES if self.randomize else {}),
+            ("distance", "mu", "damping", "stiffness", "mass"))
+        self._pos_tol_arg, self._vel_tol_arg = pos_tol, vel_tol
+        self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
+        self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
+        n_obs = 2 + (3 if self.randomize else 0)
+        self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
+        self.action_space = box([-1.0], [1.0])
+        self._custom = False
+        self._set_instance(self.system)
+        self.state = np.zeros(2)
+
+    # ------------------------------------------------------------------ instance
+    def _set_instance(self, system: SlidingMass):
+        self.system = system
+        self.torque_limits = system.limits  # (1, 2); the name is shared by all envs
+        self.distance = system.distance
+        self._m, self._c, self._k, self._fr = _linear_model(system)
+        self._prop = _Propagator(self._m, self._c, self._k)
+        d = abs(system.distance)
+        self.pos_tol = self._pos_tol_arg if self._pos_tol_arg is not None else 5e-5 * d
+        self.vel_tol = (self._vel_tol_arg if self._vel_tol_arg is not None
+                        else 1e-3 * math.sqrt(d * system.force_limits[1] / system.mass))
+        self._optimal = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        params = dict(self._base)
+        custom = False
+        if self.randomize:
+            params.update(sample_uniform(self.np_random, self.task_distribution))
+            custom = True
+        if options and "params" in options:
+            params.update(options["params"])
+            custom = True
+        if custom or self._custom:
+            self._set_instance(SlidingMass(**params))
+            self._custom = custom
+        self.state = np.zeros(2)
+        self.time = 0.0
+        return self._obs(), self._info(False)
+
+    # ------------------------------------------------------------------ dynamics
+    def simulate(self, state, force, dt):
+        """The env's integrator on an arbitrary state (used by the oracle's prediction)."""
+        return np.array(step_mass(float(state[0]), float(state[1]), float(force), dt,
+                                  self._m, self._fr, self._prop, self._k))
+
+    def step(self, action):
+        a = self._unit_action(action, 1)
+        lo, hi = self.system.force_limits
+        f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)
+        x, v = step_mass(self.state[0], self.state[1], f, self.dt, self._m, self._fr, self._prop, self._k)
+        self.state = np.array([x, v])
+        self.time += self.dt
+        success = abs(x - self.distance) <= self.pos_tol and abs(v) <= self.vel_tol
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), -self.dt, bool(success), False, self._info(success, f)
+
+    def _obs(self):
+        x, v = self.state
+        o = [(x - self.distance) / self.L, v / self.V]
+        if self.randomize:
+            s = self.system
+            o += [s.distance / self.L, s.mu, s.damping / 0.5]
+        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+
+    def _info(self, success, force=0.0):
+        return {"time": self.time, "is_success": bool(success), "x": float(self.state[0]),
+                "xd": float(self.state[1]), "force": float(force)}
+
+    def _solve_optimal(self):
+        return solve(self.system, segments=400)
+
+    # ------------------------------------------------------------------ drawing
+    def _draw(self, pygame, surf, W, H):
+        d = self.distance
+        lo, hi = min(0.0, d), max(0.0, d)
+        span = (hi - lo) or 1.0
+        X = lambda x: int(40 + (W - 80) * (x - lo) / span)
+        yg = int(0.7 * H)
+        pygame.draw.line(surf, (0, 0, 0), (20, yg), (W - 20, yg), 2)
+        pygame.draw.line(surf, (0, 160, 0), (X(d), yg - 60), (X(d), yg + 10), 3)
+        try:
+            ref = self.optimal()
+            xr = float(ref.state(min(self.time, ref.t_f))[0][0]) if ref.success else None
+        except Exception:  # pragma: no cover - drawing never breaks an episode
+            xr = None
+        if xr is not None:
+            pygame.draw.rect(surf, ghost_color(), pygame.Rect(X(xr) - 15, yg - 30, 30, 30), 2)
+        pygame.draw.rect(surf, (200, 60, 60), pygame.Rect(X(self.state[0]) - 15, yg - 30, 30, 30))

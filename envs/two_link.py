@@ -1,0 +1,289 @@
+"""ftgym/TwoLinkLine-v0: a 2R arm moving its tip rest to rest along a straight line."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ftsolver import TwoLinkArm, solve
+from ftsolver.systems import two_link_terms
+
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+
+RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
+
+_terms = njit(cache=True)(two_link_terms)  # the model's own function, compiled
+
+
+@njit(cache=True)
+def _accel(th, ph, thd, phd, P, Q, m1, m2, l1, l2, g):
+    A, B, F, hP, hQ = _terms(th, ph, thd, phd, m1, m2, l1, l2, g)
+    det = A * F - B * B
+    rP = P - hP
+    rQ = Q - hQ
+    return (F * rP - B * rQ) / det, (A * rQ - B * rP) / det
+
+
+@njit(cache=True)
+def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
+    """RK4 with ``nsub`` sub-steps of the 2R under constant torques (P, Q)."""
+    th, ph, thd, phd = y[0], y[1], y[2], y[3]
+    h = dt / nsub
+    for _ in range(nsub):
+        a1, b1 = _accel(th, ph, thd, phd, P, Q, m1, m2, l1, l2, g)
+        a2, b2 = _accel(th + 0.5 * h * thd, ph + 0.5 * h * phd, thd + 0.5 * h * a1, phd + 0.5 * h * b1,
+                        P, Q, m1, m2, l1, l2, g)
+        a3, b3 = _accel(th + 0.5 * h * (thd + 0.5 * h * a1), ph + 0.5 * h * (phd + 0.5 * h * b1),
+                        thd + 0.5 * h * a2, phd + 0.5 * h * b2, P, Q, m1, m2, l1, l2, g)
+        a4, b4 = _accel(th + h * (thd + 0.5 * h * a2), ph + h * (phd + 0.5 * h * b2),
+                        thd + h * a3, phd + h * b3, P, Q, m1, m2, l1, l2, g)
+        th += h * (thd + h / 6.0 * (a1 + a2 + a3))
+        ph += h * (phd + h / 6.0 * (b1 + b2 + b3))
+        thd += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+        phd += h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
+    out = np.empty(4)
+    out[0], out[1], out[2], out[3] = th, ph, thd, phd
+    return out
+
+
+@njit(cache=True)
+def _interp(table, s):
+    """Linear interpolation of the rows of ``table`` (uniform in s over [0, 1])."""
+    n = table.shape[0] - 1
+    x = min(max(s, 0.0), 1.0) * n
+    i = min(int(x), n - 1)
+    w = x - i
+    return (1.0 - w) * table[i] + w * table[i + 1]
+
+
+@njit(cache=True)
+def _sdd_interval(tab, s, sd, lo, hi):
+    """Admissible path accelerations at (s, sd): torque_k = a_k sdd + b_k sd^2 + c_k."""
+    r = _interp(tab, s)
+    lo_s, hi_s = -1e300, 1e300
+    for k in range(2):
+        a, b, c = r[k], r[2 + k], r[4 + k]
+        rest = b * sd * sd + c
+        if a > 0:
+            lo_s = max(lo_s, (lo[k] - rest) / a)
+            hi_s = min(hi_s, (hi[k] - rest) / a)
+        elif a < 0:
+            lo_s = max(lo_s, (hi[k] - rest) / a)
+            hi_s = min(hi_s, (lo[k] - rest) / a)
+    return lo_s, hi_s
+
+
+@njit(cache=True)
+def path_step(s, sd, frac, dt, nsub, tab, lo, hi):
+    """RK4 on (s, sd) with sdd = lo(s, sd) + frac (hi - lo) re-evaluated at every stage.
+
+    Returns (s, sd, ok); ok is False when the interval is empty (the speed is above the
+    maximum-velocity curve: no admissible torque keeps the tip on the line)."""
+    h = dt / nsub
+    ok = True
+    for _ in range(nsub):
+        l1, h1 = _sdd_interval(tab, s, sd, lo, hi)
+        k1v = l1 + frac * (h1 - l1)
+        l2, h2 = _sdd_interval(tab, s + 0.5 * h * sd, sd + 0.5 * h * k1v, lo, hi)
+        k2v = l2 + frac * (h2 - l2)
+        l3, h3 = _sdd_interval(tab, s + 0.5 * h * (sd + 0.5 * h * k1v), sd + 0.5 * h * k2v, lo, hi)
+        k3v = l3 + frac * (h3 - l3)
+        l4, h4 = _sdd_interval(tab, s + h * (sd + 0.5 * h * k2v), sd + h * k3v, lo, hi)
+        k4v = l4 + frac * (h4 - l4)
+        if l1 > h1 or l2 > h2 or l3 > h3 or l4 > h4:
+            ok = False
+        s += h * (sd + h / 6.0 * (k1v + k2v + k3v))
+        sd += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    return s, sd, ok
+
+
+class TwoLinkLineEnv(MinimumTimeEnv):
+    """
+    ## Description
+    The planar 2R arm of Example 385 (tip masses m1 = m2 = 1 kg, links l1 = l2 = 1 m,
+    gravity along -Y) must move its tip rest to rest along a straight line, by
+    default from (1, 1.5) to (-1, 1.5) with |P|, |Q| <= 100 N m.  Example 386's line
+    Y = 0 from X = 1.9 to 0.5 (three switches) is ``start=(1.9, 0), end=(0.5, 0)``.
+    The equations of motion are ``ftsolver.systems.two_link_terms``, the solver's.
+
+    ## Action Space
+    ``control="torque"`` (default): ``Box(-1, 1, (2,))`` mapped linearly onto the joint
+    torque limits.  ``control="path"``: ``Box(-1, 1, (1,))``, the path acceleration as
+    a fraction of the interval of accelerations that the torque limits admit at the
+    current state (-1 the strongest braking, +1 the strongest acceleration): the tip
+    stays exactly on the line and the torques are always admissible.  Clipped; NaN
+    raises ``ValueError``.
+
+    ## Observation Space
+    ``Box(-50, 50, float32)`` (values clipped to it): tip minus goal over the line length (2), joint angles
+    minus their goal values over pi (2), joint rates over 20 rad/s (2); in path mode
+    also the path parameter minus 1 and its rate over 5 /s; with ``randomize`` the
+    line's end points over 2 m (4).
+
+    ## Rewards
+    ``-dt`` per step; leaving the line (torque mode, tip further than ``line_tol``
+    from the segment) or running above the velocity limit (path mode) ends the
+    episode as a failure with the penalty ``-(max_time - time)``.
+
+    ## Starting State
+    At rest with the tip at ``start`` on the chosen elbow branch.
+
+    ## Episode End
+    Terminated with success when the tip is within ``pos_tol`` (1 mm) of ``end`` and
+    both joint rates are below ``vel_tol`` (0.05 rad/s); along the optimal motion of
+    the default instance this set is entered 0.3 % of t_f before the end (measured in
+    the tests).  Terminated with failure as above.  Truncated by ``TimeLimit``
+    (400 steps, 2 s).
+
+    ## Arguments
+    ``start, end, elbow, torque_limits, m1, m2, l1, l2, g, control, dt`` (0.005 s: 87
+    steps for the default optimum), ``substeps`` (RK4 sub-steps per step, 4),
+    ``line_tol`` (0.05 m), ``randomize`` / ``task_distribution`` (ranges of the line
+    height ``y`` and the end abscissae ``x_start``, ``x_end``), ``render_mode``.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    def __init__(self, start=(1.0, 1.5), end=(-1.0, 1.5), elbow="up", torque_limits=((-100.0, 100.0), (-100.0, 100.0)),
+                 m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
+                 line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None,
+                 max_time=2.0, render_mode=None):
+        super().__init__(dt, max_time, render_mode)
+        if control not in ("torque", "path"):
+            raise ValueError(f'control={control!r}: use "torque" or "path".')
+        if int(substeps) < 1:
+            raise ValueError(f"substeps={substeps} must be >= 1.")
+        self.control = control
+        self.substeps = int(substeps)
+        self.arm = TwoLinkArm(m1, m2, l1, l2, torque_limits, g)
+        self.torque_limits = self.arm.limits
+        self.elbow = elbow
+        self.line_tol, self.pos_tol, self.vel_tol = float(line_tol), float(pos_tol), float(vel_tol)
+        self._base = (tuple(map(float, start)), tuple(map(float, end)))
+        self.randomize = bool(randomize or task_distribution)
+        self.task_distribution = check_ranges("task_distribution",
+                                              task_distribution or (RANDOM_RANGES if self.randomize else {}),
+                                              ("y", "x_start", "x_end"))
+        n_obs = 6 + (2 if control == "path" else 0) + (4 if self.randomize else 0)
+        self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
+        self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
+        self._set_instance(*self._base)
+        self.state = np.zeros(4)
+
+    def _set_instance(self, start, end):
+        self.start, self.end = np.asarray(start, float), np.asarray(end, float)
+        self.path = self.arm.line(start, end, self.elbow, 400)  # validates workspace/singularity
+        self.q_start, self.q_goal = self.path.nodes[0], self.path.nodes[-1]
+        self.length = float(np.linalg.norm(self.end - self.start))
+        self._lo = np.ascontiguousarray(self.torque_limits[:, 0])
+        self._hi = np.ascontiguousarray(self.torque_limits[:, 1])
+        if True:  # the path's TOPP coefficients (path mode, and the oracle in torque mode)
+            s = np.linspace(0.0, 1.0, 4001)
+            q, qs, qss = self.arm.line_geometry(self.start, self.end, s, self.elbow)
+            M = self.arm.mass_matrix(q)
+            a = np.einsum("nij,nj->ni", M, qs)
+            c = self.arm.bias_forces(q, np.zeros_like(q))
+            b = np.einsum("nij,nj->ni", M, qss) + self.arm.bias_forces(q, qs) - c
+            self._tab = np.ascontiguousarray(np.concatenate([a, b, c], 1))
+            self._geom = (s, q, qs)
+        self._optimal = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        start, end = self._base
+        custom = False
+        if self.randomize:
+            p = sample_uniform(self.np_random, self.task_distribution)
+            y = p.get("y", start[1])
+            start, end = (p.get("x_start", start[0]), y), (p.get("x_end", end[0]), y)
+            custom = True
+        if options and "line" in options:
+            start, end = options["line"]
+            custom = True
+        if custom or not (np.allclose(start, self.start) and np.allclose(end, self.end)):
+            self._set_instance(start, end)
+        self.state = np.concatenate([self.q_start, [0.0, 0.0]])
+        self.s, self.sd = 0.0, 0.0
+        self.time = 0.0
+        return self._obs(), self._info(False, False)
+
+    # ------------------------------------------------------------------ dynamics
+    def simulate(self, state, torques, dt):
+        return arm_step(np.asarray(state, float), float(torques[0]), float(torques[1]), dt, self.substeps,
+                        *self.arm.params)
+
+    def _line_distance(self, tip):
+        d = self.end - self.start
+        w = float(np.clip((tip - self.start) @ d / (d @ d), 0.0, 1.0))
+        return float(np.linalg.norm(tip - (self.start + w * d)))
+
+    def step(self, action):
+        if self.control == "torque":
+            a = self._unit_action(action, 2)
+            tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)
+            self.state = arm_step(self.state, tau[0], tau[1], self.dt, self.substeps, *self.arm.params)
+            failed = self._line_distance(self.arm.forward_kinematics(self.state[:2])) > self.line_tol
+        else:
+            a = self._unit_action(action, 1)
+            frac = 0.5 * (a[0] + 1.0)
+            self.s, self.sd, ok = path_step(self.s, self.sd, frac, self.dt, self.substeps, self._tab,
+                                            self._lo, self._hi)
+            failed = not ok or self.s < -0.05
+            s_c = min(max(self.s, 0.0), 1.0)
+            q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
+            self.state = np.concatenate([q[0], qs[0] * self.sd])
+            tau = self._path_torques()
+        self.time += self.dt
+        tip = self.arm.forward_kinematics(self.state[:2])
+        success = (not failed and float(np.linalg.norm(tip - self.end)) <= self.pos_tol
+                   and float(np.max(np.abs(self.state[2:]))) <= self.vel_tol)
+        reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), reward, bool(success or failed), False, self._info(success, failed, tau)
+
+    def _path_torques(self):
+        r = _interp(self._tab, min(max(self.s, 0.0), 1.0))
+        lo_s, hi_s = _sdd_interval(self._tab, min(max(self.s, 0.0), 1.0), self.sd, self._lo, self._hi)
+        sdd = 0.5 * (lo_s + hi_s)
+        return r[:2] * sdd + r[2:4] * self.sd**2 + r[4:]
+
+    def _obs(self):
+        tip = self.arm.forward_kinematics(self.state[:2])
+        o = [*(tip - self.end) / self.length, *(self.state[:2] - self.q_goal) / math.pi, *(self.state[2:] / 20.0)]
+        if self.control == "path":
+            o += [self.s - 1.0, self.sd / 5.0]
+        if self.randomize:
+            o += [*(self.start / 2.0), *(self.end / 2.0)]
+        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+
+    def _info(self, success, failed, tau=(0.0, 0.0)):
+        return {"time": self.time, "is_success": bool(success), "failed": bool(failed),
+                "q": self.state[:2].copy(), "qd": self.state[2:].copy(), "torques": np.asarray(tau, float)}
+
+    def _solve_optimal(self):
+        return solve(self.arm, self.arm.line(self.start, self.end, self.elbow, 400))
+
+    # ------------------------------------------------------------------ drawing
+    def _draw(self, pygame, surf, W, H):
+        scale = min(W, H) / 4.6
+        P = lambda p: (int(W / 2 + scale * p[0]), int(H / 2 - scale * p[1]))
+        pygame.draw.line(surf, (0, 160, 0), P(self.start), P(self.end), 2)
+        pygame.draw.circle(surf, (0, 160, 0), P(self.end), 6, 2)
+        try:
+            ref = self.optimal()
+            if ref.success:
+                qr = ref.state(min(self.time, ref.t_f))[0]
+                e = self.arm.elbow_position(qr)
+                pygame.draw.lines(surf, ghost_color(), False, [P((0, 0)), P(e), P(self.arm.forward_kinematics(qr))], 3)
+        except Exception:  # pragma: no cover
+            pass
+        q = self.state[:2]
+        e = self.arm.elbow_position(q)
+        t = self.arm.forward_kinematics(q)
+        pygame.draw.lines(surf, (200, 60, 60), False, [P((0, 0)), P(e), P(t)], 5)
+        for p in ((0, 0), e, t):
+            pygame.draw.circle(surf, (40, 40, 40), P(p), 6)

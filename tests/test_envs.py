@@ -1,0 +1,277 @@
+"""The environments: API checks, physics against independent integrations, and the
+oracle replay (the env and the solver agree)."""
+
+import math
+import os
+import pickle
+import warnings
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import envs
+from baselines import OraclePolicy, SwitchingCurvePolicy
+
+IDS = list(envs.ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("render_mode", [None, "rgb_array", "human"])
+def test_gymnasium_check_env_without_warnings(env_id, render_mode):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(env_id, render_mode=render_mode)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sb3_check_env(env_id):
+    from stable_baselines3.common.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(env_id).unwrapped, warn=True)
+
+
+def test_make_with_module_prefix():
+    env = gym.make("envs:ftgym/SlidingMass-v0")
+    assert env.spec.max_episode_steps == 500
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_determinism_under_a_seed_and_pickling(env_id):
+    def rollout(env, seed):
+        obs, _ = env.reset(seed=seed)
+        env.action_space.seed(seed)
+        out = [obs]
+        for _ in range(30):
+            obs, r, te, tr, _ = env.step(env.action_space.sample())
+            out.append(obs)
+            if te or tr:
+                break
+        return np.array(out)
+
+    kw = {"randomize": True}
+    a = rollout(gym.make(env_id, **kw), 3)
+    b = rollout(gym.make(env_id, **kw), 3)
+    np.testing.assert_array_equal(a, b)
+    env = gym.make(env_id, **kw)
+    env.reset(seed=5)
+    env.step(env.action_space.sample())
+    clone = pickle.loads(pickle.dumps(env))
+    act = env.action_space.sample()
+    np.testing.assert_array_equal(env.step(act)[0], clone.step(act)[0])
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_bad_actions(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    n = env.action_space.shape[0]
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.step(np.full(n, np.nan))
+    obs, *_ = env.step(np.full(n, 7.0))  # clipped, not an error
+    assert env.observation_space.contains(obs)
+
+
+def test_rgb_array_shows_something():
+    env = gym.make("ftgym/TwoLinkLine-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    img = env.render()
+    assert img.shape == (400, 600, 3) and img.std() > 5
+
+
+def test_action_maps_onto_asymmetric_limits():
+    env = gym.make("ftgym/SlidingMass-v0", force_limits=(-4.0, 10.0)).unwrapped
+    env.reset(seed=0)
+    *_, info = env.step([-1.0])
+    assert info["force"] == -4.0
+    *_, info = env.step([0.0])
+    assert info["force"] == 3.0
+
+
+# ---------------------------------------------------------------- physics
+def mass_ode(m, c, k, mu, g, f):
+    def rhs(t, y):
+        x, v = y
+        return [v, (f - c * v - k * x - mu * m * g * np.sign(v)) / m]
+    return rhs
+
+
+def test_mass_physics_matches_solve_ivp_with_stick_slip():
+    """An open-loop force sequence that pushes, brakes to a stop, and holds below the
+    friction: the exact stepping against solve_ivp with events for the stops."""
+    kw = dict(mass=1.5, force_limits=(-10.0, 10.0), mu=0.3, damping=0.4, stiffness=0.8)
+    env = gym.make("ftgym/SlidingMass-v0", **kw).unwrapped
+    env.reset(seed=0)
+    forces = [10.0] * 40 + [-10.0] * 30 + [2.0] * 20 + [-8.0] * 10
+    y = np.zeros(2)
+    for f in forces:
+        env.step(env.force_to_action([f], env.torque_limits))
+        # reference: integrate with a stop event; at rest, stick while |f - kx| <= mu m g
+        t0, t_end = 0.0, env.dt
+        for _ in range(5):
+            if y[1] == 0.0 and abs(f - kw["stiffness"] * y[0]) <= kw["mu"] * kw["mass"] * 9.81:
+                break
+            if y[1] == 0.0:
+                y = y + np.array([0.0, 1e-14 * np.sign(f - kw["stiffness"] * y[0])])
+            stop = lambda t, s: s[1]
+            stop.terminal = True
+            sol = solve_ivp(mass_ode(kw["mass"], kw["damping"], kw["stiffness"], kw["mu"], 9.81, f),
+                            (t0, t_end), y, rtol=1e-12, atol=1e-13, events=stop)
+            y = sol.y[:, -1].copy()
+            if sol.status == 1:
+                y[1] = 0.0
+                t0 = sol.t[-1]
+            else:
+                break
+        np.testing.assert_allclose(env.state, y, rtol=1e-6, atol=1e-8)
+
+
+def arm_lagrangian_rhs(m1, m2, l1, l2, g, tau):
+    """2R tip masses, equations derived here from L = T - V (mass matrix, Coriolis by
+    Christoffel symbols written out by hand), independent of ftsolver.systems."""
+    def rhs(t, y):
+        th, ph, thd, phd = y
+        c2, s2 = math.cos(ph), math.sin(ph)
+        M11 = (m1 + m2) * l1**2 + m2 * l2**2 + 2 * m2 * l1 * l2 * c2
+        M12 = m2 * l2**2 + m2 * l1 * l2 * c2
+        M22 = m2 * l2**2
+        # dT/dq terms: dM11/dph = -2 m2 l1 l2 s2, dM12/dph = -m2 l1 l2 s2
+        c_th = -2 * m2 * l1 * l2 * s2 * thd * phd - m2 * l1 * l2 * s2 * phd**2
+        c_ph = m2 * l1 * l2 * s2 * thd**2
+        # V = g (m1 l1 sin th + m2 (l1 sin th + l2 sin(th+ph)))
+        g_th = g * ((m1 + m2) * l1 * math.cos(th) + m2 * l2 * math.cos(th + ph))
+        g_ph = g * m2 * l2 * math.cos(th + ph)
+        rhs_ = np.array([tau[0] - c_th - g_th, tau[1] - c_ph - g_ph])
+        acc = np.linalg.solve([[M11, M12], [M12, M22]], rhs_)
+        return [thd, phd, acc[0], acc[1]]
+    return rhs
+
+
+def test_arm_physics_matches_solve_ivp():
+    env = gym.make("ftgym/TwoLinkLine-v0", line_tol=10.0).unwrapped
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    y = env.state.copy()
+    for _ in range(60):
+        a = rng.uniform(-1, 1, 2)
+        tau = env.action_to_force(a, env.torque_limits)
+        env.step(a)
+        y = solve_ivp(arm_lagrangian_rhs(1, 1, 1, 1, 9.81, tau), (0, env.dt), y, rtol=1e-12, atol=1e-12).y[:, -1]
+        np.testing.assert_allclose(env.state, y, rtol=1e-6, atol=1e-7)
+
+
+def test_bead_physics_matches_solve_ivp():
+    env = gym.make("ftgym/Brachistochrone-v0", mu=0.1, drag_linear=0.3, drag_quadratic=0.2).unwrapped
+    env.reset(seed=0)
+    for a in [-0.9] * 10 + [-0.3] * 10:
+        x0, y0, v0 = env.state
+        env.step([a])
+        h = a * math.pi / 2
+        rhs = lambda t, s: [s[1], -10 * math.sin(h) - 0.1 * 10 * math.cos(h) * np.sign(s[1]) - 0.3 * s[1] - 0.2 * s[1] * abs(s[1])]
+        sol = solve_ivp(rhs, (0, env.dt), [0.0, abs(v0)], rtol=1e-12, atol=1e-13)
+        s, v = sol.y[:, -1]
+        np.testing.assert_allclose(env.state, [x0 + s * math.cos(h), y0 + s * math.sin(h), v], rtol=1e-6, atol=1e-8)
+
+
+# ---------------------------------------------------------------- the oracle
+def play(env, policy, seed=0):
+    obs, _ = env.reset(seed=seed)
+    while True:
+        a, _ = policy.predict(obs)
+        obs, r, te, tr, info = env.step(a)
+        if te or tr:
+            return info
+
+
+@pytest.mark.parametrize(
+    "env_id,kw",
+    [
+        ("ftgym/SlidingMass-v0", {}),
+        ("ftgym/SlidingMass-v0", {"mu": 0.3}),
+        ("ftgym/SlidingMass-v0", {"mu": 0.2, "damping": 0.3, "stiffness": 0.5, "force_limits": (-8.0, 10.0)}),
+        ("ftgym/TwoLinkLine-v0", {"control": "path"}),
+        ("ftgym/TwoLinkLine-v0", {"control": "path", "start": (1.9, 0.0), "end": (0.5, 0.0)}),
+        ("ftgym/Brachistochrone-v0", {}),
+    ],
+)
+def test_oracle_replay_reaches_the_goal_near_the_optimal_time(env_id, kw):
+    env = gym.make(env_id, **kw)
+    info = play(env, OraclePolicy(env))
+    u = env.unwrapped
+    t_opt = u.optimal().t_f
+    assert info["is_success"]
+    assert info["time"] <= 1.02 * t_opt + 2 * u.dt
+    assert info["time"] >= 0.99 * t_opt  # the tolerance set saves less than 1 %
+
+
+@pytest.mark.parametrize("env_id,kw", [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
+                                       ("ftgym/Brachistochrone-v0", {})])
+def test_oracle_replay_on_randomized_instances(env_id, kw):
+    env = gym.make(env_id, randomize=True, **kw)
+    pol = OraclePolicy(env)
+    for seed in range(4):
+        info = play(env, pol, seed)
+        t_opt = env.unwrapped.optimal().t_f
+        assert info["is_success"], seed
+        assert info["time"] <= 1.02 * t_opt + 2 * env.unwrapped.dt, seed
+
+
+def test_switching_curve_law():
+    for mu in (0.0, 0.3):
+        env = gym.make("ftgym/SlidingMass-v0", mu=mu)
+        info = play(env, SwitchingCurvePolicy(env))
+        t_opt = env.unwrapped.optimal().t_f
+        assert info["is_success"] and info["time"] <= 1.02 * t_opt + 2 * env.unwrapped.dt
+
+
+def test_mass_tolerance_saves_less_than_one_percent():
+    """From any state in the tolerance set the frictionless goal is reachable within
+    the documented 0.76 % of t_f: double-integrator time-to-go, derived here."""
+    env = gym.make("ftgym/SlidingMass-v0").unwrapped
+    env.reset(seed=0)
+    a = 10.0
+    worst = 0.0
+    for e in np.linspace(-env.pos_tol, env.pos_tol, 21):
+        for v in np.linspace(-env.vel_tol, env.vel_tol, 21):
+            # time-optimal bang-bang to the origin from (e, v): T = v/a + 2 sqrt(e/a + v^2/(2a^2)) (one side)
+            T = min(t for t in (
+                (-v / a + 2 * math.sqrt(max(-e / a + v * v / (2 * a * a), 0.0))) if -e / a + v * v / (2 * a * a) >= 0 else math.inf,
+                (v / a + 2 * math.sqrt(max(e / a + v * v / (2 * a * a), 0.0))) if e / a + v * v / (2 * a * a) >= 0 else math.inf,
+            ) if t >= 0)
+            worst = max(worst, T)
+    assert worst / env.optimal().t_f < 0.01
+
+
+def test_two_link_tolerance_entered_late_on_the_optimum():
+    env = gym.make("ftgym/TwoLinkLine-v0").unwrapped
+    env.reset(seed=0)
+    ref = env.optimal()
+    t = np.linspace(0, ref.t_f, 20001)
+    q, qd = ref.state(t)
+    tip = env.arm.forward_kinematics(q)
+    inside = (np.linalg.norm(tip - env.end, axis=1) <= env.pos_tol) & (np.abs(qd).max(axis=1) <= env.vel_tol)
+    t_enter = t[np.argmax(inside)]
+    assert (ref.t_f - t_enter) / ref.t_f < 0.01
+
+
+def test_bad_env_arguments():
+    with pytest.raises(ValueError, match="dt=-1"):
+        gym.make("ftgym/SlidingMass-v0", dt=-1)
+    with pytest.raises(ValueError, match="control='joint'"):
+        gym.make("ftgym/TwoLinkLine-v0", control="joint")
+    with pytest.raises(ValueError, match="outside the workspace"):
+        gym.make("ftgym/TwoLinkLine-v0", start=(3.0, 0.0))
+    with pytest.raises(ValueError, match="not reachable"):
+        gym.make("ftgym/Brachistochrone-v0", b=(1.0, 2.0))
+    with pytest.raises(ValueError, match="unknown parameter 'color'"):
+        gym.make("ftgym/SlidingMass-v0", task_distribution={"color": (0, 1)})
