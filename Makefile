@@ -30,6 +30,8 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_convergence.py
 	$(BIN)/python benchmarks/solver_speed.py
+	$(BIN)/python benchmarks/env_speed.py
+	$(BIN)/python benchmarks/update_readme.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -45,6 +45,10 @@ def main():
                        f"| {u['rel_error'][k]:+.1e} (uniform grid) |")
     speed = open(os.path.join(RESULTS, "speed.md")).read().split("\n", 2)[2].strip()
     out += ["", "### Speed and accuracy against toppra (from `results/speed.md`)", "", speed]
+    env_speed = os.path.join(RESULTS, "env_speed.md")
+    if os.path.exists(env_speed):
+        out += ["", "### Environment speed (from `results/env_speed.md`)", "",
+                open(env_speed).read().split("\n", 2)[2].strip()]
     readme_path = os.path.join(ROOT, "README.md")
     text = open(readme_path).read()
     block = START + "\n" + "\n".join(out) + "\n" + END

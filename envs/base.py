@@ -47,7 +47,16 @@ class MinimumTimeEnv(gym.Env):
 
     # ------------------------------------------------------------------ actions
     @staticmethod
-    def _unit_action(action, n: int) -> np.ndarray:
+    def _unit_action(action, n: int):
+        if n == 1:  # the common scalar case, without numpy overhead
+            try:
+                a0 = float(action[0] if np.ndim(action) else action)
+            except (TypeError, IndexError):
+                a0 = None
+            if a0 is not None and np.size(action) == 1:
+                if not math.isfinite(a0):
+                    raise ValueError(f"action={np.asarray(action).tolist()} contains NaN or inf; pass finite values in [-1, 1].")
+                return (min(max(a0, -1.0), 1.0),)
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.size != n:
             raise ValueError(f"action has {a.size} components, expected {n}.")

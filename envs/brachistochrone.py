@@ -121,6 +121,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.action_space = box([-1.0], [1.0])
         self._set_instance(self._base_b)
         self.state = np.array([0.0, 1.0, 0.0])
+        self._xyv = (0.0, 1.0, 0.0)
 
     def _set_instance(self, b):
         b = np.asarray(b, float)
@@ -128,6 +129,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
             raise ValueError(f"b={tuple(b)} is not reachable from A(0, 1) with mu={self.mu}: it must lie to the "
                              "right of A and below the friction-loss line.")
         self.b = b
+        self._bx, self._by = float(b[0]), float(b[1])
         self.dist = float(np.linalg.norm(self.b - self.a))
         self.vscale = math.sqrt(2 * self.g * self.dist)
         self._optimal = None
@@ -143,28 +145,31 @@ class BrachistochroneEnv(MinimumTimeEnv):
         if not np.allclose(b, self.b):
             self._set_instance(b)
         self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
+        self._xyv = (0.0, 1.0, 0.0)
         self.time = 0.0
         return self._obs(), self._info(False, False)
 
     def step(self, action):
         a = self._unit_action(action, 1)
         h = a[0] * math.pi / 2
-        x0, y0, v0 = self.state
+        x0, y0, v0 = self._xyv
         v0 = abs(v0)  # the bead keeps its speed when the chute turns (no centripetal loss)
         x1, y1, v1, s = bead_step(x0, y0, v0, h, self.dt, self.g, self.mu, self.c1, self.c2)
         # closest approach to B on the chord of this step
-        d = np.array([x1 - x0, y1 - y0])
-        rel = self.b - np.array([x0, y0])
-        w = float(np.clip(rel @ d / (d @ d), 0.0, 1.0)) if d @ d > 0 else 0.0
-        miss = float(np.linalg.norm(rel - w * d))
+        dx, dy = x1 - x0, y1 - y0
+        rx, ry = self._bx - x0, self._by - y0
+        dd = dx * dx + dy * dy
+        w = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0) if dd > 0 else 0.0
+        miss = math.hypot(rx - w * dx, ry - w * dy)
         success = miss <= self.pos_tol
         t_before = self.time
         self.time = t_before + self.dt
         if success:
             # the arrival time: when the bead has run w |s| along this step's chute
             self.time = t_before + self._time_to_travel(v0, h, w * abs(s))
+        self._xyv = (x1, y1, v1)
         self.state = np.array([x1, y1, v1])
-        failed = not success and (x1 > self.b[0] + self.pos_tol or y1 < self.b[1] - 2 * self.dist)
+        failed = not success and (x1 > self._bx + self.pos_tol or y1 < self._by - 2 * self.dist)
         reward = -(self.time - t_before) - ((self.max_time - self.time) if failed else 0.0)
         if self.render_mode == "human":
             self.render()
@@ -181,15 +186,16 @@ class BrachistochroneEnv(MinimumTimeEnv):
         return hi
 
     def _obs(self):
-        x, y, v = self.state
-        o = [(x - self.b[0]) / self.dist, (y - self.b[1]) / self.dist, abs(v) / self.vscale]
+        x, y, v = self._xyv
+        o = [(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]
         if self.randomize:
             o += [self.b[0] / 2.0, self.b[1] / 2.0]
-        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 
     def _info(self, success, failed, heading=0.0):
-        return {"time": self.time, "is_success": bool(success), "failed": bool(failed), "x": float(self.state[0]),
-                "y": float(self.state[1]), "speed": float(abs(self.state[2])), "heading": float(heading)}
+        x, y, v = self._xyv
+        return {"time": self.time, "is_success": bool(success), "failed": bool(failed), "x": x, "y": y,
+                "speed": abs(v), "heading": heading}
 
     def _solve_optimal(self):
         return solve_brachistochrone(tuple(self.a), tuple(self.b), self.g, 100, self.mu, self.c1, self.c2)

@@ -161,6 +161,7 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._custom = False
         self._set_instance(self.system)
         self.state = np.zeros(2)
+        self._xv = (0.0, 0.0)
 
     # ------------------------------------------------------------------ instance
     def _set_instance(self, system: SlidingMass):
@@ -189,6 +190,7 @@ class SlidingMassEnv(MinimumTimeEnv):
             self._set_instance(SlidingMass(**params))
             self._custom = custom
         self.state = np.zeros(2)
+        self._xv = (0.0, 0.0)
         self.time = 0.0
         return self._obs(), self._info(False)
 
@@ -202,7 +204,8 @@ class SlidingMassEnv(MinimumTimeEnv):
         a = self._unit_action(action, 1)
         lo, hi = self.system.force_limits
         f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)
-        x, v = step_mass(self.state[0], self.state[1], f, self.dt, self._m, self._fr, self._prop, self._k)
+        x, v = step_mass(self._xv[0], self._xv[1], f, self.dt, self._m, self._fr, self._prop, self._k)
+        self._xv = (x, v)
         self.state = np.array([x, v])
         self.time += self.dt
         success = abs(x - self.distance) <= self.pos_tol and abs(v) <= self.vel_tol
@@ -211,16 +214,16 @@ class SlidingMassEnv(MinimumTimeEnv):
         return self._obs(), -self.dt, bool(success), False, self._info(success, f)
 
     def _obs(self):
-        x, v = self.state
+        x, v = self._xv
         o = [(x - self.distance) / self.L, v / self.V]
         if self.randomize:
             s = self.system
             o += [s.distance / self.L, s.mu, s.damping / 0.5]
-        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 
     def _info(self, success, force=0.0):
-        return {"time": self.time, "is_success": bool(success), "x": float(self.state[0]),
-                "xd": float(self.state[1]), "force": float(force)}
+        return {"time": self.time, "is_success": bool(success), "x": self._xv[0], "xd": self._xv[1],
+                "force": float(force)}
 
     def _solve_optimal(self):
         return solve(self.system, segments=400)

@@ -8,13 +8,14 @@ import numpy as np
 from numba import njit
 
 from ftsolver import TwoLinkArm, solve
-from ftsolver.systems import two_link_terms
+from ftsolver.systems import two_link_terms, two_link_tip
 
 from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
-_terms = njit(cache=True)(two_link_terms)  # the model's own function, compiled
+_terms = njit(cache=True)(two_link_terms)  # the model's own functions, compiled
+_tip = njit(cache=True)(two_link_tip)
 
 
 @njit(cache=True)
@@ -46,6 +47,16 @@ def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
     out = np.empty(4)
     out[0], out[1], out[2], out[3] = th, ph, thd, phd
     return out
+
+
+@njit(cache=True)
+def _tip_and_line_distance(th, ph, l1, l2, ax, ay, bx, by):
+    """Tip position and its distance to the segment a-b."""
+    x, y = _tip(th, ph, l1, l2)
+    dx, dy = bx - ax, by - ay
+    w = ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)
+    w = min(max(w, 0.0), 1.0)
+    return x, y, math.hypot(x - ax - w * dx, y - ay - w * dy)
 
 
 @njit(cache=True)
@@ -177,6 +188,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.start, self.end = np.asarray(start, float), np.asarray(end, float)
         self.path = self.arm.line(start, end, self.elbow, 400)  # validates workspace/singularity
         self.q_start, self.q_goal = self.path.nodes[0], self.path.nodes[-1]
+        self._ab = (float(self.start[0]), float(self.start[1]), float(self.end[0]), float(self.end[1]))
+        self._qg = (float(self.q_goal[0]), float(self.q_goal[1]))
+        self._tip = (self._ab[0], self._ab[1])
         self.length = float(np.linalg.norm(self.end - self.start))
         self._lo = np.ascontiguousarray(self.torque_limits[:, 0])
         self._hi = np.ascontiguousarray(self.torque_limits[:, 1])
@@ -206,6 +220,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         if custom or not (np.allclose(start, self.start) and np.allclose(end, self.end)):
             self._set_instance(start, end)
         self.state = np.concatenate([self.q_start, [0.0, 0.0]])
+        self._tip = (self._ab[0], self._ab[1])
         self.s, self.sd = 0.0, 0.0
         self.time = 0.0
         return self._obs(), self._info(False, False)
@@ -215,17 +230,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return arm_step(np.asarray(state, float), float(torques[0]), float(torques[1]), dt, self.substeps,
                         *self.arm.params)
 
-    def _line_distance(self, tip):
-        d = self.end - self.start
-        w = float(np.clip((tip - self.start) @ d / (d @ d), 0.0, 1.0))
-        return float(np.linalg.norm(tip - (self.start + w * d)))
-
     def step(self, action):
         if self.control == "torque":
             a = self._unit_action(action, 2)
             tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)
             self.state = arm_step(self.state, tau[0], tau[1], self.dt, self.substeps, *self.arm.params)
-            failed = self._line_distance(self.arm.forward_kinematics(self.state[:2])) > self.line_tol
+            failed = False
         else:
             a = self._unit_action(action, 1)
             frac = 0.5 * (a[0] + 1.0)
@@ -237,9 +247,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             self.state = np.concatenate([q[0], qs[0] * self.sd])
             tau = self._path_torques()
         self.time += self.dt
-        tip = self.arm.forward_kinematics(self.state[:2])
-        success = (not failed and float(np.linalg.norm(tip - self.end)) <= self.pos_tol
-                   and float(np.max(np.abs(self.state[2:]))) <= self.vel_tol)
+        th, ph, thd, phd = self.state
+        x, y, off = _tip_and_line_distance(th, ph, self.arm.l1, self.arm.l2, *self._ab)
+        if self.control == "torque":
+            failed = off > self.line_tol
+        self._tip = (x, y)
+        success = (not failed and math.hypot(x - self._ab[2], y - self._ab[3]) <= self.pos_tol
+                   and max(abs(thd), abs(phd)) <= self.vel_tol)
         reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
         if self.render_mode == "human":
             self.render()
@@ -252,17 +266,20 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return r[:2] * sdd + r[2:4] * self.sd**2 + r[4:]
 
     def _obs(self):
-        tip = self.arm.forward_kinematics(self.state[:2])
-        o = [*(tip - self.end) / self.length, *(self.state[:2] - self.q_goal) / math.pi, *(self.state[2:] / 20.0)]
+        th, ph, thd, phd = self.state
+        x, y = self._tip
+        L = self.length
+        o = [(x - self._ab[2]) / L, (y - self._ab[3]) / L, (th - self._qg[0]) / math.pi,
+             (ph - self._qg[1]) / math.pi, thd / 20.0, phd / 20.0]
         if self.control == "path":
             o += [self.s - 1.0, self.sd / 5.0]
         if self.randomize:
             o += [*(self.start / 2.0), *(self.end / 2.0)]
-        return np.clip(np.asarray(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 
     def _info(self, success, failed, tau=(0.0, 0.0)):
         return {"time": self.time, "is_success": bool(success), "failed": bool(failed),
-                "q": self.state[:2].copy(), "qd": self.state[2:].copy(), "torques": np.asarray(tau, float)}
+                "q": self.state[:2].copy(), "qd": self.state[2:].copy(), "torques": tau}
 
     def _solve_optimal(self):
         return solve(self.arm, self.arm.line(self.start, self.end, self.elbow, 400))

@@ -291,6 +291,11 @@ def two_link_terms(th, ph, thd, phd, m1, m2, l1, l2, g):
     return A, B, F, hP, hQ
 
 
+def two_link_tip(th, ph, l1, l2):
+    """Tip position (X, Y) of the 2R; floats, arrays, or compiled by numba alike."""
+    return l1 * np.cos(th) + l2 * np.cos(th + ph), l1 * np.sin(th) + l2 * np.sin(th + ph)
+
+
 @dataclass(frozen=True)
 class TwoLinkArm(MechanicalSystem):
     """Planar 2R arm with point masses at the link tips (Example 385, eq. 14.118-14.120).
@@ -379,10 +384,7 @@ class TwoLinkArm(MechanicalSystem):
     def forward_kinematics(self, q) -> np.ndarray:
         """End-effector (X, Y), shape (..., 2)."""
         q = np.asarray(q, float)
-        th, ph = q[..., 0], q[..., 1]
-        x = self.l1 * np.cos(th) + self.l2 * np.cos(th + ph)
-        y = self.l1 * np.sin(th) + self.l2 * np.sin(th + ph)
-        return np.stack([x, y], -1)
+        return np.stack(two_link_tip(q[..., 0], q[..., 1], self.l1, self.l2), -1)
 
     def elbow_position(self, q) -> np.ndarray:
         q = np.asarray(q, float)

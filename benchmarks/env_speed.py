@@ -1,0 +1,69 @@
+"""Steps per second of each ftgym env, side by side with Gymnasium's Pendulum-v1 and
+Acrobot-v1 in the same run (unwrapped envs, a fixed random action, resets included).
+Rounds interleave all envs so that machine noise hits them alike; the best round counts.
+
+    .venv/bin/python benchmarks/env_speed.py [--steps 20000] [--rounds 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import RESULTS, command, machine  # noqa: E402
+
+import gymnasium as gym  # noqa: E402
+
+import envs  # noqa: E402,F401
+from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+
+IDS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0", "Pendulum-v1", "Acrobot-v1"]
+
+
+def rate(env, steps):
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    a = env.action_space.sample()
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, te, tr, _ = env.step(a)
+        if te or tr:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--out", default=RESULTS)
+    args = ap.parse_args(argv)
+    made = {i: gym.make(i).unwrapped for i in IDS}
+    for e in made.values():  # warm-up (numba loads its cache)
+        rate(e, 200)
+    best = {i: 0.0 for i in IDS}
+    for _ in range(args.rounds):
+        for i, e in made.items():
+            best[i] = max(best[i], rate(e, args.steps))
+    ref = {"ftgym/SlidingMass-v0": "Pendulum-v1", "ftgym/Brachistochrone-v0": "Pendulum-v1",
+           "ftgym/TwoLinkLine-v0": "Acrobot-v1"}
+    lines = ["# Environment speed (single env, steps per second)", "", f"Command: `{command()}`", "",
+             "| env | steps/s | peer | peer steps/s | ratio | goal (>= 1) |", "|---|---|---|---|---|---|"]
+    rows = []
+    for i in IDS[:3]:
+        p = ref[i]
+        r = best[i] / best[p]
+        rows.append({"env": i, "steps_per_s": best[i], "peer": p, "peer_steps_per_s": best[p], "ratio": r})
+        lines.append(f"| {i} | {best[i]:,.0f} | {p} | {best[p]:,.0f} | {r:.2f} | {'met' if r >= 1 else 'missed'} |")
+        print(lines[-1], flush=True)
+    lines += ["", "Vector envs (1, 64, 1024) are not implemented yet: no numbers."]
+    os.makedirs(args.out, exist_ok=True)
+    write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
+    write_text_atomic(os.path.join(args.out, "env_speed.md"), "\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
