@@ -86,7 +86,7 @@ class OraclePolicy:
     :param env: the environment (wrapped or not) that this policy drives.
     """
 
-    def __init__(self, env, gain: float = 60.0):
+    def __init__(self, env, gain: float = 40.0):
         self.env = env
         self.gain = gain
         self._key = None
@@ -153,37 +153,50 @@ class OraclePolicy:
 
         if u.control == "path":
             y = np.array([u.s, u.sd])
-        else:  # project the arm's state onto the line
-            tip = u.arm.forward_kinematics(u.state[:2])
-            d = u.end - u.start
-            J = u.arm.jacobian(u.state[:2])
-            y = np.array([(tip - u.start) @ d / (d @ d), (J @ u.state[2:]) @ d / (d @ d)])
-        lo_s, hi_s = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
-        b = max(-lo_s, 1e-9)
-        near_end = y[1] <= 2 * u.dt * b and 1.0 - y[0] < 0.05
-        if near_end and u.control == "torque":
-            lim = u.torque_limits
+            lo_s, hi_s = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
+            if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
+                a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
+                                    [0.0, 0.0])[0])
+            else:
+                a = _land_on_curve(sim, y, curve, 1.0)
+            return [a]
+        # torque mode: the same landing, predicted with the arm's own integrator under
+        # computed torque (the path acceleration chosen by ``a`` plus PD onto the line,
+        # clipped to the limits), so that the prediction knows about the clipping.
+        d = u.end - u.start
+        lim = u.torque_limits
+
+        def project(state):
+            tip = u.arm.forward_kinematics(state[:2])
+            J = u.arm.jacobian(state[:2])
+            return np.array([(tip - u.start) @ d / (d @ d), (J @ state[2:]) @ d / (d @ d)])
+
+        def torques(state, a):
+            # on a bang (a = +-1) the feedforward alone sits on the bounds; PD would only
+            # eat into the braking or accelerating torque
+            s_, sd_ = project(state)
+            s_ = min(max(s_, 0.0), 1.0)
+            lo_s, hi_s = _sdd_interval(u._tab, s_, sd_, u._lo, u._hi)
+            sdd = lo_s + 0.5 * (a + 1.0) * (hi_s - lo_s)
+            r = _interp(u._tab, s_)
+            q_ref, qs_ref, _ = u.arm.line_geometry(u.start, u.end, [s_], u.elbow)
+            e = q_ref[0] - state[:2]
+            ed = qs_ref[0] * sd_ - state[2:]
+            tau = r[:2] * sdd + r[2:4] * sd_**2 + r[4:]
+            if abs(a) < 1.0:
+                tau = tau + u.arm.mass_matrix(state[:2]) @ (self.gain**2 * e + 2 * self.gain * ed)
+            return np.clip(tau, lim[:, 0], lim[:, 1])
+
+        state = u.state.copy()
+        y = project(state)
+        lo_s, _ = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
+        if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
             sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
             target = np.concatenate([u.q_goal, [0.0, 0.0]])
-            return _deadbeat(sim_q, u.state.copy(), target, np.array([1e-3, 1e-3, 0.05, 0.05]), np.zeros(4))
-        if near_end:
-            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
-                                [0.0, 0.0])[0])
-        else:
-            a = _land_on_curve(sim, y, curve, 1.0)
-        if u.control == "path":
-            return [a]
-        # computed torque: the chosen path acceleration plus PD onto the line
-        s = min(max(y[0], 0.0), 1.0)
-        sdd = lo_s + 0.5 * (a + 1.0) * (hi_s - lo_s)
-        r = _interp(u._tab, s)
-        tau_ff = r[:2] * sdd + r[2:4] * y[1] ** 2 + r[4:]
-        q_ref, qs_ref, _ = u.arm.line_geometry(u.start, u.end, [s], u.elbow)
-        e = q_ref[0] - u.state[:2]
-        ed = qs_ref[0] * y[1] - u.state[2:]
-        M = u.arm.mass_matrix(u.state[:2])
-        tau = tau_ff + M @ (self.gain**2 * e + 2 * self.gain * ed)
-        return u.force_to_action(tau, u.torque_limits)
+            return _deadbeat(sim_q, state, target, np.array([1e-3, 1e-3, 0.05, 0.05]), np.zeros(4))
+        sim_t = lambda y_, a_: project(u.simulate(state, torques(state, a_), u.dt))
+        a = _land_on_curve(sim_t, y, curve, 1.0)
+        return u.force_to_action(torques(state, a), lim)
 
     # ---- the bead: pursuit of the optimal path one step ahead
     def _bead(self, u):
