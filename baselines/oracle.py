@@ -30,16 +30,20 @@ def _land_on_curve(sim, y, curve, goal):
     return -1.0
 
 
-def _deadbeat(sim, y, target, scale, a0, iterations=4):
-    """Actions for two steps that bring the state to ``target`` two steps later
-    (projected Gauss-Newton on the env's own integrator); returns the first step's.
-    ``a0`` holds both steps' actions, flattened (as many as tracked states)."""
+def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4):
+    """Actions for ``steps`` steps that bring the state to ``target`` at their end
+    (projected Gauss-Newton on the env's own integrator, least squares when there are
+    more unknowns than states); returns the first step's.  ``a0`` holds all steps'
+    actions, flattened."""
     target = np.asarray(target, float)
     a = np.array(a0, float)
-    n = a.size // 2
+    n = a.size // steps
 
     def F(av):
-        return (sim(sim(y, av[:n]), av[n:]) - target) / scale
+        yy = y
+        for k in range(steps):
+            yy = sim(yy, av[k * n:(k + 1) * n])
+        return (yy - target) / scale
 
     for _ in range(iterations):
         r = F(a)
@@ -76,9 +80,9 @@ class OraclePolicy:
     push below the curve, full braking above it): the optimal bang-bang, with its
     switch found from the state rather than from the clock.  In the last two steps a
     two-step deadbeat brings the system to rest at the goal.  In the arm's torque mode
-    the chosen path acceleration becomes torques by computed-torque with a PD term
-    that keeps the tip on the line (clipped to the limits); the brachistochrone bead
-    steers towards the optimal path's point one step ahead.
+    it plays the optimal torques averaged over each step, with a terminal deadbeat
+    over the last three steps (six torques for the four joint states); the
+    brachistochrone bead steers towards the optimal path's point one step ahead.
 
     It reads the env's physical state and parameters (``env.unwrapped``), so it drives
     that one env; ``predict`` has SB3's signature.
@@ -86,9 +90,8 @@ class OraclePolicy:
     :param env: the environment (wrapped or not) that this policy drives.
     """
 
-    def __init__(self, env, gain: float = 40.0):
+    def __init__(self, env):
         self.env = env
-        self.gain = gain
         self._key = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
@@ -134,7 +137,7 @@ class OraclePolicy:
 
     # ---- the arm: p = s on the line
     def _arm(self, u):
-        from envs.two_link import _interp, _sdd_interval, path_step
+        from envs.two_link import _sdd_interval, path_step
 
         def make(ref):
             s = ref.path.s
@@ -160,43 +163,22 @@ class OraclePolicy:
             else:
                 a = _land_on_curve(sim, y, curve, 1.0)
             return [a]
-        # torque mode: the same landing, predicted with the arm's own integrator under
-        # computed torque (the path acceleration chosen by ``a`` plus PD onto the line,
-        # clipped to the limits), so that the prediction knows about the clipping.
-        d = u.end - u.start
+        # Torque mode: the optimal torques averaged over the step (admissible: the box
+        # of limits is convex; the same impulse as the bang-bang within the step), and
+        # in the last two steps the deadbeat onto the goal at rest.  The env integrates
+        # the solver's own model, so the feedforward alone stays on the optimum to
+        # O(dt^2); the terminal feedback removes what is left.
+        ref = u.optimal()
         lim = u.torque_limits
-
-        def project(state):
-            tip = u.arm.forward_kinematics(state[:2])
-            J = u.arm.jacobian(state[:2])
-            return np.array([(tip - u.start) @ d / (d @ d), (J @ state[2:]) @ d / (d @ d)])
-
-        def torques(state, a):
-            # on a bang (a = +-1) the feedforward alone sits on the bounds; PD would only
-            # eat into the braking or accelerating torque
-            s_, sd_ = project(state)
-            s_ = min(max(s_, 0.0), 1.0)
-            lo_s, hi_s = _sdd_interval(u._tab, s_, sd_, u._lo, u._hi)
-            sdd = lo_s + 0.5 * (a + 1.0) * (hi_s - lo_s)
-            r = _interp(u._tab, s_)
-            q_ref, qs_ref, _ = u.arm.line_geometry(u.start, u.end, [s_], u.elbow)
-            e = q_ref[0] - state[:2]
-            ed = qs_ref[0] * sd_ - state[2:]
-            tau = r[:2] * sdd + r[2:4] * sd_**2 + r[4:]
-            if abs(a) < 1.0:
-                tau = tau + u.arm.mass_matrix(state[:2]) @ (self.gain**2 * e + 2 * self.gain * ed)
-            return np.clip(tau, lim[:, 0], lim[:, 1])
-
-        state = u.state.copy()
-        y = project(state)
-        lo_s, _ = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
-        if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
+        H = 3  # terminal horizon: 6 torques for 4 joint states
+        ff = [u.force_to_action(ref.control(u.time + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
+              for k in range(H)]
+        if u.time > ref.t_f - H * u.dt:
             sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
             target = np.concatenate([u.q_goal, [0.0, 0.0]])
-            return _deadbeat(sim_q, state, target, np.array([1e-3, 1e-3, 0.05, 0.05]), np.zeros(4))
-        sim_t = lambda y_, a_: project(u.simulate(state, torques(state, a_), u.dt))
-        a = _land_on_curve(sim_t, y, curve, 1.0)
-        return u.force_to_action(torques(state, a), lim)
+            return _deadbeat(sim_q, u.state.copy(), target, np.array([1e-3, 1e-3, 0.05, 0.05]),
+                             np.concatenate(ff), steps=H)
+        return ff[0]
 
     # ---- the bead: pursuit of the optimal path one step ahead
     def _bead(self, u):

@@ -199,6 +199,8 @@ def play(env, policy, seed=0):
         ("ftgym/SlidingMass-v0", {}),
         ("ftgym/SlidingMass-v0", {"mu": 0.3}),
         ("ftgym/SlidingMass-v0", {"mu": 0.2, "damping": 0.3, "stiffness": 0.5, "force_limits": (-8.0, 10.0)}),
+        ("ftgym/TwoLinkLine-v0", {}),
+        ("ftgym/TwoLinkLine-v0", {"start": (1.9, 0.0), "end": (0.5, 0.0), "elbow": "down"}),
         ("ftgym/TwoLinkLine-v0", {"control": "path"}),
         ("ftgym/TwoLinkLine-v0", {"control": "path", "start": (1.9, 0.0), "end": (0.5, 0.0)}),
         ("ftgym/Brachistochrone-v0", {}),
@@ -214,7 +216,8 @@ def test_oracle_replay_reaches_the_goal_near_the_optimal_time(env_id, kw):
     assert info["time"] >= 0.99 * t_opt  # the tolerance set saves less than 1 %
 
 
-@pytest.mark.parametrize("env_id,kw", [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
+@pytest.mark.parametrize("env_id,kw", [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {}),
+                                       ("ftgym/TwoLinkLine-v0", {"control": "path"}),
                                        ("ftgym/Brachistochrone-v0", {})])
 def test_oracle_replay_on_randomized_instances(env_id, kw):
     env = gym.make(env_id, randomize=True, **kw)
