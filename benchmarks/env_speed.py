@@ -1,6 +1,8 @@
 """Steps per second of each ftgym env, side by side with Gymnasium's Pendulum-v1 and
-Acrobot-v1 in the same run (unwrapped envs, a fixed random action, resets included).
-Rounds interleave all envs so that machine noise hits them alike; the best round counts.
+Acrobot-v1 in the same run (unwrapped envs, a fixed random action, resets included),
+and of the native vector envs at 1, 64 and 1024 sub-envs (env-steps per second, and
+that rate per env over the single env's).  Rounds interleave all envs so that machine
+noise hits them alike; the best round counts.
 
     .venv/bin/python benchmarks/env_speed.py [--steps 20000] [--rounds 5]
 """
@@ -16,6 +18,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
 
 import envs  # noqa: E402,F401
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
@@ -33,6 +36,16 @@ def rate(env, steps):
         if te or tr:
             env.reset()
     return steps / (time.perf_counter() - t0)
+
+
+def vec_rate(venv, steps):
+    venv.reset(seed=0)
+    a = np.stack([venv.single_action_space.sample() for _ in range(venv.num_envs)])
+    n = max(1, steps // venv.num_envs)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        venv.step(a)
+    return n * venv.num_envs / (time.perf_counter() - t0)
 
 
 def main(argv=None):
@@ -59,7 +72,24 @@ def main(argv=None):
         rows.append({"env": i, "steps_per_s": best[i], "peer": p, "peer_steps_per_s": best[p], "ratio": r})
         lines.append(f"| {i} | {best[i]:,.0f} | {p} | {best[p]:,.0f} | {r:.2f} | {'met' if r >= 1 else 'missed'} |")
         print(lines[-1], flush=True)
-    lines += ["", "Vector envs (1, 64, 1024) are not implemented yet: no numbers."]
+    vec = {(i, n): gym.make_vec(i, num_envs=n, vectorization_mode="vector_entry_point")
+           for i in IDS[:3] for n in (1, 64, 1024)}
+    for v in vec.values():
+        vec_rate(v, 2000)
+    vbest = {k: 0.0 for k in vec}
+    for _ in range(args.rounds):
+        for k, v in vec.items():
+            vbest[k] = max(vbest[k], vec_rate(v, 4 * args.steps))
+    lines += ["", "Native vector envs (`gym.make_vec(..., vectorization_mode=\"vector_entry_point\")`), env-steps per second; "
+              "'x single' is the rate per env over the single env's (goal at 1024: >= 20).", "",
+              "| env | 1 | 64 | 1024 | x single at 1024 | goal |", "|---|---|---|---|---|---|"]
+    for i in IDS[:3]:
+        r = vbest[i, 1024] / best[i]
+        rows.append({"env": i, "vector_steps_per_s": {str(n): vbest[i, n] for n in (1, 64, 1024)},
+                     "speedup_1024": r})
+        lines.append(f"| {i} | {vbest[i, 1]:,.0f} | {vbest[i, 64]:,.0f} | {vbest[i, 1024]:,.0f} | {r:.1f} | "
+                     f"{'met' if r >= 20 else 'missed'} |")
+        print(lines[-1], flush=True)
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
     write_text_atomic(os.path.join(args.out, "env_speed.md"), "\n".join(lines) + "\n")

@@ -6,7 +6,9 @@ Importing this package registers:
 * ``ftgym/TwoLinkLine-v0``   (:class:`envs.two_link.TwoLinkLineEnv`)
 * ``ftgym/Brachistochrone-v0`` (:class:`envs.brachistochrone.BrachistochroneEnv`)
 
-``gym.make("envs:ftgym/SlidingMass-v0")`` imports and registers in one go.  Every env
+``gym.make("envs:ftgym/SlidingMass-v0")`` imports and registers in one go;
+``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` gives the
+native batched version (:mod:`envs.vector`), ``envs.vector.SB3VecEnv`` adapts it to SB3.  Every env
 knows its optimum: ``env.unwrapped.optimal()`` (ftsolver).
 """
 
@@ -15,13 +17,13 @@ from gymnasium.envs.registration import register, registry
 ENV_IDS = ("ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0")
 
 _SPECS = {
-    "ftgym/SlidingMass-v0": ("envs.sliding_mass:SlidingMassEnv", 500),
-    "ftgym/TwoLinkLine-v0": ("envs.two_link:TwoLinkLineEnv", 400),
-    "ftgym/Brachistochrone-v0": ("envs.brachistochrone:BrachistochroneEnv", 300),
+    "ftgym/SlidingMass-v0": ("envs.sliding_mass:SlidingMassEnv", "envs.vector:SlidingMassVectorEnv", 500),
+    "ftgym/TwoLinkLine-v0": ("envs.two_link:TwoLinkLineEnv", "envs.vector:TwoLinkLineVectorEnv", 400),
+    "ftgym/Brachistochrone-v0": ("envs.brachistochrone:BrachistochroneEnv", "envs.vector:BrachistochroneVectorEnv", 300),
 }
 
-for _id, (_entry, _steps) in _SPECS.items():
+for _id, (_entry, _vec, _steps) in _SPECS.items():
     if _id not in registry:
-        register(id=_id, entry_point=_entry, max_episode_steps=_steps)
+        register(id=_id, entry_point=_entry, vector_entry_point=_vec, max_episode_steps=_steps)
 
 __all__ = ["ENV_IDS"]

@@ -194,16 +194,23 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.length = float(np.linalg.norm(self.end - self.start))
         self._lo = np.ascontiguousarray(self.torque_limits[:, 0])
         self._hi = np.ascontiguousarray(self.torque_limits[:, 1])
-        if True:  # the path's TOPP coefficients (path mode, and the oracle in torque mode)
+        self._tab_cache = None
+        self._optimal = None
+
+    @property
+    def _tab(self) -> np.ndarray:
+        """The path's TOPP coefficients at 4001 points: ``torque_k = a_k sdd + b_k sd^2 +
+        c_k``, columns (a0, a1, b0, b1, c0, c1); from the model's mass matrix and bias
+        forces on the exact line geometry.  Built on first use (path mode, oracle)."""
+        if self._tab_cache is None:
             s = np.linspace(0.0, 1.0, 4001)
             q, qs, qss = self.arm.line_geometry(self.start, self.end, s, self.elbow)
             M = self.arm.mass_matrix(q)
             a = np.einsum("nij,nj->ni", M, qs)
             c = self.arm.bias_forces(q, np.zeros_like(q))
             b = np.einsum("nij,nj->ni", M, qss) + self.arm.bias_forces(q, qs) - c
-            self._tab = np.ascontiguousarray(np.concatenate([a, b, c], 1))
-            self._geom = (s, q, qs)
-        self._optimal = None
+            self._tab_cache = np.ascontiguousarray(np.concatenate([a, b, c], 1))
+        return self._tab_cache
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)

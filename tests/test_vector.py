@@ -1,0 +1,71 @@
+"""Native vector envs: identical to the single envs, autoreset, and the SB3 adapter."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs
+from envs.vector import SB3VecEnv
+
+
+@pytest.mark.parametrize("env_id", envs.ENV_IDS)
+@pytest.mark.parametrize("kw", [{}, {"randomize": True}])
+def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
+    n = 4
+    ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=40, **kw)
+    se = [gym.make(env_id, max_episode_steps=40, **kw) for _ in range(n)]
+    obs, _ = ve.reset(seed=7)
+    np.testing.assert_array_equal(obs, np.stack([e.reset(seed=7 + i)[0] for i, e in enumerate(se)]))
+    rng = np.random.default_rng(1)
+    pending = [False] * n
+    episodes = 0
+    for _ in range(150):
+        a = rng.uniform(-1, 1, (n,) + ve.single_action_space.shape).astype(np.float32)
+        if env_id == "ftgym/Brachistochrone-v0":
+            a = np.clip(a - 0.6, -1, 1)  # steer mostly downhill so that episodes end both ways
+        obs, rew, term, trunc, info = ve.step(a)
+        for i, e in enumerate(se):
+            if pending[i]:  # NEXT_STEP autoreset: this step only resets
+                np.testing.assert_array_equal(obs[i], e.reset()[0])
+                assert rew[i] == 0 and not term[i] and not trunc[i]
+                pending[i] = False
+                continue
+            o, r, te, tr, inf = e.step(a[i])
+            np.testing.assert_allclose(obs[i], o, rtol=0, atol=1e-6)
+            assert r == pytest.approx(rew[i], abs=1e-12)
+            assert (te, tr) == (bool(term[i]), bool(trunc[i]))
+            assert inf["is_success"] == bool(info["is_success"][i])
+            if te or tr:
+                pending[i] = True
+                episodes += 1
+    assert episodes > 0
+
+
+def test_vector_env_rejects_bad_input():
+    ve = gym.make_vec("ftgym/SlidingMass-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    ve.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        ve.step(np.array([[np.nan], [0.0]]))
+    with pytest.raises(ValueError, match='control="torque"'):
+        gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point", control="path")
+
+
+def test_sb3_adapter_trains_ppo_for_a_few_steps():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecEnv
+
+    venv = SB3VecEnv(gym.make_vec("ftgym/SlidingMass-v0", num_envs=8, vectorization_mode="vector_entry_point",
+                                  max_episode_steps=20))
+    assert isinstance(venv, VecEnv)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(256)
+    obs = venv.reset()
+    seen_terminal = False
+    for _ in range(25):
+        obs, rew, done, infos = venv.step(model.predict(obs)[0])
+        for d, inf in zip(done, infos):
+            if d:
+                assert "terminal_observation" in inf and "TimeLimit.truncated" in inf
+                seen_terminal = True
+    assert seen_terminal
