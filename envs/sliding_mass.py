@@ -127,7 +127,9 @@ class SlidingMassEnv(MinimumTimeEnv):
 
     ## Arguments
     ``mass, force_limits, distance, mu, damping, stiffness, g`` (see
-    ``ftsolver.SlidingMass``), ``dt`` (0.02 s: 100 steps for the default optimum of
+    ``ftsolver.SlidingMass``), ``physics`` (``"analytic"``: exact stepping with
+    stick-slip events, default; ``"pymunk"``: a box on a rough floor in the pymunk
+    engine, the independent check, see ``envs.pymunk_backend``), ``dt`` (0.02 s: 100 steps for the default optimum of
     2 s), ``randomize`` / ``task_distribution`` (ranges sampled per ``reset``; default
     ranges ``RANDOM_RANGES``), ``pos_tol``, ``vel_tol``, ``render_mode``.
 
@@ -143,8 +145,12 @@ class SlidingMassEnv(MinimumTimeEnv):
 
     def __init__(self, mass=1.0, force_limits=(-10.0, 10.0), distance=10.0, mu=0.0, damping=0.0,
                  stiffness=0.0, g=9.81, dt=0.02, randomize=False, task_distribution=None,
-                 pos_tol=None, vel_tol=None, max_time=10.0, render_mode=None):
+                 pos_tol=None, vel_tol=None, max_time=10.0, physics="analytic", render_mode=None):
         super().__init__(dt, max_time, render_mode)
+        if physics not in ("analytic", "pymunk"):
+            raise ValueError(f'physics={physics!r}: use "analytic" (exact) or "pymunk" (independent engine).')
+        self.physics = physics
+        self._pm = None
         self._base = dict(mass=mass, force_limits=tuple(force_limits), distance=distance, mu=mu,
                           damping=damping, stiffness=stiffness, g=g)
         self.system = SlidingMass(**self._base)  # validates the parameters
@@ -192,6 +198,10 @@ class SlidingMassEnv(MinimumTimeEnv):
         self.state = np.zeros(2)
         self._xv = (0.0, 0.0)
         self.time = 0.0
+        if self.physics == "pymunk":
+            from .pymunk_backend import PymunkMass
+
+            self._pm = PymunkMass(self.system)
         return self._obs(), self._info(False)
 
     # ------------------------------------------------------------------ dynamics
@@ -204,7 +214,10 @@ class SlidingMassEnv(MinimumTimeEnv):
         a = self._unit_action(action, 1)
         lo, hi = self.system.force_limits
         f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)
-        x, v = step_mass(self._xv[0], self._xv[1], f, self.dt, self._m, self._fr, self._prop, self._k)
+        if self._pm is not None:
+            x, v = map(float, self._pm.step(f, self.dt))
+        else:
+            x, v = step_mass(self._xv[0], self._xv[1], f, self.dt, self._m, self._fr, self._prop, self._k)
         self._xv = (x, v)
         self.state = np.array([x, v])
         self.time += self.dt

@@ -151,7 +151,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     ## Arguments
     ``start, end, elbow, torque_limits, m1, m2, l1, l2, g, control, dt`` (0.005 s: 87
     steps for the default optimum), ``substeps`` (RK4 sub-steps per step, 4),
-    ``line_tol`` (0.05 m), ``randomize`` / ``task_distribution`` (ranges of the line
+    ``line_tol`` (0.05 m), ``physics`` (``"analytic"``, default, or ``"pymunk"``: two
+    bodies with pivot joints in the pymunk engine, torque control only), ``randomize`` / ``task_distribution`` (ranges of the line
     height ``y`` and the end abscissae ``x_start``, ``x_end``), ``render_mode``.
 
     ## Version History
@@ -161,8 +162,14 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def __init__(self, start=(1.0, 1.5), end=(-1.0, 1.5), elbow="up", torque_limits=((-100.0, 100.0), (-100.0, 100.0)),
                  m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
                  line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None,
-                 max_time=2.0, render_mode=None):
+                 max_time=2.0, physics="analytic", render_mode=None):
         super().__init__(dt, max_time, render_mode)
+        if physics not in ("analytic", "pymunk"):
+            raise ValueError(f'physics={physics!r}: use "analytic" (RK4) or "pymunk" (independent engine).')
+        if physics == "pymunk" and control != "torque":
+            raise ValueError('physics="pymunk" simulates joint torques: use control="torque".')
+        self.physics = physics
+        self._pm = None
         if control not in ("torque", "path"):
             raise ValueError(f'control={control!r}: use "torque" or "path".')
         if int(substeps) < 1:
@@ -229,6 +236,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.state = np.concatenate([self.q_start, [0.0, 0.0]])
         self._tip = (self._ab[0], self._ab[1])
         self.s, self.sd = 0.0, 0.0
+        if self.physics == "pymunk":
+            from .pymunk_backend import PymunkArm
+
+            self._pm = PymunkArm(self.arm, self.q_start)
         self.time = 0.0
         return self._obs(), self._info(False, False)
 
@@ -241,7 +252,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         if self.control == "torque":
             a = self._unit_action(action, 2)
             tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)
-            self.state = arm_step(self.state, tau[0], tau[1], self.dt, self.substeps, *self.arm.params)
+            if self._pm is not None:
+                self.state = self._pm.step(tau, self.dt)
+            else:
+                self.state = arm_step(self.state, tau[0], tau[1], self.dt, self.substeps, *self.arm.params)
             failed = False
         else:
             a = self._unit_action(action, 1)

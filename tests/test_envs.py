@@ -278,3 +278,104 @@ def test_bad_env_arguments():
         gym.make("ftgym/Brachistochrone-v0", b=(1.0, 2.0))
     with pytest.raises(ValueError, match="unknown parameter 'color'"):
         gym.make("ftgym/SlidingMass-v0", task_distribution={"color": (0, 1)})
+
+
+# ---------------------------------------------------------------- pymunk: independent physics
+@pytest.mark.parametrize("kw", [{}, {"mu": 0.3}, {"mu": 0.2, "damping": 0.4, "stiffness": 0.8}])
+def test_pymunk_mass_agrees_with_the_analytic_physics(kw):
+    """Same open-loop force sequence; pymunk's contact friction vs the exact stepping:
+    within 1e-3 of the travelled distance (measured: 6e-5 without friction, 4e-4 with)."""
+    a = gym.make("ftgym/SlidingMass-v0", **kw).unwrapped
+    b = gym.make("ftgym/SlidingMass-v0", physics="pymunk", **kw).unwrapped
+    a.reset(seed=0)
+    b.reset(seed=0)
+    for f in [10.0] * 50 + [-10.0] * 50 + [3.0] * 20:
+        act = a.force_to_action([f], a.torque_limits)
+        a.step(act)
+        b.step(act)
+    scale = 10.0
+    assert abs(a.state[0] - b.state[0]) < 1e-3 * scale
+    assert abs(a.state[1] - b.state[1]) < 1e-3 * math.sqrt(scale * 10.0)
+
+
+def test_pymunk_arm_agrees_with_the_analytic_physics():
+    a = gym.make("ftgym/TwoLinkLine-v0", line_tol=10.0).unwrapped
+    b = gym.make("ftgym/TwoLinkLine-v0", line_tol=10.0, physics="pymunk").unwrapped
+    a.reset(seed=0)
+    b.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(80):  # 0.4 s of random torques
+        act = rng.uniform(-1, 1, 2)
+        a.step(act)
+        b.step(act)
+        assert np.max(np.abs(a.state - b.state)) < 2e-3  # rad, rad/s (measured 7e-4)
+
+
+def test_oracle_in_the_pymunk_arm_still_reaches_the_goal():
+    env = gym.make("ftgym/TwoLinkLine-v0", physics="pymunk")
+    info = play(env, OraclePolicy(env))
+    assert info["is_success"]
+    assert info["time"] <= 1.05 * env.unwrapped.optimal().t_f + 4 * env.unwrapped.dt
+
+
+def test_pymunk_bead_on_the_optimal_curve_arrives_at_t_f():
+    """A frictionless ball (radius 1 mm) released on static segments along the solver's
+    optimal path reaches x_B within 0.5 % of t_f (measured 0.18 %: pymunk loses a little
+    speed at every corner), and beats the straight chute."""
+    import pymunk
+    from ftsolver.brachistochrone import solve_brachistochrone
+
+    def ride(x, y, r=1e-3, dt=1e-5):
+        sp = pymunk.Space()
+        sp.gravity = (0.0, -10.0)
+        sp.collision_slop = 1e-5  # the default 0.1 would be 10 cm here
+        for i in range(len(x) - 1):
+            seg = pymunk.Segment(sp.static_body, (x[i], y[i]), (x[i + 1], y[i + 1]), 0.0)
+            seg.friction = seg.elasticity = 0.0
+            sp.add(seg)
+        d = np.array([x[1] - x[0], y[1] - y[0]])
+        n = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+        n = n if n[1] > 0 else -n
+        body = pymunk.Body(1e-3, pymunk.moment_for_circle(1e-3, 0, r))
+        body.position = tuple(np.array([x[0], y[0]]) + r * n)
+        c = pymunk.Circle(body, r)
+        c.friction = c.elasticity = 0.0
+        sp.add(body, c)
+        t = 0.0
+        while body.position.x < x[-1] and t < 3.0:
+            sp.step(dt)
+            t += dt
+        return t
+
+    res = solve_brachistochrone(end=(1.0, 0.0), segments=100)
+    t = ride(res.x, res.y)
+    assert abs(t - res.t_f) / res.t_f < 5e-3
+    straight = ride(np.linspace(0, 1, 11), np.linspace(1, 0, 11))
+    assert straight > t
+
+
+@pytest.mark.parametrize("env_id,kw", [("ftgym/SlidingMass-v0", {"physics": "pymunk"}),
+                                       ("ftgym/TwoLinkLine-v0", {"physics": "pymunk"})])
+def test_pymunk_backends_pass_the_checker(env_id, kw):
+    from gymnasium.utils.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(env_id, **kw).unwrapped)
+
+
+def test_record_video(tmp_path):
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("ftgym/SlidingMass-v0", render_mode="rgb_array"), str(tmp_path),
+                      episode_trigger=lambda ep: True, disable_logger=True)
+    pol = OraclePolicy(env)
+    obs, _ = env.reset(seed=0)
+    for _ in range(200):
+        obs, r, te, tr, _ = env.step(pol.predict(obs)[0])
+        if te or tr:
+            break
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert videos and videos[0].stat().st_size > 1000
