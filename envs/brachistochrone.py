@@ -97,6 +97,12 @@ class BrachistochroneEnv(MinimumTimeEnv):
     (0.01 s: 58 steps for the default optimum), ``pos_tol``, ``randomize`` /
     ``task_distribution`` (ranges of ``bx``, ``by``), ``render_mode``.
 
+    >>> import gymnasium as gym, envs
+    >>> env = gym.make("ftgym/Brachistochrone-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> round(env.unwrapped.optimal().t_f, 3)
+    0.577
+
     ## Version History
     * v0: initial version.
     """

@@ -155,6 +155,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     bodies with pivot joints in the pymunk engine, torque control only), ``randomize`` / ``task_distribution`` (ranges of the line
     height ``y`` and the end abscissae ``x_start``, ``x_end``), ``render_mode``.
 
+    >>> import gymnasium as gym, envs
+    >>> env = gym.make("ftgym/TwoLinkLine-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> round(env.unwrapped.optimal().t_f, 3)
+    0.437
+
     ## Version History
     * v0: initial version.
     """

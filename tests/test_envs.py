@@ -368,7 +368,7 @@ def test_record_video(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(gym.make("ftgym/SlidingMass-v0", render_mode="rgb_array"), str(tmp_path),
+    env = RecordVideo(gym.make("ftgym/SlidingMass-v0", render_mode="rgb_array"), str(tmp_path / "videos"),
                       episode_trigger=lambda ep: True, disable_logger=True)
     pol = OraclePolicy(env)
     obs, _ = env.reset(seed=0)
@@ -377,5 +377,18 @@ def test_record_video(tmp_path):
         if te or tr:
             break
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list((tmp_path / "videos").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import envs.brachistochrone
+    import envs.sliding_mass
+    import envs.two_link
+    import ftsolver
+
+    for mod in (ftsolver, envs.sliding_mass, envs.two_link, envs.brachistochrone):
+        failed, attempted = doctest.testmod(mod, verbose=False)
+        assert failed == 0 and attempted > 0, mod.__name__
