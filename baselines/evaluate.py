@@ -1,0 +1,132 @@
+"""Play a policy against the optimum: per-episode time / t_opt, and the figures."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+
+import envs  # noqa: F401  (registers the ids)
+
+
+def _final_errors(u) -> dict:
+    name = type(u).__name__
+    if name == "SlidingMassEnv":
+        return {"position_error": float(u.state[0] - u.distance), "velocity_error": float(u.state[1])}
+    if name == "TwoLinkLineEnv":
+        tip = u.arm.forward_kinematics(u.state[:2])
+        return {"position_error": float(np.linalg.norm(tip - u.end)),
+                "velocity_error": float(np.max(np.abs(u.state[2:])))}
+    return {"position_error": float(math.hypot(u._xyv[0] - u.b[0], u._xyv[1] - u.b[1])),
+            "velocity_error": float(abs(u._xyv[2]))}
+
+
+def run_episode(env, policy, seed=None, record=False) -> dict:
+    """One episode; returns time, t_opt, ratio, is_success, final errors (and traces)."""
+    obs, _ = env.reset(seed=seed)
+    u = env.unwrapped
+    t_opt = float(u.optimal().t_f)
+    trace = {"t": [0.0], "state": [np.array(u.state, float).copy()], "control": []}
+    info = {"time": 0.0, "is_success": False}
+    while True:
+        a, _ = policy.predict(obs, deterministic=True)
+        a = np.asarray(a, float).reshape(-1)
+        obs, r, te, tr, info = env.step(a)
+        if record:
+            trace["control"].append(u.action_to_force(np.clip(a, -1, 1), u.torque_limits))
+            trace["t"].append(info["time"])
+            trace["state"].append(np.array(u.state, float).copy())
+        if te or tr:
+            break
+    out = {"time": float(info["time"]), "t_opt": t_opt,
+           "ratio": float(info["time"]) / t_opt if info["is_success"] else None,
+           "is_success": bool(info["is_success"]), **_final_errors(u)}
+    if record:
+        out["trace"] = trace
+    return out
+
+
+def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
+             record_first=True) -> dict:
+    """``episodes`` on the default instance and ``randomized`` seeded random instances."""
+    base = {k: v for k, v in env_kwargs.items() if k not in ("randomize", "task_distribution")}
+    env = gym.make(env_id, **base)
+    pol = policy_factory(env)
+    res = [run_episode(env, pol, seed=i, record=record_first and i == 0) | {"instance": "default", "seed": i}
+           for i in range(episodes)]
+    if randomized:
+        renv = gym.make(env_id, **{**base, "randomize": True})
+        rpol = policy_factory(renv)
+        res += [run_episode(renv, rpol, seed=1000 + i) | {"instance": "random", "seed": 1000 + i}
+                for i in range(randomized)]
+    return {"episodes": res, "summary": summarize(res), "default_env": env}
+
+
+def summarize(episodes) -> dict:
+    out = {}
+    for kind in ("default", "random"):
+        eps = [e for e in episodes if e["instance"] == kind]
+        if not eps:
+            continue
+        ratios = [e["ratio"] for e in eps if e["ratio"] is not None]
+        out[kind] = {"episodes": len(eps), "success_rate": sum(e["is_success"] for e in eps) / len(eps),
+                     "mean_ratio": float(np.mean(ratios)) if ratios else None,
+                     "worst_ratio": float(np.max(ratios)) if ratios else None}
+    return out
+
+
+def plot_episode(env, episode: dict, path: str, title: str = "") -> None:
+    """The policy's control over the optimal bang-bang, the motion, the phase plane."""
+    from ftsolver.plotting import _plt, save_figure
+
+    plt = _plt()
+    u = env.unwrapped
+    ref = u.optimal()
+    tr = episode["trace"]
+    t = np.asarray(tr["t"])
+    X = np.asarray(tr["state"])
+    U = np.asarray(tr["control"])
+    tt = np.linspace(0, ref.t_f, 400)
+    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    if hasattr(ref, "control"):
+        ref_u = ref.control(tt)
+        qr, qdr = ref.state(tt)
+    else:  # the bead: heading, path, speed
+        ref_u = ref.heading_at(tt)[:, None]
+        s = ref.state(tt)
+        qr, qdr = s[:, :2], s[:, 2:]
+    for k in range(U.shape[1]):
+        ax[0].step(t[1:], U[:, k], where="pre", label=f"policy {k}")
+        ax[0].plot(tt, ref_u[:, k], "--", label=f"optimal {k}")
+    ax[0].set(xlabel="t [s]", ylabel="force / torque / heading", title="control")
+    ax[0].legend(fontsize=7)
+    n = qr.shape[1]
+    for k in range(n):
+        ax[1].plot(t, X[:, k], label=f"policy q{k}")
+        ax[1].plot(tt, qr[:, k], "--", label=f"optimal q{k}")
+    ax[1].set(xlabel="t [s]", title="motion")
+    ax[1].legend(fontsize=7)
+    if X.shape[1] >= 2 * n:
+        for k in range(n):
+            ax[2].plot(X[:, k], X[:, n + k], label=f"policy q{k}")
+            ax[2].plot(qr[:, k], qdr[:, k], "--", label=f"optimal q{k}")
+        ax[2].set(xlabel="q", ylabel="qd", title="phase plane")
+    else:
+        ax[2].plot(X[:, 0], X[:, 1], label="policy")
+        ax[2].plot(qr[:, 0], qr[:, 1], "--", label="optimal")
+        ax[2].set(xlabel="x", ylabel="y", title="path")
+    ax[2].legend(fontsize=7)
+    fig.suptitle(title or f"time {episode['time']:.4f} s vs optimal {episode['t_opt']:.4f} s", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
+def table(summary: dict, name: str = "") -> str:
+    lines = [f"{'policy/instances':28s} {'episodes':>8s} {'success':>8s} {'mean t/t_opt':>13s} {'worst':>8s}"]
+    for kind, s in summary.items():
+        mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.4f}"
+        wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.4f}"
+        lines.append(f"{(name + ' ' + kind).strip():28s} {s['episodes']:8d} {s['success_rate']:8.2f} {mr:>13s} {wr:>8s}")
+    return "\n".join(lines)

@@ -1,0 +1,79 @@
+"""Trained agents behind SB3's ``predict`` on raw env observations."""
+
+from __future__ import annotations
+
+import os
+import pickle
+
+import numpy as np
+
+TRAINED_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "trained")
+
+
+def slug(env_id: str) -> str:
+    return env_id.replace("/", "__")
+
+
+class TrainedPolicy:
+    """A PPO model plus the observation statistics it was trained with.
+
+    ``predict`` takes raw observations (as the env returns them), normalizes them with
+    the saved VecNormalize statistics and returns the deterministic action by default.
+    """
+
+    def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None):
+        self.model = model
+        self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, np.float64)
+        self.obs_var = None if obs_var is None else np.asarray(obs_var, np.float64)
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+        self.env_kwargs = env_kwargs or {}
+
+    def normalize(self, obs):
+        obs = np.asarray(obs, np.float64)
+        if self.obs_mean is None:
+            return obs.astype(np.float32)
+        z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return self.model.predict(self.normalize(observation), state=state, episode_start=episode_start,
+                                  deterministic=deterministic)
+
+    @classmethod
+    def load(cls, folder: str):
+        """From a folder holding ``model.zip`` and, if used, ``vecnormalize.pkl``."""
+        from stable_baselines3 import PPO
+
+        model = PPO.load(os.path.join(folder, "model.zip"), device="cpu")
+        mean = var = None
+        clip, eps = 10.0, 1e-8
+        vn = os.path.join(folder, "vecnormalize.pkl")
+        if os.path.exists(vn):
+            with open(vn, "rb") as fh:
+                norm = pickle.load(fh)
+            if getattr(norm, "norm_obs", False):
+                mean, var = norm.obs_rms.mean, norm.obs_rms.var
+                clip, eps = norm.clip_obs, norm.epsilon
+        kwargs = {}
+        kw_path = os.path.join(folder, "env_kwargs.json")
+        if os.path.exists(kw_path):
+            import json
+
+            kwargs = json.load(open(kw_path))
+        return cls(model, mean, var, clip, eps, kwargs)
+
+
+def load_trained(env_id: str, folder: str | None = None) -> TrainedPolicy:
+    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``).
+
+    >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
+    >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
+    """
+    folder = folder or os.path.join(TRAINED_DIR, slug(env_id))
+    if not os.path.exists(os.path.join(folder, "model.zip")):
+        raise FileNotFoundError(
+            f"no trained agent for {env_id!r} in {folder}: train one with "
+            f"`python train.py --env {env_id} --out {folder}`"
+        )
+    return TrainedPolicy.load(folder)

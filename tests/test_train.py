@@ -1,0 +1,60 @@
+"""train.py end to end (tiny budgets), --resume, and the shipped agents."""
+
+import json
+import os
+import subprocess
+import sys
+
+import gymnasium as gym
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+pytest.importorskip("stable_baselines3")
+
+
+def run_train(*args):
+    p = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *args], cwd=ROOT,
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    return p
+
+
+def test_smoke_writes_report_and_plots(tmp_path):
+    out = tmp_path / "run"
+    p = run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "3000", "--out", str(out),
+                  "--eval-freq", "2000", "--eval-episodes", "2", "--env-kwargs", "mu=0.3")
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["t_opt"] == pytest.approx(2.0926782, rel=1e-4)
+    assert "success_rate" in rep and rep["training_steps"] >= 3000
+    assert rep["env_kwargs"] == {"mu": 0.3}
+    assert (out / "episode.png").stat().st_size > 10_000
+    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+    assert "PPO default" in p.stdout
+
+
+def test_resume_continues_from_the_last_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--checkpoint-freq", "2048",
+              "--eval-freq", "100000", "--eval-episodes", "1"]
+    run_train(*common, "--timesteps", "4096")
+    assert (out / "checkpoints" / "ppo_4096_steps.zip").exists()
+    assert (out / "checkpoints" / "ppo_vecnormalize_4096_steps.pkl").exists()
+    p = run_train(*common, "--timesteps", "8192", "--resume")
+    assert "resumed from" in p.stdout and "(4096 steps)" in p.stdout
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["training_steps"] == 8192
+
+
+def test_args_help_lists_every_field():
+    p = subprocess.run([sys.executable, "train.py", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    for flag in ("--env", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume", "--env-kwargs"):
+        assert flag in p.stdout
+
+
+def test_hyperparameters_cover_every_env():
+    import yaml
+
+    import envs
+
+    hp = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml")))
+    assert set(envs.ENV_IDS) <= set(hp)
