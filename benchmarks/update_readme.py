@@ -26,7 +26,10 @@ def main():
     demo = json.load(open(os.path.join(RESULTS, "demo", "demo.json")))
     out += ["### The chapter's examples (`make demo`)", "",
             "| problem | t_f [s] | solved |", "|---|---|---|"]
-    out += [f"| {k} | {v['t_f']:.6f} | {'yes' if v['success'] else 'no'} |" for k, v in demo.items()]
+    out += [f"| {k} | {v['t_f']:.6f} | {'yes' if v['success'] else 'no'} |" for k, v in demo["solver"].items()]
+    out += ["", "### The environments played by `OraclePolicy` (`make demo`)", "",
+            "| env (default instance) | time [s] | t_opt [s] | time / t_opt |", "|---|---|---|---|"]
+    out += [f"| {k} | {v['time']:.4f} | {v['t_opt']:.4f} | {v['ratio']:.4f} |" for k, v in demo["oracle_envs"].items()]
     conv = json.load(open(os.path.join(RESULTS, "convergence.json")))
     Ns = conv["segments"]
     i200 = Ns.index(200)

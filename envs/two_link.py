@@ -143,9 +143,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
     ## Episode End
     Terminated with success when the tip is within ``pos_tol`` (1 mm) of ``end`` and
-    both joint rates are below ``vel_tol`` (0.05 rad/s); along the optimal motion of
-    the default instance this set is entered 0.3 % of t_f before the end (measured in
-    the tests).  Terminated with failure as above.  Truncated by ``TimeLimit``
+    both joint rates are below ``vel_tol`` (0.05 rad/s); the optimal motion enters that
+    set 0.14 % of t_f before its end on the default line, 0.19 % on Example 386's
+    (measured; the tests bound it at 1 %).  Terminated with failure as above.  Truncated by ``TimeLimit``
     (400 steps, 2 s).
 
     ## Arguments
