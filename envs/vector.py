@@ -83,7 +83,15 @@ class _BatchedEnv(VectorEnv):
         return o
 
     def _restart(self, i):
-        self._gather(i)
+        """Back to the start: the instance is resampled only when the env randomizes."""
+        if self.envs[i].randomize:
+            self._gather(i)
+        else:
+            self._start_state(i)
+
+    def _gather_all(self):
+        for i in range(self.num_envs):
+            self._gather(i)
 
     def _check_actions(self, actions):
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
@@ -125,14 +133,10 @@ class SlidingMassVectorEnv(_BatchedEnv):
         self._par = np.zeros((n, 6))  # m, fr, k, lo, hi, distance
         self._tol = np.zeros((n, 2))
         self._obs_extra = np.zeros((n, 3))
-        for i in range(n):
-            self._gather(i)
+        self._gather_all()
 
-    def _restart(self, i):
-        if self.envs[i].randomize:
-            self._gather(i)
-        else:
-            self.x[i] = self.v[i] = 0.0
+    def _start_state(self, i):
+        self.x[i] = self.v[i] = 0.0
 
     def _gather(self, i):
         e = self.envs[i]
@@ -208,15 +212,11 @@ class TwoLinkLineVectorEnv(_BatchedEnv):
         self.ab = np.zeros((n, 4))
         self.qg = np.zeros((n, 2))
         self.L = np.ones(n)
-        for i in range(n):
-            self._gather(i)
+        self._gather_all()
 
-    def _restart(self, i):
-        if self.envs[i].randomize:
-            self._gather(i)
-        else:
-            self.Y[i, :2] = self.envs[i].q_start
-            self.Y[i, 2:] = 0.0
+    def _start_state(self, i):
+        self.Y[i, :2] = self.envs[i].q_start
+        self.Y[i, 2:] = 0.0
 
     def _gather(self, i):
         e = self.envs[i]
@@ -249,14 +249,10 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         n = self.num_envs
         self.S = np.zeros((n, 3))
         self.B = np.zeros((n, 4))  # bx, by, dist, vscale
-        for i in range(n):
-            self._gather(i)
+        self._gather_all()
 
-    def _restart(self, i):
-        if self.envs[i].randomize:
-            self._gather(i)
-        else:
-            self.S[i] = (0.0, 1.0, 0.0)
+    def _start_state(self, i):
+        self.S[i] = (0.0, 1.0, 0.0)
 
     def _gather(self, i):
         e = self.envs[i]

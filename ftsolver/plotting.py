@@ -36,6 +36,15 @@ def save_figure(fig, path) -> None:
             os.remove(tmp)
 
 
+def _finish(fig, path, title):
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
 def _mark_switches(ax, res):
     for sw in res.switches:
         ax.axvline(sw.time, color="0.6", lw=0.8, ls=":")
@@ -65,11 +74,7 @@ def plot_result(res, path=None, title=None, labels=None):
     for k in range(n):
         ax.plot(res.q[:, k], res.qd[:, k], label=f"q{k}")
     ax.set(xlabel="q", ylabel="qd", title="phase plane")
-    fig.suptitle(title or f"t_f = {res.t_f:.6g} s", fontsize=10)
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, path, title or f"t_f = {res.t_f:.6g} s")
 
 
 def plot_mass_family(results, path=None, title=None):
@@ -86,12 +91,7 @@ def plot_mass_family(results, path=None, title=None):
     axes[2].set(xlabel="x [m]", ylabel="f [N]", title="Fig. 14.9: force vs position")
     for a in axes:
         a.legend(fontsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, path, title)
 
 
 def plot_brachistochrone(res, path=None, title=None, reference=None):
@@ -107,9 +107,4 @@ def plot_brachistochrone(res, path=None, title=None, reference=None):
     ax = axes[1]
     ax.plot(res.t, res.speed)
     ax.set(xlabel="t [s]", ylabel="speed [m/s]", title="speed")
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, path, title)

@@ -379,21 +379,17 @@ def solve(
             break
         tau = 1.0 / U
         qd, qdd = _stencil_kinematics(C, U, sid)
-        keep = slice(0 if a == 0 else 1, None)
-        # at an interior rest node the departing force is kept
-        if a > 0:
-            f_all[-1] = f_all[-1][:-1]
-            qd_all[-1], qdd_all[-1] = qd_all[-1][:-1], qdd_all[-1][:-1]
-            lo_all[-1], hi_all[-1] = lo_all[-1][:-1], hi_all[-1][:-1]
-            keep = slice(0, None)
+        if a > 0:  # an interior rest node ends one piece and starts the next: keep the departure
+            for arrays in (f_all, qd_all, qdd_all, lo_all, hi_all):
+                arrays[-1] = arrays[-1][:-1]
         t_all.append(t0 + np.cumsum(tau))
         t0 += tau.sum()
         tau_all.append(tau)
-        qd_all.append(qd[keep])
-        qdd_all.append(qdd[keep])
-        f_all.append(forces[keep])
-        lo_all.append(lo[keep])
-        hi_all.append(hi[keep])
+        qd_all.append(qd)
+        qdd_all.append(qdd)
+        f_all.append(forces)
+        lo_all.append(lo)
+        hi_all.append(hi)
 
     lim = np.asarray(system.limits, float)
     N, n = q.shape
