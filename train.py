@@ -88,7 +88,7 @@ def load_hyperparams(path: str, env_id: str) -> dict:
 
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
-             normalize: dict | None, training: bool = True):
+             normalize: dict | None, training: bool = True, shaping_kind: str = "l1"):
     """The wrapper stack, top to bottom: VecNormalize(VecPotentialShaping(VecMonitor(
     SB3VecEnv(native vector env)))).  Path control of the arm has no native vector env:
     DummyVecEnv of Monitor-wrapped single envs there."""
@@ -97,7 +97,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     import envs  # noqa: F401
-    from baselines.shaping import GOAL_DIMS, VecPotentialShaping
+    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecPotentialShaping
     from envs.vector import SB3VecEnv
 
     try:
@@ -108,7 +108,8 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
                             for i in range(n_envs)])
     venv.seed(seed)
     if shaping:
-        venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0)
+        venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
+                                   tol=GOAL_TOL[env_id])
     if normalize:
         venv = VecNormalize(venv, gamma=gamma, training=training, **normalize)
     return venv
@@ -153,6 +154,7 @@ def main(args: Args) -> dict:
     total = int(args.timesteps or float(hp.pop("n_timesteps", 1e5)))
     hp.pop("n_timesteps", None)
     shaping = float(hp.pop("shaping", 0.0))
+    shaping_kind = str(hp.pop("shaping_kind", "l1"))
     normalize = hp.pop("normalize", False)
     normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
     policy = hp.pop("policy", "MlpPolicy")
@@ -166,7 +168,7 @@ def main(args: Args) -> dict:
         json.dump(args.env_kwargs, fh)
 
     train_kwargs = {**args.env_kwargs, **args.train_env_kwargs}
-    venv = make_env(args.env, n_envs, args.seed, train_kwargs, shaping, gamma, normalize)
+    venv = make_env(args.env, n_envs, args.seed, train_kwargs, shaping, gamma, normalize, shaping_kind=shaping_kind)
     t_start = time.time()
     done_steps = 0
     ckpts = _checkpoints(out) if args.resume else []
@@ -184,7 +186,8 @@ def main(args: Args) -> dict:
                     tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
 
     # the same wrapper stack as training (SB3 syncs the statistics layer by layer)
-    eval_env = make_env(args.env, 1, args.seed + 10_000, train_kwargs, shaping, gamma, normalize, training=False)
+    eval_env = make_env(args.env, 1, args.seed + 10_000, train_kwargs, shaping, gamma, normalize, training=False,
+                        shaping_kind=shaping_kind)
     if isinstance(eval_env, VecNormalize):
         eval_env.norm_reward = False
     callbacks = CallbackList([
@@ -216,7 +219,7 @@ def main(args: Args) -> dict:
         "steps_per_s": (model.num_timesteps - done_steps) / wall if wall > 0 else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
         "summary": ev["summary"], "episodes": ev["episodes"],
-        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "normalize": normalize, "policy": policy,
+        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind, "normalize": normalize, "policy": policy,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     write_json_atomic(os.path.join(out, "report.json"), report)

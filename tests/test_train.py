@@ -58,3 +58,29 @@ def test_hyperparameters_cover_every_env():
 
     hp = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml")))
     assert set(envs.ENV_IDS) <= set(hp)
+
+
+@pytest.mark.parametrize("kind", ["l1", "log"])
+def test_potential_shaping_telescopes(kind):
+    """With gamma = 1 the shaped return of every episode is the plain one plus
+    Phi(s_T) - Phi(s_0): the optimal policy is unchanged."""
+    import numpy as np
+
+    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecPotentialShaping
+    from envs.vector import SB3VecEnv
+
+    env_id = "ftgym/SlidingMass-v0"
+    venv = SB3VecEnv(gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=30))
+    shaped = VecPotentialShaping(venv, GOAL_DIMS[env_id], 0.7, 1.0, kind, GOAL_TOL[env_id])
+    obs = shaped.reset()
+    phi0 = shaped._potential(obs)
+    plain_ret, shaped_ret = np.zeros(2), np.zeros(2)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        a = rng.uniform(-1, 1, (2, 1))
+        obs, r, done, infos = shaped.step(a)
+        shaped_ret += r
+        plain_ret += -venv.venv.dt
+    assert done.all()
+    phiT = np.array([shaped._potential(i["terminal_observation"][None])[0] for i in infos])
+    np.testing.assert_allclose(shaped_ret - plain_ret, phiT - phi0, rtol=1e-5, atol=1e-5)
