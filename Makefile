@@ -31,6 +31,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_convergence.py
 	$(BIN)/python benchmarks/solver_speed.py
 	$(BIN)/python benchmarks/env_speed.py
+	$(BIN)/python -m baselines.benchmark
 	$(BIN)/python benchmarks/update_readme.py
 
 clean:

@@ -170,10 +170,14 @@ class OraclePolicy:
         # O(dt^2); the terminal feedback removes what is left.
         ref = u.optimal()
         lim = u.torque_limits
-        H = 3  # terminal horizon: 6 torques for 4 joint states
+        # terminal horizon: the steps left to the first step boundary at or after t_f
+        # (at least 2: 4 torques for the 4 joint states), once 3 or fewer remain
+        k_goal = math.ceil(ref.t_f / u.dt - 1e-9)
+        left = k_goal - int(round(u.time / u.dt))
+        H = max(left, 2)
         ff = [u.force_to_action(ref.control(u.time + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
               for k in range(H)]
-        if u.time > ref.t_f - H * u.dt:
+        if left <= 3:
             sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
             target = np.concatenate([u.q_goal, [0.0, 0.0]])
             return _deadbeat(sim_q, u.state.copy(), target, np.array([1e-3, 1e-3, 0.05, 0.05]),

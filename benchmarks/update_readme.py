@@ -48,6 +48,10 @@ def main():
                        f"| {u['rel_error'][k]:+.1e} (uniform grid) |")
     speed = open(os.path.join(RESULTS, "speed.md")).read().split("\n", 2)[2].strip()
     out += ["", "### Speed and accuracy against toppra (from `results/speed.md`)", "", speed]
+    bench = os.path.join(RESULTS, "benchmark.md")
+    if os.path.exists(bench):
+        body = open(bench).read().split("\n", 2)[2].strip()
+        out += ["", "### Policies against the optimum (from `results/benchmark.md`)", "", body]
     env_speed = os.path.join(RESULTS, "env_speed.md")
     if os.path.exists(env_speed):
         out += ["", "### Environment speed (from `results/env_speed.md`)", "",

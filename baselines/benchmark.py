@@ -1,0 +1,133 @@
+"""Every env x every policy against the optimum: ``python -m baselines.benchmark``.
+
+Policies: the oracle (the solver's control with feedback), the switching-curve law
+(mass only) and the shipped PPO agents (``baselines/trained/``, where present).  Each is
+played on the env's default instance and on ``--instances`` seeded random instances
+(``randomize=True``), each against its own optimum; both cores work (a process pool
+over the instances).  Writes ``results/benchmark.md``, ``results/benchmark.json`` and one
+figure per env (``results/benchmark_<env>.png``: the oracle's control over the optimal
+bang-bang).
+
+    .venv/bin/python -m baselines.benchmark [--instances 100] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+import time
+from multiprocessing import get_context
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(ROOT, "results")
+
+CASES = [  # (env id, kwargs, also on random instances?)  mu is itself randomized
+    ("ftgym/SlidingMass-v0", {}, True),
+    ("ftgym/SlidingMass-v0", {"mu": 0.3}, False),
+    ("ftgym/TwoLinkLine-v0", {}, True),
+    ("ftgym/TwoLinkLine-v0", {"control": "path"}, True),
+    ("ftgym/Brachistochrone-v0", {}, True),
+]
+
+
+def _policy(name, env, env_id):
+    from baselines import OraclePolicy, SwitchingCurvePolicy
+    from baselines.policies import load_trained
+
+    if name == "oracle":
+        return OraclePolicy(env)
+    if name == "switching-curve":
+        return SwitchingCurvePolicy(env)
+    return load_trained(env_id)
+
+
+def _policies(env_id):
+    from baselines.policies import TRAINED_DIR, slug
+
+    names = ["oracle"]
+    if env_id == "ftgym/SlidingMass-v0":
+        names.append("switching-curve")
+    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "model.zip")):
+        names.append("ppo")
+    return names
+
+
+def _job(spec):
+    env_id, kw, pname, seed, randomize = spec
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from baselines.evaluate import run_episode
+
+    env = gym.make(env_id, **kw, **({"randomize": True} if randomize else {}))
+    pol = _policy(pname, env, env_id)
+    ep = run_episode(env, pol, seed=seed)
+    return (env_id, repr(kw), pname, "random" if randomize else "default", ep)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--instances", type=int, default=100, help="seeded random instances per env and policy")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=RESULTS)
+    args = ap.parse_args(argv)
+    from baselines.evaluate import plot_episode, run_episode
+    from ftsolver._io import write_json_atomic, write_text_atomic
+
+    t0 = time.time()
+    jobs = []
+    for env_id, kw, rand in CASES:
+        for p in _policies(env_id) if not kw.get("control") == "path" else ["oracle"]:
+            jobs.append((env_id, kw, p, 0, False))
+            if rand:
+                jobs += [(env_id, kw, p, 1000 + i, True) for i in range(args.instances)]
+    with get_context("spawn").Pool(args.workers) as pool:
+        out = pool.map(_job, jobs, chunksize=8)
+    rows = {}
+    for env_id, kw, p, kind, ep in out:
+        rows.setdefault((env_id, kw, p, kind), []).append(ep)
+    table = ["# Benchmark: time / t_opt of every policy in every env", "",
+             f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",
+             "Each episode against the optimum of its own instance; `random`: seeded instances "
+             "drawn from the env's documented ranges (`randomize=True`).  A ratio may dip below 1 by "
+             "what the goal tolerance saves (< 1 %, see the env docstrings) and, for the bead, by the "
+             "solver's discretization (its 100-segment optimum lies 2e-5 to 3e-5 above the cycloid).", "",
+             "| env | kwargs | policy | instances | episodes | success rate | mean time/t_opt | worst time/t_opt |",
+             "|---|---|---|---|---|---|---|---|"]
+    summary = []
+    for (env_id, kw, p, kind), eps in rows.items():
+        ratios = [e["ratio"] for e in eps if e["ratio"] is not None]
+        s = {"env": env_id, "kwargs": kw, "policy": p, "instances": kind, "episodes": len(eps),
+             "success_rate": float(np.mean([e["is_success"] for e in eps])),
+             "mean_ratio": float(np.mean(ratios)) if ratios else None,
+             "worst_ratio": float(np.max(ratios)) if ratios else None}
+        summary.append(s)
+        fmt = lambda v: "-" if v is None else f"{v:.4f}"
+        table.append(f"| {env_id} | {kw} | {p} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | "
+                     f"{fmt(s['mean_ratio'])} | {fmt(s['worst_ratio'])} |")
+        print(table[-1], flush=True)
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    figures = {}
+    for env_id, kw, _ in CASES:
+        if kw:
+            continue
+        env = gym.make(env_id)
+        ep = run_episode(env, _policy("oracle", env, env_id), seed=0, record=True)
+        path = os.path.join(args.out, f"benchmark_{env_id.split('/')[1].split('-')[0]}.png")
+        plot_episode(env, ep, path, title=f"oracle on {env_id}: {ep['time']:.4f} s vs optimal {ep['t_opt']:.4f} s")
+        figures[env_id] = os.path.relpath(path, ROOT)
+    table += ["", f"{len(jobs)} episodes in {time.time() - t0:.0f} s on {args.workers} workers."]
+    write_text_atomic(os.path.join(args.out, "benchmark.md"), "\n".join(table) + "\n")
+    write_json_atomic(os.path.join(args.out, "benchmark.json"), {"rows": summary, "figures": figures})
+    print(f"wrote {args.out}/benchmark.md")
+
+
+if __name__ == "__main__":
+    main()
