@@ -88,7 +88,7 @@ def load_hyperparams(path: str, env_id: str) -> dict:
 
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
-             normalize: dict | None, training: bool = True, shaping_kind: str = "l1"):
+             normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False):
     """The wrapper stack, top to bottom: VecNormalize(VecPotentialShaping(VecMonitor(
     SB3VecEnv(native vector env)))).  Path control of the arm has no native vector env:
     DummyVecEnv of Monitor-wrapped single envs there."""
@@ -97,7 +97,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     import envs  # noqa: F401
-    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecPotentialShaping
+    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecLogFeatures, VecPotentialShaping
     from envs.vector import SB3VecEnv
 
     try:
@@ -110,6 +110,8 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     if shaping:
         venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
                                    tol=GOAL_TOL[env_id])
+    if log_feats:
+        venv = VecLogFeatures(venv, GOAL_DIMS[env_id], GOAL_TOL[env_id])
     if normalize:
         venv = VecNormalize(venv, gamma=gamma, training=training, **normalize)
     return venv
@@ -155,6 +157,7 @@ def main(args: Args) -> dict:
     hp.pop("n_timesteps", None)
     shaping = float(hp.pop("shaping", 0.0))
     shaping_kind = str(hp.pop("shaping_kind", "l1"))
+    use_log_features = bool(hp.pop("log_features", False))
     normalize = hp.pop("normalize", False)
     normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
     policy = hp.pop("policy", "MlpPolicy")
@@ -166,9 +169,12 @@ def main(args: Args) -> dict:
     write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
     with open(os.path.join(out, "env_kwargs.json"), "w") as fh:
         json.dump(args.env_kwargs, fh)
+    with open(os.path.join(out, "policy.json"), "w") as fh:  # what predict() must do to raw observations
+        json.dump({"env": args.env, "log_features": use_log_features}, fh)
 
     train_kwargs = {**args.env_kwargs, **args.train_env_kwargs}
-    venv = make_env(args.env, n_envs, args.seed, train_kwargs, shaping, gamma, normalize, shaping_kind=shaping_kind)
+    venv = make_env(args.env, n_envs, args.seed, train_kwargs, shaping, gamma, normalize, shaping_kind=shaping_kind,
+                    log_feats=use_log_features)
     t_start = time.time()
     done_steps = 0
     ckpts = _checkpoints(out) if args.resume else []
@@ -187,7 +193,7 @@ def main(args: Args) -> dict:
 
     # the same wrapper stack as training (SB3 syncs the statistics layer by layer)
     eval_env = make_env(args.env, 1, args.seed + 10_000, train_kwargs, shaping, gamma, normalize, training=False,
-                        shaping_kind=shaping_kind)
+                        shaping_kind=shaping_kind, log_feats=use_log_features)
     if isinstance(eval_env, VecNormalize):
         eval_env.norm_reward = False
     callbacks = CallbackList([
@@ -205,7 +211,8 @@ def main(args: Args) -> dict:
 
     obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
     trained = TrainedPolicy(model, None if obs_rms is None else obs_rms.mean, None if obs_rms is None else obs_rms.var,
-                            getattr(venv, "clip_obs", 10.0), getattr(venv, "epsilon", 1e-8), args.env_kwargs)
+                            getattr(venv, "clip_obs", 10.0), getattr(venv, "epsilon", 1e-8), args.env_kwargs,
+                            args.env if use_log_features else None)
     randomized = bool(args.env_kwargs.get("randomize") or args.env_kwargs.get("task_distribution"))
     ev = evaluate(lambda env: trained, args.env, args.env_kwargs, args.eval_episodes,
                   args.random_instances if randomized else 0)
@@ -219,7 +226,8 @@ def main(args: Args) -> dict:
         "steps_per_s": (model.num_timesteps - done_steps) / wall if wall > 0 else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
         "summary": ev["summary"], "episodes": ev["episodes"],
-        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind, "normalize": normalize, "policy": policy,
+        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
+                            "log_features": use_log_features, "normalize": normalize, "policy": policy,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     write_json_atomic(os.path.join(out, "report.json"), report)

@@ -21,8 +21,10 @@ class TrainedPolicy:
     the saved VecNormalize statistics and returns the deterministic action by default.
     """
 
-    def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None):
+    def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None,
+                 log_features_env: str | None = None):
         self.model = model
+        self.log_features_env = log_features_env
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, np.float64)
         self.obs_var = None if obs_var is None else np.asarray(obs_var, np.float64)
         self.clip_obs = clip_obs
@@ -30,6 +32,10 @@ class TrainedPolicy:
         self.env_kwargs = env_kwargs or {}
 
     def normalize(self, obs):
+        if self.log_features_env is not None:
+            from .shaping import GOAL_DIMS, GOAL_TOL, log_features
+
+            obs = log_features(obs, GOAL_DIMS[self.log_features_env], GOAL_TOL[self.log_features_env])
         obs = np.asarray(obs, np.float64)
         if self.obs_mean is None:
             return obs.astype(np.float32)
@@ -55,13 +61,18 @@ class TrainedPolicy:
             if getattr(norm, "norm_obs", False):
                 mean, var = norm.obs_rms.mean, norm.obs_rms.var
                 clip, eps = norm.clip_obs, norm.epsilon
+        import json
+
         kwargs = {}
         kw_path = os.path.join(folder, "env_kwargs.json")
         if os.path.exists(kw_path):
-            import json
-
             kwargs = json.load(open(kw_path))
-        return cls(model, mean, var, clip, eps, kwargs)
+        log_env = None
+        pj = os.path.join(folder, "policy.json")
+        if os.path.exists(pj):
+            spec = json.load(open(pj))
+            log_env = spec["env"] if spec.get("log_features") else None
+        return cls(model, mean, var, clip, eps, kwargs, log_env)
 
 
 def load_trained(env_id: str, folder: str | None = None) -> TrainedPolicy:

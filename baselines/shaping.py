@@ -61,3 +61,35 @@ class VecPotentialShaping(VecEnvWrapper):
         shaped = np.where(done, rew, rew + self.gamma * nxt - self._phi)
         self._phi = nxt
         return obs, shaped.astype(np.float32), done, infos
+
+
+def log_features(obs, goal_dims: int, tol) -> np.ndarray:
+    """``obs`` with ``sign(o_k) log(1 + |o_k| / tol_k)`` appended for the goal-relative
+    entries: resolution at the scale of the goal tolerance, where raw normalized
+    observations are ~1e-3 and an MLP cannot tell them apart."""
+    obs = np.asarray(obs, np.float32)
+    o = obs[..., :goal_dims]
+    extra = np.sign(o) * np.log1p(np.abs(o) / np.asarray(tol, np.float32))
+    return np.concatenate([obs, extra.astype(np.float32)], axis=-1)
+
+
+class VecLogFeatures(VecEnvWrapper):
+    """Appends :func:`log_features` to the observations of a SB3 VecEnv."""
+
+    def __init__(self, venv, goal_dims: int, tol):
+        from gymnasium import spaces
+
+        self.k, self.tol = goal_dims, np.asarray(tol, np.float32)
+        box = venv.observation_space
+        hi = np.concatenate([box.high, np.full(goal_dims, 50.0, np.float32)])
+        super().__init__(venv, observation_space=spaces.Box(-hi, hi, dtype=np.float32))
+
+    def reset(self):
+        return log_features(self.venv.reset(), self.k, self.tol)
+
+    def step_wait(self):
+        obs, rew, done, infos = self.venv.step_wait()
+        for inf in infos:
+            if "terminal_observation" in inf:
+                inf["terminal_observation"] = log_features(inf["terminal_observation"], self.k, self.tol)
+        return log_features(obs, self.k, self.tol), rew, done, infos

@@ -84,3 +84,16 @@ def test_potential_shaping_telescopes(kind):
     assert done.all()
     phiT = np.array([shaped._potential(i["terminal_observation"][None])[0] for i in infos])
     np.testing.assert_allclose(shaped_ret - plain_ret, phiT - phi0, rtol=1e-5, atol=1e-5)
+
+
+def test_log_features_resolve_the_goal_tolerance():
+    import numpy as np
+
+    from baselines.shaping import log_features
+
+    obs = np.array([[1e-4, -2e-3, 0.5], [0.0, 0.0, 0.5]], np.float32)
+    f = log_features(obs, 2, [5e-5, 1e-3])
+    assert f.shape == (2, 5)
+    np.testing.assert_allclose(f[:, :3], obs)
+    np.testing.assert_allclose(f[0, 3:], [np.log1p(2.0), -np.log1p(2.0)], rtol=1e-6)
+    assert np.all(f[1, 3:] == 0)
