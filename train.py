@@ -151,10 +151,9 @@ def main(args: Args) -> dict:
 
     torch.set_num_threads(1)
     hp = load_hyperparams(args.config, args.env)
-    n_envs = args.n_envs or int(hp.pop("n_envs", 8))
-    hp.pop("n_envs", None)
-    total = int(args.timesteps or float(hp.pop("n_timesteps", 1e5)))
-    hp.pop("n_timesteps", None)
+    yaml_envs, yaml_steps = hp.pop("n_envs", 8), hp.pop("n_timesteps", 1e5)
+    n_envs = args.n_envs or int(yaml_envs)
+    total = int(args.timesteps or float(yaml_steps))
     shaping = float(hp.pop("shaping", 0.0))
     shaping_kind = str(hp.pop("shaping_kind", "l1"))
     use_log_features = bool(hp.pop("log_features", False))
@@ -182,7 +181,7 @@ def main(args: Args) -> dict:
         print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
     if ckpts:
         done_steps, path = ckpts[-1]
-        vn = path.replace(".zip", "").replace("ppo_", "ppo_vecnormalize_") + ".pkl"
+        vn = os.path.join(os.path.dirname(path), f"ppo_vecnormalize_{done_steps}_steps.pkl")
         if normalize and os.path.exists(vn):
             venv = VecNormalize.load(vn, venv.venv)
         model = PPO.load(path, env=venv, device="cpu")
