@@ -97,3 +97,28 @@ def test_log_features_resolve_the_goal_tolerance():
     np.testing.assert_allclose(f[:, :3], obs)
     np.testing.assert_allclose(f[0, 3:], [np.log1p(2.0), -np.log1p(2.0)], rtol=1e-6)
     assert np.all(f[1, 3:] == 0)
+
+
+def test_shipped_agents_reach_the_goal():
+    """Every agent under baselines/trained/ reaches the goal on its env's default instance
+    (so far only TwoLinkLine-v0 has one: PPO has not met the strict goal tolerance of the
+    mass and the bead yet)."""
+    from baselines.evaluate import run_episode
+    from baselines.policies import TRAINED_DIR, load_trained
+
+    shipped = sorted(d.replace("__", "/") for d in os.listdir(TRAINED_DIR)
+                     if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
+    assert "ftgym/TwoLinkLine-v0" in shipped
+    for env_id in shipped:
+        pol = load_trained(env_id)
+        env = gym.make(env_id, **pol.env_kwargs)
+        ep = run_episode(env, pol, seed=0)
+        assert ep["is_success"], env_id
+        assert ep["ratio"] < 1.3, (env_id, ep["ratio"])
+
+
+def test_load_trained_without_an_agent_says_how_to_train_one():
+    from baselines.policies import load_trained
+
+    with pytest.raises(FileNotFoundError, match="train one with `python train.py --env ftgym/Brachistochrone-v0"):
+        load_trained("ftgym/Brachistochrone-v0")
