@@ -56,6 +56,15 @@ def _policies(env_id):
     return names
 
 
+def _trained_randomized(env_id):
+    import json
+
+    from baselines.policies import TRAINED_DIR, slug
+
+    path = os.path.join(TRAINED_DIR, slug(env_id), "env_kwargs.json")
+    return os.path.exists(path) and bool(json.load(open(path)).get("randomize"))
+
+
 def _job(spec):
     env_id, kw, pname, seed, randomize = spec
     import gymnasium as gym
@@ -83,6 +92,8 @@ def main(argv=None):
     for env_id, kw, rand in CASES:
         for p in _policies(env_id) if not kw.get("control") == "path" else ["oracle"]:
             jobs.append((env_id, kw, p, 0, False))
+            if p == "ppo" and not _trained_randomized(env_id):
+                continue  # an agent trained on the default instance sees no instance parameters
             if rand:
                 jobs += [(env_id, kw, p, 1000 + i, True) for i in range(args.instances)]
     with get_context("spawn").Pool(args.workers) as pool:
