@@ -130,3 +130,32 @@ def table(summary: dict, name: str = "") -> str:
         wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.4f}"
         lines.append(f"{(name + ' ' + kind).strip():28s} {s['episodes']:8d} {s['success_rate']:8.2f} {mr:>13s} {wr:>8s}")
     return "\n".join(lines)
+
+
+def main(argv=None):
+    """``python -m baselines.evaluate --env ID``: the shipped agent's report and figure."""
+    import argparse
+    import os
+
+    from baselines.policies import TRAINED_DIR, load_trained, slug
+    from ftsolver._io import write_json_atomic
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--env", required=True)
+    ap.add_argument("--episodes", type=int, default=5)
+    args = ap.parse_args(argv)
+    pol = load_trained(args.env)
+    ev = evaluate(lambda env: pol, args.env, pol.env_kwargs, episodes=args.episodes)
+    folder = os.path.join(TRAINED_DIR, slug(args.env))
+    first = ev["episodes"][0]
+    plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
+                 title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
+    first.pop("trace", None)
+    write_json_atomic(os.path.join(folder, "evaluation.json"), {
+        "command": f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}",
+        "summary": ev["summary"], "episodes": ev["episodes"]})
+    print(table(ev["summary"], "PPO"))
+
+
+if __name__ == "__main__":
+    main()

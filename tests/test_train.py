@@ -100,21 +100,22 @@ def test_log_features_resolve_the_goal_tolerance():
 
 
 def test_shipped_agents_reach_the_goal():
-    """Every agent under baselines/trained/ reaches the goal on its env's default instance
-    (so far only TwoLinkLine-v0 has one: PPO has not met the strict goal tolerance of the
-    mass and the bead yet)."""
+    """Every agent under baselines/trained/ reaches the goal on its env's default instance,
+    in the time its evaluation.json claims (PPO has not met the bead's tolerance yet: no
+    agent is shipped for it)."""
     from baselines.evaluate import run_episode
     from baselines.policies import TRAINED_DIR, load_trained
 
     shipped = sorted(d.replace("__", "/") for d in os.listdir(TRAINED_DIR)
                      if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
-    assert "ftgym/TwoLinkLine-v0" in shipped
+    assert {"ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0"} <= set(shipped)
     for env_id in shipped:
         pol = load_trained(env_id)
         env = gym.make(env_id, **pol.env_kwargs)
         ep = run_episode(env, pol, seed=0)
         assert ep["is_success"], env_id
-        assert ep["ratio"] < 1.3, (env_id, ep["ratio"])
+        claimed = json.load(open(os.path.join(TRAINED_DIR, env_id.replace("/", "__"), "evaluation.json")))
+        assert ep["ratio"] == pytest.approx(claimed["summary"]["default"]["mean_ratio"], rel=1e-9), env_id
 
 
 def test_load_trained_without_an_agent_says_how_to_train_one():

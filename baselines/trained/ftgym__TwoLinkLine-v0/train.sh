@@ -3,7 +3,8 @@
 # hyperparameters of baselines/hyperparams/ppo.yml, trained in eight stages of 450k steps
 # whose goal tolerances shrink from 10x to 1x the env's defaults (1 mm, 0.05 rad/s);
 # every stage resumes from the previous one's last checkpoint.  About 10 minutes on 2 cores
-# (3.6M steps).  report.json is the final stage's evaluation on the default tolerances.
+# (3.6M steps).  report.json is the final stage's train.py report; evaluation.json and
+# episode.png come from: .venv/bin/python -m baselines.evaluate --env ftgym/TwoLinkLine-v0
 set -euo pipefail
 OUT=${1:-runs/TwoLinkLine_curriculum}
 T=0
