@@ -163,3 +163,20 @@ def test_bad_solver_input():
         solve(SlidingMass(), np.zeros((5, 2)) + np.arange(5)[:, None])
     with pytest.raises(ValueError, match="segments=1 is too few"):
         solve(SlidingMass(), segments=1)
+
+
+def test_pure_python_fallback_matches_the_compiled_kernel():
+    """FTSOLVER_DISABLE_JIT=1 runs the same kernel source without numba."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = ("import json; from ftsolver import SlidingMass, solve; from ftsolver import _kernel; "
+            "r = solve(SlidingMass(mu=0.3, damping=0.2), segments=40); "
+            "print(json.dumps([_kernel.HAVE_NUMBA, r.t_f]))")
+    env = dict(os.environ, FTSOLVER_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    have_numba, t_py = json.loads(out.stdout)
+    assert have_numba is False
+    assert t_py == pytest.approx(solve(SlidingMass(mu=0.3, damping=0.2), segments=40).t_f, rel=1e-12)
