@@ -101,14 +101,15 @@ def test_log_features_resolve_the_goal_tolerance():
 
 def test_shipped_agents_reach_the_goal():
     """Every agent under baselines/trained/ reaches the goal on its env's default instance,
-    in the time its evaluation.json claims (PPO has not met the bead's tolerance yet: no
-    agent is shipped for it)."""
+    in the time its evaluation.json claims."""
     from baselines.evaluate import run_episode
     from baselines.policies import TRAINED_DIR, load_trained
 
     shipped = sorted(d.replace("__", "/") for d in os.listdir(TRAINED_DIR)
                      if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
-    assert {"ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0"} <= set(shipped)
+    import envs
+
+    assert set(envs.ENV_IDS) <= set(shipped)
     for env_id in shipped:
         pol = load_trained(env_id)
         env = gym.make(env_id, **pol.env_kwargs)
@@ -118,8 +119,8 @@ def test_shipped_agents_reach_the_goal():
         assert ep["ratio"] == pytest.approx(claimed["summary"]["default"]["mean_ratio"], rel=1e-9), env_id
 
 
-def test_load_trained_without_an_agent_says_how_to_train_one():
+def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
     from baselines.policies import load_trained
 
     with pytest.raises(FileNotFoundError, match="train one with `python train.py --env ftgym/Brachistochrone-v0"):
-        load_trained("ftgym/Brachistochrone-v0")
+        load_trained("ftgym/Brachistochrone-v0", folder=str(tmp_path))
