@@ -140,13 +140,9 @@ class OraclePolicy:
         from envs.two_link import _sdd_interval, path_step
 
         def make(ref):
-            s = ref.path.s
-            U = 1.0 / ref.tau
-            p = np.concatenate([[U[0]], U])
-            w = np.concatenate([U, [U[-1]]])
-            Dp = np.append(np.diff(s), s[-2] - s[-1])
-            Dm = np.insert(np.diff(s), 0, s[0] - s[1])
-            return _PhaseCurve(s, (w * w * Dp + p * p * Dm) / (w + p))
+            from ftsolver.solver import node_rates
+
+            return _PhaseCurve(ref.path.s, node_rates(ref.path.s, ref.tau, ref.stencil)[0])
 
         curve = self._curve(u, make)
 

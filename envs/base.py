@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-from typing import Any
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -158,5 +156,3 @@ def check_ranges(name: str, ranges: dict, allowed: tuple[str, ...]) -> dict:
 def ghost_color():
     return (170, 170, 250)
 
-
-Info = dict[str, Any]

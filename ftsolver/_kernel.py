@@ -64,6 +64,7 @@ _NSCAN = 8
 
 @njit(cache=True)
 def _weights(p, u, stencil):
+    """(alpha, beta, gamma+, gamma-) of the stencil; floats or arrays alike."""
     den = u + p
     if stencil == 0:
         al = u * u / den
@@ -80,22 +81,27 @@ def _weights(p, u, stencil):
 
 
 @njit(cache=True)
+def _force(c, al, be, gp, gm):
+    """The force of one actuator from its coefficients ``c = C[i, k]`` and the weights."""
+    f = (gp * c[0] - gm * c[1] + al * al * c[2] + al * be * c[3] + be * be * c[4]
+         + al * c[5] + be * c[6] + c[7])
+    if c[8] != 0.0:
+        sg = c[9]
+        if sg == 0.0:
+            v = al * c[10] + be * c[11]
+            if v == 0.0:
+                v = gp * c[10] - gm * c[11]
+            sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+        f += c[8] * sg
+    return f
+
+
+@njit(cache=True)
 def node_forces(C, i, p, u, stencil, out):
     """Forces of all actuators at node ``i`` for rates ``(p, u)``; written to ``out``."""
     al, be, gp, gm = _weights(p, u, stencil)
     for k in range(C.shape[1]):
-        c = C[i, k]
-        f = (gp * c[0] - gm * c[1] + al * al * c[2] + al * be * c[3] + be * be * c[4]
-             + al * c[5] + be * c[6] + c[7])
-        if c[8] != 0.0:
-            sg = c[9]
-            if sg == 0.0:
-                v = al * c[10] + be * c[11]
-                if v == 0.0:
-                    v = gp * c[10] - gm * c[11]
-                sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
-            f += c[8] * sg
-        out[k] = f
+        out[k] = _force(C[i, k], al, be, gp, gm)
 
 
 @njit(cache=True)
@@ -104,17 +110,7 @@ def _violation(C, lo, hi, i, p, u, stencil):
     al, be, gp, gm = _weights(p, u, stencil)
     worst = -np.inf
     for k in range(C.shape[1]):
-        c = C[i, k]
-        f = (gp * c[0] - gm * c[1] + al * al * c[2] + al * be * c[3] + be * be * c[4]
-             + al * c[5] + be * c[6] + c[7])
-        if c[8] != 0.0:
-            sg = c[9]
-            if sg == 0.0:
-                v = al * c[10] + be * c[11]
-                if v == 0.0:
-                    v = gp * c[10] - gm * c[11]
-                sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
-            f += c[8] * sg
+        f = _force(C[i, k], al, be, gp, gm)
         w = hi[i, k] - lo[i, k]
         a = (f - hi[i, k]) / w
         b = (lo[i, k] - f) / w

@@ -36,7 +36,7 @@ from .systems import MechanicalSystem, Path, _check_segments
 
 log = logging.getLogger(__name__)
 
-__all__ = ["solve", "Result", "SwitchPoint", "STENCILS"]
+__all__ = ["solve", "Result", "SwitchPoint", "STENCILS", "node_rates"]
 
 STENCILS = {"consistent": 0, "chapter": 1}
 """Available stencils: ``"consistent"`` (default; exact for motion quadratic in time)
@@ -320,20 +320,29 @@ def _solve_piece(system, q, s, stencil_id):
     return int(status), int(node), U, forces, C, lo, hi
 
 
-def _stencil_kinematics(C, U, stencil_id):
-    """qd and qdd at the nodes from the stencil weights (vectorized)."""
+def _rates(Dp, Dm, U, stencil_id):
+    """qd and qdd at the nodes for differences d+ and d- (shape (N,) or (N, n)) and the
+    segment rates U = 1/tau, from the kernel's own stencil weights (vectorized)."""
     p = np.concatenate([[U[0]], U])
     u = np.concatenate([U, [U[-1]]])
-    den = u + p
-    if stencil_id == 0:
-        al, be = u * u / den, p * p / den
-        gp, gm = 2 * u * u * p / den, 2 * u * p * p / den
-    else:
-        al = be = u * p / den
-        q2 = u * u + p * p
-        gp, gm = 4 * u**3 * p**2 / (q2 * den), 4 * u**2 * p**3 / (q2 * den)
-    Dp, Dm = C[:, :, 10], C[:, :, 11]
-    return al[:, None] * Dp + be[:, None] * Dm, gp[:, None] * Dp - gm[:, None] * Dm
+    al, be, gp, gm = _kernel._weights(p, u, stencil_id)
+    if Dp.ndim == 2:
+        al, be, gp, gm = (w[:, None] for w in (al, be, gp, gm))
+    return al * Dp + be * Dm, gp * Dp - gm * Dm
+
+
+def _stencil_kinematics(C, U, stencil_id):
+    """qd and qdd at the nodes of a solved piece (C: its coefficients)."""
+    return _rates(C[:, :, 10], C[:, :, 11], U, stencil_id)
+
+
+def node_rates(q, tau, stencil: str = "consistent"):
+    """Velocity and acceleration at the nodes of any coordinate ``q`` (shape (N,) or
+    (N, n)) moving with the floating times ``tau``, by the solver's stencil with the
+    rest ghosts (e.g. the path parameter's rate along a solved path)."""
+    q = np.asarray(q, float)
+    Dp, Dm = _differences(q)
+    return _rates(Dp, Dm, 1.0 / np.asarray(tau, float), STENCILS[stencil])
 
 
 def solve(
