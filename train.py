@@ -35,13 +35,17 @@ class Args:
     seed: int = field(default=0, metadata={"help": "seed of the training, the envs and the network"})
     n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (default: the YAML's n_envs)"})
     config: str = field(default=os.path.join("baselines", "hyperparams", "ppo.yml"),
-                        metadata={"help": "hyperparameter file (rl-baselines3-zoo format)"})
+                        metadata={"help": "hyperparameter file (rl-baselines3-zoo format; ftgym's extras are "
+                                          "read from ftgym.yml in the same folder)"})
     out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__ppo__<seed>__<time>)"})
     resume: bool = field(default=False, metadata={"help": "continue from the last checkpoint in --out"})
     env_kwargs: dict = field(default_factory=dict, metadata={"help": "env constructor arguments, as key=value"})
     train_env_kwargs: dict = field(default_factory=dict, metadata={
         "help": "extra env arguments for training only, as key=value (e.g. looser pos_tol/vel_tol: a "
                 "curriculum); evaluation and the report use --env-kwargs alone"})
+    hp: dict = field(default_factory=dict, metadata={
+        "help": "override hyperparameters of the YAML, as key=value (e.g. shaping=0 use_sde=True "
+                "action_repeat=2 action_levels=3 curriculum=[10,3,1])"})
     eval_freq: int = field(default=20_000, metadata={"help": "env steps between periodic evaluations"})
     eval_episodes: int = field(default=5, metadata={"help": "episodes per evaluation and in the final report"})
     random_instances: int = field(default=20, metadata={"help": "seeded random instances in the final report (randomized envs)"})
@@ -57,13 +61,13 @@ def parse_args(argv=None) -> Args:
         default = f.default if f.default is not dataclasses.MISSING else None
         if f.type in ("bool", bool):
             ap.add_argument(name, action=argparse.BooleanOptionalAction, default=default, help=f.metadata["help"])
-        elif f.name in ("env_kwargs", "train_env_kwargs"):
+        elif f.name in ("env_kwargs", "train_env_kwargs", "hp"):
             ap.add_argument(name, nargs="*", default=[], metavar="KEY=VALUE", help=f.metadata["help"])
         else:
             typ = int if "int" in str(f.type) else str
             ap.add_argument(name, type=typ, default=default, help=f.metadata["help"])
     ns = vars(ap.parse_args(argv))
-    for name in ("env_kwargs", "train_env_kwargs"):
+    for name in ("env_kwargs", "train_env_kwargs", "hp"):
         kw = {}
         for item in ns[name]:
             if "=" not in item:
@@ -78,41 +82,58 @@ def parse_args(argv=None) -> Args:
 
 
 def load_hyperparams(path: str, env_id: str) -> dict:
+    """The env's section of the zoo-format file ``path`` plus, if present, the same
+    section of ``ftgym.yml`` next to it (ftgym's extras: shaping, curriculum, ...)."""
     import yaml
 
     with open(path) as fh:
-        allh = yaml.safe_load(fh)
+        allh = yaml.safe_load(fh) or {}
     if env_id not in allh:
         raise ValueError(f"{path} has no hyperparameters for {env_id!r}; add a section for it.")
-    return dict(allh[env_id])
+    hp = dict(allh[env_id])
+    extras = os.path.join(os.path.dirname(os.path.abspath(path)), "ftgym.yml")
+    if os.path.exists(extras):
+        with open(extras) as fh:
+            hp.update((yaml.safe_load(fh) or {}).get(env_id) or {})
+    return hp
 
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
-             normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False):
-    """The wrapper stack, top to bottom: VecNormalize(VecPotentialShaping(VecMonitor(
-    SB3VecEnv(native vector env)))).  Path control of the arm has no native vector env:
-    DummyVecEnv of Monitor-wrapped single envs there."""
+             normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
+             action_repeat: int = 1, action_levels: int | None = None):
+    """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
+    VecDiscreteActions?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
+    control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
+    there."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     import envs  # noqa: F401
+    from baselines.actions import ActionRepeat, VecDiscreteActions
     from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecLogFeatures, VecPotentialShaping
     from envs.vector import SB3VecEnv
 
     try:
-        venv = SB3VecEnv(gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs))
-        venv = VecMonitor(venv, info_keywords=("is_success",))
+        native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
     except ValueError:
-        venv = DummyVecEnv([lambda i=i: Monitor(gym.make(env_id, **env_kwargs), info_keywords=("is_success",))
-                            for i in range(n_envs)])
+        native = None
+    if native is not None:
+        venv = VecMonitor(SB3VecEnv(native, action_repeat), info_keywords=("is_success",))
+    else:
+        def single(i):
+            e = gym.make(env_id, **env_kwargs)
+            return Monitor(ActionRepeat(e, action_repeat) if action_repeat > 1 else e, info_keywords=("is_success",))
+        venv = DummyVecEnv([lambda i=i: single(i) for i in range(n_envs)])
     venv.seed(seed)
+    if action_levels:
+        venv = VecDiscreteActions(venv, action_levels)
     if shaping:
         venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
                                    tol=GOAL_TOL[env_id])
     if log_feats:
         venv = VecLogFeatures(venv, GOAL_DIMS[env_id], GOAL_TOL[env_id])
-    if normalize:
+    if normalize is not None:
         venv = VecNormalize(venv, gamma=gamma, training=training, **normalize)
     return venv
 
@@ -139,10 +160,35 @@ def _save_atomic(model, venv, folder):
         os.replace(tmp, os.path.join(folder, "vecnormalize.pkl"))
 
 
+def _stage_state(out):
+    path = os.path.join(out, "checkpoints", "curriculum.json")
+    return json.load(open(path)) if os.path.exists(path) else {"stage": 0}
+
+
+class _StageDone:
+    """``callback_after_eval`` of the stage's EvalCallback: stops ``learn`` once the
+    deterministic success rate on the stage's goal set reaches ``threshold``."""
+
+    def __new__(cls, threshold):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class StopOnStageSuccess(BaseCallback):
+            def __init__(self):
+                super().__init__()
+                self.reached = False
+
+            def _on_step(self) -> bool:
+                buf = getattr(self.parent, "_is_success_buffer", [])
+                self.reached = bool(buf) and sum(buf) / len(buf) >= threshold
+                return not self.reached
+
+        return StopOnStageSuccess()
+
+
 def main(args: Args) -> dict:
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     from baselines.evaluate import evaluate, plot_episode, table
@@ -151,87 +197,194 @@ def main(args: Args) -> dict:
 
     torch.set_num_threads(1)
     hp = load_hyperparams(args.config, args.env)
+    hp.update(args.hp)
     yaml_envs, yaml_steps = hp.pop("n_envs", 8), hp.pop("n_timesteps", 1e5)
     n_envs = args.n_envs or int(yaml_envs)
     total = int(args.timesteps or float(yaml_steps))
     shaping = float(hp.pop("shaping", 0.0))
     shaping_kind = str(hp.pop("shaping_kind", "l1"))
     use_log_features = bool(hp.pop("log_features", False))
+    repeat = int(hp.pop("action_repeat", 1))
+    levels = hp.pop("action_levels", None)
+    levels = int(levels) if levels else None
+    stages = [float(x) for x in (hp.pop("curriculum", None) or [1.0])]
+    stage_success = float(hp.pop("curriculum_success", 0.8))
+    if not stages or any(not (x > 0) for x in stages):
+        raise ValueError(f"curriculum={stages}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     normalize = hp.pop("normalize", False)
     normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
     policy = hp.pop("policy", "MlpPolicy")
     if isinstance(hp.get("policy_kwargs"), str):
         hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})  # the zoo's convention
+    if levels and hp.get("use_sde"):
+        raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
+    if levels and isinstance(hp.get("policy_kwargs"), dict):
+        hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     gamma = float(hp.get("gamma", 0.99))
     out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
     os.makedirs(out, exist_ok=True)
     write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
-    with open(os.path.join(out, "env_kwargs.json"), "w") as fh:
-        json.dump(args.env_kwargs, fh)
-    with open(os.path.join(out, "policy.json"), "w") as fh:  # what predict() must do to raw observations
-        json.dump({"env": args.env, "log_features": use_log_features}, fh)
+    write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+    write_json_atomic(os.path.join(out, "policy.json"),  # what predict() must do to raw observations
+                      {"env": args.env, "log_features": use_log_features, "action_levels": levels,
+                       "action_repeat": repeat})
 
-    train_kwargs = {**args.env_kwargs, **args.train_env_kwargs}
-    venv = make_env(args.env, n_envs, args.seed, train_kwargs, shaping, gamma, normalize, shaping_kind=shaping_kind,
-                    log_feats=use_log_features)
+    def build(scale, n, seed, training=True):
+        kw = {**args.env_kwargs, **args.train_env_kwargs}
+        if scale != 1.0:
+            kw["goal_scale"] = scale * float(kw.get("goal_scale", 1.0))
+        return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training,
+                        shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
+                        action_levels=levels)
+
+    # --timesteps counts env steps; PPO counts decisions (one per action_repeat env steps)
+    total_decisions = -(-total // repeat)
     t_start = time.time()
     done_steps = 0
     ckpts = _checkpoints(out) if args.resume else []
     if args.resume and not ckpts:
         print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
+    state = _stage_state(out) if ckpts else {"stage": 0}
+    stage = min(int(state["stage"]), len(stages) - 1)
+    venv = build(stages[stage], n_envs, args.seed)
     if ckpts:
         done_steps, path = ckpts[-1]
         vn = os.path.join(os.path.dirname(path), f"ppo_vecnormalize_{done_steps}_steps.pkl")
-        if normalize and os.path.exists(vn):
+        if normalize is not None and os.path.exists(vn):
             venv = VecNormalize.load(vn, venv.venv)
         model = PPO.load(path, env=venv, device="cpu")
-        print(f"resumed from {path} ({model.num_timesteps} steps)")
+        print(f"resumed from {path} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
     else:
         model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0,
                     tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
 
-    # the same wrapper stack as training (SB3 syncs the statistics layer by layer)
-    eval_env = make_env(args.env, 1, args.seed + 10_000, train_kwargs, shaping, gamma, normalize, training=False,
-                        shaping_kind=shaping_kind, log_feats=use_log_features)
-    if isinstance(eval_env, VecNormalize):
-        eval_env.norm_reward = False
-    callbacks = CallbackList([
-        EvalCallback(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=max(1, args.eval_freq // n_envs),
-                     deterministic=True, best_model_save_path=None, log_path=os.path.join(out, "eval"), verbose=0),
-        CheckpointCallback(save_freq=max(1, args.checkpoint_freq // n_envs), save_path=os.path.join(out, "checkpoints"),
-                           name_prefix="ppo", save_vecnormalize=True),
-    ])
-    remaining = max(0, total - model.num_timesteps)
-    if remaining:
-        model.learn(remaining, callback=callbacks, progress_bar=args.progress, reset_num_timesteps=not ckpts,
+    # the best model on the task itself (goal scale 1), with its normalization statistics
+    task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
+                         gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
+                         action_repeat=repeat, action_levels=levels)
+    best_dir = os.path.join(out, "best")
+
+    class SaveBestStats(BaseCallback):
+        def _on_step(self) -> bool:
+            if isinstance(self.model.get_env(), VecNormalize):
+                os.makedirs(best_dir, exist_ok=True)
+                tmp = os.path.join(best_dir, ".vecnormalize.tmp.pkl")
+                self.model.get_env().save(tmp)
+                os.replace(tmp, os.path.join(best_dir, "vecnormalize.pkl"))
+            write_json_atomic(os.path.join(best_dir, "best.json"),
+                              {"steps": int(self.model.num_timesteps) * repeat,
+                               "mean_reward": float(self.parent.best_mean_reward)})
+            return True
+
+    randomized = bool(args.env_kwargs.get("randomize") or args.env_kwargs.get("task_distribution"))
+    # a deterministic policy on a fixed instance plays the same episode every time: one is enough
+    n_eval = args.eval_episodes if randomized else 1
+    ckpt_cb = CheckpointCallback(save_freq=max(1, args.checkpoint_freq // (n_envs * repeat)),
+                                 save_path=os.path.join(out, "checkpoints"), name_prefix="ppo", save_vecnormalize=True)
+    eval_every = max(1, args.eval_freq // (n_envs * repeat))
+    best_cb = EvalCallback(task_eval, n_eval_episodes=n_eval, eval_freq=eval_every, deterministic=True,
+                           best_model_save_path=best_dir, log_path=os.path.join(out, "eval"), verbose=0,
+                           callback_on_new_best=SaveBestStats())
+    stage_log = list(state.get("log", []))
+    while True:
+        scale = stages[stage]
+        last = stage == len(stages) - 1
+        left_stages = len(stages) - stage
+        budget = total_decisions - model.num_timesteps
+        if budget <= 0:
+            break
+        cap = budget if last else max(1, budget // left_stages)
+        cbs = [ckpt_cb, best_cb]
+        stop = None
+        if not last:
+            stop = _StageDone(stage_success)
+            stage_eval = build(scale, 1, args.seed + 20_000 + stage, training=False)
+            cbs.append(EvalCallback(stage_eval, n_eval_episodes=n_eval, eval_freq=eval_every,
+                                    deterministic=True, verbose=0, callback_after_eval=stop))
+        if len(stages) > 1:
+            print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {scale:g}, up to {cap * repeat} env steps")
+        model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
                     tb_log_name="ppo")
+        if last:
+            break
+        stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
+                          "reached": bool(stop.reached)})
+        stage += 1
+        write_json_atomic(os.path.join(out, "checkpoints", "curriculum.json"), {"stage": stage, "log": stage_log})
+        new = build(stages[stage], n_envs, args.seed + stage)
+        if isinstance(new, VecNormalize) and isinstance(venv, VecNormalize):
+            new.obs_rms, new.ret_rms = venv.obs_rms, venv.ret_rms
+        venv = new
+        model.set_env(venv)
+        # a checkpoint at the stage boundary, so that --resume starts the new stage cleanly
+        model.save(os.path.join(out, "checkpoints", f"ppo_{model.num_timesteps}_steps.zip"))
+        if isinstance(venv, VecNormalize):
+            venv.save(os.path.join(out, "checkpoints", f"ppo_vecnormalize_{model.num_timesteps}_steps.pkl"))
     wall = time.time() - t_start
     _save_atomic(model, venv, out)
 
-    obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
-    trained = TrainedPolicy(model, None if obs_rms is None else obs_rms.mean, None if obs_rms is None else obs_rms.var,
-                            getattr(venv, "clip_obs", 10.0), getattr(venv, "epsilon", 1e-8), args.env_kwargs,
-                            args.env if use_log_features else None)
-    randomized = bool(args.env_kwargs.get("randomize") or args.env_kwargs.get("task_distribution"))
-    ev = evaluate(lambda env: trained, args.env, args.env_kwargs, args.eval_episodes,
-                  args.random_instances if randomized else 0)
+    def as_policy(m, stats):
+        rms = stats.obs_rms if isinstance(stats, VecNormalize) else None
+        return TrainedPolicy(m, None if rms is None else rms.mean, None if rms is None else rms.var,
+                             getattr(stats, "clip_obs", 10.0), getattr(stats, "epsilon", 1e-8), args.env_kwargs,
+                             args.env if use_log_features else None, levels, repeat)
+
+    n_random = args.random_instances if randomized else 0
+    candidates = {"last": as_policy(model, venv)}
+    if os.path.exists(os.path.join(best_dir, "best_model.zip")) and os.path.exists(os.path.join(best_dir, "best.json")):
+        best_stats = VecNormalize.load(os.path.join(best_dir, "vecnormalize.pkl"), venv.venv) \
+            if isinstance(venv, VecNormalize) else None
+        candidates["best"] = as_policy(PPO.load(os.path.join(best_dir, "best_model.zip"), device="cpu"), best_stats)
+    results = {k: evaluate(lambda env, p=p: p, args.env, args.env_kwargs, args.eval_episodes, n_random)
+               for k, p in candidates.items()}
+
+    def key(name):
+        s = results[name]["summary"]["random" if n_random else "default"]
+        return (s["success_rate"], -(s["mean_ratio"] or float("inf")))
+
+    chosen = max(results, key=key)
+    ev = results[chosen]
+    if chosen == "best":  # ship the best model of the run, not the last one
+        import shutil
+
+        shutil.copyfile(os.path.join(best_dir, "best_model.zip"), os.path.join(out, "model.zip"))
+        if isinstance(venv, VecNormalize):
+            shutil.copyfile(os.path.join(best_dir, "vecnormalize.pkl"), os.path.join(out, "vecnormalize.pkl"))
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
                  title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
+    for r in results.values():
+        r["episodes"][0].pop("trace", None)
+    env_steps = int(model.num_timesteps) * repeat
     report = {
         "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
-        "training_steps": int(model.num_timesteps), "wall_time_s": wall,
-        "steps_per_s": (model.num_timesteps - done_steps) / wall if wall > 0 else None,
+        "training_steps": env_steps, "wall_time_s": wall,
+        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
+        "model": chosen if chosen == "last" else f"best at {json.load(open(os.path.join(best_dir, 'best.json')))['steps']} steps",
         "summary": ev["summary"], "episodes": ev["episodes"],
+        "candidates": {k: r["summary"] for k, r in results.items()},
+        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log},
         "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
                             "log_features": use_log_features, "normalize": normalize, "policy": policy,
+                            "action_repeat": repeat, "action_levels": levels,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
+    # the oracle on the same instances: what the table's ratios are to be read against
+    from baselines.oracle import OraclePolicy
+
+    try:
+        oracle = evaluate(lambda env: OraclePolicy(env), args.env, args.env_kwargs, 1, n_random, record_first=False)
+        report["oracle_summary"] = oracle["summary"]
+    except Exception as exc:  # the oracle must never cost a finished training its report
+        oracle = None
+        report["oracle_summary"] = f"not evaluated: {exc!r}"
     write_json_atomic(os.path.join(out, "report.json"), report)
     print(table(ev["summary"], "PPO"))
-    print(f"{model.num_timesteps} steps in {wall:.0f} s; report and figures in {out}/")
+    if oracle is not None:
+        print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
+    print(f"{env_steps} env steps in {wall:.0f} s ({report['model']} model); report and figures in {out}/")
     return report
 
 

@@ -56,13 +56,18 @@ def _policies(env_id):
     return names
 
 
-def _trained_randomized(env_id):
+def _trained_kwargs(env_id) -> dict:
     import json
 
     from baselines.policies import TRAINED_DIR, slug
 
     path = os.path.join(TRAINED_DIR, slug(env_id), "env_kwargs.json")
-    return os.path.exists(path) and bool(json.load(open(path)).get("randomize"))
+    return json.load(open(path)) if os.path.exists(path) else {}
+
+
+def _trained_randomized(env_id):
+    kw = _trained_kwargs(env_id)
+    return bool(kw.get("randomize") or kw.get("task_distribution"))
 
 
 def _job(spec):
@@ -72,6 +77,12 @@ def _job(spec):
     import envs  # noqa: F401
     from baselines.evaluate import run_episode
 
+    kw = dict(kw)
+    if pname == "ppo" and _trained_randomized(env_id):
+        kw["observe_params"] = True  # the agent sees the instance's parameters
+        dist = _trained_kwargs(env_id).get("task_distribution")
+        if randomize and dist:  # its random instances come from the distribution it was trained on
+            kw["task_distribution"] = dist
     env = gym.make(env_id, **kw, **({"randomize": True} if randomize else {}))
     pol = _policy(pname, env, env_id)
     ep = run_episode(env, pol, seed=seed)
@@ -100,6 +111,8 @@ def main(argv=None):
         out = pool.map(_job, jobs, chunksize=8)
     rows = {}
     for env_id, kw, p, kind, ep in out:
+        if p == "ppo" and kind == "random" and _trained_kwargs(env_id).get("task_distribution"):
+            kind = f"random in {_trained_kwargs(env_id)['task_distribution']}"
         rows.setdefault((env_id, kw, p, kind), []).append(ep)
     table = ["# Benchmark: time / t_opt of every policy in every env", "",
              f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",

@@ -25,6 +25,8 @@ def _final_errors(u) -> dict:
 def run_episode(env, policy, seed=None, record=False) -> dict:
     """One episode; returns time, t_opt, ratio, is_success, final errors (and traces)."""
     obs, _ = env.reset(seed=seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
     u = env.unwrapped
     t_opt = float(u.optimal().t_f)
     trace = {"t": [0.0], "state": [np.array(u.state, float).copy()], "control": []}
@@ -51,12 +53,16 @@ def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, r
              record_first=True) -> dict:
     """``episodes`` on the default instance and ``randomized`` seeded random instances."""
     base = {k: v for k, v in env_kwargs.items() if k not in ("randomize", "task_distribution")}
+    if env_kwargs.get("randomize") or env_kwargs.get("task_distribution"):
+        base["observe_params"] = True  # a randomized agent sees the instance's parameters
     env = gym.make(env_id, **base)
     pol = policy_factory(env)
     res = [run_episode(env, pol, seed=i, record=record_first and i == 0) | {"instance": "default", "seed": i}
            for i in range(episodes)]
     if randomized:
-        renv = gym.make(env_id, **{**base, "randomize": True})
+        renv = gym.make(env_id, **{**base, "randomize": True,
+                                   **({"task_distribution": env_kwargs["task_distribution"]}
+                                      if env_kwargs.get("task_distribution") else {})})
         rpol = policy_factory(renv)
         res += [run_episode(renv, rpol, seed=1000 + i) | {"instance": "random", "seed": 1000 + i}
                 for i in range(randomized)]
@@ -132,6 +138,11 @@ def table(summary: dict, name: str = "") -> str:
     return "\n".join(lines)
 
 
+EVAL_CASES = {  # extra instances every shipped agent of the env is measured on (the issue's targets)
+    "ftgym/SlidingMass-v0": {"mu=0.3": {"mu": 0.3}},
+}
+
+
 def main(argv=None):
     """``python -m baselines.evaluate --env ID``: the shipped agent's report and figure."""
     import argparse
@@ -143,19 +154,31 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--env", required=True)
     ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--instances", type=int, default=100, help="seeded random instances (randomized agents)")
     args = ap.parse_args(argv)
     pol = load_trained(args.env)
-    ev = evaluate(lambda env: pol, args.env, pol.env_kwargs, episodes=args.episodes)
+    randomized = bool(pol.env_kwargs.get("randomize") or pol.env_kwargs.get("task_distribution"))
+    cases = {"default": {}, **EVAL_CASES.get(args.env, {})}
+    results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw}, episodes=args.episodes,
+                              randomized=args.instances if randomized and name == "default" else 0,
+                              record_first=name == "default")
+               for name, kw in cases.items()}
+    ev = results["default"]
     folder = os.path.join(TRAINED_DIR, slug(args.env))
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
                  title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
+    cmd = f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}"
+    if randomized:
+        cmd += f" --instances {args.instances}"
     write_json_atomic(os.path.join(folder, "evaluation.json"), {
-        "command": f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}",
-        "summary": ev["summary"], "episodes": ev["episodes"]})
-    print(table(ev["summary"], "PPO"))
-
+        "command": cmd, "summary": ev["summary"], "episodes": ev["episodes"],
+        "cases": {name: r["summary"] for name, r in results.items()},
+        "case_kwargs": cases,
+        "case_episodes": {name: r["episodes"] for name, r in results.items() if name != "default"}})
+    for name, r in results.items():
+        print(table(r["summary"], f"PPO {name}" if name != "default" else "PPO"))
 
 if __name__ == "__main__":
     main()

@@ -22,8 +22,15 @@ class TrainedPolicy:
     """
 
     def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None,
-                 log_features_env: str | None = None):
+                 log_features_env: str | None = None, action_levels: int | None = None, action_repeat: int = 1):
+        from .actions import level_values
+
         self.model = model
+        self.action_levels = int(action_levels) if action_levels else None
+        self._values = None if self.action_levels is None else level_values(self.action_levels)
+        self.action_repeat = int(action_repeat or 1)
+        self._held = None
+        self._age = 0
         self.log_features_env = log_features_env
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, np.float64)
         self.obs_var = None if obs_var is None else np.asarray(obs_var, np.float64)
@@ -42,9 +49,21 @@ class TrainedPolicy:
         z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
         return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
 
+    def reset(self):
+        """Start of an episode: forget the held action (``action_repeat > 1``)."""
+        self._held, self._age = None, 0
+
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.model.predict(self.normalize(observation), state=state, episode_start=episode_start,
-                                  deterministic=deterministic)
+        """The action in the env's own Box(-1, 1) (discrete levels mapped, repeats held)."""
+        if self.action_repeat > 1 and self._held is not None and self._age < self.action_repeat:
+            self._age += 1
+            return self._held.copy(), state
+        a, state = self.model.predict(self.normalize(observation), state=state, episode_start=episode_start,
+                                      deterministic=deterministic)
+        if self._values is not None:
+            a = self._values[np.asarray(a, np.int64)].astype(np.float32)
+        self._held, self._age = np.asarray(a), 1
+        return a, state
 
     @classmethod
     def load(cls, folder: str):
@@ -67,12 +86,12 @@ class TrainedPolicy:
         kw_path = os.path.join(folder, "env_kwargs.json")
         if os.path.exists(kw_path):
             kwargs = json.load(open(kw_path))
-        log_env = None
+        spec = {}
         pj = os.path.join(folder, "policy.json")
         if os.path.exists(pj):
             spec = json.load(open(pj))
-            log_env = spec["env"] if spec.get("log_features") else None
-        return cls(model, mean, var, clip, eps, kwargs, log_env)
+        log_env = spec["env"] if spec.get("log_features") else None
+        return cls(model, mean, var, clip, eps, kwargs, log_env, spec.get("action_levels"), spec.get("action_repeat", 1))
 
 
 def load_trained(env_id: str, folder: str | None = None) -> TrainedPolicy:

@@ -21,6 +21,43 @@ from ftsolver._io import write_text_atomic  # noqa: E402
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 
 
+TARGETS = {"ftgym/SlidingMass-v0": 1.05, "ftgym/TwoLinkLine-v0": 1.15, "ftgym/Brachistochrone-v0": 1.05}
+
+
+def _ppo_sections():
+    """The shipped agents (their evaluation.json and report.json), the study, the profile."""
+    out = []
+    trained = os.path.join(ROOT, "baselines", "trained")
+    rows = []
+    for d in sorted(os.listdir(trained)) if os.path.isdir(trained) else []:
+        ev_path = os.path.join(trained, d, "evaluation.json")
+        if not os.path.exists(ev_path):
+            continue
+        ev = json.load(open(ev_path))
+        rep_path = os.path.join(trained, d, "report.json")
+        rep = json.load(open(rep_path)) if os.path.exists(rep_path) else {}
+        env_id = d.replace("__", "/")
+        for case, summ in ev.get("cases", {"default": ev["summary"]}).items():
+            for kind, s in summ.items():
+                mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.3f}"
+                wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.3f}"
+                steps = rep.get("training_steps")
+                wall = rep.get("wall_time_s")
+                rows.append(f"| {env_id} | {case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
+                            f"{TARGETS.get(env_id, '-')} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
+                            f"{'-' if wall is None else f'{wall / 60:.0f} min'} |")
+    if rows:
+        out += ["", "### Shipped PPO agents (from `baselines/trained/*/evaluation.json`)", "",
+                "| env | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall |",
+                "|---|---|---|---|---|---|---|---|---|---|", *rows]
+    for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
+                        ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
+        path = os.path.join(RESULTS, name + ".md")
+        if os.path.exists(path):
+            out += ["", f"### {title}", "", open(path).read().split("\n", 2)[2].strip()]
+    return out
+
+
 def main():
     out = []
     demo = json.load(open(os.path.join(RESULTS, "demo", "demo.json")))
@@ -52,6 +89,7 @@ def main():
     if os.path.exists(bench):
         body = open(bench).read().split("\n", 2)[2].strip()
         out += ["", "### Policies against the optimum (from `results/benchmark.md`)", "", body]
+    out += _ppo_sections()
     env_speed = os.path.join(RESULTS, "env_speed.md")
     if os.path.exists(env_speed):
         out += ["", "### Environment speed (from `results/env_speed.md`)", "",

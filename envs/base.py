@@ -43,6 +43,12 @@ class MinimumTimeEnv(gym.Env):
         self._screen = None
         self._clock = None
 
+    @staticmethod
+    def _check_goal_scale(goal_scale) -> float:
+        if not (isinstance(goal_scale, (int, float)) and math.isfinite(goal_scale) and goal_scale > 0):
+            raise ValueError(f"goal_scale={goal_scale!r} must be a positive number (1 = the task's tolerances).")
+        return float(goal_scale)
+
     # ------------------------------------------------------------------ actions
     @staticmethod
     def _unit_action(action, n: int):

@@ -95,7 +95,9 @@ class BrachistochroneEnv(MinimumTimeEnv):
     ## Arguments
     ``b`` (the goal), ``g``, ``mu``, ``drag_linear``, ``drag_quadratic``, ``dt``
     (0.01 s: 58 steps for the default optimum), ``pos_tol``, ``randomize`` /
-    ``task_distribution`` (ranges of ``bx``, ``by``), ``render_mode``.
+    ``task_distribution`` (ranges of ``bx``, ``by``), ``observe_params`` (B in the
+    observation without randomizing), ``goal_scale`` (multiplies
+    ``pos_tol``: the stages of a training curriculum), ``render_mode``.
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/Brachistochrone-v0")
@@ -108,8 +110,9 @@ class BrachistochroneEnv(MinimumTimeEnv):
     """
 
     def __init__(self, b=(1.0, 0.0), g=10.0, mu=0.0, drag_linear=0.0, drag_quadratic=0.0, dt=0.01,
-                 pos_tol=5e-3, randomize=False, task_distribution=None, max_time=3.0, render_mode=None):
+                 pos_tol=5e-3, randomize=False, task_distribution=None, observe_params=False, max_time=3.0, goal_scale=1.0, render_mode=None):
         super().__init__(dt, max_time, render_mode)
+        self.goal_scale = self._check_goal_scale(goal_scale)
         for name, v in (("g", g), ("mu", mu), ("drag_linear", drag_linear), ("drag_quadratic", drag_quadratic)):
             if not math.isfinite(v) or v < 0 or (name == "g" and v == 0):
                 raise ValueError(f"{name}={v!r} must be finite and {'> 0' if name == 'g' else '>= 0'}.")
@@ -117,12 +120,13 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self._base_b = tuple(map(float, b))
         self.g, self.mu, self.c1, self.c2 = float(g), float(mu), float(drag_linear), float(drag_quadratic)
         self.torque_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
-        self.pos_tol = float(pos_tol)
+        self.pos_tol = self.goal_scale * float(pos_tol)
         self.randomize = bool(randomize or task_distribution)
         self.task_distribution = check_ranges("task_distribution",
                                               task_distribution or (RANDOM_RANGES if self.randomize else {}),
                                               ("bx", "by"))
-        n_obs = 3 + (2 if self.randomize else 0)
+        self.observe_params = self.randomize or bool(observe_params)
+        n_obs = 3 + (2 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0], [1.0])
         self._set_instance(self._base_b)
@@ -194,7 +198,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
     def _obs(self):
         x, y, v = self._xyv
         o = [(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]
-        if self.randomize:
+        if self.observe_params:
             o += [self.b[0] / 2.0, self.b[1] / 2.0]
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 

@@ -107,7 +107,7 @@ class SlidingMassEnv(MinimumTimeEnv):
     |---|---|---|
     | 0 | (x - distance) / L | - |
     | 1 | xd / V | - |
-    | 2.. | with ``randomize``: distance / L, mu, damping / 0.5 | - |
+    | 2.. | with ``randomize`` or ``observe_params``: distance / L, mu, damping / 0.5 | - |
 
     with ``L = max |distance|`` of the task distribution and ``V = sqrt(L f_high / m)``.
 
@@ -131,7 +131,9 @@ class SlidingMassEnv(MinimumTimeEnv):
     stick-slip events, default; ``"pymunk"``: a box on a rough floor in the pymunk
     engine, the independent check, see ``envs.pymunk_backend``), ``dt`` (0.02 s: 100 steps for the default optimum of
     2 s), ``randomize`` / ``task_distribution`` (ranges sampled per ``reset``; default
-    ranges ``RANDOM_RANGES``), ``pos_tol``, ``vel_tol``, ``render_mode``.
+    ranges ``RANDOM_RANGES``), ``observe_params`` (the instance's parameters in the
+    observation without randomizing: a randomized agent on a fixed instance), ``pos_tol``, ``vel_tol``, ``goal_scale`` (multiplies both tolerances: the stages
+    of a training curriculum; 1 is the task), ``render_mode``.
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/SlidingMass-v0")
@@ -144,9 +146,10 @@ class SlidingMassEnv(MinimumTimeEnv):
     """
 
     def __init__(self, mass=1.0, force_limits=(-10.0, 10.0), distance=10.0, mu=0.0, damping=0.0,
-                 stiffness=0.0, g=9.81, dt=0.02, randomize=False, task_distribution=None,
-                 pos_tol=None, vel_tol=None, max_time=10.0, physics="analytic", render_mode=None):
+                 stiffness=0.0, g=9.81, dt=0.02, randomize=False, task_distribution=None, observe_params=False,
+                 pos_tol=None, vel_tol=None, max_time=10.0, physics="analytic", goal_scale=1.0, render_mode=None):
         super().__init__(dt, max_time, render_mode)
+        self.goal_scale = self._check_goal_scale(goal_scale)
         if physics not in ("analytic", "pymunk"):
             raise ValueError(f'physics={physics!r}: use "analytic" (exact) or "pymunk" (independent engine).')
         self.physics = physics
@@ -161,7 +164,8 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._pos_tol_arg, self._vel_tol_arg = pos_tol, vel_tol
         self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
         self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
-        n_obs = 2 + (3 if self.randomize else 0)
+        self.observe_params = self.randomize or bool(observe_params)
+        n_obs = 2 + (3 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0], [1.0])
         self._custom = False
@@ -177,9 +181,9 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._m, self._c, self._k, self._fr = _linear_model(system)
         self._prop = _Propagator(self._m, self._c, self._k)
         d = abs(system.distance)
-        self.pos_tol = self._pos_tol_arg if self._pos_tol_arg is not None else 5e-5 * d
-        self.vel_tol = (self._vel_tol_arg if self._vel_tol_arg is not None
-                        else 1e-3 * math.sqrt(d * system.force_limits[1] / system.mass))
+        self.pos_tol = self.goal_scale * (self._pos_tol_arg if self._pos_tol_arg is not None else 5e-5 * d)
+        self.vel_tol = self.goal_scale * (self._vel_tol_arg if self._vel_tol_arg is not None
+                                          else 1e-3 * math.sqrt(d * system.force_limits[1] / system.mass))
         self._optimal = None
 
     def reset(self, *, seed=None, options=None):
@@ -229,7 +233,7 @@ class SlidingMassEnv(MinimumTimeEnv):
     def _obs(self):
         x, v = self._xv
         o = [(x - self.distance) / self.L, v / self.V]
-        if self.randomize:
+        if self.observe_params:
             s = self.system
             o += [s.distance / self.L, s.mu, s.damping / 0.5]
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)

@@ -153,7 +153,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     steps for the default optimum), ``substeps`` (RK4 sub-steps per step, 4),
     ``line_tol`` (0.05 m), ``physics`` (``"analytic"``, default, or ``"pymunk"``: two
     bodies with pivot joints in the pymunk engine, torque control only), ``randomize`` / ``task_distribution`` (ranges of the line
-    height ``y`` and the end abscissae ``x_start``, ``x_end``), ``render_mode``.
+    height ``y`` and the end abscissae ``x_start``, ``x_end``), ``observe_params`` (the line's
+    parameters in the observation without randomizing), ``goal_scale`` (multiplies
+    ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``render_mode``.
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/TwoLinkLine-v0")
@@ -167,9 +169,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
     def __init__(self, start=(1.0, 1.5), end=(-1.0, 1.5), elbow="up", torque_limits=((-100.0, 100.0), (-100.0, 100.0)),
                  m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
-                 line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None,
-                 max_time=2.0, physics="analytic", render_mode=None):
+                 line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None, observe_params=False,
+                 max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None):
         super().__init__(dt, max_time, render_mode)
+        self.goal_scale = self._check_goal_scale(goal_scale)
         if physics not in ("analytic", "pymunk"):
             raise ValueError(f'physics={physics!r}: use "analytic" (RK4) or "pymunk" (independent engine).')
         if physics == "pymunk" and control != "torque":
@@ -185,13 +188,15 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.arm = TwoLinkArm(m1, m2, l1, l2, torque_limits, g)
         self.torque_limits = self.arm.limits
         self.elbow = elbow
-        self.line_tol, self.pos_tol, self.vel_tol = float(line_tol), float(pos_tol), float(vel_tol)
+        self.line_tol = float(line_tol)
+        self.pos_tol, self.vel_tol = self.goal_scale * float(pos_tol), self.goal_scale * float(vel_tol)
         self._base = (tuple(map(float, start)), tuple(map(float, end)))
         self.randomize = bool(randomize or task_distribution)
         self.task_distribution = check_ranges("task_distribution",
                                               task_distribution or (RANDOM_RANGES if self.randomize else {}),
                                               ("y", "x_start", "x_end"))
-        n_obs = 6 + (2 if control == "path" else 0) + (4 if self.randomize else 0)
+        self.observe_params = self.randomize or bool(observe_params)
+        n_obs = 6 + (2 if control == "path" else 0) + (4 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
         self._set_instance(*self._base)
@@ -300,7 +305,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
              (ph - self._qg[1]) / math.pi, thd / 20.0, phd / 20.0]
         if self.control == "path":
             o += [self.s - 1.0, self.sd / 5.0]
-        if self.randomize:
+        if self.observe_params:
             o += [*(self.start / 2.0), *(self.end / 2.0)]
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 

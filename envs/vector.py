@@ -170,7 +170,7 @@ class SlidingMassVectorEnv(_BatchedEnv):
         e0 = self.envs[0]
         cols = [(x1 - dist) / e0.L, v1 / e0.V]
         obs = np.stack(cols, 1)
-        if e0.randomize:
+        if e0.observe_params:
             obs = np.concatenate([obs, self._obs_extra], 1)
         obs = np.clip(obs.astype(np.float32), -50, 50)
         return obs, np.full(self.num_envs, -self.dt), success.copy(), success, self.time + self.dt
@@ -234,7 +234,7 @@ class TwoLinkLineVectorEnv(_BatchedEnv):
                                 e0.substeps, *e0.arm.params, self.ab, 0.0, obs, e0.line_tol, e0.pos_tol,
                                 e0.vel_tol, self.qg, self.L)
         t = self.time + self.dt
-        if e0.randomize:
+        if e0.observe_params:
             obs = np.concatenate([obs, self.ab / 2.0], 1)
         reward = -self.dt - np.where(fail, e0.max_time - t, 0.0)
         return np.clip(obs.astype(np.float32), -50, 50), reward, fail | succ, succ, t
@@ -299,7 +299,7 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         failed = ~success & ((x1 > bx + e0.pos_tol) | (y1 < by - 2 * dist))
         self.S = np.stack([x1, y1, v1], 1)
         obs = np.stack([(x1 - bx) / dist, (y1 - by) / dist, np.abs(v1) / vs], 1)
-        if e0.randomize:
+        if e0.observe_params:
             obs = np.concatenate([obs, np.stack([bx / 2.0, by / 2.0], 1)], 1)
         reward = -(t - self.time) - np.where(failed, e0.max_time - t, 0.0)
         return np.clip(obs.astype(np.float32), -50, 50), reward, success | failed, success, t
@@ -314,10 +314,18 @@ except ImportError:  # pragma: no cover
 
 class SB3VecEnv(_SB3VecEnv):
     """stable-baselines3 view of a native vector env (SB3 resets in the same step and
-    passes the last observation as ``info["terminal_observation"]``)."""
+    passes the last observation as ``info["terminal_observation"]``).
 
-    def __init__(self, venv: _BatchedEnv):
+    ``action_repeat=K`` holds each action for ``K`` env steps (rewards summed; an episode
+    that ends inside the ``K`` steps ends there, and the sub-env is reset again after the
+    last of them, so that no step of the next episode is taken with a stale action).
+    """
+
+    def __init__(self, venv: _BatchedEnv, action_repeat: int = 1):
+        if int(action_repeat) < 1:
+            raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
         self.venv = venv
+        self.action_repeat = int(action_repeat)
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self._actions = None
         self._seed = None
@@ -332,18 +340,30 @@ class SB3VecEnv(_SB3VecEnv):
 
     def step_wait(self):
         v = self.venv
-        obs, rew, term, trunc, info = v.step(self._actions)
-        done = term | trunc
-        infos = []
-        for i in range(self.num_envs):
-            d = {"is_success": bool(info["is_success"][i]), "time": float(info["time"][i])}
-            if done[i]:
-                d["terminal_observation"] = obs[i].copy()
-                d["TimeLimit.truncated"] = bool(trunc[i])
+        n = self.num_envs
+        total = np.zeros(n)
+        ended = np.zeros(n, dtype=bool)
+        infos = [None] * n
+        for _ in range(self.action_repeat):
+            obs, rew, term, trunc, info = v.step(self._actions)
+            live = ~ended
+            total[live] += rew[live]
+            done = (term | trunc) & live
+            for i in np.nonzero(live)[0]:
+                d = {"is_success": bool(info["is_success"][i]), "time": float(info["time"][i])}
+                if done[i]:
+                    d["terminal_observation"] = obs[i].copy()
+                    d["TimeLimit.truncated"] = bool(trunc[i])
+                    obs[i] = v._reset_one(i)
+                infos[i] = d
+            v._needs_reset[:] = False
+            ended |= done
+            if ended.all():
+                break
+        if self.action_repeat > 1:
+            for i in np.nonzero(ended)[0]:  # drop the steps taken into the next episode
                 obs[i] = v._reset_one(i)
-            infos.append(d)
-        v._needs_reset[:] = False
-        return obs, rew.astype(np.float32), done, infos
+        return obs, total.astype(np.float32), ended, infos
 
     def seed(self, seed=None):
         self._seed = seed

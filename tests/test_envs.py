@@ -392,3 +392,14 @@ def test_docstring_examples_run():
     for mod in (ftsolver, envs.sliding_mass, envs.two_link, envs.brachistochrone):
         failed, attempted = doctest.testmod(mod, verbose=False)
         assert failed == 0 and attempted > 0, mod.__name__
+
+
+@pytest.mark.parametrize("env_id", envs.ENV_IDS)
+def test_goal_scale_multiplies_the_tolerances(env_id):
+    e1, e10 = gym.make(env_id).unwrapped, gym.make(env_id, goal_scale=10).unwrapped
+    for name in ("pos_tol", "vel_tol"):
+        if hasattr(e1, name):
+            assert getattr(e10, name) == pytest.approx(10 * getattr(e1, name), rel=1e-12)
+    for bad in (0, -1.0, float("nan"), "2"):
+        with pytest.raises(ValueError, match="goal_scale"):
+            gym.make(env_id, goal_scale=bad)

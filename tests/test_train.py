@@ -60,6 +60,25 @@ def test_hyperparameters_cover_every_env():
     assert set(envs.ENV_IDS) <= set(hp)
 
 
+def test_zoo_file_holds_only_what_the_zoo_and_ppo_accept():
+    """rl_zoo3 consumes a few keys itself and passes the rest to PPO(...): every one of
+    them must be a PPO argument (ftgym's extras live in ftgym.yml)."""
+    import inspect
+
+    import yaml
+    from stable_baselines3 import PPO
+
+    zoo_keys = {"n_envs", "n_timesteps", "normalize", "policy", "env_wrapper", "frame_stack", "callback",
+                "vec_env_wrapper", "normalize_kwargs"}
+    ppo_args = set(inspect.signature(PPO.__init__).parameters)
+    for env_id, h in yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml"))).items():
+        unknown = set(h) - zoo_keys - ppo_args
+        assert not unknown, (env_id, unknown)
+    extras = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ftgym.yml")))
+    for env_id, h in extras.items():
+        assert not (set(h) & ppo_args), env_id
+
+
 @pytest.mark.parametrize("kind", ["l1", "log"])
 def test_potential_shaping_telescopes(kind):
     """With gamma = 1 the shaped return of every episode is the plain one plus
@@ -124,3 +143,51 @@ def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
 
     with pytest.raises(FileNotFoundError, match="train one with `python train.py --env ftgym/Brachistochrone-v0"):
         load_trained("ftgym/Brachistochrone-v0", folder=str(tmp_path))
+
+
+def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
+    """curriculum=[1000, 1] on the bead: a goal set 5 m wide is reached at once, so the
+    first stage ends at its first evaluation and the rest of the budget trains on the
+    task; --resume continues in stage 2."""
+    out = tmp_path / "run"
+    common = ["--env", "ftgym/Brachistochrone-v0", "--out", str(out), "--eval-freq", "2048", "--eval-episodes", "1",
+              "--checkpoint-freq", "2048", "--hp", "curriculum=[1000,1]", "n_envs=4"]
+    p = run_train(*common, "--timesteps", "8192")
+    assert "curriculum stage 1/2: goal scale 1000" in p.stdout and "curriculum stage 2/2" in p.stdout
+    rep = json.loads((out / "report.json").read_text())
+    first = rep["curriculum"]["stages"][0]
+    assert first["reached"] and first["end_step"] <= 4096
+    assert rep["training_steps"] >= 8192
+    assert rep["model"] == "last" or rep["model"].startswith("best at")
+    p = run_train(*common, "--timesteps", "12288", "--resume")
+    assert "curriculum stage 2/2" in p.stdout and "stage 1/2" not in p.stdout.split("resumed from")[1]
+
+
+def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
+    """A policy trained with action_levels=3, action_repeat=2 outputs Box actions in
+    {-1, 0, 1} on the unmodified env and changes them only every second step."""
+    import numpy as np
+
+    from baselines.policies import TrainedPolicy
+
+    out = tmp_path / "run"
+    run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "4096", "--out", str(out), "--eval-freq", "100000",
+              "--eval-episodes", "1", "--hp", "action_levels=3", "action_repeat=2")
+    assert json.loads((out / "policy.json").read_text())["action_levels"] == 3
+    pol = TrainedPolicy.load(str(out))
+    env = gym.make("ftgym/SlidingMass-v0")
+    obs, _ = env.reset(seed=0)
+    pol.reset()
+    acts = []
+    for _ in range(20):
+        a, _ = pol.predict(obs)
+        acts.append(float(np.asarray(a).reshape(-1)[0]))
+        obs, *_ = env.step(a)
+    assert set(acts) <= {-1.0, 0.0, 1.0}
+    assert all(acts[2 * i] == acts[2 * i + 1] for i in range(10))
+    calls = []
+    pol.model.predict = lambda o, **kw: (calls.append(1), (np.array([2]), None))[1]
+    pol.reset()
+    for _ in range(6):
+        assert pol.predict(obs)[0].tolist() == [1.0]
+    assert len(calls) == 3

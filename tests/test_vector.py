@@ -69,3 +69,44 @@ def test_sb3_adapter_trains_ppo_for_a_few_steps():
                 assert "terminal_observation" in inf and "TimeLimit.truncated" in inf
                 seen_terminal = True
     assert seen_terminal
+
+
+@pytest.mark.parametrize("env_id", envs.ENV_IDS)
+def test_action_repeat_holds_the_action_and_ends_episodes_cleanly(env_id):
+    """SB3VecEnv(action_repeat=3) against a single env stepped three times per action:
+    same observations, summed rewards, episodes ending inside the three steps end there,
+    and the next episode starts from its first observation (no stale-action steps)."""
+    K, n = 3, 2
+    venv = SB3VecEnv(gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                                  max_episode_steps=40), action_repeat=K)
+    venv.seed(3)
+    obs = venv.reset()
+    se = [gym.make(env_id, max_episode_steps=40) for _ in range(n)]
+    for i, e in enumerate(se):
+        np.testing.assert_array_equal(obs[i], e.reset(seed=3 + i)[0])
+    rng = np.random.default_rng(2)
+    ends = 0
+    for _ in range(60):
+        a = rng.uniform(-1, 1, (n,) + venv.action_space.shape).astype(np.float32)
+        if env_id == "ftgym/Brachistochrone-v0":
+            a = np.clip(a - 0.6, -1, 1)
+        obs, rew, done, infos = venv.step(a)
+        for i, e in enumerate(se):
+            total, k = 0.0, 0
+            for k in range(1, K + 1):
+                o, r, te, tr, inf = e.step(a[i])
+                total += r
+                if te or tr:
+                    break
+            assert rew[i] == pytest.approx(total, abs=1e-6)
+            assert done[i] == (te or tr)
+            if done[i]:
+                ends += 1
+                np.testing.assert_allclose(infos[i]["terminal_observation"], o, atol=1e-6)
+                assert infos[i]["TimeLimit.truncated"] == tr
+                np.testing.assert_array_equal(obs[i], e.reset()[0])
+            else:
+                np.testing.assert_allclose(obs[i], o, atol=1e-6)
+    assert ends > 0
+    with pytest.raises(ValueError, match="action_repeat"):
+        SB3VecEnv(gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point"), action_repeat=0)

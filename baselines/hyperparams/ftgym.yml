@@ -1,0 +1,21 @@
+# ftgym's training extras per env, read by train.py on top of ppo.yml (same env keys):
+#   shaping       scale of the potential-based shaping of baselines.shaping (0: the env's -dt reward)
+#   shaping_kind  l1 | log
+#   log_features  append sign(o) log(1 + |o| / tol) of the goal-relative observations
+#   action_repeat decide every K env steps, hold the action
+#   action_levels discrete actions: n evenly spaced levels per actuator (2 = bang-bang)
+#   curriculum    goal scales (tolerance multipliers, 1 = the task) trained in turn, each until the
+#                 deterministic policy reaches its goal set or its share of the budget is spent
+#   curriculum_success  success rate that ends a stage (0.8)
+# The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
+ftgym/SlidingMass-v0:
+  shaping: 1.0
+  curriculum: [10, 5, 3, 2, 1.5, 1]
+
+ftgym/TwoLinkLine-v0:
+  shaping: 1.0
+  curriculum: [10, 5, 3, 2, 1.5, 1]
+
+ftgym/Brachistochrone-v0:
+  shaping: 1.0
+  curriculum: [10, 3, 1]
