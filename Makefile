@@ -1,5 +1,7 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - the main job (solve the chapter's examples; figures in results/demo)
+#   make demo   - the main job: solve the chapter's examples (figures in results/demo), play
+#                 every env with the oracle, then a short PPO training on the default env
+#                 (SlidingMass-v0, 500k steps, ~2 min on 2 cores) that ends with the table
 #   make test   - the test-suite
 # Both create .venv at the repo root and install into it, idempotently: the install
 # step reruns only when pyproject.toml changes.  torch 2.13.0 (a CPU build) goes in
@@ -26,11 +28,17 @@ test: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/python -m ftsolver demo --out results/demo
+	rm -rf runs/demo
+	$(BIN)/python train.py --env ftgym/SlidingMass-v0 --timesteps 500000 --eval-freq 20000 \
+	    --hp "curriculum=[10,3,1]" --out runs/demo --no-tensorboard
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_convergence.py
 	$(BIN)/python benchmarks/solver_speed.py
 	$(BIN)/python benchmarks/env_speed.py
+	$(BIN)/python benchmarks/train_profile.py
+	$(BIN)/python benchmarks/ppo_study.py
+	for e in SlidingMass TwoLinkLine Brachistochrone; do $(BIN)/python -m baselines.evaluate --env ftgym/$$e-v0; done
 	$(BIN)/python -m baselines.benchmark
 	$(BIN)/python benchmarks/update_readme.py
 

@@ -1,12 +1,14 @@
-"""What makes PPO good on these tasks: one change at a time against the YAML defaults.
+"""What makes PPO good on these tasks: one change at a time against a fixed base.
 
-Every variant trains with train.py (same budget, seeds, curriculum of goal scales) and
+Every variant is one change to ``BASE`` (Box actions, l1 potential shaping, observation
+normalization, no gSDE; the rest from baselines/hyperparams/ppo.yml) and trains with
+train.py (same budget, seeds, curriculum of goal scales); it
 is then played deterministically on the default instance at goal scales 10, 3 and 1
 (1 = the task's tolerances): the goal scale at which it arrives tells how far the
 terminal precision got, the ratio ``time / t_opt`` how good the motion is.  Two runs
 at a time (one per core).  Writes ``results/ppo_study.md`` and ``results/ppo_study.json``.
 
-    .venv/bin/python benchmarks/ppo_study.py [--steps 300000] [--seeds 0] [--envs ...] [--variants ...]
+    .venv/bin/python benchmarks/ppo_study.py [--steps 500000] [--seeds 0] [--envs ...] [--variants ...]
 """
 
 from __future__ import annotations
@@ -21,7 +23,11 @@ from multiprocessing import get_context
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
 
-VARIANTS = {  # name -> hyperparameter overrides of baselines/hyperparams/ppo.yml
+BASE = {  # the study's fixed starting point (the YAML's PPO settings otherwise), whatever the shipped defaults
+    "shaping": 1.0, "shaping_kind": "l1", "log_features": False, "normalize": "{'norm_obs': True, 'norm_reward': False}",
+    "use_sde": False, "action_repeat": 1, "action_levels": None,
+}
+VARIANTS = {  # name -> one change to BASE
     "defaults": {},
     "no shaping": {"shaping": 0.0},
     "log shaping": {"shaping_kind": "log"},
@@ -44,7 +50,7 @@ def _run(job):
 
     import gymnasium as gym
 
-    hp = dict(VARIANTS[variant])
+    hp = {**BASE, **VARIANTS[variant]}
     hp["curriculum"] = curriculum
     t0 = time.time()
     rep = train.main(train.Args(env=env_id, timesteps=steps, seed=seed, out=folder, hp=hp, progress=False,
@@ -69,7 +75,7 @@ def _fmt(r):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--steps", type=int, default=300_000, help="env steps per run")
+    ap.add_argument("--steps", type=int, default=500_000, help="env steps per run")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--envs", nargs="+", default=ENVS)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
@@ -103,7 +109,9 @@ def main(argv=None):
         "",
         f"Command: `{command()}`  ",
         f"Runs of {args.steps} env steps each, curriculum of goal scales {args.curriculum}, {args.workers} runs at "
-        f"a time ({len(jobs)} runs in {wall:.0f} s by this command).  Each cell: `time / t_opt` of "
+        f"a time ({len(jobs)} runs in {wall:.0f} s by this command).  Every variant is one change to the base: "
+        "Box actions, l1 potential shaping, observation normalization, no gSDE, the PPO settings of "
+        "`baselines/hyperparams/ppo.yml`.  Each cell: `time / t_opt` of "
         "the deterministic policy on the default instance with the goal tolerances multiplied by the column's "
         "scale (1 = the task), or `fail` if it never arrives.",
         "",
@@ -121,7 +129,7 @@ def main(argv=None):
     if len(cmds) > 1:
         lines.insert(3, "Earlier commands merged into this table: " + "; ".join(f"`{c}`" for c in cmds[:-1]) + "  ")
     write_text_atomic(args.out + ".md", "\n".join(lines) + "\n")
-    write_json_atomic(args.out + ".json", {"commands": cmds, "machine": machine(), "steps": args.steps,
+    write_json_atomic(args.out + ".json", {"commands": cmds, "machine": machine(), "steps": args.steps, "base": BASE,
                                            "curriculum": args.curriculum, "rows": rows})
     print("\n".join(lines))
 
