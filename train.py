@@ -111,7 +111,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
 
     import envs  # noqa: F401
     from baselines.actions import ActionRepeat, VecDiscreteActions
-    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecLogFeatures, VecPotentialShaping
+    from baselines.shaping import GOAL_DIMS, GOAL_TOL, POSITION_DIMS, VecLogFeatures, VecPotentialShaping
     from envs.vector import SB3VecEnv
 
     try:
@@ -129,8 +129,11 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     if action_levels:
         venv = VecDiscreteActions(venv, action_levels)
     if shaping:
-        venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
-                                   tol=GOAL_TOL[env_id])
+        if shaping_kind == "position":
+            venv = VecPotentialShaping(venv, POSITION_DIMS[env_id], shaping, gamma=1.0, kind="l1")
+        else:
+            venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
+                                       tol=GOAL_TOL[env_id])
     if log_feats:
         venv = VecLogFeatures(venv, GOAL_DIMS[env_id], GOAL_TOL[env_id])
     if normalize is not None:
@@ -245,6 +248,10 @@ def main(args: Args) -> dict:
     if args.resume and not ckpts:
         print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
     state = _stage_state(out) if ckpts else {"stage": 0}
+    prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
+    el_path = os.path.join(out, "checkpoints", "elapsed.json")
+    if ckpts and os.path.exists(el_path):
+        prior_s = float(json.load(open(el_path)).get(str(ckpts[-1][0]), 0.0))
     stage = min(int(state["stage"]), len(stages) - 1)
     venv = build(stages[stage], n_envs, args.seed)
     if ckpts:
@@ -273,7 +280,18 @@ def main(args: Args) -> dict:
                 os.replace(tmp, os.path.join(best_dir, "vecnormalize.pkl"))
             write_json_atomic(os.path.join(best_dir, "best.json"),
                               {"steps": int(self.model.num_timesteps) * repeat,
-                               "mean_reward": float(self.parent.best_mean_reward)})
+                               "mean_reward": float(self.parent.best_mean_reward),
+                               "elapsed_s": prior_s + time.time() - t_start})
+            return True
+
+    class RecordElapsed(BaseCallback):
+        """Training seconds at every checkpoint (keyed by its step count), for --resume."""
+
+        def _on_step(self) -> bool:
+            if self.n_calls % ckpt_cb.save_freq == 0:
+                done = json.load(open(el_path)) if os.path.exists(el_path) else {}
+                done[str(self.model.num_timesteps)] = prior_s + time.time() - t_start
+                write_json_atomic(el_path, done)
             return True
 
     randomized = bool(args.env_kwargs.get("randomize") or args.env_kwargs.get("task_distribution"))
@@ -294,7 +312,7 @@ def main(args: Args) -> dict:
         if budget <= 0:
             break
         cap = budget if last else max(1, budget // left_stages)
-        cbs = [ckpt_cb, best_cb]
+        cbs = [ckpt_cb, RecordElapsed(), best_cb]
         stop = None
         if not last:
             stop = _StageDone(stage_success)
@@ -318,9 +336,13 @@ def main(args: Args) -> dict:
         model.set_env(venv)
         # a checkpoint at the stage boundary, so that --resume starts the new stage cleanly
         model.save(os.path.join(out, "checkpoints", f"ppo_{model.num_timesteps}_steps.zip"))
+        done = json.load(open(el_path)) if os.path.exists(el_path) else {}
+        done[str(model.num_timesteps)] = prior_s + time.time() - t_start
+        write_json_atomic(el_path, done)
         if isinstance(venv, VecNormalize):
             venv.save(os.path.join(out, "checkpoints", f"ppo_vecnormalize_{model.num_timesteps}_steps.pkl"))
     wall = time.time() - t_start
+    total_wall = prior_s + wall
     _save_atomic(model, venv, out)
 
     def as_policy(m, stats):
@@ -359,10 +381,12 @@ def main(args: Args) -> dict:
     env_steps = int(model.num_timesteps) * repeat
     report = {
         "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
-        "training_steps": env_steps, "wall_time_s": wall,
-        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 else None,
+        "training_steps": env_steps, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
         "model": chosen if chosen == "last" else f"best at {json.load(open(os.path.join(best_dir, 'best.json')))['steps']} steps",
+        "model_found_after_s": total_wall if chosen == "last" else
+        json.load(open(os.path.join(best_dir, "best.json"))).get("elapsed_s"),
         "summary": ev["summary"], "episodes": ev["episodes"],
         "candidates": {k: r["summary"] for k, r in results.items()},
         "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log},
@@ -384,7 +408,7 @@ def main(args: Args) -> dict:
     print(table(ev["summary"], "PPO"))
     if oracle is not None:
         print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
-    print(f"{env_steps} env steps in {wall:.0f} s ({report['model']} model); report and figures in {out}/")
+    print(f"{env_steps} env steps in {total_wall:.0f} s ({report['model']} model); report and figures in {out}/")
     return report
 
 

@@ -1,7 +1,8 @@
 """Every env x every policy against the optimum: ``python -m baselines.benchmark``.
 
 Policies: the oracle (the solver's control with feedback), the switching-curve law
-(mass only) and the shipped PPO agents (``baselines/trained/``, where present).  Each is
+(mass only) and the shipped PPO agents (``baselines/trained/``, where present: ``ppo``
+trained on the default instance, ``ppo-random`` on randomized instances).  Each is
 played on the env's default instance and on ``--instances`` seeded random instances
 (``randomize=True``), each against its own optimum; both cores work (a process pool
 over the instances).  Writes ``results/benchmark.md``, ``results/benchmark.json`` and one
@@ -42,7 +43,7 @@ def _policy(name, env, env_id):
         return OraclePolicy(env)
     if name == "switching-curve":
         return SwitchingCurvePolicy(env)
-    return load_trained(env_id)
+    return load_trained(env_id, variant="random" if name == "ppo-random" else None)
 
 
 def _policies(env_id):
@@ -53,20 +54,22 @@ def _policies(env_id):
         names.append("switching-curve")
     if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "model.zip")):
         names.append("ppo")
+    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id) + "__random", "model.zip")):
+        names.append("ppo-random")
     return names
 
 
-def _trained_kwargs(env_id) -> dict:
+def _trained_kwargs(env_id, pname="ppo") -> dict:
     import json
 
-    from baselines.policies import TRAINED_DIR, slug
+    from baselines.policies import trained_folder
 
-    path = os.path.join(TRAINED_DIR, slug(env_id), "env_kwargs.json")
+    path = os.path.join(trained_folder(env_id, "random" if pname == "ppo-random" else None), "env_kwargs.json")
     return json.load(open(path)) if os.path.exists(path) else {}
 
 
-def _trained_randomized(env_id):
-    kw = _trained_kwargs(env_id)
+def _trained_randomized(env_id, pname="ppo"):
+    kw = _trained_kwargs(env_id, pname)
     return bool(kw.get("randomize") or kw.get("task_distribution"))
 
 
@@ -78,9 +81,9 @@ def _job(spec):
     from baselines.evaluate import run_episode
 
     kw = dict(kw)
-    if pname == "ppo" and _trained_randomized(env_id):
+    if pname.startswith("ppo") and _trained_randomized(env_id, pname):
         kw["observe_params"] = True  # the agent sees the instance's parameters
-        dist = _trained_kwargs(env_id).get("task_distribution")
+        dist = _trained_kwargs(env_id, pname).get("task_distribution")
         if randomize and dist:  # its random instances come from the distribution it was trained on
             kw["task_distribution"] = dist
     env = gym.make(env_id, **kw, **({"randomize": True} if randomize else {}))
@@ -103,7 +106,7 @@ def main(argv=None):
     for env_id, kw, rand in CASES:
         for p in _policies(env_id) if not kw.get("control") == "path" else ["oracle"]:
             jobs.append((env_id, kw, p, 0, False))
-            if p == "ppo" and not _trained_randomized(env_id):
+            if p.startswith("ppo") and not _trained_randomized(env_id, p):
                 continue  # an agent trained on the default instance sees no instance parameters
             if rand:
                 jobs += [(env_id, kw, p, 1000 + i, True) for i in range(args.instances)]
@@ -111,8 +114,8 @@ def main(argv=None):
         out = pool.map(_job, jobs, chunksize=8)
     rows = {}
     for env_id, kw, p, kind, ep in out:
-        if p == "ppo" and kind == "random" and _trained_kwargs(env_id).get("task_distribution"):
-            kind = f"random in {_trained_kwargs(env_id)['task_distribution']}"
+        if p.startswith("ppo") and kind == "random" and _trained_kwargs(env_id, p).get("task_distribution"):
+            kind = f"random in {_trained_kwargs(env_id, p)['task_distribution']}"
         rows.setdefault((env_id, kw, p, kind), []).append(ep)
     table = ["# Benchmark: time / t_opt of every policy in every env", "",
              f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",

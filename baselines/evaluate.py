@@ -148,15 +148,16 @@ def main(argv=None):
     import argparse
     import os
 
-    from baselines.policies import TRAINED_DIR, load_trained, slug
+    from baselines.policies import load_trained, trained_folder
     from ftsolver._io import write_json_atomic
 
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--env", required=True)
     ap.add_argument("--episodes", type=int, default=5)
     ap.add_argument("--instances", type=int, default=100, help="seeded random instances (randomized agents)")
+    ap.add_argument("--variant", default=None, help='"random": the agent trained on randomized instances')
     args = ap.parse_args(argv)
-    pol = load_trained(args.env)
+    pol = load_trained(args.env, variant=args.variant)
     randomized = bool(pol.env_kwargs.get("randomize") or pol.env_kwargs.get("task_distribution"))
     cases = {"default": {}, **EVAL_CASES.get(args.env, {})}
     results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw}, episodes=args.episodes,
@@ -164,12 +165,14 @@ def main(argv=None):
                               record_first=name == "default")
                for name, kw in cases.items()}
     ev = results["default"]
-    folder = os.path.join(TRAINED_DIR, slug(args.env))
+    folder = trained_folder(args.env, args.variant)
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
                  title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
     cmd = f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}"
+    if args.variant:
+        cmd += f" --variant {args.variant}"
     if randomized:
         cmd += f" --instances {args.instances}"
     write_json_atomic(os.path.join(folder, "evaluation.json"), {

@@ -94,13 +94,19 @@ class TrainedPolicy:
         return cls(model, mean, var, clip, eps, kwargs, log_env, spec.get("action_levels"), spec.get("action_repeat", 1))
 
 
-def load_trained(env_id: str, folder: str | None = None) -> TrainedPolicy:
-    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``).
+def trained_folder(env_id: str, variant: str | None = None) -> str:
+    return os.path.join(TRAINED_DIR, slug(env_id) + (f"__{variant}" if variant else ""))
+
+
+def load_trained(env_id: str, folder: str | None = None, variant: str | None = None) -> TrainedPolicy:
+    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``); ``variant="random"``
+    the agent trained on randomized instances (``baselines/trained/<env>__random/``), which
+    sees the instance's parameters (play it with ``observe_params=True`` or ``randomize=True``).
 
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
     """
-    folder = folder or os.path.join(TRAINED_DIR, slug(env_id))
+    folder = folder or trained_folder(env_id, variant)
     if not os.path.exists(os.path.join(folder, "model.zip")):
         raise FileNotFoundError(
             f"no trained agent for {env_id!r} in {folder}: train one with "

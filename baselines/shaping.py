@@ -3,7 +3,10 @@
 ``r' = r + gamma * Phi(s') - Phi(s)`` with ``Phi(s) = -scale * |goal-relative part of
 the observation|_1`` (``kind="l1"``) or ``-scale * log(1 + sum_k |o_k| / tol_k)``
 (``kind="log"``: steep near the goal, where the tolerance must be met; ``tol_k`` the
-default goal tolerances in observation units). the first ``k`` observation entries of every ftgym env are the
+default goal tolerances in observation units); ``shaping_kind="position"`` in train.py is
+the l1 potential on the position errors alone (``POSITION_DIMS``): with the rates in the
+potential, every acceleration is paid for at once and only refunded when braking, which
+teaches creeping. the first ``k`` observation entries of every ftgym env are the
 distance to the goal in normalized units (mass: position and velocity errors; 2R: tip
 error, joint errors, joint rates; bead: position error).  With ``gamma = 1`` the shaped
 return differs from the plain one by ``Phi(s_T) - Phi(s_0)`` only.
@@ -19,6 +22,9 @@ except ImportError:  # pragma: no cover
     VecEnvWrapper = object
 
 GOAL_DIMS = {"ftgym/SlidingMass-v0": 2, "ftgym/TwoLinkLine-v0": 6, "ftgym/Brachistochrone-v0": 2}
+
+POSITION_DIMS = {  # the leading entries that are position errors (no rates): shaping_kind="position"
+    "ftgym/SlidingMass-v0": 1, "ftgym/TwoLinkLine-v0": 4, "ftgym/Brachistochrone-v0": 2}
 
 GOAL_TOL = {  # the default goal tolerances in observation units (for the "log" potential)
     "ftgym/SlidingMass-v0": [5e-5, 1e-3],

@@ -31,6 +31,7 @@ VARIANTS = {  # name -> one change to BASE
     "defaults": {},
     "no shaping": {"shaping": 0.0},
     "log shaping": {"shaping_kind": "log"},
+    "position-only shaping": {"shaping_kind": "position"},
     "no obs normalization": {"normalize": False},
     "gSDE": {"use_sde": True, "sde_sample_freq": 4},
     "action repeat 2": {"action_repeat": 2},

@@ -36,20 +36,22 @@ def _ppo_sections():
         ev = json.load(open(ev_path))
         rep_path = os.path.join(trained, d, "report.json")
         rep = json.load(open(rep_path)) if os.path.exists(rep_path) else {}
-        env_id = d.replace("__", "/")
+        ns, name, *variant = d.split("__")
+        env_id = f"{ns}/{name}"
+        label = "randomized-instance agent" if variant == ["random"] else "default-instance agent"
         for case, summ in ev.get("cases", {"default": ev["summary"]}).items():
             for kind, s in summ.items():
                 mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.3f}"
                 wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.3f}"
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
-                rows.append(f"| {env_id} | {case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
+                rows.append(f"| {env_id} | {label} | {case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
                             f"{TARGETS.get(env_id, '-')} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
                             f"{'-' if wall is None else f'{wall / 60:.0f} min'} |")
     if rows:
         out += ["", "### Shipped PPO agents (from `baselines/trained/*/evaluation.json`)", "",
-                "| env | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall |",
-                "|---|---|---|---|---|---|---|---|---|---|", *rows]
+                "| env | agent | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall |",
+                "|---|---|---|---|---|---|---|---|---|---|---|", *rows]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
         path = os.path.join(RESULTS, name + ".md")

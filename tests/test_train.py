@@ -121,21 +121,22 @@ def test_log_features_resolve_the_goal_tolerance():
 def test_shipped_agents_reach_the_goal():
     """Every agent under baselines/trained/ reaches the goal on its env's default instance,
     in the time its evaluation.json claims."""
-    from baselines.evaluate import run_episode
+    from baselines.evaluate import evaluate
     from baselines.policies import TRAINED_DIR, load_trained
 
-    shipped = sorted(d.replace("__", "/") for d in os.listdir(TRAINED_DIR)
-                     if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
+    shipped = sorted(d for d in os.listdir(TRAINED_DIR) if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
     import envs
 
-    assert set(envs.ENV_IDS) <= set(shipped)
-    for env_id in shipped:
-        pol = load_trained(env_id)
-        env = gym.make(env_id, **pol.env_kwargs)
-        ep = run_episode(env, pol, seed=0)
+    assert set(envs.ENV_IDS) <= {d.replace("__", "/") for d in shipped}
+    for d in shipped:
+        ns, name, *variant = d.split("__")
+        env_id = f"{ns}/{name}"
+        pol = load_trained(env_id, variant=variant[0] if variant else None)
+        ev = evaluate(lambda env: pol, env_id, pol.env_kwargs, episodes=1, record_first=False)
+        ep = ev["episodes"][0]
         assert ep["is_success"], env_id
-        claimed = json.load(open(os.path.join(TRAINED_DIR, env_id.replace("/", "__"), "evaluation.json")))
-        assert ep["ratio"] == pytest.approx(claimed["summary"]["default"]["mean_ratio"], rel=1e-9), env_id
+        claimed = json.load(open(os.path.join(TRAINED_DIR, d, "evaluation.json")))
+        assert ep["ratio"] == pytest.approx(claimed["summary"]["default"]["mean_ratio"], rel=1e-9), d
 
 
 def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):

@@ -10,7 +10,8 @@
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
-  curriculum: [10, 5, 3, 2, 1.5, 1]
+  log_features: True
+  curriculum: [10, 3, 1]
 
 ftgym/TwoLinkLine-v0:
   shaping: 1.0

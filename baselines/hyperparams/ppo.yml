@@ -6,7 +6,7 @@
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   n_envs: 16
-  n_timesteps: !!float 6e6
+  n_timesteps: !!float 3e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   n_steps: 128
@@ -23,7 +23,7 @@ ftgym/SlidingMass-v0:
 
 ftgym/TwoLinkLine-v0:
   n_envs: 16
-  n_timesteps: !!float 5e6
+  n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   n_steps: 128
