@@ -27,7 +27,7 @@ BASE = {  # the study's fixed starting point (the YAML's PPO settings otherwise)
     "shaping": 1.0, "shaping_kind": "l1", "log_features": False, "normalize": "{'norm_obs': True, 'norm_reward': False}",
     "use_sde": False, "action_repeat": 1, "action_levels": None,
 }
-VARIANTS = {  # name -> one change to BASE
+VARIANTS = {  # name -> one change to BASE (the last rows: combinations)
     "defaults": {},
     "no shaping": {"shaping": 0.0},
     "log shaping": {"shaping_kind": "log"},
@@ -38,6 +38,8 @@ VARIANTS = {  # name -> one change to BASE
     "bang-bang (2 levels)": {"action_levels": 2},
     "9 levels": {"action_levels": 9},
     "log features": {"log_features": True},
+    "gSDE + log features": {"use_sde": True, "sde_sample_freq": 4, "log_features": True},
+    "gamma 0.99": {"gamma": 0.99},
 }
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
 SCALES = (10.0, 3.0, 1.0)
