@@ -192,3 +192,18 @@ def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     for _ in range(6):
         assert pol.predict(obs)[0].tolist() == [1.0]
     assert len(calls) == 3
+
+
+def test_position_only_shaping_ignores_the_rates():
+    """shaping_kind="position": the potential is the l1 norm of the position errors alone,
+    so a step that only changes the velocity is not shaped."""
+    import numpy as np
+
+    import train
+    from baselines.shaping import POSITION_DIMS
+
+    env_id = "ftgym/SlidingMass-v0"
+    venv = train.make_env(env_id, 2, 0, {}, 1.0, 0.995, None, shaping_kind="position")
+    assert venv.k == POSITION_DIMS[env_id] == 1
+    obs = np.array([[-0.5, 0.9], [-0.5, -0.2]], np.float32)
+    np.testing.assert_allclose(venv._potential(obs), [-0.5, -0.5])
