@@ -53,6 +53,7 @@ def _ppo_sections():
                 "| env | agent | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall |",
                 "|---|---|---|---|---|---|---|---|---|---|---|", *rows]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
+                        ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
         path = os.path.join(RESULTS, name + ".md")
         if os.path.exists(path):

@@ -119,8 +119,9 @@ def test_log_features_resolve_the_goal_tolerance():
 
 
 def test_shipped_agents_reach_the_goal():
-    """Every agent under baselines/trained/ reaches the goal on its env's default instance,
-    in the time its evaluation.json claims."""
+    """The agent of every env (load_trained(env_id)) reaches the goal on the default instance,
+    and every shipped agent (the randomized-instance ones too) plays it as its
+    evaluation.json claims."""
     from baselines.evaluate import evaluate
     from baselines.policies import TRAINED_DIR, load_trained
 
@@ -134,9 +135,12 @@ def test_shipped_agents_reach_the_goal():
         pol = load_trained(env_id, variant=variant[0] if variant else None)
         ev = evaluate(lambda env: pol, env_id, pol.env_kwargs, episodes=1, record_first=False)
         ep = ev["episodes"][0]
-        assert ep["is_success"], env_id
-        claimed = json.load(open(os.path.join(TRAINED_DIR, d, "evaluation.json")))
-        assert ep["ratio"] == pytest.approx(claimed["summary"]["default"]["mean_ratio"], rel=1e-9), d
+        claimed = json.load(open(os.path.join(TRAINED_DIR, d, "evaluation.json")))["summary"]["default"]
+        if not variant:  # the agent load_trained(env_id) returns must arrive
+            assert ep["is_success"], env_id
+        assert ep["is_success"] == (claimed["success_rate"] == 1.0), d
+        if ep["is_success"]:
+            assert ep["ratio"] == pytest.approx(claimed["mean_ratio"], rel=1e-9), d
 
 
 def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
