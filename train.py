@@ -2,13 +2,17 @@
 
     python train.py --env ftgym/SlidingMass-v0 [--timesteps N] [--seed S] [--n-envs K]
                     [--config FILE] [--out DIR] [--resume] [--env-kwargs mu=0.3 ...]
+                    [--hp key=value ...]
 
-Reads the env's hyperparameters from ``baselines/hyperparams/ppo.yml`` (rl-zoo format),
-trains on the native vector env (one process, batched physics) with observation
-normalization and the potential-based shaping the YAML asks for, evaluates
-periodically (deterministic, with the success rate), checkpoints (with the VecNormalize
-statistics) so that ``--resume`` continues an interrupted run, and ends with the
-comparison: every evaluation episode against its own optimum, written to
+Reads the env's hyperparameters from ``baselines/hyperparams/ppo.yml`` (rl-zoo format)
+and ftgym's extras from ``ftgym.yml`` next to it; trains on the native vector env (one
+process, batched physics) with the observation normalization, potential-based shaping,
+action parameterization and curriculum of goal scales they ask for (each stage until the
+deterministic policy reaches its goal set, or its share of the budget is spent);
+evaluates periodically on the task itself (deterministic, with the success rate) and
+keeps the best model; checkpoints (with the VecNormalize statistics and the curriculum
+stage) so that ``--resume`` continues an interrupted run; and ends with the comparison:
+every evaluation episode against its own optimum, the oracle alongside, written to
 ``DIR/report.json`` with figures, and printed as a table.
 """
 
@@ -168,24 +172,20 @@ def _stage_state(out):
     return json.load(open(path)) if os.path.exists(path) else {"stage": 0}
 
 
-class _StageDone:
-    """``callback_after_eval`` of the stage's EvalCallback: stops ``learn`` once the
+def _stop_on_stage_success(threshold: float):
+    """``callback_after_eval`` of a stage's EvalCallback: stops ``learn`` once the
     deterministic success rate on the stage's goal set reaches ``threshold``."""
+    from stable_baselines3.common.callbacks import BaseCallback
 
-    def __new__(cls, threshold):
-        from stable_baselines3.common.callbacks import BaseCallback
+    class StopOnStageSuccess(BaseCallback):
+        reached = False
 
-        class StopOnStageSuccess(BaseCallback):
-            def __init__(self):
-                super().__init__()
-                self.reached = False
+        def _on_step(self) -> bool:
+            buf = getattr(self.parent, "_is_success_buffer", [])
+            self.reached = bool(buf) and sum(buf) / len(buf) >= threshold
+            return not self.reached
 
-            def _on_step(self) -> bool:
-                buf = getattr(self.parent, "_is_success_buffer", [])
-                self.reached = bool(buf) and sum(buf) / len(buf) >= threshold
-                return not self.reached
-
-        return StopOnStageSuccess()
+    return StopOnStageSuccess()
 
 
 def main(args: Args) -> dict:
@@ -315,7 +315,7 @@ def main(args: Args) -> dict:
         cbs = [ckpt_cb, RecordElapsed(), best_cb]
         stop = None
         if not last:
-            stop = _StageDone(stage_success)
+            stop = _stop_on_stage_success(stage_success)
             stage_eval = build(scale, 1, args.seed + 20_000 + stage, training=False)
             cbs.append(EvalCallback(stage_eval, n_eval_episodes=n_eval, eval_freq=eval_every,
                                     deterministic=True, verbose=0, callback_after_eval=stop))

@@ -29,16 +29,42 @@ class _Propagator:
 
     def __init__(self, m, c, k):
         self.A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
+        self.s = c / m
+        self.closed_form = k == 0.0  # no spring: exp(A t) in closed form, no expm call
         self._cache = {}
 
     def __call__(self, t):
         key = float(t)
         if key not in self._cache:
-            E = expm(self.A * t)
-            self._cache[key] = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
+            if self.closed_form:
+                self._cache[key] = self._damper(key)
+            else:
+                E = expm(self.A * t)
+                self._cache[key] = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
             if len(self._cache) > 64:
                 self._cache.pop(next(iter(self._cache)))
         return self._cache[key]
+
+    def _damper(self, t):
+        """exp(A t) for ``xdd = -s xd + u``: v = e v0 + (1 - e)/s u, x = x0 + (1 - e)/s v0
+        + (t - (1 - e)/s)/s u, e = exp(-s t); series where s t is small."""
+        st = self.s * t
+        if st < 1e-5:
+            g1 = t * (1.0 - st / 2.0 + st * st / 6.0)             # (1 - e)/s
+            g2 = t * t * (0.5 - st / 6.0 + st * st / 24.0)        # (t - (1 - e)/s)/s
+        else:
+            g1 = -math.expm1(-st) / self.s
+            g2 = (t - g1) / self.s
+        return (1.0, g1, 0.0, math.exp(-st), g2, g1)
+
+    def zero_velocity_time(self, v, u):
+        """For no spring: when the velocity ``v`` reaches zero under the net acceleration
+        ``u`` of the opposite sign (closed form; ``None`` if it does not)."""
+        if u == 0.0 or v * u >= 0.0:
+            return None
+        if self.s == 0.0:
+            return -v / u
+        return math.log1p(-self.s * v / u) / self.s  # v / u < 0: the argument is positive
 
 
 def step_mass(x, v, f, dt, m, fr, prop: _Propagator, k, eps=1e-12):
@@ -67,6 +93,8 @@ def step_mass(x, v, f, dt, m, fr, prop: _Propagator, k, eps=1e-12):
         lo, hi = 0.0, t_left
         if prop.A[1, 0] == 0.0 and prop.A[1, 1] == 0.0:
             hi = min(t_left, -v / u) if u != 0 else t_left
+        elif prop.closed_form and prop.zero_velocity_time(v, u) is not None:
+            hi = min(t_left, prop.zero_velocity_time(v, u))
         else:
             for _ in range(60):
                 mid = 0.5 * (lo + hi)

@@ -403,3 +403,24 @@ def test_goal_scale_multiplies_the_tolerances(env_id):
     for bad in (0, -1.0, float("nan"), "2"):
         with pytest.raises(ValueError, match="goal_scale"):
             gym.make(env_id, goal_scale=bad)
+
+
+@pytest.mark.parametrize("c", [0.0, 1e-9, 1e-3, 0.4, 5.0])
+def test_mass_propagator_closed_form_equals_expm(c):
+    """Without a spring the env propagates in closed form: the same numbers as the matrix
+    exponential, and the closed-form zero-velocity time is where the velocity vanishes."""
+    from scipy.linalg import expm
+
+    from envs.sliding_mass import _Propagator
+
+    prop = _Propagator(1.3, c, 0.0)
+    assert prop.closed_form
+    for t in (1e-7, 0.013, 0.02, 0.7):
+        E = expm(prop.A * t)
+        ref = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
+        np.testing.assert_allclose(prop(t), ref, rtol=1e-12, atol=1e-15)
+    v, u = 0.8, -2.5
+    t0 = prop.zero_velocity_time(v, u)
+    q = prop(t0)
+    assert abs(q[3] * v + q[5] * u) < 1e-12
+    assert prop.zero_velocity_time(v, 2.5) is None
