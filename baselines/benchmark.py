@@ -2,7 +2,8 @@
 
 Policies: the oracle (the solver's control with feedback), the switching-curve law
 (mass only) and the shipped PPO agents (``baselines/trained/``, where present: ``ppo``
-trained on the default instance, ``ppo-random`` on randomized instances).  Each is
+trained on the default instance, ``ppo-<variant>`` the others: ``ppo-random`` trained on
+randomized instances, ``ppo-mu0.3`` on the mass with mu = 0.3).  Each is
 played on the env's default instance and on ``--instances`` seeded random instances
 (``randomize=True``), each against its own optimum; both cores work (a process pool
 over the instances).  Writes ``results/benchmark.md``, ``results/benchmark.json`` and one
@@ -43,7 +44,7 @@ def _policy(name, env, env_id):
         return OraclePolicy(env)
     if name == "switching-curve":
         return SwitchingCurvePolicy(env)
-    return load_trained(env_id, variant="random" if name == "ppo-random" else None)
+    return load_trained(env_id, variant=name[4:] if name.startswith("ppo-") else None)
 
 
 def _policies(env_id):
@@ -54,8 +55,9 @@ def _policies(env_id):
         names.append("switching-curve")
     if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "model.zip")):
         names.append("ppo")
-    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id) + "__random", "model.zip")):
-        names.append("ppo-random")
+    for d in sorted(os.listdir(TRAINED_DIR)):  # the variants: <env>__<variant>/
+        if d.startswith(slug(env_id) + "__") and os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")):
+            names.append("ppo-" + d[len(slug(env_id)) + 2:])
     return names
 
 
@@ -64,7 +66,7 @@ def _trained_kwargs(env_id, pname="ppo") -> dict:
 
     from baselines.policies import trained_folder
 
-    path = os.path.join(trained_folder(env_id, "random" if pname == "ppo-random" else None), "env_kwargs.json")
+    path = os.path.join(trained_folder(env_id, pname[4:] if pname.startswith("ppo-") else None), "env_kwargs.json")
     return json.load(open(path)) if os.path.exists(path) else {}
 
 
@@ -80,6 +82,7 @@ def _job(spec):
     import envs  # noqa: F401
     from baselines.evaluate import run_episode
 
+    case = repr(kw)
     kw = dict(kw)
     if pname.startswith("ppo") and _trained_randomized(env_id, pname):
         kw["observe_params"] = True  # the agent sees the instance's parameters
@@ -89,7 +92,7 @@ def _job(spec):
     env = gym.make(env_id, **kw, **({"randomize": True} if randomize else {}))
     pol = _policy(pname, env, env_id)
     ep = run_episode(env, pol, seed=seed)
-    return (env_id, repr(kw), pname, "random" if randomize else "default", ep)
+    return (env_id, case, pname, "random" if randomize else "default", ep)
 
 
 def main(argv=None):
@@ -104,7 +107,12 @@ def main(argv=None):
     t0 = time.time()
     jobs = []
     for env_id, kw, rand in CASES:
-        for p in _policies(env_id) if not kw.get("control") == "path" else ["oracle"]:
+        for p in _policies(env_id):
+            own = {k: v for k, v in _trained_kwargs(env_id, p).items() if k not in ("randomize", "task_distribution")}
+            if p.startswith("ppo-") and own != kw:
+                continue  # a variant agent plays the case it was trained for
+            if p == "ppo" and kw.get("control") == "path":
+                continue  # the default agent controls the torques
             jobs.append((env_id, kw, p, 0, False))
             if p.startswith("ppo") and not _trained_randomized(env_id, p):
                 continue  # an agent trained on the default instance sees no instance parameters
