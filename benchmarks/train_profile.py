@@ -8,8 +8,8 @@ fixed number of env steps; the wall time is split into
   actions and values, buffer writes),
 * **update**: ``PPO.train`` (the epochs of minibatch gradient steps).
 
-Gymnasium's Pendulum-v1 (a DummyVecEnv of the same number of envs, no shaping) is run
-the same way in the same process as the peer.  One training at a time, torch on one
+Gymnasium's Pendulum-v1 (a DummyVecEnv of the same number of envs, no shaping, no gSDE,
+the mass's network and PPO settings) is run the same way in the same process as the peer.  One training at a time, torch on one
 thread.  Also writes a cProfile of an extra run of the first env (top functions by own time).
 
     .venv/bin/python benchmarks/train_profile.py [--steps 100000]
@@ -47,16 +47,22 @@ def _timed_training(env_id: str, steps: int, profile: bool = False):
     n_envs = int(hp.pop("n_envs"))
     hp.pop("n_timesteps")
     shaping = float(hp.pop("shaping", 0.0))
-    for k in ("shaping_kind", "log_features", "action_repeat", "action_levels", "curriculum", "curriculum_success"):
+    shaping_kind = str(hp.pop("shaping_kind", "l1"))
+    log_feats = bool(hp.pop("log_features", False))
+    for k in ("action_repeat", "action_levels", "curriculum", "curriculum_success"):
         hp.pop(k, None)
-    normalize = ast.literal_eval(hp.pop("normalize"))
+    normalize = hp.pop("normalize", False)
+    normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
     policy = hp.pop("policy")
     hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})
-    if env_id.startswith("ftgym/"):
-        venv = train.make_env(env_id, n_envs, 0, {}, shaping, hp["gamma"], normalize)
-    else:
+    if env_id.startswith("ftgym/"):  # the shipped settings: shaping, log features, gSDE, normalization
+        venv = train.make_env(env_id, n_envs, 0, {}, shaping, hp["gamma"], normalize, shaping_kind=shaping_kind,
+                              log_feats=log_feats)
+    else:  # the peer with plain PPO (no gSDE) and observation normalization
+        for k in ("use_sde", "sde_sample_freq"):
+            hp.pop(k, None)
         venv = VecNormalize(VecMonitor(DummyVecEnv([lambda: gym.make(env_id)] * n_envs)), gamma=hp["gamma"],
-                            **normalize)
+                            norm_obs=True, norm_reward=False)
     clock = {"env": 0.0, "update": 0.0}
     step_wait = venv.step_wait
 
@@ -113,7 +119,7 @@ def main(argv=None):
     peer = next((r for r in rows if r["env"] == "Pendulum-v1"), None)
     lines = ["# PPO training throughput and where the time goes", "",
              f"Command: `{command()}`  ", f"{args.steps} env steps per env, one training at a time, torch on one "
-             "thread, the YAML's PPO settings (Pendulum-v1 with the mass's).  `env` = inside VecEnv.step "
+             "thread, each env's shipped PPO settings (Pendulum-v1 with the mass's, without gSDE).  `env` = inside VecEnv.step "
              "(physics + wrappers), `policy` = the rest of the rollout (network forward, buffer), `update` = "
              "PPO.train (gradient epochs).", "",
              "| env | n_envs | env steps/s | vs Pendulum-v1 | env | policy (rollout) | update |",
