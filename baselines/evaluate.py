@@ -159,7 +159,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     pol = load_trained(args.env, variant=args.variant)
     randomized = bool(pol.env_kwargs.get("randomize") or pol.env_kwargs.get("task_distribution"))
-    cases = {"default": {}, **EVAL_CASES.get(args.env, {})}
+    own = pol.env_kwargs
+    cases = {"default": {}, **{name: kw for name, kw in EVAL_CASES.get(args.env, {}).items()
+                               if any(own.get(k) != v for k, v in kw.items())}}  # not the agent's own instance
     results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw}, episodes=args.episodes,
                               randomized=args.instances if randomized and name == "default" else 0,
                               record_first=name == "default")

@@ -28,7 +28,7 @@ BASE = {  # the study's fixed starting point (the YAML's PPO settings otherwise)
     "use_sde": False, "action_repeat": 1, "action_levels": None,
 }
 VARIANTS = {  # name -> one change to BASE (the last rows: combinations)
-    "defaults": {},
+    "base": {},
     "no shaping": {"shaping": 0.0},
     "log shaping": {"shaping_kind": "log"},
     "position-only shaping": {"shaping_kind": "position"},
@@ -41,6 +41,7 @@ VARIANTS = {  # name -> one change to BASE (the last rows: combinations)
     "gSDE + log features": {"use_sde": True, "sde_sample_freq": 4, "log_features": True},
     "gamma 0.99": {"gamma": 0.99},
 }
+LEGACY_NAMES = {"defaults": "base"}  # names of the first runs
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
 SCALES = (10.0, 3.0, 1.0)
 
@@ -87,7 +88,10 @@ def main(argv=None):
     ap.add_argument("--runs", default=os.path.join(ROOT, "runs", "study"))
     ap.add_argument("--out", default=os.path.join(RESULTS, "ppo_study"))
     ap.add_argument("--merge", action="store_true", help="add these runs to the existing table")
+    ap.add_argument("--render", action="store_true", help="only rewrite the table from the existing JSON")
     args = ap.parse_args(argv)
+    if args.render:
+        args.merge, args.variants = True, []
     from tqdm import tqdm
 
     from ftsolver._io import write_json_atomic, write_text_atomic
@@ -105,14 +109,17 @@ def main(argv=None):
         old = json.load(open(args.out + ".json"))
         done = {(r["env"], r["variant"], r["seed"]) for r in rows}
         rows += [r for r in old["rows"] if (r["env"], r["variant"], r["seed"]) not in done]
+    for r in rows:
+        r["variant"] = LEGACY_NAMES.get(r["variant"], r["variant"])
     names = list(VARIANTS)
-    rows.sort(key=lambda r: (ENVS.index(r["env"]) if r["env"] in ENVS else 99, names.index(r["variant"]), r["seed"]))
+    rows.sort(key=lambda r: (ENVS.index(r["env"]) if r["env"] in ENVS else 99,
+                             names.index(r["variant"]) if r["variant"] in names else 99, r["seed"]))
     lines = [
         "# What makes PPO good here: one change at a time",
         "",
         f"Command: `{command()}`  ",
         f"Runs of {args.steps} env steps each, curriculum of goal scales {args.curriculum}, {args.workers} runs at "
-        f"a time ({len(jobs)} runs in {wall:.0f} s by this command).  Every variant is one change to the base: "
+        f"a time ({f'{len(jobs)} runs in {wall:.0f} s by the last command' if jobs else 'the runs of the commands above'}).  Every variant is one change to the base: "
         "Box actions, l1 potential shaping, observation normalization, no gSDE, the PPO settings of "
         "`baselines/hyperparams/ppo.yml`.  Each cell: `time / t_opt` of "
         "the deterministic policy on the default instance with the goal tolerances multiplied by the column's "
@@ -125,10 +132,12 @@ def main(argv=None):
         c = _fmt(r)
         lines.append(f"| {r['env']} | {r['variant']} | {r['seed']} | {c[0]} | {c[1]} | {c[2]} | "
                      f"{r['steps_per_s']:.0f} | {r['model']} |")
-    cmds = [command()]
+    cmds = [] if args.render else [command()]
     if args.merge and os.path.exists(args.out + ".json"):
         old = json.load(open(args.out + ".json"))
         cmds = (old.get("commands") or [old["command"]]) + cmds
+    if args.render:
+        lines[2] = f"Command: `{cmds[-1]}`  "
     if len(cmds) > 1:
         lines.insert(3, "Earlier commands merged into this table: " + "; ".join(f"`{c}`" for c in cmds[:-1]) + "  ")
     write_text_atomic(args.out + ".md", "\n".join(lines) + "\n")

@@ -38,20 +38,24 @@ def _ppo_sections():
         rep = json.load(open(rep_path)) if os.path.exists(rep_path) else {}
         ns, name, *variant = d.split("__")
         env_id = f"{ns}/{name}"
-        label = "randomized-instance agent" if variant == ["random"] else "default-instance agent"
+        own = {k: v for k, v in rep.get("env_kwargs", {}).items() if k not in ("randomize", "task_distribution")}
+        own_label = ", ".join(f"{k}={v}" for k, v in own.items()) or "default"
+        label = "randomized instances" if variant == ["random"] else f"instance {own_label}"
         for case, summ in ev.get("cases", {"default": ev["summary"]}).items():
             for kind, s in summ.items():
                 mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.3f}"
                 wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.3f}"
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
-                rows.append(f"| {env_id} | {label} | {case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
+                rows.append(f"| {env_id} | {label} | {own_label if case == 'default' else case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
                             f"{TARGETS.get(env_id, '-')} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
-                            f"{'-' if wall is None else f'{wall / 60:.0f} min'} |")
+                            f"{'-' if wall is None else f'{wall / 60:.0f} min'} | {rep.get('model', '-')} |")
     if rows:
         out += ["", "### Shipped PPO agents (from `baselines/trained/*/evaluation.json`)", "",
-                "| env | agent | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall |",
-                "|---|---|---|---|---|---|---|---|---|---|---|", *rows]
+                "| env | agent trained on | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
+                "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
+                "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last."]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
