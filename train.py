@@ -225,6 +225,9 @@ def main(args: Args) -> dict:
         hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     gamma = float(hp.get("gamma", 0.99))
     out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
+    if not args.resume and _checkpoints(out):
+        raise ValueError(f"--out {out} holds checkpoints of an earlier run: pass --resume to continue it, "
+                         "or choose a new --out.")
     os.makedirs(out, exist_ok=True)
     write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
     write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
@@ -247,6 +250,10 @@ def main(args: Args) -> dict:
     ckpts = _checkpoints(out) if args.resume else []
     if args.resume and not ckpts:
         print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
+    if not ckpts and os.path.isdir(os.path.join(out, "best")):  # a best model of an earlier, unresumable run
+        import shutil
+
+        shutil.rmtree(os.path.join(out, "best"))
     state = _stage_state(out) if ckpts else {"stage": 0}
     prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
     el_path = os.path.join(out, "checkpoints", "elapsed.json")
@@ -303,6 +310,9 @@ def main(args: Args) -> dict:
     best_cb = EvalCallback(task_eval, n_eval_episodes=n_eval, eval_freq=eval_every, deterministic=True,
                            best_model_save_path=best_dir, log_path=os.path.join(out, "eval"), verbose=0,
                            callback_on_new_best=SaveBestStats())
+    best_json = os.path.join(best_dir, "best.json")
+    if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
+        best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
     stage_log = list(state.get("log", []))
     while True:
         scale = stages[stage]

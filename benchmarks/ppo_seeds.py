@@ -25,7 +25,11 @@ ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v
 
 def _run(job):
     env_id, seed, folder = job
+    import shutil
+
     import train
+
+    shutil.rmtree(folder, ignore_errors=True)  # scratch: a rerun trains afresh
 
     rep = train.main(train.Args(env=env_id, seed=seed, out=folder, progress=False, tensorboard=False,
                                 eval_freq=20_000 if env_id != "ftgym/TwoLinkLine-v0" else 50_000,

@@ -54,6 +54,9 @@ def _run(job):
 
     import gymnasium as gym
 
+    import shutil
+
+    shutil.rmtree(folder, ignore_errors=True)  # scratch: a rerun trains afresh
     hp = {**BASE, **VARIANTS[variant]}
     hp["curriculum"] = curriculum
     t0 = time.time()

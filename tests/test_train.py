@@ -39,8 +39,11 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     run_train(*common, "--timesteps", "4096")
     assert (out / "checkpoints" / "ppo_4096_steps.zip").exists()
     assert (out / "checkpoints" / "ppo_vecnormalize_4096_steps.pkl").exists()
+    again = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *common, "--timesteps",
+                            "8192"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert again.returncode != 0 and "pass --resume to continue it" in again.stderr  # nothing overwritten
     p = run_train(*common, "--timesteps", "8192", "--resume")
-    assert "resumed from" in p.stdout and "(4096 steps)" in p.stdout
+    assert "resumed from" in p.stdout and "(4096 steps" in p.stdout
     rep = json.loads((out / "report.json").read_text())
     assert rep["training_steps"] == 8192
 
