@@ -176,11 +176,12 @@ def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     {-1, 0, 1} on the unmodified env and changes them only every second step."""
     import numpy as np
 
+    import envs  # noqa: F401
     from baselines.policies import TrainedPolicy
 
     out = tmp_path / "run"
     run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "4096", "--out", str(out), "--eval-freq", "100000",
-              "--eval-episodes", "1", "--hp", "action_levels=3", "action_repeat=2")
+              "--eval-episodes", "1", "--hp", "action_levels=3", "action_repeat=2", "use_sde=False")
     assert json.loads((out / "policy.json").read_text())["action_levels"] == 3
     pol = TrainedPolicy.load(str(out))
     env = gym.make("ftgym/SlidingMass-v0")
