@@ -36,7 +36,10 @@ def run_episode(env, policy, seed=None, record=False) -> dict:
         a = np.asarray(a, float).reshape(-1)
         obs, r, te, tr, info = env.step(a)
         if record:
-            trace["control"].append(u.action_to_force(np.clip(a, -1, 1), u.torque_limits))
+            if "torques" in info:  # the joint torques the step applied (path control: computed by the env)
+                trace["control"].append(np.asarray(info["torques"], float).reshape(-1))
+            else:
+                trace["control"].append(u.action_to_force(np.clip(a, -1, 1), u.torque_limits))
             trace["t"].append(info["time"])
             trace["state"].append(np.array(u.state, float).copy())
         if te or tr:

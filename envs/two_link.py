@@ -271,13 +271,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         else:
             a = self._unit_action(action, 1)
             frac = 0.5 * (a[0] + 1.0)
+            tau = self._path_torques(frac)  # the joint torques of the commanded path acceleration, at the step's start
             self.s, self.sd, ok = path_step(self.s, self.sd, frac, self.dt, self.substeps, self._tab,
                                             self._lo, self._hi)
             failed = not ok or self.s < -0.05
             s_c = min(max(self.s, 0.0), 1.0)
             q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
             self.state = np.concatenate([q[0], qs[0] * self.sd])
-            tau = self._path_torques()
         self.time += self.dt
         th, ph, thd, phd = self.state
         x, y, off = _tip_and_line_distance(th, ph, self.arm.l1, self.arm.l2, *self._ab)
@@ -291,10 +291,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             self.render()
         return self._obs(), reward, bool(success or failed), False, self._info(success, failed, tau)
 
-    def _path_torques(self):
+    def _path_torques(self, frac):
+        """Joint torques of the path acceleration a fraction ``frac`` of the way from the
+        smallest to the largest admissible one at the current (s, sd)."""
         r = _interp(self._tab, min(max(self.s, 0.0), 1.0))
         lo_s, hi_s = _sdd_interval(self._tab, min(max(self.s, 0.0), 1.0), self.sd, self._lo, self._hi)
-        sdd = 0.5 * (lo_s + hi_s)
+        sdd = lo_s + frac * (hi_s - lo_s)
         return r[:2] * sdd + r[2:4] * self.sd**2 + r[4:]
 
     def _obs(self):

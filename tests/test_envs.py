@@ -424,3 +424,18 @@ def test_mass_propagator_closed_form_equals_expm(c):
     q = prop(t0)
     assert abs(q[3] * v + q[5] * u) < 1e-12
     assert prop.zero_velocity_time(v, 2.5) is None
+
+
+def test_path_mode_reports_the_commanded_torques():
+    """Path control: info["torques"] are the joint torques of the commanded path
+    acceleration; at a = +-1 (the extreme admissible ones) an actuator is saturated."""
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path")
+    env.reset(seed=0)
+    for a in (1.0, 1.0, 0.0, -1.0):
+        *_, info = env.step(np.array([a]))
+        tau = np.asarray(info["torques"])
+        assert np.all(np.abs(tau) <= 100.0 + 1e-6)
+        if abs(a) == 1.0:
+            assert np.max(np.abs(tau)) == pytest.approx(100.0, abs=1e-6)
+        else:
+            assert np.max(np.abs(tau)) < 100.0 - 1e-3
