@@ -48,11 +48,11 @@ def _ppo_sections():
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
                 rows.append(f"| {env_id} | {label} | {own_label if case == 'default' else case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
-                            f"{TARGETS.get(env_id, '-')} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
+                            f"{TARGETS.get(env_id, '-') if kind == 'default' and variant != ['random'] else '-'} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
                             f"{'-' if wall is None else f'{wall / 60:.0f} min'} | {rep.get('model', '-')} |")
     if rows:
         out += ["", "### Shipped PPO agents (from `baselines/trained/*/evaluation.json`)", "",
-                "| env | agent trained on | case | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
+                "| env | agent trained on | played on | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
                 "|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
                 "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
                 "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last."]
