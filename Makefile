@@ -38,7 +38,10 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/env_speed.py
 	$(BIN)/python benchmarks/train_profile.py
 	$(BIN)/python benchmarks/ppo_study.py
+	$(BIN)/python benchmarks/ppo_seeds.py --envs ftgym/TwoLinkLine-v0 ftgym/Brachistochrone-v0
 	for e in SlidingMass TwoLinkLine Brachistochrone; do $(BIN)/python -m baselines.evaluate --env ftgym/$$e-v0; done
+	for v in SlidingMass:random SlidingMass:mu0.3 TwoLinkLine:random TwoLinkLine:path Brachistochrone:random; do \
+	    $(BIN)/python -m baselines.evaluate --env ftgym/$${v%%:*}-v0 --variant $${v##*:}; done
 	$(BIN)/python -m baselines.benchmark
 	$(BIN)/python benchmarks/update_readme.py
 
