@@ -99,9 +99,11 @@ def trained_folder(env_id: str, variant: str | None = None) -> str:
 
 
 def load_trained(env_id: str, folder: str | None = None, variant: str | None = None) -> TrainedPolicy:
-    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``); ``variant="random"``
-    the agent trained on randomized instances (``baselines/trained/<env>__random/``), which
-    sees the instance's parameters (play it with ``observe_params=True`` or ``randomize=True``).
+    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``), or one of its
+    variants (``baselines/trained/<env>__<variant>/``): ``"random"``, trained on randomized
+    instances, sees the instance's parameters (play it with ``observe_params=True`` or
+    ``randomize=True``); ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path
+    control) were trained on the instance in their ``env_kwargs``.
 
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
