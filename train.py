@@ -338,19 +338,24 @@ def main(args: Args) -> dict:
         stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
                           "reached": bool(stop.reached)})
         stage += 1
-        write_json_atomic(os.path.join(out, "checkpoints", "curriculum.json"), {"stage": stage, "log": stage_log})
         new = build(stages[stage], n_envs, args.seed + stage)
         if isinstance(new, VecNormalize) and isinstance(venv, VecNormalize):
             new.obs_rms, new.ret_rms = venv.obs_rms, venv.ret_rms
         venv = new
         model.set_env(venv)
-        # a checkpoint at the stage boundary, so that --resume starts the new stage cleanly
-        model.save(os.path.join(out, "checkpoints", f"ppo_{model.num_timesteps}_steps.zip"))
-        done = json.load(open(el_path)) if os.path.exists(el_path) else {}
-        done[str(model.num_timesteps)] = prior_s + time.time() - t_start
-        write_json_atomic(el_path, done)
+        # a checkpoint at the stage boundary (written atomically, the statistics first), then
+        # the stage: an interruption anywhere here resumes from a consistent pair
+        ck = os.path.join(out, "checkpoints")
+        n = model.num_timesteps
         if isinstance(venv, VecNormalize):
-            venv.save(os.path.join(out, "checkpoints", f"ppo_vecnormalize_{model.num_timesteps}_steps.pkl"))
+            venv.save(os.path.join(ck, ".vecnormalize.tmp.pkl"))
+            os.replace(os.path.join(ck, ".vecnormalize.tmp.pkl"), os.path.join(ck, f"ppo_vecnormalize_{n}_steps.pkl"))
+        model.save(os.path.join(ck, ".model.tmp.zip"))
+        os.replace(os.path.join(ck, ".model.tmp.zip"), os.path.join(ck, f"ppo_{n}_steps.zip"))
+        done = json.load(open(el_path)) if os.path.exists(el_path) else {}
+        done[str(n)] = prior_s + time.time() - t_start
+        write_json_atomic(el_path, done)
+        write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
     wall = time.time() - t_start
     total_wall = prior_s + wall
     _save_atomic(model, venv, out)
