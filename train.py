@@ -102,6 +102,49 @@ def load_hyperparams(path: str, env_id: str) -> dict:
     return hp
 
 
+@dataclass
+class Setup:
+    """What train.py takes from the hyperparameter files besides PPO's own arguments."""
+
+    n_envs: int
+    n_timesteps: float
+    policy: str
+    normalize: dict | None  # VecNormalize arguments, None = no normalization
+    shaping: float
+    shaping_kind: str
+    log_features: bool
+    action_repeat: int
+    action_levels: int | None
+    curriculum: list
+    curriculum_success: float
+
+
+def split_hyperparams(hp: dict) -> tuple[Setup, dict]:
+    """The merged ppo.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
+    PPO), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as strings)."""
+    hp = dict(hp)
+    levels = hp.pop("action_levels", None)
+    normalize = hp.pop("normalize", False)
+    setup = Setup(
+        n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
+        policy=hp.pop("policy", "MlpPolicy"),
+        normalize=ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None),
+        shaping=float(hp.pop("shaping", 0.0)), shaping_kind=str(hp.pop("shaping_kind", "l1")),
+        log_features=bool(hp.pop("log_features", False)), action_repeat=int(hp.pop("action_repeat", 1)),
+        action_levels=int(levels) if levels else None,
+        curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
+        curriculum_success=float(hp.pop("curriculum_success", 0.8)))
+    if any(not (x > 0) for x in setup.curriculum):
+        raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
+    if isinstance(hp.get("policy_kwargs"), str):
+        hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})  # the zoo's convention
+    if setup.action_levels and hp.get("use_sde"):
+        raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
+    if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
+        hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
+    return setup, hp
+
+
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
              normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
              action_repeat: int = 1, action_levels: int | None = None):
@@ -201,28 +244,12 @@ def main(args: Args) -> dict:
     torch.set_num_threads(1)
     hp = load_hyperparams(args.config, args.env)
     hp.update(args.hp)
-    yaml_envs, yaml_steps = hp.pop("n_envs", 8), hp.pop("n_timesteps", 1e5)
-    n_envs = args.n_envs or int(yaml_envs)
-    total = int(args.timesteps or float(yaml_steps))
-    shaping = float(hp.pop("shaping", 0.0))
-    shaping_kind = str(hp.pop("shaping_kind", "l1"))
-    use_log_features = bool(hp.pop("log_features", False))
-    repeat = int(hp.pop("action_repeat", 1))
-    levels = hp.pop("action_levels", None)
-    levels = int(levels) if levels else None
-    stages = [float(x) for x in (hp.pop("curriculum", None) or [1.0])]
-    stage_success = float(hp.pop("curriculum_success", 0.8))
-    if not stages or any(not (x > 0) for x in stages):
-        raise ValueError(f"curriculum={stages}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
-    normalize = hp.pop("normalize", False)
-    normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
-    policy = hp.pop("policy", "MlpPolicy")
-    if isinstance(hp.get("policy_kwargs"), str):
-        hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})  # the zoo's convention
-    if levels and hp.get("use_sde"):
-        raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
-    if levels and isinstance(hp.get("policy_kwargs"), dict):
-        hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
+    setup, hp = split_hyperparams(hp)
+    n_envs = args.n_envs or setup.n_envs
+    total = int(args.timesteps or setup.n_timesteps)
+    shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
+    repeat, levels, normalize, policy = setup.action_repeat, setup.action_levels, setup.normalize, setup.policy
+    stages, stage_success = setup.curriculum, setup.curriculum_success
     gamma = float(hp.get("gamma", 0.99))
     out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
     if not args.resume and _checkpoints(out):

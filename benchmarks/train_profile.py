@@ -32,8 +32,6 @@ ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v
 
 
 def _timed_training(env_id: str, steps: int, profile: bool = False):
-    import ast
-
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO
@@ -43,21 +41,12 @@ def _timed_training(env_id: str, steps: int, profile: bool = False):
 
     torch.set_num_threads(1)
     key = env_id if env_id.startswith("ftgym/") else "ftgym/SlidingMass-v0"  # Pendulum: the mass's PPO settings
-    hp = train.load_hyperparams(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml"), key)
-    n_envs = int(hp.pop("n_envs"))
-    hp.pop("n_timesteps")
-    shaping = float(hp.pop("shaping", 0.0))
-    shaping_kind = str(hp.pop("shaping_kind", "l1"))
-    log_feats = bool(hp.pop("log_features", False))
-    for k in ("action_repeat", "action_levels", "curriculum", "curriculum_success"):
-        hp.pop(k, None)
-    normalize = hp.pop("normalize", False)
-    normalize = ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None)
-    policy = hp.pop("policy")
-    hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})
+    setup, hp = train.split_hyperparams(
+        train.load_hyperparams(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml"), key))
+    n_envs, policy = setup.n_envs, setup.policy
     if env_id.startswith("ftgym/"):  # the shipped settings: shaping, log features, gSDE, normalization
-        venv = train.make_env(env_id, n_envs, 0, {}, shaping, hp["gamma"], normalize, shaping_kind=shaping_kind,
-                              log_feats=log_feats)
+        venv = train.make_env(env_id, n_envs, 0, {}, setup.shaping, hp["gamma"], setup.normalize,
+                              shaping_kind=setup.shaping_kind, log_feats=setup.log_features)
     else:  # the peer with plain PPO (no gSDE) and observation normalization
         for k in ("use_sde", "sde_sample_freq"):
             hp.pop(k, None)
