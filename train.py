@@ -237,7 +237,7 @@ def main(args: Args) -> dict:
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from baselines.evaluate import evaluate, plot_episode, table
+    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
     from baselines.policies import TrainedPolicy
     from ftsolver._io import write_json_atomic
 
@@ -328,7 +328,7 @@ def main(args: Args) -> dict:
                 write_json_atomic(el_path, done)
             return True
 
-    randomized = bool(args.env_kwargs.get("randomize") or args.env_kwargs.get("task_distribution"))
+    randomized = is_randomized(args.env_kwargs)
     # a deterministic policy on a fixed instance plays the same episode every time: one is enough
     n_eval = args.eval_episodes if randomized else 1
     ckpt_cb = CheckpointCallback(save_freq=max(1, args.checkpoint_freq // (n_envs * repeat)),

@@ -71,8 +71,9 @@ def _trained_kwargs(env_id, pname="ppo") -> dict:
 
 
 def _trained_randomized(env_id, pname="ppo"):
-    kw = _trained_kwargs(env_id, pname)
-    return bool(kw.get("randomize") or kw.get("task_distribution"))
+    from baselines.evaluate import is_randomized
+
+    return is_randomized(_trained_kwargs(env_id, pname))
 
 
 def _job(spec):
@@ -101,14 +102,14 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=RESULTS)
     args = ap.parse_args(argv)
-    from baselines.evaluate import plot_episode, run_episode
+    from baselines.evaluate import instance_kwargs, plot_episode, run_episode
     from ftsolver._io import write_json_atomic, write_text_atomic
 
     t0 = time.time()
     jobs = []
     for env_id, kw, rand in CASES:
         for p in _policies(env_id):
-            own = {k: v for k, v in _trained_kwargs(env_id, p).items() if k not in ("randomize", "task_distribution")}
+            own = instance_kwargs(_trained_kwargs(env_id, p))
             if p.startswith("ppo-") and own != kw:
                 continue  # a variant agent plays the case it was trained for
             if p == "ppo" and kw.get("control") == "path":

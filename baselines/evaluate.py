@@ -52,11 +52,24 @@ def run_episode(env, policy, seed=None, record=False) -> dict:
     return out
 
 
+RANDOMIZATION_KEYS = ("randomize", "task_distribution")
+
+
+def is_randomized(env_kwargs: dict) -> bool:
+    """Do these env arguments draw a new instance at every reset?"""
+    return bool(env_kwargs.get("randomize") or env_kwargs.get("task_distribution"))
+
+
+def instance_kwargs(env_kwargs: dict) -> dict:
+    """The env arguments without the randomization: the fixed instance they describe."""
+    return {k: v for k, v in env_kwargs.items() if k not in RANDOMIZATION_KEYS}
+
+
 def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
              record_first=True) -> dict:
     """``episodes`` on the default instance and ``randomized`` seeded random instances."""
-    base = {k: v for k, v in env_kwargs.items() if k not in ("randomize", "task_distribution")}
-    if env_kwargs.get("randomize") or env_kwargs.get("task_distribution"):
+    base = instance_kwargs(env_kwargs)
+    if is_randomized(env_kwargs):
         base["observe_params"] = True  # a randomized agent sees the instance's parameters
     env = gym.make(env_id, **base)
     pol = policy_factory(env)
@@ -161,7 +174,7 @@ def main(argv=None):
     ap.add_argument("--variant", default=None, help='"random": the agent trained on randomized instances')
     args = ap.parse_args(argv)
     pol = load_trained(args.env, variant=args.variant)
-    randomized = bool(pol.env_kwargs.get("randomize") or pol.env_kwargs.get("task_distribution"))
+    randomized = is_randomized(pol.env_kwargs)
     own = pol.env_kwargs
     cases = {"default": {}, **{name: kw for name, kw in EVAL_CASES.get(args.env, {}).items()
                                if any(own.get(k) != v for k, v in kw.items())}}  # not the agent's own instance

@@ -26,6 +26,8 @@ TARGETS = {"ftgym/SlidingMass-v0": 1.05, "ftgym/TwoLinkLine-v0": 1.15, "ftgym/Br
 
 def _ppo_sections():
     """The shipped agents (their evaluation.json and report.json), the study, the profile."""
+    from baselines.evaluate import instance_kwargs
+
     out = []
     trained = os.path.join(ROOT, "baselines", "trained")
     rows = []
@@ -38,7 +40,7 @@ def _ppo_sections():
         rep = json.load(open(rep_path)) if os.path.exists(rep_path) else {}
         ns, name, *variant = d.split("__")
         env_id = f"{ns}/{name}"
-        own = {k: v for k, v in rep.get("env_kwargs", {}).items() if k not in ("randomize", "task_distribution")}
+        own = instance_kwargs(rep.get("env_kwargs", {}))
         own_label = ", ".join(f"{k}={v}" for k, v in own.items()) or "default"
         label = "randomized instances" if variant == ["random"] else f"instance {own_label}"
         for case, summ in ev.get("cases", {"default": ev["summary"]}).items():
