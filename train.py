@@ -197,17 +197,31 @@ def _checkpoints(folder):
     return sorted(found)
 
 
-def _save_atomic(model, venv, folder):
+def _save_to(obj, path):
+    """``obj.save`` (an SB3 model or VecNormalize) to ``path`` atomically: a temporary file
+    in the same folder (same extension), then a rename."""
+    folder, name = os.path.split(path)
     os.makedirs(folder, exist_ok=True)
-    tmp = os.path.join(folder, ".model.tmp.zip")
-    model.save(tmp)
-    os.replace(tmp, os.path.join(folder, "model.zip"))
+    tmp = os.path.join(folder, ".tmp-" + name)
+    obj.save(tmp)
+    os.replace(tmp, path)
+
+
+def _record_elapsed(path, steps, seconds):
+    """Training seconds at a checkpoint of ``steps`` steps (``checkpoints/elapsed.json``)."""
+    from ftsolver._io import write_json_atomic
+
+    done = json.load(open(path)) if os.path.exists(path) else {}
+    done[str(steps)] = seconds
+    write_json_atomic(path, done)
+
+
+def _save_atomic(model, venv, folder):
     from stable_baselines3.common.vec_env import VecNormalize
 
+    _save_to(model, os.path.join(folder, "model.zip"))
     if isinstance(venv, VecNormalize):
-        tmp = os.path.join(folder, ".vecnormalize.tmp.pkl")
-        venv.save(tmp)
-        os.replace(tmp, os.path.join(folder, "vecnormalize.pkl"))
+        _save_to(venv, os.path.join(folder, "vecnormalize.pkl"))
 
 
 def _stage_state(out):
@@ -308,10 +322,7 @@ def main(args: Args) -> dict:
     class SaveBestStats(BaseCallback):
         def _on_step(self) -> bool:
             if isinstance(self.model.get_env(), VecNormalize):
-                os.makedirs(best_dir, exist_ok=True)
-                tmp = os.path.join(best_dir, ".vecnormalize.tmp.pkl")
-                self.model.get_env().save(tmp)
-                os.replace(tmp, os.path.join(best_dir, "vecnormalize.pkl"))
+                _save_to(self.model.get_env(), os.path.join(best_dir, "vecnormalize.pkl"))
             write_json_atomic(os.path.join(best_dir, "best.json"),
                               {"steps": int(self.model.num_timesteps) * repeat,
                                "mean_reward": float(self.parent.best_mean_reward),
@@ -323,9 +334,7 @@ def main(args: Args) -> dict:
 
         def _on_step(self) -> bool:
             if self.n_calls % ckpt_cb.save_freq == 0:
-                done = json.load(open(el_path)) if os.path.exists(el_path) else {}
-                done[str(self.model.num_timesteps)] = prior_s + time.time() - t_start
-                write_json_atomic(el_path, done)
+                _record_elapsed(el_path, self.model.num_timesteps, prior_s + time.time() - t_start)
             return True
 
     randomized = is_randomized(args.env_kwargs)
@@ -375,13 +384,9 @@ def main(args: Args) -> dict:
         ck = os.path.join(out, "checkpoints")
         n = model.num_timesteps
         if isinstance(venv, VecNormalize):
-            venv.save(os.path.join(ck, ".vecnormalize.tmp.pkl"))
-            os.replace(os.path.join(ck, ".vecnormalize.tmp.pkl"), os.path.join(ck, f"ppo_vecnormalize_{n}_steps.pkl"))
-        model.save(os.path.join(ck, ".model.tmp.zip"))
-        os.replace(os.path.join(ck, ".model.tmp.zip"), os.path.join(ck, f"ppo_{n}_steps.zip"))
-        done = json.load(open(el_path)) if os.path.exists(el_path) else {}
-        done[str(n)] = prior_s + time.time() - t_start
-        write_json_atomic(el_path, done)
+            _save_to(venv, os.path.join(ck, f"ppo_vecnormalize_{n}_steps.pkl"))
+        _save_to(model, os.path.join(ck, f"ppo_{n}_steps.zip"))
+        _record_elapsed(el_path, n, prior_s + time.time() - t_start)
         write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
     wall = time.time() - t_start
     total_wall = prior_s + wall
@@ -395,7 +400,8 @@ def main(args: Args) -> dict:
 
     n_random = args.random_instances if randomized else 0
     candidates = {"last": as_policy(model, venv)}
-    if os.path.exists(os.path.join(best_dir, "best_model.zip")) and os.path.exists(os.path.join(best_dir, "best.json")):
+    best_info = json.load(open(best_json)) if os.path.exists(best_json) else None
+    if os.path.exists(os.path.join(best_dir, "best_model.zip")) and best_info is not None:
         best_stats = VecNormalize.load(os.path.join(best_dir, "vecnormalize.pkl"), venv.venv) \
             if isinstance(venv, VecNormalize) else None
         candidates["best"] = as_policy(PPO.load(os.path.join(best_dir, "best_model.zip"), device="cpu"), best_stats)
@@ -411,9 +417,11 @@ def main(args: Args) -> dict:
     if chosen == "best":  # ship the best model of the run, not the last one
         import shutil
 
-        shutil.copyfile(os.path.join(best_dir, "best_model.zip"), os.path.join(out, "model.zip"))
-        if isinstance(venv, VecNormalize):
-            shutil.copyfile(os.path.join(best_dir, "vecnormalize.pkl"), os.path.join(out, "vecnormalize.pkl"))
+        names = [("best_model.zip", "model.zip")] + ([("vecnormalize.pkl", "vecnormalize.pkl")]
+                                                      if isinstance(venv, VecNormalize) else [])
+        for src, dst in names:
+            shutil.copyfile(os.path.join(best_dir, src), os.path.join(out, ".tmp-" + dst))
+            os.replace(os.path.join(out, ".tmp-" + dst), os.path.join(out, dst))
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
                  title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
@@ -426,9 +434,8 @@ def main(args: Args) -> dict:
         "training_steps": env_steps, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
         "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
-        "model": chosen if chosen == "last" else f"best at {json.load(open(os.path.join(best_dir, 'best.json')))['steps']} steps",
-        "model_found_after_s": total_wall if chosen == "last" else
-        json.load(open(os.path.join(best_dir, "best.json"))).get("elapsed_s"),
+        "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
+        "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
         "summary": ev["summary"], "episodes": ev["episodes"],
         "candidates": {k: r["summary"] for k, r in results.items()},
         "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log},
