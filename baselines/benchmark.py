@@ -16,6 +16,7 @@ bang-bang).
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import shlex
 import sys
@@ -61,7 +62,9 @@ def _policies(env_id):
     return names
 
 
+@functools.lru_cache(maxsize=None)
 def _trained_kwargs(env_id, pname="ppo") -> dict:
+    """The env arguments a shipped agent was trained with (read once per process; not to be mutated)."""
     import json
 
     from baselines.policies import trained_folder
