@@ -139,12 +139,7 @@ class OraclePolicy:
     def _arm(self, u):
         from envs.two_link import _sdd_interval, path_step
 
-        def make(ref):
-            from ftsolver.solver import node_rates
-
-            return _PhaseCurve(ref.path.s, node_rates(ref.path.s, ref.tau, ref.stencil)[0])
-
-        curve = self._curve(u, make)
+        curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
         def sim(y, a):
             s1, sd1, _ = path_step(float(y[0]), float(y[1]), 0.5 * (a + 1.0), u.dt, u.substeps, u._tab, u._lo, u._hi)

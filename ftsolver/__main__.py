@@ -16,8 +16,8 @@ import numpy as np
 
 def _add_common(p):
     p.add_argument("--segments", type=int, default=200, help="number of intervals s+1")
-    p.add_argument("--stencil", default="consistent", choices=["consistent", "chapter"],
-                   help="finite-difference stencil (chapter = eq. 14.76-14.77 as printed)")
+    p.add_argument("--stencil", default="segment", choices=["segment", "chapter"],
+                   help="formulation (chapter = the printed node stencil of eq. 14.76-14.77)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="write the figure to FILE.png")
 

@@ -7,6 +7,19 @@ import os
 import tempfile
 
 
+def _umask_mode() -> int:
+    """The mode an ordinary ``open(path, "w")`` would give (mkstemp's is 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def publish(tmp: str, path: str) -> None:
+    """Give ``tmp`` the usual permissions, then rename it over ``path`` (atomic)."""
+    os.chmod(tmp, _umask_mode())
+    os.replace(tmp, path)
+
+
 def write_text_atomic(path, text: str) -> None:
     path = os.fspath(path)
     d = os.path.dirname(os.path.abspath(path))
@@ -17,7 +30,7 @@ def write_text_atomic(path, text: str) -> None:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        publish(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)

@@ -30,7 +30,9 @@ def save_figure(fig, path) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
+        from ._io import publish
+
+        publish(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)

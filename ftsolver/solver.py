@@ -1,60 +1,88 @@
-"""The floating-time method (Algorithms 14.1-14.2, generalized): ``solve(system, path)``.
+"""The floating-time method as exact reachability: ``solve(system, path)``.
 
-Problem: a system (:mod:`ftsolver.systems`) and a path of nodes ``q_0 .. q_{s+1}``,
-rest at both ends.  Unknowns: the floating times ``tau_0 .. tau_s``.  At every node
-the discrete equations of motion give the actuator forces from ``(tau_{i-1}, tau_i)``
-(ghost nodes ``q_{-1} = q_1``, ``q_{s+2} = q_s``, ``tau_{-1} = tau_0``,
-``tau_{s+1} = tau_s``, eq. 14.78-14.79).
+Problem: a system (:mod:`ftsolver.systems`) and a path of nodes ``q_0 .. q_m`` at path
+parameters ``s_0 .. s_m`` (``m = s + 1`` segments), with a given path speed at both ends
+(rest by default) and rest at the path's interior rest nodes.  The path between the
+nodes is the cubic spline through them (per rest-to-rest piece), so the solver knows
+``q(s)``, ``q'(s)`` and ``q''(s)`` everywhere.
 
-Method (see :mod:`ftsolver._kernel`):
+Unknowns: the node path speeds ``sd_i`` and, per segment, the curvature ``kappa_i`` of
+``x = sd^2`` over it (the path acceleration is linear in ``s`` along a segment; the
+chapter's floating times ``tau_i`` are read off the result, and with ``kappa = 0`` they are
+``2 h_i / (sd_i + sd_{i+1})``).  The force of every actuator at every point of a
+segment is affine in ``(x_i, x_{i+1}, kappa_i)`` (damping enters through ``sd = sqrt(x)``
+and is handled by successive linearization, exact at its fixed point), so the bounds at
+the ``collocation`` points of each segment are half-spaces, and
 
-1. backward sweep from the end: for every segment the largest rate ``1/tau`` from
-   which the rest of the path can still be run and the end reached at rest (the
-   chapter's backward pass, run over the whole path: the "velocities that can still
-   be brought to rest" of ERRATA.md, which also caps the speed where the forward
-   pass would run into the maximum-velocity limit);
-2. forward sweep from the start: at every node the smallest floating time that keeps
-   every actuator within its bounds (one of them then sits on a bound), capped by
-   step 1.  Where the cap takes over the forward and backward passes meet: a
-   switching point.
+1. the backward pass computes, segment by segment, the exact interval of speeds from
+   which the end can still be reached (the chapter's backward pass and ERRATA's
+   "velocities that can still be brought to rest", without any search);
+2. the forward pass takes at every node the largest admissible next speed inside it,
+   which saturates an actuator at every step (Algorithm 14.2, step 4).
 
-Result: :class:`Result`, with the motion, the forces at every node, which actuator is
-saturated on which bound, the switching points, and evaluation at any time.
+Every result is then certified: :meth:`Result.verify` plays the motion through the
+system's own inverse dynamics at points inside every segment and ``success`` is True
+only when no bound is exceeded by more than ``VERIFY_TOL`` of its range and the end
+speed is met.
+
+``stencil="chapter"`` runs the chapter's printed node stencil (eq. 14.76-14.79,
+:mod:`ftsolver._chapter`) to reproduce its numbers; its motions fail the certificate
+(ERRATA.md: the stencil under-estimates the acceleration).
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 
-from . import _kernel
-from .systems import MechanicalSystem, Path, _check_segments
+from . import _reach
+from ._chapter import chapter_floating_times
+from .systems import MechanicalSystem, Path, PathGeometry, _check_segments
 
 log = logging.getLogger(__name__)
 
-__all__ = ["solve", "Result", "SwitchPoint", "STENCILS", "node_rates"]
+__all__ = ["solve", "Result", "SwitchPoint", "Verification", "STENCILS", "VERIFY_TOL"]
 
-STENCILS = {"consistent": 0, "chapter": 1}
-"""Available stencils: ``"consistent"`` (default; exact for motion quadratic in time)
-and ``"chapter"`` (eq. 14.76-14.77 as printed; kept to reproduce the chapter)."""
+STENCILS = ("segment", "chapter")
+"""Available formulations: ``"segment"`` (default; constant path acceleration per segment,
+bounds at collocation points, exact reachability passes) and ``"chapter"`` (eq. 14.76-14.77
+as printed; kept to reproduce the chapter).  ``"consistent"`` (the node stencil of
+version 0.1) is an alias of ``"segment"``."""
 
-SATURATION_TOL = 1e-7
-"""Relative distance to a bound (of ``high - low``) under which a force counts as saturated."""
+SATURATION_TOL = 1e-6
+"""Fraction of an actuator's range within which it counts as saturated (``Result.saturation``)."""
+
+HOLD_TOL = 1e-3
+"""Fraction of the range within which an actuator counts as held on a bound over a whole
+segment, for locating the switches (a linear path acceleration cannot follow the bound
+exactly over a segment where damping bends it)."""
+
+_REFINE = 4  # the check grid of the passes is this many times finer than the collocation
+_MAX_PASSES = 40  # reruns for tightened bounds and for the linearization of damping
+
+VERIFY_TOL = 1e-6
+"""Largest bound violation, as a fraction of the actuator's range, that :func:`solve`
+accepts from :meth:`Result.verify` (rounding plus the curvature of the force between
+collocation points; measured below 1e-7 at 50 segments and more, see the tests)."""
 
 _MESSAGES = {
-    _kernel.OK: "optimal: every node has at least one actuator on a bound except at switches",
-    _kernel.FAIL_END: "the end cannot be held at rest: the forces needed to stop at node {node} "
-                      "are outside the limits even at vanishing speed",
-    _kernel.FAIL_BACKWARD: "no speed at node {node} can still be brought to rest at the end "
-                           "within the limits (static forces exceed them?)",
-    _kernel.FAIL_START: "the motion cannot start: at node 0 no acceleration is admissible "
-                        "(static forces exceed the limits?)",
-    _kernel.FAIL_FORWARD: "forward sweep found no admissible floating time at node {node}",
-    _kernel.FAIL_CHECK: "the final rest node is violated after the forward sweep",
+    _reach.FAIL_EMPTY: "no path speed at node {node} (s = {s:.6g}) can still be brought to the "
+                       "end within the limits (static forces exceed them, or the end speed is "
+                       "too high to reach)",
+    _reach.FAIL_START_FAST: "the start speed {v0:.6g} is too fast to stop in the remaining path: "
+                            "at most {vmax:.6g} can still reach the end within the limits",
+    _reach.FAIL_START_SLOW: "the start speed {v0:.6g} is too slow: only from {vmin:.6g} or more "
+                            "can the end be reached within the limits (static forces, e.g. "
+                            "a spring or gravity, exceed them on the way at low speed)",
+    _reach.FAIL_FORWARD: "the forward pass lost admissibility at node {node} (rounding beyond "
+                         "tolerance: the problem is ill-conditioned there)",
+    _reach.FAIL_UNBOUNDED: "nothing bounds the path acceleration on segment {node} "
+                           "(s = {s:.6g}): the mass matrix is singular along the path",
 }
 
 
@@ -62,10 +90,10 @@ _MESSAGES = {
 class SwitchPoint:
     """A change of the saturated actuator or of its bound.
 
-    :param time: estimated switching time [s] (for a change of bound of one actuator,
-        placed so that the piecewise-constant bang-bang force has the same impulse as
-        the unsaturated meeting node over its cell).
-    :param node: index of the node where the saturation pattern changes.
+    :param time: switching time [s] (for a change of bound of one actuator through one
+        unsaturated segment, placed where the piecewise-constant bang-bang force carries
+        the same impulse as that segment).
+    :param node: index of the node where the new saturation pattern starts.
     :param actuator: actuator that becomes saturated there.
     :param bound: ``"high"`` or ``"low"``: the bound it becomes saturated on.
     """
@@ -77,29 +105,77 @@ class SwitchPoint:
 
 
 @dataclass(frozen=True)
+class Verification:
+    """The certificate of a motion: :meth:`Result.verify`.
+
+    :param max_violation: largest bound excess over all actuators and points, as a fraction
+        of that actuator's range (<= 0: inside every bound).
+    :param actuator: actuator where it occurs.
+    :param time: time [s] where it occurs.
+    :param s: path parameter where it occurs.
+    :param segment: segment index where it occurs.
+    :param end_speed_error: ``|sd(t_f) - end_speed|`` in path units per second.
+    :param points_per_segment: points checked in every segment (both ends included).
+    :param passed: ``max_violation <= tol`` and the end speed met to ``tol`` relative.
+    :param tol: the tolerance used.
+    """
+
+    max_violation: float
+    actuator: int
+    time: float
+    s: float
+    segment: int
+    end_speed_error: float
+    points_per_segment: int
+    passed: bool
+    tol: float
+
+    def describe(self) -> str:
+        if self.passed:
+            return (f"verified: largest bound excess {self.max_violation:.2e} of the range "
+                    f"({self.points_per_segment} points per segment)")
+        return (f"actuator {self.actuator} exceeds its bound by {self.max_violation:.3g} of its "
+                f"range at t = {self.time:.6g} s (s = {self.s:.6g}, segment {self.segment}); "
+                f"end speed error {self.end_speed_error:.3g}")
+
+
+@dataclass(frozen=True)
 class Result:
     """Time-optimal motion along a path.  Shapes: ``N = s + 2`` nodes, ``n`` actuators.
 
-    :param t_f: minimum time [s] (``inf`` when ``success`` is False).
+    :param t_f: minimum time [s]; ``inf`` when no motion was found (``success`` False and
+        ``t`` NaN).  A motion that was found but failed its certificate keeps its time,
+        with ``success`` False and the reason in ``message``.
     :param t: node times, shape (N,).
     :param tau: floating times ``t_{i+1} - t_i``, shape (N-1,).
+    :param s: path parameter of the nodes, shape (N,).
+    :param sd: path speed at the nodes [path units / s], shape (N,).
+    :param kappa: curvature of ``x = sd^2`` over each segment (see :mod:`ftsolver._reach`),
+        shape (N-1,).
     :param q: node coordinates, shape (N, n).
-    :param qd: node velocities from the stencil, shape (N, n).
-    :param qdd: node accelerations from the stencil, shape (N, n).
-    :param forces: actuator forces at the nodes, shape (N, n).
-    :param saturation: +1 on the high bound, -1 on the low bound, 0 inside, shape (N, n).
+    :param qd: node velocities, shape (N, n).
+    :param forces: actuator forces at the nodes as the motion leaves them (the last node:
+        as it arrives), shape (N, n).
+    :param saturation: +1 on the high bound, -1 on the low bound, 0 inside, for the segment
+        that starts at each node (the last node: the last segment), shape (N, n).
     :param switches: the switching points, in time order.
-    :param success: whether an admissible time-optimal motion was found.
-    :param status: 0 on success, otherwise a ``ftsolver._kernel.FAIL_*`` code.
+    :param success: whether an admissible time-optimal motion was found and certified.
+    :param status: 0 on success, otherwise a code (``ftsolver._reach.FAIL_*``; 10 for a
+        failed certificate; 20 + code for the chapter stencil's failures).
     :param message: the reason, in words.
+    :param limits: actuator bounds, shape (n, 2).
+    :param stencil: the formulation used.
+    :param verification: the certificate (None when no motion was found).
     """
 
     t_f: float
     t: np.ndarray
     tau: np.ndarray
+    s: np.ndarray
+    sd: np.ndarray
+    kappa: np.ndarray
     q: np.ndarray
     qd: np.ndarray
-    qdd: np.ndarray
     forces: np.ndarray
     saturation: np.ndarray
     switches: tuple[SwitchPoint, ...]
@@ -108,8 +184,10 @@ class Result:
     message: str
     limits: np.ndarray
     stencil: str
+    verification: Verification | None
     path: Path = field(repr=False)
     system: MechanicalSystem = field(repr=False)
+    geometry: PathGeometry = field(repr=False)
 
     @property
     def segments(self) -> int:
@@ -119,44 +197,114 @@ class Result:
     def cartesian(self) -> np.ndarray | None:
         return self.path.cartesian
 
-    def _require_success(self):
-        if not self.success:
+    @property
+    def start_speed(self) -> float:
+        return float(self.sd[0])
+
+    @property
+    def sdd(self) -> np.ndarray:
+        """Path acceleration at the start and the end of every segment (linear in ``s``
+        between), shape (N-1, 2)."""
+        h = np.diff(self.s)
+        d = self.sd[1:] ** 2 - self.sd[:-1] ** 2
+        return np.stack([(d + self.kappa) / (2 * h), (d - self.kappa) / (2 * h)], -1)
+
+    def _require_motion(self):
+        if not np.all(np.isfinite(self.t)):
             raise RuntimeError(f"no motion to evaluate: {self.message}")
 
-    def state(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """Position and velocity at time(s) ``t`` [s]: shapes (..., n) each.
-
-        Piecewise cubic Hermite through the nodes with the stencil velocities (C1,
-        exact for the bang-bang motion of the mass up to the node spacing); held at
-        the end points outside [0, t_f].
-        """
-        self._require_success()
-        from scipy.interpolate import CubicHermiteSpline
-
+    # ---- the motion at any time: constant path acceleration over each segment
+    def path_state(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(s, sd, sdd, segment)`` at time(s) ``t`` [s]; held at the ends outside [0, t_f]."""
+        self._require_motion()
         tt = np.clip(np.asarray(t, float), 0.0, self.t_f)
-        spline = CubicHermiteSpline(self.t, self.q, self.qd, axis=0)
-        return spline(tt), spline(tt, 1)
+        i = np.clip(np.searchsorted(self.t, tt, side="right") - 1, 0, self.segments - 1)
+        dt = (tt - self.t[i]).ravel()
+        h = np.diff(self.s)[i].ravel()
+        x0 = self.sd[i].ravel() ** 2
+        k = self.kappa[i].ravel()
+        p = (self.sd[i + 1].ravel() ** 2 - x0 + k) / (2.0 * h)
+        r = -k / (h * h)
+        ds, sd = _reach.advance(np.ascontiguousarray(dt), np.sqrt(x0), p, r)
+        ds = np.clip(ds, 0.0, h)
+        end = (tt >= self.t_f).ravel()  # exactly the end state, not the root's rounding
+        ds[end] = h[end]
+        sd[end] = self.sd[-1]
+        shape = np.shape(tt)
+        return ((self.s[i].ravel() + ds).reshape(shape), np.maximum(sd, 0.0).reshape(shape),
+                (p + r * ds).reshape(shape), i)
+
+    def _joint_state(self, s, sd, sdd, seg, moving=False):
+        """q, qd, qdd; ``moving``: at zero path speed use a vanishing forward speed, so
+        that Coulomb friction takes the sign of the motion along the path (the limit from
+        inside the motion, as the solver's constraints do) rather than of qdd."""
+        q, qs, qss = self.geometry.at(seg, s)
+        v = np.where(sd > 0.0, sd, 1e-12 * max(float(np.max(self.sd)), 1e-300)) if moving else sd
+        return q, qs * v[..., None], qss * (sd * sd)[..., None] + qs * sdd[..., None]
+
+    def state(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Position and velocity at time(s) ``t`` [s]: shapes (..., n) each (exact for the
+        solved motion: constant path acceleration over each segment along the path)."""
+        s, sd, sdd, seg = self.path_state(t)
+        q, qd, _ = self._joint_state(s, sd, sdd, seg)
+        return q, qd
 
     def control(self, t) -> np.ndarray:
-        """Actuator forces at time(s) ``t``, shape (..., n).
-
-        Bang-bang arcs are reproduced exactly: where one actuator switches between its
-        bounds the force jumps at the switching time; elsewhere the node forces are
-        interpolated linearly in time.  Zero outside [0, t_f].
-        """
-        self._require_success()
+        """Actuator forces at time(s) ``t``, shape (..., n): the inverse dynamics of the
+        solved motion (so ``control`` and ``state`` are consistent to rounding).  Zero
+        outside [0, t_f]."""
         tt = np.asarray(t, float)
-        out = np.stack([np.interp(tt, self.t, self.forces[:, k]) for k in range(self.forces.shape[1])], -1)
-        for sw in self.switches:
-            i, k = sw.node, sw.actuator
-            if 0 < i < len(self.t) - 1 and self.saturation[i, k] == 0 and \
-                    self.saturation[i - 1, k] == -self.saturation[i + 1, k] != 0:
-                before = self.forces[i - 1, k]
-                after = self.forces[i + 1, k]
-                cell = (tt >= self.t[i - 1]) & (tt <= self.t[i + 1])
-                out[..., k] = np.where(cell, np.where(tt < sw.time, before, after), out[..., k])
+        s, sd, sdd, seg = self.path_state(tt)
+        q, qd, qdd = self._joint_state(s, sd, sdd, seg, moving=True)
+        f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
         outside = (tt < 0.0) | (tt > self.t_f)
-        return np.where(outside[..., None], 0.0, out)
+        return np.where(outside[..., None], 0.0, f)
+
+    def verify(self, points_per_segment: int = 5, tol: float = VERIFY_TOL) -> Verification:
+        """Certificate: play the motion through the system's inverse dynamics.
+
+        At ``points_per_segment`` points of every segment (equally spaced in ``s``, both
+        ends included; at a node each side of the jump of the path acceleration counts)
+        the forces of the motion are compared with the bounds.  Independent of how the
+        solver built its constraints: it calls only ``system.inverse_dynamics`` and the
+        path geometry.
+        """
+        self._require_motion()
+        P = int(points_per_segment)
+        if P < 2:
+            raise ValueError(f"points_per_segment={points_per_segment!r}: need at least 2 (both ends).")
+        m = self.segments
+        th = np.linspace(0.0, 1.0, P)
+        seg = np.repeat(np.arange(m), P)
+        h = np.diff(self.s)
+        s = self.s[seg] + np.tile(th, m) * h[seg]
+        x0 = (self.sd[:-1] ** 2)[seg]
+        x1 = (self.sd[1:] ** 2)[seg]
+        kap = self.kappa[seg]
+        tt = np.tile(th, m)
+        x = np.maximum(x0 + tt * (x1 - x0) + kap * tt * (1.0 - tt), 0.0)
+        sd = np.sqrt(x)
+        sdd = (x1 - x0 + kap * (1.0 - 2.0 * tt)) / (2.0 * h[seg])
+        q, qd, qdd = self._joint_state(s, sd, sdd, seg, moving=True)
+        with np.errstate(all="ignore"):
+            f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
+        lo, hi = self.limits[:, 0], self.limits[:, 1]
+        over = np.maximum(f - hi, lo - f) / (hi - lo)
+        over = np.where(np.isfinite(over), over, np.inf)
+        j = int(np.argmax(over)) if over.size else 0
+        r, k = np.unravel_index(j, over.shape)
+        worst = float(over[r, k])
+        # time of that point: inside segment i, s - s_i = sd_i dt + sdd dt^2 / 2
+        i = int(seg[r])
+        dt = _reach.segment_time(s[r] - self.s[i], x0[r], x[r], kap[r] * tt[r] ** 2) if tt[r] > 0 else 0.0
+        end_err = abs(float(self.sd[-1]) - self._end_speed)
+        passed = worst <= tol and end_err <= tol * max(1.0, self._end_speed)
+        return Verification(worst, int(k), float(self.t[i] + dt), float(s[r]), i, end_err, P,
+                            bool(passed), float(tol))
+
+    @property
+    def _end_speed(self) -> float:
+        return float(self.geometry.end_speed)
 
     def summary(self) -> str:
         lines = [f"t_f = {self.t_f:.9g} s  ({self.segments} segments, stencil {self.stencil!r})"]
@@ -173,7 +321,9 @@ class Result:
             "t_f": self.t_f, "success": self.success, "status": self.status,
             "message": self.message, "segments": self.segments, "stencil": self.stencil,
             "switches": [sw.__dict__ for sw in self.switches],
-            "t": self.t.tolist(), "q": self.q.tolist(), "forces": self.forces.tolist(),
+            "t": self.t.tolist(), "s": self.s.tolist(), "sd": self.sd.tolist(),
+            "q": self.q.tolist(), "forces": self.forces.tolist(),
+            "max_violation": None if self.verification is None else self.verification.max_violation,
         }
 
     def plot(self, path=None, title: str | None = None):
@@ -184,242 +334,369 @@ class Result:
 
 
 # --------------------------------------------------------------------------- set-up
-def _differences(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """d+ and d- at every node, with the rest ghosts of eq. 14.78."""
-    Dp = np.empty_like(q)
-    Dm = np.empty_like(q)
-    Dp[:-1] = q[1:] - q[:-1]
-    Dp[-1] = q[-2] - q[-1]
-    Dm[1:] = q[1:] - q[:-1]
-    Dm[0] = q[0] - q[1]
-    return Dp, Dm
+def _speed(name, value) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name}={value!r}: pass a speed >= 0 in path units per second.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r}: pass a speed >= 0 in path units per second.") from None
+    if not math.isfinite(v) or v < 0:
+        raise ValueError(f"{name}={value!r}: pass a finite speed >= 0 in path units per second "
+                         "(the motion runs forward along the path).")
+    return v
 
 
-def _coefficients(system: MechanicalSystem, q: np.ndarray) -> np.ndarray:
-    """Path-only coefficients of the node forces, shape (s+2, n, 12) (see _kernel)."""
-    Dp, Dm = _differences(q)
-    M = np.asarray(system.mass_matrix(q), float)
-    aP = np.einsum("nij,nj->ni", M, Dp)
-    aM = np.einsum("nij,nj->ni", M, Dm)
-    zero = np.zeros_like(q)
-    g0 = np.asarray(system.bias_forces(q, zero), float)
+def _point_terms(system: MechanicalSystem, q, qs, qss):
+    """Affine terms of the forces at points of the path, each shape (P, n):
 
-    def even_odd(v):
-        bp = np.asarray(system.bias_forces(q, v), float)
-        bm = np.asarray(system.bias_forces(q, -v), float)
-        return 0.5 * (bp + bm) - g0, 0.5 * (bp - bm)
-
-    cPP, dP = even_odd(Dp)
-    cMM, dM = even_odd(Dm)
-    cS, dS = even_odd(Dp + Dm)
-    cPM = cS - cPP - cMM
-    # The closed form needs h(q, qd) quadratic + linear in qd: check it at 2 d+.
-    c2, d2 = even_odd(2.0 * Dp)
-    scale = np.abs(cPP).max() + np.abs(dP).max() + np.abs(g0).max() + 1e-300
-    err = max(np.abs(c2 - 4 * cPP).max(), np.abs(d2 - 2 * dP).max(), np.abs(dS - dP - dM).max())
+    ``f = a sdd + b sd^2 + e sd + c`` with ``a = M q'``, ``b = M q'' + quadratic part of
+    h(q, q')``, ``e`` the part of ``h`` linear in ``qd`` at ``q'``, ``c = h(q, 0)`` plus the
+    Coulomb term with the sign of ``q'``.  Checks what the model returns where it enters.
+    """
+    P, n = q.shape
+    M = _model_output(system.mass_matrix(q), (P, n, n), "mass_matrix")
+    h0 = _model_output(system.bias_forces(q, np.zeros_like(q)), (P, n), "bias_forces")
+    hp = _model_output(system.bias_forces(q, qs), (P, n), "bias_forces")
+    hm = _model_output(system.bias_forces(q, -qs), (P, n), "bias_forces")
+    h2 = _model_output(system.bias_forces(q, 2.0 * qs), (P, n), "bias_forces")
+    quad = 0.5 * (hp + hm) - h0
+    lin = 0.5 * (hp - hm)
+    scale = np.abs(hp).max() + np.abs(h0).max() + np.abs(M).max() * (1.0 + np.abs(qs).max()) + 1e-300
+    err = np.abs(h2 - h0 - 4.0 * quad - 2.0 * lin).max()
     if err > 1e-7 * scale:
         raise ValueError(
-            "bias_forces(q, qd) is not of the mechanical form (quadratic plus linear in qd): "
-            f"deviation {err:.3g} at scale {scale:.3g}; the floating-time closed form "
-            "cannot represent it."
+            "the model's velocity forces are not of the mechanical form (quadratic plus linear "
+            f"in qd): h(q, 2 qd) deviates from it by {err:.3g} at scale {scale:.3g}; write the "
+            "inverse dynamics as M(q) qdd + C(q, qd) qd + D qd + g(q)."
         )
-    cf = np.asarray(system.coulomb(q), float)
-    sgn = np.where(np.sign(Dp) == np.sign(Dm), np.sign(Dp), 0.0)
-    sgn[0] = np.sign(Dp[0])
-    sgn[-1] = np.sign(Dm[-1])
+    sym = M - np.swapaxes(M, -1, -2)
+    if np.abs(sym).max() > 1e-9 * (np.abs(M).max() + 1e-300):
+        raise ValueError("mass_matrix(q) is not symmetric; check the model (the inverse dynamics "
+                         "must be affine in qdd with a symmetric positive definite mass matrix).")
+    w = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, -1, -2)))
+    if not np.all(w[:, 0] > 1e-12 * np.maximum(w[:, -1], 1e-300)):
+        r = int(np.argmin(w[:, 0]))
+        raise ValueError(
+            f"the mass matrix is not positive definite at q = {np.round(q[r], 6).tolist()} "
+            f"(smallest eigenvalue {w[r, 0]:.3g}): every body needs a positive mass/inertia."
+        )
+    cf = _model_output(system.coulomb(q), (P, n), "coulomb")
+    a = np.einsum("pij,pj->pi", M, qs)
+    b = np.einsum("pij,pj->pi", M, qss) + quad
+    c = h0 + cf * np.sign(qs)
+    return a, b, lin, c
+
+
+def _model_output(value, shape, what) -> np.ndarray:
+    if value is None:
+        raise ValueError(f"the model's {what} returned None; it must return an array of shape {shape}.")
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != shape:
+        try:
+            arr = np.broadcast_to(arr, shape)
+        except ValueError:
+            raise ValueError(f"the model's {what} returned shape {np.shape(value)}; expected "
+                             f"{shape} (one row per state).") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"the model's {what} returned NaN or inf on the path; check the model's "
+                         "parameters and the path (every value must be finite).")
+    return arr
+
+
+def _rows(terms, lim, h, th, x_lin, margin=None):
+    """The half-spaces ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma`` of every
+    segment, shape (m, 2 J n + J - 2, 4): the bounds in fractions of each actuator's range,
+    then ``x >= 0`` at the interior collocation points.  ``x_lin`` (shape (m, J) or None)
+    is where ``sd = sqrt(x)`` is linearized for the velocity-linear terms; ``margin``
+    (shape (m, n, 2), fractions of the range) tightens the high and low bounds of every
+    segment."""
+    a, b, e, c = (t.reshape(len(h), len(th), -1) for t in terms)
+    m, J, n = a.shape
+    th3 = th[None, :, None]
+    hh = h[:, None, None]
+    if x_lin is None:
+        bb, c0 = b, c
+    else:
+        # sd = sqrt(x) ~ x / sqrt(x_lin): the secant through 0 and x_lin, exact at both
+        # (at a rest point x_lin = 0 and x = 0: the term vanishes)
+        r0 = np.sqrt(np.maximum(x_lin, 0.0))[:, :, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bb = b + np.where(r0 > 0.0, e / r0, 0.0)
+        c0 = c
+    # x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta); sdd = x'(s) / 2
+    fx = -a / (2.0 * hh) + bb * (1.0 - th3)
+    fy = a / (2.0 * hh) + bb * th3
+    fk = a * (1.0 - 2.0 * th3) / (2.0 * hh) + bb * th3 * (1.0 - th3)
+    w = lim[:, 1] - lim[:, 0]
+    g_up = (lim[:, 1] - c0) / w
+    g_dn = (c0 - lim[:, 0]) / w
+    if margin is not None:
+        g_up = g_up - margin[:, None, :, 0]
+        g_dn = g_dn - margin[:, None, :, 1]
+    up = np.stack([fx / w, fy / w, fk / w, g_up], -1)
+    dn = np.stack([-fx / w, -fy / w, -fk / w, g_dn], -1)
+    ti = th[1:-1]
+    pos = np.broadcast_to(np.stack([-(1.0 - ti), -ti, -ti * (1.0 - ti), 0.0 * ti], -1), (m, J - 2, 4))
     return np.ascontiguousarray(
-        np.stack([aP, aM, cPP, cPM, cMM, dP, dM, g0, cf, sgn, Dp, Dm], -1), dtype=float
-    )
+        np.concatenate([np.concatenate([up, dn], 1).reshape(m, -1, 4), pos], 1))
 
 
-def _basin(q: np.ndarray, stencil: int) -> tuple[np.ndarray, np.ndarray]:
-    """Ratios ``u/p`` bounding the search at every node.
-
-    In the forward pass the path acceleration must grow with ``u`` (``u/p > rmin``), in
-    the backward pass fall with ``p`` (``u/p < rmax``): the basin of convergence of
-    Example 382.  Outside it spurious roots exist (an endless pause of zero stencil
-    acceleration).  ``delta = |q_i - q_{i-1}| / |q_{i+1} - q_i|``.
-    """
-    ds = np.linalg.norm(np.diff(q, axis=0), axis=1)
-    delta = np.ones(len(q))
-    delta[1:-1] = ds[:-1] / ds[1:]
-    if stencil == 0:
-        return np.sqrt(1.0 + delta) - 1.0, delta + np.sqrt(delta**2 + delta)
-    # The printed stencil: locate the extrema of its acceleration numerically.
-    rmin = np.empty_like(delta)
-    rmax = np.empty_like(delta)
-    r = np.geomspace(1e-3, 1e3, 20001)
-    for d in np.unique(np.round(delta, 6)):
-        fwd = r**2 * (r - d) / ((r**2 + 1) * (r + 1))  # p = 1, u = r
-        p = 1.0 / r
-        bwd = p**2 * (1 - d * p) / ((1 + p**2) * (1 + p))  # u = 1, p = 1/r
-        sel = np.round(delta, 6) == d
-        rmin[sel] = r[np.argmin(fwd)]
-        rmax[sel] = r[np.argmax(bwd)]
-    return rmin, rmax
+def _x_at(X, kappa, th):
+    """``x = sd^2`` at the fractions ``th`` of every segment, shape (m, J)."""
+    t = th[None, :]
+    return X[:-1, None] * (1.0 - t) + X[1:, None] * t + kappa[:, None] * t * (1.0 - t)
 
 
-def _as_path(system: MechanicalSystem, path, segments: int) -> Path:
-    if path is None:
-        return system.default_path(_check_segments(segments))
-    if isinstance(path, Path):
-        return path
-    return Path.from_nodes(path)
+def _point_forces(terms, h, th, X, kappa):
+    """Forces at the collocation points for node speeds ``x = sd^2``: shape (m, J, n)."""
+    a, b, e, c = (t.reshape(len(h), len(th), -1) for t in terms)
+    x = _x_at(X, kappa, th)
+    d = (X[1:, None] - X[:-1, None] + kappa[:, None] * (1.0 - 2.0 * th[None, :])) / (2.0 * h[:, None])
+    return a * d[:, :, None] + b * x[:, :, None] + e * np.sqrt(np.maximum(x, 0.0))[:, :, None] + c
 
 
-def _classify(forces, lo, hi):
-    w = hi - lo
-    sat = np.zeros(forces.shape, dtype=np.int8)
-    sat[np.abs(forces - hi) <= SATURATION_TOL * w] = 1
-    sat[np.abs(forces - lo) <= SATURATION_TOL * w] = -1
+def _excess(F, lim):
+    """Largest excess over the high and the low bound on every segment, in fractions of
+    the range: shape (m, n, 2) (<= 0 inside)."""
+    w = lim[:, 1] - lim[:, 0]
+    return np.stack([(F.max(axis=1) - lim[:, 1]) / w, (lim[:, 0] - F.min(axis=1)) / w], -1)
+
+
+def _segment_saturation(F, lim, margin):
+    """+1/-1 where an actuator reaches its high/low bound on a segment (at a collocation
+    point, to ``SATURATION_TOL`` of its range plus the segment's tightening ``margin``,
+    shape (m, n, 2)) and not the other one; 0 where it reaches neither, or both (a
+    bang-bang switch inside the segment): shape (m, n)."""
+    w = lim[:, 1] - lim[:, 0]
+    hi = F.max(axis=1) >= lim[:, 1] - (SATURATION_TOL + margin[:, :, 0]) * w
+    lo = F.min(axis=1) <= lim[:, 0] + (SATURATION_TOL + margin[:, :, 1]) * w
+    sat = np.zeros(hi.shape, np.int8)
+    sat[hi & ~lo] = 1
+    sat[lo & ~hi] = -1
     return sat
 
 
-def _switches(t, tau, forces, sat, lo, hi) -> tuple[SwitchPoint, ...]:
-    """Where the set of (actuator, bound) saturations changes along the nodes."""
+def _staying(F, lim):
+    """+1/-1 where an actuator stays within ``HOLD_TOL`` of its high/low bound at every
+    collocation point of a segment, else 0: shape (m, n).  The switching points are
+    changes of this pattern."""
+    w = lim[:, 1] - lim[:, 0]
+    sat = np.zeros(F.shape[::2], np.int8)
+    sat[F.min(axis=1) >= lim[:, 1] - HOLD_TOL * w] = 1
+    sat[F.max(axis=1) <= lim[:, 0] + HOLD_TOL * w] = -1
+    return sat
+
+
+def _impulse(F, X, kappa, h, th, j, k):
+    """Time integral of actuator k's force over segment j (trapezoid in time through the
+    collocation points)."""
+    tt = [0.0] + [_reach.segment_time(p * h[j], X[j], X[j] + p * (X[j + 1] - X[j])
+                                      + kappa[j] * p * (1 - p), kappa[j] * p * p) for p in th[1:]]
+    return float(np.trapezoid(F[j, :, k], tt))
+
+
+def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
+    """Where the set of (actuator, bound) saturations changes from segment to segment.
+
+    A change of bound of one actuator through transition segments (where it is on
+    neither bound, or on both) is placed where the bang-bang force carries the same
+    impulse as the motion's force over them (``impulse(j, k)``).
+    """
     out = []
-    N, n = sat.shape
-    last = {(k, int(sat[0, k])) for k in range(n) if sat[0, k] != 0}
-    for i in range(1, N):
+    m, n = sat.shape
+    last, i_last = None, -1
+    for i in range(m):
         now = {(k, int(sat[i, k])) for k in range(n) if sat[i, k] != 0}
         if not now:
             continue
-        for k, b in sorted(now - last):
-            time = t[i]
-            # A change of bound through one unsaturated node: place the jump so that
-            # the bang-bang force carries the node's impulse over its cell.
-            j = i - 1
-            if j > 0 and sat[j, k] == 0 and sat[j - 1, k] == -b:
-                ta = t[j] - 0.5 * tau[j - 1]
-                tb = t[j] + 0.5 * tau[j]
-                f_before = hi[j, k] if b == -1 else lo[j, k]
-                f_after = lo[j, k] if b == -1 else hi[j, k]
-                ts = (forces[j, k] * (tb - ta) - f_after * tb + f_before * ta) / (f_before - f_after)
-                time, node = float(np.clip(ts, ta, tb)), j
-            else:
-                node = i
-            out.append(SwitchPoint(float(time), int(node), int(k), "high" if b > 0 else "low"))
-        last = now
+        if last is not None and now != last:
+            for k, bnd in sorted(now - last):
+                time = t[i]
+                if (k, -bnd) in last and i > i_last + 1:
+                    f_after = lim[k, 1] if bnd > 0 else lim[k, 0]
+                    f_before = lim[k, 0] if bnd > 0 else lim[k, 1]
+                    ta, tb = t[i_last + 1], t[i]
+                    imp = sum(impulse(j, k) for j in range(i_last + 1, i))
+                    ts = (imp - f_after * tb + f_before * ta) / (f_before - f_after)
+                    time = float(np.clip(ts, ta, tb))
+                out.append(SwitchPoint(float(time), int(i), int(k), "high" if bnd > 0 else "low"))
+        last, i_last = now, i
     out.sort(key=lambda sw: (sw.time, sw.node))
     return tuple(out)
 
 
-def _solve_piece(system, q, s, stencil_id):
-    C = _coefficients(system, q)
-    N, n = q.shape
-    lim = np.asarray(system.limits, float)
-    lo = np.ascontiguousarray(np.broadcast_to(lim[:, 0], (N, n)))
-    hi = np.ascontiguousarray(np.broadcast_to(lim[:, 1], (N, n)))
-    rmin, rmax = _basin(q, stencil_id)
-    U = np.zeros(N - 1)
-    Ubar = np.zeros(N - 1)
-    status, node = _kernel.run_passes(C, lo, hi, rmin, rmax, stencil_id, U, Ubar)
-    forces = np.zeros((N, n))
-    if status == _kernel.OK:
-        _kernel.all_node_forces(C, U, stencil_id, forces)
-    return int(status), int(node), U, forces, C, lo, hi
-
-
-def _rates(Dp, Dm, U, stencil_id):
-    """qd and qdd at the nodes for differences d+ and d- (shape (N,) or (N, n)) and the
-    segment rates U = 1/tau, from the kernel's own stencil weights (vectorized)."""
-    p = np.concatenate([[U[0]], U])
-    u = np.concatenate([U, [U[-1]]])
-    al, be, gp, gm = _kernel._weights(p, u, stencil_id)
-    if Dp.ndim == 2:
-        al, be, gp, gm = (w[:, None] for w in (al, be, gp, gm))
-    return al * Dp + be * Dm, gp * Dp - gm * Dm
-
-
-def _stencil_kinematics(C, U, stencil_id):
-    """qd and qdd at the nodes of a solved piece (C: its coefficients)."""
-    return _rates(C[:, :, 10], C[:, :, 11], U, stencil_id)
-
-
-def node_rates(q, tau, stencil: str = "consistent"):
-    """Velocity and acceleration at the nodes of any coordinate ``q`` (shape (N,) or
-    (N, n)) moving with the floating times ``tau``, by the solver's stencil with the
-    rest ghosts (e.g. the path parameter's rate along a solved path)."""
-    q = np.asarray(q, float)
-    Dp, Dm = _differences(q)
-    return _rates(Dp, Dm, 1.0 / np.asarray(tau, float), STENCILS[stencil])
+def _failed(status, message, path, system, geometry, stencil, lim) -> Result:
+    N, n = path.nodes.shape
+    nan = np.full(N, np.nan)
+    return Result(math.inf, nan, nan[:-1], path.s, nan, nan[:-1], path.nodes, np.full((N, n), np.nan),
+                  np.full((N, n), np.nan), np.zeros((N, n), np.int8), (), False, int(status),
+                  message, lim, stencil, None, path, system, geometry)
 
 
 def solve(
     system: MechanicalSystem,
     path: Path | np.ndarray | None = None,
-    segments: int = 200,
-    stencil: str = "consistent",
+    segments: int | None = None,
+    stencil: str = "segment",
+    *,
+    start_speed: float = 0.0,
+    end_speed: float = 0.0,
+    collocation: int = 3,
 ) -> Result:
-    """Minimum-time rest-to-rest motion of ``system`` along ``path``.
+    """Minimum-time motion of ``system`` along ``path``, rest to rest by default.
 
     :param system: a :class:`~ftsolver.systems.MechanicalSystem`.
-    :param path: a :class:`~ftsolver.systems.Path`, an array of nodes of shape
-        (s+2, n) or (s+2,), or None for the system's default path with ``segments``
-        intervals.
-    :param segments: number of intervals ``s + 1`` when ``path`` is None.
-    :param stencil: ``"consistent"`` (default) or ``"chapter"`` (eq. 14.76-14.77).
+    :param path: a :class:`~ftsolver.systems.Path`, an array of nodes of shape (s+2, n)
+        or (s+2,), or None for the system's default path with ``segments`` intervals.
+    :param segments: number of intervals ``s + 1`` of the default path (200 if None);
+        with a path given it must be None or agree with the path.
+    :param stencil: ``"segment"`` (default) or ``"chapter"`` (eq. 14.76-14.77 as printed).
+    :param start_speed: path speed at the first node [units of ``path.s`` per second].
+    :param end_speed: path speed at the last node (0 = rest).
+    :param collocation: points per segment (both ends included) where the bounds are imposed.
     :returns: a :class:`Result`; ``success=False`` with the reason if no admissible
-        motion exists.
+        motion exists (or it could not be certified).
     :raises ValueError: for input that makes no sense (see the message).
     """
+    if stencil == "consistent":
+        warnings.warn('stencil="consistent" is now "segment" (exact reachability); the name '
+                      "will be removed in a later release", DeprecationWarning, stacklevel=2)
+        stencil = "segment"
     if stencil not in STENCILS:
-        raise ValueError(f"stencil={stencil!r}: choose one of {sorted(STENCILS)}.")
-    sid = STENCILS[stencil]
-    path = _as_path(system, path, segments)
+        raise ValueError(f"stencil={stencil!r}: choose one of {list(STENCILS)}.")
+    if not isinstance(system, MechanicalSystem):
+        raise ValueError(f"system={system!r} is not an ftsolver MechanicalSystem; build one from "
+                         "ftsolver.systems (e.g. InverseDynamicsSystem(fn, limits)).")
+    if path is None:
+        # the chapter's examples are on uniform grids
+        try:
+            path = system.default_path(_check_segments(200 if segments is None else segments),
+                                       grid="uniform" if stencil == "chapter" else "graded")
+        except NotImplementedError:
+            raise ValueError(f"{type(system).__name__} has no default path: pass path=...") from None
+    else:
+        if not isinstance(path, Path):
+            path = Path.from_nodes(path)
+        if segments is not None and _check_segments(segments) != path.segments:
+            raise ValueError(f"segments={segments} disagrees with the path, which has "
+                             f"{path.segments}; pass one or the other.")
+    v0 = _speed("start_speed", start_speed)
+    v1 = _speed("end_speed", end_speed)
+    if isinstance(collocation, bool) or not isinstance(collocation, (int, np.integer)) or collocation < 2:
+        raise ValueError(f"collocation={collocation!r}: need an integer >= 2 (both segment ends).")
     q = path.nodes
     if q.shape[1] != system.n_dof:
         raise ValueError(
             f"path has {q.shape[1]} coordinates per node but the system has {system.n_dof}."
         )
-    # Rest nodes split the path into rest-to-rest pieces solved one after the other.
-    cuts = [0, *sorted(path.rest), q.shape[0] - 1]
-    t_all, tau_all, qd_all, qdd_all, f_all = [np.zeros(1)], [], [], [], []
-    t0 = 0.0
-    lo_all, hi_all = [], []
-    status, message = _kernel.OK, _MESSAGES[_kernel.OK]
-    for a, b in zip(cuts[:-1], cuts[1:]):
-        if b - a < 2:
-            raise ValueError(f"the piece between rest nodes {a} and {b} needs at least 2 segments.")
-        st, node, U, forces, C, lo, hi = _solve_piece(system, q[a:b + 1], path.s[a:b + 1], sid)
-        if st != _kernel.OK:
-            status = st
-            message = _MESSAGES[st].format(node=a + node)
-            break
-        tau = 1.0 / U
-        qd, qdd = _stencil_kinematics(C, U, sid)
-        if a > 0:  # an interior rest node ends one piece and starts the next: keep the departure
-            for arrays in (f_all, qd_all, qdd_all, lo_all, hi_all):
-                arrays[-1] = arrays[-1][:-1]
-        t_all.append(t0 + np.cumsum(tau))
-        t0 += tau.sum()
-        tau_all.append(tau)
-        qd_all.append(qd)
-        qdd_all.append(qdd)
-        f_all.append(forces)
-        lo_all.append(lo)
-        hi_all.append(hi)
-
+    if path.rest and (v0 > 0 and 0 in path.rest):
+        raise ValueError("start_speed > 0 with a rest at node 0 contradict each other.")
+    geometry = PathGeometry(path, end_speed=v1)
     lim = np.asarray(system.limits, float)
-    N, n = q.shape
-    if status != _kernel.OK:
-        nan = np.full((N, n), np.nan)
-        return Result(math.inf, np.full(N, np.nan), np.full(N - 1, np.nan), q, nan, nan, nan,
-                      np.zeros((N, n), np.int8), (), False, int(status), message, lim,
-                      stencil, path, system)
-    t = np.concatenate(t_all)
-    tau = np.concatenate(tau_all)
-    forces = np.concatenate(f_all)
-    lo = np.concatenate(lo_all)
-    hi = np.concatenate(hi_all)
-    sat = _classify(forces, lo, hi)
-    over = np.maximum(forces - hi, lo - forces) / (hi - lo)
-    if np.max(over) > 1e-9:
-        i, k = np.unravel_index(np.argmax(over), over.shape)
-        return Result(math.inf, t, tau, q, np.concatenate(qd_all), np.concatenate(qdd_all), forces,
-                      sat, (), False, _kernel.FAIL_CHECK,
-                      f"force of actuator {k} at node {i} is {forces[i, k]:.6g}, outside "
-                      f"[{lo[i, k]:.6g}, {hi[i, k]:.6g}]", lim, stencil, path, system)
-    switches = _switches(t, tau, forces, sat, lo, hi)
-    return Result(float(t[-1]), t, tau, q, np.concatenate(qd_all), np.concatenate(qdd_all),
-                  forces, sat, switches, True, 0, message, lim, stencil, path, system)
+    m = path.segments
+    h = np.diff(path.s)
+
+    if stencil == "chapter":
+        if v0 or v1:
+            raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
+                             "for a moving start or end.")
+        st, msg, tau = chapter_floating_times(system, q, [0, *sorted(path.rest), m])
+        if st:
+            return _failed(20 + st, msg, path, system, geometry, stencil, lim)
+        # the same motion representation: constant path acceleration over each segment
+        sd = np.zeros(m + 1)
+        for i in range(m):
+            sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
+        X = sd**2
+        kappa = np.zeros(m)
+        margin = np.zeros((m, system.n_dof, 2))
+        status, message = 0, "chapter stencil (eq. 14.76-14.77)"
+        th = np.linspace(0.0, 1.0, collocation)
+        terms = _point_terms(system, *geometry.points(th))
+    else:
+        # The bounds are imposed at the collocation points; the forces are also checked on
+        # a grid REFINE times finer, and where they bulge past a bound between the
+        # collocation points that segment's bound is tightened by twice the bulge and the
+        # passes rerun (the bulge is O(h^2): the time stays second-order accurate).
+        fine = np.linspace(0.0, 1.0, _REFINE * (collocation - 1) + 1)
+        th = fine[::_REFINE]
+        terms_fine = _point_terms(system, *geometry.points(fine))
+        terms = tuple(t.reshape(m, len(fine), -1)[:, ::_REFINE].reshape(m * collocation, -1)
+                      for t in terms_fine)
+        node_lo = np.zeros(m + 1)
+        node_hi = np.full(m + 1, np.inf)
+        for r in path.rest:
+            node_hi[r] = 0.0
+        node_lo[m] = node_hi[m] = v1 * v1
+        Kmin = np.empty(m + 1)
+        Kmax = np.empty(m + 1)
+        X = np.empty(m + 1)
+        kappa = np.empty(m)
+        has_linear = bool(np.any(terms[2] != 0.0))
+        x_lin = None
+        margin = np.zeros((m, system.n_dof, 2))
+        x_s = None
+        nf = 2 * collocation * system.n_dof  # the bound rows; then x >= 0 inside
+        for _ in range(_MAX_PASSES):
+            rows = _rows(terms, lim, h, th, x_lin, margin)
+            if x_s is None:
+                # the passes run on x / x_s, x_s the speed^2 over which a segment's forces
+                # change by a whole range: their tolerances are then relative at any scale
+                bound = np.abs(rows[:, :nf, :2]).sum(-1)
+                x_s = 1.0 / float(np.median(bound[bound > 0])) if np.any(bound > 0) else 1.0
+            rows[:, :nf, :3] *= x_s  # the rows x >= 0 are homogeneous: the same in x / x_s
+            st, node = _reach.backward(rows, node_lo / x_s, node_hi / x_s, Kmin, Kmax)
+            if st == _reach.OK:
+                st, node = _reach.forward(rows, Kmin, Kmax, v0 * v0 / x_s, X, kappa)
+            Kmin *= x_s
+            Kmax *= x_s
+            X *= x_s
+            kappa *= x_s
+            if st != _reach.OK:
+                return _failed(st, _MESSAGES[st].format(
+                    node=node, s=path.s[max(node, 0)], v0=v0, vmax=math.sqrt(max(Kmax[0], 0.0)),
+                    vmin=math.sqrt(max(Kmin[0], 0.0))), path, system, geometry, stencil, lim)
+            done = True
+            if has_linear:
+                x_new = _x_at(X, kappa, th)
+                done = x_lin is not None and \
+                    np.max(np.abs(x_new - x_lin)) <= 1e-12 * max(1.0, X.max())
+                x_lin = x_new
+            if not done:
+                continue  # tighten only once the linearization has settled
+            exc = _excess(_point_forces(terms_fine, h, fine, X, kappa), lim)
+            bulge = exc > 0.1 * VERIFY_TOL
+            if not bulge.any():
+                break
+            margin[bulge] += 2.0 * exc[bulge]
+        status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
+
+    sd = np.sqrt(np.maximum(X, 0.0))
+    tau = np.empty(m)
+    _reach.floating_times(h, X, kappa, tau)
+    if not np.all(np.isfinite(tau)):
+        i = int(np.argmax(~np.isfinite(tau)))
+        return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {i} (s = {path.s[i]:.6g}): "
+                       "no admissible speed moves it there", path, system, geometry, stencil, lim)
+    t = np.concatenate([[0.0], np.cumsum(tau)])
+    F = _point_forces(terms, h, th, X, kappa)
+    forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
+    seg_sat = _segment_saturation(F, lim, margin)
+    saturation = np.concatenate([seg_sat, seg_sat[-1:]])
+    switches = _switches(t, F, _staying(F, lim), lim, lambda j, k: _impulse(F, X, kappa, h, th, j, k))
+    qd = np.asarray(geometry.at(np.minimum(np.arange(m + 1), m - 1), path.s)[1]) * sd[:, None]
+    res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
+                 True, status, message, lim, stencil, None, path, system, geometry)
+    ver = res.verify()
+    if not ver.passed:
+        msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
+               if stencil == "chapter" else "certificate failed: ")
+        return _replace(res, success=False, status=10, message=msg + ver.describe(), verification=ver)
+    return _replace(res, verification=ver, message=f"{message}; {ver.describe()}")
+
+
+def _replace(res: Result, **kw) -> Result:
+    from dataclasses import replace
+
+    return replace(res, **kw)

@@ -30,6 +30,7 @@ __all__ = [
     "InverseDynamicsSystem",
     "polar_manipulator",
     "Path",
+    "PathGeometry",
     "two_link_terms",
 ]
 
@@ -110,7 +111,9 @@ class MechanicalSystem:
         fric = np.where(qd != 0.0, c * np.sign(qd), np.clip(rhs, -c, c))
         return np.linalg.solve(self.mass_matrix(q), (rhs - fric)[..., None])[..., 0]
 
-    def default_path(self, segments: int) -> "Path":
+    def default_path(self, segments: int, grid: str = "graded") -> "Path":
+        """The system's example path with ``segments`` intervals (``grid="uniform"``: the
+        chapter's equal spacing, where the system's default grades it)."""
         raise NotImplementedError
 
 
@@ -119,47 +122,141 @@ class Path:
     """A joint-space path given by its nodes.
 
     :param nodes: joint coordinates ``q_i`` of the nodes, shape (s+2, n), ``i = 0..s+1``.
-    :param s: path parameter at each node, shape (s+2,); only its spacing matters
-        (it sets the ratio of neighbouring segments used by the solver's search bracket).
+    :param s: path parameter at each node, shape (s+2,), strictly increasing: the unit of
+        the path speeds (``start_speed``, ``Result.sd``); the path between the nodes is the
+        cubic spline through ``(s_i, q_i)``.
     :param rest: indices of interior nodes where the motion must come to rest
         (a reversal of direction); the ends are always rest nodes.
     :param cartesian: optional end-effector coordinates of the nodes, shape (s+2, 2).
+    :param geometry: optional ``s -> (q, dq/ds, d2q/ds2)`` (arrays of shape (len(s), n)) of
+        the path between the nodes, exact where the path is known analytically (the arm's
+        lines, arcs and Cartesian curves); without it, the cubic spline through the nodes.
+
+    Validated on construction (directly or through :meth:`from_nodes`): finite nodes,
+    increasing ``s``, no zero-length segment, rest nodes strictly inside.
     """
 
     nodes: np.ndarray
-    s: np.ndarray
+    s: np.ndarray | None = None
     rest: tuple[int, ...] = ()
     cartesian: np.ndarray | None = None
+    geometry: Callable | None = field(default=None, repr=False, compare=False)
 
-    @classmethod
-    def from_nodes(cls, nodes, s=None, rest=(), cartesian=None) -> "Path":
-        q = np.asarray(nodes, dtype=float)
+    def __post_init__(self):
+        try:
+            q = np.array(self.nodes, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"path nodes {self.nodes!r} are not numbers; pass an array of "
+                             "shape (s+2, n).") from None
         if q.ndim == 1:
             q = q[:, None]
         if q.ndim != 2 or q.shape[0] < 3:
             raise ValueError(
-                f"path nodes have shape {np.shape(nodes)}; need (s+2, n) with s+2 >= 3 nodes."
+                f"path nodes have shape {np.shape(self.nodes)}; need (s+2, n) with s+2 >= 3 nodes."
             )
         if not np.all(np.isfinite(q)):
-            raise ValueError("path nodes contain NaN or inf; pass finite coordinates.")
-        if s is None:
-            s = np.linspace(0.0, 1.0, q.shape[0])
-        s = np.asarray(s, dtype=float)
-        if s.shape != (q.shape[0],) or np.any(np.diff(s) <= 0):
-            raise ValueError("path parameter s must be strictly increasing, one value per node.")
-        step = np.linalg.norm(np.diff(q, axis=0), axis=1)
+            i = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
+            raise ValueError(f"path node {i} is {q[i].tolist()} (NaN or inf): nodes must be finite coordinates.")
+        s = np.linspace(0.0, 1.0, q.shape[0]) if self.s is None else np.array(self.s, dtype=float)
+        if s.shape != (q.shape[0],) or not np.all(np.isfinite(s)) or np.any(np.diff(s) <= 0):
+            raise ValueError("path parameter s must be finite and strictly increasing, one value "
+                             f"per node ({q.shape[0]} values).")
+        step = np.abs(np.diff(q, axis=0)).max(axis=1)  # no squares: no underflow at tiny scales
         if np.any(step == 0.0):
             i = int(np.nonzero(step == 0.0)[0][0])
             raise ValueError(
                 f"path nodes {i} and {i + 1} coincide (zero-length segment); "
                 "remove repeated nodes or use fewer segments."
             )
-        return cls(q, s, tuple(int(r) for r in rest), cartesian)
+        rest = tuple(sorted({int(r) for r in self.rest}))
+        if any(r <= 0 or r >= q.shape[0] - 1 for r in rest):
+            raise ValueError(f"rest={self.rest!r}: interior node indices 1..{q.shape[0] - 2} only "
+                             "(the ends are always at rest).")
+        cart = self.cartesian
+        if cart is not None:
+            cart = np.asarray(cart, float)
+            if cart.shape[0] != q.shape[0]:
+                raise ValueError(f"cartesian has {cart.shape[0]} rows for {q.shape[0]} nodes.")
+        q.setflags(write=False)
+        s.setflags(write=False)
+        object.__setattr__(self, "nodes", q)
+        object.__setattr__(self, "s", s)
+        object.__setattr__(self, "rest", rest)
+        object.__setattr__(self, "cartesian", cart)
+        if self.geometry is not None and (rest or not callable(self.geometry)):
+            raise ValueError("geometry must be a callable, and only on a path without interior "
+                             "rest nodes (a reversal is a kink: give the pieces as nodes).")
+
+    @classmethod
+    def from_nodes(cls, nodes, s=None, rest=(), cartesian=None, geometry=None) -> "Path":
+        return cls(nodes, s, tuple(rest), cartesian, geometry)
 
     @property
     def segments(self) -> int:
         """Number of intervals, ``s + 1``."""
         return self.nodes.shape[0] - 1
+
+
+class PathGeometry:
+    """``q(s)``, ``q'(s)``, ``q''(s)`` of a :class:`Path` between its nodes: the cubic spline
+    (not-a-knot) through the nodes of every rest-to-rest piece (a reversal is a kink).
+
+    :param path: the path.
+    :param end_speed: the path speed required at the last node (kept for the certificate).
+    """
+
+    def __init__(self, path: Path, end_speed: float = 0.0):
+        from scipy.interpolate import CubicSpline
+
+        self.path = path
+        self.end_speed = float(end_speed)
+        m = path.segments
+        self.cuts = np.array([0, *path.rest, m])
+        self.exact = path.geometry
+        # splines in sigma = (s - s_0) / L: no overflow at extreme scales of s
+        self.s0, self.L = float(path.s[0]), float(path.s[-1] - path.s[0])
+        sig = (path.s - self.s0) / self.L
+        self.splines = [] if self.exact is not None else [
+            CubicSpline(sig[a:b + 1], path.nodes[a:b + 1], axis=0, bc_type="not-a-knot")
+            for a, b in zip(self.cuts[:-1], self.cuts[1:])
+        ]
+
+    def _piece(self, seg):
+        return np.searchsorted(self.cuts, seg, side="right") - 1
+
+    def at(self, seg, s):
+        """Geometry at path parameters ``s`` (any shape) of segments ``seg`` (same shape):
+        three arrays of shape ``s.shape + (n,)``."""
+        s = np.asarray(s, float)
+        if self.exact is not None:
+            n = self.path.nodes.shape[1]
+            out = self.exact(s.ravel())
+            return tuple(np.asarray(o, float).reshape(s.shape + (n,)) for o in out)
+        seg = np.broadcast_to(np.asarray(seg), s.shape)
+        sig = (s - self.s0) / self.L
+        L = self.L
+        if len(self.splines) == 1:
+            sp = self.splines[0]
+            return sp(sig), sp(sig, 1) / L, sp(sig, 2) / L / L
+        piece = np.minimum(self._piece(seg), len(self.splines) - 1)
+        n = self.path.nodes.shape[1]
+        out = [np.empty(s.shape + (n,)) for _ in range(3)]
+        for p, sp in enumerate(self.splines):
+            sel = piece == p
+            if np.any(sel):
+                for d in range(3):
+                    out[d][sel] = sp(sig[sel], d) / L**d
+        return tuple(out)
+
+    def points(self, theta):
+        """Geometry at the fractions ``theta`` (shape (J,)) of every segment, flattened to
+        (m J, n) segment by segment."""
+        path = self.path
+        m = path.segments
+        h = np.diff(path.s)
+        seg = np.repeat(np.arange(m), len(theta))
+        s = path.s[seg] + np.tile(theta, m) * h[seg]
+        return self.at(seg, s)
 
 
 # --------------------------------------------------------------------------- mass
@@ -198,7 +295,11 @@ class SlidingMass(MechanicalSystem):
         for name in ("mu", "damping", "stiffness"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)} must be >= 0.")
-        lim = _check_limits("force_limits", self.force_limits)[0]
+        lim = _check_limits("force_limits", self.force_limits)
+        if lim.shape[0] != 1:
+            raise ValueError(f"force_limits={self.force_limits!r}: the mass has one actuator; pass "
+                             "one (low, high) pair, e.g. (-10, 10).")
+        lim = lim[0]
         if not (lim[0] < 0.0 < lim[1]):
             raise ValueError(
                 f"force_limits={tuple(self.force_limits)} must bracket zero (low < 0 < high) "
@@ -229,15 +330,20 @@ class SlidingMass(MechanicalSystem):
     def coulomb(self, q):
         return np.full(np.shape(q), self.mu * self.mass * self.g)
 
-    def default_path(self, segments: int) -> Path:
-        return self.waypoint_path([0.0, self.distance], segments)
+    def default_path(self, segments: int, grid: str = "graded") -> Path:
+        return self.waypoint_path([0.0, self.distance], segments, grid)
 
-    def waypoint_path(self, waypoints: Sequence[float], segments: int) -> Path:
+    def waypoint_path(self, waypoints: Sequence[float], segments: int, grid: str = "graded") -> Path:
         """Rest-to-rest through ``waypoints`` (Exercise 8: P1 -> P2 -> P3).
 
         The mass must stop at every waypoint where the direction reverses; the
-        ``segments`` intervals are shared out in proportion to the legs' lengths.
+        ``segments`` intervals are shared out in proportion to the legs' lengths (exactly
+        ``segments`` in all), each leg's nodes graded towards its ends (``grid="uniform"``:
+        equally spaced, as in the chapter).  The path parameter ``s`` is the distance
+        travelled [m].
         """
+        if grid not in ("graded", "uniform"):
+            raise ValueError(f'grid={grid!r}: use "graded" or "uniform".')
         w = np.asarray(waypoints, dtype=float)
         if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)):
             raise ValueError(f"waypoints={waypoints!r}: need at least two finite positions.")
@@ -245,13 +351,26 @@ class SlidingMass(MechanicalSystem):
         if np.any(legs == 0):
             raise ValueError(f"waypoints={list(w)} repeat a position; remove the repeat.")
         segments = _check_segments(segments, minimum=2 * legs.size)
-        share = np.maximum(2, np.round(segments * np.abs(legs) / np.abs(legs).sum())).astype(int)
-        share[-1] = max(2, segments - share[:-1].sum())
+        # exactly `segments` in all, at least 2 per leg, the rest by largest remainder
+        ideal = segments * np.abs(legs) / np.abs(legs).sum()
+        share = np.maximum(2, np.floor(ideal)).astype(int)
+        order = np.argsort(-(ideal - np.floor(ideal)), kind="stable")
+        k = 0
+        while share.sum() < segments:  # largest remainders first
+            share[order[k % legs.size]] += 1
+            k += 1
+        while share.sum() > segments:
+            share[int(np.argmax(share - ideal))] -= 1
         nodes, s_par, rest = [w[:1]], [np.zeros(1)], []
         s0 = 0.0
         for k, (a, b, m) in enumerate(zip(w[:-1], w[1:], share)):
-            nodes.append(np.linspace(a, b, m + 1)[1:])
-            s_par.append(s0 + np.abs(np.linspace(0, b - a, m + 1)[1:]))
+            # nodes graded quadratically towards both rests of a leg (smoothstep): there
+            # the speed grows like sqrt(distance), and with damping a uniform grid would
+            # make the time first-order accurate only (second order on this grid)
+            sig = np.linspace(0.0, 1.0, m + 1)[1:]
+            frac = sig * sig * (3.0 - 2.0 * sig) if grid == "graded" else sig
+            nodes.append(a + (b - a) * frac)
+            s_par.append(s0 + abs(b - a) * frac)
             s0 += abs(b - a)
             if k < legs.size - 1:
                 rest.append(sum(len(n) for n in nodes) - 1)
@@ -357,17 +476,20 @@ class TwoLinkArm(MechanicalSystem):
         _, _, _, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
         return np.stack([hP, hQ], -1)
 
-    def line_geometry(self, start, end, s, elbow: str = "up"):
-        """Exact path geometry of the line ``start -> end`` at parameters ``s`` in [0, 1]:
-        ``(q, dq/ds, d2q/ds2)``, each shape (len(s), 2), from the inverse kinematics and
-        the Jacobian (``J q' = X'``, ``J q'' = -J' q'``)."""
-        a = np.asarray(start, float)
-        b = np.asarray(end, float)
-        s = np.atleast_1d(np.asarray(s, float))
-        xy = a + (b - a) * s[:, None]
+    def cartesian_geometry(self, xy, dxy, ddxy, elbow: str = "up", q_near=None):
+        """Joint-space geometry of a Cartesian path: ``(q, dq/ds, d2q/ds2)`` at points
+        ``xy`` with Cartesian derivatives ``dxy = dX/ds``, ``ddxy`` (each shape (P, 2)),
+        exactly, from the inverse kinematics and the Jacobian (``J q' = X'``,
+        ``J q'' = X'' - J' q'``).  ``q_near`` (shape (P, 2)) picks the branch of ``theta``
+        (multiples of 2 pi) nearest to it."""
+        xy = np.atleast_2d(np.asarray(xy, float))
+        dxy = np.broadcast_to(np.asarray(dxy, float), xy.shape)
+        ddxy = np.broadcast_to(np.asarray(ddxy, float), xy.shape)
         q = self.inverse_kinematics(xy, elbow)
+        if q_near is not None:
+            q[:, 0] += 2 * np.pi * np.round((q_near[:, 0] - q[:, 0]) / (2 * np.pi))
         J = self.jacobian(q)
-        qs = np.linalg.solve(J, np.broadcast_to(b - a, xy.shape)[..., None])[..., 0]
+        qs = np.linalg.solve(J, dxy[..., None])[..., 0]
         th, ph = q[:, 0], q[:, 1]
         w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
         l1, l2 = self.l1, self.l2
@@ -377,8 +499,17 @@ class TwoLinkArm(MechanicalSystem):
             np.stack([-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12], -1),
             np.stack([-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12], -1),
         ], -2)
-        qss = np.linalg.solve(J, -np.einsum("nij,nj->ni", Jd, qs)[..., None])[..., 0]
+        rhs = ddxy - np.einsum("nij,nj->ni", Jd, qs)
+        qss = np.linalg.solve(J, rhs[..., None])[..., 0]
         return q, qs, qss
+
+    def line_geometry(self, start, end, s, elbow: str = "up"):
+        """Exact path geometry of the line ``start -> end`` at parameters ``s`` in [0, 1]:
+        ``(q, dq/ds, d2q/ds2)``, each shape (len(s), 2)."""
+        a = np.asarray(start, float)
+        b = np.asarray(end, float)
+        s = np.atleast_1d(np.asarray(s, float))
+        return self.cartesian_geometry(a + (b - a) * s[:, None], b - a, np.zeros(2), elbow)
 
     # ---- kinematics
     def forward_kinematics(self, q) -> np.ndarray:
@@ -433,9 +564,15 @@ class TwoLinkArm(MechanicalSystem):
 
     def cartesian_path(
         self, fn: Callable[[np.ndarray], tuple], elbow: str = "up", segments: int = 200,
-        min_sin_phi: float = 1e-3,
+        min_sin_phi: float = 1e-3, derivatives: Callable | None = None,
     ) -> Path:
         """Joint-space path of ``fn(s) -> (X, Y)``, ``s`` in [0, 1], by inverse kinematics.
+
+        :param fn: receives the array of path parameters (shape (segments+1,)) and returns
+            the arrays X and Y (use numpy functions: ``np.cos``, not ``math.cos``).
+        :param derivatives: optional ``s -> ((X', Y'), (X'', Y''))``; without it the
+            Cartesian curve between the nodes is the cubic spline through them.  Either
+            way the joint-space derivatives follow exactly from the Jacobian.
 
         Nodes are equally spaced in ``s``.  A path that passes through a singular pose
         (``|sin phi| < min_sin_phi``: arm stretched out or folded) is rejected: there the
@@ -443,8 +580,7 @@ class TwoLinkArm(MechanicalSystem):
         """
         segments = _check_segments(segments)
         s = np.linspace(0.0, 1.0, segments + 1)
-        X, Y = fn(s)
-        xy = np.stack(np.broadcast_arrays(np.asarray(X, float), np.asarray(Y, float)), -1)
+        xy = self._cartesian_points(fn, s, "fn")
         q = self.inverse_kinematics(xy, elbow)
         sp = np.abs(np.sin(q[:, 1]))
         if np.any(sp < min_sin_phi):
@@ -454,7 +590,31 @@ class TwoLinkArm(MechanicalSystem):
                 f"(X, Y)=({xy[i, 0]:.6g}, {xy[i, 1]:.6g}), |sin phi|={sp[i]:.2e}: "
                 "keep the path away from r = |l1-l2| and r = l1+l2."
             )
-        return Path.from_nodes(q, s, cartesian=xy)
+        if derivatives is None:
+            from scipy.interpolate import CubicSpline
+
+            curve = _SplineCurve(CubicSpline(s, xy, axis=0))
+        else:
+            curve = _GivenCurve(fn, derivatives)
+        return Path.from_nodes(q, s, cartesian=xy, geometry=_ArmGeometry(self, elbow, s, q, curve))
+
+    @staticmethod
+    def _cartesian_points(fn, s, name) -> np.ndarray:
+        try:
+            out = fn(s)
+            X, Y = out
+            xy = np.stack(np.broadcast_arrays(np.asarray(X, float), np.asarray(Y, float)), -1)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"{name}(s) must accept the array s of shape {s.shape} and return two arrays "
+                f"(X, Y) of that shape (use numpy functions such as np.cos): {exc}"
+            ) from None
+        if xy.shape != s.shape + (2,):
+            xy = np.broadcast_to(xy, s.shape + (2,)).copy() if xy.size in (2,) else xy
+        if xy.shape != s.shape + (2,) or not np.all(np.isfinite(xy)):
+            raise ValueError(f"{name}(s) returned shape {xy.shape[:-1]} (or non-finite values) "
+                             f"for s of shape {s.shape}; return finite X, Y arrays like s.")
+        return xy
 
     def line(self, start, end, elbow: str = "up", segments: int = 200) -> Path:
         """Straight line from ``start`` to ``end`` (each (X, Y)), nodes equally spaced."""
@@ -464,12 +624,90 @@ class TwoLinkArm(MechanicalSystem):
             raise ValueError(f"start={start!r}, end={end!r}: pass finite (X, Y) pairs.")
         if np.allclose(a, b):
             raise ValueError("start and end coincide: a zero-length path.")
-        return self.cartesian_path(
-            lambda s: (a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s), elbow, segments
-        )
+        line = _Line(a, b)
+        return self.cartesian_path(line, elbow, segments, derivatives=line.derivatives)
 
-    def default_path(self, segments: int) -> Path:
+    def arc(self, center, radius: float, angle0: float, angle1: float, elbow: str = "up",
+            segments: int = 200) -> Path:
+        """Circular arc ``center + radius (cos a, sin a)`` for ``a`` from ``angle0`` to
+        ``angle1`` [rad] (either direction), nodes equally spaced in angle."""
+        c = np.asarray(center, float)
+        r = float(radius)
+        if c.shape != (2,) or not np.all(np.isfinite(c)) or not (math.isfinite(r) and r > 0):
+            raise ValueError(f"center={center!r}, radius={radius!r}: a finite (X, Y) and a radius > 0.")
+        a0, a1 = float(angle0), float(angle1)
+        if not (math.isfinite(a0) and math.isfinite(a1)) or a0 == a1:
+            raise ValueError(f"angle0={angle0!r}, angle1={angle1!r}: two different finite angles.")
+        arc = _Arc(c, r, a0, a1)
+        return self.cartesian_path(arc, elbow, segments, derivatives=arc.derivatives)
+
+    def default_path(self, segments: int, grid: str = "graded") -> Path:
+        """Example 385's line (equally spaced nodes on either ``grid``)."""
         return self.line((1.0, 1.5), (-1.0, 1.5), "up", segments)
+
+
+class _Line:
+    """``a + (b - a) s``: a picklable Cartesian curve with its derivatives."""
+
+    def __init__(self, a, b):
+        self.a, self.d = np.asarray(a, float), np.asarray(b, float) - np.asarray(a, float)
+
+    def __call__(self, s):
+        return self.a[0] + self.d[0] * s, self.a[1] + self.d[1] * s
+
+    def derivatives(self, s):
+        z = np.zeros_like(np.asarray(s, float))
+        return (self.d[0] + z, self.d[1] + z), (z, z)
+
+
+class _Arc:
+    """``c + r (cos a, sin a)``, ``a = a0 + (a1 - a0) s``."""
+
+    def __init__(self, c, r, a0, a1):
+        self.c, self.r, self.a0, self.da = np.asarray(c, float), r, a0, a1 - a0
+
+    def __call__(self, s):
+        a = self.a0 + self.da * np.asarray(s, float)
+        return self.c[0] + self.r * np.cos(a), self.c[1] + self.r * np.sin(a)
+
+    def derivatives(self, s):
+        a = self.a0 + self.da * np.asarray(s, float)
+        r, d = self.r, self.da
+        return ((-r * d * np.sin(a), r * d * np.cos(a)),
+                (-r * d * d * np.cos(a), -r * d * d * np.sin(a)))
+
+
+class _SplineCurve:
+    def __init__(self, spline):
+        self.spline = spline
+
+    def __call__(self, s):
+        return self.spline(s), self.spline(s, 1), self.spline(s, 2)
+
+
+class _GivenCurve:
+    def __init__(self, fn, derivatives):
+        self.fn, self.derivatives = fn, derivatives
+
+    def __call__(self, s):
+        d1, d2 = self.derivatives(s)
+        pts = TwoLinkArm._cartesian_points
+        return (pts(self.fn, s, "fn"), pts(lambda _: d1, s, "derivatives"),
+                pts(lambda _: d2, s, "derivatives"))
+
+
+class _ArmGeometry:
+    """The exact joint-space geometry of a Cartesian curve of the 2R arm (see
+    :meth:`TwoLinkArm.cartesian_geometry`); the branch of theta follows the nodes."""
+
+    def __init__(self, arm, elbow, s, q, curve):
+        self.arm, self.elbow, self.s, self.q, self.curve = arm, elbow, s, q, curve
+
+    def __call__(self, s):
+        s = np.asarray(s, float)
+        X, dX, ddX = self.curve(s)
+        q_near = np.stack([np.interp(s, self.s, self.q[:, 0]), np.interp(s, self.s, self.q[:, 1])], -1)
+        return self.arm.cartesian_geometry(X, dX, ddX, self.elbow, q_near)
 
 
 # --------------------------------------------------------------------------- generic
@@ -515,9 +753,17 @@ class InverseDynamicsSystem(MechanicalSystem):
                 return out
         except Exception:  # the callable is not vectorized: go node by node
             pass
-        flat = [np.asarray(self.inverse_dynamics_fn(a, b, c), float)
-                for a, b, c in zip(q.reshape(-1, q.shape[-1]), qd.reshape(-1, q.shape[-1]),
-                                   qdd.reshape(-1, q.shape[-1]))]
+        n = q.shape[-1]
+        flat = []
+        for a, b, c in zip(q.reshape(-1, n), qd.reshape(-1, n), qdd.reshape(-1, n)):
+            out = self.inverse_dynamics_fn(a, b, c)
+            if out is None or np.shape(out) != (n,):
+                raise ValueError(
+                    f"inverse_dynamics returned {'None' if out is None else f'shape {np.shape(out)}'} "
+                    f"for a state of shape ({n},); it must return the {n} forces, "
+                    "shape (..., n) for states of shape (..., n)."
+                )
+            flat.append(np.asarray(out, float))
         return np.asarray(flat).reshape(q.shape)
 
     def mass_matrix(self, q):
@@ -526,6 +772,17 @@ class InverseDynamicsSystem(MechanicalSystem):
         z = np.zeros_like(q)
         f0 = self._call(q, z, z)
         cols = [self._call(q, z, np.broadcast_to(np.eye(n)[j], q.shape)) - f0 for j in range(n)]
+        # affine in qdd: the response to 2 e_j is twice the response to e_j
+        for j in range(n):
+            f2 = self._call(q, z, np.broadcast_to(2.0 * np.eye(n)[j], q.shape)) - f0
+            dev = np.abs(f2 - 2.0 * cols[j]).max()
+            scale = np.abs(cols[j]).max() + np.abs(f0).max() + 1e-300
+            if not dev <= 1e-7 * scale:
+                raise ValueError(
+                    f"inverse_dynamics is not affine in qdd (joint {j}: the force for qdd = 2 e_j "
+                    f"deviates from twice that for e_j by {dev:.3g}); the model must be "
+                    "M(q) qdd + h(q, qd)."
+                )
         return np.stack(cols, -1)
 
     def bias_forces(self, q, qd):
@@ -560,6 +817,13 @@ def polar_manipulator(
 
     Actuator 0 is the torque Q [N m], actuator 1 the force P [N].
     """
+
+    for name, v in (("m1", m1), ("m2", m2), ("l1", l1), ("torque_limit", torque_limit),
+                    ("force_limit", force_limit)):
+        if not _finite(name, v) > 0:
+            raise ValueError(f"{name}={v} must be positive.")
+    if _finite("g", g) < 0:
+        raise ValueError(f"g={g} must be >= 0.")
 
     def inverse_dynamics(q, qd, qdd):
         th, r = q[..., 0], q[..., 1]

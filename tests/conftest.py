@@ -6,7 +6,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 def unsaturated_nodes(res):
-    """Nodes where no actuator sits on a bound."""
+    """Nodes whose segment has no actuator on a bound throughout."""
     return [i for i in range(len(res.t)) if not res.saturation[i].any()]
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ftsolver import InverseDynamicsSystem, TwoLinkArm, polar_line, polar_manipulator, solve
-from ftsolver.solver import _coefficients, _stencil_kinematics
+from ftsolver.solver import VERIFY_TOL
 
 toppra_ref = pytest.importorskip("ftsolver.toppra_ref")
 pytest.importorskip("toppra")
@@ -41,7 +41,7 @@ def test_200_segments_within_0_1_percent_of_converged(name, elbow, converged, un
     lim = arm.limits
     w = lim[:, 1] - lim[:, 0]
     assert np.all(res.forces <= lim[:, 1] + 1e-9 * w) and np.all(res.forces >= lim[:, 0] - 1e-9 * w)
-    # at least one actuator saturated at every node except where the pattern switches
+    # at least one actuator saturated on every segment except where the pattern switches
     switch_nodes = {sw.node for sw in res.switches} | {sw.node - 1 for sw in res.switches}
     assert set(unsat(res)) <= switch_nodes
 
@@ -55,23 +55,27 @@ def test_example_386_has_three_switches_and_385_one():
 
 def test_mirror_symmetry_of_the_horizontal_line():
     """X -> -X with the elbow flipped and time reversed maps the Y=1.5 motion onto
-    itself: both branches take the same time (gravity is along -Y)."""
+    itself: both branches take the same time (gravity is along -Y).  The discrete scheme
+    runs forward in time on both, so the mirror images are discretized differently where
+    bounds get tightened between collocation points (fractions 1e-7 of a range): the
+    times agree to 1e-8, not to rounding (3.5e-9 measured at 300 segments)."""
     arm = TwoLinkArm()
     up = solve(arm, arm.line(*LINES["Y=1.5"], "up", 300)).t_f
     down = solve(arm, arm.line(*LINES["Y=1.5"], "down", 300)).t_f
-    assert up == pytest.approx(down, rel=1e-9)
+    assert up == pytest.approx(down, rel=1e-8)
 
 
-def test_node_forces_equal_the_models_inverse_dynamics():
-    """The kernel's closed-form coefficients reproduce M qdd + h(q, qd) at the nodes."""
+def test_node_forces_are_the_inverse_dynamics_of_the_motion():
+    """The constraint rows reproduce M qdd + h(q, qd) of the played motion: the node
+    forces equal control(t) just after each node time, and between the collocation
+    points (41 per segment) no bound is exceeded by more than the certificate allows."""
     arm = TwoLinkArm(m1=1.5, m2=0.5, l1=1.0, l2=0.7)
     res = solve(arm, arm.line((1.2, 0.9), (-0.6, 1.1), "down", 150))
-    for stencil in ("consistent", "chapter"):
-        r = solve(arm, res.path, stencil=stencil)
-        C = _coefficients(arm, r.q)
-        qd, qdd = _stencil_kinematics(C, 1.0 / r.tau, {"consistent": 0, "chapter": 1}[stencil])
-        f = arm.inverse_dynamics(r.q, qd, qdd)
-        np.testing.assert_allclose(f[1:-1], r.forces[1:-1], rtol=1e-9, atol=1e-9)
+    assert res.success, res.message
+    f = res.control(res.t[:-1] + 1e-12 * res.t_f)
+    np.testing.assert_allclose(f, res.forces[:-1], rtol=1e-6, atol=1e-6 * 100)
+    fine = res.verify(41)
+    assert fine.passed and fine.max_violation <= VERIFY_TOL
 
 
 def test_generic_entry_reproduces_the_arm():

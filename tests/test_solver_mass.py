@@ -90,23 +90,28 @@ def test_damping_and_spring_against_shooting(kw):
 @pytest.mark.parametrize("kw", [dict(mu=0.3), dict(mass=2.0, force_limits=(-20.0, 20.0), damping=0.1, mu=0.2),
                                 dict(force_limits=(-8.0, 10.0))])
 def test_pontryagin_summary_holds_at_every_node(kw, unsat):
-    """Forces within limits (1e-9 relative) and saturated everywhere but at the switch."""
+    """Forces within limits (1e-7 relative, the certificate's tenth) and saturated
+    everywhere but at the switch."""
     m = SlidingMass(**kw)
     res = solve(m, segments=200)
     lo, hi = m.force_limits
-    assert np.all(res.forces <= hi + 1e-9 * (hi - lo))
-    assert np.all(res.forces >= lo - 1e-9 * (hi - lo))
-    switch_nodes = {sw.node for sw in res.switches}
+    assert np.all(res.forces <= hi + 1e-7 * (hi - lo))
+    assert np.all(res.forces >= lo - 1e-7 * (hi - lo))
+    # the only segment on no bound is the one the force switches in
+    switch_nodes = {sw.node - 1 for sw in res.switches}
     assert set(unsat(res)) <= switch_nodes
     assert len(unsat(res)) <= 1
 
 
 def test_frictionless_is_exact_and_chapter_stencil_is_not():
-    """ERRATA: the printed stencil (14.77) undershoots the optimum by about 5 %."""
+    """ERRATA: the printed stencil (14.77) undershoots the optimum by about 5 %, and its
+    motion is faster than the force limit allows: the certificate says so."""
     m = SlidingMass()
-    assert solve(m, segments=200).t_f == pytest.approx(2.0, rel=1e-12)
+    assert solve(m, segments=200).t_f == pytest.approx(2.0, rel=1e-7)
     printed = solve(m, segments=200, stencil="chapter")
-    assert printed.success
+    assert not printed.success
+    assert "ERRATA" in printed.message and "exceeds its bound" in printed.message
+    assert printed.verification.max_violation > 0.01
     assert 0.03 < (2.0 - printed.t_f) / 2.0 < 0.07
 
 
@@ -151,7 +156,7 @@ def test_spring_too_strong_is_infeasible_not_nan():
     res = solve(m)
     assert not res.success
     assert res.t_f == math.inf
-    assert "node" in res.message
+    assert "start speed 0 is too slow" in res.message
     with pytest.raises(RuntimeError, match="no motion"):
         res.control(0.1)
 
@@ -166,15 +171,16 @@ def test_bad_solver_input():
 
 
 def test_pure_python_fallback_matches_the_compiled_kernel():
-    """FTSOLVER_DISABLE_JIT=1 runs the same kernel source without numba."""
+    """FTSOLVER_DISABLE_JIT=1 runs the same kernels' source without numba."""
     import json
     import os
     import subprocess
     import sys
 
-    code = ("import json; from ftsolver import SlidingMass, solve; from ftsolver import _kernel; "
+    code = ("import json; from ftsolver import SlidingMass, solve; "
+            "from ftsolver import _chapter_kernel as K; "
             "r = solve(SlidingMass(mu=0.3, damping=0.2), segments=40); "
-            "print(json.dumps([_kernel.HAVE_NUMBA, r.t_f]))")
+            "print(json.dumps([K.HAVE_NUMBA, r.t_f]))")
     env = dict(os.environ, FTSOLVER_DISABLE_JIT="1")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
     have_numba, t_py = json.loads(out.stdout)

@@ -134,3 +134,17 @@ def test_polar_line_is_the_cartesian_line():
     p = polar_line((1.5, 1.0), (-1.0, 0.5), 50)
     th, r = p.nodes[:, 0], p.nodes[:, 1]
     np.testing.assert_allclose(np.stack([r * np.cos(th), r * np.sin(th)], -1), p.cartesian, atol=1e-12)
+
+
+def test_atomic_writes_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    from ftsolver._io import write_json_atomic
+
+    mask = os.umask(0o022)
+    try:
+        write_json_atomic(tmp_path / "a.json", {"x": 1})
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE((tmp_path / "a.json").stat().st_mode) == 0o644

@@ -1,0 +1,316 @@
+"""Reachability passes of the default formulation: exact small linear problems per segment.
+
+Notation: nodes ``i = 0..m`` (``m = s + 1`` segments of length ``h_i`` in the path
+parameter), node path speeds ``sd_i`` and ``x_i = sd_i^2``.  Over segment ``i``, with
+``theta = (s - s_i) / h_i``, the squared path speed is the quadratic
+
+    x(theta) = (1 - theta) x_i + theta x_{i+1} + kappa_i theta (1 - theta),
+
+so the path acceleration ``sdd = (dx/ds) / 2`` is linear in ``s`` there (``kappa = 0`` is
+constant path acceleration; the extra unknown makes the scheme second order).  The
+actuator forces at any point of the segment are then affine in ``(x_i, x_{i+1}, kappa_i)``
+(see :func:`ftsolver.solver._rows`): every bound at every collocation point is a
+half-space ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma``, a row of ``rows[i]``.
+
+Backward pass (controllable sets, as in TOPP-RA): ``K_m`` is the end speed; ``K_i`` is the
+set of ``x_i`` from which some ``(x_{i+1}, kappa_i)`` with ``x_{i+1}`` in ``K_{i+1}`` is
+admissible on segment ``i``: the projection of a convex polytope onto the ``x_i`` axis, an
+interval, computed exactly by Fourier-Motzkin elimination (first ``kappa_i``, then
+``x_{i+1}``: every pair of a lower and an upper bound).  Nothing is searched, bracketed or
+scanned, so no part of the admissible set can be missed.
+
+Forward pass: from the start speed, the largest admissible ``x_{i+1}`` in ``K_{i+1}``, then
+the largest ``kappa_i`` (the fastest motion inside the segment).  Maximizing every node's
+speed over the controllable sets is the chapter's forward pass (an actuator saturates at
+every step) and TOPP-RA's greedy step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._chapter_kernel import njit
+
+OK = 0
+FAIL_EMPTY = 1  # some node has no speed from which the end can be reached
+FAIL_START_FAST = 2  # the start speed is above what can still be brought to the end
+FAIL_START_SLOW = 3  # the start speed is below every admissible one
+FAIL_FORWARD = 4  # the forward pass lost admissibility (rounding beyond tolerance)
+FAIL_UNBOUNDED = 5  # nothing bounds the speed: the path acceleration is not limited
+
+_TOL = 1e-9  # rows are normalized by the actuator range: a fraction of it
+_ZERO = 1e-11  # a coefficient below this fraction of the largest in its column is rounding
+
+
+@njit(cache=True)
+def _colmax(rows, nrows, col):
+    big = 0.0
+    for r in range(nrows):
+        big = max(big, abs(rows[r, col]))
+    return big
+
+
+@njit(cache=True)
+def _eliminate(rows, out):
+    """Fourier-Motzkin elimination of the third unknown.
+
+    ``rows[r] = (alpha, beta, delta, gamma)``: ``alpha x + beta y + delta k <= gamma``.
+    Writes the rows ``(alpha, beta, gamma)`` of the projection onto ``(x, y)`` into
+    ``out`` and returns their number.
+    """
+    R = rows.shape[0]
+    n = 0
+    zero = _ZERO * _colmax(rows, R, 2)
+    for r in range(R):
+        d = rows[r, 2]
+        if abs(d) <= zero:
+            out[n, 0] = rows[r, 0]
+            out[n, 1] = rows[r, 1]
+            out[n, 2] = rows[r, 3]
+            n += 1
+    for u in range(R):
+        du = rows[u, 2]
+        if not du > zero:
+            continue
+        for l in range(R):
+            dl = rows[l, 2]
+            if not dl < -zero:
+                continue
+            # row_u / du + row_l / |dl|: the kappa terms cancel
+            out[n, 0] = rows[u, 0] / du - rows[l, 0] / dl
+            out[n, 1] = rows[u, 1] / du - rows[l, 1] / dl
+            out[n, 2] = rows[u, 3] / du - rows[l, 3] / dl
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _project(rows, nrows, ylo, yhi, xlo0, xhi0):
+    """Interval of ``x`` such that some ``y`` in [ylo, yhi] satisfies every row.
+
+    ``rows[r] = (alpha, beta, gamma)``: ``alpha x + beta y <= gamma`` for ``r < nrows``;
+    ``x`` is kept within [xlo0, xhi0].  Returns ``(xlo, xhi)``; ``xlo > xhi`` when empty.
+    """
+    xlo = xlo0
+    xhi = xhi0
+    # upper bounds on y: y <= pu - qu x ; lower bounds: y >= pl - ql x
+    nu = 0
+    nl = 0
+    pu = np.empty(nrows + 1)
+    qu = np.empty(nrows + 1)
+    pl = np.empty(nrows + 1)
+    ql = np.empty(nrows + 1)
+    zero = _ZERO * _colmax(rows, nrows, 1)
+    for r in range(nrows):
+        a = rows[r, 0]
+        b = rows[r, 1]
+        g = rows[r, 2]
+        if abs(b) <= zero:
+            if a > 0.0:
+                xhi = min(xhi, g / a)
+            elif a < 0.0:
+                xlo = max(xlo, g / a)
+            elif g < -_TOL:
+                return 1.0, 0.0
+        elif b > 0.0:
+            pu[nu] = g / b
+            qu[nu] = a / b
+            nu += 1
+        else:
+            pl[nl] = g / b
+            ql[nl] = a / b
+            nl += 1
+    if yhi < np.inf:
+        pu[nu] = yhi
+        qu[nu] = 0.0
+        nu += 1
+    if ylo > -np.inf:
+        pl[nl] = ylo
+        ql[nl] = 0.0
+        nl += 1
+    for u in range(nu):
+        for l in range(nl):
+            c = qu[u] - ql[l]
+            rr = pu[u] - pl[l]
+            # (pl - ql x) <= (pu - qu x)  <=>  c x <= rr
+            if c > 0.0:
+                xhi = min(xhi, rr / c)
+            elif c < 0.0:
+                xlo = max(xlo, rr / c)
+            elif rr < -_TOL * max(1.0, abs(pu[u]), abs(pl[l])):
+                return 1.0, 0.0
+    return xlo, xhi
+
+
+@njit(cache=True)
+def backward(rows, node_lo, node_hi, Kmin, Kmax):
+    """Controllable sets ``[Kmin_i, Kmax_i]`` of every node (filled in place).
+
+    ``rows`` shape (m, R, 4); ``node_lo``/``node_hi`` (shape (m+1,)): what each node
+    allows on its own (``[0, inf)`` in general, ``[0, 0]`` at rest nodes, the end speed
+    at node m).  Returns ``(status, node)``.
+    """
+    m = rows.shape[0]
+    R = rows.shape[1]
+    work = np.empty((R + (R // 2 + 1) ** 2, 3))
+    Kmin[m] = node_lo[m]
+    Kmax[m] = node_hi[m]
+    for i in range(m - 1, -1, -1):
+        n = _eliminate(rows[i], work)
+        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i])
+        scale = max(1.0, abs(hi)) if hi < np.inf else max(1.0, abs(lo))
+        if lo > hi:
+            if lo - hi <= 1e-9 * scale:
+                lo = hi = 0.5 * (lo + hi)
+            else:
+                return FAIL_EMPTY, i
+        if hi == np.inf:
+            return FAIL_UNBOUNDED, i
+        Kmin[i] = lo
+        Kmax[i] = hi
+    return OK, -1
+
+
+@njit(cache=True)
+def _kappa_max(rows, x, y):
+    """Largest ``kappa`` admissible with the node speeds ``(x, y)`` (the least violating
+    one where rounding leaves none)."""
+    klo = -np.inf
+    khi = np.inf
+    zero = _ZERO * _colmax(rows, rows.shape[0], 2)
+    for r in range(rows.shape[0]):
+        d = rows[r, 2]
+        g = rows[r, 3] - rows[r, 0] * x - rows[r, 1] * y
+        if abs(d) <= zero:
+            continue
+        if d > 0.0:
+            khi = min(khi, g / d)
+        else:
+            klo = max(klo, g / d)
+    if khi < klo:
+        return 0.5 * (klo + khi)
+    return khi
+
+
+@njit(cache=True)
+def forward(rows, Kmin, Kmax, x0, X, kappa):
+    """Greedy forward pass from ``x_0 = x0``: the largest admissible next speed, then the
+    largest ``kappa``.  Fills ``X`` (shape (m+1,)) and ``kappa`` (shape (m,)).
+    Returns ``(status, node)``.
+    """
+    m = rows.shape[0]
+    R = rows.shape[1]
+    tol0 = 1e-9 * max(1.0, Kmax[0])
+    if x0 > Kmax[0] + tol0:
+        return FAIL_START_FAST, 0
+    if x0 < Kmin[0] - tol0:
+        return FAIL_START_SLOW, 0
+    X[0] = min(max(x0, Kmin[0]), Kmax[0])
+    sub = np.empty((R, 3))
+    for i in range(m):
+        x = X[i]
+        for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
+            sub[r, 0] = rows[i, r, 1]
+            sub[r, 1] = rows[i, r, 2]
+            sub[r, 2] = rows[i, r, 3] - rows[i, r, 0] * x
+        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1])
+        if ylo > yhi:
+            # (x_i, K_{i+1}) is admissible up to rounding: tolerate 1e-9 of a range
+            if ylo - yhi > 1e-9 * max(1.0, abs(yhi), abs(ylo)):
+                return FAIL_FORWARD, i
+            yhi = ylo
+        y = min(max(yhi, Kmin[i + 1]), Kmax[i + 1])  # exactly a rest where one is due
+        X[i + 1] = y
+        kappa[i] = _kappa_max(rows[i], x, y)
+    return OK, -1
+
+
+@njit(cache=True)
+def _s_of_t(t, u0, p, r):
+    """Distance and speed after time ``t`` from speed ``u0`` under ``sdd = p + r s``.
+
+    ``s = u0 S + p Cm``, ``sd = u0 (1 + r Cm) + p S`` with ``S = sinh(w t)/w`` and
+    ``Cm = (cosh(w t) - 1)/w^2``, ``w^2 = r`` (trigonometric for r < 0); series for small
+    ``r t^2``.
+    """
+    z = r * t * t
+    if abs(z) < 1e-3:
+        S = t * (1.0 + z / 6.0 * (1.0 + z / 20.0 * (1.0 + z / 42.0)))
+        Cm = 0.5 * t * t * (1.0 + z / 12.0 * (1.0 + z / 30.0 * (1.0 + z / 56.0)))
+    elif z > 0.0:
+        w = math.sqrt(r)
+        S = math.sinh(w * t) / w
+        Cm = (math.cosh(w * t) - 1.0) / r
+    else:
+        w = math.sqrt(-r)
+        S = math.sin(w * t) / w
+        Cm = (1.0 - math.cos(w * t)) / (-r)
+    return u0 * S + p * Cm, u0 * (1.0 + r * Cm) + p * S
+
+
+@njit(cache=True)
+def segment_time(h, x0, x1, k):
+    """Time to run a segment of length ``h`` with ``x(theta)`` of the module docstring.
+
+    Newton on ``s(t) = h`` (``s`` is increasing while ``sd > 0``), safeguarded by
+    bisection; inf if the speed vanishes inside the segment.
+    """
+    u0 = math.sqrt(max(x0, 0.0))
+    u1 = math.sqrt(max(x1, 0.0))
+    B = x1 - x0 + k
+    C = -k
+    p = B / (2.0 * h)
+    r = C / h / h  # not C / (h * h): no underflow at tiny h
+    # the speed must stay positive inside: min of x over (0, 1)
+    if C > 0.0 or C < 0.0:
+        tm = -B / (2.0 * C)
+        if 0.0 < tm < 1.0 and x0 + B * tm + C * tm * tm <= 0.0:
+            return np.inf
+    if u0 + u1 <= 0.0:
+        return np.inf
+    # s(t) rises while sd > 0: the root of s(t) = h is the first time s reaches h, or the
+    # turning point where the motion stops exactly at the end of the segment
+    lo = 0.0
+    hi = 2.0 * h / (u0 + u1)
+    for _ in range(200):  # an upper bracket: past h, or past the turning point
+        s, v = _s_of_t(hi, u0, p, r)
+        if s >= h or v <= 0.0:
+            break
+        lo = hi
+        hi *= 2.0
+    t = 2.0 * h / (u0 + u1)
+    if not (lo < t < hi):
+        t = 0.5 * (lo + hi)
+    for _ in range(200):
+        s, v = _s_of_t(t, u0, p, r)
+        f = s - h
+        if f >= 0.0 or v <= 0.0:
+            hi = t
+        else:
+            lo = t
+        if abs(f) <= 1e-15 * h and v > 0.0 or hi - lo <= 1e-15 * hi:
+            break
+        tn = t - f / v if v > 0.0 else -1.0
+        if not (lo < tn < hi):
+            tn = 0.5 * (lo + hi)
+        t = tn
+    return t
+
+
+@njit(cache=True)
+def floating_times(h, X, kappa, tau):
+    """The floating times of every segment (``segment_time``); inf where it stops."""
+    for i in range(h.shape[0]):
+        tau[i] = segment_time(h[i], X[i], X[i + 1], kappa[i])
+
+
+@njit(cache=True)
+def advance(dt, u0, p, r):
+    """Vectorized :func:`_s_of_t`: arrays of equal shape; returns (s, sd)."""
+    s = np.empty_like(dt)
+    v = np.empty_like(dt)
+    for j in range(dt.shape[0]):
+        s[j], v[j] = _s_of_t(dt[j], u0[j], p[j], r[j])
+    return s, v
