@@ -35,14 +35,16 @@ import numpy as np
 @dataclass
 class Args:
     env: str = field(default="ftgym/SlidingMass-v0", metadata={"help": "registered env id"})
-    timesteps: int | None = field(default=None, metadata={"help": "total env steps (default: n_timesteps of the YAML)"})
+    timesteps: int | None = field(default=None, metadata={"help": "total env steps (> 0; default: n_timesteps of the YAML)"})
     seed: int = field(default=0, metadata={"help": "seed of the training, the envs and the network"})
-    n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (default: the YAML's n_envs)"})
+    n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (>= 1; default: the YAML's n_envs)"})
     config: str = field(default=os.path.join("baselines", "hyperparams", "ppo.yml"),
                         metadata={"help": "hyperparameter file (rl-baselines3-zoo format; ftgym's extras are "
                                           "read from ftgym.yml in the same folder)"})
     out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__ppo__<seed>__<time>)"})
-    resume: bool = field(default=False, metadata={"help": "continue from the last checkpoint in --out"})
+    resume: bool = field(default=False, metadata={"help": "continue from the newest readable checkpoint in --out"})
+    force: bool = field(default=False, metadata={"help": "start afresh in an --out that holds a finished or "
+                                                        "checkpointed run (its files are replaced)"})
     env_kwargs: dict = field(default_factory=dict, metadata={"help": "env constructor arguments, as key=value"})
     train_env_kwargs: dict = field(default_factory=dict, metadata={
         "help": "extra env arguments for training only, as key=value (e.g. looser pos_tol/vel_tol: a "
@@ -59,7 +61,8 @@ class Args:
 
 
 def parse_args(argv=None) -> Args:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    # the help texts say their defaults where they have one worth saying: no formatter adding it again
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     for f in dataclasses.fields(Args):
         name = "--" + f.name.replace("_", "-")
         default = f.default if f.default is not dataclasses.MISSING else None
@@ -82,6 +85,11 @@ def parse_args(argv=None) -> Args:
             except (ValueError, SyntaxError):
                 kw[k] = v
         ns[name] = kw
+    for name, lo in (("timesteps", 1), ("n_envs", 1), ("eval_freq", 1), ("eval_episodes", 1),
+                     ("checkpoint_freq", 1), ("random_instances", 0)):
+        v = ns[name]
+        if v is not None and v < lo:
+            ap.error(f"--{name.replace('_', '-')} {v}: must be >= {lo}")
     return Args(**ns)
 
 
@@ -136,8 +144,10 @@ def split_hyperparams(hp: dict) -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
-    if isinstance(hp.get("policy_kwargs"), str):
-        hp["policy_kwargs"] = eval(hp["policy_kwargs"], {"dict": dict})  # the zoo's convention
+    if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
+        from baselines.agent_io import parse_policy_kwargs
+
+        hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
     if setup.action_levels and hp.get("use_sde"):
         raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
@@ -189,22 +199,58 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
 
 
 def _checkpoints(folder):
+    """``[(steps, folder)]`` of the run's checkpoints, oldest first."""
     found = []
-    for p in glob.glob(os.path.join(folder, "checkpoints", "ppo_*_steps.zip")):
-        m = re.search(r"ppo_(\d+)_steps\.zip$", p)
-        if m:
+    for p in glob.glob(os.path.join(folder, "checkpoints", "step_*")):
+        m = re.search(r"step_(\d+)$", p)
+        if m and os.path.isdir(p):
             found.append((int(m.group(1)), p))
     return sorted(found)
 
 
-def _save_to(obj, path):
-    """``obj.save`` (an SB3 model or VecNormalize) to ``path`` atomically: a temporary file
-    in the same folder (same extension), then a rename."""
-    folder, name = os.path.split(path)
-    os.makedirs(folder, exist_ok=True)
-    tmp = os.path.join(folder, ".tmp-" + name)
-    obj.save(tmp)
-    os.replace(tmp, path)
+def _save_checkpoint(model, venv, folder, spec):
+    """A checkpoint in the safe format (see :mod:`baselines.agent_io`): the policy's weights,
+    the optimizer's state (tensors, read back with ``weights_only=True``), the counters and
+    the normalization statistics.  Written into a temporary folder, then renamed."""
+    import shutil
+
+    import torch
+
+    from baselines.agent_io import normalization_to_json, save_agent
+    from ftsolver._io import write_json_atomic
+
+    parent, name = os.path.split(folder)
+    tmp = os.path.join(parent, ".tmp-" + name)
+    shutil.rmtree(tmp, ignore_errors=True)
+    save_agent(tmp, model.policy, "ppo", normalization_to_json(venv), spec)
+    torch.save(model.policy.optimizer.state_dict(), os.path.join(tmp, "optimizer.pt"))
+    write_json_atomic(os.path.join(tmp, "state.json"),
+                      {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates)})
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(tmp, folder)
+
+
+def _load_checkpoint(model, venv, folder):
+    """Put a checkpoint of :func:`_save_checkpoint` into a freshly built ``model`` (and its
+    VecNormalize ``venv``); raises if any part is missing or unreadable."""
+    import torch
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from baselines.agent_io import apply_normalization, load_agent
+
+    policy, meta = load_agent(folder)
+    with open(os.path.join(folder, "state.json")) as fh:
+        state = json.load(fh)
+    opt = torch.load(os.path.join(folder, "optimizer.pt"), weights_only=True)
+    model.policy.load_state_dict(policy.state_dict())
+    model.policy.optimizer.load_state_dict(opt)
+    model.num_timesteps = int(state["num_timesteps"])
+    model._n_updates = int(state["n_updates"])
+    norm = meta.get("normalization")
+    if isinstance(venv, VecNormalize):
+        if norm is None:
+            raise ValueError(f"{folder} has no normalization statistics for this normalized run")
+        apply_normalization(venv, norm)
 
 
 def _record_elapsed(path, steps, seconds):
@@ -214,14 +260,6 @@ def _record_elapsed(path, steps, seconds):
     done = json.load(open(path)) if os.path.exists(path) else {}
     done[str(steps)] = seconds
     write_json_atomic(path, done)
-
-
-def _save_atomic(model, venv, folder):
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    _save_to(model, os.path.join(folder, "model.zip"))
-    if isinstance(venv, VecNormalize):
-        _save_to(venv, os.path.join(folder, "vecnormalize.pkl"))
 
 
 def _stage_state(out):
@@ -248,7 +286,7 @@ def _stop_on_stage_success(threshold: float):
 def main(args: Args) -> dict:
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
     from baselines.evaluate import evaluate, is_randomized, plot_episode, table
@@ -266,15 +304,21 @@ def main(args: Args) -> dict:
     stages, stage_success = setup.curriculum, setup.curriculum_success
     gamma = float(hp.get("gamma", 0.99))
     out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
-    if not args.resume and _checkpoints(out):
-        raise ValueError(f"--out {out} holds checkpoints of an earlier run: pass --resume to continue it, "
-                         "or choose a new --out.")
+    earlier = [n for n in ("report.json", "agent.json", "checkpoints") if os.path.exists(os.path.join(out, n))]
+    if not args.resume and earlier and not args.force:
+        raise ValueError(f"--out {out} holds an earlier run ({', '.join(earlier)}): pass --resume to continue it, "
+                         "--force to replace it, or choose a new --out.")
+    if args.force and not args.resume:
+        import shutil
+
+        for n in ("checkpoints", "best"):
+            shutil.rmtree(os.path.join(out, n), ignore_errors=True)
     os.makedirs(out, exist_ok=True)
     write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
     write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
-    write_json_atomic(os.path.join(out, "policy.json"),  # what predict() must do to raw observations
-                      {"env": args.env, "log_features": use_log_features, "action_levels": levels,
-                       "action_repeat": repeat})
+    # what predict() must do to raw observations, stored with every saved agent
+    spec = {"env": args.env, "log_features": use_log_features, "action_levels": levels,
+            "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
 
     def build(scale, n, seed, training=True):
         kw = {**args.env_kwargs, **args.train_env_kwargs}
@@ -298,20 +342,26 @@ def main(args: Args) -> dict:
     state = _stage_state(out) if ckpts else {"stage": 0}
     prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
     el_path = os.path.join(out, "checkpoints", "elapsed.json")
-    if ckpts and os.path.exists(el_path):
-        prior_s = float(json.load(open(el_path)).get(str(ckpts[-1][0]), 0.0))
     stage = min(int(state["stage"]), len(stages) - 1)
     venv = build(stages[stage], n_envs, args.seed)
-    if ckpts:
-        done_steps, path = ckpts[-1]
-        vn = os.path.join(os.path.dirname(path), f"ppo_vecnormalize_{done_steps}_steps.pkl")
-        if normalize is not None and os.path.exists(vn):
-            venv = VecNormalize.load(vn, venv.venv)
-        model = PPO.load(path, env=venv, device="cpu")
-        print(f"resumed from {path} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
+    model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0,
+                tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
+    resumed = None
+    for done_steps, path in reversed(ckpts):  # the newest checkpoint that reads back whole
+        try:
+            _load_checkpoint(model, venv, path)
+            resumed = path
+            break
+        except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
+            print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+    if ckpts and resumed is None:
+        raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
+                         "pass --force to start afresh.")
+    if resumed is not None:
+        prior_s = float(json.load(open(el_path)).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
+        print(f"resumed from {resumed} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
     else:
-        model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0,
-                    tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
+        done_steps = 0
 
     # the best model on the task itself (goal scale 1), with its normalization statistics
     task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
@@ -319,33 +369,41 @@ def main(args: Args) -> dict:
                          action_repeat=repeat, action_levels=levels)
     best_dir = os.path.join(out, "best")
 
-    class SaveBestStats(BaseCallback):
+    class SaveBest(BaseCallback):
+        """The new best model and its statistics, in the safe format, into ``best/``."""
+
         def _on_step(self) -> bool:
-            if isinstance(self.model.get_env(), VecNormalize):
-                _save_to(self.model.get_env(), os.path.join(best_dir, "vecnormalize.pkl"))
+            from baselines.agent_io import normalization_to_json, save_agent
+
+            save_agent(best_dir, self.model.policy, "ppo", normalization_to_json(self.model.get_env()), spec)
             write_json_atomic(os.path.join(best_dir, "best.json"),
                               {"steps": int(self.model.num_timesteps) * repeat,
                                "mean_reward": float(self.parent.best_mean_reward),
                                "elapsed_s": prior_s + time.time() - t_start})
             return True
 
-    class RecordElapsed(BaseCallback):
-        """Training seconds at every checkpoint (keyed by its step count), for --resume."""
+    class Checkpoint(BaseCallback):
+        """Every ``save_freq`` calls: a safe checkpoint and the training seconds at it."""
+
+        def __init__(self, save_freq):
+            super().__init__()
+            self.save_freq = save_freq
 
         def _on_step(self) -> bool:
-            if self.n_calls % ckpt_cb.save_freq == 0:
-                _record_elapsed(el_path, self.model.num_timesteps, prior_s + time.time() - t_start)
+            if self.n_calls % self.save_freq == 0:
+                n = self.model.num_timesteps
+                _save_checkpoint(self.model, self.model.get_env(), os.path.join(out, "checkpoints", f"step_{n}"), spec)
+                _record_elapsed(el_path, n, prior_s + time.time() - t_start)
             return True
 
     randomized = is_randomized(args.env_kwargs)
     # a deterministic policy on a fixed instance plays the same episode every time: one is enough
     n_eval = args.eval_episodes if randomized else 1
-    ckpt_cb = CheckpointCallback(save_freq=max(1, args.checkpoint_freq // (n_envs * repeat)),
-                                 save_path=os.path.join(out, "checkpoints"), name_prefix="ppo", save_vecnormalize=True)
+    ckpt_cb = Checkpoint(max(1, args.checkpoint_freq // (n_envs * repeat)))
     eval_every = max(1, args.eval_freq // (n_envs * repeat))
     best_cb = EvalCallback(task_eval, n_eval_episodes=n_eval, eval_freq=eval_every, deterministic=True,
-                           best_model_save_path=best_dir, log_path=os.path.join(out, "eval"), verbose=0,
-                           callback_on_new_best=SaveBestStats())
+                           best_model_save_path=None, log_path=os.path.join(out, "eval"), verbose=0,
+                           callback_on_new_best=SaveBest())
     best_json = os.path.join(best_dir, "best.json")
     if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
         best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
@@ -358,7 +416,7 @@ def main(args: Args) -> dict:
         if budget <= 0:
             break
         cap = budget if last else max(1, budget // left_stages)
-        cbs = [ckpt_cb, RecordElapsed(), best_cb]
+        cbs = [ckpt_cb, best_cb]
         stop = None
         if not last:
             stop = _stop_on_stage_success(stage_success)
@@ -383,28 +441,20 @@ def main(args: Args) -> dict:
         # the stage: an interruption anywhere here resumes from a consistent pair
         ck = os.path.join(out, "checkpoints")
         n = model.num_timesteps
-        if isinstance(venv, VecNormalize):
-            _save_to(venv, os.path.join(ck, f"ppo_vecnormalize_{n}_steps.pkl"))
-        _save_to(model, os.path.join(ck, f"ppo_{n}_steps.zip"))
+        _save_checkpoint(model, venv, os.path.join(ck, f"step_{n}"), spec)
         _record_elapsed(el_path, n, prior_s + time.time() - t_start)
         write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
     wall = time.time() - t_start
     total_wall = prior_s + wall
-    _save_atomic(model, venv, out)
+    from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
 
-    def as_policy(m, stats):
-        rms = stats.obs_rms if isinstance(stats, VecNormalize) else None
-        return TrainedPolicy(m, None if rms is None else rms.mean, None if rms is None else rms.var,
-                             getattr(stats, "clip_obs", 10.0), getattr(stats, "epsilon", 1e-8), args.env_kwargs,
-                             args.env if use_log_features else None, levels, repeat)
+    save_agent(out, model.policy, "ppo", normalization_to_json(venv), spec)
 
     n_random = args.random_instances if randomized else 0
-    candidates = {"last": as_policy(model, venv)}
+    candidates = {"last": TrainedPolicy.load(out)}
     best_info = json.load(open(best_json)) if os.path.exists(best_json) else None
-    if os.path.exists(os.path.join(best_dir, "best_model.zip")) and best_info is not None:
-        best_stats = VecNormalize.load(os.path.join(best_dir, "vecnormalize.pkl"), venv.venv) \
-            if isinstance(venv, VecNormalize) else None
-        candidates["best"] = as_policy(PPO.load(os.path.join(best_dir, "best_model.zip"), device="cpu"), best_stats)
+    if os.path.exists(os.path.join(best_dir, META)) and best_info is not None:
+        candidates["best"] = TrainedPolicy.load(best_dir)
     results = {k: evaluate(lambda env, p=p: p, args.env, args.env_kwargs, args.eval_episodes, n_random)
                for k, p in candidates.items()}
 
@@ -417,11 +467,9 @@ def main(args: Args) -> dict:
     if chosen == "best":  # ship the best model of the run, not the last one
         import shutil
 
-        names = [("best_model.zip", "model.zip")] + ([("vecnormalize.pkl", "vecnormalize.pkl")]
-                                                      if isinstance(venv, VecNormalize) else [])
-        for src, dst in names:
-            shutil.copyfile(os.path.join(best_dir, src), os.path.join(out, ".tmp-" + dst))
-            os.replace(os.path.join(out, ".tmp-" + dst), os.path.join(out, dst))
+        for name in (WEIGHTS, META):
+            shutil.copyfile(os.path.join(best_dir, name), os.path.join(out, ".tmp-" + name))
+            os.replace(os.path.join(out, ".tmp-" + name), os.path.join(out, name))
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
                  title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")

@@ -54,10 +54,10 @@ def _policies(env_id):
     names = ["oracle"]
     if env_id == "ftgym/SlidingMass-v0":
         names.append("switching-curve")
-    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "model.zip")):
+    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "agent.json")):
         names.append("ppo")
     for d in sorted(os.listdir(TRAINED_DIR)):  # the variants: <env>__<variant>/
-        if d.startswith(slug(env_id) + "__") and os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")):
+        if d.startswith(slug(env_id) + "__") and os.path.exists(os.path.join(TRAINED_DIR, d, "agent.json")):
             names.append("ppo-" + d[len(slug(env_id)) + 2:])
     return names
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import json
 import os
-import pickle
 
 import numpy as np
 
@@ -15,7 +15,9 @@ def slug(env_id: str) -> str:
 
 
 class TrainedPolicy:
-    """A PPO model plus the observation statistics it was trained with.
+    """A policy network plus the observation statistics it was trained with.
+
+    ``model`` is anything with SB3's ``predict`` (an SB3 policy or algorithm).
 
     ``predict`` takes raw observations (as the env returns them), normalizes them with
     the saved VecNormalize statistics and returns the deterministic action by default.
@@ -67,31 +69,27 @@ class TrainedPolicy:
 
     @classmethod
     def load(cls, folder: str):
-        """From a folder holding ``model.zip`` and, if used, ``vecnormalize.pkl``."""
-        from stable_baselines3 import PPO
+        """From an agent folder (``policy.safetensors`` + ``agent.json``, see
+        :mod:`baselines.agent_io`): the network is built from JSON and the weights are
+        tensors; nothing in the folder is unpickled or run."""
+        from .agent_io import load_agent
 
-        model = PPO.load(os.path.join(folder, "model.zip"), device="cpu")
+        policy, meta = load_agent(folder)
+        spec = meta["spec"]
         mean = var = None
         clip, eps = 10.0, 1e-8
-        vn = os.path.join(folder, "vecnormalize.pkl")
-        if os.path.exists(vn):
-            with open(vn, "rb") as fh:
-                norm = pickle.load(fh)
-            if getattr(norm, "norm_obs", False):
-                mean, var = norm.obs_rms.mean, norm.obs_rms.var
-                clip, eps = norm.clip_obs, norm.epsilon
-        import json
-
+        norm = meta.get("normalization")
+        if norm is not None and norm.get("obs_rms") is not None:
+            mean, var = norm["obs_rms"]["mean"], norm["obs_rms"]["var"]
+            clip, eps = norm["clip_obs"], norm["epsilon"]
         kwargs = {}
         kw_path = os.path.join(folder, "env_kwargs.json")
         if os.path.exists(kw_path):
-            kwargs = json.load(open(kw_path))
-        spec = {}
-        pj = os.path.join(folder, "policy.json")
-        if os.path.exists(pj):
-            spec = json.load(open(pj))
+            with open(kw_path) as fh:
+                kwargs = json.load(fh)
         log_env = spec["env"] if spec.get("log_features") else None
-        return cls(model, mean, var, clip, eps, kwargs, log_env, spec.get("action_levels"), spec.get("action_repeat", 1))
+        return cls(policy, mean, var, clip, eps, kwargs, log_env, spec.get("action_levels"),
+                   spec.get("action_repeat", 1))
 
 
 def trained_folder(env_id: str, variant: str | None = None) -> str:
@@ -109,7 +107,7 @@ def load_trained(env_id: str, folder: str | None = None, variant: str | None = N
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
     """
     folder = folder or trained_folder(env_id, variant)
-    if not os.path.exists(os.path.join(folder, "model.zip")):
+    if not os.path.isdir(folder) or not os.listdir(folder):
         raise FileNotFoundError(
             f"no trained agent for {env_id!r} in {folder}: train one with "
             f"`python train.py --env {env_id} --out {folder}`"

@@ -28,7 +28,11 @@ def test_smoke_writes_report_and_plots(tmp_path):
     assert "success_rate" in rep and rep["training_steps"] >= 3000
     assert rep["env_kwargs"] == {"mu": 0.3}
     assert (out / "episode.png").stat().st_size > 10_000
-    assert (out / "model.zip").exists() and (out / "vecnormalize.pkl").exists()
+    # the safe format only: weights as tensors, the rest as JSON; no pickle anywhere
+    assert (out / "policy.safetensors").exists() and (out / "agent.json").exists()
+    assert not list(out.rglob("*.pkl")) and not list(out.rglob("*.zip"))
+    meta = json.loads((out / "agent.json").read_text())
+    assert meta["normalization"]["obs_rms"] is not None and meta["spec"]["normalized"]
     assert "PPO default" in p.stdout
 
 
@@ -37,21 +41,51 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--checkpoint-freq", "2048",
               "--eval-freq", "100000", "--eval-episodes", "1"]
     run_train(*common, "--timesteps", "4096")
-    assert (out / "checkpoints" / "ppo_4096_steps.zip").exists()
-    assert (out / "checkpoints" / "ppo_vecnormalize_4096_steps.pkl").exists()
+    ck = out / "checkpoints"
+    for n in (2048, 4096):
+        assert {p.name for p in (ck / f"step_{n}").iterdir()} == {
+            "policy.safetensors", "agent.json", "optimizer.pt", "state.json"}
     again = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *common, "--timesteps",
                             "8192"], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert again.returncode != 0 and "pass --resume to continue it" in again.stderr  # nothing overwritten
+    # a truncated newest checkpoint: --resume says so and falls back to the previous one
+    w = ck / "step_4096" / "policy.safetensors"
+    w.write_bytes(w.read_bytes()[:100])
     p = run_train(*common, "--timesteps", "8192", "--resume")
-    assert "resumed from" in p.stdout and "(4096 steps" in p.stdout
+    assert "step_4096 is unreadable" in p.stderr and "trying the previous one" in p.stderr
+    assert "resumed from" in p.stdout and "(2048 steps" in p.stdout
     rep = json.loads((out / "report.json").read_text())
     assert rep["training_steps"] == 8192
 
 
+def test_a_finished_run_is_not_overwritten_without_force(tmp_path):
+    out = tmp_path / "run"
+    common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--eval-freq", "100000",
+              "--eval-episodes", "1", "--checkpoint-freq", "100000"]
+    run_train(*common, "--timesteps", "2048")
+    before = (out / "report.json").read_text()
+    again = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *common,
+                            "--timesteps", "2048"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert again.returncode != 0 and "--force to replace it" in again.stderr
+    assert (out / "report.json").read_text() == before
+    run_train(*common, "--timesteps", "2048", "--force", "--seed", "1")
+    assert json.loads((out / "report.json").read_text())["seed"] == 1
+
+
+@pytest.mark.parametrize("flag,value", [("--timesteps", "0"), ("--timesteps", "-5"), ("--checkpoint-freq", "-1"),
+                                        ("--eval-freq", "0"), ("--n-envs", "-2")])
+def test_numeric_options_are_validated(flag, value):
+    p = subprocess.run([sys.executable, "train.py", flag, value], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 2 and f"{flag} {value}: must be >= " in p.stderr
+
+
 def test_args_help_lists_every_field():
     p = subprocess.run([sys.executable, "train.py", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
-    for flag in ("--env", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume", "--env-kwargs"):
+    for flag in ("--env", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume", "--env-kwargs",
+                 "--force"):
         assert flag in p.stdout
+    assert "(default:" not in p.stdout  # the help texts say their defaults once, themselves
 
 
 def test_hyperparameters_cover_every_env():
@@ -128,7 +162,7 @@ def test_shipped_agents_reach_the_goal():
     from baselines.evaluate import evaluate
     from baselines.policies import TRAINED_DIR, load_trained
 
-    shipped = sorted(d for d in os.listdir(TRAINED_DIR) if os.path.exists(os.path.join(TRAINED_DIR, d, "model.zip")))
+    shipped = sorted(d for d in os.listdir(TRAINED_DIR) if os.path.exists(os.path.join(TRAINED_DIR, d, "agent.json")))
     import envs
 
     assert set(envs.ENV_IDS) <= {d.replace("__", "/") for d in shipped}
@@ -182,7 +216,7 @@ def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     out = tmp_path / "run"
     run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "4096", "--out", str(out), "--eval-freq", "100000",
               "--eval-episodes", "1", "--hp", "action_levels=3", "action_repeat=2", "use_sde=False")
-    assert json.loads((out / "policy.json").read_text())["action_levels"] == 3
+    assert json.loads((out / "agent.json").read_text())["spec"]["action_levels"] == 3
     pol = TrainedPolicy.load(str(out))
     env = gym.make("ftgym/SlidingMass-v0")
     obs, _ = env.reset(seed=0)
@@ -215,3 +249,62 @@ def test_position_only_shaping_ignores_the_rates():
     assert venv.k == POSITION_DIMS[env_id] == 1
     obs = np.array([[-0.5, 0.9], [-0.5, -0.2]], np.float32)
     np.testing.assert_allclose(venv._potential(obs), [-0.5, -0.5])
+
+
+def test_loading_an_agent_never_unpickles(tmp_path):
+    """A crafted agent folder: pickle payloads in model.zip and vecnormalize.pkl (the 0.1
+    format) and next to a valid safe agent.  Loading refuses the first and ignores the
+    payloads in the second; the payload never runs."""
+    import pickle
+    import shutil
+    import zipfile
+
+    from baselines.policies import TRAINED_DIR, load_trained
+
+    marker = tmp_path / "pwned"
+
+    class Payload:
+        def __reduce__(self):
+            return (os.system, (f"touch {marker}",))
+
+    evil = tmp_path / "evil"
+    evil.mkdir()
+    (evil / "vecnormalize.pkl").write_bytes(pickle.dumps(Payload()))
+    with zipfile.ZipFile(evil / "model.zip", "w") as z:
+        z.writestr("data", pickle.dumps(Payload()))
+    with pytest.raises(FileNotFoundError, match="pickle-based format of ftgym 0.1"):
+        load_trained("ftgym/SlidingMass-v0", folder=str(evil))
+    good = tmp_path / "good"
+    shutil.copytree(os.path.join(TRAINED_DIR, "ftgym__SlidingMass-v0"), good)
+    shutil.copy(evil / "vecnormalize.pkl", good / "vecnormalize.pkl")
+    shutil.copy(evil / "model.zip", good / "model.zip")
+    pol = load_trained("ftgym/SlidingMass-v0", folder=str(good))
+    env = gym.make("ftgym/SlidingMass-v0")
+    obs, _ = env.reset(seed=0)
+    pol.predict(obs)
+    assert not marker.exists()
+    # a safetensors file is parsed as tensors: a pickle in its place is an error, not a call
+    shutil.copy(evil / "vecnormalize.pkl", good / "policy.safetensors")
+    with pytest.raises(Exception):
+        load_trained("ftgym/SlidingMass-v0", folder=str(good))
+    assert not marker.exists()
+
+
+def test_policy_kwargs_are_parsed_without_eval(tmp_path):
+    import torch.nn as nn
+
+    from baselines.agent_io import parse_policy_kwargs
+
+    assert parse_policy_kwargs("dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)") == {
+        "net_arch": [64, 64], "activation_fn": nn.Tanh, "log_std_init": -1.0}
+    assert parse_policy_kwargs("dict(net_arch=dict(pi=[32], vf=[32]))") == {"net_arch": {"pi": [32], "vf": [32]}}
+    marker = tmp_path / "x"
+    for bad in (f"__import__('os').system('touch {marker}') or dict()", "dict(a=open('f'))",
+                "dict(activation_fn=nn.Module)", "[1, 2]"):
+        with pytest.raises(ValueError):
+            parse_policy_kwargs(bad)
+    p = subprocess.run([sys.executable, "train.py", "--timesteps", "10", "--out", str(tmp_path / "r"), "--hp",
+                        f"policy_kwargs=__import__('os').system('touch {marker}') or dict()"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode != 0 and "is not allowed" in p.stderr
+    assert not marker.exists()
