@@ -15,10 +15,12 @@ from .systems import (
     polar_line,
     polar_manipulator,
 )
-from .solver import STENCILS, Result, SwitchPoint, solve
+from .solver import STENCILS, Result, SwitchPoint, Verification, solve
+from .articulated import ArticulatedArm, from_urdf
 
 __all__ = [
     "solve", "Result", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",
     "SlidingMass", "TwoLinkArm", "InverseDynamicsSystem", "polar_manipulator", "polar_line",
+    "ArticulatedArm", "from_urdf", "Verification",
 ]
 __version__ = "0.1.0"

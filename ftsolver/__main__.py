@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -119,8 +120,19 @@ def demo(out: str) -> int:
     rows.append(("Example 386 2R, Y=0, elbow up", r))
     arm12 = TwoLinkArm(torque_limits=((-100, 100), (-80, 80)))
     rows.append(("Exercise 12a 2R line (1.5,.5)->(0,.5)", solve(arm12, arm12.line((1.5, .5), (0, .5), "up"))))
+    rows.append(("Exercise 12b 2R semicircle c=(.75,.5)",
+                 solve(arm12, arm12.arc((0.75, 0.5), 0.75, 0.0, math.pi, "up"))))
     pol = polar_manipulator()
     rows.append(("Exercise 13 polar RP manipulator", solve(pol, polar_line())))
+    from .articulated import ArticulatedArm
+
+    art = ArticulatedArm()
+    # the exercise's |Q2| <= 100 N m cannot hold links 2 and 3 against gravity at P2:
+    # reported as the solver finds it (infeasible, with the reason)
+    expected_infeasible = {"Exercise 14 articulated RRR, the exercise's limits"}
+    rows.append(("Exercise 14 articulated RRR, the exercise's limits", solve(art)))
+    art2 = ArticulatedArm(torque_limits=((-180, 180), (-300, 300), (-150, 150)))
+    rows.append(("Exercise 14 RRR, |Q2|<=300, |Q3|<=150", solve(art2)))
     for xb in (1.0, 2.0):
         b = solve_brachistochrone(end=(xb, 0.0), segments=100)
         ref = cycloid((0, 1), (xb, 0), 10.0)
@@ -128,20 +140,22 @@ def demo(out: str) -> int:
                              title=f"Example 384: A(0,1) -> B({xb:g},0), g=10")
         rows.append((f"Example 384 brachistochrone B({xb:g},0)", b))
     env_rows = _env_demo()
-    print(f"{'problem':44s} {'t_f [s]':>12s} {'switches':>8s}  ok")
+    print(f"{'problem':52s} {'t_f [s]':>12s} {'switches':>8s}  ok")
     for name, r in rows:
         nsw = len(getattr(r, "switches", ())) if hasattr(r, "switches") else "-"
-        print(f"{name:44s} {r.t_f:12.6f} {nsw!s:>8s}  {r.success}")
+        print(f"{name:52s} {r.t_f:12.6f} {nsw!s:>8s}  {r.success}")
+        if not r.success:
+            print(f"    {r.message}")
     if env_rows:
         print(f"\n{'environment (oracle policy)':44s} {'time [s]':>12s} {'t_opt [s]':>10s} {'ratio':>7s}")
         for name, t, t_opt in env_rows:
             print(f"{name:44s} {t:12.4f} {t_opt:10.4f} {t / t_opt:7.4f}")
     write_json_atomic(f"{out}/demo.json", {
-        "solver": {name: {"t_f": r.t_f, "success": r.success} for name, r in rows},
+        "solver": {name: {"t_f": r.t_f, "success": r.success, "message": r.message} for name, r in rows},
         "oracle_envs": {name: {"time": t, "t_opt": t_opt, "ratio": t / t_opt} for name, t, t_opt in env_rows},
     })
     print(f"figures and demo.json in {out}/ ({time.perf_counter() - t0:.1f} s)")
-    return 0 if all(r.success for _, r in rows) else 1
+    return 0 if all(r.success for name, r in rows if name not in expected_infeasible) else 1
 
 
 def _env_demo():

@@ -285,7 +285,9 @@ class Result:
         x = np.maximum(x0 + tt * (x1 - x0) + kap * tt * (1.0 - tt), 0.0)
         sd = np.sqrt(x)
         sdd = (x1 - x0 + kap * (1.0 - 2.0 * tt)) / (2.0 * h[seg])
-        q, qd, qdd = self._joint_state(s, sd, sdd, seg, moving=True)
+        q, qs, qss = self.geometry.points(th)
+        v = np.where(sd > 0.0, sd, 1e-12 * max(float(np.max(self.sd)), 1e-300))  # see _joint_state
+        qd, qdd = qs * v[:, None], qss * x[:, None] + qs * sdd[:, None]
         with np.errstate(all="ignore"):
             f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
         lo, hi = self.limits[:, 0], self.limits[:, 1]
@@ -374,7 +376,7 @@ def _point_terms(system: MechanicalSystem, q, qs, qss):
     if np.abs(sym).max() > 1e-9 * (np.abs(M).max() + 1e-300):
         raise ValueError("mass_matrix(q) is not symmetric; check the model (the inverse dynamics "
                          "must be affine in qdd with a symmetric positive definite mass matrix).")
-    w = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, -1, -2)))
+    w = _extreme_eigenvalues(M)
     if not np.all(w[:, 0] > 1e-12 * np.maximum(w[:, -1], 1e-300)):
         r = int(np.argmin(w[:, 0]))
         raise ValueError(
@@ -386,6 +388,20 @@ def _point_terms(system: MechanicalSystem, q, qs, qss):
     b = np.einsum("pij,pj->pi", M, qss) + quad
     c = h0 + cf * np.sign(qs)
     return a, b, lin, c
+
+
+def _extreme_eigenvalues(M):
+    """Smallest and largest eigenvalue of symmetric matrices (P, n, n): shape (P, 2);
+    closed forms for n <= 2 (the common case, 20x faster than eigvalsh)."""
+    n = M.shape[-1]
+    if n == 1:
+        return np.concatenate([M[:, 0], M[:, 0]], -1)
+    if n == 2:
+        a, b, d = M[:, 0, 0], 0.5 * (M[:, 0, 1] + M[:, 1, 0]), M[:, 1, 1]
+        mid, rad = 0.5 * (a + d), np.hypot(0.5 * (a - d), b)
+        return np.stack([mid - rad, mid + rad], -1)
+    w = np.linalg.eigvalsh(0.5 * (M + np.swapaxes(M, -1, -2)))
+    return w[:, [0, -1]]
 
 
 def _model_output(value, shape, what) -> np.ndarray:
@@ -596,6 +612,13 @@ def solve(
     lim = np.asarray(system.limits, float)
     m = path.segments
     h = np.diff(path.s)
+    # The bounds are imposed at the collocation points; the forces are also checked on a
+    # grid REFINE times finer (where the certificate is checked too)
+    fine = np.linspace(0.0, 1.0, _REFINE * (collocation - 1) + 1)
+    th = fine[::_REFINE]
+    terms_fine = _point_terms(system, *geometry.points(fine))
+    terms = tuple(t.reshape(m, len(fine), -1)[:, ::_REFINE].reshape(m * collocation, -1)
+                  for t in terms_fine)
 
     if stencil == "chapter":
         if v0 or v1:
@@ -612,18 +635,10 @@ def solve(
         kappa = np.zeros(m)
         margin = np.zeros((m, system.n_dof, 2))
         status, message = 0, "chapter stencil (eq. 14.76-14.77)"
-        th = np.linspace(0.0, 1.0, collocation)
-        terms = _point_terms(system, *geometry.points(th))
     else:
-        # The bounds are imposed at the collocation points; the forces are also checked on
-        # a grid REFINE times finer, and where they bulge past a bound between the
-        # collocation points that segment's bound is tightened by twice the bulge and the
-        # passes rerun (the bulge is O(h^2): the time stays second-order accurate).
-        fine = np.linspace(0.0, 1.0, _REFINE * (collocation - 1) + 1)
-        th = fine[::_REFINE]
-        terms_fine = _point_terms(system, *geometry.points(fine))
-        terms = tuple(t.reshape(m, len(fine), -1)[:, ::_REFINE].reshape(m * collocation, -1)
-                      for t in terms_fine)
+        # Where the forces bulge past a bound between the collocation points, that
+        # segment's bound is tightened by twice the bulge and the passes rerun (the bulge
+        # is O(h^2): the time stays second-order accurate).
         node_lo = np.zeros(m + 1)
         node_hi = np.full(m + 1, np.inf)
         for r in path.rest:
@@ -685,10 +700,11 @@ def solve(
     seg_sat = _segment_saturation(F, lim, margin)
     saturation = np.concatenate([seg_sat, seg_sat[-1:]])
     switches = _switches(t, F, _staying(F, lim), lim, lambda j, k: _impulse(F, X, kappa, h, th, j, k))
-    qd = np.asarray(geometry.at(np.minimum(np.arange(m + 1), m - 1), path.s)[1]) * sd[:, None]
+    qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
+    qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
                  True, status, message, lim, stencil, None, path, system, geometry)
-    ver = res.verify()
+    ver = res.verify(len(fine))
     if not ver.passed:
         msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
                if stencil == "chapter" else "certificate failed: ")

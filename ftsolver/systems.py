@@ -250,7 +250,15 @@ class PathGeometry:
 
     def points(self, theta):
         """Geometry at the fractions ``theta`` (shape (J,)) of every segment, flattened to
-        (m J, n) segment by segment."""
+        (m J, n) segment by segment (kept for the last grid asked for)."""
+        key = tuple(np.asarray(theta, float).tolist())
+        if getattr(self, "_cache_key", None) == key:
+            return self._cache
+        self._cache = self._points(theta)
+        self._cache_key = key
+        return self._cache
+
+    def _points(self, theta):
         path = self.path
         m = path.segments
         h = np.diff(path.s)
@@ -746,6 +754,15 @@ class InverseDynamicsSystem(MechanicalSystem):
         return np.array(self.force_limits, dtype=float)
 
     def _call(self, q, qd, qdd):
+        out = self._call_raw(q, qd, qdd)
+        if not np.all(np.isfinite(out)):
+            r = np.argwhere(~np.isfinite(out))[0][:-1]
+            qq = np.asarray(q, float)[tuple(r)] if np.ndim(q) > 1 else np.asarray(q, float)
+            raise ValueError(f"inverse_dynamics returned NaN or inf at q = {np.round(qq, 6).tolist()}; "
+                             "check the model's parameters (every force must be finite).")
+        return out
+
+    def _call_raw(self, q, qd, qdd):
         q, qd, qdd = np.broadcast_arrays(*(np.asarray(a, float) for a in (q, qd, qdd)))
         try:
             out = np.asarray(self.inverse_dynamics_fn(q, qd, qdd), float)
@@ -848,4 +865,25 @@ def polar_line(start=(1.5, 1.0), end=(-1.0, 0.5), segments: int = 200) -> Path:
     if np.any(r < 1e-6):
         raise ValueError("the line passes through the base, where theta is undefined.")
     th = np.unwrap(np.arctan2(xy[:, 1], xy[:, 0]))
-    return Path.from_nodes(np.stack([th, r], -1), s, cartesian=xy)
+    return Path.from_nodes(np.stack([th, r], -1), s, cartesian=xy,
+                           geometry=_PolarLineGeometry(a, b, s, th))
+
+
+class _PolarLineGeometry:
+    """Exact ``(theta, r)`` geometry of the line ``a + (b - a) s``: with ``d = b - a``,
+    ``r' = X.d / r``, ``theta' = (X x d) / r^2`` and, the Cartesian path being straight,
+    ``r'' = r theta'^2``, ``theta'' = -2 r' theta' / r``."""
+
+    def __init__(self, a, b, s, th):
+        self.a, self.d, self.s, self.th = a, b - a, s, th
+
+    def __call__(self, s):
+        s = np.asarray(s, float)
+        X = self.a + self.d * s[:, None]
+        r = np.hypot(X[:, 0], X[:, 1])
+        th = np.arctan2(X[:, 1], X[:, 0])
+        th += 2 * np.pi * np.round((np.interp(s, self.s, self.th) - th) / (2 * np.pi))
+        rs = (X @ self.d) / r
+        ths = (X[:, 0] * self.d[1] - X[:, 1] * self.d[0]) / r**2
+        return (np.stack([th, r], -1), np.stack([ths, rs], -1),
+                np.stack([-2 * rs * ths / r, r * ths**2], -1))

@@ -44,6 +44,88 @@ def arm_line_path(arm: TwoLinkArm, start, end, elbow: str = "up"):
     return LinePath()
 
 
+def geometry_path(path, n_dof: int, s_range=(0.0, 1.0)):
+    """toppra geometric path from a geometry callable ``s -> (q, q', q'')`` (e.g. a
+    :class:`~ftsolver.systems.Path`'s exact geometry)."""
+    toppra = _import_toppra()
+
+    class GeometryPath(toppra.interpolator.AbstractGeometricPath):
+        def __call__(self, s, order=0):
+            s = np.asarray(s, float)
+            out = path(np.atleast_1d(s))[order]
+            return out[0] if s.ndim == 0 else out
+
+        @property
+        def dof(self):
+            return n_dof
+
+        @property
+        def path_interval(self):
+            return np.array(s_range, float)
+
+    return GeometryPath()
+
+
+def fast_torque_constraint(system, scheme: str = "interpolation"):
+    """toppra's fastest configuration for actuator bounds: a ``LinearConstraint`` whose
+    parameters ``a = M q'``, ``b = M q'' + C(q, q') q'``, ``c = g(q)`` are computed for all
+    gridpoints at once in numpy (no per-gridpoint Python callback), bounds shared by all
+    gridpoints (``identical``).  Systems without velocity-linear forces only (the 2R arm,
+    the polar RP, the articulated arm)."""
+    _import_toppra()
+    from toppra.constraint import DiscretizationType
+    from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
+
+    lim = np.asarray(system.limits, float)
+    n = lim.shape[0]
+
+    class FastTorque(LinearConstraint):
+        def __init__(self):
+            super().__init__()
+            self.identical = True
+            self.discretization_type = (DiscretizationType.Interpolation if scheme == "interpolation"
+                                        else DiscretizationType.Collocation)
+            self.F = np.vstack([np.eye(n), -np.eye(n)])
+            self.g = np.concatenate([lim[:, 1], -lim[:, 0]])
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            q, qs, qss = path(gridpoints), path(gridpoints, 1), path(gridpoints, 2)
+            M = np.asarray(system.mass_matrix(q), float)
+            c = np.asarray(system.bias_forces(q, np.zeros_like(q)), float)
+            a = np.einsum("nij,nj->ni", M, qs)
+            b = np.einsum("nij,nj->ni", M, qss) + np.asarray(system.bias_forces(q, qs), float) - c
+            c = c + np.asarray(system.coulomb(q), float) * np.sign(qs)
+            if self.discretization_type == DiscretizationType.Collocation:
+                return a, b, c, self.F, self.g, None, None
+            return canlinear_colloc_to_interpolate(a, b, c, self.F, self.g, None, None, gridpoints,
+                                                   identical=True)
+
+    return FastTorque()
+
+
+def toppra_fast_time(system, tpath, gridpoints: int, scheme: str = "interpolation",
+                     s_range=(0.0, 1.0)) -> float:
+    """Minimum time of toppra's fastest configuration (:func:`fast_torque_constraint`,
+    seidel), with ``gridpoints`` points; inf if toppra fails."""
+    toppra = _import_toppra()
+    import toppra.algorithm as algo
+
+    ss = np.linspace(s_range[0], s_range[1], gridpoints)
+    inst = algo.TOPPRA([fast_torque_constraint(system, scheme)], tpath, gridpoints=ss, solver_wrapper="seidel")
+    inst.compute_parameterization(0.0, 0.0)
+    sd = inst.problem_data.sd_vec
+    if sd is None or not np.all(np.isfinite(sd)):
+        return float("inf")
+    return float(np.sum(2.0 * np.diff(ss) / (sd[:-1] + sd[1:])))
+
+
+def converged_time(system, tpath, gridpoints=(1000, 2000), s_range=(0.0, 1.0)) -> float:
+    """toppra's time extrapolated to zero spacing: its interpolation scheme is first order,
+    so ``2 t(2N) - t(N)`` (Richardson)."""
+    t1, t2 = (toppra_fast_time(system, tpath, g, "interpolation", s_range) for g in gridpoints)
+    return 2.0 * t2 - t1
+
+
 def toppra_time(system, path, gridpoints: int, scheme: str = "interpolation") -> float:
     """Minimum time that toppra finds with ``gridpoints`` points (N+1), in seconds.
 

@@ -1,0 +1,129 @@
+"""Is the oracle exact beyond the chapter?  ftsolver against toppra on random problems.
+
+Problems: ``--n`` random draws of :mod:`ftsolver.problems` (2R lines and arcs anywhere in
+the annulus, both elbows, random masses, lengths and asymmetric torque limits; one in
+five the polar RP of Exercise 13 on a random line), plus the four reproducers of the
+issue where version 0.1 was 0.2-2.5 % slow.  For each: ftsolver at ``--segments``
+segments (default 400) and toppra's converged time (its fastest configuration, first-
+order interpolation scheme at 1000 and 2000 gridpoints, Richardson-extrapolated).  Both
+see the same exact path geometry and the same limits.  The error is
+``t_ftsolver / t_toppra - 1``: positive = ftsolver slower.
+
+    .venv/bin/python benchmarks/oracle_truth.py [--n 300] [--segments 400] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import RESULTS, command, machine  # noqa: E402
+
+from ftsolver import TwoLinkArm, solve  # noqa: E402
+from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.problems import build, random_polar, random_two_link  # noqa: E402
+from ftsolver.toppra_ref import converged_time, geometry_path  # noqa: E402
+
+REPRODUCERS = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77))),
+               ((-0.847, 0.967), (1.175, -1.188), "up", ((-102, 85), (-36, 93))),
+               ((-0.36, -1.437), (0.173, 0.397), "up", ((-127, 146), (-55, 76))),
+               ((1.5, 0.5), (0.0, 0.5), "down", ((-100, 100), (-80, 80)))]
+
+
+def problems(n, seed, segments):
+    for a, b, elbow, lim in REPRODUCERS:
+        arm = TwoLinkArm(torque_limits=lim)
+        yield {"system": "two_link (issue reproducer)", "path": {"kind": "line", "start": a, "end": b}}, \
+            arm, arm.line(a, b, elbow, segments)
+    rng = np.random.default_rng(seed)
+    for k in range(n):
+        spec = random_polar(rng) if k % 5 == 4 else random_two_link(rng)
+        yield (spec, *build(spec, segments))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=300)
+    ap.add_argument("--segments", type=int, default=400)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=RESULTS)
+    args = ap.parse_args(argv)
+    rows = []
+    t0 = time.time()
+    for k, (spec, system, path) in enumerate(problems(args.n, args.seed, args.segments)):
+        t1 = time.perf_counter()
+        res = solve(system, path)
+        dt = time.perf_counter() - t1
+        ref = converged_time(system, geometry_path(path.geometry, system.n_dof))
+        err = res.t_f / ref - 1.0 if res.success and np.isfinite(ref) else None
+        rows.append({"spec": spec, "ftsolver": res.t_f if res.success else None, "toppra": ref
+                     if np.isfinite(ref) else None, "rel_error": err, "success": res.success,
+                     "message": res.message, "switches": len(res.switches), "solve_ms": 1e3 * dt,
+                     "max_violation": None if res.verification is None else res.verification.max_violation})
+        if (k + 1) % 50 == 0:
+            print(f"{k + 1} problems, {time.time() - t0:.0f} s", flush=True)
+    # where ftsolver is below toppra's extrapolation, refine toppra (4000 and 8000 gridpoints):
+    # the extrapolation from 1000/2000 keeps a second-order remainder of that size
+    for r in rows:
+        if r["rel_error"] is not None and r["rel_error"] < -1e-5:
+            system, path = build(r["spec"], args.segments)
+            fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000))
+            r["toppra_4000_8000"] = fine
+            r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+    errs = np.array([r["rel_error"] for r in rows if r["rel_error"] is not None])
+    both_infeasible = sum(1 for r in rows if not r["success"] and r["toppra"] is None)
+    disagree = [r for r in rows if r["success"] != (r["toppra"] is not None)]
+    a = np.abs(errs)
+    bins = [(0, 1e-6), (1e-6, 1e-5), (1e-5, 1e-4), (1e-4, 1e-3), (1e-3, np.inf)]
+    hist = [{"from": lo, "to": hi, "count": int(np.sum((a >= lo) & (a < hi)))} for lo, hi in bins]
+    summary = {"problems": len(rows), "compared": int(errs.size), "both_infeasible": both_infeasible,
+               "disagree_on_feasibility": len(disagree), "worst": float(errs[np.argmax(a)]),
+               "median_abs": float(np.median(a)), "max_abs": float(a.max()),
+               "ftsolver_faster_than_toppra_by_more_than_1e-5": int(np.sum(errs < -1e-5)),
+               "within_1e-3": int(np.sum(a < 1e-3)), "histogram_abs": hist,
+               "segments": args.segments, "median_solve_ms": float(np.median([r["solve_ms"] for r in rows])),
+               "wall_s": time.time() - t0}
+    out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows}
+    os.makedirs(args.out, exist_ok=True)
+    write_json_atomic(os.path.join(args.out, "oracle_truth.json"), out)
+    s = summary
+    lines = [
+        "# Oracle truth: ftsolver against toppra on random problems", "",
+        f"Command: `{command()}`  ", f"Machine: {machine()}", "",
+        f"{s['problems']} problems ({len(REPRODUCERS)} issue reproducers, the rest drawn by "
+        "`ftsolver.problems`: 2R lines and arcs anywhere in the annulus, both elbows, random masses, "
+        "lengths and asymmetric limits; every fifth the polar RP).  ftsolver at "
+        f"{s['segments']} segments; toppra's fastest configuration at 1000 and 2000 gridpoints, "
+        "Richardson-extrapolated (its scheme is first order).  Error = t_ftsolver / t_toppra - 1 "
+        "(positive: ftsolver slower).", "",
+        "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | median abs error | worst error | median solve |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+        f"| {s['problems']} | {s['compared']} | {s['both_infeasible']} | {s['disagree_on_feasibility']} | "
+        f"{s['within_1e-3']} | {s['median_abs']:.1e} | {s['worst']:+.1e} | {s['median_solve_ms']:.1f} ms |", "",
+        "Distribution of |error|:", "", "| from | to | problems |", "|---:|---:|---:|",
+        *[f"| {h['from']:.0e} | {h['to']:.0e} | {h['count']} |" for h in hist], "",
+        f"ftsolver faster than toppra's extrapolation by more than 1e-5: "
+        f"{s['ftsolver_faster_than_toppra_by_more_than_1e-5']} problems; toppra refined to 4000 and 8000 "
+        "gridpoints there gives: " + (", ".join(f"{r['rel_error']:+.1e} -> {r['rel_error_4000_8000']:+.1e}"
+                                               for r in rows if "rel_error_4000_8000" in r) or "-") +
+        " (the extrapolation from 1000/2000 keeps a remainder of that order).", "",
+        "The issue's reproducers (0.1 was 0.2-2.5 % slow):", "",
+        "| start -> end | ftsolver | toppra | error |", "|---|---:|---:|---:|",
+        *[f"| {r['spec']['path']['start']} -> {r['spec']['path']['end']} | {r['ftsolver']:.6f} | "
+          f"{r['toppra']:.6f} | {r['rel_error']:+.1e} |" for r in rows[:len(REPRODUCERS)]],
+    ]
+    if disagree:
+        lines += ["", "Disagreements on feasibility:", ""] + [
+            f"- {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, toppra {r['toppra']}"
+            for r in disagree]
+    write_text_atomic(os.path.join(args.out, "oracle_truth.md"), "\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,257 @@
+"""Exercise 14's articulated (RRR) arm, derived by hand, and any robot from a URDF.
+
+Geometry (our reading of the missing Figure 5.22, the standard articulated arm): joint 1
+about the vertical Z axis at the base; the shoulder joint 2 at height ``d1`` about a
+horizontal axis; the elbow joint 3 parallel to it; ``d2 = 0``.  ``q2`` is the elevation of
+link 2 above the horizontal plane, ``q3`` the angle of link 3 relative to link 2.  Links 2
+and 3 are thin uniform bars (``m l^2 / 12`` about their centres, none about their own
+axis); link 1 is a thin vertical bar on the Z axis (it turns about its own axis: no
+inertia, no dynamics).  Gravity along -Z.
+
+With ``c2 = cos q2``, ``c23 = cos(q2 + q3)`` (and ``s``), the Lagrangian of the two bars gives
+
+    M11 = (m2 l2^2 / 3) c2^2 + m3 (l2 c2 + l3 c23 / 2)^2 + (m3 l3^2 / 12) c23^2,  M12 = M13 = 0
+    M22 = m2 l2^2 / 3 + m3 (l2^2 + l3^2 / 3 + l2 l3 c3),  M23 = m3 (l3^2 / 3 + l2 l3 c3 / 2),
+    M33 = m3 l3^2 / 3
+    Q1 = M11 q1'' + q1' (dM11/dq2 q2' + dM11/dq3 q3')
+    Q2 = M22 q2'' + M23 q3'' - dM11/dq2 q1'^2 / 2 - h (2 q2' q3' + q3'^2) + g (m2 l2 c2 / 2 + m3 (l2 c2 + l3 c23 / 2))
+    Q3 = M23 q2'' + M33 q3'' - dM11/dq3 q1'^2 / 2 + h q2'^2 + g m3 l3 c23 / 2,   h = m3 l2 l3 s3 / 2
+
+The same arm ships as ``ftsolver/data/articulated_arm.urdf``; :func:`from_urdf` reads it (or
+any URDF) through Pinocchio's RNEA and CRBA, and the tests check that the two agree.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .systems import MechanicalSystem, Path, TwoLinkArm, _check_limits, _check_segments, _finite
+
+__all__ = ["ArticulatedArm", "from_urdf", "URDF_PATH", "PinocchioSystem"]
+
+URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "articulated_arm.urdf")
+
+
+@dataclass(frozen=True)
+class ArticulatedArm(MechanicalSystem):
+    """Exercise 14's RRR arm (module docstring); the defaults are the exercise's data.
+
+    :param d1: shoulder height [m].  :param l2, l3: link lengths [m].
+    :param m1, m2, m3: link masses [kg] (``m1`` has no effect: link 1 turns about its axis).
+    :param torque_limits: ((low, high),) * 3 [N m]; default |Q1| <= 180, |Q2| <= 100, |Q3| <= 50.
+    :param g: gravitational acceleration [m/s^2] along -Z.
+    """
+
+    d1: float = 1.0
+    l2: float = 1.0
+    l3: float = 1.0
+    m1: float = 25.0
+    m2: float = 12.0
+    m3: float = 8.0
+    torque_limits: tuple = ((-180.0, 180.0), (-100.0, 100.0), (-50.0, 50.0))
+    g: float = 9.81
+    n_dof: int = field(default=3, init=False, repr=False)
+
+    def __post_init__(self):
+        for name in ("d1", "l2", "l3", "m1", "m2", "m3"):
+            if not _finite(name, getattr(self, name)) > 0:
+                raise ValueError(f"{name}={getattr(self, name)} must be positive.")
+        if _finite("g", self.g) < 0:
+            raise ValueError(f"g={self.g} must be >= 0.")
+        lim = _check_limits("torque_limits", self.torque_limits)
+        if lim.shape[0] != 3:
+            raise ValueError(f"torque_limits={self.torque_limits!r}: need three (low, high) pairs.")
+        object.__setattr__(self, "torque_limits", tuple(map(tuple, lim.tolist())))
+
+    @property
+    def limits(self) -> np.ndarray:
+        return np.array(self.torque_limits, float)
+
+    def _m11(self, q2, q3):
+        m2, m3, l2, l3 = self.m2, self.m3, self.l2, self.l3
+        c2, s2 = np.cos(q2), np.sin(q2)
+        c23, s23 = np.cos(q2 + q3), np.sin(q2 + q3)
+        rho = l2 * c2 + 0.5 * l3 * c23
+        M11 = (m2 * l2**2 / 3) * c2**2 + m3 * rho**2 + (m3 * l3**2 / 12) * c23**2
+        dM2 = -(2 * m2 * l2**2 / 3) * c2 * s2 + 2 * m3 * rho * (-l2 * s2 - 0.5 * l3 * s23) \
+            - (m3 * l3**2 / 6) * c23 * s23
+        dM3 = 2 * m3 * rho * (-0.5 * l3 * s23) - (m3 * l3**2 / 6) * c23 * s23
+        return M11, dM2, dM3
+
+    def mass_matrix(self, q):
+        q = np.asarray(q, float)
+        M11, _, _ = self._m11(q[..., 1], q[..., 2])
+        m3, l2, l3 = self.m3, self.l2, self.l3
+        c3 = np.cos(q[..., 2])
+        M22 = self.m2 * l2**2 / 3 + m3 * (l2**2 + l3**2 / 3 + l2 * l3 * c3)
+        M23 = m3 * (l3**2 / 3 + 0.5 * l2 * l3 * c3)
+        M33 = m3 * l3**2 / 3 + 0 * c3
+        z = 0 * c3
+        return np.stack([np.stack([M11, z, z], -1), np.stack([z, M22, M23], -1),
+                         np.stack([z, M23, M33], -1)], -2)
+
+    def bias_forces(self, q, qd):
+        q = np.asarray(q, float)
+        qd = np.asarray(qd, float)
+        q2, q3 = q[..., 1], q[..., 2]
+        w1, w2, w3 = qd[..., 0], qd[..., 1], qd[..., 2]
+        _, dM2, dM3 = self._m11(q2, q3)
+        m2, m3, l2, l3, g = self.m2, self.m3, self.l2, self.l3, self.g
+        h = 0.5 * m3 * l2 * l3 * np.sin(q3)
+        c2, c23 = np.cos(q2), np.cos(q2 + q3)
+        Q1 = w1 * (dM2 * w2 + dM3 * w3)
+        Q2 = -0.5 * dM2 * w1**2 - h * (2 * w2 * w3 + w3**2) + g * (0.5 * m2 * l2 * c2 + m3 * (l2 * c2 + 0.5 * l3 * c23))
+        Q3 = -0.5 * dM3 * w1**2 + h * w2**2 + g * 0.5 * m3 * l3 * c23
+        return np.stack([Q1, Q2, Q3], -1)
+
+    # ---- kinematics
+    def forward_kinematics(self, q) -> np.ndarray:
+        """Tip (X, Y, Z), shape (..., 3)."""
+        q = np.asarray(q, float)
+        rho = self.l2 * np.cos(q[..., 1]) + self.l3 * np.cos(q[..., 1] + q[..., 2])
+        z = self.d1 + self.l2 * np.sin(q[..., 1]) + self.l3 * np.sin(q[..., 1] + q[..., 2])
+        return np.stack([rho * np.cos(q[..., 0]), rho * np.sin(q[..., 0]), z], -1)
+
+    def _planar(self):
+        return TwoLinkArm(l1=self.l2, l2=self.l3)
+
+    def line(self, p1, p2, elbow: str = "up", segments: int = 200, min_sin: float = 1e-3) -> Path:
+        """Straight line from ``p1`` to ``p2`` (each (X, Y, Z)), nodes equally spaced, with
+        its exact geometry.  ``elbow="up"``: the elbow above the line from the shoulder to
+        the tip.  The line must stay off the Z axis (where q1 is undefined) and inside the
+        reach ``|l2 - l3| < distance from the shoulder < l2 + l3``."""
+        a, b = np.asarray(p1, float), np.asarray(p2, float)
+        if a.shape != (3,) or b.shape != (3,) or not np.all(np.isfinite([a, b])):
+            raise ValueError(f"p1={p1!r}, p2={p2!r}: pass finite (X, Y, Z) triples.")
+        if np.allclose(a, b):
+            raise ValueError("p1 and p2 coincide: a zero-length path.")
+        segments = _check_segments(segments)
+        s = np.linspace(0.0, 1.0, segments + 1)
+        geo = _ArticulatedLine(self, a, b, elbow)
+        rho = np.hypot(*(a[:2] + (b - a)[:2] * s[:, None]).T)
+        if rho.min() < 1e-3 * (self.l2 + self.l3):
+            raise ValueError("the line passes over the base axis (X = Y = 0), where joint 1 is undefined.")
+        q = geo.nodes(s, min_sin)
+        geo.s, geo.q = s, q
+        return Path.from_nodes(q, s, cartesian=self.forward_kinematics(q), geometry=geo)
+
+    def default_path(self, segments: int, grid: str = "graded") -> Path:
+        """Exercise 14's line P1 = (1.1, 0.8, 0.5) -> P2 = (-1, 1, 0.35), elbow up."""
+        return self.line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments)
+
+
+class _ArticulatedLine:
+    """Exact joint geometry of a straight line for the RRR arm: q1 as for the polar line in
+    the horizontal plane, (q2, q3) as the planar 2R (l2, l3) reaching (rho, Z - d1)."""
+
+    def __init__(self, arm, a, b, elbow):
+        self.arm, self.a, self.d, self.elbow = arm, a, b - a, elbow
+        self.s = self.q = None
+
+    def _parts(self, s):
+        X = self.a + self.d * s[:, None]
+        dxy = self.d[:2]
+        rho = np.hypot(X[:, 0], X[:, 1])
+        q1 = np.arctan2(X[:, 1], X[:, 0])
+        rs = (X[:, :2] @ dxy) / rho
+        q1s = (X[:, 0] * dxy[1] - X[:, 1] * dxy[0]) / rho**2
+        q1ss = -2 * rs * q1s / rho
+        rss = rho * q1s**2
+        plane = np.stack([rho, X[:, 2] - self.arm.d1], -1)
+        dplane = np.stack([rs, np.full_like(rs, self.d[2])], -1)
+        ddplane = np.stack([rss, np.zeros_like(rss)], -1)
+        return q1, q1s, q1ss, plane, dplane, ddplane
+
+    def nodes(self, s, min_sin):
+        q1, _, _, plane, _, _ = self._parts(s)
+        p = self.arm._planar()
+        q23 = p.inverse_kinematics(plane, self.elbow)
+        sp = np.abs(np.sin(q23[:, 1]))
+        if np.any(sp < min_sin):
+            i = int(np.argmin(sp))
+            raise ValueError(f"the line passes through a singular pose at s={s[i]:.4g} (arm stretched out "
+                             "or folded): keep it inside the reach.")
+        return np.stack([np.unwrap(q1), q23[:, 0], q23[:, 1]], -1)
+
+    def __call__(self, s):
+        s = np.asarray(s, float)
+        q1, q1s, q1ss, plane, dplane, ddplane = self._parts(s)
+        near = None if self.q is None else np.stack([np.interp(s, self.s, self.q[:, 1]),
+                                                     np.interp(s, self.s, self.q[:, 2])], -1)
+        q23, q23s, q23ss = self.arm._planar().cartesian_geometry(plane, dplane, ddplane, self.elbow, near)
+        if self.q is not None:
+            q1 = q1 + 2 * np.pi * np.round((np.interp(s, self.s, self.q[:, 0]) - q1) / (2 * np.pi))
+        return (np.concatenate([q1[:, None], q23], -1), np.concatenate([q1s[:, None], q23s], -1),
+                np.concatenate([q1ss[:, None], q23ss], -1))
+
+
+# --------------------------------------------------------------------------- URDF
+class PinocchioSystem(MechanicalSystem):
+    """A fully actuated robot from Pinocchio: ``M`` by CRBA, ``h(q, qd)`` by RNEA with zero
+    acceleration (gravity included).  Revolute and prismatic joints only (nq = nv).
+
+    :param model: a ``pinocchio.Model``.
+    :param force_limits: (low, high) per joint; default ``(-effort, effort)`` from the model.
+    """
+
+    def __init__(self, model, force_limits=None, name: str = "urdf"):
+        import pinocchio as pin
+
+        if model.nq != model.nv:
+            raise ValueError(f"the model has nq={model.nq} != nv={model.nv} (continuous or free joints); "
+                             "only revolute and prismatic joints are supported.")
+        self._pin = pin
+        self.model = model
+        self.data = model.createData()
+        self.n_dof = int(model.nv)
+        self.name = name
+        if force_limits is None:
+            eff = np.asarray(model.effortLimit, float)
+            if not np.all(np.isfinite(eff)) or np.any(eff <= 0):
+                raise ValueError(f"the URDF's effort limits {eff.tolist()} are not all positive and finite: "
+                                 "pass force_limits=((low, high), ...).")
+            force_limits = np.stack([-eff, eff], -1)
+        self._limits = _check_limits("force_limits", force_limits)
+        if self._limits.shape[0] != self.n_dof:
+            raise ValueError(f"force_limits has {self._limits.shape[0]} pairs for {self.n_dof} joints.")
+
+    @property
+    def limits(self) -> np.ndarray:
+        return self._limits.copy()
+
+    def mass_matrix(self, q):
+        q = np.asarray(q, float)
+        flat = q.reshape(-1, self.n_dof)
+        out = np.empty((flat.shape[0], self.n_dof, self.n_dof))
+        for i, qi in enumerate(flat):
+            M = self._pin.crba(self.model, self.data, qi)
+            out[i] = np.triu(M) + np.triu(M, 1).T
+        return out.reshape(q.shape + (self.n_dof,))
+
+    def bias_forces(self, q, qd):
+        q = np.asarray(q, float)
+        qd = np.broadcast_to(np.asarray(qd, float), q.shape)
+        fq, fv = q.reshape(-1, self.n_dof), qd.reshape(-1, self.n_dof)
+        z = np.zeros(self.n_dof)
+        out = np.array([self._pin.rnea(self.model, self.data, a, b, z) for a, b in zip(fq, fv)])
+        return out.reshape(q.shape)
+
+    def default_path(self, segments: int, grid: str = "graded") -> Path:
+        raise NotImplementedError
+
+
+def from_urdf(path: str = URDF_PATH, force_limits=None) -> PinocchioSystem:
+    """A :class:`PinocchioSystem` from a URDF file (Pinocchio, ``pip install pin``): its
+    RNEA as the inverse dynamics, the limits from the URDF's ``effort`` by default.  The
+    default file is Exercise 14's arm."""
+    try:
+        import pinocchio as pin
+    except ImportError as exc:  # pragma: no cover
+        raise ImportError("from_urdf needs Pinocchio: pip install pin") from exc
+    if not os.path.exists(path):
+        raise ValueError(f"no URDF at {path!r}")
+    return PinocchioSystem(pin.buildModelFromUrdf(path), force_limits, name=os.path.basename(path))

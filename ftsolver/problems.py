@@ -1,0 +1,99 @@
+"""Random problems across the whole workspace: for property tests, benchmarks and tasks.
+
+Every draw is reproducible from a ``numpy.random.Generator`` and documented by the
+returned ``spec`` (plain data, enough to rebuild the problem with :func:`build`).
+
+Ranges (2R arm, :func:`random_two_link`):
+
+=====================  ==========================================================
+masses ``m1, m2``      [0.5, 2] kg
+lengths ``l1, l2``     [0.5, 1.5] m
+torque limits          low in [-150, -40] N m, high in [40, 150] N m, per joint
+path                   a straight line or a circular arc inside the annulus
+                       ``|l1 - l2| + 0.1 (l1 + l2) <= r <= 0.9 (l1 + l2)`` (away from
+                       the folded and the stretched-out poses), elbow up or down
+=====================  ==========================================================
+
+A draw whose limits cannot hold the arm against gravity somewhere on the path is a valid
+infeasible problem: :func:`ftsolver.solve` must say so (``success=False``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .systems import TwoLinkArm, polar_line, polar_manipulator
+
+__all__ = ["random_two_link", "random_polar", "build"]
+
+
+def _inside(arm_l, xy, margin=0.1):
+    l1, l2 = arm_l
+    r = np.hypot(xy[..., 0], xy[..., 1])
+    return np.all(r >= abs(l1 - l2) + margin * (l1 + l2)) and np.all(r <= (1 - margin) * (l1 + l2))
+
+
+def random_two_link(rng: np.random.Generator, kind: str | None = None, max_tries: int = 1000) -> dict:
+    """A random 2R problem: ``spec`` with the arm's parameters and the path (see the module
+    docstring for the ranges).  ``kind``: ``"line"``, ``"arc"`` or None (either)."""
+    for _ in range(max_tries):
+        m1, m2 = rng.uniform(0.5, 2.0, 2)
+        l1, l2 = rng.uniform(0.5, 1.5, 2)
+        lim = [[-rng.uniform(40, 150), rng.uniform(40, 150)] for _ in range(2)]
+        elbow = "up" if rng.random() < 0.5 else "down"
+        k = kind or ("line" if rng.random() < 0.5 else "arc")
+        R = l1 + l2
+        s = np.linspace(0.0, 1.0, 201)
+        if k == "line":
+            a, b = rng.uniform(-R, R, (2, 2))
+            if np.linalg.norm(b - a) < 0.2 * R:
+                continue
+            xy = a + (b - a) * s[:, None]
+            path = {"kind": "line", "start": a.tolist(), "end": b.tolist()}
+        else:
+            c = rng.uniform(-0.6 * R, 0.6 * R, 2)
+            rad = rng.uniform(0.1, 0.8) * R
+            a0 = rng.uniform(-math.pi, math.pi)
+            da = rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 2.5)
+            if rad * abs(da) < 0.2 * R:
+                continue
+            ang = a0 + da * s
+            xy = c + rad * np.stack([np.cos(ang), np.sin(ang)], -1)
+            path = {"kind": "arc", "center": c.tolist(), "radius": float(rad), "angle0": float(a0),
+                    "angle1": float(a0 + da)}
+        if not _inside((l1, l2), xy):
+            continue
+        return {"system": "two_link", "m1": float(m1), "m2": float(m2), "l1": float(l1), "l2": float(l2),
+                "torque_limits": lim, "elbow": elbow, "path": path}
+    raise RuntimeError("no admissible random path found")  # pragma: no cover
+
+
+def random_polar(rng: np.random.Generator) -> dict:
+    """A random polar RP problem (Exercise 13's manipulator): masses in [1, 6] kg, the
+    line anywhere in 0.3 m <= r <= 2 m, limits in [60, 150] N m and [40, 120] N."""
+    for _ in range(1000):
+        a, b = rng.uniform(-2.0, 2.0, (2, 2))
+        s = np.linspace(0, 1, 201)[:, None]
+        r = np.hypot(*(a + (b - a) * s).T)
+        if np.linalg.norm(b - a) < 0.4 or r.min() < 0.3 or r.max() > 2.0:
+            continue
+        return {"system": "polar", "m1": float(rng.uniform(1, 6)), "m2": float(rng.uniform(1, 6)),
+                "torque_limit": float(rng.uniform(60, 150)), "force_limit": float(rng.uniform(40, 120)),
+                "path": {"kind": "line", "start": a.tolist(), "end": b.tolist()}}
+    raise RuntimeError("no admissible random path found")  # pragma: no cover
+
+
+def build(spec: dict, segments: int = 400):
+    """``(system, path)`` of a spec from :func:`random_two_link` or :func:`random_polar`."""
+    p = spec["path"]
+    if spec["system"] == "two_link":
+        arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"], tuple(map(tuple, spec["torque_limits"])))
+        if p["kind"] == "line":
+            return arm, arm.line(p["start"], p["end"], spec["elbow"], segments)
+        return arm, arm.arc(p["center"], p["radius"], p["angle0"], p["angle1"], spec["elbow"], segments)
+    if spec["system"] == "polar":
+        sys_ = polar_manipulator(spec["m1"], spec["m2"], 0.5, spec["torque_limit"], spec["force_limit"])
+        return sys_, polar_line(p["start"], p["end"], segments)
+    raise ValueError(f"spec system {spec['system']!r}: 'two_link' or 'polar'.")

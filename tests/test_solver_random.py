@@ -1,0 +1,167 @@
+"""Random problems the tests draw themselves, against toppra; moving boundaries against
+closed forms; the certificate; bad input and bad models."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ftsolver import InverseDynamicsSystem, Path, SlidingMass, TwoLinkArm, polar_manipulator, solve
+from ftsolver.problems import build, random_polar, random_two_link
+from ftsolver.solver import VERIFY_TOL
+
+toppra_ref = pytest.importorskip("ftsolver.toppra_ref")
+pytest.importorskip("toppra")
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_random_2r_and_polar_problems_match_toppra(seed):
+    """Lines and arcs anywhere in the annulus, both elbows, random masses, lengths and
+    asymmetric limits (and the polar RP): success and within 1e-3 of toppra's converged
+    time (its first-order scheme at 1000 and 2000 gridpoints, Richardson) at 400 segments;
+    the certificate holds at 21 points per segment."""
+    rng = np.random.default_rng(1000 + seed)
+    spec = random_polar(rng) if seed % 4 == 0 else random_two_link(rng, "line" if seed % 2 else "arc")
+    system, path = build(spec, 400)
+    res = solve(system, path)
+    t_ref = toppra_ref.converged_time(system, toppra_ref.geometry_path(path.geometry, 2))
+    assert math.isfinite(t_ref), spec
+    assert res.success, (spec, res.message)
+    assert abs(res.t_f - t_ref) / t_ref < 1e-3, (spec, res.t_f, t_ref)
+    fine = res.verify(21)
+    assert fine.passed and fine.max_violation <= VERIFY_TOL, fine
+
+
+def test_the_issue_reproducers_are_no_longer_slow():
+    """The four problems where the bracketed sweeps of 0.1 were 0.2-2.5 % slower than
+    toppra (m = l = 1, g = 9.81, 400 segments)."""
+    cases = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77))),
+             ((-0.847, 0.967), (1.175, -1.188), "up", ((-102, 85), (-36, 93))),
+             ((-0.36, -1.437), (0.173, 0.397), "up", ((-127, 146), (-55, 76))),
+             ((1.5, 0.5), (0.0, 0.5), "down", ((-100, 100), (-80, 80)))]
+    for a, b, elbow, lim in cases:
+        arm = TwoLinkArm(torque_limits=lim)
+        path = arm.line(a, b, elbow, 400)
+        res = solve(arm, path)
+        t_ref = toppra_ref.converged_time(arm, toppra_ref.geometry_path(path.geometry, 2))
+        assert res.success and abs(res.t_f - t_ref) / t_ref < 1e-3, (a, b, res.t_f, t_ref)
+
+
+def test_exact_geometry_agrees_with_finite_differences_of_the_inverse_kinematics():
+    arm = TwoLinkArm(l1=1.2, l2=0.7)
+    s = np.linspace(0.05, 0.95, 7)
+    a = np.array([1.5, 0.3])
+    b = np.array([-0.4, 1.2])
+    ang = 0.3 + 2.1 * s
+    curves = {"line": a + (b - a) * s[:, None],
+              "arc": np.array([0.2, 0.1]) + 0.9 * np.stack([np.cos(ang), np.sin(ang)], -1)}
+    paths = {"line": arm.line(a, b, "down", 50), "arc": arm.arc((0.2, 0.1), 0.9, 0.3, 2.4, "up", 50)}
+    for name, path in paths.items():
+        q, qs, qss = path.geometry(s)
+        np.testing.assert_allclose(arm.forward_kinematics(q), curves[name], atol=1e-12)
+        h = 1e-5
+        qp, qm = path.geometry(s + h)[0], path.geometry(s - h)[0]
+        np.testing.assert_allclose(qs, (qp - qm) / (2 * h), rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(qss, (qp - 2 * q + qm) / h**2, rtol=1e-4, atol=1e-4)
+
+
+def _moving_mass_time(m, F_acc, F_dec, L, v0, v1):
+    """Closed form: accelerate with a1 from v0, brake with a2 to v1 (one switch)."""
+    a1, a2 = F_acc / m, F_dec / m
+    vmax = math.sqrt((L + v0**2 / (2 * a1) + v1**2 / (2 * a2)) / (1 / (2 * a1) + 1 / (2 * a2)))
+    return (vmax - v0) / a1 + (vmax - v1) / a2
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+@pytest.mark.parametrize("v0,v1", [(3.0, 0.0), (0.0, 4.0), (5.0, 2.0), (9.0, 0.0)])
+def test_moving_start_and_end_match_the_closed_form(mu, v0, v1):
+    m = SlidingMass(mu=mu)
+    fr = mu * m.mass * m.g
+    res = solve(m, segments=200, start_speed=v0, end_speed=v1)
+    assert res.success, res.message
+    T = _moving_mass_time(m.mass, 10 - fr, 10 + fr, 10.0, v0, v1)
+    assert abs(res.t_f - T) / T < 1e-4
+    assert res.sd[0] == pytest.approx(v0) and res.sd[-1] == pytest.approx(v1)
+    x, v = res.state(res.t_f)
+    assert x[0] == pytest.approx(10.0) and v[0] == pytest.approx(v1)
+
+
+def test_a_start_too_fast_to_stop_is_infeasible_with_the_reason():
+    m = SlidingMass()  # braking at 10 m/s^2 over 10 m stops from at most sqrt(200) m/s
+    ok = solve(m, segments=200, start_speed=math.sqrt(200) * 0.999)
+    assert ok.success
+    res = solve(m, segments=200, start_speed=math.sqrt(200) * 1.01)
+    assert not res.success and res.t_f == math.inf
+    assert "too fast to stop" in res.message and "14.14" in res.message
+
+
+def test_the_certificate_reports_a_violation_where_it_is():
+    """A motion played faster than solved violates the bounds: verify says which actuator,
+    where and by how much."""
+    from dataclasses import replace
+
+    arm = TwoLinkArm()
+    res = solve(arm, arm.line((1.0, 1.5), (-1.0, 1.5), "up", 100))
+    ok = res.verify()
+    assert ok.passed and ok.max_violation <= VERIFY_TOL and ok.end_speed_error == 0.0
+    fast = replace(res, sd=res.sd * 1.05, t=res.t / 1.05, t_f=res.t_f / 1.05)
+    bad = fast.verify()
+    assert not bad.passed and bad.max_violation > 0.01
+    assert 0 <= bad.segment < 100 and 0.0 <= bad.s <= 1.0 and bad.actuator in (0, 1)
+    assert f"actuator {bad.actuator} exceeds its bound" in bad.describe()
+
+
+# ------------------------------------------------------------------ bad input, bad models
+def _line(n=101):
+    return np.linspace(0.0, 10.0, n)
+
+
+@pytest.mark.parametrize("fn,match", [
+    (lambda q, qd, qdd: qdd * float("nan"), "NaN or inf"),
+    (lambda q, qd, qdd: qdd * float("inf"), "NaN or inf"),
+    (lambda q, qd, qdd: None, "None"),
+    (lambda q, qd, qdd: 0.0 * qdd, "not positive definite"),
+    (lambda q, qd, qdd: qdd**3, "not affine in qdd"),
+    (lambda q, qd, qdd: qdd + qd**3, "not of the mechanical form"),
+    (lambda q, qd, qdd: np.concatenate([qdd, qdd], -1), "shape"),
+])
+def test_bad_model_output_is_caught_where_it_enters(fn, match):
+    with pytest.raises(ValueError, match=match):
+        solve(InverseDynamicsSystem(fn, ((-10, 10),)), _line())
+
+
+def test_bad_input_raises_with_the_value():
+    with pytest.raises(ValueError, match="NaN or inf"):
+        Path(np.array([0.0, np.nan, 2.0]))
+    with pytest.raises(ValueError, match="m1=nan is not finite"):
+        polar_manipulator(m1=float("nan"))
+    with pytest.raises(ValueError, match="m2=-3 must be positive"):
+        polar_manipulator(m2=-3)
+    with pytest.raises(ValueError, match="segments=7 disagrees with the path, which has 100"):
+        solve(SlidingMass(), _line(), segments=7)
+    with pytest.raises(ValueError, match="segments='abc'"):
+        solve(SlidingMass(), segments="abc")
+    assert SlidingMass().waypoint_path([0, 10, 5], 4).segments == 4
+    arm = TwoLinkArm()
+    with pytest.raises(ValueError, match="use numpy functions"):
+        arm.cartesian_path(lambda s: (math.cos(s), math.sin(s)))
+    with pytest.raises(ValueError, match="coincide"):
+        arm.cartesian_path(lambda s: (1.0, 1.0))
+    with pytest.raises(ValueError, match="one \\(low, high\\) pair"):
+        SlidingMass(force_limits=((-10, 10), (-10, 10)))
+    for bad in (-1.0, float("nan"), True):
+        with pytest.raises(ValueError, match="start_speed"):
+            solve(SlidingMass(), start_speed=bad)
+    with pytest.raises(ValueError, match="no default path"):
+        solve(InverseDynamicsSystem(lambda q, qd, qdd: qdd, ((-1, 1),)))
+
+
+@pytest.mark.parametrize("kw", [dict(mass=1e300), dict(mass=1e-300), dict(distance=1e-200),
+                                dict(distance=1e200), dict(force_limits=(-1e-300, 1e-300)),
+                                dict(mass=1e300, force_limits=(-1e300, 1e300))])
+def test_extreme_scales_are_solved_exactly(kw):
+    m = SlidingMass(**kw)
+    res = solve(m, segments=50)
+    T = 2 * math.sqrt(abs(m.distance) * m.mass / m.force_limits[1])
+    assert res.success, res.message
+    assert res.t_f == pytest.approx(T, rel=1e-8)
