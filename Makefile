@@ -35,6 +35,8 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_convergence.py
 	$(BIN)/python benchmarks/solver_speed.py
+	$(BIN)/python benchmarks/oracle_truth.py
+	$(BIN)/python benchmarks/brachistochrone_cost.py
 	$(BIN)/python benchmarks/env_speed.py
 	$(BIN)/python benchmarks/train_profile.py
 	$(BIN)/python benchmarks/ppo_study.py

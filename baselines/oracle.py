@@ -166,8 +166,10 @@ class OraclePolicy:
         k_goal = math.ceil(ref.t_f / u.dt - 1e-9)
         left = k_goal - int(round(u.time / u.dt))
         H = max(left, 2)
+        # the step-averaged optimal torques: of the whole terminal horizon once it has begun,
+        # else of the next step only (that is all that is played)
         ff = [u.force_to_action(ref.control(u.time + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
-              for k in range(H)]
+              for k in range(H if left <= 3 else 1)]
         if left <= 3:
             sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
             target = np.concatenate([u.q_goal, [0.0, 0.0]])

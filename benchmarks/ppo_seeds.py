@@ -27,7 +27,7 @@ def _run(job):
     env_id, seed, folder = job
     import shutil
 
-    import train
+    from baselines import training as train
 
     shutil.rmtree(folder, ignore_errors=True)  # scratch: a rerun trains afresh
 

@@ -48,7 +48,7 @@ SCALES = (10.0, 3.0, 1.0)
 
 def _run(job):
     env_id, variant, seed, steps, curriculum, folder = job
-    import train
+    from baselines import training as train
     from baselines.evaluate import run_episode
     from baselines.policies import TrainedPolicy
 

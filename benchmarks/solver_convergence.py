@@ -1,9 +1,12 @@
-"""Convergence of ftsolver with the number of segments, for both stencils.
+"""Convergence of ftsolver with the number of segments, for both formulations.
 
 For every example the error is taken against an independent reference: the closed
 form (mass without velocity-dependent forces, brachistochrone cycloid), a solve_ivp
-shooting solution (damping, spring), or toppra on a fine grid (2R arm; also the
-Richardson extrapolation of ftsolver's two finest grids is shown).  The observed order
+shooting solution (damping, spring), or toppra converged (2R arm: its fastest
+configuration at 10000 and 20000 gridpoints, Richardson; also the Richardson
+extrapolation of ftsolver's two finest grids is shown).  The mass runs on its default
+path (graded towards the rests) with the default formulation, on the chapter's uniform
+grid with ``stencil="chapter"``.  The observed order
 is log2(e_N / e_2N).
 
     .venv/bin/python benchmarks/solver_convergence.py [--quick]
@@ -81,33 +84,23 @@ def main(argv=None):
         ref = mass_closed_form(m) if how == "closed form" else mass_shooting(m)
         cases[name] = dict(reference=ref, reference_kind=how,
                            run=lambda N, st, m=m: solve(m, segments=N, stencil=st).t_f)
-    try:
-        from ftsolver.toppra_ref import arm_line_path, toppra_time
-        have_toppra = True
-    except ImportError:  # pragma: no cover
-        have_toppra = False
+    from ftsolver.toppra_ref import converged_time, geometry_path
+
     for name, (a, b) in {"2R Y=1.5 (Ex. 385)": ((1, 1.5), (-1, 1.5)), "2R Y=0 (Ex. 386)": ((1.9, 0), (0.5, 0))}.items():
-        G = 2001 if args.quick else 20001
-        if have_toppra:
-            # toppra converges at first order (its error falls 10x per 10x gridpoints):
-            # extrapolate its two finest grids, T* = (10 T(G) - T(G/10)) / 9.
-            p = arm_line_path(arm, a, b, "up")
-            tg, tg10 = toppra_time(arm, p, G), toppra_time(arm, p, (G - 1) // 10 + 1)
-            ref = (10 * tg - tg10) / 9
-        else:  # pragma: no cover
-            ref = tg = float("nan")
-        cases[name] = dict(reference=ref, reference_kind=f"toppra extrapolated from {G} and "
-                           f"{(G - 1) // 10 + 1} gridpoints (toppra at {G}: {tg:.10g} s)",
+        G = (1000, 2000) if args.quick else (10000, 20000)
+        ref = converged_time(arm, geometry_path(arm.line(a, b, "up", 10).geometry, 2), G)
+        cases[name] = dict(reference=ref, reference_kind=f"toppra converged ({G[0]} and {G[1]} gridpoints, "
+                           "Richardson)",
                            run=lambda N, st, a=a, b=b: solve(arm, arm.line(a, b, "up", N), stencil=st).t_f)
     rows = {}
     for name, c in cases.items():
         rows[name] = {"reference": c["reference"], "reference_kind": c["reference_kind"], "stencils": {}}
-        for st in ("consistent", "chapter"):
+        for st in ("segment", "chapter"):
             ts = [c["run"](N, st) for N in Ns]
             errs = [(t - c["reference"]) / c["reference"] for t in ts]
             rows[name]["stencils"][st] = {"t_f": ts, "rel_error": errs, "order": order(errs)}
             print(f"{name:30s} {st:10s} " + " ".join(f"{e:+.2e}" for e in errs), flush=True)
-        t = rows[name]["stencils"]["consistent"]["t_f"]
+        t = rows[name]["stencils"]["segment"]["t_f"]
         rows[name]["richardson"] = (4 * t[-1] - t[-2]) / 3  # second order assumed
     bN = [25, 50, 100, 200] if args.quick else [25, 50, 100, 200, 400]
     for xb in (1.0, 2.0):

@@ -37,7 +37,7 @@ def _timed_training(env_id: str, steps: int, profile: bool = False):
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
-    import train
+    from baselines import training as train
 
     torch.set_num_threads(1)
     key = env_id if env_id.startswith("ftgym/") else "ftgym/SlidingMass-v0"  # Pendulum: the mass's PPO settings

@@ -72,7 +72,8 @@ def main():
     demo = json.load(open(os.path.join(RESULTS, "demo", "demo.json")))
     out += ["### The chapter's examples (`make demo`)", "",
             "| problem | t_f [s] | solved |", "|---|---|---|"]
-    out += [f"| {k} | {v['t_f']:.6f} | {'yes' if v['success'] else 'no'} |" for k, v in demo["solver"].items()]
+    out += [f"| {k} | {v['t_f']:.6f} | {'yes' if v['success'] else 'no: ' + v.get('message', '')} |"
+            for k, v in demo["solver"].items()]
     out += ["", "### The environments played by `OraclePolicy` (`make demo`)", "",
             "| env (default instance) | time [s] | t_opt [s] | time / t_opt |", "|---|---|---|---|"]
     out += [f"| {k} | {v['time']:.4f} | {v['t_opt']:.4f} | {v['ratio']:.4f} |" for k, v in demo["oracle_envs"].items()]
@@ -80,11 +81,11 @@ def main():
     Ns = conv["segments"]
     i200 = Ns.index(200)
     out += ["", "### Accuracy at 200 segments (from `results/convergence.md`)", "",
-            "| example | reference | consistent stencil | chapter stencil (eq. 14.77) |", "|---|---|---|---|"]
+            "| example | reference | default (segment) | chapter stencil (eq. 14.77) |", "|---|---|---|---|"]
     for name, r in conv["cases"].items():
         st = r["stencils"]
-        if "consistent" in st:
-            out.append(f"| {name} | {r['reference_kind'].split(' (')[0]} | {st['consistent']['rel_error'][i200]:+.1e} "
+        if "segment" in st:
+            out.append(f"| {name} | {r['reference_kind'].split(' (')[0]} | {st['segment']['rel_error'][i200]:+.1e} "
                        f"| {st['chapter']['rel_error'][i200]:+.1e} |")
         else:
             g = st["graded grid"]
@@ -93,7 +94,15 @@ def main():
             out.append(f"| {name}, 100 segments | {r['reference_kind'].split(' (')[0]} | {g['rel_error'][k]:+.1e} (graded grid) "
                        f"| {u['rel_error'][k]:+.1e} (uniform grid) |")
     speed = open(os.path.join(RESULTS, "speed.md")).read().split("\n", 2)[2].strip()
-    out += ["", "### Speed and accuracy against toppra (from `results/speed.md`)", "", speed]
+    out += ["", "### Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)", "", speed]
+    truth = os.path.join(RESULTS, "oracle_truth.md")
+    if os.path.exists(truth):
+        body = open(truth).read().split("\n", 2)[2].strip()
+        out += ["", "### Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)", "", body]
+    bc = os.path.join(RESULTS, "brachistochrone_cost.md")
+    if os.path.exists(bc):
+        out += ["", "### Brachistochrone cost (from `results/brachistochrone_cost.md`)", "",
+                open(bc).read().split("\n", 2)[2].strip()]
     bench = os.path.join(RESULTS, "benchmark.md")
     if os.path.exists(bench):
         body = open(bench).read().split("\n", 2)[2].strip()

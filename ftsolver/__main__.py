@@ -132,7 +132,7 @@ def demo(out: str) -> int:
     expected_infeasible = {"Exercise 14 articulated RRR, the exercise's limits"}
     rows.append(("Exercise 14 articulated RRR, the exercise's limits", solve(art)))
     art2 = ArticulatedArm(torque_limits=((-180, 180), (-300, 300), (-150, 150)))
-    rows.append(("Exercise 14 RRR, |Q2|<=300, |Q3|<=150", solve(art2)))
+    rows.append(("Exercise 14 RRR, Q2 and Q3 bounds raised to 300, 150 N m", solve(art2)))
     for xb in (1.0, 2.0):
         b = solve_brachistochrone(end=(xb, 0.0), segments=100)
         ref = cycloid((0, 1), (xb, 0), 10.0)

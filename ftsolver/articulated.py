@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .systems import MechanicalSystem, Path, TwoLinkArm, _check_limits, _check_segments, _finite
+from .systems import MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_limits, _check_segments
 
 __all__ = ["ArticulatedArm", "from_urdf", "URDF_PATH", "PinocchioSystem"]
 
@@ -57,15 +57,7 @@ class ArticulatedArm(MechanicalSystem):
     n_dof: int = field(default=3, init=False, repr=False)
 
     def __post_init__(self):
-        for name in ("d1", "l2", "l3", "m1", "m2", "m3"):
-            if not _finite(name, getattr(self, name)) > 0:
-                raise ValueError(f"{name}={getattr(self, name)} must be positive.")
-        if _finite("g", self.g) < 0:
-            raise ValueError(f"g={self.g} must be >= 0.")
-        lim = _check_limits("torque_limits", self.torque_limits)
-        if lim.shape[0] != 3:
-            raise ValueError(f"torque_limits={self.torque_limits!r}: need three (low, high) pairs.")
-        object.__setattr__(self, "torque_limits", tuple(map(tuple, lim.tolist())))
+        _check_arm(self, ("d1", "l2", "l3", "m1", "m2", "m3"))
 
     @property
     def limits(self) -> np.ndarray:

@@ -31,8 +31,10 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize
 
+from ._chapter_kernel import njit
 from .systems import _check_segments, _finite
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
@@ -42,7 +44,9 @@ __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
 class BrachistochroneResult:
     """Optimal path of the bead.  ``N = s + 2`` nodes.
 
-    :param t_f: travel time [s] (``inf`` if ``success`` is False).
+    :param t_f: travel time [s]: ``inf`` when no admissible path was found; finite with
+        ``success`` False when the optimizer stopped before converging (the path found is
+        admissible and ``t_f`` an upper bound of the optimum; ``message`` says so).
     :param x, y: node coordinates [m], shape (N,).
     :param t: node times [s], shape (N,).
     :param speed: speed at the nodes [m/s], shape (N,).
@@ -145,48 +149,129 @@ def _grid(xa, xb, n_seg, grid):
     return xa + (xb - xa) * w
 
 
-def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
-    """Floating times of all segments for a batch of ordinate vectors.
+def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
+    """One segment for many segments at once (independent given their entry energies):
+    entry ``E0 = v0^2``, run ``(dx, dY)`` -> ``(tau, E1)``.  Complex inputs allowed (the
+    local derivatives are taken by complex step).
 
-    ``Y`` has shape (B, N) (complex allowed, for complex-step derivatives).  Returns
-    ``(tau (B, N-1), E (B, N))`` with E = v^2 at the nodes.
+    Without drag exact: energy ``E1 = E0 + 2 g (-dY - mu |dx|)``, ``tau = 2 L / (v0 + v1)``.
+    With drag ``m (c1 v + c2 v^2)``: RK4 of (s, v) in time over a trial duration, corrected
+    twice by Newton on ``s(tau) = L``.
     """
-    dx = np.diff(x)
-    dY = np.diff(Y, axis=1)
-    L = np.sqrt(dx**2 + dY**2)
-    if c1 == 0.0 and c2 == 0.0:
-        E = 2.0 * g * ((ya - Y) - mu * np.abs(x - x[0]))
-        v = np.sqrt(E)
-        return 2.0 * L / (v[:, :-1] + v[:, 1:]), E
-    B, N = Y.shape
+    L = np.sqrt(dx * dx + dY * dY)
     gt = g * (-dY - mu * np.abs(dx)) / L  # along-path gravity minus friction
-    E = np.zeros((B, N), dtype=Y.dtype)
-    tau = np.zeros((B, N - 1), dtype=Y.dtype)
-    for k in range(N - 1):
-        v0 = np.sqrt(E[:, k])
-        acc = lambda v: gt[:, k] - c1 * v - c2 * v * v
-        # Floating time of the segment: integrate (s, v) in time with RK4 over a
-        # trial duration, then correct it by Newton on s(tau) = L; twice.  The first
-        # trial is the drag-free (constant acceleration) time.
-        a0 = gt[:, k]
-        v1 = np.sqrt(v0 * v0 + 2.0 * a0 * L[:, k])
-        T = 2.0 * L[:, k] / (v0 + v1)
+    v0 = np.sqrt(E0)
+    v1 = np.sqrt(E0 + 2.0 * gt * L)
+    T = 2.0 * L / (v0 + v1)
+    if c1 == 0.0 and c2 == 0.0:
+        return T, v1 * v1
+
+    def acc(v):
+        return gt - c1 * v - c2 * v * v
+
+    for _ in range(2):
+        h = T / substeps
+        s_, v = 0.0, v0
+        for _ in range(substeps):
+            k1s, k1v = v, acc(v)
+            k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
+            k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
+            k4s, k4v = v + h * k3v, acc(v + h * k3v)
+            s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
+            v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        dT = (L - s_) / v
+        T = T + dT
+        v = v + acc(v) * dT
+    return T, v * v
+
+
+def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
+    """Floating times of all segments and the energies ``E = v^2`` at the nodes for the
+    ordinates ``Y`` (shape (N,)): ``(tau (N-1,), E (N,))``."""
+    dx = np.diff(x)
+    dY = np.diff(Y)
+    if c1 == 0.0 and c2 == 0.0:  # the energy is known in closed form: all segments at once
+        E = 2.0 * g * ((ya - Y) - mu * np.abs(x - x[0]))
+        E[0] = 0.0
+        v = np.sqrt(np.maximum(E, 0.0))
+        L = np.sqrt(dx * dx + dY * dY)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(E[1:] > 0, 2.0 * L / (v[:-1] + v[1:]), np.inf), E
+    tau = np.zeros(Y.size - 1)
+    E = np.zeros(Y.size)
+    _forward_with_drag(np.ascontiguousarray(dx, float), np.ascontiguousarray(dY, float),
+                       g, mu, c1, c2, int(substeps), tau, E)
+    return tau, E
+
+
+@njit(cache=True)
+def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
+    """The sequential pass of :func:`_segment_step` with drag, compiled (the same
+    arithmetic on scalars); inf from where the bead stops."""
+    for k in range(dx.shape[0]):
+        L = math.sqrt(dx[k] * dx[k] + dY[k] * dY[k])
+        gt = g * (-dY[k] - mu * abs(dx[k])) / L
+        e1 = E[k] + 2.0 * gt * L
+        if not (E[k] >= 0.0 and e1 > 0.0):
+            for j in range(k, dx.shape[0]):
+                tau[j] = np.inf
+                E[j + 1] = np.nan
+            return
+        v0 = math.sqrt(E[k])
+        T = 2.0 * L / (v0 + math.sqrt(e1))
+        v = v0
         for _ in range(2):
             h = T / substeps
-            s_, v = 0.0, v0
+            s_ = 0.0
+            v = v0
             for _ in range(substeps):
-                k1s, k1v = v, acc(v)
-                k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
-                k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
-                k4s, k4v = v + h * k3v, acc(v + h * k3v)
+                k1s = v
+                k1v = gt - c1 * v - c2 * v * v
+                va = v + 0.5 * h * k1v
+                k2s, k2v = va, gt - c1 * va - c2 * va * va
+                vb = v + 0.5 * h * k2v
+                k3s, k3v = vb, gt - c1 * vb - c2 * vb * vb
+                vc = v + h * k3v
+                k4s, k4v = vc, gt - c1 * vc - c2 * vc * vc
                 s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
                 v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-            dT = (L[:, k] - s_) / v
+            dT = (L - s_) / v
             T = T + dT
-            v = v + acc(v) * dT
-        tau[:, k] = T
-        E[:, k + 1] = v * v
-    return tau, E
+            v = v + (gt - c1 * v - c2 * v * v) * dT
+        tau[k] = T
+        E[k + 1] = v * v
+
+
+def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
+    """Total time and its gradient with respect to the interior ordinates, in O(N): the
+    local derivatives of every segment by complex step (all segments at once), chained
+    by an adjoint sweep backwards along the path.
+
+    ``E_{k+1} = F_k(E_k, Y_k, Y_{k+1})``, ``T = sum tau_k(E_k, Y_k, Y_{k+1})``; with
+    ``a_k = dT/dE_k``: ``a_k = dtau_k/dE_k + a_{k+1} dF_k/dE_k`` and
+    ``dT/dY_j = sum_{k in (j-1, j)} dtau_k/dY_j + a_{k+1} dF_k/dY_j``.
+    """
+    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+    T = float(tau.sum())
+    if not np.isfinite(T) or np.any(E[1:] <= 0):
+        return np.inf, None
+    dx = np.diff(x)
+    E0 = E[:-1].astype(complex)
+    dY = np.diff(Y).astype(complex)
+    one = 1j * h
+    t_e, f_e = _segment_step(E0 + one, dx, dY, g, mu, c1, c2, substeps)
+    t_y0, f_y0 = _segment_step(E0, dx, dY - one, g, mu, c1, c2, substeps)  # d/dY_k: dY = Y_{k+1} - Y_k
+    t_y1, f_y1 = _segment_step(E0, dx, dY + one, g, mu, c1, c2, substeps)
+    dte, dfe = t_e.imag / h, f_e.imag / h
+    dte[0] = dfe[0] = 0.0  # E_0 = 0 is given (rest), and sqrt has no complex step at 0
+    m = tau.size
+    a = np.zeros(m + 1)
+    for k in range(m - 1, -1, -1):
+        a[k] = dte[k] + a[k + 1] * dfe[k]
+    gY = np.zeros(m + 1)
+    gY[:-1] += t_y0.imag / h + a[1:] * (f_y0.imag / h)
+    gY[1:] += t_y1.imag / h + a[1:] * (f_y1.imag / h)
+    return T, gY[1:-1]
 
 
 def solve_brachistochrone(
@@ -232,8 +317,11 @@ def solve_brachistochrone(
             f"end x={xb} must be to the right of start x={xa}: the path is a function "
             "y(x) on a grid in x; mirror the problem if needed."
         )
-    if substeps < 1:
-        raise ValueError(f"substeps={substeps} must be >= 1.")
+    for name, v, lo in (("substeps", substeps, 1), ("maxiter", maxiter, 1)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+            raise ValueError(f"{name}={v!r} must be an integer >= {lo}.")
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol={tol!r} must be a positive number.")
     params = dict(start=(xa, ya), end=(xb, yb), grid=grid, substeps=substeps)
     x = _grid(xa, xb, n_seg, grid)
     N = x.size
@@ -253,43 +341,45 @@ def solve_brachistochrone(
     scale = ya - ceiling[-1] + (ya - yb)
 
     def total(yi):
-        Y = np.concatenate([[ya], yi, [yb]])[None, :]
-        tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+        tau, E = _segment_times(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, substeps)
         return tau.sum(), E
 
     h = 1e-30 * scale
 
     def fun(yi):
-        Y = np.concatenate([[ya], yi, [yb]])
-        B = yi.size
-        Yc = np.tile(Y.astype(complex), (B + 1, 1))
-        Yc[np.arange(1, B + 1), np.arange(1, B + 1)] += 1j * h  # complex-step derivatives
-        tau, E = _segment_times(x, Yc, ya, g, mu, c1, c2, substeps)
-        T = tau.sum(axis=1)
-        if not np.all(np.isfinite(T)) or np.any(E[0, 1:].real <= 0) or np.any(np.abs(T.imag) > 1e300):
-            return 1e6, np.zeros(B)
-        return T[0].real, T[1:].imag / h
+        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, substeps, h)
+        if grad is None:
+            return 1e6, np.zeros(yi.size)
+        return T, grad
 
     # Start from the straight line, kept just under the reachable ceiling.
     y0 = ya + (yb - ya) * (x - xa) / (xb - xa)
     margin = 1e-9 * scale
     bounds = [(None, c - margin) for c in ceiling[1:-1]]
     y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * scale)
-    if c1 > 0 or c2 > 0:  # start from the drag-free optimum
+    if n_seg > 160:  # fine grids start from the optimum of a grid 4x coarser (in sigma)
+        pre = solve_brachistochrone(start, end, g, max(40, n_seg // 4), mu, c1, c2, grid, substeps, tol, maxiter)
+        if pre.success:
+            sig_c = np.linspace(0.0, 1.0, pre.x.size)
+            sig_f = np.linspace(0.0, 1.0, N)
+            y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - margin)
+    elif c1 > 0 or c2 > 0:  # start from the drag-free optimum
         pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, substeps, tol, maxiter)
         if pre.success:
             y0 = pre.y[1:-1]
     res = minimize(fun, y0, jac=True, method="L-BFGS-B", bounds=bounds,
                    options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
     T, E = total(res.x)
-    if not np.isfinite(T) or np.any(E[0, 1:] <= 0) or T >= 1e5:
+    if not np.isfinite(T) or np.any(E[1:] <= 0) or T >= 1e5:
         return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
     Y = np.concatenate([[ya], res.x, [yb]])
-    tau, E = _segment_times(x, Y[None, :], ya, g, mu, c1, c2, substeps)
-    tau, v = tau[0], np.sqrt(np.maximum(E[0], 0.0))
+    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+    v = np.sqrt(np.maximum(E, 0.0))
     t = np.concatenate([[0.0], np.cumsum(tau)])
     heading = np.arctan2(np.diff(Y), np.diff(x))
     ok = bool(res.success) or "REL_REDUCTION" in str(res.message)
-    msg = "optimal path found" if ok else f"optimizer stopped: {res.message}"
+    msg = ("optimal path found" if ok else
+           f"optimizer stopped before converging ({res.message}): the path is admissible, its time "
+           "t_f is an upper bound of the optimum; raise maxiter or lower tol")
     return BrachistochroneResult(float(t[-1]), x, Y, t, v, tau, heading, ok, 0 if ok else 3, msg,
                                  g, mu, c1, c2, int(res.nit), params)

@@ -542,6 +542,20 @@ def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
     return tuple(out)
 
 
+def _static_reason(terms, lim, path, th) -> str:
+    """Where the static forces alone (at rest: gravity, springs) are outside the bounds,
+    the first such place in words; '' if nowhere."""
+    c = terms[3]  # the force at zero speed and acceleration, shape (m J, n)
+    over = np.maximum(c - lim[:, 1], lim[:, 0] - c)
+    if not np.any(over > 0):
+        return ""
+    r, k = np.unravel_index(int(np.argmax(over > 0)), over.shape)
+    i, j = divmod(r, len(th))
+    s = path.s[i] + th[j] * (path.s[i + 1] - path.s[i])
+    return (f"; at s = {s:.6g} holding the system at rest alone needs actuator {k} = {c[r, k]:.6g}, "
+            f"outside [{lim[k, 0]:.6g}, {lim[k, 1]:.6g}]")
+
+
 def _failed(status, message, path, system, geometry, stencil, lim) -> Result:
     N, n = path.nodes.shape
     nan = np.full(N, np.nan)
@@ -669,9 +683,10 @@ def solve(
             X *= x_s
             kappa *= x_s
             if st != _reach.OK:
-                return _failed(st, _MESSAGES[st].format(
-                    node=node, s=path.s[max(node, 0)], v0=v0, vmax=math.sqrt(max(Kmax[0], 0.0)),
-                    vmin=math.sqrt(max(Kmin[0], 0.0))), path, system, geometry, stencil, lim)
+                msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0,
+                                           vmax=math.sqrt(max(Kmax[0], 0.0)), vmin=math.sqrt(max(Kmin[0], 0.0)))
+                return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
+                               stencil, lim)
             done = True
             if has_linear:
                 x_new = _x_at(X, kappa, th)

@@ -388,6 +388,20 @@ class SlidingMass(MechanicalSystem):
         return Path.from_nodes(np.concatenate(nodes), np.concatenate(s_par), rest)
 
 
+def _check_arm(arm, positive) -> None:
+    """The checks every arm dataclass needs: ``positive`` fields > 0, ``g >= 0``, one
+    (low, high) pair per joint in ``torque_limits`` (stored as a tuple of tuples)."""
+    for name in positive:
+        if not _finite(name, getattr(arm, name)) > 0:
+            raise ValueError(f"{name}={getattr(arm, name)} must be positive.")
+    if _finite("g", arm.g) < 0:
+        raise ValueError(f"g={arm.g} must be >= 0.")
+    lim = _check_limits("torque_limits", arm.torque_limits)
+    if lim.shape[0] != arm.n_dof:
+        raise ValueError(f"torque_limits={arm.torque_limits!r}: need {arm.n_dof} (low, high) pairs.")
+    object.__setattr__(arm, "torque_limits", tuple(map(tuple, lim.tolist())))
+
+
 def _check_segments(segments, minimum: int = 2) -> int:
     if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
         raise ValueError(f"segments={segments!r} must be an integer >= {minimum}.")
@@ -452,15 +466,7 @@ class TwoLinkArm(MechanicalSystem):
     n_dof: int = field(default=2, init=False, repr=False)
 
     def __post_init__(self):
-        for name in ("m1", "m2", "l1", "l2"):
-            if _finite(name, getattr(self, name)) <= 0:
-                raise ValueError(f"{name}={getattr(self, name)} must be positive.")
-        if _finite("g", self.g) < 0:
-            raise ValueError(f"g={self.g} must be >= 0.")
-        lim = _check_limits("torque_limits", self.torque_limits)
-        if lim.shape[0] != 2:
-            raise ValueError(f"torque_limits={self.torque_limits!r}: need two (low, high) pairs.")
-        object.__setattr__(self, "torque_limits", tuple(map(tuple, lim.tolist())))
+        _check_arm(self, ("m1", "m2", "l1", "l2"))
 
     @property
     def limits(self) -> np.ndarray:

@@ -94,3 +94,32 @@ def test_state_follows_the_path():
     # energy: v^2 = 2 g (y_A - y) all along, also between nodes
     mid = res.state(0.5 * (res.t[1:] + res.t[:-1]))
     np.testing.assert_allclose(mid[:, 2] ** 2, 20.0 * (1.0 - mid[:, 1]), rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("drag", [(0.0, 0.0, 0.0), (0.1, 0.2, 0.1)])
+def test_adjoint_gradient_equals_finite_differences(drag):
+    from ftsolver.brachistochrone import _grid, _segment_times, _time_and_gradient
+
+    mu, c1, c2 = drag
+    x = _grid(0.0, 2.0, 20, "graded")
+    Y = 1.0 - 0.5 * x - 0.3 * np.sin(np.pi * x / 2)
+    T, grad = _time_and_gradient(x, Y, 1.0, 10.0, mu, c1, c2, 8, 1e-30)
+    fd = []
+    for j in range(1, len(Y) - 1):
+        e = 1e-6
+        Yp, Ym = Y.copy(), Y.copy()
+        Yp[j] += e
+        Ym[j] -= e
+        fd.append((_segment_times(x, Yp, 1.0, 10.0, mu, c1, c2, 8)[0].sum()
+                   - _segment_times(x, Ym, 1.0, 10.0, mu, c1, c2, 8)[0].sum()) / (2 * e))
+    np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-7)
+
+
+def test_bad_optimizer_settings_and_an_early_stop_say_so():
+    with pytest.raises(ValueError, match="maxiter=-1 must be an integer >= 1"):
+        solve_brachistochrone(maxiter=-1)
+    with pytest.raises(ValueError, match="tol=0"):
+        solve_brachistochrone(tol=0)
+    res = solve_brachistochrone(end=(1.0, 0.0), segments=100, maxiter=3)
+    assert not res.success and math.isfinite(res.t_f)
+    assert "upper bound of the optimum" in res.message

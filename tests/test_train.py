@@ -241,7 +241,7 @@ def test_position_only_shaping_ignores_the_rates():
     so a step that only changes the velocity is not shaped."""
     import numpy as np
 
-    import train
+    from baselines import training as train
     from baselines.shaping import POSITION_DIMS
 
     env_id = "ftgym/SlidingMass-v0"

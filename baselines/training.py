@@ -1,0 +1,524 @@
+"""Train PPO on an ftgym env and measure it against the optimum (the training library).
+
+    python train.py --env ftgym/SlidingMass-v0 [--timesteps N] [--seed S] [--n-envs K]
+    ftgym-train ...                  (the same command, installed with the package)
+                    [--config FILE] [--out DIR] [--resume] [--env-kwargs mu=0.3 ...]
+                    [--hp key=value ...]
+
+Reads the env's hyperparameters from ``baselines/hyperparams/ppo.yml`` (rl-zoo format)
+and ftgym's extras from ``ftgym.yml`` next to it; trains on the native vector env (one
+process, batched physics) with the observation normalization, potential-based shaping,
+action parameterization and curriculum of goal scales they ask for (each stage until the
+deterministic policy reaches its goal set, or its share of the budget is spent);
+evaluates periodically on the task itself (deterministic, with the success rate) and
+keeps the best model; checkpoints (with the VecNormalize statistics and the curriculum
+stage) so that ``--resume`` continues an interrupted run; and ends with the comparison:
+every evaluation episode against its own optimum, the oracle alongside, written to
+``DIR/report.json`` with figures, and printed as a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import glob
+import json
+import os
+import re
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Args:
+    env: str = field(default="ftgym/SlidingMass-v0", metadata={"help": "registered env id"})
+    timesteps: int | None = field(default=None, metadata={"help": "total env steps (> 0; default: n_timesteps of the YAML)"})
+    seed: int = field(default=0, metadata={"help": "seed of the training, the envs and the network"})
+    n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (>= 1; default: the YAML's n_envs)"})
+    config: str = field(default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams", "ppo.yml"),
+                        metadata={"help": "hyperparameter file (rl-baselines3-zoo format; ftgym's extras are "
+                                          "read from ftgym.yml in the same folder)"})
+    out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__ppo__<seed>__<time>)"})
+    resume: bool = field(default=False, metadata={"help": "continue from the newest readable checkpoint in --out"})
+    force: bool = field(default=False, metadata={"help": "start afresh in an --out that holds a finished or "
+                                                        "checkpointed run (its files are replaced)"})
+    env_kwargs: dict = field(default_factory=dict, metadata={"help": "env constructor arguments, as key=value"})
+    train_env_kwargs: dict = field(default_factory=dict, metadata={
+        "help": "extra env arguments for training only, as key=value (e.g. looser pos_tol/vel_tol: a "
+                "curriculum); evaluation and the report use --env-kwargs alone"})
+    hp: dict = field(default_factory=dict, metadata={
+        "help": "override hyperparameters of the YAML, as key=value (e.g. shaping=0 use_sde=True "
+                "action_repeat=2 action_levels=3 curriculum=[10,3,1])"})
+    eval_freq: int = field(default=20_000, metadata={"help": "env steps between periodic evaluations"})
+    eval_episodes: int = field(default=5, metadata={"help": "episodes per evaluation and in the final report"})
+    random_instances: int = field(default=20, metadata={"help": "seeded random instances in the final report (randomized envs)"})
+    checkpoint_freq: int = field(default=50_000, metadata={"help": "env steps between checkpoints"})
+    progress: bool = field(default=True, metadata={"help": "show a progress bar"})
+    tensorboard: bool = field(default=True, metadata={"help": "write TensorBoard logs to <out>/tb"})
+
+
+def parse_args(argv=None) -> Args:
+    # the help texts say their defaults where they have one worth saying: no formatter adding it again
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    for f in dataclasses.fields(Args):
+        name = "--" + f.name.replace("_", "-")
+        default = f.default if f.default is not dataclasses.MISSING else None
+        if f.type in ("bool", bool):
+            ap.add_argument(name, action=argparse.BooleanOptionalAction, default=default, help=f.metadata["help"])
+        elif f.name in ("env_kwargs", "train_env_kwargs", "hp"):
+            ap.add_argument(name, nargs="*", default=[], metavar="KEY=VALUE", help=f.metadata["help"])
+        else:
+            typ = int if "int" in str(f.type) else str
+            ap.add_argument(name, type=typ, default=default, help=f.metadata["help"])
+    ns = vars(ap.parse_args(argv))
+    for name in ("env_kwargs", "train_env_kwargs", "hp"):
+        kw = {}
+        for item in ns[name]:
+            if "=" not in item:
+                ap.error(f"--{name.replace('_', '-')} {item!r}: use key=value")
+            k, v = item.split("=", 1)
+            try:
+                kw[k] = ast.literal_eval(v)
+            except (ValueError, SyntaxError):
+                kw[k] = v
+        ns[name] = kw
+    for name, lo in (("timesteps", 1), ("n_envs", 1), ("eval_freq", 1), ("eval_episodes", 1),
+                     ("checkpoint_freq", 1), ("random_instances", 0)):
+        v = ns[name]
+        if v is not None and v < lo:
+            ap.error(f"--{name.replace('_', '-')} {v}: must be >= {lo}")
+    return Args(**ns)
+
+
+def load_hyperparams(path: str, env_id: str) -> dict:
+    """The env's section of the zoo-format file ``path`` plus, if present, the same
+    section of ``ftgym.yml`` next to it (ftgym's extras: shaping, curriculum, ...)."""
+    import yaml
+
+    with open(path) as fh:
+        allh = yaml.safe_load(fh) or {}
+    if env_id not in allh:
+        raise ValueError(f"{path} has no hyperparameters for {env_id!r}; add a section for it.")
+    hp = dict(allh[env_id])
+    extras = os.path.join(os.path.dirname(os.path.abspath(path)), "ftgym.yml")
+    if os.path.exists(extras):
+        with open(extras) as fh:
+            hp.update((yaml.safe_load(fh) or {}).get(env_id) or {})
+    return hp
+
+
+@dataclass
+class Setup:
+    """What train.py takes from the hyperparameter files besides PPO's own arguments."""
+
+    n_envs: int
+    n_timesteps: float
+    policy: str
+    normalize: dict | None  # VecNormalize arguments, None = no normalization
+    shaping: float
+    shaping_kind: str
+    log_features: bool
+    action_repeat: int
+    action_levels: int | None
+    curriculum: list
+    curriculum_success: float
+
+
+def split_hyperparams(hp: dict) -> tuple[Setup, dict]:
+    """The merged ppo.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
+    PPO), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as strings)."""
+    hp = dict(hp)
+    levels = hp.pop("action_levels", None)
+    normalize = hp.pop("normalize", False)
+    setup = Setup(
+        n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
+        policy=hp.pop("policy", "MlpPolicy"),
+        normalize=ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None),
+        shaping=float(hp.pop("shaping", 0.0)), shaping_kind=str(hp.pop("shaping_kind", "l1")),
+        log_features=bool(hp.pop("log_features", False)), action_repeat=int(hp.pop("action_repeat", 1)),
+        action_levels=int(levels) if levels else None,
+        curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
+        curriculum_success=float(hp.pop("curriculum_success", 0.8)))
+    if any(not (x > 0) for x in setup.curriculum):
+        raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
+    if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
+        from baselines.agent_io import parse_policy_kwargs
+
+        hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
+    if setup.action_levels and hp.get("use_sde"):
+        raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
+    if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
+        hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
+    return setup, hp
+
+
+def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
+             normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
+             action_repeat: int = 1, action_levels: int | None = None):
+    """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
+    VecDiscreteActions?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
+    control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
+    there."""
+    import gymnasium as gym
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
+
+    import envs  # noqa: F401
+    from baselines.actions import ActionRepeat, VecDiscreteActions
+    from baselines.shaping import GOAL_DIMS, GOAL_TOL, POSITION_DIMS, VecLogFeatures, VecPotentialShaping
+    from envs.vector import SB3VecEnv
+
+    try:
+        native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
+    except ValueError:
+        native = None
+    if native is not None:
+        venv = VecMonitor(SB3VecEnv(native, action_repeat), info_keywords=("is_success",))
+    else:
+        def single(i):
+            e = gym.make(env_id, **env_kwargs)
+            return Monitor(ActionRepeat(e, action_repeat) if action_repeat > 1 else e, info_keywords=("is_success",))
+        venv = DummyVecEnv([lambda i=i: single(i) for i in range(n_envs)])
+    venv.seed(seed)
+    if action_levels:
+        venv = VecDiscreteActions(venv, action_levels)
+    if shaping:
+        if shaping_kind == "position":
+            venv = VecPotentialShaping(venv, POSITION_DIMS[env_id], shaping, gamma=1.0, kind="l1")
+        else:
+            venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
+                                       tol=GOAL_TOL[env_id])
+    if log_feats:
+        venv = VecLogFeatures(venv, GOAL_DIMS[env_id], GOAL_TOL[env_id])
+    if normalize is not None:
+        venv = VecNormalize(venv, gamma=gamma, training=training, **normalize)
+    return venv
+
+
+def _checkpoints(folder):
+    """``[(steps, folder)]`` of the run's checkpoints, oldest first."""
+    found = []
+    for p in glob.glob(os.path.join(folder, "checkpoints", "step_*")):
+        m = re.search(r"step_(\d+)$", p)
+        if m and os.path.isdir(p):
+            found.append((int(m.group(1)), p))
+    return sorted(found)
+
+
+def _save_checkpoint(model, venv, folder, spec):
+    """A checkpoint in the safe format (see :mod:`baselines.agent_io`): the policy's weights,
+    the optimizer's state (tensors, read back with ``weights_only=True``), the counters and
+    the normalization statistics.  Written into a temporary folder, then renamed."""
+    import shutil
+
+    import torch
+
+    from baselines.agent_io import normalization_to_json, save_agent
+    from ftsolver._io import write_json_atomic
+
+    parent, name = os.path.split(folder)
+    tmp = os.path.join(parent, ".tmp-" + name)
+    shutil.rmtree(tmp, ignore_errors=True)
+    save_agent(tmp, model.policy, "ppo", normalization_to_json(venv), spec)
+    torch.save(model.policy.optimizer.state_dict(), os.path.join(tmp, "optimizer.pt"))
+    write_json_atomic(os.path.join(tmp, "state.json"),
+                      {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates)})
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(tmp, folder)
+
+
+def _load_checkpoint(model, venv, folder):
+    """Put a checkpoint of :func:`_save_checkpoint` into a freshly built ``model`` (and its
+    VecNormalize ``venv``); raises if any part is missing or unreadable."""
+    import torch
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from baselines.agent_io import apply_normalization, load_agent
+
+    policy, meta = load_agent(folder)
+    with open(os.path.join(folder, "state.json")) as fh:
+        state = json.load(fh)
+    opt = torch.load(os.path.join(folder, "optimizer.pt"), weights_only=True)
+    model.policy.load_state_dict(policy.state_dict())
+    model.policy.optimizer.load_state_dict(opt)
+    model.num_timesteps = int(state["num_timesteps"])
+    model._n_updates = int(state["n_updates"])
+    norm = meta.get("normalization")
+    if isinstance(venv, VecNormalize):
+        if norm is None:
+            raise ValueError(f"{folder} has no normalization statistics for this normalized run")
+        apply_normalization(venv, norm)
+
+
+def _record_elapsed(path, steps, seconds):
+    """Training seconds at a checkpoint of ``steps`` steps (``checkpoints/elapsed.json``)."""
+    from ftsolver._io import write_json_atomic
+
+    done = json.load(open(path)) if os.path.exists(path) else {}
+    done[str(steps)] = seconds
+    write_json_atomic(path, done)
+
+
+def _stage_state(out):
+    path = os.path.join(out, "checkpoints", "curriculum.json")
+    return json.load(open(path)) if os.path.exists(path) else {"stage": 0}
+
+
+def _stop_on_stage_success(threshold: float):
+    """``callback_after_eval`` of a stage's EvalCallback: stops ``learn`` once the
+    deterministic success rate on the stage's goal set reaches ``threshold``."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class StopOnStageSuccess(BaseCallback):
+        reached = False
+
+        def _on_step(self) -> bool:
+            buf = getattr(self.parent, "_is_success_buffer", [])
+            self.reached = bool(buf) and sum(buf) / len(buf) >= threshold
+            return not self.reached
+
+    return StopOnStageSuccess()
+
+
+def main(args: Args) -> dict:
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
+    from baselines.policies import TrainedPolicy
+    from ftsolver._io import write_json_atomic
+
+    torch.set_num_threads(1)
+    hp = load_hyperparams(args.config, args.env)
+    hp.update(args.hp)
+    setup, hp = split_hyperparams(hp)
+    n_envs = args.n_envs or setup.n_envs
+    total = int(args.timesteps or setup.n_timesteps)
+    shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
+    repeat, levels, normalize, policy = setup.action_repeat, setup.action_levels, setup.normalize, setup.policy
+    stages, stage_success = setup.curriculum, setup.curriculum_success
+    gamma = float(hp.get("gamma", 0.99))
+    out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
+    earlier = [n for n in ("report.json", "agent.json", "checkpoints") if os.path.exists(os.path.join(out, n))]
+    if not args.resume and earlier and not args.force:
+        raise ValueError(f"--out {out} holds an earlier run ({', '.join(earlier)}): pass --resume to continue it, "
+                         "--force to replace it, or choose a new --out.")
+    if args.force and not args.resume:
+        import shutil
+
+        for n in ("checkpoints", "best"):
+            shutil.rmtree(os.path.join(out, n), ignore_errors=True)
+    os.makedirs(out, exist_ok=True)
+    write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
+    write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+    # what predict() must do to raw observations, stored with every saved agent
+    spec = {"env": args.env, "log_features": use_log_features, "action_levels": levels,
+            "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
+
+    def build(scale, n, seed, training=True):
+        kw = {**args.env_kwargs, **args.train_env_kwargs}
+        if scale != 1.0:
+            kw["goal_scale"] = scale * float(kw.get("goal_scale", 1.0))
+        return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training,
+                        shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
+                        action_levels=levels)
+
+    # --timesteps counts env steps; PPO counts decisions (one per action_repeat env steps)
+    total_decisions = -(-total // repeat)
+    t_start = time.time()
+    done_steps = 0
+    ckpts = _checkpoints(out) if args.resume else []
+    if args.resume and not ckpts:
+        print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
+    if not ckpts and os.path.isdir(os.path.join(out, "best")):  # a best model of an earlier, unresumable run
+        import shutil
+
+        shutil.rmtree(os.path.join(out, "best"))
+    state = _stage_state(out) if ckpts else {"stage": 0}
+    prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
+    el_path = os.path.join(out, "checkpoints", "elapsed.json")
+    stage = min(int(state["stage"]), len(stages) - 1)
+    venv = build(stages[stage], n_envs, args.seed)
+    model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0,
+                tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
+    resumed = None
+    for done_steps, path in reversed(ckpts):  # the newest checkpoint that reads back whole
+        try:
+            _load_checkpoint(model, venv, path)
+            resumed = path
+            break
+        except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
+            print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+    if ckpts and resumed is None:
+        raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
+                         "pass --force to start afresh.")
+    if resumed is not None:
+        prior_s = float(json.load(open(el_path)).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
+        print(f"resumed from {resumed} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
+    else:
+        done_steps = 0
+
+    # the best model on the task itself (goal scale 1), with its normalization statistics
+    task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
+                         gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
+                         action_repeat=repeat, action_levels=levels)
+    best_dir = os.path.join(out, "best")
+
+    class SaveBest(BaseCallback):
+        """The new best model and its statistics, in the safe format, into ``best/``."""
+
+        def _on_step(self) -> bool:
+            from baselines.agent_io import normalization_to_json, save_agent
+
+            save_agent(best_dir, self.model.policy, "ppo", normalization_to_json(self.model.get_env()), spec)
+            write_json_atomic(os.path.join(best_dir, "best.json"),
+                              {"steps": int(self.model.num_timesteps) * repeat,
+                               "mean_reward": float(self.parent.best_mean_reward),
+                               "elapsed_s": prior_s + time.time() - t_start})
+            return True
+
+    class Checkpoint(BaseCallback):
+        """Every ``save_freq`` calls: a safe checkpoint and the training seconds at it."""
+
+        def __init__(self, save_freq):
+            super().__init__()
+            self.save_freq = save_freq
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.save_freq == 0:
+                n = self.model.num_timesteps
+                _save_checkpoint(self.model, self.model.get_env(), os.path.join(out, "checkpoints", f"step_{n}"), spec)
+                _record_elapsed(el_path, n, prior_s + time.time() - t_start)
+            return True
+
+    randomized = is_randomized(args.env_kwargs)
+    # a deterministic policy on a fixed instance plays the same episode every time: one is enough
+    n_eval = args.eval_episodes if randomized else 1
+    ckpt_cb = Checkpoint(max(1, args.checkpoint_freq // (n_envs * repeat)))
+    eval_every = max(1, args.eval_freq // (n_envs * repeat))
+    best_cb = EvalCallback(task_eval, n_eval_episodes=n_eval, eval_freq=eval_every, deterministic=True,
+                           best_model_save_path=None, log_path=os.path.join(out, "eval"), verbose=0,
+                           callback_on_new_best=SaveBest())
+    best_json = os.path.join(best_dir, "best.json")
+    if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
+        best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
+    stage_log = list(state.get("log", []))
+    while True:
+        scale = stages[stage]
+        last = stage == len(stages) - 1
+        left_stages = len(stages) - stage
+        budget = total_decisions - model.num_timesteps
+        if budget <= 0:
+            break
+        cap = budget if last else max(1, budget // left_stages)
+        cbs = [ckpt_cb, best_cb]
+        stop = None
+        if not last:
+            stop = _stop_on_stage_success(stage_success)
+            stage_eval = build(scale, 1, args.seed + 20_000 + stage, training=False)
+            cbs.append(EvalCallback(stage_eval, n_eval_episodes=n_eval, eval_freq=eval_every,
+                                    deterministic=True, verbose=0, callback_after_eval=stop))
+        if len(stages) > 1:
+            print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {scale:g}, up to {cap * repeat} env steps")
+        model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
+                    tb_log_name="ppo")
+        if last:
+            break
+        stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
+                          "reached": bool(stop.reached)})
+        stage += 1
+        new = build(stages[stage], n_envs, args.seed + stage)
+        if isinstance(new, VecNormalize) and isinstance(venv, VecNormalize):
+            new.obs_rms, new.ret_rms = venv.obs_rms, venv.ret_rms
+        venv = new
+        model.set_env(venv)
+        # a checkpoint at the stage boundary (written atomically, the statistics first), then
+        # the stage: an interruption anywhere here resumes from a consistent pair
+        ck = os.path.join(out, "checkpoints")
+        n = model.num_timesteps
+        _save_checkpoint(model, venv, os.path.join(ck, f"step_{n}"), spec)
+        _record_elapsed(el_path, n, prior_s + time.time() - t_start)
+        write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
+    wall = time.time() - t_start
+    total_wall = prior_s + wall
+    from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
+
+    save_agent(out, model.policy, "ppo", normalization_to_json(venv), spec)
+
+    n_random = args.random_instances if randomized else 0
+    candidates = {"last": TrainedPolicy.load(out)}
+    best_info = json.load(open(best_json)) if os.path.exists(best_json) else None
+    if os.path.exists(os.path.join(best_dir, META)) and best_info is not None:
+        candidates["best"] = TrainedPolicy.load(best_dir)
+    results = {k: evaluate(lambda env, p=p: p, args.env, args.env_kwargs, args.eval_episodes, n_random)
+               for k, p in candidates.items()}
+
+    def key(name):
+        s = results[name]["summary"]["random" if n_random else "default"]
+        return (s["success_rate"], -(s["mean_ratio"] or float("inf")))
+
+    chosen = max(results, key=key)
+    ev = results[chosen]
+    if chosen == "best":  # ship the best model of the run, not the last one
+        import shutil
+
+        for name in (WEIGHTS, META):
+            shutil.copyfile(os.path.join(best_dir, name), os.path.join(out, ".tmp-" + name))
+            os.replace(os.path.join(out, ".tmp-" + name), os.path.join(out, name))
+    first = ev["episodes"][0]
+    plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
+                 title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
+    first.pop("trace", None)
+    for r in results.values():
+        r["episodes"][0].pop("trace", None)
+    env_steps = int(model.num_timesteps) * repeat
+    report = {
+        "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
+        "training_steps": env_steps, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
+        "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
+        "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
+        "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
+        "summary": ev["summary"], "episodes": ev["episodes"],
+        "candidates": {k: r["summary"] for k, r in results.items()},
+        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log},
+        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
+                            "log_features": use_log_features, "normalize": normalize, "policy": policy,
+                            "action_repeat": repeat, "action_levels": levels,
+                            "policy_kwargs": str(hp.get("policy_kwargs"))},
+    }
+    # the oracle on the same instances: what the table's ratios are to be read against
+    from baselines.oracle import OraclePolicy
+
+    try:
+        oracle = evaluate(lambda env: OraclePolicy(env), args.env, args.env_kwargs, 1, n_random, record_first=False)
+        report["oracle_summary"] = oracle["summary"]
+    except Exception as exc:  # the oracle must never cost a finished training its report
+        oracle = None
+        report["oracle_summary"] = f"not evaluated: {exc!r}"
+    write_json_atomic(os.path.join(out, "report.json"), report)
+    print(table(ev["summary"], "PPO"))
+    if oracle is not None:
+        print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
+    print(f"{env_steps} env steps in {total_wall:.0f} s ({report['model']} model); report and figures in {out}/")
+    return report
+
+
+def cli(argv=None) -> int:
+    """The command line (``train.py``, ``ftgym-train``, ``python -m baselines.training``)."""
+    try:
+        main(parse_args(argv))
+    except ValueError as exc:  # bad settings: the message, not a traceback
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(cli())
