@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import numbers
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -31,12 +33,16 @@ class MinimumTimeEnv(gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
 
     def __init__(self, dt: float, max_time: float, render_mode: str | None = None):
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt={dt!r} must be a positive number of seconds.")
+        max_time = positive("max_time", max_time, "seconds")
+        dt = positive("dt", dt, "seconds")
+        if dt > 0.5 * max_time:
+            raise ValueError(f"dt={dt!r} leaves fewer than 2 steps in max_time={max_time!r}: pass a step "
+                             "much shorter than the task (the defaults give 50-500 steps).")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: use one of {self.metadata['render_modes']}.")
         self.dt = float(dt)
         self.max_time = float(max_time)
+        self._done = False
         self.render_mode = render_mode
         self.time = 0.0
         self._optimal = None
@@ -45,9 +51,36 @@ class MinimumTimeEnv(gym.Env):
 
     @staticmethod
     def _check_goal_scale(goal_scale) -> float:
-        if not (isinstance(goal_scale, (int, float)) and math.isfinite(goal_scale) and goal_scale > 0):
-            raise ValueError(f"goal_scale={goal_scale!r} must be a positive number (1 = the task's tolerances).")
-        return float(goal_scale)
+        return positive("goal_scale", goal_scale, "(1 = the task's tolerances)")
+
+    # ------------------------------------------------------------------ episode
+    def step(self, action):
+        """One step of ``dt`` (see the subclass's ``_step``); warns, as Gymnasium's order
+        checks do, when called after the episode ended without a reset."""
+        if self._done:
+            gym.logger.warn(
+                "You are calling 'step()' even though this environment has already returned terminated = True. "
+                "You should always call 'reset()' once you receive 'terminated = True' -- any further steps "
+                "are undefined behavior."
+            )
+        out = self._step(action)
+        self._done = bool(out[2])
+        return out
+
+    def _step(self, action):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _start(self, seed, options, allowed: tuple[str, ...]):
+        """``reset``'s common part: seeding and the check of ``options``."""
+        super().reset(seed=seed)
+        self._done = False
+        if options is not None:
+            if not isinstance(options, dict):
+                raise ValueError(f"options={options!r} must be a dict.")
+            unknown = sorted(set(options) - set(allowed))
+            if unknown:
+                raise ValueError(f"reset(options=...): unknown key(s) {unknown}; this env takes {list(allowed)}.")
+        return options or {}
 
     # ------------------------------------------------------------------ actions
     @staticmethod
@@ -138,6 +171,13 @@ class MinimumTimeEnv(gym.Env):
         return d
 
 
+def positive(name: str, value, unit: str = "") -> float:
+    """A finite number > 0 (numpy scalars welcome, booleans not), else ``ValueError``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name}={value!r} must be a finite number > 0{(' ' + unit) if unit else ''}.")
+    return float(value)
+
+
 def box(low, high) -> spaces.Box:
     return spaces.Box(np.asarray(low, np.float32), np.asarray(high, np.float32), dtype=np.float32)
 
@@ -147,7 +187,18 @@ def sample_uniform(rng: np.random.Generator, ranges: dict[str, tuple[float, floa
     return {k: float(rng.uniform(lo, hi)) if hi > lo else float(lo) for k, (lo, hi) in ranges.items()}
 
 
+def corners(ranges: dict) -> list[dict]:
+    """Every combination of the ends of the ranges (at most 2^len(ranges) dicts): a family of
+    instances that is valid at its corners is valid inside for the box-shaped checks here."""
+    out = [{}]
+    for k, (lo, hi) in ranges.items():
+        out = [{**c, k: v} for c in out for v in ((lo, hi) if hi > lo else (lo,))]
+    return out
+
+
 def check_ranges(name: str, ranges: dict, allowed: tuple[str, ...]) -> dict:
+    if not isinstance(ranges, dict):
+        raise ValueError(f"{name}={ranges!r} must be a dict of (low, high) ranges, keys from {allowed}.")
     out = {}
     for k, v in ranges.items():
         if k not in allowed:

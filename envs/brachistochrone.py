@@ -8,7 +8,7 @@ import numpy as np
 
 from ftsolver.brachistochrone import solve_brachistochrone
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
 
@@ -58,6 +58,10 @@ def bead_step(x, y, v, heading, dt, g, mu, c1, c2, substeps=8):
             s += h * (v + h / 6.0 * (k1 + k2 + k3))
             v += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
     return x + s * ch, y + s * sh, v, s
+
+
+def _bad(name, value):
+    raise ValueError(f"{name}={value!r} must be a finite number >= 0.")
 
 
 class BrachistochroneEnv(MinimumTimeEnv):
@@ -120,11 +124,18 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self._base_b = tuple(map(float, b))
         self.g, self.mu, self.c1, self.c2 = float(g), float(mu), float(drag_linear), float(drag_quadratic)
         self.torque_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
-        self.pos_tol = self.goal_scale * float(pos_tol)
+        self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
+        self._base_params = (self.g, self.mu, self.c1, self.c2)
         self.randomize = bool(randomize or task_distribution)
         self.task_distribution = check_ranges("task_distribution",
                                               task_distribution or (RANDOM_RANGES if self.randomize else {}),
                                               ("bx", "by"))
+        for c in corners(self.task_distribution):  # every end point the distribution can draw is valid
+            try:
+                self._check_b((c.get("bx", self._base_b[0]), c.get("by", self._base_b[1])))
+            except ValueError as exc:
+                raise ValueError(f"task_distribution={task_distribution!r} draws invalid instances, e.g. {c}: "
+                                 f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)
         n_obs = 3 + (2 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
@@ -133,11 +144,17 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.state = np.array([0.0, 1.0, 0.0])
         self._xyv = (0.0, 1.0, 0.0)
 
-    def _set_instance(self, b):
+    def _check_b(self, b):
         b = np.asarray(b, float)
+        if b.shape != (2,) or not np.all(np.isfinite(b)):
+            raise ValueError(f"b={b.tolist()!r}: pass a finite (x, y) pair.")
         if not b[0] > self.a[0] or b[1] >= self.a[1] - self.mu * (b[0] - self.a[0]):
             raise ValueError(f"b={tuple(b)} is not reachable from A(0, 1) with mu={self.mu}: it must lie to the "
                              "right of A and below the friction-loss line.")
+        return b
+
+    def _set_instance(self, b):
+        b = self._check_b(b)
         self.b = b
         self._bx, self._by = float(b[0]), float(b[1])
         self.dist = float(np.linalg.norm(self.b - self.a))
@@ -145,12 +162,26 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self._optimal = None
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        options = self._start(seed, options, ("b", "params"))
         b = self._base_b
+        g, mu, c1, c2 = self._base_params
+        if "params" in options:  # the bead's physics for this episode
+            names = ("g", "mu", "drag_linear", "drag_quadratic")
+            extra = set(options["params"]) - set(names)
+            if extra:
+                raise ValueError(f"reset(options={{'params': ...}}): unknown parameter(s) {sorted(extra)}; "
+                                 f"choose from {list(names)}.")
+            p = {**dict(zip(names, (g, mu, c1, c2))), **options["params"]}
+            g = positive("g", p["g"], "m/s^2")
+            mu, c1, c2 = (float(p[k]) if isinstance(p[k], (int, float)) and math.isfinite(p[k]) and p[k] >= 0
+                          else _bad(k, p[k]) for k in names[1:])
+        if (g, mu, c1, c2) != (self.g, self.mu, self.c1, self.c2):
+            self.g, self.mu, self.c1, self.c2 = g, mu, c1, c2
+            self._set_instance(self.b)
         if self.randomize:
             p = sample_uniform(self.np_random, self.task_distribution)
             b = (p.get("bx", b[0]), p.get("by", b[1]))
-        if options and "b" in options:
+        if "b" in options:
             b = tuple(options["b"])
         if not np.allclose(b, self.b):
             self._set_instance(b)
@@ -159,7 +190,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.time = 0.0
         return self._obs(), self._info(False, False)
 
-    def step(self, action):
+    def _step(self, action):
         a = self._unit_action(action, 1)
         h = a[0] * math.pi / 2
         x0, y0, v0 = self._xyv

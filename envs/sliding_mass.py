@@ -9,7 +9,7 @@ from scipy.linalg import expm
 
 from ftsolver import SlidingMass, solve
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
 
@@ -189,7 +189,14 @@ class SlidingMassEnv(MinimumTimeEnv):
         self.task_distribution = check_ranges(
             "task_distribution", task_distribution or (RANDOM_RANGES if self.randomize else {}),
             ("distance", "mu", "damping", "stiffness", "mass"))
-        self._pos_tol_arg, self._vel_tol_arg = pos_tol, vel_tol
+        for c in corners(self.task_distribution):  # every instance the distribution can draw is valid
+            try:
+                SlidingMass(**{**self._base, **c})
+            except ValueError as exc:
+                raise ValueError(f"task_distribution={task_distribution!r} draws invalid instances, e.g. {c}: "
+                                 f"{exc}") from None
+        self._pos_tol_arg = None if pos_tol is None else positive("pos_tol", pos_tol, "m")
+        self._vel_tol_arg = None if vel_tol is None else positive("vel_tol", vel_tol, "m/s")
         self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
         self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
         self.observe_params = self.randomize or bool(observe_params)
@@ -215,13 +222,17 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._optimal = None
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        options = self._start(seed, options, ("params",))
         params = dict(self._base)
         custom = False
         if self.randomize:
             params.update(sample_uniform(self.np_random, self.task_distribution))
             custom = True
-        if options and "params" in options:
+        if "params" in options:
+            extra = set(options["params"]) - set(params)
+            if extra:
+                raise ValueError(f"reset(options={{'params': ...}}): unknown parameter(s) {sorted(extra)}; "
+                                 f"choose from {sorted(params)}.")
             params.update(options["params"])
             custom = True
         if custom or self._custom:
@@ -242,7 +253,7 @@ class SlidingMassEnv(MinimumTimeEnv):
         return np.array(step_mass(float(state[0]), float(state[1]), float(force), dt,
                                   self._m, self._fr, self._prop, self._k))
 
-    def step(self, action):
+    def _step(self, action):
         a = self._unit_action(action, 1)
         lo, hi = self.system.force_limits
         f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)

@@ -10,7 +10,7 @@ from numba import njit
 from ftsolver import TwoLinkArm, solve
 from ftsolver.systems import two_link_terms, two_link_tip
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, ghost_color, sample_uniform
+from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
@@ -188,13 +188,22 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.arm = TwoLinkArm(m1, m2, l1, l2, torque_limits, g)
         self.torque_limits = self.arm.limits
         self.elbow = elbow
-        self.line_tol = float(line_tol)
-        self.pos_tol, self.vel_tol = self.goal_scale * float(pos_tol), self.goal_scale * float(vel_tol)
+        self.line_tol = positive("line_tol", line_tol, "m")
+        self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
+        self.vel_tol = self.goal_scale * positive("vel_tol", vel_tol, "rad/s")
+        self._base_arm = self.arm
         self._base = (tuple(map(float, start)), tuple(map(float, end)))
         self.randomize = bool(randomize or task_distribution)
         self.task_distribution = check_ranges("task_distribution",
                                               task_distribution or (RANDOM_RANGES if self.randomize else {}),
                                               ("y", "x_start", "x_end"))
+        for c in corners(self.task_distribution):  # the end points it can draw are in the workspace
+            y = c.get("y", start[1])
+            try:
+                self.arm.inverse_kinematics([[c.get("x_start", start[0]), y], [c.get("x_end", end[0]), y]], elbow)
+            except ValueError as exc:
+                raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
+                                 f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)
         n_obs = 6 + (2 if control == "path" else 0) + (4 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
@@ -231,15 +240,28 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return self._tab_cache
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        options = self._start(seed, options, ("line", "params"))
         start, end = self._base
         custom = False
+        arm = self._base_arm
+        if "params" in options:  # the arm's parameters for this episode (validated by TwoLinkArm)
+            kw = {"m1": arm.m1, "m2": arm.m2, "l1": arm.l1, "l2": arm.l2, "torque_limits": arm.torque_limits,
+                  "g": arm.g}
+            extra = set(options["params"]) - set(kw)
+            if extra:
+                raise ValueError(f"reset(options={{'params': ...}}): unknown parameter(s) {sorted(extra)}; "
+                                 f"choose from {sorted(kw)}.")
+            arm = TwoLinkArm(**{**kw, **options["params"]})
+        if arm is not self.arm:
+            self.arm = arm
+            self.torque_limits = arm.limits
+            custom = True
         if self.randomize:
             p = sample_uniform(self.np_random, self.task_distribution)
             y = p.get("y", start[1])
             start, end = (p.get("x_start", start[0]), y), (p.get("x_end", end[0]), y)
             custom = True
-        if options and "line" in options:
+        if "line" in options:
             start, end = options["line"]
             custom = True
         if custom or not (np.allclose(start, self.start) and np.allclose(end, self.end)):
@@ -259,7 +281,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return arm_step(np.asarray(state, float), float(torques[0]), float(torques[1]), dt, self.substeps,
                         *self.arm.params)
 
-    def step(self, action):
+    def _step(self, action):
         if self.control == "torque":
             a = self._unit_action(action, 2)
             tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)

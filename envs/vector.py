@@ -94,7 +94,11 @@ class _BatchedEnv(VectorEnv):
             self._gather(i)
 
     def _check_actions(self, actions):
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        a = np.asarray(actions, dtype=np.float64)
+        want = (self.num_envs,) + tuple(self.single_action_space.shape)
+        if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
+            raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
+        a = a.reshape(self.num_envs, -1)
         if not np.all(np.isfinite(a)):
             raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
         return np.clip(a, -1.0, 1.0)

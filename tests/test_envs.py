@@ -289,10 +289,12 @@ def test_pymunk_mass_agrees_with_the_analytic_physics(kw):
     b = gym.make("ftgym/SlidingMass-v0", physics="pymunk", **kw).unwrapped
     a.reset(seed=0)
     b.reset(seed=0)
-    for f in [10.0] * 50 + [-10.0] * 50 + [3.0] * 20:
-        act = a.force_to_action([f], a.torque_limits)
-        a.step(act)
-        b.step(act)
+    with warnings.catch_warnings():  # the physics runs on past the goal on purpose
+        warnings.filterwarnings("ignore", message=".*already returned terminated")
+        for f in [10.0] * 50 + [-10.0] * 50 + [3.0] * 20:
+            act = a.force_to_action([f], a.torque_limits)
+            a.step(act)
+            b.step(act)
     scale = 10.0
     assert abs(a.state[0] - b.state[0]) < 1e-3 * scale
     assert abs(a.state[1] - b.state[1]) < 1e-3 * math.sqrt(scale * 10.0)
@@ -439,3 +441,77 @@ def test_path_mode_reports_the_commanded_torques():
             assert np.max(np.abs(tau)) == pytest.approx(100.0, abs=1e-6)
         else:
             assert np.max(np.abs(tau)) < 100.0 - 1e-3
+
+
+# ------------------------------------------------------------------ settings that make no sense
+@pytest.mark.parametrize("env_id,kw,match", [
+    ("ftgym/SlidingMass-v0", {"max_time": -1}, "max_time=-1 must be a finite number > 0"),
+    ("ftgym/SlidingMass-v0", {"max_time": 0}, "max_time=0 must be"),
+    ("ftgym/SlidingMass-v0", {"max_time": float("nan")}, "max_time=nan must be"),
+    ("ftgym/SlidingMass-v0", {"dt": True}, "dt=True must be"),
+    ("ftgym/SlidingMass-v0", {"dt": 1e6}, "fewer than 2 steps"),
+    ("ftgym/SlidingMass-v0", {"pos_tol": -1.0}, "pos_tol=-1.0 must be"),
+    ("ftgym/SlidingMass-v0", {"vel_tol": float("nan")}, "vel_tol=nan must be"),
+    ("ftgym/SlidingMass-v0", {"pos_tol": 0}, "pos_tol=0 must be"),
+    ("ftgym/TwoLinkLine-v0", {"line_tol": -1}, "line_tol=-1 must be"),
+    ("ftgym/TwoLinkLine-v0", {"vel_tol": 0}, "vel_tol=0 must be"),
+    ("ftgym/Brachistochrone-v0", {"pos_tol": float("nan")}, "pos_tol=nan must be"),
+    ("ftgym/SlidingMass-v0", {"task_distribution": {"mass": (-1, 1)}}, "draws invalid instances"),
+    ("ftgym/TwoLinkLine-v0", {"task_distribution": {"y": (0.0, 3.0)}}, "draws invalid lines"),
+    ("ftgym/Brachistochrone-v0", {"task_distribution": {"by": (-1.0, 2.0)}}, "draws invalid instances"),
+])
+def test_bad_settings_raise_when_the_env_is_made(env_id, kw, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make(env_id, **kw)
+
+
+def test_numpy_scalars_are_accepted():
+    env = gym.make("ftgym/SlidingMass-v0", dt=np.float32(0.02), pos_tol=np.float64(1e-3))
+    assert env.unwrapped.dt == pytest.approx(0.02)
+
+
+@pytest.mark.parametrize("env_id,options,match", [
+    ("ftgym/SlidingMass-v0", {"parms": {}}, "unknown key"),
+    ("ftgym/SlidingMass-v0", {"params": {"mas": 2.0}}, "unknown parameter"),
+    ("ftgym/SlidingMass-v0", {"params": {"mass": float("nan")}}, "mass=nan"),
+    ("ftgym/TwoLinkLine-v0", {"params": {"m1": float("nan")}}, "m1=nan"),
+    ("ftgym/TwoLinkLine-v0", {"linee": 1}, "unknown key"),
+    ("ftgym/Brachistochrone-v0", {"params": {"mu": -1.0}}, "mu=-1.0"),
+    ("ftgym/Brachistochrone-v0", {"params": {"g": float("nan")}}, "g=nan"),
+])
+def test_bad_reset_options_raise(env_id, options, match):
+    env = gym.make(env_id)
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options=options)
+
+
+def test_reset_params_apply_to_the_episode_and_then_revert():
+    env = gym.make("ftgym/TwoLinkLine-v0")
+    env.reset(seed=0, options={"params": {"m2": 2.0}})
+    t_heavy = env.unwrapped.optimal().t_f
+    env.reset(seed=0)
+    assert env.unwrapped.arm.m2 == 1.0 and env.unwrapped.optimal().t_f < t_heavy
+    bead = gym.make("ftgym/Brachistochrone-v0")
+    bead.reset(seed=0, options={"params": {"mu": 0.1}})
+    t_mu = bead.unwrapped.optimal().t_f
+    bead.reset(seed=0)
+    assert bead.unwrapped.optimal().t_f < t_mu
+
+
+def test_stepping_after_termination_warns():
+    env = gym.make("ftgym/SlidingMass-v0", pos_tol=20.0, vel_tol=100.0).unwrapped  # reached at once
+    env.reset(seed=0)
+    _, _, terminated, _, _ = env.step(np.zeros(1))
+    assert terminated
+    with pytest.warns(UserWarning, match="already returned terminated"):
+        env.step(np.zeros(1))
+
+
+@pytest.mark.parametrize("env_id", ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"])
+def test_vector_envs_require_actions_of_shape_num_envs_by_action(env_id):
+    venv = gym.make_vec(env_id, num_envs=8, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    k = venv.single_action_space.shape[0]
+    venv.step(np.zeros((8, k)))
+    with pytest.raises(ValueError, match=r"expected \(8, %d\)" % k):
+        venv.step(np.zeros((k, 8)) if k > 1 else np.zeros((4, 2)))
