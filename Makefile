@@ -27,7 +27,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2
 
 demo: $(STAMP)
-	$(BIN)/python -m ftsolver demo --out results/demo
+	$(BIN)/python demo.py --out results/demo
 	rm -rf runs/demo
 	$(BIN)/python train.py --env ftgym/SlidingMass-v0 --timesteps 500000 --eval-freq 20000 \
 	    --hp "curriculum=[10,3,1]" --out runs/demo --no-tensorboard

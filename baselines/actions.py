@@ -6,7 +6,7 @@
 * ``action_repeat=K``: the policy decides every ``K`` env steps and the action is held.
 
 Training applies them as VecEnv layers (``VecDiscreteActions``, and the repeat inside
-``envs.vector.SB3VecEnv`` or :class:`ActionRepeat` for single envs); a trained policy
+``baselines.vec_env.SB3VecEnv`` or :class:`ActionRepeat` for single envs); a trained policy
 applies the same two maps to its own output (``baselines.policies.TrainedPolicy``), so it
 is played on the unmodified env.
 """

@@ -10,18 +10,6 @@ import numpy as np
 import envs  # noqa: F401  (registers the ids)
 
 
-def _final_errors(u) -> dict:
-    name = type(u).__name__
-    if name == "SlidingMassEnv":
-        return {"position_error": float(u.state[0] - u.distance), "velocity_error": float(u.state[1])}
-    if name == "TwoLinkLineEnv":
-        tip = u.arm.forward_kinematics(u.state[:2])
-        return {"position_error": float(np.linalg.norm(tip - u.end)),
-                "velocity_error": float(np.max(np.abs(u.state[2:])))}
-    return {"position_error": float(math.hypot(u._xyv[0] - u.b[0], u._xyv[1] - u.b[1])),
-            "velocity_error": float(abs(u._xyv[2]))}
-
-
 def run_episode(env, policy, seed=None, record=False) -> dict:
     """One episode; returns time, t_opt, ratio, is_success, final errors (and traces)."""
     obs, _ = env.reset(seed=seed)
@@ -39,14 +27,14 @@ def run_episode(env, policy, seed=None, record=False) -> dict:
             if "torques" in info:  # the joint torques the step applied (path control: computed by the env)
                 trace["control"].append(np.asarray(info["torques"], float).reshape(-1))
             else:
-                trace["control"].append(u.action_to_force(np.clip(a, -1, 1), u.torque_limits))
+                trace["control"].append(u.action_to_force(np.clip(a, -1, 1), u.actuator_limits))
             trace["t"].append(info["time"])
             trace["state"].append(np.array(u.state, float).copy())
         if te or tr:
             break
     out = {"time": float(info["time"]), "t_opt": t_opt,
            "ratio": float(info["time"]) / t_opt if info["is_success"] else None,
-           "is_success": bool(info["is_success"]), **_final_errors(u)}
+           "is_success": bool(info["is_success"]), **u.final_errors()}
     if record:
         out["trace"] = trace
     return out

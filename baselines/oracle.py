@@ -96,15 +96,18 @@ class OraclePolicy:
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         u = self.env.unwrapped
-        name = type(u).__name__
-        if name == "SlidingMassEnv":
+        from envs.brachistochrone import BrachistochroneEnv
+        from envs.sliding_mass import SlidingMassEnv
+        from envs.two_link import TwoLinkLineEnv
+
+        if isinstance(u, SlidingMassEnv):
             a = self._mass(u)
-        elif name == "TwoLinkLineEnv":
+        elif isinstance(u, TwoLinkLineEnv):
             a = self._arm(u)
-        elif name == "BrachistochroneEnv":
+        elif isinstance(u, BrachistochroneEnv):
             a = self._bead(u)
         else:
-            raise TypeError(f"OraclePolicy does not know {name}")
+            raise TypeError(f"OraclePolicy does not know {type(u).__name__}")
         a = np.atleast_1d(np.asarray(a, np.float32))
         return (a[None, :] if np.ndim(observation) > 1 else a), state
 
@@ -119,7 +122,7 @@ class OraclePolicy:
         sgn = 1.0 if u.distance > 0 else -1.0
         curve = self._curve(u, lambda r: _PhaseCurve(sgn * r.q[:, 0], sgn * r.qd[:, 0]))
         goal = abs(u.distance)
-        lim = u.torque_limits
+        lim = u.actuator_limits
 
         def sim(y, a):
             f = u.action_to_force([a], lim)[0]
@@ -137,17 +140,15 @@ class OraclePolicy:
 
     # ---- the arm: p = s on the line
     def _arm(self, u):
-        from envs.two_link import _sdd_interval, path_step
 
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
         def sim(y, a):
-            s1, sd1, _ = path_step(float(y[0]), float(y[1]), 0.5 * (a + 1.0), u.dt, u.substeps, u._tab, u._lo, u._hi)
-            return np.array([s1, sd1])
+            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt))
 
         if u.control == "path":
-            y = np.array([u.s, u.sd])
-            lo_s, hi_s = _sdd_interval(u._tab, min(max(y[0], 0.0), 1.0), y[1], u._lo, u._hi)
+            y = np.array(u.path_state)
+            lo_s, hi_s = u.sdd_interval(y[0], y[1])
             if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
                 a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
                                     [0.0, 0.0])[0])
@@ -160,7 +161,7 @@ class OraclePolicy:
         # the solver's own model, so the feedforward alone stays on the optimum to
         # O(dt^2); the terminal feedback removes what is left.
         ref = u.optimal()
-        lim = u.torque_limits
+        lim = u.actuator_limits
         # terminal horizon: the steps left to the first step boundary at or after t_f
         # (at least 2: 4 torques for the 4 joint states), once 3 or fewer remain
         k_goal = math.ceil(ref.t_f / u.dt - 1e-9)
@@ -206,7 +207,7 @@ class SwitchingCurvePolicy:
         u = self.env.unwrapped
         s = u.system
         sgn = 1.0 if s.distance > 0 else -1.0
-        lim = u.torque_limits
+        lim = u.actuator_limits
         brake = abs(lim[0, 0 if sgn > 0 else 1])
         b = (brake + s.mu * s.mass * s.g) / s.mass
         goal = abs(s.distance)

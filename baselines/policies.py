@@ -24,7 +24,7 @@ class TrainedPolicy:
     """
 
     def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None,
-                 log_features_env: str | None = None, action_levels: int | None = None, action_repeat: int = 1):
+                 log_features: dict | None = None, action_levels: int | None = None, action_repeat: int = 1):
         from .actions import level_values
 
         self.model = model
@@ -33,7 +33,7 @@ class TrainedPolicy:
         self.action_repeat = int(action_repeat or 1)
         self._held = None
         self._age = 0
-        self.log_features_env = log_features_env
+        self.log_features = log_features or None  # {"goal_dims", "tol"} of the task trained on
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, np.float64)
         self.obs_var = None if obs_var is None else np.asarray(obs_var, np.float64)
         self.clip_obs = clip_obs
@@ -41,10 +41,10 @@ class TrainedPolicy:
         self.env_kwargs = env_kwargs or {}
 
     def normalize(self, obs):
-        if self.log_features_env is not None:
-            from .shaping import GOAL_DIMS, GOAL_TOL, log_features
+        if self.log_features is not None:
+            from .shaping import log_features
 
-            obs = log_features(obs, GOAL_DIMS[self.log_features_env], GOAL_TOL[self.log_features_env])
+            obs = log_features(obs, self.log_features["goal_dims"], self.log_features["tol"])
         obs = np.asarray(obs, np.float64)
         if self.obs_mean is None:
             return obs.astype(np.float32)
@@ -87,8 +87,7 @@ class TrainedPolicy:
         if os.path.exists(kw_path):
             with open(kw_path) as fh:
                 kwargs = json.load(fh)
-        log_env = spec["env"] if spec.get("log_features") else None
-        return cls(policy, mean, var, clip, eps, kwargs, log_env, spec.get("action_levels"),
+        return cls(policy, mean, var, clip, eps, kwargs, spec.get("log_features") or None, spec.get("action_levels"),
                    spec.get("action_repeat", 1))
 
 

@@ -3,8 +3,8 @@
 ``r' = r + gamma * Phi(s') - Phi(s)`` with ``Phi(s) = -scale * |goal-relative part of
 the observation|_1`` (``kind="l1"``) or ``-scale * log(1 + sum_k |o_k| / tol_k)``
 (``kind="log"``: steep near the goal, where the tolerance must be met; ``tol_k`` the
-default goal tolerances in observation units); ``shaping_kind="position"`` in train.py is
-the l1 potential on the position errors alone (``POSITION_DIMS``): with the rates in the
+goal tolerances in observation units, the env's ``goal_tolerances``); ``shaping_kind="position"``
+in train.py is the l1 potential on the position errors alone (the env's ``position_dims``): with the rates in the
 potential, every acceleration is paid for at once and only refunded when braking, which
 teaches creeping. the first ``k`` observation entries of every ftgym env are the
 distance to the goal in normalized units (mass: position and velocity errors; 2R: tip
@@ -21,16 +21,13 @@ try:
 except ImportError:  # pragma: no cover
     VecEnvWrapper = object
 
-GOAL_DIMS = {"ftgym/SlidingMass-v0": 2, "ftgym/TwoLinkLine-v0": 6, "ftgym/Brachistochrone-v0": 2}
-
-POSITION_DIMS = {  # the leading entries that are position errors (no rates): shaping_kind="position"
-    "ftgym/SlidingMass-v0": 1, "ftgym/TwoLinkLine-v0": 4, "ftgym/Brachistochrone-v0": 2}
-
-GOAL_TOL = {  # the default goal tolerances in observation units (for the "log" potential)
-    "ftgym/SlidingMass-v0": [5e-5, 1e-3],
-    "ftgym/TwoLinkLine-v0": [5e-4, 5e-4, 3e-4, 3e-4, 2.5e-3, 2.5e-3],
-    "ftgym/Brachistochrone-v0": [3.5e-3, 3.5e-3],
-}
+def goal_spec(env) -> dict:
+    """What shaping and log features need of an env, read from its public interface:
+    ``{"goal_dims", "position_dims", "tol"}`` (the goal tolerances in observation units of
+    the env's instance as made)."""
+    u = getattr(env, "unwrapped", env)
+    return {"goal_dims": int(u.goal_dims), "position_dims": int(u.position_dims),
+            "tol": [float(t) for t in u.goal_tolerances]}
 
 
 class VecPotentialShaping(VecEnvWrapper):

@@ -169,8 +169,8 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
 
     import envs  # noqa: F401
     from baselines.actions import ActionRepeat, VecDiscreteActions
-    from baselines.shaping import GOAL_DIMS, GOAL_TOL, POSITION_DIMS, VecLogFeatures, VecPotentialShaping
-    from envs.vector import SB3VecEnv
+    from baselines.shaping import VecLogFeatures, VecPotentialShaping, goal_spec
+    from baselines.vec_env import SB3VecEnv
 
     try:
         native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
@@ -186,17 +186,26 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     venv.seed(seed)
     if action_levels:
         venv = VecDiscreteActions(venv, action_levels)
+    goal = goal_spec(gym.make(env_id, **env_kwargs)) if (shaping or log_feats) else None
     if shaping:
         if shaping_kind == "position":
-            venv = VecPotentialShaping(venv, POSITION_DIMS[env_id], shaping, gamma=1.0, kind="l1")
+            venv = VecPotentialShaping(venv, goal["position_dims"], shaping, gamma=1.0, kind="l1")
         else:
-            venv = VecPotentialShaping(venv, GOAL_DIMS[env_id], shaping, gamma=1.0, kind=shaping_kind,
-                                       tol=GOAL_TOL[env_id])
+            venv = VecPotentialShaping(venv, goal["goal_dims"], shaping, gamma=1.0, kind=shaping_kind,
+                                       tol=goal["tol"])
     if log_feats:
-        venv = VecLogFeatures(venv, GOAL_DIMS[env_id], GOAL_TOL[env_id])
+        venv = VecLogFeatures(venv, goal["goal_dims"], goal["tol"])
     if normalize is not None:
         venv = VecNormalize(venv, gamma=gamma, training=training, **normalize)
     return venv
+
+
+def gym_make(env_id: str, env_kwargs: dict):
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    return gym.make(env_id, **env_kwargs)
 
 
 def _checkpoints(folder):
@@ -318,7 +327,11 @@ def main(args: Args) -> dict:
     write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
     write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
     # what predict() must do to raw observations, stored with every saved agent
-    spec = {"env": args.env, "log_features": use_log_features, "action_levels": levels,
+    from baselines.shaping import goal_spec
+
+    # log features: the goal dims and tolerances of the task itself (goal scale 1)
+    log_spec = goal_spec(gym_make(args.env, args.env_kwargs)) if use_log_features else False
+    spec = {"env": args.env, "log_features": log_spec, "action_levels": levels,
             "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
 
     def build(scale, n, seed, training=True):

@@ -8,7 +8,7 @@ Importing this package registers:
 
 ``gym.make("envs:ftgym/SlidingMass-v0")`` imports and registers in one go;
 ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` gives the
-native batched version (:mod:`envs.vector`), ``envs.vector.SB3VecEnv`` adapts it to SB3.  Every env
+native batched version (:mod:`envs.vector`), ``baselines.vec_env.SB3VecEnv`` adapts it to SB3.  Every env
 knows its optimum: ``env.unwrapped.optimal()`` (ftsolver).
 """
 

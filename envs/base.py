@@ -28,6 +28,16 @@ class MinimumTimeEnv(gym.Env):
       a failure adds ``-(max_time - time)``, the penalty of waiting until the time
       limit, so that failing early never pays;
     * ``info``: ``time`` [s] since reset, ``is_success``, and the physical state.
+
+    What other code may read (public, documented, the same on every env):
+
+    * ``actuator_limits``: the bounds the action maps onto, shape (n, 2) (forces, torques
+      or the bead's heading; ``torque_limits`` is its deprecated name);
+    * ``goal_dims`` / ``position_dims``: the leading observation entries that are
+      goal-relative errors / position errors (the rest: rates, then parameters);
+    * ``goal_tolerances``: the goal tolerances in those observation units, shape
+      (goal_dims,), for the current instance;
+    * ``final_errors()``: ``{"position_error", "velocity_error"}`` in physical units.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
@@ -52,6 +62,24 @@ class MinimumTimeEnv(gym.Env):
     @staticmethod
     def _check_goal_scale(goal_scale) -> float:
         return positive("goal_scale", goal_scale, "(1 = the task's tolerances)")
+
+    goal_dims: int
+    position_dims: int
+
+    @property
+    def goal_tolerances(self) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def final_errors(self) -> dict:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    @property
+    def torque_limits(self) -> np.ndarray:
+        """Deprecated name of :attr:`actuator_limits` (it also held forces and headings)."""
+        import warnings
+
+        warnings.warn("torque_limits is deprecated: use actuator_limits", DeprecationWarning, stacklevel=2)
+        return self.actuator_limits
 
     # ------------------------------------------------------------------ episode
     def step(self, action):

@@ -123,7 +123,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.a = np.array([0.0, 1.0])
         self._base_b = tuple(map(float, b))
         self.g, self.mu, self.c1, self.c2 = float(g), float(mu), float(drag_linear), float(drag_quadratic)
-        self.torque_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
+        self.actuator_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
         self._base_params = (self.g, self.mu, self.c1, self.c2)
         self.randomize = bool(randomize or task_distribution)
@@ -225,6 +225,17 @@ class BrachistochroneEnv(MinimumTimeEnv):
             else:
                 hi = mid
         return hi
+
+    goal_dims = 2  # position error / |AB| (2)
+    position_dims = 2
+
+    @property
+    def goal_tolerances(self) -> np.ndarray:
+        return np.array([self.pos_tol / self.dist] * 2)
+
+    def final_errors(self) -> dict:
+        x, y, v = self._xyv
+        return {"position_error": float(math.hypot(x - self.b[0], y - self.b[1])), "velocity_error": float(abs(v))}
 
     def _obs(self):
         x, y, v = self._xyv

@@ -211,7 +211,7 @@ class SlidingMassEnv(MinimumTimeEnv):
     # ------------------------------------------------------------------ instance
     def _set_instance(self, system: SlidingMass):
         self.system = system
-        self.torque_limits = system.limits  # (1, 2); the name is shared by all envs
+        self.actuator_limits = system.limits  # (1, 2): the force bounds
         self.distance = system.distance
         self._m, self._c, self._k, self._fr = _linear_model(system)
         self._prop = _Propagator(self._m, self._c, self._k)
@@ -280,6 +280,16 @@ class SlidingMassEnv(MinimumTimeEnv):
     def _info(self, success, force=0.0):
         return {"time": self.time, "is_success": bool(success), "x": self._xv[0], "xd": self._xv[1],
                 "force": float(force)}
+
+    goal_dims = 2  # (x - distance) / L, xd / V
+    position_dims = 1
+
+    @property
+    def goal_tolerances(self) -> np.ndarray:
+        return np.array([self.pos_tol / self.L, self.vel_tol / self.V])
+
+    def final_errors(self) -> dict:
+        return {"position_error": float(self._xv[0] - self.distance), "velocity_error": float(self._xv[1])}
 
     def _solve_optimal(self):
         return solve(self.system, segments=400)

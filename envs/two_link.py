@@ -186,7 +186,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.control = control
         self.substeps = int(substeps)
         self.arm = TwoLinkArm(m1, m2, l1, l2, torque_limits, g)
-        self.torque_limits = self.arm.limits
+        self.actuator_limits = self.arm.limits
         self.elbow = elbow
         self.line_tol = positive("line_tol", line_tol, "m")
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
@@ -219,8 +219,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._qg = (float(self.q_goal[0]), float(self.q_goal[1]))
         self._tip = (self._ab[0], self._ab[1])
         self.length = float(np.linalg.norm(self.end - self.start))
-        self._lo = np.ascontiguousarray(self.torque_limits[:, 0])
-        self._hi = np.ascontiguousarray(self.torque_limits[:, 1])
+        self._lo = np.ascontiguousarray(self.actuator_limits[:, 0])
+        self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
         self._tab_cache = None
         self._optimal = None
 
@@ -254,7 +254,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             arm = TwoLinkArm(**{**kw, **options["params"]})
         if arm is not self.arm:
             self.arm = arm
-            self.torque_limits = arm.limits
+            self.actuator_limits = arm.limits
             custom = True
         if self.randomize:
             p = sample_uniform(self.np_random, self.task_distribution)
@@ -336,6 +336,36 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def _info(self, success, failed, tau=(0.0, 0.0)):
         return {"time": self.time, "is_success": bool(success), "failed": bool(failed),
                 "q": self.state[:2].copy(), "qd": self.state[2:].copy(), "torques": tau}
+
+    goal_dims = 6  # tip error / length (2), joint errors / pi (2), joint rates / 20 (2)
+    position_dims = 4
+
+    @property
+    def goal_tolerances(self) -> np.ndarray:
+        """The tip tolerance in tip units; the joint errors it allows (about pos_tol rad for
+        links of about 1 m) and the rate tolerance in their units."""
+        return np.array([self.pos_tol / self.length] * 2 + [self.pos_tol / math.pi] * 2 + [self.vel_tol / 20.0] * 2)
+
+    def final_errors(self) -> dict:
+        tip = self.arm.forward_kinematics(self.state[:2])
+        return {"position_error": float(np.linalg.norm(tip - self.end)),
+                "velocity_error": float(np.max(np.abs(self.state[2:])))}
+
+    # ---- the path's own state and model (path control, the oracle)
+    @property
+    def path_state(self) -> tuple[float, float]:
+        """``(s, sd)``: the path parameter in [0, 1] and its rate (path control)."""
+        return float(self.s), float(self.sd)
+
+    def sdd_interval(self, s: float, sd: float) -> tuple[float, float]:
+        """The admissible path accelerations at ``(s, sd)`` (the action range of path control)."""
+        return _sdd_interval(self._tab, min(max(s, 0.0), 1.0), sd, self._lo, self._hi)
+
+    def simulate_path(self, s: float, sd: float, action: float, dt: float) -> tuple[float, float]:
+        """Path control's integrator from ``(s, sd)`` with ``action`` in [-1, 1] over ``dt``."""
+        s1, sd1, _ = path_step(float(s), float(sd), 0.5 * (float(action) + 1.0), dt, self.substeps, self._tab,
+                               self._lo, self._hi)
+        return s1, sd1
 
     def _solve_optimal(self):
         return solve(self.arm, self.arm.line(self.start, self.end, self.elbow, 400))

@@ -139,48 +139,17 @@ def demo(out: str) -> int:
         plot_brachistochrone(b, path=f"{out}/brachistochrone_B{int(xb)}.png", reference=ref,
                              title=f"Example 384: A(0,1) -> B({xb:g},0), g=10")
         rows.append((f"Example 384 brachistochrone B({xb:g},0)", b))
-    env_rows = _env_demo()
     print(f"{'problem':52s} {'t_f [s]':>12s} {'switches':>8s}  ok")
     for name, r in rows:
         nsw = len(getattr(r, "switches", ())) if hasattr(r, "switches") else "-"
         print(f"{name:52s} {r.t_f:12.6f} {nsw!s:>8s}  {r.success}")
         if not r.success:
             print(f"    {r.message}")
-    if env_rows:
-        print(f"\n{'environment (oracle policy)':44s} {'time [s]':>12s} {'t_opt [s]':>10s} {'ratio':>7s}")
-        for name, t, t_opt in env_rows:
-            print(f"{name:44s} {t:12.4f} {t_opt:10.4f} {t / t_opt:7.4f}")
     write_json_atomic(f"{out}/demo.json", {
         "solver": {name: {"t_f": r.t_f, "success": r.success, "message": r.message} for name, r in rows},
-        "oracle_envs": {name: {"time": t, "t_opt": t_opt, "ratio": t / t_opt} for name, t, t_opt in env_rows},
     })
     print(f"figures and demo.json in {out}/ ({time.perf_counter() - t0:.1f} s)")
     return 0 if all(r.success for name, r in rows if name not in expected_infeasible) else 1
-
-
-def _env_demo():
-    """Each env's default instance played by the oracle policy: time over the optimum."""
-    try:
-        import gymnasium as gym
-
-        import envs  # noqa: F401
-        from baselines import OraclePolicy
-    except ImportError:  # pragma: no cover - the envs are optional for the solver
-        return []
-    rows = []
-    for env_id, kw in (("ftgym/SlidingMass-v0", {}), ("ftgym/SlidingMass-v0", {"mu": 0.3}),
-                       ("ftgym/TwoLinkLine-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
-                       ("ftgym/Brachistochrone-v0", {})):
-        env = gym.make(env_id, **kw)
-        pol = OraclePolicy(env)
-        obs, _ = env.reset(seed=0)
-        while True:
-            obs, _, te, tr, info = env.step(pol.predict(obs)[0])
-            if te or tr:
-                break
-        label = env_id + (" " + ",".join(f"{k}={v}" for k, v in kw.items()) if kw else "")
-        rows.append((label, info["time"] if info["is_success"] else float("inf"), env.unwrapped.optimal().t_f))
-    return rows
 
 
 def main(argv=None) -> int:

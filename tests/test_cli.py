@@ -35,3 +35,16 @@ def test_bad_input_exits_2_with_the_message():
     p = run("mass", "--mass", "-1")
     assert p.returncode == 2
     assert "mass=-1.0 must be positive" in p.stderr
+
+
+def test_top_level_demo_writes_both_tables(tmp_path):
+    import os
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    p = subprocess.run([sys.executable, "demo.py", "--out", str(tmp_path)], cwd=root, capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    out = json.loads((tmp_path / "demo.json").read_text())
+    assert out["solver"]["Example 385 2R, Y=1.5, elbow up"]["success"]
+    assert not out["solver"]["Exercise 14 articulated RRR, the exercise's limits"]["success"]
+    assert all(r["ratio"] < 1.05 for r in out["oracle_envs"].values())

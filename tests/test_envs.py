@@ -115,7 +115,7 @@ def test_mass_physics_matches_solve_ivp_with_stick_slip():
     forces = [10.0] * 40 + [-10.0] * 30 + [2.0] * 20 + [-8.0] * 10
     y = np.zeros(2)
     for f in forces:
-        env.step(env.force_to_action([f], env.torque_limits))
+        env.step(env.force_to_action([f], env.actuator_limits))
         # reference: integrate with a stop event; at rest, stick while |f - kx| <= mu m g
         t0, t_end = 0.0, env.dt
         for _ in range(5):
@@ -164,7 +164,7 @@ def test_arm_physics_matches_solve_ivp():
     y = env.state.copy()
     for _ in range(60):
         a = rng.uniform(-1, 1, 2)
-        tau = env.action_to_force(a, env.torque_limits)
+        tau = env.action_to_force(a, env.actuator_limits)
         env.step(a)
         y = solve_ivp(arm_lagrangian_rhs(1, 1, 1, 1, 9.81, tau), (0, env.dt), y, rtol=1e-12, atol=1e-12).y[:, -1]
         np.testing.assert_allclose(env.state, y, rtol=1e-6, atol=1e-7)
@@ -292,7 +292,7 @@ def test_pymunk_mass_agrees_with_the_analytic_physics(kw):
     with warnings.catch_warnings():  # the physics runs on past the goal on purpose
         warnings.filterwarnings("ignore", message=".*already returned terminated")
         for f in [10.0] * 50 + [-10.0] * 50 + [3.0] * 20:
-            act = a.force_to_action([f], a.torque_limits)
+            act = a.force_to_action([f], a.actuator_limits)
             a.step(act)
             b.step(act)
     scale = 10.0

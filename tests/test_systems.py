@@ -148,3 +148,25 @@ def test_atomic_writes_get_the_usual_permissions(tmp_path):
     finally:
         os.umask(mask)
     assert stat.S_IMODE((tmp_path / "a.json").stat().st_mode) == 0o644
+
+
+def test_imports_go_one_way():
+    """ftsolver <- envs <- baselines <- scripts: no module of a lower layer imports a higher
+    one (nor stable-baselines3 below baselines)."""
+    import ast
+    import os
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    forbidden = {"ftsolver": ("envs", "baselines", "stable_baselines3", "train", "demo"),
+                 "envs": ("baselines", "stable_baselines3", "train", "demo")}
+    for pkg, bad in forbidden.items():
+        for dirpath, _, files in os.walk(os.path.join(root, pkg)):
+            for f in files:
+                if not f.endswith(".py"):
+                    continue
+                tree = ast.parse(open(os.path.join(dirpath, f)).read())
+                for node in ast.walk(tree):
+                    names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                        [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+                    for n in names:
+                        assert n.split(".")[0] not in bad, f"{pkg}/{f} imports {n}"

@@ -122,12 +122,13 @@ def test_potential_shaping_telescopes(kind):
     Phi(s_T) - Phi(s_0): the optimal policy is unchanged."""
     import numpy as np
 
-    from baselines.shaping import GOAL_DIMS, GOAL_TOL, VecPotentialShaping
-    from envs.vector import SB3VecEnv
+    from baselines.shaping import VecPotentialShaping, goal_spec
+    from baselines.vec_env import SB3VecEnv
 
     env_id = "ftgym/SlidingMass-v0"
     venv = SB3VecEnv(gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=30))
-    shaped = VecPotentialShaping(venv, GOAL_DIMS[env_id], 0.7, 1.0, kind, GOAL_TOL[env_id])
+    goal = goal_spec(gym.make(env_id))
+    shaped = VecPotentialShaping(venv, goal["goal_dims"], 0.7, 1.0, kind, goal["tol"])
     obs = shaped.reset()
     phi0 = shaped._potential(obs)
     plain_ret, shaped_ret = np.zeros(2), np.zeros(2)
@@ -242,11 +243,10 @@ def test_position_only_shaping_ignores_the_rates():
     import numpy as np
 
     from baselines import training as train
-    from baselines.shaping import POSITION_DIMS
 
     env_id = "ftgym/SlidingMass-v0"
     venv = train.make_env(env_id, 2, 0, {}, 1.0, 0.995, None, shaping_kind="position")
-    assert venv.k == POSITION_DIMS[env_id] == 1
+    assert venv.k == gym.make(env_id).unwrapped.position_dims == 1
     obs = np.array([[-0.5, 0.9], [-0.5, -0.2]], np.float32)
     np.testing.assert_allclose(venv._potential(obs), [-0.5, -0.5])
 
@@ -308,3 +308,22 @@ def test_policy_kwargs_are_parsed_without_eval(tmp_path):
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode != 0 and "is not allowed" in p.stderr
     assert not marker.exists()
+
+
+@pytest.mark.parametrize("env_id", ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"])
+def test_goal_tolerances_follow_the_env(env_id):
+    """Shaping and log features read the env's public goal interface: change an env's
+    tolerance and they follow (0.1 kept a table keyed by env name that did not)."""
+    from baselines.shaping import goal_spec
+
+    base = goal_spec(gym.make(env_id))
+    tight = goal_spec(gym.make(env_id, pos_tol=1e-4))
+    assert base["goal_dims"] == len(base["tol"]) and tight["tol"][0] < base["tol"][0]
+    import envs  # noqa: F401
+
+    u = gym.make(env_id).unwrapped
+    u.reset(seed=0)
+    errs = u.final_errors()
+    assert set(errs) == {"position_error", "velocity_error"} and errs["position_error"] != 0.0
+    with pytest.warns(DeprecationWarning, match="actuator_limits"):
+        assert (u.torque_limits == u.actuator_limits).all()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import envs
-from envs.vector import SB3VecEnv
+from baselines.vec_env import SB3VecEnv
 
 
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)

@@ -1,0 +1,86 @@
+"""stable-baselines3's view of ftgym's native vector envs (``envs.vector``), through their
+public API only (``step``, ``reset``, ``reset_at``, ``cancel_autoresets``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+
+class SB3VecEnv(VecEnv):
+    """stable-baselines3 view of a native vector env (SB3 resets in the same step and
+    passes the last observation as ``info["terminal_observation"]``).
+
+    ``action_repeat=K`` holds each action for ``K`` env steps (rewards summed; an episode
+    that ends inside the ``K`` steps ends there, and the sub-env is reset again after the
+    last of them, so that no step of the next episode is taken with a stale action).
+    """
+
+    def __init__(self, venv, action_repeat: int = 1):
+        if int(action_repeat) < 1:
+            raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
+        self.venv = venv
+        self.action_repeat = int(action_repeat)
+        super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
+        self._actions = None
+        self._seed = None
+
+    def reset(self):
+        obs, _ = self.venv.reset(seed=self._seed)
+        self._seed = None
+        return obs
+
+    def step_async(self, actions):
+        self._actions = actions
+
+    def step_wait(self):
+        v = self.venv
+        n = self.num_envs
+        total = np.zeros(n)
+        ended = np.zeros(n, dtype=bool)
+        infos = [None] * n
+        for _ in range(self.action_repeat):
+            obs, rew, term, trunc, info = v.step(self._actions)
+            live = ~ended
+            total[live] += rew[live]
+            done = (term | trunc) & live
+            for i in np.nonzero(live)[0]:
+                d = {"is_success": bool(info["is_success"][i]), "time": float(info["time"][i])}
+                if done[i]:
+                    d["terminal_observation"] = obs[i].copy()
+                    d["TimeLimit.truncated"] = bool(trunc[i])
+                    obs[i] = v.reset_at(i)
+                infos[i] = d
+            v.cancel_autoresets()
+            ended |= done
+            if ended.all():
+                break
+        if self.action_repeat > 1:
+            for i in np.nonzero(ended)[0]:  # drop the steps taken into the next episode
+                obs[i] = v.reset_at(i)
+        return obs, total.astype(np.float32), ended, infos
+
+    def seed(self, seed=None):
+        self._seed = seed
+        return [None if seed is None else seed + i for i in range(self.num_envs)]
+
+    def close(self):
+        pass
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self.venv.envs[i], attr_name) for i in self._idx(indices)]
+
+    def set_attr(self, attr_name, value, indices=None):
+        for i in self._idx(indices):
+            setattr(self.venv.envs[i], attr_name, value)
+
+    def env_method(self, method_name, *args, indices=None, **kwargs):
+        return [getattr(self.venv.envs[i], method_name)(*args, **kwargs) for i in self._idx(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._idx(indices)]
+
+    def _idx(self, indices):
+        if indices is None:
+            return range(self.num_envs)
+        return [indices] if isinstance(indices, int) else indices
