@@ -90,6 +90,31 @@ def main(argv=None):
         lines.append(f"| {i} | {vbest[i, 1]:,.0f} | {vbest[i, 64]:,.0f} | {vbest[i, 1024]:,.0f} | {r:.1f} | "
                      f"{'met' if r >= 20 else 'missed'} |")
         print(lines[-1], flush=True)
+    # the cost of drawing an instance: reset plus its optimum (what the oracle and every
+    # evaluation need), per task preset
+    lines += ["", "A randomized reset including the instance's optimum (`reset(seed)` then `optimal()`), "
+              "median over the draws, per task preset (`task_distribution`):", "",
+              "| env | preset | draws | median reset + optimum [ms] | of which reset [ms] |", "|---|---|---:|---:|---:|"]
+    for i in IDS[:3]:
+        for preset in ("chapter", "workspace"):
+            e = gym.make(i, task_distribution=preset).unwrapped
+            n = 8 if i == "ftgym/Brachistochrone-v0" and preset == "workspace" else 30
+            tot, res = [], []
+            for seed in range(n):
+                t0 = time.perf_counter()
+                e.reset(seed=seed)
+                t1 = time.perf_counter()
+                e.optimal()
+                tot.append(time.perf_counter() - t0)
+                res.append(t1 - t0)
+            row = {"env": i, "preset": preset, "draws": n, "median_reset_and_optimum_s": float(np.median(tot)),
+                   "median_reset_s": float(np.median(res))}
+            rows.append(row)
+            lines.append(f"| {i} | {preset} | {n} | {1e3 * row['median_reset_and_optimum_s']:.1f} | "
+                         f"{1e3 * row['median_reset_s']:.1f} |")
+            print(lines[-1], flush=True)
+    lines += ["", "The workspace mass and arm solve their optimum inside `reset` (infeasible draws are "
+              "rejected); the bead with drag is the slow one (its drag pass and optimizer, about a second)."]
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
     write_text_atomic(os.path.join(args.out, "env_speed.md"), "\n".join(lines) + "\n")

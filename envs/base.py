@@ -215,6 +215,25 @@ def sample_uniform(rng: np.random.Generator, ranges: dict[str, tuple[float, floa
     return {k: float(rng.uniform(lo, hi)) if hi > lo else float(lo) for k, (lo, hi) in ranges.items()}
 
 
+PRESETS = ("chapter", "workspace")
+"""Named task distributions: ``"chapter"`` (ranges around the chapter's examples, what
+``randomize=True`` draws) and ``"workspace"`` (everything the system can do, see each env's
+docstring and :mod:`ftsolver.problems`)."""
+
+
+def resolve_preset(randomize, task_distribution, chapter_ranges: dict):
+    """``(preset, ranges)`` of an env's ``randomize`` / ``task_distribution`` arguments:
+    preset ``None`` (fixed instance), ``"chapter"``, ``"workspace"`` or ``"custom"`` (a dict
+    of ranges); ranges are what :func:`sample_uniform` draws from."""
+    if isinstance(task_distribution, str):
+        if task_distribution not in PRESETS:
+            raise ValueError(f"task_distribution={task_distribution!r}: one of {list(PRESETS)} or a dict of ranges.")
+        return task_distribution, (dict(chapter_ranges) if task_distribution == "chapter" else {})
+    if task_distribution:
+        return "custom", task_distribution
+    return ("chapter", dict(chapter_ranges)) if randomize else (None, {})
+
+
 def corners(ranges: dict) -> list[dict]:
     """Every combination of the ends of the ranges (at most 2^len(ranges) dicts): a family of
     instances that is valid at its corners is valid inside for the box-shaped checks here."""

@@ -8,7 +8,10 @@ import numpy as np
 
 from ftsolver.brachistochrone import solve_brachistochrone
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
+from ftsolver.problems import random_bead
+
+from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+                   sample_uniform)
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
 
@@ -99,7 +102,10 @@ class BrachistochroneEnv(MinimumTimeEnv):
     ## Arguments
     ``b`` (the goal), ``g``, ``mu``, ``drag_linear``, ``drag_quadratic``, ``dt``
     (0.01 s: 58 steps for the default optimum), ``pos_tol``, ``randomize`` /
-    ``task_distribution`` (ranges of ``bx``, ``by``), ``observe_params`` (B in the
+    ``task_distribution`` (``"chapter"`` = ``randomize=True``: ranges ``RANDOM_RANGES`` of ``bx``,
+    ``by``; ``"workspace"``: B with x in [0.3, 2.5] m and y in [-1.5, 0.9] m below the friction
+    line, mu in [0, 0.3], drag c1 in [0, 0.5] 1/s and c2 in [0, 0.5] 1/m, all observed
+    (``ftsolver.problems.random_bead``); or a dict of ranges), ``observe_params`` (B in the
     observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol``: the stages of a training curriculum), ``render_mode``.
 
@@ -126,10 +132,9 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.actuator_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
         self._base_params = (self.g, self.mu, self.c1, self.c2)
-        self.randomize = bool(randomize or task_distribution)
-        self.task_distribution = check_ranges("task_distribution",
-                                              task_distribution or (RANDOM_RANGES if self.randomize else {}),
-                                              ("bx", "by"))
+        self.preset, ranges = resolve_preset(randomize, task_distribution, RANDOM_RANGES)
+        self.randomize = self.preset is not None
+        self.task_distribution = check_ranges("task_distribution", ranges, ("bx", "by"))
         for c in corners(self.task_distribution):  # every end point the distribution can draw is valid
             try:
                 self._check_b((c.get("bx", self._base_b[0]), c.get("by", self._base_b[1])))
@@ -137,7 +142,8 @@ class BrachistochroneEnv(MinimumTimeEnv):
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid instances, e.g. {c}: "
                                  f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)
-        n_obs = 3 + (2 if self.observe_params else 0)
+        self.b = np.asarray(self._base_b, float)  # (the instance is set below; the layout needs only the preset)
+        n_obs = 3 + (len(self.param_observation()) if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0], [1.0])
         self._set_instance(self._base_b)
@@ -175,15 +181,19 @@ class BrachistochroneEnv(MinimumTimeEnv):
             g = positive("g", p["g"], "m/s^2")
             mu, c1, c2 = (float(p[k]) if isinstance(p[k], (int, float)) and math.isfinite(p[k]) and p[k] >= 0
                           else _bad(k, p[k]) for k in names[1:])
+        if self.preset == "workspace" and "params" not in options:
+            w = random_bead(self.np_random, tuple(self.a))
+            mu, c1, c2 = w["mu"], w["drag_linear"], w["drag_quadratic"]
+            b = w["b"]
         if (g, mu, c1, c2) != (self.g, self.mu, self.c1, self.c2):
             self.g, self.mu, self.c1, self.c2 = g, mu, c1, c2
-            self._set_instance(self.b)
-        if self.randomize:
+            self._set_instance(b if self._reachable(b) else self.b)
+        if self.randomize and self.preset != "workspace":
             p = sample_uniform(self.np_random, self.task_distribution)
             b = (p.get("bx", b[0]), p.get("by", b[1]))
         if "b" in options:
             b = tuple(options["b"])
-        if not np.allclose(b, self.b):
+        if not np.allclose(b, self.b) or self.preset == "workspace":
             self._set_instance(b)
         self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
         self._xyv = (0.0, 1.0, 0.0)
@@ -237,11 +247,26 @@ class BrachistochroneEnv(MinimumTimeEnv):
         x, y, v = self._xyv
         return {"position_error": float(math.hypot(x - self.b[0], y - self.b[1])), "velocity_error": float(abs(v))}
 
+    def _reachable(self, b) -> bool:
+        try:
+            self._check_b(b)
+            return True
+        except ValueError:
+            return False
+
+    def param_observation(self) -> list:
+        """The instance as observed (``observe_params``): B over 2 m; with the
+        ``"workspace"`` preset also mu / 0.3, c1 / 0.5 and c2 / 0.5."""
+        o = [self.b[0] / 2.0, self.b[1] / 2.0]
+        if self.preset == "workspace":
+            o += [self.mu / 0.3, self.c1 / 0.5, self.c2 / 0.5]
+        return o
+
     def _obs(self):
         x, y, v = self._xyv
         o = [(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]
         if self.observe_params:
-            o += [self.b[0] / 2.0, self.b[1] / 2.0]
+            o += self.param_observation()
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 
     def _info(self, success, failed, heading=0.0):

@@ -9,7 +9,10 @@ from scipy.linalg import expm
 
 from ftsolver import SlidingMass, solve
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
+from ftsolver.problems import random_sliding_mass
+
+from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+                   sample_uniform)
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
 
@@ -136,6 +139,7 @@ class SlidingMassEnv(MinimumTimeEnv):
     | 0 | (x - distance) / L | - |
     | 1 | xd / V | - |
     | 2.. | with ``randomize`` or ``observe_params``: distance / L, mu, damping / 0.5 | - |
+    | 5.. | with the ``"workspace"`` preset also: mass / 5, f_low / (20 m), f_high / (20 m), stiffness / (2 m) | - |
 
     with ``L = max |distance|`` of the task distribution and ``V = sqrt(L f_high / m)``.
 
@@ -158,8 +162,13 @@ class SlidingMassEnv(MinimumTimeEnv):
     ``ftsolver.SlidingMass``), ``physics`` (``"analytic"``: exact stepping with
     stick-slip events, default; ``"pymunk"``: a box on a rough floor in the pymunk
     engine, the independent check, see ``envs.pymunk_backend``), ``dt`` (0.02 s: 100 steps for the default optimum of
-    2 s), ``randomize`` / ``task_distribution`` (ranges sampled per ``reset``; default
-    ranges ``RANDOM_RANGES``), ``observe_params`` (the instance's parameters in the
+    2 s), ``randomize`` / ``task_distribution`` (an instance drawn per ``reset``:
+    ``"chapter"`` = ``randomize=True``, the ranges ``RANDOM_RANGES`` around Example 380;
+    ``"workspace"``: mass in [0.5, 5] kg, force limits ``-m a_lo`` / ``m a_hi`` with
+    accelerations in [5, 20] m/s^2, distance of either sign with |distance| in [1, 10] m,
+    mu in [0, 0.5], damping ``m [0, 1]``, stiffness ``m [0, 2]``, infeasible draws rejected,
+    L = 10 m and V = sqrt(200) m/s (``ftsolver.problems.random_sliding_mass``); or a dict of
+    ranges, checked at its corners when the env is made), ``observe_params`` (the instance's parameters in the
     observation without randomizing: a randomized agent on a fixed instance), ``pos_tol``, ``vel_tol``, ``goal_scale`` (multiplies both tolerances: the stages
     of a training curriculum; 1 is the task), ``render_mode``.
 
@@ -185,10 +194,10 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._base = dict(mass=mass, force_limits=tuple(force_limits), distance=distance, mu=mu,
                           damping=damping, stiffness=stiffness, g=g)
         self.system = SlidingMass(**self._base)  # validates the parameters
-        self.randomize = bool(randomize or task_distribution)
-        self.task_distribution = check_ranges(
-            "task_distribution", task_distribution or (RANDOM_RANGES if self.randomize else {}),
-            ("distance", "mu", "damping", "stiffness", "mass"))
+        self.preset, ranges = resolve_preset(randomize, task_distribution, RANDOM_RANGES)
+        self.randomize = self.preset is not None
+        self.task_distribution = check_ranges("task_distribution", ranges,
+                                              ("distance", "mu", "damping", "stiffness", "mass"))
         for c in corners(self.task_distribution):  # every instance the distribution can draw is valid
             try:
                 SlidingMass(**{**self._base, **c})
@@ -197,10 +206,13 @@ class SlidingMassEnv(MinimumTimeEnv):
                                  f"{exc}") from None
         self._pos_tol_arg = None if pos_tol is None else positive("pos_tol", pos_tol, "m")
         self._vel_tol_arg = None if vel_tol is None else positive("vel_tol", vel_tol, "m/s")
-        self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
-        self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
+        if self.preset == "workspace":  # the family's scales: |distance| <= 10 m, accelerations <= 20 m/s^2
+            self.L, self.V = 10.0, math.sqrt(10.0 * 20.0)
+        else:
+            self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
+            self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
         self.observe_params = self.randomize or bool(observe_params)
-        n_obs = 2 + (3 if self.observe_params else 0)
+        n_obs = 2 + len(self.param_observation()) if self.observe_params else 2
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0], [1.0])
         self._custom = False
@@ -220,12 +232,16 @@ class SlidingMassEnv(MinimumTimeEnv):
         self.vel_tol = self.goal_scale * (self._vel_tol_arg if self._vel_tol_arg is not None
                                           else 1e-3 * math.sqrt(d * system.force_limits[1] / system.mass))
         self._optimal = None
+        self._param_obs = self.param_observation()
 
     def reset(self, *, seed=None, options=None):
         options = self._start(seed, options, ("params",))
         params = dict(self._base)
         custom = False
-        if self.randomize:
+        if self.preset == "workspace":
+            params.update(random_sliding_mass(self.np_random))
+            custom = True
+        elif self.randomize:
             params.update(sample_uniform(self.np_random, self.task_distribution))
             custom = True
         if "params" in options:
@@ -238,6 +254,11 @@ class SlidingMassEnv(MinimumTimeEnv):
         if custom or self._custom:
             self._set_instance(SlidingMass(**params))
             self._custom = custom
+            if self.preset == "workspace" and "params" not in options:
+                for _ in range(50):  # reject the family's infeasible corners (a spring too stiff to stop)
+                    if self.optimal().success:
+                        break
+                    self._set_instance(SlidingMass(**{**params, **random_sliding_mass(self.np_random)}))
         self.state = np.zeros(2)
         self._xv = (0.0, 0.0)
         self.time = 0.0
@@ -269,12 +290,22 @@ class SlidingMassEnv(MinimumTimeEnv):
             self.render()
         return self._obs(), -self.dt, bool(success), False, self._info(success, f)
 
+    def param_observation(self) -> list:
+        """The instance's parameters as observed (``observe_params``): distance / L, mu,
+        damping / 0.5; with the ``"workspace"`` preset also mass / 5, the force limits as
+        accelerations over 20 m/s^2 and the stiffness over 2 m."""
+        s = self.system
+        o = [s.distance / self.L, s.mu, s.damping / 0.5]
+        if self.preset == "workspace":
+            lo, hi = s.force_limits
+            o += [s.mass / 5.0, lo / (20.0 * s.mass), hi / (20.0 * s.mass), s.stiffness / (2.0 * s.mass)]
+        return o
+
     def _obs(self):
         x, v = self._xv
         o = [(x - self.distance) / self.L, v / self.V]
         if self.observe_params:
-            s = self.system
-            o += [s.distance / self.L, s.mu, s.damping / 0.5]
+            o += self._param_obs
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
 
     def _info(self, success, force=0.0):

@@ -10,7 +10,10 @@ from numba import njit
 from ftsolver import TwoLinkArm, solve
 from ftsolver.systems import two_link_terms, two_link_tip
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, sample_uniform
+from ftsolver.problems import random_two_link
+
+from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+                   sample_uniform)
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
@@ -152,8 +155,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     ``start, end, elbow, torque_limits, m1, m2, l1, l2, g, control, dt`` (0.005 s: 87
     steps for the default optimum), ``substeps`` (RK4 sub-steps per step, 4),
     ``line_tol`` (0.05 m), ``physics`` (``"analytic"``, default, or ``"pymunk"``: two
-    bodies with pivot joints in the pymunk engine, torque control only), ``randomize`` / ``task_distribution`` (ranges of the line
-    height ``y`` and the end abscissae ``x_start``, ``x_end``), ``observe_params`` (the line's
+    bodies with pivot joints in the pymunk engine, torque control only), ``randomize`` / ``task_distribution`` (``"chapter"`` = ``randomize=True``: ranges of the line
+    height ``y`` and the end abscissae ``x_start``, ``x_end``; ``"workspace"``: any line in the annulus
+    ``|l1 - l2| + 0.1 (l1 + l2) <= r <= 0.9 (l1 + l2)``, elbow up or down, masses in
+    [0.5, 2] kg, lengths in [0.5, 1.5] m, torque limits low in [-150, -40], high in
+    [40, 150] N m per joint, infeasible draws rejected (``ftsolver.problems.random_two_link``);
+    with it the observed parameters add the elbow, masses, lengths and limits; or a dict
+    of ranges), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``render_mode``.
 
@@ -193,10 +201,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.vel_tol = self.goal_scale * positive("vel_tol", vel_tol, "rad/s")
         self._base_arm = self.arm
         self._base = (tuple(map(float, start)), tuple(map(float, end)))
-        self.randomize = bool(randomize or task_distribution)
-        self.task_distribution = check_ranges("task_distribution",
-                                              task_distribution or (RANDOM_RANGES if self.randomize else {}),
-                                              ("y", "x_start", "x_end"))
+        self.preset, ranges = resolve_preset(randomize, task_distribution, RANDOM_RANGES)
+        self.randomize = self.preset is not None
+        self._base_elbow = elbow
+        self.task_distribution = check_ranges("task_distribution", ranges, ("y", "x_start", "x_end"))
         for c in corners(self.task_distribution):  # the end points it can draw are in the workspace
             y = c.get("y", start[1])
             try:
@@ -205,7 +213,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
                                  f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)
-        n_obs = 6 + (2 if control == "path" else 0) + (4 if self.observe_params else 0)
+        n_obs = 6 + (2 if control == "path" else 0) + (len(self._param_layout()) if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
         self._set_instance(*self._base)
@@ -223,6 +231,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
         self._tab_cache = None
         self._optimal = None
+        self._param_obs = self.param_observation()
 
     @property
     def _tab(self) -> np.ndarray:
@@ -244,6 +253,17 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         start, end = self._base
         custom = False
         arm = self._base_arm
+        self.elbow = self._base_elbow
+        if self.preset == "workspace" and not ({"line", "params"} & set(options)):
+            for _ in range(50):  # a line anywhere in the annulus; reject the infeasible draws
+                spec = random_two_link(self.np_random, "line")
+                arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"],
+                                 tuple(map(tuple, spec["torque_limits"])), self._base_arm.g)
+                self.arm, self.actuator_limits, self.elbow = arm, arm.limits, spec["elbow"]
+                self._set_instance(spec["path"]["start"], spec["path"]["end"])
+                if self.optimal().success:
+                    break
+            return self._begin()
         if "params" in options:  # the arm's parameters for this episode (validated by TwoLinkArm)
             kw = {"m1": arm.m1, "m2": arm.m2, "l1": arm.l1, "l2": arm.l2, "torque_limits": arm.torque_limits,
                   "g": arm.g}
@@ -266,6 +286,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             custom = True
         if custom or not (np.allclose(start, self.start) and np.allclose(end, self.end)):
             self._set_instance(start, end)
+        return self._begin()
+
+    def _begin(self):
         self.state = np.concatenate([self.q_start, [0.0, 0.0]])
         self._tip = (self._ab[0], self._ab[1])
         self.s, self.sd = 0.0, 0.0
@@ -330,8 +353,23 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         if self.control == "path":
             o += [self.s - 1.0, self.sd / 5.0]
         if self.observe_params:
-            o += [*(self.start / 2.0), *(self.end / 2.0)]
+            o += self._param_obs
         return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+
+    def _param_layout(self):
+        return ["start_x", "start_y", "end_x", "end_y"] + (
+            ["elbow", "m1", "m2", "l1", "l2", "P_low", "P_high", "Q_low", "Q_high"] if self.preset == "workspace" else [])
+
+    def param_observation(self) -> list:
+        """The instance as observed (``observe_params``): the line's ends over 2 m; with the
+        ``"workspace"`` preset also the elbow (+1 up, -1 down), the masses over 2 kg, the
+        lengths over 1.5 m and the torque limits over 150 N m."""
+        o = [*(self.start / 2.0), *(self.end / 2.0)]
+        if self.preset == "workspace":
+            a = self.arm
+            o += [1.0 if self.elbow == "up" else -1.0, a.m1 / 2.0, a.m2 / 2.0, a.l1 / 1.5, a.l2 / 1.5,
+                  *(a.limits.ravel() / 150.0)]
+        return [float(v) for v in o]
 
     def _info(self, success, failed, tau=(0.0, 0.0)):
         return {"time": self.time, "is_success": bool(success), "failed": bool(failed),

@@ -147,7 +147,7 @@ class SlidingMassVectorEnv(_BatchedEnv):
         self._P = np.zeros((n, 6))
         self._par = np.zeros((n, 6))  # m, fr, k, lo, hi, distance
         self._tol = np.zeros((n, 2))
-        self._obs_extra = np.zeros((n, 3))
+        self._obs_extra = np.zeros((n, len(self.envs[0].param_observation())))
         self._gather_all()
 
     def _start_state(self, i):
@@ -160,8 +160,7 @@ class SlidingMassVectorEnv(_BatchedEnv):
         lo, hi = e.system.force_limits
         self._par[i] = (e._m, e._fr, e._k, lo, hi, e.distance)
         self._tol[i] = (e.pos_tol, e.vel_tol)
-        s = e.system
-        self._obs_extra[i] = (s.distance / e.L, s.mu, s.damping / 0.5)
+        self._obs_extra[i] = e.param_observation()
 
     def _physics(self, a):
         m, fr, k, lo, hi, dist = self._par.T
@@ -193,11 +192,13 @@ class SlidingMassVectorEnv(_BatchedEnv):
 
 # ------------------------------------------------------------------------ 2R arm
 @njit(cache=True)
-def _arm_batch(Y, P, Q, dt, nsub, m1, m2, l1, l2, g, ab, tol, out_obs, line_tol, pos_tol, vel_tol, qg, L):
+def _arm_batch(Y, P, Q, dt, nsub, par, ab, tol, out_obs, line_tol, pos_tol, vel_tol, qg, L):
+    """Every sub-env's arm (its own parameters ``par[i] = (m1, m2, l1, l2, g)``) one step."""
     n = Y.shape[0]
     fail = np.zeros(n, dtype=np.bool_)
     succ = np.zeros(n, dtype=np.bool_)
     for i in range(n):
+        m1, m2, l1, l2, g = par[i, 0], par[i, 1], par[i, 2], par[i, 3], par[i, 4]
         y = arm_step(Y[i], P[i], Q[i], dt, nsub, m1, m2, l1, l2, g)
         Y[i] = y
         x, yy, off = _tip_and_line_distance(y[0], y[1], l1, l2, ab[i, 0], ab[i, 1], ab[i, 2], ab[i, 3])
@@ -227,6 +228,9 @@ class TwoLinkLineVectorEnv(_BatchedEnv):
         self.ab = np.zeros((n, 4))
         self.qg = np.zeros((n, 2))
         self.L = np.ones(n)
+        self.par = np.zeros((n, 5))  # m1, m2, l1, l2, g of each instance
+        self.lim = np.zeros((n, 2, 2))  # its torque limits
+        self._obs_extra = np.zeros((n, len(self.envs[0].param_observation())))
         self._gather_all()
 
     def _start_state(self, i):
@@ -239,18 +243,21 @@ class TwoLinkLineVectorEnv(_BatchedEnv):
         self.ab[i] = e._ab
         self.qg[i] = e._qg
         self.L[i] = e.length
+        self.par[i] = e.arm.params
+        self.lim[i] = e.actuator_limits
+        self._obs_extra[i] = e.param_observation()
 
     def _physics(self, a):
         e0 = self.envs[0]
-        lim = e0.actuator_limits
-        tau = lim[:, 0] + 0.5 * (a + 1.0) * (lim[:, 1] - lim[:, 0])
+        lo, hi = self.lim[:, :, 0], self.lim[:, :, 1]
+        tau = lo + 0.5 * (a + 1.0) * (hi - lo)
         obs = np.empty((self.num_envs, 6))
         fail, succ = _arm_batch(self.Y, np.ascontiguousarray(tau[:, 0]), np.ascontiguousarray(tau[:, 1]), self.dt,
-                                e0.substeps, *e0.arm.params, self.ab, 0.0, obs, e0.line_tol, e0.pos_tol,
+                                e0.substeps, self.par, self.ab, 0.0, obs, e0.line_tol, e0.pos_tol,
                                 e0.vel_tol, self.qg, self.L)
         t = self.time + self.dt
         if e0.observe_params:
-            obs = np.concatenate([obs, self.ab / 2.0], 1)
+            obs = np.concatenate([obs, self._obs_extra], 1)
         reward = -self.dt - np.where(fail, e0.max_time - t, 0.0)
         return np.clip(obs.astype(np.float32), -50, 50), reward, fail | succ, succ, t
 
@@ -264,6 +271,8 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         n = self.num_envs
         self.S = np.zeros((n, 3))
         self.B = np.zeros((n, 4))  # bx, by, dist, vscale
+        self.phys = np.zeros((n, 4))  # g, mu, c1, c2 of each instance
+        self._obs_extra = np.zeros((n, len(self.envs[0].param_observation())))
         self._gather_all()
 
     def _start_state(self, i):
@@ -273,10 +282,13 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         e = self.envs[i]
         self.S[i] = e._xyv
         self.B[i] = (e._bx, e._by, e.dist, e.vscale)
+        self.phys[i] = (e.g, e.mu, e.c1, e.c2)
+        self._obs_extra[i] = e.param_observation()
 
     def _physics(self, a):
         e0 = self.envs[0]
-        g, mu, dt = e0.g, e0.mu, self.dt
+        g, mu, c1, c2 = self.phys.T
+        dt = self.dt
         h = a[:, 0] * (math.pi / 2)
         x0, y0 = self.S[:, 0], self.S[:, 1]
         v0 = np.abs(self.S[:, 2])
@@ -298,9 +310,8 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         v1 = np.where(stop, np.where(back, acc2 * rest, 0.0), v1)
         s = np.where(stuck, 0.0, s)
         v1 = np.where(stuck, 0.0, v1)
-        if e0.c1 != 0.0 or e0.c2 != 0.0:  # drag: the single env's RK4, env by env
-            for i in range(self.num_envs):
-                _, _, v1[i], s[i] = bead_step(0.0, 0.0, v0[i], h[i], dt, g, mu, e0.c1, e0.c2)
+        for i in np.nonzero((c1 != 0.0) | (c2 != 0.0))[0]:  # drag: the single env's RK4, env by env
+            _, _, v1[i], s[i] = bead_step(0.0, 0.0, v0[i], h[i], dt, g[i], mu[i], c1[i], c2[i])
         x1, y1 = x0 + s * ch, y0 + s * sh
         bx, by, dist, vs = self.B.T
         dx, dy = x1 - x0, y1 - y0
@@ -315,6 +326,6 @@ class BrachistochroneVectorEnv(_BatchedEnv):
         self.S = np.stack([x1, y1, v1], 1)
         obs = np.stack([(x1 - bx) / dist, (y1 - by) / dist, np.abs(v1) / vs], 1)
         if e0.observe_params:
-            obs = np.concatenate([obs, np.stack([bx / 2.0, by / 2.0], 1)], 1)
+            obs = np.concatenate([obs, self._obs_extra], 1)
         reward = -(t - self.time) - np.where(failed, e0.max_time - t, 0.0)
         return np.clip(obs.astype(np.float32), -50, 50), reward, success | failed, success, t

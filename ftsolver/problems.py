@@ -26,7 +26,7 @@ import numpy as np
 
 from .systems import TwoLinkArm, polar_line, polar_manipulator
 
-__all__ = ["random_two_link", "random_polar", "build"]
+__all__ = ["random_two_link", "random_polar", "random_sliding_mass", "random_bead", "build"]
 
 
 def _inside(arm_l, xy, margin=0.1):
@@ -97,3 +97,30 @@ def build(spec: dict, segments: int = 400):
         sys_ = polar_manipulator(spec["m1"], spec["m2"], 0.5, spec["torque_limit"], spec["force_limit"])
         return sys_, polar_line(p["start"], p["end"], segments)
     raise ValueError(f"spec system {spec['system']!r}: 'two_link' or 'polar'.")
+
+
+def random_sliding_mass(rng: np.random.Generator) -> dict:
+    """The ``"workspace"`` task family of the mass, as :class:`~ftsolver.SlidingMass` keyword
+    arguments: mass in [0.5, 5] kg; force limits ``-m a_lo`` and ``m a_hi`` with ``a_lo``,
+    ``a_hi`` in [5, 20] m/s^2 (asymmetric); distance of either sign, |distance| in
+    [1, 10] m; mu in [0, 0.5]; damping ``m c`` with c in [0, 1] 1/s; stiffness ``m k`` with
+    k in [0, 2] 1/s^2.  (The push always beats friction: 5 > 0.5 g.)"""
+    m = float(rng.uniform(0.5, 5.0))
+    a_lo, a_hi = rng.uniform(5.0, 20.0, 2)
+    d = float(rng.uniform(1.0, 10.0)) * (1.0 if rng.random() < 0.5 else -1.0)
+    return {"mass": m, "force_limits": (-m * float(a_lo), m * float(a_hi)), "distance": d,
+            "mu": float(rng.uniform(0.0, 0.5)), "damping": m * float(rng.uniform(0.0, 1.0)),
+            "stiffness": m * float(rng.uniform(0.0, 2.0))}
+
+
+def random_bead(rng: np.random.Generator, a=(0.0, 1.0)) -> dict:
+    """The ``"workspace"`` task family of the bead: B with x in [0.3, 2.5] m right of A(0, 1)
+    and y in [-1.5, 0.9] m, below the line that friction allows (``y_B < y_A - mu x_B``, with
+    a margin of 0.05 m); mu in [0, 0.3]; drag c1 in [0, 0.5] 1/s, c2 in [0, 0.5] 1/m."""
+    for _ in range(1000):
+        mu = float(rng.uniform(0.0, 0.3))
+        bx, by = float(rng.uniform(0.3, 2.5)), float(rng.uniform(-1.5, 0.9))
+        if by < a[1] - mu * (bx - a[0]) - 0.05:
+            return {"b": (bx, by), "mu": mu, "drag_linear": float(rng.uniform(0.0, 0.5)),
+                    "drag_quadratic": float(rng.uniform(0.0, 0.5))}
+    raise RuntimeError("no reachable end point drawn")  # pragma: no cover

@@ -515,3 +515,32 @@ def test_vector_envs_require_actions_of_shape_num_envs_by_action(env_id):
     venv.step(np.zeros((8, k)))
     with pytest.raises(ValueError, match=r"expected \(8, %d\)" % k):
         venv.step(np.zeros((k, 8)) if k > 1 else np.zeros((4, 2)))
+
+
+# ------------------------------------------------------------------ task presets
+@pytest.mark.parametrize("env_id", IDS)
+def test_the_workspace_preset_draws_feasible_instances_it_observes(env_id):
+    """20 instances of task_distribution="workspace": each has its optimum, the observation
+    holds the instance's parameters (distinct instances, distinct observations) and fits
+    the space."""
+    env = gym.make(env_id, task_distribution="workspace")
+    u = env.unwrapped
+    seen = set()
+    n_goal = u.goal_dims
+    for seed in range(20 if env_id != "ftgym/Brachistochrone-v0" else 6):  # the bead with drag: 1-2 s a solve
+        obs, _ = env.reset(seed=seed)
+        assert env.observation_space.contains(obs)
+        res = u.optimal()
+        assert res.success, res.message
+        params = tuple(np.round(u.param_observation(), 9))
+        assert tuple(np.round(obs[-len(params):], 5)) == tuple(np.round(np.float32(params), 5))
+        seen.add(params)
+    assert len(seen) == (20 if env_id != "ftgym/Brachistochrone-v0" else 6) and n_goal >= 2
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_the_chapter_preset_is_randomize(env_id):
+    a, b = gym.make(env_id, task_distribution="chapter"), gym.make(env_id, randomize=True)
+    np.testing.assert_array_equal(a.reset(seed=3)[0], b.reset(seed=3)[0])
+    with pytest.raises(ValueError, match="one of \\['chapter', 'workspace'\\]"):
+        gym.make(env_id, task_distribution="everything")

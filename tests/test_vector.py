@@ -8,9 +8,18 @@ import envs
 from baselines.vec_env import SB3VecEnv
 
 
+PHYSICS = {"ftgym/SlidingMass-v0": {"mu": 0.2, "damping": 0.3, "stiffness": 0.5},
+           "ftgym/TwoLinkLine-v0": {"m2": 1.5, "g": 5.0},
+           "ftgym/Brachistochrone-v0": {"mu": 0.1, "drag_linear": 0.2, "drag_quadratic": 0.1}}
+
+
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
-@pytest.mark.parametrize("kw", [{}, {"randomize": True}])
+@pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics"])
 def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
+    """Step for step: a fixed instance, the chapter's random family, the whole workspace
+    (every sub-env its own parameters), and friction, damping, spring and drag switched on."""
+    if kw == "physics":
+        kw = PHYSICS[env_id]
     n = 4
     ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=40, **kw)
     se = [gym.make(env_id, max_episode_steps=40, **kw) for _ in range(n)]
