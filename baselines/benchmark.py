@@ -1,11 +1,14 @@
 """Every env x every policy against the optimum: ``python -m baselines.benchmark``.
 
-Policies: the oracle (the solver's control with feedback), the switching-curve law
-(mass only) and the shipped PPO agents (``baselines/trained/``, where present: ``ppo``
+Policies: the oracle (the solver's control with feedback; in the arm's torque mode it
+re-plans from the current state every step), ``oracle-open`` (the arm's torque mode: 0.1's
+oracle, the plan's torques by the clock), the switching-curve law (mass only) and the
+shipped PPO agents (``baselines/trained/``, where present: ``ppo``
 trained on the default instance, ``ppo-<variant>`` the others: ``ppo-random`` trained on
 randomized instances, ``ppo-mu0.3`` on the mass with mu = 0.3).  Each is
-played on the env's default instance and on ``--instances`` seeded random instances
-(``randomize=True``), each against its own optimum; both cores work (a process pool
+played on the env's default instance and on ``--instances`` seeded random instances of
+each task preset (``task_distribution="chapter"`` = ``randomize=True``, and
+``"workspace"``), each against its own optimum; both cores work (a process pool
 over the instances).  Writes ``results/benchmark.md``, ``results/benchmark.json`` and one
 figure per env (``results/benchmark_<env>.png``: the oracle's control over the optimal
 bang-bang).
@@ -43,6 +46,8 @@ def _policy(name, env, env_id):
 
     if name == "oracle":
         return OraclePolicy(env)
+    if name == "oracle-open":
+        return OraclePolicy(env, replan=False)
     if name == "switching-curve":
         return SwitchingCurvePolicy(env)
     return load_trained(env_id, variant=name[4:] if name.startswith("ppo-") else None)
@@ -52,6 +57,8 @@ def _policies(env_id):
     from baselines.policies import TRAINED_DIR, slug
 
     names = ["oracle"]
+    if env_id == "ftgym/TwoLinkLine-v0":
+        names.append("oracle-open")
     if env_id == "ftgym/SlidingMass-v0":
         names.append("switching-curve")
     if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "agent.json")):
@@ -80,7 +87,7 @@ def _trained_randomized(env_id, pname="ppo"):
 
 
 def _job(spec):
-    env_id, kw, pname, seed, randomize = spec
+    env_id, kw, pname, seed, preset = spec
     import gymnasium as gym
 
     import envs  # noqa: F401
@@ -91,12 +98,14 @@ def _job(spec):
     if pname.startswith("ppo") and _trained_randomized(env_id, pname):
         kw["observe_params"] = True  # the agent sees the instance's parameters
         dist = _trained_kwargs(env_id, pname).get("task_distribution")
-        if randomize and dist:  # its random instances come from the distribution it was trained on
+        if preset and dist:  # its random instances come from the distribution it was trained on
             kw["task_distribution"] = dist
-    env = gym.make(env_id, **kw, **({"randomize": True} if randomize else {}))
+    if preset and "task_distribution" not in kw:
+        kw["task_distribution"] = preset
+    env = gym.make(env_id, **kw)
     pol = _policy(pname, env, env_id)
     ep = run_episode(env, pol, seed=seed)
-    return (env_id, case, pname, "random" if randomize else "default", ep)
+    return (env_id, case, pname, preset or "default", ep)
 
 
 def main(argv=None):
@@ -117,26 +126,32 @@ def main(argv=None):
                 continue  # a variant agent plays the case it was trained for
             if p == "ppo" and kw.get("control") == "path":
                 continue  # the default agent controls the torques
-            jobs.append((env_id, kw, p, 0, False))
+            if p == "oracle-open" and kw.get("control") == "path":
+                continue  # path control has no clock-driven variant
+            jobs.append((env_id, kw, p, 0, None))
             if p.startswith("ppo") and not _trained_randomized(env_id, p):
                 continue  # an agent trained on the default instance sees no instance parameters
             if rand:
-                jobs += [(env_id, kw, p, 1000 + i, True) for i in range(args.instances)]
+                presets = ("chapter",) if p.startswith("ppo") or p == "switching-curve" else ("chapter", "workspace")
+                jobs += [(env_id, kw, p, 1000 + i, pr) for pr in presets for i in range(args.instances)]
     with get_context("spawn").Pool(args.workers) as pool:
         out = pool.map(_job, jobs, chunksize=8)
     rows = {}
     for env_id, kw, p, kind, ep in out:
-        if p.startswith("ppo") and kind == "random" and _trained_kwargs(env_id, p).get("task_distribution"):
+        if p.startswith("ppo") and kind != "default" and _trained_kwargs(env_id, p).get("task_distribution"):
             kind = f"random in {_trained_kwargs(env_id, p)['task_distribution']}"
         rows.setdefault((env_id, kw, p, kind), []).append(ep)
     table = ["# Benchmark: time / t_opt of every policy in every env", "",
              f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",
-             "Each episode against the optimum of its own instance; `random`: seeded instances "
-             "drawn from the env's documented ranges (`randomize=True`).  A ratio may dip below 1 by "
+             "Each episode against the optimum of its own instance; `chapter` / `workspace`: seeded "
+             "instances of that task preset (`task_distribution=...`; `chapter` is `randomize=True`).  "
+             "`<= t_opt + 2 dt`: the fraction of the episodes that arrive within two steps of the optimum "
+             "(the oracle's target).  A ratio may dip below 1 by "
              "what the goal tolerance saves (< 1 %, see the env docstrings) and, for the bead, by the "
              "solver's discretization (its 100-segment optimum lies 2e-5 to 3e-5 above the cycloid).", "",
-             "| env | kwargs | policy | instances | episodes | success rate | mean time/t_opt | worst time/t_opt |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| env | kwargs | policy | instances | episodes | success rate | mean time/t_opt | worst time/t_opt | "
+             "<= t_opt + 2 dt | most steps over t_opt |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     summary = []
     for (env_id, kw, p, kind), eps in rows.items():
         ratios = [e["ratio"] for e in eps if e["ratio"] is not None]
@@ -144,10 +159,14 @@ def main(argv=None):
              "success_rate": float(np.mean([e["is_success"] for e in eps])),
              "mean_ratio": float(np.mean(ratios)) if ratios else None,
              "worst_ratio": float(np.max(ratios)) if ratios else None}
+        over = [(e["time"] - e["t_opt"]) / e["dt"] for e in eps if e["is_success"]]
+        s["within_2dt"] = float(np.mean([o <= 2.0 + 1e-9 for o in over] + [False] * (len(eps) - len(over))))
+        s["max_steps_over"] = float(np.max(over)) if over else None
         summary.append(s)
-        fmt = lambda v: "-" if v is None else f"{v:.4f}"
+        fmt = lambda v, d=4: "-" if v is None else f"{v:.{d}f}"
         table.append(f"| {env_id} | {kw} | {p} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | "
-                     f"{fmt(s['mean_ratio'])} | {fmt(s['worst_ratio'])} |")
+                     f"{fmt(s['mean_ratio'])} | {fmt(s['worst_ratio'])} | {s['within_2dt']:.2f} | "
+                     f"{fmt(s['max_steps_over'], 2)} |")
         print(table[-1], flush=True)
     import gymnasium as gym
 

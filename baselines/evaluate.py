@@ -32,7 +32,7 @@ def run_episode(env, policy, seed=None, record=False) -> dict:
             trace["state"].append(np.array(u.state, float).copy())
         if te or tr:
             break
-    out = {"time": float(info["time"]), "t_opt": t_opt,
+    out = {"time": float(info["time"]), "t_opt": t_opt, "dt": float(u.dt),
            "ratio": float(info["time"]) / t_opt if info["is_success"] else None,
            "is_success": bool(info["is_success"]), **u.final_errors()}
     if record:

@@ -87,11 +87,23 @@ class OraclePolicy:
     It reads the env's physical state and parameters (``env.unwrapped``), so it drives
     that one env; ``predict`` has SB3's signature.
 
+    With ``replan=True`` (default) the arm's torque mode re-plans at every step: the tip
+    is projected onto the line, the solver's moving-start solve gives the optimum from
+    there at the current path speed (``solve(..., start_speed=...)``), and the policy plays
+    its first step's averaged torques; the terminal deadbeat aims at the re-planned
+    arrival.  (A PD correction of the distance to the line on top, through the mass
+    matrix, was tried and made it leave the line: the torques are saturated.)  The phase-plane feedback of the mass and of path control
+    already is that re-planning: from a state on the optimal curve the optimum is the
+    same curve, from below it full push until it is met.  ``replan=False`` keeps 0.1's
+    torque-mode oracle (the plan's torques by the clock) for comparison.
+
     :param env: the environment (wrapped or not) that this policy drives.
+    :param replan: re-plan from the current state (arm torque mode; see above).
     """
 
-    def __init__(self, env):
+    def __init__(self, env, replan: bool = True):
         self.env = env
+        self.replan = bool(replan)
         self._key = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
@@ -124,8 +136,8 @@ class OraclePolicy:
         goal = abs(u.distance)
         lim = u.actuator_limits
 
-        def sim(y, a):
-            f = u.action_to_force([a], lim)[0]
+        def sim(y, a):  # y and a in the mirrored frame (motion towards +): a maps to sgn * a
+            f = u.action_to_force([a if sgn > 0 else -a], lim)[0]
             x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], f, u.dt)
             return np.array([sgn * x1, sgn * v1])
 
@@ -136,6 +148,8 @@ class OraclePolicy:
                                 np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
         else:
             a = _land_on_curve(sim, y, curve, goal)
+            if sim(y, a)[1] == 0.0 and y[1] == 0.0:  # would stay stuck in static friction: push
+                a = 1.0
         return a if sgn > 0 else -a
 
     # ---- the arm: p = s on the line
@@ -144,7 +158,11 @@ class OraclePolicy:
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
         def sim(y, a):
-            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt))
+            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt)[:2])
+
+        def sim_safe(y, a):  # a step that leaves the admissible set counts as far too fast
+            s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
+            return np.array([s1, sd1 if ok else 1e30])
 
         if u.control == "path":
             y = np.array(u.path_state)
@@ -153,23 +171,39 @@ class OraclePolicy:
                 a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
                                     [0.0, 0.0])[0])
             else:
-                a = _land_on_curve(sim, y, curve, 1.0)
+                # aim a hair below the optimal curve: where it touches the maximum-velocity
+                # curve, landing on it with a held step can cross into the uncontrollable set
+                a = _land_on_curve(sim_safe, y, lambda p: (1.0 - 1e-3) * curve(p), 1.0)
+                # off the edge of admissibility that the root may have found, as the env will
+                # see the action (float32)
+                while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
+                    a = max(-1.0, a - 0.01)
             return [a]
         # Torque mode: the optimal torques averaged over the step (admissible: the box
         # of limits is convex; the same impulse as the bang-bang within the step), and
         # in the last two steps the deadbeat onto the goal at rest.  The env integrates
         # the solver's own model, so the feedforward alone stays on the optimum to
         # O(dt^2); the terminal feedback removes what is left.
-        ref = u.optimal()
         lim = u.actuator_limits
-        # terminal horizon: the steps left to the first step boundary at or after t_f
-        # (at least 2: 4 torques for the 4 joint states), once 3 or fewer remain
-        k_goal = math.ceil(ref.t_f / u.dt - 1e-9)
+        if u.time == 0.0:  # a new episode
+            self._last = None
+        plan = self._replan(u) if self.replan else None
+        if plan is not None:
+            ref, t0 = plan, 0.0  # the plan starts now
+            self._last = (plan, u.time)
+        elif self.replan and getattr(self, "_last", None) is not None and self._last[1] <= u.time:
+            ref, t0 = self._last[0], u.time - self._last[1]  # the last plan, by its own clock
+        else:
+            ref, t0 = u.optimal(), u.time
+        # terminal horizon: the steps left to the first step boundary at or after the
+        # (re-planned) arrival (at least 2: 4 torques for the 4 joint states), once 3 or
+        # fewer remain
+        k_goal = math.ceil((ref.t_f - t0) / u.dt + u.time / u.dt - 1e-9)
         left = k_goal - int(round(u.time / u.dt))
         H = max(left, 2)
         # the step-averaged optimal torques: of the whole terminal horizon once it has begun,
         # else of the next step only (that is all that is played)
-        ff = [u.force_to_action(ref.control(u.time + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
+        ff = [u.force_to_action(ref.control(t0 + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
               for k in range(H if left <= 3 else 1)]
         if left <= 3:
             sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
@@ -178,12 +212,35 @@ class OraclePolicy:
                              np.concatenate(ff), steps=H)
         return ff[0]
 
+    def _replan(self, u):
+        """The optimum from the current state: the tip projected onto the line, the path
+        speed of the tip's velocity along it; None where no plan is to be had (at the end,
+        moving backwards, too fast to stop, or off the workspace)."""
+        from ftsolver import solve
+
+        d = u.end - u.start
+        L2 = float(d @ d)
+        tip = u.arm.forward_kinematics(u.state[:2])
+        s = float((tip - u.start) @ d) / L2
+        sd = float((u.arm.jacobian(u.state[:2]) @ u.state[2:]) @ d) / L2
+        if not (0.0 <= s < 1.0 - 1e-4) or sd < 0.0:
+            return None
+        n = max(40, int(round(400 * (1.0 - s))))
+        try:
+            path = u.arm.line(u.start + s * d, u.end, u.elbow, n)
+        except ValueError:
+            return None
+        res = solve(u.arm, path, start_speed=sd / (1.0 - s))  # path units of the sub-line
+        return res if res.success else None
+
     # ---- the bead: pursuit of the optimal path one step ahead
     def _bead(self, u):
         ref = u.optimal()
         x, y, v = u.state
         t_ahead = u.time + u.dt
         target = ref.state(min(t_ahead, ref.t_f))[:2] if t_ahead < ref.t_f else u.b
+        if not np.all(np.isfinite(target)):  # no optimal path to follow: straight at B
+            target = u.b
         if np.hypot(*(u.b - [x, y])) < 1.5 * max(abs(v), 1e-3) * u.dt:
             target = u.b
         h = math.atan2(target[1] - y, target[0] - x)
@@ -213,8 +270,8 @@ class SwitchingCurvePolicy:
         goal = abs(s.distance)
         curve = lambda p: math.sqrt(max(2.0 * b * (goal - p), 0.0))
 
-        def sim(y, a):
-            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], u.action_to_force([a], lim)[0], u.dt)
+        def sim(y, a):  # y and a in the mirrored frame (motion towards +): a maps to sgn * a
+            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], u.action_to_force([a if sgn > 0 else -a], lim)[0], u.dt)
             return np.array([sgn * x1, sgn * v1])
 
         y = np.array([sgn * u.state[0], sgn * u.state[1]])

@@ -107,6 +107,10 @@ def main():
     if os.path.exists(bench):
         body = open(bench).read().split("\n", 2)[2].strip()
         out += ["", "### Policies against the optimum (from `results/benchmark.md`)", "", body]
+    noise = os.path.join(RESULTS, "oracle_noise.md")
+    if os.path.exists(noise):
+        out += ["", "### The oracle under action noise (from `results/oracle_noise.md`)", "",
+                open(noise).read().split("\n", 2)[2].strip()]
     out += _ppo_sections()
     env_speed = os.path.join(RESULTS, "env_speed.md")
     if os.path.exists(env_speed):

@@ -26,4 +26,6 @@ for _id, (_entry, _vec, _steps) in _SPECS.items():
     if _id not in registry:
         register(id=_id, entry_point=_entry, vector_entry_point=_vec, max_episode_steps=_steps)
 
-__all__ = ["ENV_IDS"]
+from .wrappers import ActionNoise  # noqa: E402
+
+__all__ = ["ENV_IDS", "ActionNoise"]

@@ -195,6 +195,13 @@ class BrachistochroneEnv(MinimumTimeEnv):
             b = tuple(options["b"])
         if not np.allclose(b, self.b) or self.preset == "workspace":
             self._set_instance(b)
+        if self.preset == "workspace" and "params" not in options:
+            for _ in range(50):  # drag can make a reachable-looking end unreachable: redraw
+                if math.isfinite(self.optimal().t_f):
+                    break
+                w = random_bead(self.np_random, tuple(self.a))
+                self.mu, self.c1, self.c2 = w["mu"], w["drag_linear"], w["drag_quadratic"]
+                self._set_instance(w["b"])
         self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
         self._xyv = (0.0, 1.0, 0.0)
         self.time = 0.0

@@ -166,7 +166,8 @@ class SlidingMassEnv(MinimumTimeEnv):
     ``"chapter"`` = ``randomize=True``, the ranges ``RANDOM_RANGES`` around Example 380;
     ``"workspace"``: mass in [0.5, 5] kg, force limits ``-m a_lo`` / ``m a_hi`` with
     accelerations in [5, 20] m/s^2, distance of either sign with |distance| in [1, 10] m,
-    mu in [0, 0.5], damping ``m [0, 1]``, stiffness ``m [0, 2]``, infeasible draws rejected,
+    mu in [0, 0.5], damping ``m [0, 1]``, stiffness ``m [0, 2]`` (kept where a mass stopped short can
+    start again: ``k |d| <= 0.8 (f_push - mu m g)``), infeasible draws rejected,
     L = 10 m and V = sqrt(200) m/s (``ftsolver.problems.random_sliding_mass``); or a dict of
     ranges, checked at its corners when the env is made), ``observe_params`` (the instance's parameters in the
     observation without randomizing: a randomized agent on a fixed instance), ``pos_tol``, ``vel_tol``, ``goal_scale`` (multiplies both tolerances: the stages

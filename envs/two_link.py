@@ -399,11 +399,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         """The admissible path accelerations at ``(s, sd)`` (the action range of path control)."""
         return _sdd_interval(self._tab, min(max(s, 0.0), 1.0), sd, self._lo, self._hi)
 
-    def simulate_path(self, s: float, sd: float, action: float, dt: float) -> tuple[float, float]:
-        """Path control's integrator from ``(s, sd)`` with ``action`` in [-1, 1] over ``dt``."""
-        s1, sd1, _ = path_step(float(s), float(sd), 0.5 * (float(action) + 1.0), dt, self.substeps, self._tab,
-                               self._lo, self._hi)
-        return s1, sd1
+    def simulate_path(self, s: float, sd: float, action: float, dt: float) -> tuple[float, float, bool]:
+        """Path control's integrator from ``(s, sd)`` with ``action`` in [-1, 1] over ``dt``:
+        ``(s, sd, admissible)`` (False where the held acceleration left the admissible set:
+        a failure in the env)."""
+        s1, sd1, ok = path_step(float(s), float(sd), 0.5 * (float(action) + 1.0), dt, self.substeps, self._tab,
+                                self._lo, self._hi)
+        return s1, sd1, bool(ok)
 
     def _solve_optimal(self):
         return solve(self.arm, self.arm.line(self.start, self.end, self.elbow, 400))

@@ -104,13 +104,20 @@ def random_sliding_mass(rng: np.random.Generator) -> dict:
     arguments: mass in [0.5, 5] kg; force limits ``-m a_lo`` and ``m a_hi`` with ``a_lo``,
     ``a_hi`` in [5, 20] m/s^2 (asymmetric); distance of either sign, |distance| in
     [1, 10] m; mu in [0, 0.5]; damping ``m c`` with c in [0, 1] 1/s; stiffness ``m k`` with
-    k in [0, 2] 1/s^2.  (The push always beats friction: 5 > 0.5 g.)"""
+    k in [0, 2] 1/s^2, redrawn until the spring at the goal leaves a fifth of the push's margin
+    over friction (``k |d| <= 0.8 (a_push - mu g) m``): a mass that stops short of the goal
+    can still start again towards it.  (The push always beats friction: 5 > 0.5 g.)"""
     m = float(rng.uniform(0.5, 5.0))
-    a_lo, a_hi = rng.uniform(5.0, 20.0, 2)
+    a_lo, a_hi = (float(a) for a in rng.uniform(5.0, 20.0, 2))
     d = float(rng.uniform(1.0, 10.0)) * (1.0 if rng.random() < 0.5 else -1.0)
-    return {"mass": m, "force_limits": (-m * float(a_lo), m * float(a_hi)), "distance": d,
-            "mu": float(rng.uniform(0.0, 0.5)), "damping": m * float(rng.uniform(0.0, 1.0)),
-            "stiffness": m * float(rng.uniform(0.0, 2.0))}
+    mu = float(rng.uniform(0.0, 0.5))
+    push = a_hi if d > 0 else a_lo
+    for _ in range(1000):
+        k = float(rng.uniform(0.0, 2.0))
+        if k * abs(d) <= 0.8 * (push - mu * 9.81):
+            break
+    return {"mass": m, "force_limits": (-m * a_lo, m * a_hi), "distance": d, "mu": mu,
+            "damping": m * float(rng.uniform(0.0, 1.0)), "stiffness": m * k}
 
 
 def random_bead(rng: np.random.Generator, a=(0.0, 1.0)) -> dict:

@@ -680,13 +680,13 @@ def solve(
                 st, node = _reach.forward(rows, Kmin, Kmax, v0 * v0 / x_s, X, kappa)
             Kmin *= x_s
             Kmax *= x_s
-            X *= x_s
-            kappa *= x_s
             if st != _reach.OK:
                 msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0,
                                            vmax=math.sqrt(max(Kmax[0], 0.0)), vmin=math.sqrt(max(Kmin[0], 0.0)))
                 return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
                                stencil, lim)
+            X *= x_s
+            kappa *= x_s
             done = True
             if has_linear:
                 x_new = _x_at(X, kappa, th)

@@ -544,3 +544,31 @@ def test_the_chapter_preset_is_randomize(env_id):
     np.testing.assert_array_equal(a.reset(seed=3)[0], b.reset(seed=3)[0])
     with pytest.raises(ValueError, match="one of \\['chapter', 'workspace'\\]"):
         gym.make(env_id, task_distribution="everything")
+
+
+def test_action_noise_is_seeded_clipped_and_validated():
+    from envs.wrappers import ActionNoise
+
+    def run(seed):
+        env = ActionNoise(gym.make("ftgym/TwoLinkLine-v0"), sigma=0.05)
+        env.reset(seed=seed)
+        return [env.action(np.array([0.95, -0.2], np.float32)) for _ in range(50)]
+
+    a, b = run(3), run(3)
+    np.testing.assert_array_equal(a, b)
+    arr = np.array(a)
+    assert arr.max() <= 1.0 and arr.min() >= -1.0
+    assert 0.05 < np.std(arr[:, 1]) < 0.15  # 5 % of the range [-1, 1]: a standard deviation of 0.1
+    with pytest.raises(ValueError, match="sigma=-0.1"):
+        ActionNoise(gym.make("ftgym/SlidingMass-v0"), sigma=-0.1)
+
+
+@pytest.mark.parametrize("replan", [True, False])
+def test_oracle_reaches_the_goal_on_workspace_arms(replan):
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
+    for seed in range(4):
+        ep = run_episode(env, OraclePolicy(env, replan=replan), seed=seed)
+        assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 6 * ep["dt"], ep
