@@ -6,61 +6,14 @@ import math
 
 import numpy as np
 
+from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401 (re-exported)
 from ftsolver.brachistochrone import solve_brachistochrone
-
 from ftsolver.problems import random_bead
 
 from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
-
-
-def bead_step(x, y, v, heading, dt, g, mu, c1, c2, substeps=8):
-    """Advance the bead along a straight chute of direction ``heading`` for ``dt``.
-
-    The same model as the solver: along the chute the acceleration is
-    ``-g sin(h) - mu g cos(h) sign(v) - c1 v - c2 v|v|`` (normal force m g cos(h));
-    the bead may run back down the chute (signed speed along it).  Without drag the
-    motion is piecewise constant-acceleration, integrated exactly with the stop
-    event; with drag by RK4 sub-steps.  Returns (x, y, v_signed, s) with s the signed
-    distance travelled along the chute.
-    """
-    ch, sh = math.cos(heading), math.sin(heading)
-    grav = -g * sh
-    fr = mu * g * ch
-    s = 0.0
-    if c1 == 0.0 and c2 == 0.0:
-        t_left = dt
-        for _ in range(4):
-            if v == 0.0:
-                if abs(grav) <= fr:
-                    break
-                a = grav - math.copysign(fr, grav)
-            else:
-                a = grav - math.copysign(fr, v)
-            t_stop = -v / a if (a != 0.0 and v * a < 0.0) else math.inf
-            t = min(t_left, t_stop)
-            s += v * t + 0.5 * a * t * t
-            v = 0.0 if t == t_stop else v + a * t
-            t_left -= t
-            if t_left <= 0.0:
-                break
-    else:
-        if v == 0.0 and abs(grav) <= fr:
-            return x, y, 0.0, 0.0  # held by static friction
-        h = dt / substeps
-        start = math.copysign(1.0, grav)  # at rest the bead starts the way gravity pulls
-        f = lambda v_: (grav - fr * (math.copysign(1.0, v_) if v_ != 0.0 else start)
-                        - c1 * v_ - c2 * v_ * abs(v_))
-        for _ in range(substeps):
-            k1 = f(v)
-            k2 = f(v + 0.5 * h * k1)
-            k3 = f(v + 0.5 * h * k2)
-            k4 = f(v + h * k3)
-            s += h * (v + h / 6.0 * (k1 + k2 + k3))
-            v += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return x + s * ch, y + s * sh, v, s
 
 
 def _bad(name, value):

@@ -5,116 +5,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 from ftsolver import SlidingMass, solve
-
+from ftsolver.mass import Propagator, linear_model, step_mass  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
 
 from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
-
-
-def _linear_model(system: SlidingMass):
-    """(m, c, k, friction) read off the model's own equations (1): no private copy."""
-    m = float(system.mass_matrix(np.zeros(1))[0, 0])
-    k = float(system.bias_forces(np.ones(1), np.zeros(1))[0] - system.bias_forces(np.zeros(1), np.zeros(1))[0])
-    c = float(system.bias_forces(np.zeros(1), np.ones(1))[0] - system.bias_forces(np.zeros(1), np.zeros(1))[0])
-    fr = float(system.coulomb(np.zeros(1))[0])
-    return m, c, k, fr
-
-
-class _Propagator:
-    """Exact solution of ``m xdd + c xd + k x = u`` with u constant over an interval:
-    ``y(t) = Phi(t) y0 + Gamma(t) u / m`` (matrix exponential of the augmented system)."""
-
-    def __init__(self, m, c, k):
-        self.A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
-        self.s = c / m
-        self.closed_form = k == 0.0  # no spring: exp(A t) in closed form, no expm call
-        self._cache = {}
-
-    def __call__(self, t):
-        key = float(t)
-        if key not in self._cache:
-            if self.closed_form:
-                self._cache[key] = self._damper(key)
-            else:
-                E = expm(self.A * t)
-                self._cache[key] = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
-            if len(self._cache) > 64:
-                self._cache.pop(next(iter(self._cache)))
-        return self._cache[key]
-
-    def _damper(self, t):
-        """exp(A t) for ``xdd = -s xd + u``: v = e v0 + (1 - e)/s u, x = x0 + (1 - e)/s v0
-        + (t - (1 - e)/s)/s u, e = exp(-s t); series where s t is small."""
-        st = self.s * t
-        if st < 1e-5:
-            g1 = t * (1.0 - st / 2.0 + st * st / 6.0)             # (1 - e)/s
-            g2 = t * t * (0.5 - st / 6.0 + st * st / 24.0)        # (t - (1 - e)/s)/s
-        else:
-            g1 = -math.expm1(-st) / self.s
-            g2 = (t - g1) / self.s
-        return (1.0, g1, 0.0, math.exp(-st), g2, g1)
-
-    def zero_velocity_time(self, v, u):
-        """For no spring: when the velocity ``v`` reaches zero under the net acceleration
-        ``u`` of the opposite sign (closed form; ``None`` if it does not)."""
-        if u == 0.0 or v * u >= 0.0:
-            return None
-        if self.s == 0.0:
-            return -v / u
-        return math.log1p(-self.s * v / u) / self.s  # v / u < 0: the argument is positive
-
-
-def step_mass(x, v, f, dt, m, fr, prop: _Propagator, k, eps=1e-12):
-    """Advance the mass over ``dt`` under the constant force ``f``, exactly.
-
-    Coulomb friction by events: while moving, friction opposes the velocity; when the
-    velocity reaches zero the mass sticks if ``|f - k x| <= fr`` (static = kinetic
-    coefficient), else it moves off in the direction of the net force.
-    """
-    t_left = dt
-    for _ in range(8):  # a step holds at most a few stick/slip events
-        if v == 0.0:
-            net = f - k * x
-            if abs(net) <= fr:
-                return x, 0.0
-            s = 1.0 if net > 0 else -1.0
-        else:
-            s = 1.0 if v > 0 else -1.0
-        u = (f - s * fr) / m
-        p00, p01, p10, p11, g0, g1 = prop(t_left)
-        x1 = p00 * x + p01 * v + g0 * u
-        v1 = p10 * x + p11 * v + g1 * u
-        if v1 * s > 0.0 or fr == 0.0:
-            return x1, v1
-        # the velocity reaches zero inside the interval: locate the event
-        lo, hi = 0.0, t_left
-        if prop.A[1, 0] == 0.0 and prop.A[1, 1] == 0.0:
-            hi = min(t_left, -v / u) if u != 0 else t_left
-        elif prop.closed_form and prop.zero_velocity_time(v, u) is not None:
-            hi = min(t_left, prop.zero_velocity_time(v, u))
-        else:
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                q = prop(mid)
-                if (q[2] * x + q[3] * v + q[5] * u) * s > 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-                if hi - lo < eps * dt:
-                    break
-        q = prop(hi)
-        x = q[0] * x + q[1] * v + q[4] * u
-        v = 0.0
-        t_left -= hi
-        if t_left <= eps * dt:
-            return x, 0.0
-    return x, v
 
 
 class SlidingMassEnv(MinimumTimeEnv):
@@ -226,8 +125,8 @@ class SlidingMassEnv(MinimumTimeEnv):
         self.system = system
         self.actuator_limits = system.limits  # (1, 2): the force bounds
         self.distance = system.distance
-        self._m, self._c, self._k, self._fr = _linear_model(system)
-        self._prop = _Propagator(self._m, self._c, self._k)
+        self._m, self._c, self._k, self._fr = linear_model(system)
+        self._prop = Propagator(self._m, self._c, self._k)
         d = abs(system.distance)
         self.pos_tol = self.goal_scale * (self._pos_tol_arg if self._pos_tol_arg is not None else 5e-5 * d)
         self.vel_tol = self.goal_scale * (self._vel_tol_arg if self._vel_tol_arg is not None

@@ -23,7 +23,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numba import njit
 
-from .brachistochrone import BrachistochroneEnv, bead_step
+from ftsolver.bead import bead_steps
+
+from .brachistochrone import BrachistochroneEnv
 from .sliding_mass import SlidingMassEnv, step_mass
 from .two_link import TwoLinkLineEnv, _tip_and_line_distance, arm_step
 
@@ -287,32 +289,14 @@ class BrachistochroneVectorEnv(_BatchedEnv):
 
     def _physics(self, a):
         e0 = self.envs[0]
-        g, mu, c1, c2 = self.phys.T
         dt = self.dt
-        h = a[:, 0] * (math.pi / 2)
-        x0, y0 = self.S[:, 0], self.S[:, 1]
+        h = np.ascontiguousarray(a[:, 0] * (math.pi / 2))
+        x0, y0 = self.S[:, 0].copy(), self.S[:, 1].copy()
         v0 = np.abs(self.S[:, 2])
-        ch, sh = np.cos(h), np.sin(h)
-        grav = -g * sh
-        fr = mu * g * ch
-        stuck = (v0 == 0.0) & (np.abs(grav) <= fr)
-        acc = grav - fr * np.where(v0 > 0, 1.0, np.sign(grav))
-        s = v0 * dt + 0.5 * acc * dt * dt
-        v1 = v0 + acc * dt
-        # A stop inside the step (braking uphill): the bead then stays if friction holds
-        # it, else slides back with friction reversed -- the single env's events, batched.
-        stop = ~stuck & (v1 < 0.0)
-        ts = np.where(stop, v0 / np.where(stop, -acc, 1.0), 0.0)
-        back = stop & (np.abs(grav) > fr)
-        acc2 = grav + fr
-        rest = dt - ts
-        s = np.where(stop, v0 * ts + 0.5 * acc * ts * ts + np.where(back, 0.5 * acc2 * rest * rest, 0.0), s)
-        v1 = np.where(stop, np.where(back, acc2 * rest, 0.0), v1)
-        s = np.where(stuck, 0.0, s)
-        v1 = np.where(stuck, 0.0, v1)
-        for i in np.nonzero((c1 != 0.0) | (c2 != 0.0))[0]:  # drag: the single env's RK4, env by env
-            _, _, v1[i], s[i] = bead_step(0.0, 0.0, v0[i], h[i], dt, g[i], mu[i], c1[i], c2[i])
-        x1, y1 = x0 + s * ch, y0 + s * sh
+        S = np.stack([x0, y0, v0], 1)
+        s = np.empty(self.num_envs)
+        bead_steps(S, h, dt, self.phys, s)  # the model's own step (ftsolver.bead), every sub-env
+        x1, y1, v1 = S[:, 0], S[:, 1], S[:, 2]
         bx, by, dist, vs = self.B.T
         dx, dy = x1 - x0, y1 - y0
         rx, ry = bx - x0, by - y0

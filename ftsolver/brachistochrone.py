@@ -35,6 +35,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize
 
 from ._chapter_kernel import njit
+from .bead import chute_acceleration
 from .systems import _check_segments, _finite
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
@@ -166,7 +167,7 @@ def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
     if c1 == 0.0 and c2 == 0.0:
         return T, v1 * v1
 
-    def acc(v):
+    def acc(v):  # ftsolver.bead.chute_acceleration for v > 0, in complex arithmetic (complex steps)
         return gt - c1 * v - c2 * v * v
 
     for _ in range(2):
@@ -210,7 +211,8 @@ def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
     arithmetic on scalars); inf from where the bead stops."""
     for k in range(dx.shape[0]):
         L = math.sqrt(dx[k] * dx[k] + dY[k] * dY[k])
-        gt = g * (-dY[k] - mu * abs(dx[k])) / L
+        grav, fr = -g * dY[k] / L, mu * g * abs(dx[k]) / L  # the chute of this segment
+        gt = grav - fr
         e1 = E[k] + 2.0 * gt * L
         if not (E[k] >= 0.0 and e1 > 0.0):
             for j in range(k, dx.shape[0]):
@@ -226,18 +228,18 @@ def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
             v = v0
             for _ in range(substeps):
                 k1s = v
-                k1v = gt - c1 * v - c2 * v * v
+                k1v = chute_acceleration(v, grav, fr, c1, c2, 1.0)
                 va = v + 0.5 * h * k1v
-                k2s, k2v = va, gt - c1 * va - c2 * va * va
+                k2s, k2v = va, chute_acceleration(va, grav, fr, c1, c2, 1.0)
                 vb = v + 0.5 * h * k2v
-                k3s, k3v = vb, gt - c1 * vb - c2 * vb * vb
+                k3s, k3v = vb, chute_acceleration(vb, grav, fr, c1, c2, 1.0)
                 vc = v + h * k3v
-                k4s, k4v = vc, gt - c1 * vc - c2 * vc * vc
+                k4s, k4v = vc, chute_acceleration(vc, grav, fr, c1, c2, 1.0)
                 s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
                 v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
             dT = (L - s_) / v
             T = T + dT
-            v = v + (gt - c1 * v - c2 * v * v) * dT
+            v = v + chute_acceleration(v, grav, fr, c1, c2, 1.0) * dT
         tau[k] = T
         E[k + 1] = v * v
 

@@ -413,7 +413,7 @@ def test_mass_propagator_closed_form_equals_expm(c):
     exponential, and the closed-form zero-velocity time is where the velocity vanishes."""
     from scipy.linalg import expm
 
-    from envs.sliding_mass import _Propagator
+    from ftsolver.mass import Propagator as _Propagator
 
     prop = _Propagator(1.3, c, 0.0)
     assert prop.closed_form
