@@ -113,7 +113,7 @@ def main(argv=None):
             lines.append(f"| {i} | {preset} | {n} | {1e3 * row['median_reset_and_optimum_s']:.1f} | "
                          f"{1e3 * row['median_reset_s']:.1f} |")
             print(lines[-1], flush=True)
-    lines += ["", "The workspace mass and arm solve their optimum inside `reset` (infeasible draws are "
+    lines += ["", "The workspace presets solve their optimum inside `reset` (infeasible draws are "
               "rejected); the bead with drag is the slow one (its drag pass and optimizer, about a second)."]
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
