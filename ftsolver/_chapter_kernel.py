@@ -1,4 +1,8 @@
-"""The floating-time passes: the hot loop, compiled with numba when it is available.
+"""The chapter's node-stencil passes (``stencil="chapter"``, :mod:`ftsolver._chapter`),
+compiled with numba when it is available; its ``njit`` fallback serves every kernel.
+
+The default formulation is :mod:`ftsolver._reach`; these sweeps, which bracket and scan
+the admissible rates, are kept only to reproduce the chapter's printed stencil.
 
 Notation (chapter, eq. 14.76-14.79): nodes ``i = 0..s+1``, floating times
 ``tau_i = t_{i+1} - t_i`` for ``i = 0..s``.  The kernel works with the segment rates
@@ -13,7 +17,7 @@ With ``d+ = q_{i+1} - q_i`` and ``d- = q_i - q_{i-1}`` every stencil has the for
 so for a mechanical system ``f = M qdd + qd^T C qd + D qd + g + c sign(qd)`` the
 force of actuator ``k`` at node ``i`` is a closed form in ``(p, u)`` with eight
 path-only coefficients per node and actuator (computed once, vectorized, by
-:func:`ftsolver.solver._coefficients`):
+:func:`ftsolver._chapter._coefficients`):
 
     f = gamma+ aP - gamma- aM + alpha^2 cPP + alpha beta cPM + beta^2 cMM
         + alpha dP + beta dM + g + cf sign(qd_k)
@@ -22,7 +26,7 @@ Coefficient layout ``C[i, k, :]``: ``aP, aM, cPP, cPM, cMM, dP, dM, g, cf, sgn, 
 d-_k``; ``sgn`` is the sign of the joint velocity when it is fixed by the path (0 when
 the joint reverses at that node and the sign must be computed from ``(p, u)``).
 
-Stencils:
+Stencils (only 1 is used; 0 was the node stencil of version 0.1):
     0, "consistent": exact when q(t) is quadratic in t over the two segments
         (``alpha = u^2/(u+p)``, ``beta = p^2/(u+p)``, ``gamma+ = 2u^2 p/(u+p)``,
         ``gamma- = 2u p^2/(u+p)``; see ERRATA.md).
@@ -94,14 +98,6 @@ def _force(c, al, be, gp, gm):
             sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
         f += c[8] * sg
     return f
-
-
-@njit(cache=True)
-def node_forces(C, i, p, u, stencil, out):
-    """Forces of all actuators at node ``i`` for rates ``(p, u)``; written to ``out``."""
-    al, be, gp, gm = _weights(p, u, stencil)
-    for k in range(C.shape[1]):
-        out[k] = _force(C[i, k], al, be, gp, gm)
 
 
 @njit(cache=True)
@@ -414,20 +410,3 @@ def run_passes(C, lo, hi, rmin, rmax, stencil, U, Ubar):
     if _violation(C, lo, hi, N - 1, U[m - 1], U[m - 1], stencil) > 1e-9:
         return FAIL_CHECK, N - 1
     return OK, -1
-
-
-@njit(cache=True)
-def all_node_forces(C, U, stencil, out):
-    """Forces at every node for the rates U (shape (s+1,)); ``out`` shape (s+2, n)."""
-    N = C.shape[0]
-    for i in range(N):
-        if i == 0:
-            p = U[0]
-            u = U[0]
-        elif i == N - 1:
-            p = U[N - 2]
-            u = U[N - 2]
-        else:
-            p = U[i - 1]
-            u = U[i]
-        node_forces(C, i, p, u, stencil, out[i])
