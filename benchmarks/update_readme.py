@@ -21,6 +21,15 @@ from ftsolver._io import write_text_atomic  # noqa: E402
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 
 
+def _section(name: str, title: str) -> list:
+    """``### title`` and the body of ``results/<name>.md`` (without its heading line), if it exists."""
+    path = os.path.join(RESULTS, name + ".md")
+    if not os.path.exists(path):
+        return []
+    with open(path) as fh:
+        return ["", f"### {title}", "", fh.read().split("\n", 2)[2].strip()]
+
+
 TARGETS = {"ftgym/SlidingMass-v0": 1.05, "ftgym/TwoLinkLine-v0": 1.15, "ftgym/Brachistochrone-v0": 1.05}
 
 
@@ -61,9 +70,7 @@ def _ppo_sections():
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
-        path = os.path.join(RESULTS, name + ".md")
-        if os.path.exists(path):
-            out += ["", f"### {title}", "", open(path).read().split("\n", 2)[2].strip()]
+        out += _section(name, title)
     return out
 
 
@@ -93,29 +100,15 @@ def main():
             k = g["N"].index(100)
             out.append(f"| {name}, 100 segments | {r['reference_kind'].split(' (')[0]} | {g['rel_error'][k]:+.1e} (graded grid) "
                        f"| {u['rel_error'][k]:+.1e} (uniform grid) |")
-    speed = open(os.path.join(RESULTS, "speed.md")).read().split("\n", 2)[2].strip()
-    out += ["", "### Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)", "", speed]
-    truth = os.path.join(RESULTS, "oracle_truth.md")
-    if os.path.exists(truth):
-        body = open(truth).read().split("\n", 2)[2].strip()
-        out += ["", "### Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)", "", body]
-    bc = os.path.join(RESULTS, "brachistochrone_cost.md")
-    if os.path.exists(bc):
-        out += ["", "### Brachistochrone cost (from `results/brachistochrone_cost.md`)", "",
-                open(bc).read().split("\n", 2)[2].strip()]
-    bench = os.path.join(RESULTS, "benchmark.md")
-    if os.path.exists(bench):
-        body = open(bench).read().split("\n", 2)[2].strip()
-        out += ["", "### Policies against the optimum (from `results/benchmark.md`)", "", body]
-    noise = os.path.join(RESULTS, "oracle_noise.md")
-    if os.path.exists(noise):
-        out += ["", "### The oracle under action noise (from `results/oracle_noise.md`)", "",
-                open(noise).read().split("\n", 2)[2].strip()]
+    for name, title in (
+            ("speed", "Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)"),
+            ("oracle_truth", "Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)"),
+            ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
+            ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
+            ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)")):
+        out += _section(name, title)
     out += _ppo_sections()
-    env_speed = os.path.join(RESULTS, "env_speed.md")
-    if os.path.exists(env_speed):
-        out += ["", "### Environment speed (from `results/env_speed.md`)", "",
-                open(env_speed).read().split("\n", 2)[2].strip()]
+    out += _section("env_speed", "Environment speed (from `results/env_speed.md`)")
     readme_path = os.path.join(ROOT, "README.md")
     text = open(readme_path).read()
     block = START + "\n" + "\n".join(out) + "\n" + END
