@@ -57,6 +57,20 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4):
     return a[:n]
 
 
+def _mirrored_mass_step(u, sgn):
+    """The mass env's one-step prediction in the frame mirrored so that the motion runs
+    towards +: ``sim(y, a)`` with state ``y`` and action ``a`` both mirrored (``a`` maps to
+    ``sgn * a`` in the env)."""
+    lim = u.actuator_limits
+
+    def sim(y, a):
+        f = u.action_to_force([a if sgn > 0 else -a], lim)[0]
+        x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], f, u.dt)
+        return np.array([sgn * x1, sgn * v1])
+
+    return sim
+
+
 class _PhaseCurve:
     """The optimum as a phase-plane curve pd*(p) of the path coordinate p (increasing),
     interpolated in pd^2 (exact for the constant-acceleration arcs of a bang-bang)."""
@@ -136,10 +150,7 @@ class OraclePolicy:
         goal = abs(u.distance)
         lim = u.actuator_limits
 
-        def sim(y, a):  # y and a in the mirrored frame (motion towards +): a maps to sgn * a
-            f = u.action_to_force([a if sgn > 0 else -a], lim)[0]
-            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], f, u.dt)
-            return np.array([sgn * x1, sgn * v1])
+        sim = _mirrored_mass_step(u, sgn)
 
         y = np.array([sgn * u.state[0], sgn * u.state[1]])
         b = (abs(lim[0, 0 if sgn > 0 else 1]) + u.system.mu * u.system.mass * u.system.g) / u.system.mass
@@ -270,9 +281,7 @@ class SwitchingCurvePolicy:
         goal = abs(s.distance)
         curve = lambda p: math.sqrt(max(2.0 * b * (goal - p), 0.0))
 
-        def sim(y, a):  # y and a in the mirrored frame (motion towards +): a maps to sgn * a
-            x1, v1 = u.simulate([sgn * y[0], sgn * y[1]], u.action_to_force([a if sgn > 0 else -a], lim)[0], u.dt)
-            return np.array([sgn * x1, sgn * v1])
+        sim = _mirrored_mass_step(u, sgn)
 
         y = np.array([sgn * u.state[0], sgn * u.state[1]])
         if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:

@@ -200,14 +200,6 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     return venv
 
 
-def gym_make(env_id: str, env_kwargs: dict):
-    import gymnasium as gym
-
-    import envs  # noqa: F401
-
-    return gym.make(env_id, **env_kwargs)
-
-
 def _checkpoints(folder):
     """``[(steps, folder)]`` of the run's checkpoints, oldest first."""
     found = []
@@ -330,7 +322,14 @@ def main(args: Args) -> dict:
     from baselines.shaping import goal_spec
 
     # log features: the goal dims and tolerances of the task itself (goal scale 1)
-    log_spec = goal_spec(gym_make(args.env, args.env_kwargs)) if use_log_features else False
+    if use_log_features:
+        import gymnasium as gym
+
+        import envs  # noqa: F401
+
+        log_spec = goal_spec(gym.make(args.env, **args.env_kwargs))
+    else:
+        log_spec = False
     spec = {"env": args.env, "log_features": log_spec, "action_levels": levels,
             "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
 
