@@ -53,9 +53,14 @@ def instance_kwargs(env_kwargs: dict) -> dict:
     return {k: v for k, v in env_kwargs.items() if k not in RANDOMIZATION_KEYS}
 
 
+HELDOUT_SEED = 10_000  # random instances from here on are never seen in training or model selection
+
+
 def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
-             record_first=True) -> dict:
-    """``episodes`` on the default instance and ``randomized`` seeded random instances."""
+             record_first=True, random_seed: int = 1000) -> dict:
+    """``episodes`` on the default instance and ``randomized`` seeded random instances (reset
+    seeds ``random_seed``, ``random_seed + 1``, ...: 1000 and up select the model during
+    training, :data:`HELDOUT_SEED` and up are held out for the leaderboard)."""
     base = instance_kwargs(env_kwargs)
     if is_randomized(env_kwargs):
         base["observe_params"] = True  # a randomized agent sees the instance's parameters
@@ -68,7 +73,7 @@ def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, r
                                    **({"task_distribution": env_kwargs["task_distribution"]}
                                       if env_kwargs.get("task_distribution") else {})})
         rpol = policy_factory(renv)
-        res += [run_episode(renv, rpol, seed=1000 + i) | {"instance": "random", "seed": 1000 + i}
+        res += [run_episode(renv, rpol, seed=random_seed + i) | {"instance": "random", "seed": random_seed + i}
                 for i in range(randomized)]
     return {"episodes": res, "summary": summarize(res), "default_env": env}
 

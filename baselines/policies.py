@@ -91,24 +91,54 @@ class TrainedPolicy:
                    spec.get("action_repeat", 1))
 
 
-def trained_folder(env_id: str, variant: str | None = None) -> str:
-    return os.path.join(TRAINED_DIR, slug(env_id) + (f"__{variant}" if variant else ""))
+def trained_folder(env_id: str, variant: str | None = None, algo: str = "ppo") -> str:
+    """``baselines/trained/<env>[__<variant>][__<algo>]/`` (PPO's folders carry no suffix)."""
+    from .agent_io import _policy_classes
+
+    if algo not in _policy_classes():
+        raise ValueError(f"algo={algo!r}: one of {sorted(_policy_classes())}.")
+    name = slug(env_id) + (f"__{variant}" if variant else "") + ("" if algo == "ppo" else f"__{algo}")
+    return os.path.join(TRAINED_DIR, name)
 
 
-def load_trained(env_id: str, folder: str | None = None, variant: str | None = None) -> TrainedPolicy:
-    """The shipped PPO agent for ``env_id`` (``baselines/trained/<env>/``), or one of its
-    variants (``baselines/trained/<env>__<variant>/``): ``"random"``, trained on randomized
-    instances, sees the instance's parameters (play it with ``observe_params=True`` or
-    ``randomize=True``); ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path
-    control) were trained on the instance in their ``env_kwargs``.
+def shipped_agents() -> list[dict]:
+    """Every shipped agent: ``{"env", "variant", "algo", "folder"}`` (from the folders' JSON)."""
+    out = []
+    if not os.path.isdir(TRAINED_DIR):
+        return out
+    for name in sorted(os.listdir(TRAINED_DIR)):
+        meta_path = os.path.join(TRAINED_DIR, name, "agent.json")
+        if not os.path.exists(meta_path):
+            continue
+        with open(meta_path) as fh:
+            meta = json.load(fh)
+        env_id, algo = meta["spec"].get("env"), meta.get("algo", "ppo")
+        rest = name[len(slug(env_id)):].lstrip("_") if env_id and name.startswith(slug(env_id)) else ""
+        if algo != "ppo" and rest.endswith(algo):
+            rest = rest[: -len(algo)].rstrip("_")
+        out.append({"env": env_id, "variant": rest or None, "algo": algo, "folder": os.path.join(TRAINED_DIR, name)})
+    return out
+
+
+def load_trained(env_id: str, folder: str | None = None, variant: str | None = None,
+                 algo: str = "ppo") -> TrainedPolicy:
+    """The shipped agent of ``algo`` (``"ppo"``, ``"sac"``, ``"td3"``) for ``env_id``
+    (``baselines/trained/<env>[__<variant>][__<algo>]/``).  Variants: ``"chapter"`` and
+    ``"workspace"``, the generalists trained on the task presets of that name (they see the
+    instance's parameters: play them with ``task_distribution=...`` and
+    ``observe_params=True``); ``"random"`` (= the chapter preset, ftgym 0.1's name);
+    ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path control), trained on
+    the instance in their ``env_kwargs``.  :func:`shipped_agents` lists what there is.
 
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
     """
-    folder = folder or trained_folder(env_id, variant)
+    folder = folder or trained_folder(env_id, variant, algo)
     if not os.path.isdir(folder) or not os.listdir(folder):
+        have = [f"{a['variant']}/{a['algo']}" for a in shipped_agents() if a["env"] == env_id]
         raise FileNotFoundError(
-            f"no trained agent for {env_id!r} in {folder}: train one with "
-            f"`python train.py --env {env_id} --out {folder}`"
+            f"no trained agent for {env_id!r} (variant={variant!r}, algo={algo!r}) in {folder}: train one with "
+            f"`python train.py --env {env_id} --algo {algo} --out {folder}`"
+            + (f"; shipped for this env (variant/algo): {', '.join(have)}" if have else "")
         )
     return TrainedPolicy.load(folder)

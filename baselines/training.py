@@ -1,12 +1,13 @@
-"""Train PPO on an ftgym env and measure it against the optimum (the training library).
+"""Train PPO, SAC or TD3 on an ftgym env and measure it against the optimum (the training library).
 
-    python train.py --env ftgym/SlidingMass-v0 [--timesteps N] [--seed S] [--n-envs K]
+    python train.py --env ftgym/SlidingMass-v0 [--algo ppo|sac|td3] [--timesteps N] [--seed S]
+                    [--n-envs K] [--config FILE] [--out DIR] [--resume] [--time-budget SECONDS]
+                    [--env-kwargs mu=0.3 ...] [--hp key=value ...]
     ftgym-train ...                  (the same command, installed with the package)
-                    [--config FILE] [--out DIR] [--resume] [--env-kwargs mu=0.3 ...]
-                    [--hp key=value ...]
 
-Reads the env's hyperparameters from ``baselines/hyperparams/ppo.yml`` (rl-zoo format)
-and ftgym's extras from ``ftgym.yml`` next to it; trains on the native vector env (one
+Reads the env's hyperparameters from ``baselines/hyperparams/<algo>.yml`` (rl-zoo format)
+and ftgym's extras from ``ftgym.yml`` next to it (an env section there may hold a
+sub-section per algorithm, e.g. ``sac: {curriculum: [1]}``); trains on the native vector env (one
 process, batched physics) with the observation normalization, potential-based shaping,
 action parameterization and curriculum of goal scales they ask for (each stage until the
 deterministic policy reaches its goal set, or its share of the budget is spent);
@@ -33,16 +34,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+ALGOS = ("ppo", "sac", "td3")
+HYPERPARAMS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams")
+
+
 @dataclass
 class Args:
     env: str = field(default="ftgym/SlidingMass-v0", metadata={"help": "registered env id"})
+    algo: str = field(default="ppo", metadata={"help": "ppo | sac | td3 (stable-baselines3)"})
     timesteps: int | None = field(default=None, metadata={"help": "total env steps (> 0; default: n_timesteps of the YAML)"})
     seed: int = field(default=0, metadata={"help": "seed of the training, the envs and the network"})
     n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (>= 1; default: the YAML's n_envs)"})
-    config: str = field(default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams", "ppo.yml"),
-                        metadata={"help": "hyperparameter file (rl-baselines3-zoo format; ftgym's extras are "
-                                          "read from ftgym.yml in the same folder)"})
-    out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__ppo__<seed>__<time>)"})
+    config: str | None = field(default=None, metadata={
+        "help": "hyperparameter file (rl-baselines3-zoo format; default baselines/hyperparams/<algo>.yml; "
+                "ftgym's extras are read from ftgym.yml in the same folder)"})
+    out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__<algo>__<seed>__<time>)"})
+    time_budget: float | None = field(default=None, metadata={
+        "help": "stop training after this many seconds of wall time (> 0; the run is then evaluated and "
+                "shipped as usual): equal-time comparisons between algorithms"})
     resume: bool = field(default=False, metadata={"help": "continue from the newest readable checkpoint in --out"})
     force: bool = field(default=False, metadata={"help": "start afresh in an --out that holds a finished or "
                                                         "checkpointed run (its files are replaced)"})
@@ -72,8 +81,9 @@ def parse_args(argv=None) -> Args:
         elif f.name in ("env_kwargs", "train_env_kwargs", "hp"):
             ap.add_argument(name, nargs="*", default=[], metavar="KEY=VALUE", help=f.metadata["help"])
         else:
-            typ = int if "int" in str(f.type) else str
-            ap.add_argument(name, type=typ, default=default, help=f.metadata["help"])
+            typ = int if "int" in str(f.type) else float if "float" in str(f.type) else str
+            kw = {"choices": ALGOS} if f.name == "algo" else {}
+            ap.add_argument(name, type=typ, default=default, help=f.metadata["help"], **kw)
     ns = vars(ap.parse_args(argv))
     for name in ("env_kwargs", "train_env_kwargs", "hp"):
         kw = {}
@@ -91,12 +101,22 @@ def parse_args(argv=None) -> Args:
         v = ns[name]
         if v is not None and v < lo:
             ap.error(f"--{name.replace('_', '-')} {v}: must be >= {lo}")
+    if ns["time_budget"] is not None and not ns["time_budget"] > 0:
+        ap.error(f"--time-budget {ns['time_budget']}: must be > 0 seconds")
     return Args(**ns)
 
 
-def load_hyperparams(path: str, env_id: str) -> dict:
+def config_path(args: Args) -> str:
+    """The hyperparameter file of a run: ``--config``, else ``hyperparams/<algo>.yml``."""
+    if args.algo not in ALGOS:
+        raise ValueError(f"algo={args.algo!r}: one of {list(ALGOS)}.")
+    return args.config or os.path.join(HYPERPARAMS_DIR, f"{args.algo}.yml")
+
+
+def load_hyperparams(path: str, env_id: str, algo: str = "ppo") -> dict:
     """The env's section of the zoo-format file ``path`` plus, if present, the same
-    section of ``ftgym.yml`` next to it (ftgym's extras: shaping, curriculum, ...)."""
+    section of ``ftgym.yml`` next to it (ftgym's extras: shaping, curriculum, ...), and
+    that section's sub-section named ``algo`` on top."""
     import yaml
 
     with open(path) as fh:
@@ -107,7 +127,10 @@ def load_hyperparams(path: str, env_id: str) -> dict:
     extras = os.path.join(os.path.dirname(os.path.abspath(path)), "ftgym.yml")
     if os.path.exists(extras):
         with open(extras) as fh:
-            hp.update((yaml.safe_load(fh) or {}).get(env_id) or {})
+            ex = dict((yaml.safe_load(fh) or {}).get(env_id) or {})
+        per_algo = {a: ex.pop(a) for a in ALGOS if a in ex}
+        hp.update(ex)
+        hp.update(per_algo.get(algo) or {})
     return hp
 
 
@@ -126,12 +149,21 @@ class Setup:
     action_levels: int | None
     curriculum: list
     curriculum_success: float
+    noise_type: str | None = None  # the zoo's exploration noise of off-policy algorithms
+    noise_std: float = 0.1
 
 
-def split_hyperparams(hp: dict) -> tuple[Setup, dict]:
-    """The merged ppo.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
-    PPO), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as strings)."""
+def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
+    """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
+    the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
+    strings, ``noise_type``/``noise_std`` for the exploration noise of SAC and TD3)."""
     hp = dict(hp)
+    noise_type = hp.pop("noise_type", None)
+    noise_std = float(hp.pop("noise_std", 0.1))
+    if noise_type not in (None, "normal", "ornstein-uhlenbeck"):
+        raise ValueError(f"noise_type={noise_type!r}: 'normal' or 'ornstein-uhlenbeck' (or none).")
+    if noise_type and algo == "ppo":
+        raise ValueError("noise_type is an off-policy setting (sac, td3); PPO explores with its own Gaussian.")
     levels = hp.pop("action_levels", None)
     normalize = hp.pop("normalize", False)
     setup = Setup(
@@ -142,13 +174,16 @@ def split_hyperparams(hp: dict) -> tuple[Setup, dict]:
         log_features=bool(hp.pop("log_features", False)), action_repeat=int(hp.pop("action_repeat", 1)),
         action_levels=int(levels) if levels else None,
         curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
-        curriculum_success=float(hp.pop("curriculum_success", 0.8)))
+        curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std)
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
         from baselines.agent_io import parse_policy_kwargs
 
         hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
+    if setup.action_levels and algo != "ppo":
+        raise ValueError(f"action_levels={setup.action_levels} needs discrete actions, which {algo.upper()} "
+                         "does not take: drop action_levels or use --algo ppo.")
     if setup.action_levels and hp.get("use_sde"):
         raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
@@ -210,10 +245,63 @@ def _checkpoints(folder):
     return sorted(found)
 
 
-def _save_checkpoint(model, venv, folder, spec):
+REPLAY_FIELDS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+def _torch_state(model) -> dict:
+    """Everything SB3 saves with ``torch.save`` besides the policy: the optimizers' state
+    dicts and tensors such as SAC's ``log_ent_coef`` (plain tensors and containers)."""
+    from stable_baselines3.common.save_util import recursive_getattr
+
+    dicts, variables = model._get_torch_save_params()
+    out = {name: recursive_getattr(model, name).state_dict() for name in dicts if name != "policy"}
+    out.update({name: recursive_getattr(model, name).detach().clone() for name in variables})
+    return out
+
+
+def _load_torch_state(model, state: dict) -> None:
+    import torch
+    from stable_baselines3.common.save_util import recursive_getattr
+
+    dicts, variables = model._get_torch_save_params()
+    missing = [n for n in [*dicts, *variables] if n != "policy" and n not in state]
+    if missing:
+        raise ValueError(f"the checkpoint lacks {missing}: it was written by another algorithm.")
+    for name in dicts:
+        if name != "policy":
+            recursive_getattr(model, name).load_state_dict(state[name])
+    with torch.no_grad():
+        for name in variables:
+            recursive_getattr(model, name).copy_(state[name])
+
+
+def _save_replay(model, path: str) -> None:
+    """The filled part of an off-policy replay buffer as ``.npz`` (arrays only, no pickle)."""
+    rb = model.replay_buffer
+    n = rb.buffer_size if rb.full else rb.pos
+    arrays = {k: getattr(rb, k)[:n] for k in REPLAY_FIELDS if getattr(rb, k, None) is not None}
+    with open(path, "wb") as fh:
+        np.savez(fh, pos=np.int64(rb.pos), full=np.bool_(rb.full), **arrays)
+
+
+def _load_replay(model, path: str) -> None:
+    rb = model.replay_buffer
+    with np.load(path, allow_pickle=False) as z:
+        n = z["observations"].shape[0]
+        if n > rb.buffer_size or z["observations"].shape[1:] != rb.observations.shape[1:]:
+            raise ValueError(f"{path}: a replay buffer of shape {z['observations'].shape} does not fit "
+                             f"this run's ({rb.observations.shape}).")
+        for k in REPLAY_FIELDS:
+            if k in z.files and getattr(rb, k, None) is not None:
+                getattr(rb, k)[:n] = z[k]
+        rb.pos, rb.full = int(z["pos"]), bool(z["full"])
+
+
+def _save_checkpoint(model, venv, folder, spec, algo="ppo"):
     """A checkpoint in the safe format (see :mod:`baselines.agent_io`): the policy's weights,
-    the optimizer's state (tensors, read back with ``weights_only=True``), the counters and
-    the normalization statistics.  Written into a temporary folder, then renamed."""
+    the optimizers' states (tensors, read back with ``weights_only=True``), the counters, the
+    normalization statistics and, for SAC and TD3, the replay buffer (``replay.npz``).
+    Written into a temporary folder, then renamed."""
     import shutil
 
     import torch
@@ -224,10 +312,12 @@ def _save_checkpoint(model, venv, folder, spec):
     parent, name = os.path.split(folder)
     tmp = os.path.join(parent, ".tmp-" + name)
     shutil.rmtree(tmp, ignore_errors=True)
-    save_agent(tmp, model.policy, "ppo", normalization_to_json(venv), spec)
-    torch.save(model.policy.optimizer.state_dict(), os.path.join(tmp, "optimizer.pt"))
+    save_agent(tmp, model.policy, algo, normalization_to_json(venv), spec)
+    torch.save(_torch_state(model), os.path.join(tmp, "optimizer.pt"))
+    if getattr(model, "replay_buffer", None) is not None:
+        _save_replay(model, os.path.join(tmp, "replay.npz"))
     write_json_atomic(os.path.join(tmp, "state.json"),
-                      {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates)})
+                      {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates), "algo": algo})
     shutil.rmtree(folder, ignore_errors=True)
     os.replace(tmp, folder)
 
@@ -244,8 +334,16 @@ def _load_checkpoint(model, venv, folder):
     with open(os.path.join(folder, "state.json")) as fh:
         state = json.load(fh)
     opt = torch.load(os.path.join(folder, "optimizer.pt"), weights_only=True)
+    if set(opt) == {"state", "param_groups"}:
+        opt = {"policy.optimizer": opt}  # a PPO checkpoint of ftgym 0.2: the policy's optimizer alone
     model.policy.load_state_dict(policy.state_dict())
-    model.policy.optimizer.load_state_dict(opt)
+    _load_torch_state(model, opt)
+    if getattr(model, "replay_buffer", None) is not None:
+        rp = os.path.join(folder, "replay.npz")
+        if os.path.exists(rp):
+            _load_replay(model, rp)
+        else:
+            print(f"--resume: {folder} has no replay buffer; the run goes on with an empty one", file=sys.stderr)
     model.num_timesteps = int(state["num_timesteps"])
     model._n_updates = int(state["n_updates"])
     norm = meta.get("normalization")
@@ -285,9 +383,37 @@ def _stop_on_stage_success(threshold: float):
     return StopOnStageSuccess()
 
 
+def _deadline(when: float):
+    """A callback that stops ``learn`` at the wall-clock time ``when`` (``--time-budget``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Deadline(BaseCallback):
+        def _on_step(self) -> bool:
+            return time.time() < when
+
+    return Deadline()
+
+
+def _algorithm(algo, policy, venv, seed, tb, hp, setup):
+    """A fresh SB3 ``PPO``, ``SAC`` or ``TD3`` on ``venv`` with the YAML's arguments."""
+    from stable_baselines3 import PPO, SAC, TD3
+
+    kw = dict(hp)
+    if setup.noise_type:
+        from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+        n = venv.action_space.shape[0]
+        cls = NormalActionNoise if setup.noise_type == "normal" else OrnsteinUhlenbeckActionNoise
+        kw["action_noise"] = cls(mean=np.zeros(n), sigma=setup.noise_std * np.ones(n))
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
+    try:
+        return cls(policy, venv, seed=seed, device="cpu", verbose=0, tensorboard_log=tb, **kw)
+    except TypeError as exc:  # a hyperparameter of another algorithm
+        raise ValueError(f"{algo.upper()} does not take these settings: {exc}") from None
+
+
 def main(args: Args) -> dict:
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -296,16 +422,17 @@ def main(args: Args) -> dict:
     from ftsolver._io import write_json_atomic
 
     torch.set_num_threads(1)
-    hp = load_hyperparams(args.config, args.env)
+    algo = args.algo
+    hp = load_hyperparams(config_path(args), args.env, algo)
     hp.update(args.hp)
-    setup, hp = split_hyperparams(hp)
+    setup, hp = split_hyperparams(hp, algo)
     n_envs = args.n_envs or setup.n_envs
     total = int(args.timesteps or setup.n_timesteps)
     shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
     repeat, levels, normalize, policy = setup.action_repeat, setup.action_levels, setup.normalize, setup.policy
     stages, stage_success = setup.curriculum, setup.curriculum_success
     gamma = float(hp.get("gamma", 0.99))
-    out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__ppo__{args.seed}__{int(time.time())}")
+    out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__{algo}__{args.seed}__{int(time.time())}")
     earlier = [n for n in ("report.json", "agent.json", "checkpoints") if os.path.exists(os.path.join(out, n))]
     if not args.resume and earlier and not args.force:
         raise ValueError(f"--out {out} holds an earlier run ({', '.join(earlier)}): pass --resume to continue it, "
@@ -341,7 +468,7 @@ def main(args: Args) -> dict:
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
                         action_levels=levels)
 
-    # --timesteps counts env steps; PPO counts decisions (one per action_repeat env steps)
+    # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
     t_start = time.time()
     done_steps = 0
@@ -357,8 +484,8 @@ def main(args: Args) -> dict:
     el_path = os.path.join(out, "checkpoints", "elapsed.json")
     stage = min(int(state["stage"]), len(stages) - 1)
     venv = build(stages[stage], n_envs, args.seed)
-    model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0,
-                tensorboard_log=os.path.join(out, "tb") if args.tensorboard else None, **hp)
+    model = _algorithm(algo, policy, venv, args.seed, os.path.join(out, "tb") if args.tensorboard else None, hp,
+                       setup)
     resumed = None
     for done_steps, path in reversed(ckpts):  # the newest checkpoint that reads back whole
         try:
@@ -388,7 +515,7 @@ def main(args: Args) -> dict:
         def _on_step(self) -> bool:
             from baselines.agent_io import normalization_to_json, save_agent
 
-            save_agent(best_dir, self.model.policy, "ppo", normalization_to_json(self.model.get_env()), spec)
+            save_agent(best_dir, self.model.policy, algo, normalization_to_json(self.model.get_env()), spec)
             write_json_atomic(os.path.join(best_dir, "best.json"),
                               {"steps": int(self.model.num_timesteps) * repeat,
                                "mean_reward": float(self.parent.best_mean_reward),
@@ -405,7 +532,8 @@ def main(args: Args) -> dict:
         def _on_step(self) -> bool:
             if self.n_calls % self.save_freq == 0:
                 n = self.model.num_timesteps
-                _save_checkpoint(self.model, self.model.get_env(), os.path.join(out, "checkpoints", f"step_{n}"), spec)
+                _save_checkpoint(self.model, self.model.get_env(), os.path.join(out, "checkpoints", f"step_{n}"), spec,
+                                 algo)
                 _record_elapsed(el_path, n, prior_s + time.time() - t_start)
             return True
 
@@ -421,6 +549,7 @@ def main(args: Args) -> dict:
     if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
         best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
     stage_log = list(state.get("log", []))
+    out_of_time = False
     while True:
         scale = stages[stage]
         last = stage == len(stages) - 1
@@ -430,6 +559,12 @@ def main(args: Args) -> dict:
             break
         cap = budget if last else max(1, budget // left_stages)
         cbs = [ckpt_cb, best_cb]
+        if args.time_budget is not None:  # each stage: at most its share of the time left
+            left_s = args.time_budget - (prior_s + time.time() - t_start)
+            if left_s <= 0:
+                out_of_time = True
+                break
+            cbs.append(_deadline(time.time() + (left_s if last else left_s / left_stages)))
         stop = None
         if not last:
             stop = _stop_on_stage_success(stage_success)
@@ -439,8 +574,10 @@ def main(args: Args) -> dict:
         if len(stages) > 1:
             print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {scale:g}, up to {cap * repeat} env steps")
         model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
-                    tb_log_name="ppo")
-        if last:
+                    tb_log_name=algo)
+        if args.time_budget is not None and prior_s + time.time() - t_start >= args.time_budget:
+            out_of_time = True
+        if last or out_of_time:
             break
         stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
                           "reached": bool(stop.reached)})
@@ -454,14 +591,14 @@ def main(args: Args) -> dict:
         # the stage: an interruption anywhere here resumes from a consistent pair
         ck = os.path.join(out, "checkpoints")
         n = model.num_timesteps
-        _save_checkpoint(model, venv, os.path.join(ck, f"step_{n}"), spec)
+        _save_checkpoint(model, venv, os.path.join(ck, f"step_{n}"), spec, algo)
         _record_elapsed(el_path, n, prior_s + time.time() - t_start)
         write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
     wall = time.time() - t_start
     total_wall = prior_s + wall
     from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
 
-    save_agent(out, model.policy, "ppo", normalization_to_json(venv), spec)
+    save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
 
     n_random = args.random_instances if randomized else 0
     candidates = {"last": TrainedPolicy.load(out)}
@@ -485,14 +622,15 @@ def main(args: Args) -> dict:
             os.replace(os.path.join(out, ".tmp-" + name), os.path.join(out, name))
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
-                 title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
+                 title=f"{algo.upper()} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
     for r in results.values():
         r["episodes"][0].pop("trace", None)
     env_steps = int(model.num_timesteps) * repeat
     report = {
         "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
-        "training_steps": env_steps, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "algo": algo, "training_steps": env_steps, "time_budget_s": args.time_budget,
+        "stopped_by_time_budget": out_of_time, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
         "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
         "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
@@ -515,7 +653,7 @@ def main(args: Args) -> dict:
         oracle = None
         report["oracle_summary"] = f"not evaluated: {exc!r}"
     write_json_atomic(os.path.join(out, "report.json"), report)
-    print(table(ev["summary"], "PPO"))
+    print(table(ev["summary"], algo.upper()))
     if oracle is not None:
         print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
     print(f"{env_steps} env steps in {total_wall:.0f} s ({report['model']} model); report and figures in {out}/")

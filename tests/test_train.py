@@ -82,38 +82,100 @@ def test_numeric_options_are_validated(flag, value):
 
 def test_args_help_lists_every_field():
     p = subprocess.run([sys.executable, "train.py", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
-    for flag in ("--env", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume", "--env-kwargs",
-                 "--force"):
+    for flag in ("--env", "--algo", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume",
+                 "--env-kwargs", "--force", "--time-budget"):
         assert flag in p.stdout
     assert "(default:" not in p.stdout  # the help texts say their defaults once, themselves
 
 
-def test_hyperparameters_cover_every_env():
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_hyperparameters_cover_every_env(algo):
     import yaml
 
     import envs
 
-    hp = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml")))
+    hp = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", f"{algo}.yml")))
     assert set(envs.ENV_IDS) <= set(hp)
 
 
-def test_zoo_file_holds_only_what_the_zoo_and_ppo_accept():
-    """rl_zoo3 consumes a few keys itself and passes the rest to PPO(...): every one of
-    them must be a PPO argument (ftgym's extras live in ftgym.yml)."""
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_zoo_file_holds_only_what_the_zoo_and_the_algorithm_accept(algo):
+    """rl_zoo3 consumes a few keys itself and passes the rest to PPO/SAC/TD3(...): every one
+    of them must be an argument of the algorithm (ftgym's extras live in ftgym.yml)."""
     import inspect
 
+    import stable_baselines3
     import yaml
-    from stable_baselines3 import PPO
 
+    cls = getattr(stable_baselines3, algo.upper())
     zoo_keys = {"n_envs", "n_timesteps", "normalize", "policy", "env_wrapper", "frame_stack", "callback",
-                "vec_env_wrapper", "normalize_kwargs"}
-    ppo_args = set(inspect.signature(PPO.__init__).parameters)
-    for env_id, h in yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ppo.yml"))).items():
-        unknown = set(h) - zoo_keys - ppo_args
+                "vec_env_wrapper", "normalize_kwargs", "noise_type", "noise_std"}
+    args = set(inspect.signature(cls.__init__).parameters)
+    for env_id, h in yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", f"{algo}.yml"))).items():
+        unknown = set(h) - zoo_keys - args
         assert not unknown, (env_id, unknown)
     extras = yaml.safe_load(open(os.path.join(ROOT, "baselines", "hyperparams", "ftgym.yml")))
     for env_id, h in extras.items():
-        assert not (set(h) & ppo_args), env_id
+        assert not (set(h) & args), env_id
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_off_policy_algorithms_train_resume_and_load_safely(tmp_path, algo):
+    """SAC and TD3 through the same library: checkpoints hold the replay buffer as arrays
+    (``allow_pickle=False``) and the optimizers as tensors; --resume continues; the shipped
+    folder loads through the safe format as the algorithm's own policy class."""
+    import numpy as np
+
+    import envs  # noqa: F401
+    from baselines.policies import TrainedPolicy
+
+    out = tmp_path / "run"
+    common = ["--algo", algo, "--env", "ftgym/TwoLinkLine-v0", "--out", str(out), "--checkpoint-freq", "1000",
+              "--eval-freq", "100000", "--eval-episodes", "1", "--n-envs", "4", "--hp", "learning_starts=200",
+              "curriculum=[1]"]
+    run_train(*common, "--timesteps", "1200")
+    ck = out / "checkpoints" / "step_1000"
+    assert {p.name for p in ck.iterdir()} == {"policy.safetensors", "agent.json", "optimizer.pt", "state.json",
+                                               "replay.npz"}
+    with np.load(ck / "replay.npz", allow_pickle=False) as z:
+        # SB3 calls the callbacks before it stores the step's transitions: 249 of the 250 vector steps
+        obs_dim = gym.make("ftgym/TwoLinkLine-v0").observation_space.shape[0]
+        assert z["observations"].shape == (249, 4, obs_dim) and int(z["pos"]) == 249
+    p = run_train(*common, "--timesteps", "2000", "--resume")
+    assert "resumed from" in p.stdout and "step_1000 (1000 steps" in p.stdout
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["algo"] == algo and rep["training_steps"] == 2000
+    assert f"{algo.upper()} default" in p.stdout
+    pol = TrainedPolicy.load(str(out))
+    assert type(pol.model).__name__ == {"sac": "SACPolicy", "td3": "TD3Policy"}[algo]
+    env = gym.make("ftgym/TwoLinkLine-v0")
+    obs, _ = env.reset(seed=0)
+    a, _ = pol.predict(obs)
+    assert a.shape == env.action_space.shape and np.all(np.abs(a) <= 1)
+    assert not list(out.rglob("*.pkl")) and not list(out.rglob("*.zip"))
+
+
+def test_time_budget_stops_training_and_still_ships(tmp_path):
+    out = tmp_path / "run"
+    run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "10000000", "--time-budget", "4", "--out", str(out),
+              "--eval-freq", "100000", "--eval-episodes", "1", "--checkpoint-freq", "100000")
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["stopped_by_time_budget"] and rep["time_budget_s"] == 4
+    assert 0 < rep["training_steps"] < 10_000_000 and rep["wall_time_s"] < 30
+    assert (out / "policy.safetensors").exists()
+
+
+@pytest.mark.parametrize("extra,message", [
+    (["--algo", "sac", "--hp", "action_levels=2"], "needs discrete actions"),
+    (["--algo", "ppo", "--hp", "noise_type=normal"], "noise_type is an off-policy setting"),
+    (["--algo", "td3", "--hp", "n_epochs=3"], "TD3 does not take these settings"),
+    (["--algo", "a2c"], "invalid choice"),
+    (["--time-budget", "0"], "--time-budget 0.0: must be > 0"),
+])
+def test_algorithm_settings_are_checked(tmp_path, extra, message):
+    p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--out", str(tmp_path / "r"), *extra],
+                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and message in p.stderr, p.stderr[-2000:]
 
 
 @pytest.mark.parametrize("kind", ["l1", "log"])

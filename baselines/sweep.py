@@ -1,0 +1,301 @@
+"""Sweeps on Ray Tune: every trial is one run of the training library.
+
+    python -m baselines.sweep SWEEP.yaml --out DIR [--timesteps N] [--address ADDR] [--cpus K]
+
+``SWEEP.yaml`` names what to train and on what (see ``sweeps/smoke.yaml``)::
+
+    name: smoke                        # the Ray experiment's name (DIR/ray/<name>)
+    env: ftgym/SlidingMass-v0          # an id, or a list: one grid axis
+    algo: ppo                          # ppo | sac | td3, or a list: one grid axis
+    seeds: [0, 1]                      # training seeds: one grid axis
+    timesteps: 3000                    # env steps per trial (--timesteps overrides it)
+    time_budget: null                  # or seconds of training per trial (equal-time comparisons)
+    env_kwargs: {task_distribution: {grid: [chapter, workspace]}, observe_params: true}
+    hp:                                # the algorithm's and ftgym's hyperparameters
+      learning_rate: {loguniform: [1.0e-4, 1.0e-3]}
+      n_steps: {grid: [64, 128]}
+    samples: 1                         # random draws of the sampled entries per grid point
+    evaluation: {eval_freq: 2000, eval_episodes: 2, random_instances: 0, heldout: 100}
+    cpus_per_trial: 1
+
+Any value of ``env_kwargs`` or ``hp`` may be ``{grid: [...]}`` (a grid axis) or one of
+``{choice: [...]}``, ``{uniform: [lo, hi]}``, ``{loguniform: [lo, hi]}``, ``{randint: [lo, hi]}``
+(drawn ``samples`` times).  Each trial trains into ``DIR/runs/<trial key>/`` through
+:func:`baselines.training.main` (with checkpoints, resumed when the trial runs again), then
+plays its shipped agent on ``heldout`` random instances that neither training nor model
+selection saw (reset seeds 10000 and up; ``heldout.json``).  ``DIR/summary.json`` has one
+entry per trial: its settings, success rate and time / t_opt.
+
+By default a local Ray starts on this machine's cores (nothing to install or start by hand);
+``--address auto`` or ``--address HOST:PORT`` joins a running cluster, whose nodes need ftgym
+installed and ``DIR`` on a shared file system.  Run the same command again after an
+interruption: the experiment is restored (``Tuner.restore``), finished trials are kept, and
+an interrupted trial resumes from its newest training checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import sys
+
+TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp",
+            "samples", "evaluation", "cpus_per_trial"}
+EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "heldout": 0, "checkpoint_freq": 50_000}
+SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
+
+
+def _as_list(v):
+    return list(v) if isinstance(v, (list, tuple)) else [v]
+
+
+def _check_sampler(where: str, v):
+    if isinstance(v, dict) and len(v) == 1 and next(iter(v)) in SAMPLERS:
+        kind, arg = next(iter(v.items()))
+        if not isinstance(arg, list) or not arg:
+            raise ValueError(f"{where}: {{{kind}: ...}} takes a non-empty list, got {arg!r}.")
+        if kind in ("uniform", "loguniform", "randint") and (len(arg) != 2 or not arg[0] < arg[1]):
+            raise ValueError(f"{where}: {{{kind}: [lo, hi]}} needs lo < hi, got {arg!r}.")
+        if kind == "loguniform" and arg[0] <= 0:
+            raise ValueError(f"{where}: {{loguniform: [lo, hi]}} needs lo > 0, got {arg!r}.")
+
+
+def load_spec(path: str) -> dict:
+    """The sweep file, validated: unknown keys, envs and algorithms are errors here, before
+    Ray starts."""
+    import gymnasium as gym
+    import yaml
+
+    import envs  # noqa: F401  (registers the ids)
+    from baselines.training import ALGOS
+
+    with open(path) as fh:
+        spec = yaml.safe_load(fh) or {}
+    if not isinstance(spec, dict):
+        raise ValueError(f"{path}: a mapping of settings, see sweeps/smoke.yaml.")
+    unknown = sorted(set(spec) - TOP_KEYS)
+    if unknown:
+        raise ValueError(f"{path}: unknown keys {unknown}; the keys are {sorted(TOP_KEYS)}.")
+    for k in ("env", "algo", "seeds"):
+        if k not in spec:
+            raise ValueError(f"{path}: {k!r} is required (see sweeps/smoke.yaml).")
+    out = {"name": str(spec.get("name") or os.path.splitext(os.path.basename(path))[0]),
+           "env": _as_list(spec["env"]), "algo": _as_list(spec["algo"]), "seeds": _as_list(spec["seeds"]),
+           "timesteps": spec.get("timesteps"), "time_budget": spec.get("time_budget"),
+           "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
+           "hp": dict(spec.get("hp") or {}), "samples": int(spec.get("samples", 1)),
+           "cpus_per_trial": float(spec.get("cpus_per_trial", 1))}
+    for e in out["env"]:
+        if e not in gym.registry:
+            raise ValueError(f"{path}: env {e!r} is not registered; ftgym has "
+                             f"{sorted(k for k in gym.registry if k.startswith('ftgym/'))}.")
+    for a in out["algo"]:
+        if a not in ALGOS:
+            raise ValueError(f"{path}: algo {a!r}; one of {list(ALGOS)}.")
+    if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in out["seeds"]):
+        raise ValueError(f"{path}: seeds {out['seeds']!r} must be non-negative integers.")
+    if out["timesteps"] is not None and not (isinstance(out["timesteps"], (int, float)) and out["timesteps"] >= 1):
+        raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
+    if out["time_budget"] is not None and not (isinstance(out["time_budget"], (int, float)) and out["time_budget"] > 0):
+        raise ValueError(f"{path}: time_budget {out['time_budget']!r} must be > 0 seconds.")
+    if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
+        raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
+    ev = dict(spec.get("evaluation") or {})
+    bad = sorted(set(ev) - set(EVAL_KEYS))
+    if bad:
+        raise ValueError(f"{path}: unknown evaluation keys {bad}; they are {sorted(EVAL_KEYS)}.")
+    out["evaluation"] = {k: int(ev.get(k, d)) for k, d in EVAL_KEYS.items()}
+    for section in ("env_kwargs", "train_env_kwargs", "hp"):
+        for k, v in out[section].items():
+            _check_sampler(f"{path}: {section}.{k}", v)
+    return out
+
+
+def _tune_value(v):
+    from ray import tune
+
+    if isinstance(v, dict) and len(v) == 1 and next(iter(v)) in SAMPLERS:
+        kind, arg = next(iter(v.items()))
+        if kind == "grid":
+            return tune.grid_search(arg)
+        if kind == "choice":
+            return tune.choice(arg)
+        return getattr(tune, kind)(*arg)
+    return v
+
+
+def param_space(spec: dict, out: str, timesteps=None) -> dict:
+    """The Tune search space of a spec: env, algo and seed are grid axes, and so is every
+    ``{grid: [...]}`` entry."""
+    from ray import tune
+
+    return {
+        "out": os.path.abspath(out), "env": tune.grid_search(spec["env"]), "algo": tune.grid_search(spec["algo"]),
+        "seed": tune.grid_search(spec["seeds"]),
+        "timesteps": int(timesteps) if timesteps else (int(spec["timesteps"]) if spec["timesteps"] else None),
+        "time_budget": spec["time_budget"], "evaluation": spec["evaluation"],
+        "env_kwargs": {k: _tune_value(v) for k, v in spec["env_kwargs"].items()},
+        "train_env_kwargs": {k: _tune_value(v) for k, v in spec["train_env_kwargs"].items()},
+        "hp": {k: _tune_value(v) for k, v in spec["hp"].items()},
+    }
+
+
+def trial_key(config: dict) -> str:
+    """The run folder's name of a trial: readable, and unique for its settings."""
+    settings = {k: config[k] for k in ("env", "algo", "seed", "timesteps", "time_budget", "env_kwargs",
+                                       "train_env_kwargs", "hp")}
+    digest = hashlib.sha1(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:8]
+    preset = config["env_kwargs"].get("task_distribution")
+    parts = [config["env"].split("/")[-1], str(preset) if isinstance(preset, str) else None, config["algo"],
+             f"s{config['seed']}", digest]
+    return "__".join(p for p in parts if p)
+
+
+def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int) -> dict:
+    """The agent in ``folder`` on ``n`` held-out random instances (reset seeds 10000 and up)
+    or, for a run on a fixed instance, on that instance: per-episode time / t_opt."""
+    from baselines.evaluate import HELDOUT_SEED, evaluate, is_randomized
+    from baselines.policies import TrainedPolicy
+
+    pol = TrainedPolicy.load(folder)
+    if is_randomized(env_kwargs):
+        ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, random_seed=HELDOUT_SEED)
+    else:
+        ev = evaluate(lambda env: pol, env_id, env_kwargs, 1, 0, record_first=False)
+    eps = [{k: e[k] for k in ("seed", "instance", "time", "t_opt", "dt", "ratio", "is_success")} for e in ev["episodes"]]
+    return {"env": env_id, "env_kwargs": env_kwargs, "episodes": eps, "summary": ev["summary"]}
+
+
+def run_trial(config: dict) -> dict:
+    """One trial: train (or resume, or reuse a finished run), evaluate on held-out instances;
+    returns the metrics (:func:`_tune_trial` reports them to Tune)."""
+    from baselines.training import Args, main
+    from ftsolver._io import write_json_atomic
+
+    run = os.path.join(config["out"], "runs", trial_key(config))
+    ev = config["evaluation"]
+    report_path = os.path.join(run, "report.json")
+    if not os.path.exists(report_path):
+        main(Args(env=config["env"], algo=config["algo"], seed=int(config["seed"]), timesteps=config["timesteps"],
+                  time_budget=config["time_budget"], out=run, resume=True, env_kwargs=dict(config["env_kwargs"]),
+                  train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
+                  eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],
+                  random_instances=ev["random_instances"], checkpoint_freq=ev["checkpoint_freq"],
+                  progress=False, tensorboard=False))
+    with open(report_path) as fh:
+        report = json.load(fh)
+    metrics = {"run": run, "training_steps": report["training_steps"], "wall_time_s": report["wall_time_s"]}
+    kind = "random" if "random" in report["summary"] else "default"
+    s = report["summary"][kind]
+    metrics.update(success_rate=s["success_rate"], mean_ratio=s["mean_ratio"], instances=kind)
+    if ev["heldout"]:
+        hpath = os.path.join(run, "heldout.json")
+        if not os.path.exists(hpath):
+            write_json_atomic(hpath, heldout_evaluation(run, config["env"], dict(config["env_kwargs"]), ev["heldout"]))
+        with open(hpath) as fh:
+            held = json.load(fh)
+        hs = held["summary"].get("random") or held["summary"]["default"]
+        metrics.update(success_rate=hs["success_rate"], mean_ratio=hs["mean_ratio"],
+                       instances="heldout" if "random" in held["summary"] else "default")
+    return metrics
+
+
+def _tune_trial(config: dict) -> None:
+    """:func:`run_trial` as a Tune function trainable: reports its metrics once."""
+    from ray import tune
+
+    metrics = run_trial(config)
+    tune.report({k: (-1.0 if v is None else v) if k == "mean_ratio" else v for k, v in metrics.items()})
+
+
+def summarize(out: str, results=None) -> list:
+    """``DIR/summary.json``: one entry per trial (its settings, status, success rate and
+    time / t_opt), from Tune's results when given and from the run folders in any case."""
+    from ftsolver._io import write_json_atomic
+
+    entries = []
+    if results is not None:
+        for r in results:
+            cfg = dict(r.config or {})
+            entry = {"trial": os.path.basename(r.path) if r.path else None,
+                     "status": "error" if r.error else "done",
+                     "error": None if r.error is None else str(r.error).splitlines()[0][:500],
+                     "settings": {k: cfg.get(k) for k in ("env", "algo", "seed", "timesteps", "time_budget",
+                                                         "env_kwargs", "train_env_kwargs", "hp")}}
+            m = r.metrics or {}
+            entry.update({k: m.get(k) for k in ("run", "success_rate", "mean_ratio", "instances",
+                                                "training_steps", "wall_time_s")})
+            if entry["mean_ratio"] == -1.0:
+                entry["mean_ratio"] = None
+            if entry["run"] is None and cfg.get("out"):
+                entry["run"] = os.path.join(cfg["out"], "runs", trial_key(cfg))
+            entries.append(entry)
+    entries.sort(key=lambda e: (str(e["settings"]), e["trial"] or ""))
+    write_json_atomic(os.path.join(out, "summary.json"), entries)
+    return entries
+
+
+def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None, verbose=1) -> list:
+    import ray
+    from ray import tune
+
+    spec = load_spec(spec_path)
+    out = os.path.abspath(out)
+    os.makedirs(out, exist_ok=True)
+    exp = os.path.join(out, "ray", spec["name"])
+    os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
+    if address:
+        ray.init(address=address, log_to_driver=verbose > 1)
+    else:
+        ray.init(num_cpus=cpus or os.cpu_count(), include_dashboard=False, log_to_driver=verbose > 1,
+                 configure_logging=False)
+    try:
+        trainable = tune.with_resources(_tune_trial, {"cpu": spec["cpus_per_trial"]})
+        if tune.Tuner.can_restore(exp):
+            print(f"restoring the interrupted sweep in {exp} (finished trials are kept)", file=sys.stderr)
+            tuner = tune.Tuner.restore(exp, trainable, resume_errored=True)
+        else:
+            tuner = tune.Tuner(trainable, param_space=param_space(spec, out, timesteps),
+                               tune_config=tune.TuneConfig(num_samples=spec["samples"]),
+                               run_config=tune.RunConfig(name=spec["name"], storage_path=os.path.join(out, "ray"),
+                                                         verbose=verbose))
+        results = tuner.fit()
+        entries = summarize(out, results)
+    finally:
+        ray.shutdown()
+    return entries
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m baselines.sweep", description=__doc__.split("\n\n")[0])
+    ap.add_argument("spec", help="the sweep file (YAML), e.g. sweeps/smoke.yaml")
+    ap.add_argument("--out", required=True, help="the sweep's folder: runs/, ray/ and summary.json")
+    ap.add_argument("--timesteps", type=int, default=None, help="env steps per trial (overrides the file's)")
+    ap.add_argument("--address", default=None, help="join a running Ray cluster ('auto' or HOST:PORT) "
+                                                    "instead of starting a local one")
+    ap.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray (default: all cores)")
+    ap.add_argument("--quiet", action="store_true", help="no trial table")
+    args = ap.parse_args(argv)
+    if args.timesteps is not None and args.timesteps < 1:
+        ap.error(f"--timesteps {args.timesteps}: must be >= 1")
+    if args.cpus is not None and args.cpus < 1:
+        ap.error(f"--cpus {args.cpus}: must be >= 1")
+    try:
+        entries = run_sweep(args.spec, args.out, args.timesteps, args.address, args.cpus, 0 if args.quiet else 1)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    bad = [e for e in entries if e["status"] != "done"]
+    print(f"{len(entries)} trials, {len(bad)} failed; summary in {os.path.join(os.path.abspath(args.out), 'summary.json')}")
+    for e in entries:
+        s = e["settings"]
+        mr = "-" if e["mean_ratio"] is None else f"{e['mean_ratio']:.4f}"
+        sr = "-" if e["success_rate"] is None else f"{e['success_rate']:.2f}"
+        print(f"  {s['env']:28s} {s['algo']:4s} seed {s['seed']:<3} success {sr:>5s}  t/t_opt {mr:>7s}  {e['status']}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,102 @@
+"""baselines.sweep: the sweep file is validated before Ray starts; a 2-trial sweep runs end to
+end on a local Ray, writes summary.json and restores when run again."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+pytest.importorskip("stable_baselines3")
+
+
+def write(tmp_path, text):
+    p = tmp_path / "sweep.yaml"
+    p.write_text(text)
+    return str(p)
+
+
+@pytest.mark.parametrize("text,message", [
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nlr: 3\n", "unknown keys ['lr']"),
+    ("env: ftgym/Nope-v0\nalgo: ppo\nseeds: [0]\n", "env 'ftgym/Nope-v0' is not registered"),
+    ("env: ftgym/SlidingMass-v0\nalgo: a2c\nseeds: [0]\n", "algo 'a2c'"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\n", "'seeds' is required"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [-1]\n", "non-negative integers"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nhp: {learning_rate: {loguniform: [0, 1]}}\n", "lo > 0"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nhp: {n_steps: {grid: []}}\n", "non-empty list"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nevaluation: {episodes: 3}\n", "unknown evaluation keys"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ntimesteps: 0\n", "timesteps 0 must be >= 1"),
+])
+def test_sweep_files_are_validated(tmp_path, text, message):
+    from baselines.sweep import load_spec
+
+    with pytest.raises(ValueError, match=None) as exc:
+        load_spec(write(tmp_path, text))
+    assert message in str(exc.value)
+
+
+def test_search_space_and_trial_keys():
+    ray = pytest.importorskip("ray")  # noqa: F841
+    from baselines.sweep import param_space, trial_key
+
+    spec = {"env": ["ftgym/SlidingMass-v0"], "algo": ["ppo", "sac"], "seeds": [0, 1], "timesteps": 1000,
+            "time_budget": None, "evaluation": {}, "env_kwargs": {"task_distribution": {"grid": ["chapter", "workspace"]}},
+            "train_env_kwargs": {}, "hp": {"learning_rate": {"loguniform": [1e-4, 1e-3]}, "n_steps": 64}}
+    space = param_space(spec, "/tmp/x", timesteps=500)
+    assert space["timesteps"] == 500 and space["algo"] == {"grid_search": ["ppo", "sac"]}
+    assert space["env_kwargs"]["task_distribution"] == {"grid_search": ["chapter", "workspace"]}
+    assert type(space["hp"]["learning_rate"]).__name__ == "Float" and space["hp"]["n_steps"] == 64
+    cfg = {"env": "ftgym/SlidingMass-v0", "algo": "sac", "seed": 1, "timesteps": 500, "time_budget": None,
+           "env_kwargs": {"task_distribution": "workspace"}, "train_env_kwargs": {}, "hp": {"n_steps": 64}}
+    k = trial_key(cfg)
+    assert k.startswith("SlidingMass-v0__workspace__sac__s1__") and k == trial_key(dict(cfg))
+    assert trial_key({**cfg, "hp": {"n_steps": 128}}) != k and trial_key({**cfg, "seed": 2}) != k
+
+
+def test_two_trial_sweep_runs_on_a_local_ray_and_restores(tmp_path):
+    pytest.importorskip("ray")
+    out = tmp_path / "sweep"
+    cmd = [sys.executable, "-m", "baselines.sweep", os.path.join(ROOT, "sweeps", "smoke.yaml"), "--out", str(out),
+           "--timesteps", "2048", "--cpus", "2", "--quiet"]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary) == 2 and {e["settings"]["seed"] for e in summary} == {0, 1}
+    for e in summary:
+        assert e["status"] == "done" and e["settings"]["timesteps"] == 2048
+        assert 0.0 <= e["success_rate"] <= 1.0 and e["training_steps"] >= 2048
+        rep = json.loads((out / "runs" / os.path.basename(e["run"]) / "report.json").read_text())
+        assert rep["training_steps"] == e["training_steps"] and rep["seed"] == e["settings"]["seed"]
+        assert (out / "runs" / os.path.basename(e["run"]) / "agent.json").exists()
+    # the same command again: the experiment is restored, nothing is trained twice
+    before = {e["run"]: os.path.getmtime(os.path.join(e["run"], "report.json")) for e in summary}
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "restoring the interrupted sweep" in p.stderr
+    again = json.loads((out / "summary.json").read_text())
+    assert [e["run"] for e in again] == [e["run"] for e in summary]
+    assert {r: os.path.getmtime(os.path.join(r, "report.json")) for r in before} == before
+
+
+def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path):
+    """A trial that runs again (Ray restarts errored or unfinished trials) goes on from the
+    training run's newest checkpoint in its folder."""
+    from baselines.sweep import run_trial, trial_key
+
+    cfg = {"out": str(tmp_path), "env": "ftgym/SlidingMass-v0", "algo": "ppo", "seed": 0, "timesteps": 4096,
+           "time_budget": None, "env_kwargs": {}, "train_env_kwargs": {}, "hp": {"n_steps": 64, "curriculum": [1]},
+           "evaluation": {"eval_freq": 100000, "eval_episodes": 1, "random_instances": 0, "heldout": 1,
+                          "checkpoint_freq": 2048}}
+    run = tmp_path / "runs" / trial_key(cfg)
+    from baselines.training import Args, main
+
+    main(Args(env=cfg["env"], timesteps=2048, out=str(run), hp=dict(cfg["hp"]), eval_freq=100000, eval_episodes=1,
+              checkpoint_freq=2048, progress=False, tensorboard=False))
+    os.remove(run / "report.json")  # as if the trial had died after its checkpoint at 2048 steps
+    m = run_trial(cfg)
+    rep = json.loads((run / "report.json").read_text())
+    assert rep["training_steps"] == 4096 and m["training_steps"] == 4096
+    held = json.loads((run / "heldout.json").read_text())
+    assert held["episodes"][0]["instance"] == "default" and m["instances"] == "default"
