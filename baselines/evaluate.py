@@ -10,13 +10,22 @@ import numpy as np
 import envs  # noqa: F401  (registers the ids)
 
 
-def run_episode(env, policy, seed=None, record=False) -> dict:
-    """One episode; returns time, t_opt, ratio, is_success, final errors (and traces)."""
+def run_episode(env, policy, seed=None, record=False, t_opt=None) -> dict:
+    """One episode; returns time, t_opt, ratio, is_success, final errors (and traces).
+    ``t_opt``: the instance's optimal time if already known (solved once for many policies),
+    else the env's ``optimal()``."""
     obs, _ = env.reset(seed=seed)
     if hasattr(policy, "reset"):
         policy.reset()
     u = env.unwrapped
-    t_opt = float(u.optimal().t_f)
+    if t_opt is None:
+        ref = u.optimal()
+        if not ref.success:  # no optimum to compare with: an error, never a ratio of 0
+            raise ValueError(f"the instance of reset(seed={seed}) has no optimum: {ref.message}")
+        t_opt = ref.t_f
+    t_opt = float(t_opt)
+    if not (math.isfinite(t_opt) and t_opt > 0):
+        raise ValueError(f"t_opt={t_opt!r} for reset(seed={seed}): pass a positive finite optimal time.")
     trace = {"t": [0.0], "state": [np.array(u.state, float).copy()], "control": []}
     info = {"time": 0.0, "is_success": False}
     while True:
@@ -32,7 +41,7 @@ def run_episode(env, policy, seed=None, record=False) -> dict:
             trace["state"].append(np.array(u.state, float).copy())
         if te or tr:
             break
-    out = {"time": float(info["time"]), "t_opt": t_opt, "dt": float(u.dt),
+    out = {"time": float(info["time"]), "t_opt": t_opt, "dt": float(u.dt), "max_time": float(u.max_time),
            "ratio": float(info["time"]) / t_opt if info["is_success"] else None,
            "is_success": bool(info["is_success"]), **u.final_errors()}
     if record:
@@ -57,24 +66,38 @@ HELDOUT_SEED = 10_000  # random instances from here on are never seen in trainin
 
 
 def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
-             record_first=True, random_seed: int = 1000) -> dict:
+             record_first=True, random_seed: int = 1000, optima: dict | None = None) -> dict:
     """``episodes`` on the default instance and ``randomized`` seeded random instances (reset
     seeds ``random_seed``, ``random_seed + 1``, ...: 1000 and up select the model during
-    training, :data:`HELDOUT_SEED` and up are held out for the leaderboard)."""
+    training, :data:`HELDOUT_SEED` and up are held out for the leaderboard).  ``optima``:
+    ``{seed: t_opt}`` of the random instances, where already solved."""
     base = instance_kwargs(env_kwargs)
     if is_randomized(env_kwargs):
         base["observe_params"] = True  # a randomized agent sees the instance's parameters
-    env = gym.make(env_id, **base)
-    pol = policy_factory(env)
-    res = [run_episode(env, pol, seed=i, record=record_first and i == 0) | {"instance": "default", "seed": i}
-           for i in range(episodes)]
+    if env_kwargs.get("task_distribution") == "workspace":
+        # the default instance is not one of the workspace task (nor observed as one): random ones only
+        episodes = 0
+        if not randomized:
+            raise ValueError("an agent of the workspace preset is evaluated on random instances only: "
+                             "pass randomized >= 1.")
+    env = gym.make(env_id, **base) if episodes else None
+    res = []
+    if episodes:
+        pol = policy_factory(env)
+        res = [run_episode(env, pol, seed=i, record=record_first and i == 0) | {"instance": "default", "seed": i}
+               for i in range(episodes)]
     if randomized:
         renv = gym.make(env_id, **{**base, "randomize": True,
                                    **({"task_distribution": env_kwargs["task_distribution"]}
                                       if env_kwargs.get("task_distribution") else {})})
         rpol = policy_factory(renv)
-        res += [run_episode(renv, rpol, seed=random_seed + i) | {"instance": "random", "seed": random_seed + i}
-                for i in range(randomized)]
+        optima = {int(k): v for k, v in (optima or {}).items()}
+        res += [run_episode(renv, rpol, seed=random_seed + i, t_opt=optima.get(random_seed + i),
+                            record=record_first and not episodes and i == 0)
+                | {"instance": "random", "seed": random_seed + i} for i in range(randomized)]
+        if env is None:  # the figure's env: on the recorded (first) random instance
+            env = renv
+            env.reset(seed=random_seed)
     return {"episodes": res, "summary": summarize(res), "default_env": env}
 
 

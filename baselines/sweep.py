@@ -1,6 +1,6 @@
 """Sweeps on Ray Tune: every trial is one run of the training library.
 
-    python -m baselines.sweep SWEEP.yaml --out DIR [--timesteps N] [--address ADDR] [--cpus K]
+    python -m baselines.sweep SWEEP.yaml --out DIR [--timesteps N] [--time-budget S] [--address ADDR] [--cpus K]
 
 ``SWEEP.yaml`` names what to train and on what (see ``sweeps/smoke.yaml``)::
 
@@ -126,7 +126,7 @@ def _tune_value(v):
     return v
 
 
-def param_space(spec: dict, out: str, timesteps=None) -> dict:
+def param_space(spec: dict, out: str, timesteps=None, time_budget=None) -> dict:
     """The Tune search space of a spec: env, algo and seed are grid axes, and so is every
     ``{grid: [...]}`` entry."""
     from ray import tune
@@ -135,7 +135,7 @@ def param_space(spec: dict, out: str, timesteps=None) -> dict:
         "out": os.path.abspath(out), "env": tune.grid_search(spec["env"]), "algo": tune.grid_search(spec["algo"]),
         "seed": tune.grid_search(spec["seeds"]),
         "timesteps": int(timesteps) if timesteps else (int(spec["timesteps"]) if spec["timesteps"] else None),
-        "time_budget": spec["time_budget"], "evaluation": spec["evaluation"],
+        "time_budget": float(time_budget) if time_budget else spec["time_budget"], "evaluation": spec["evaluation"],
         "env_kwargs": {k: _tune_value(v) for k, v in spec["env_kwargs"].items()},
         "train_env_kwargs": {k: _tune_value(v) for k, v in spec["train_env_kwargs"].items()},
         "hp": {k: _tune_value(v) for k, v in spec["hp"].items()},
@@ -153,18 +153,51 @@ def trial_key(config: dict) -> str:
     return "__".join(p for p in parts if p)
 
 
-def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int) -> dict:
+def heldout_name(env_id: str, env_kwargs: dict) -> str:
+    """The file name of a task's held-out optima (``DIR/heldout/<name>.json``)."""
+    digest = hashlib.sha1(json.dumps(env_kwargs, sort_keys=True, default=str).encode()).hexdigest()[:8]
+    return f"{env_id.split('/')[-1]}__{digest}"
+
+
+def read_optima(out: str, env_id: str, env_kwargs: dict) -> dict | None:
+    """``{seed: t_opt}`` of a task's held-out instances if solved already (by the leaderboard's
+    oracle stage, :func:`write_optima`), else None."""
+    path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as fh:
+        d = json.load(fh)
+    if d.get("env") != env_id or d.get("env_kwargs") != env_kwargs:
+        raise ValueError(f"{path} holds the optima of {d.get('env')} {d.get('env_kwargs')}, not of "
+                         f"{env_id} {env_kwargs}: remove it.")
+    return {int(k): float(v) for k, v in d["t_opt"].items()}
+
+
+def write_optima(out: str, env_id: str, env_kwargs: dict, t_opt: dict, extra: dict | None = None) -> str:
+    from ftsolver._io import write_json_atomic
+
+    path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    write_json_atomic(path, {"env": env_id, "env_kwargs": env_kwargs, "t_opt": {str(k): v for k, v in t_opt.items()},
+                             **(extra or {})})
+    return path
+
+
+def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, optima: dict | None = None) -> dict:
     """The agent in ``folder`` on ``n`` held-out random instances (reset seeds 10000 and up)
-    or, for a run on a fixed instance, on that instance: per-episode time / t_opt."""
+    or, for a run on a fixed instance, on that instance: per-episode time / t_opt.
+    ``optima``: the instances' optimal times where solved already (:func:`read_optima`)."""
     from baselines.evaluate import HELDOUT_SEED, evaluate, is_randomized
     from baselines.policies import TrainedPolicy
 
     pol = TrainedPolicy.load(folder)
     if is_randomized(env_kwargs):
-        ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, random_seed=HELDOUT_SEED)
+        ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, random_seed=HELDOUT_SEED,
+                      optima=optima)
     else:
         ev = evaluate(lambda env: pol, env_id, env_kwargs, 1, 0, record_first=False)
-    eps = [{k: e[k] for k in ("seed", "instance", "time", "t_opt", "dt", "ratio", "is_success")} for e in ev["episodes"]]
+    eps = [{k: e[k] for k in ("seed", "instance", "time", "t_opt", "dt", "max_time", "ratio", "is_success")}
+           for e in ev["episodes"]]
     return {"env": env_id, "env_kwargs": env_kwargs, "episodes": eps, "summary": ev["summary"]}
 
 
@@ -193,7 +226,9 @@ def run_trial(config: dict) -> dict:
     if ev["heldout"]:
         hpath = os.path.join(run, "heldout.json")
         if not os.path.exists(hpath):
-            write_json_atomic(hpath, heldout_evaluation(run, config["env"], dict(config["env_kwargs"]), ev["heldout"]))
+            kw = dict(config["env_kwargs"])
+            write_json_atomic(hpath, heldout_evaluation(run, config["env"], kw, ev["heldout"],
+                                                        read_optima(config["out"], config["env"], kw)))
         with open(hpath) as fh:
             held = json.load(fh)
         hs = held["summary"].get("random") or held["summary"]["default"]
@@ -237,7 +272,7 @@ def summarize(out: str, results=None) -> list:
     return entries
 
 
-def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None, verbose=1) -> list:
+def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None, verbose=1, time_budget=None) -> list:
     import ray
     from ray import tune
 
@@ -257,7 +292,7 @@ def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None,
             print(f"restoring the interrupted sweep in {exp} (finished trials are kept)", file=sys.stderr)
             tuner = tune.Tuner.restore(exp, trainable, resume_errored=True)
         else:
-            tuner = tune.Tuner(trainable, param_space=param_space(spec, out, timesteps),
+            tuner = tune.Tuner(trainable, param_space=param_space(spec, out, timesteps, time_budget),
                                tune_config=tune.TuneConfig(num_samples=spec["samples"]),
                                run_config=tune.RunConfig(name=spec["name"], storage_path=os.path.join(out, "ray"),
                                                          verbose=verbose))
@@ -273,6 +308,8 @@ def main(argv=None) -> int:
     ap.add_argument("spec", help="the sweep file (YAML), e.g. sweeps/smoke.yaml")
     ap.add_argument("--out", required=True, help="the sweep's folder: runs/, ray/ and summary.json")
     ap.add_argument("--timesteps", type=int, default=None, help="env steps per trial (overrides the file's)")
+    ap.add_argument("--time-budget", type=float, default=None,
+                    help="seconds of training per trial (overrides the file's time_budget)")
     ap.add_argument("--address", default=None, help="join a running Ray cluster ('auto' or HOST:PORT) "
                                                     "instead of starting a local one")
     ap.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray (default: all cores)")
@@ -280,10 +317,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.timesteps is not None and args.timesteps < 1:
         ap.error(f"--timesteps {args.timesteps}: must be >= 1")
+    if args.time_budget is not None and not args.time_budget > 0:
+        ap.error(f"--time-budget {args.time_budget}: must be > 0 seconds")
     if args.cpus is not None and args.cpus < 1:
         ap.error(f"--cpus {args.cpus}: must be >= 1")
     try:
-        entries = run_sweep(args.spec, args.out, args.timesteps, args.address, args.cpus, 0 if args.quiet else 1)
+        entries = run_sweep(args.spec, args.out, args.timesteps, args.address, args.cpus, 0 if args.quiet else 1,
+                            args.time_budget)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -423,6 +423,9 @@ def main(args: Args) -> dict:
 
     torch.set_num_threads(1)
     algo = args.algo
+    if args.env_kwargs.get("task_distribution") == "workspace" and args.random_instances < 1:
+        raise ValueError("--random-instances 0 with task_distribution=workspace leaves nothing to evaluate: "
+                         "a workspace agent is measured on random instances only.")
     hp = load_hyperparams(config_path(args), args.env, algo)
     hp.update(args.hp)
     setup, hp = split_hyperparams(hp, algo)
@@ -632,7 +635,7 @@ def main(args: Args) -> dict:
         "algo": algo, "training_steps": env_steps, "time_budget_s": args.time_budget,
         "stopped_by_time_budget": out_of_time, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
         "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
-        "t_opt": first["t_opt"], "success_rate": ev["summary"]["default"]["success_rate"],
+        "t_opt": first["t_opt"], "success_rate": (ev["summary"].get("default") or ev["summary"]["random"])["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
         "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
         "summary": ev["summary"], "episodes": ev["episodes"],

@@ -148,13 +148,11 @@ class BrachistochroneEnv(MinimumTimeEnv):
             b = tuple(options["b"])
         if not np.allclose(b, self.b) or self.preset == "workspace":
             self._set_instance(b)
-        if self.preset == "workspace" and "params" not in options:
-            for _ in range(50):  # drag can make a reachable-looking end unreachable: redraw
-                if math.isfinite(self.optimal().t_f):
-                    break
-                w = random_bead(self.np_random, tuple(self.a))
-                self.mu, self.c1, self.c2 = w["mu"], w["drag_linear"], w["drag_quadratic"]
-                self._set_instance(w["b"])
+        # No optimum is solved here (it is solved when asked for, by optimal()): every B below the
+        # friction line is reachable whatever the drag, down the straight chute A-B already.  Its
+        # slope beats friction (tan > mu), so the bead starts from rest, and drag, zero at rest,
+        # only caps the speed at a positive terminal value (tests/test_envs.py checks the chord
+        # with solve_ivp on random workspace instances).
         self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
         self._xyv = (0.0, 1.0, 0.0)
         self.time = 0.0

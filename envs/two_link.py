@@ -233,6 +233,17 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._optimal = None
         self._param_obs = self.param_observation()
 
+    def _holds_statically(self, margin: float = 1e-3) -> bool:
+        """Can the arm hold every pose of the line at rest, each torque inside its limits by
+        ``margin`` of the range?  Then a slow enough motion along it is feasible, so the
+        rest-to-rest problem has an optimum: the workspace preset's test of a draw (1 ms;
+        tests/test_envs.py checks it against the solver on random draws)."""
+        q, _, _ = self.arm.line_geometry(self.start, self.end, np.linspace(0.0, 1.0, 1001), self.elbow)
+        c = self.arm.bias_forces(q, np.zeros_like(q))
+        lo, hi = self.actuator_limits[:, 0], self.actuator_limits[:, 1]
+        m = margin * (hi - lo)
+        return bool(np.all(c > lo + m) and np.all(c < hi - m))
+
     @property
     def _tab(self) -> np.ndarray:
         """The path's TOPP coefficients at 4001 points: ``torque_k = a_k sdd + b_k sd^2 +
@@ -261,7 +272,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                                  tuple(map(tuple, spec["torque_limits"])), self._base_arm.g)
                 self.arm, self.actuator_limits, self.elbow = arm, arm.limits, spec["elbow"]
                 self._set_instance(spec["path"]["start"], spec["path"]["end"])
-                if self.optimal().success:
+                if self._holds_statically():
                     break
             return self._begin()
         if "params" in options:  # the arm's parameters for this episode (validated by TwoLinkArm)

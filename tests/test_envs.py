@@ -538,6 +538,55 @@ def test_the_workspace_preset_draws_feasible_instances_it_observes(env_id):
     assert len(seen) == (20 if env_id != "ftgym/Brachistochrone-v0" else 6) and n_goal >= 2
 
 
+def test_every_workspace_bead_reaches_b_down_its_chord_and_resets_fast():
+    """The bead's workspace reset solves no optimum: B is reachable down the straight chute A-B
+    on every instance.  Checked here with solve_ivp on the chord (its own equation, not the
+    env's step): from rest, the bead covers |AB| in finite time on 200 random instances."""
+    import time
+
+    from scipy.integrate import solve_ivp
+
+    env = gym.make("ftgym/Brachistochrone-v0", task_distribution="workspace")
+    u = env.unwrapped
+    t0 = time.perf_counter()
+    for seed in range(200):
+        env.reset(seed=seed)
+        (ax, ay), (bx, by) = u.a, u.b
+        L = math.hypot(bx - ax, by - ay)
+        sin, cos = (ay - by) / L, (bx - ax) / L  # the chord descends at this angle
+        g, mu, c1, c2 = u.g, u.mu, u.c1, u.c2
+
+        def f(t, z):
+            return [z[1], g * sin - mu * g * cos - c1 * z[1] - c2 * z[1] ** 2]
+
+        arrive = lambda t, z: z[0] - L  # noqa: E731
+        arrive.terminal = True
+        stall = lambda t, z: z[1]  # noqa: E731  (the bead stops: its speed falls through zero)
+        stall.terminal, stall.direction = True, -1
+        sol = solve_ivp(f, (0, 100), [0.0, 0.0], events=[arrive, stall], rtol=1e-9, atol=1e-12)
+        assert sol.t_events[0].size == 1, (seed, u.b, mu, c1, c2)
+    assert (time.perf_counter() - t0) / 200 < 0.05  # a reset is a draw, not a solve (was 2.6 s)
+
+
+def test_workspace_arms_that_hold_statically_have_their_optimum():
+    """The arm's workspace reset accepts a draw when every pose of the line can be held at
+    rest (no solve): on 60 draws, the solver finds each accepted instance's optimum."""
+    import time
+
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
+    u = env.unwrapped
+    t_reset = 0.0
+    for seed in range(60):
+        t0 = time.perf_counter()
+        env.reset(seed=seed)
+        t_reset += time.perf_counter() - t0
+        assert u._holds_statically()
+        res = u.optimal()
+        assert res.success, (seed, res.message)
+        assert res.verify().passed
+    assert t_reset / 60 < 0.01  # a draw and a static check, not a solve (was 12 ms)
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_the_chapter_preset_is_randomize(env_id):
     a, b = gym.make(env_id, task_distribution="chapter"), gym.make(env_id, randomize=True)

@@ -1,0 +1,309 @@
+"""The leaderboard: PPO, SAC and TD3 generalists against the optimum, with confidence intervals.
+
+    .venv/bin/python benchmarks/leaderboard.py [--out runs/leaderboard] [--time-budget S]
+                                               [--cpus K] [--stage all|oracle|sweep|stats]
+
+One command, three stages (each skips what an earlier, interrupted invocation finished):
+
+1. ``oracle``: the held-out instances of every (env, task preset) cell (reset seeds 10000 and
+   up, never seen in training or model selection), their optimal times, and the closed-loop
+   oracle (``OraclePolicy``) played on them: ``DIR/heldout/*.json``.
+2. ``sweep``: ``sweeps/leaderboard.yaml`` on Ray Tune (``baselines.sweep``): every env x
+   preset x algorithm x seed trained for the same wall time, then played on the held-out
+   instances (``DIR/runs/*/heldout.json``).
+3. ``stats``: with rliable, per cell and per algorithm over all cells: the IQM and mean of
+   time / t_opt with 95 % stratified-bootstrap intervals (over the training seeds), the
+   success rate with its interval, performance profiles (the fraction of episodes with
+   time / t_opt <= x) and the probability of improvement between algorithms.  Writes
+   ``results/leaderboard.md``, ``.json`` and the figures ``results/leaderboard_*.png``.
+
+Scores: an episode that arrives scores its time / t_opt; one that does not is scored at its
+time limit, max_time / t_opt (a lower bound of what it would have taken: the statistics of
+time / t_opt are then optimistic for agents that fail, and the success rate says how often).
+The performance profiles count a failure as never within x.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from multiprocessing import get_context
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import RESULTS, ROOT, command, machine  # noqa: E402
+
+SPEC = os.path.join(ROOT, "sweeps", "leaderboard.yaml")
+ALGOS = ("ppo", "sac", "td3")
+TARGETS = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15)}  # success >=, mean time/t_opt <= (issue 10)
+REPS = 2000  # bootstrap replications
+
+
+def cells(spec):
+    """``[(env_id, env_kwargs, preset)]`` of the sweep file's grid."""
+    kw = dict(spec["env_kwargs"])
+    presets = kw.pop("task_distribution")
+    presets = presets["grid"] if isinstance(presets, dict) else [presets]
+    return [(e, {"task_distribution": p, **kw}, p) for e in spec["env"] for p in presets]
+
+
+def _oracle_cell(job):
+    env_id, kw, n, out = job
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from baselines import OraclePolicy
+    from baselines.evaluate import HELDOUT_SEED, run_episode
+    from baselines.sweep import read_optima, write_optima
+
+    if read_optima(out, env_id, kw) is not None:
+        return env_id, kw["task_distribution"], "kept"
+    t0 = time.time()
+    env = gym.make(env_id, **kw)
+    pol = OraclePolicy(env)
+    eps = [run_episode(env, pol, seed=HELDOUT_SEED + i) | {"seed": HELDOUT_SEED + i} for i in range(n)]
+    write_optima(out, env_id, kw, {e["seed"]: e["t_opt"] for e in eps},
+                 {"oracle": [{k: e[k] for k in ("seed", "time", "t_opt", "max_time", "ratio", "is_success")}
+                             for e in eps], "oracle_seconds": time.time() - t0})
+    return env_id, kw["task_distribution"], f"{time.time() - t0:.0f} s"
+
+
+def stage_oracle(spec, out, cpus):
+    jobs = [(e, kw, spec["evaluation"]["heldout"], out) for e, kw, _ in cells(spec)]
+    with get_context("spawn").Pool(cpus) as pool:
+        for env_id, preset, how in pool.imap_unordered(_oracle_cell, jobs):
+            print(f"oracle on the held-out instances of {env_id} {preset}: {how}", flush=True)
+
+
+# ------------------------------------------------------------------ statistics
+def _scores(episodes):
+    """(censored time / t_opt, success) per episode, in seed order."""
+    eps = sorted(episodes, key=lambda e: e["seed"])
+    ratio = np.array([e["time"] / e["t_opt"] if e["is_success"] else e["max_time"] / e["t_opt"] for e in eps])
+    return ratio, np.array([bool(e["is_success"]) for e in eps], float)
+
+
+def _interval(score_dict, func):
+    from rliable import library as rly
+
+    point, ci = rly.get_interval_estimates(score_dict, func, reps=REPS, random_state=np.random.RandomState(0))
+    return {k: (float(point[k][0]), float(ci[k][0][0]), float(ci[k][1][0])) for k in score_dict}
+
+
+def statistics(out, spec):
+    from rliable import library as rly
+    from rliable import metrics
+
+    from baselines.sweep import heldout_name
+
+    with open(os.path.join(out, "summary.json")) as fh:
+        summary = json.load(fh)
+    by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}
+    runs = {}
+    for e in summary:
+        s = e["settings"]
+        preset = s["env_kwargs"].get("task_distribution")
+        path = os.path.join(e["run"] or "", "heldout.json")
+        key = (s["env"], preset, s["algo"])
+        runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"], "run": e["run"],
+                                         "training_steps": e.get("training_steps"), "wall_time_s": e.get("wall_time_s")})
+        if e["status"] == "done" and os.path.exists(path):
+            with open(path) as fh:
+                by_cell.setdefault(key, {})[s["seed"]] = _scores(json.load(fh)["episodes"])
+    iqm = lambda x: np.array([metrics.aggregate_iqm(x)])  # noqa: E731
+    mean = lambda x: np.array([metrics.aggregate_mean(x)])  # noqa: E731
+    rows, oracle_rows = [], []
+    profiles_in = {}  # algo -> (time / t_opt, success) over all cells
+    for env_id, kw, preset in cells(spec):
+        with open(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")) as fh:
+            ref = json.load(fh)
+        o_ratio, o_succ = _scores(ref["oracle"])
+        oracle_rows.append({"env": env_id, "preset": preset, "episodes": len(o_ratio),
+                            "success": float(o_succ.mean()), "mean": float(o_ratio.mean()),
+                            "iqm": float(metrics.aggregate_iqm(o_ratio[None, :]))})
+        for algo in spec["algo"]:
+            got = by_cell.get((env_id, preset, algo), {})
+            if not got:
+                rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": 0})
+                continue
+            R = np.stack([got[k][0] for k in sorted(got)])
+            S = np.stack([got[k][1] for k in sorted(got)])
+            name = f"{env_id}|{preset}|{algo}"
+            r_iqm, r_mean, succ = _interval({name: R}, iqm)[name], _interval({name: R}, mean)[name], \
+                _interval({name: S}, mean)[name]
+            t_succ, t_ratio = TARGETS[preset]
+            steps = [r["training_steps"] for r in runs[(env_id, preset, algo)] if r["training_steps"]]
+            rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": len(got), "episodes": int(R.size),
+                         "iqm": r_iqm, "mean": r_mean, "success": succ,
+                         "median_training_steps": float(np.median(steps)) if steps else None,
+                         "target": {"success": t_succ, "mean_ratio": t_ratio},
+                         "target_met": bool(succ[0] >= t_succ and r_mean[0] <= t_ratio)})
+    # per algorithm over all cells: the seeds' scores side by side (cells x instances as tasks)
+    overall = {}
+    per_run = {}  # algo -> (seeds x cells) of -mean ratio, for the probability of improvement
+    for algo in spec["algo"]:
+        mats = [by_cell.get((env_id, preset, algo), {}) for env_id, _, preset in cells(spec)]
+        seeds = sorted(set.intersection(*[set(m) for m in mats])) if all(mats) else []
+        if not seeds:
+            continue
+        R = np.concatenate([np.stack([m[s][0] for s in seeds]) for m in mats], axis=1)
+        S = np.concatenate([np.stack([m[s][1] for s in seeds]) for m in mats], axis=1)
+        overall[algo] = {"seeds": len(seeds), "episodes": int(R.size), "iqm": _interval({algo: R}, iqm)[algo],
+                         "mean": _interval({algo: R}, mean)[algo], "success": _interval({algo: S}, mean)[algo]}
+        per_run[algo] = np.stack([[-np.mean(m[s][0]) for m in mats] for s in seeds])
+        profiles_in[algo] = (R, S)
+    poi = {}
+    algos = list(per_run)
+    for i, x in enumerate(algos):
+        for y in algos[i + 1:]:
+            key = f"{x},{y}"
+            p, ci = rly.get_interval_estimates({key: (per_run[x], per_run[y])}, metrics.probability_of_improvement,
+                                               reps=REPS, random_state=np.random.RandomState(0))
+            lo, hi = np.ravel(ci[key])
+            poi[key] = (float(np.ravel(p[key])[0]), float(lo), float(hi))
+    taus = np.linspace(1.0, 2.0, 101)
+    profiles = {}
+    for algo in overall:  # the fraction of episodes within x of the optimum: failures never are
+        R, S = profiles_in[algo]
+        sd = {algo: np.where(S > 0, -R, -np.inf)}
+        p, ci = rly.create_performance_profile(sd, -taus, reps=REPS)
+        profiles[algo] = {"x": taus.tolist(), "fraction": p[algo].tolist(),
+                          "lo": ci[algo][0].tolist(), "hi": ci[algo][1].tolist()}
+    return {"rows": rows, "oracle": oracle_rows, "overall": overall, "probability_of_improvement": poi,
+            "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}}
+
+
+def _fmt(t, digits=3):
+    return "-" if t is None else f"{t[0]:.{digits}f} [{t[1]:.{digits}f}, {t[2]:.{digits}f}]"
+
+
+def write_results(stats, spec, cmd, wall_s, results=RESULTS):
+    from ftsolver._io import write_json_atomic
+
+    os.makedirs(results, exist_ok=True)
+    write_json_atomic(os.path.join(results, "leaderboard.json"),
+                      {"command": cmd, "machine": machine(), "wall_time_s": wall_s,
+                       "time_budget_s": stats.get("time_budget"), **stats})
+    L = ["# Leaderboard: generalists against the optimum", "",
+         f"Command: `{cmd}`  ",
+         f"Machine: {machine()['cpus']} CPUs, no GPU; the whole command took {wall_s / 60:.0f} min.  ",
+         f"Each run: {stats.get('time_budget'):g} s of training (equal wall time per algorithm; the median env "
+         "steps this bought is in the table), the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
+         "`ftgym.yml`, the instance's parameters observed.  Scores on "
+         f"{spec['evaluation']['heldout']} held-out instances per cell (reset seeds 10000 and up), never seen "
+         "in training or model selection.  Intervals: 95 % stratified bootstrap "
+         f"over the training seeds ({REPS} replications, rliable).  time / t_opt of an episode that does not "
+         "arrive is counted at its time limit (max_time / t_opt): an optimistic bound for agents that fail.", "",
+         "| env | preset | policy | seeds | success | IQM time/t_opt | mean time/t_opt | env steps/run | target |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    oracle = {(o["env"], o["preset"]): o for o in stats["oracle"]}
+    for r in stats["rows"]:
+        env = r["env"].split("/")[-1]
+        o = oracle.get((r["env"], r["preset"]))
+        if o and r["algo"] == spec["algo"][0]:
+            L.append(f"| {env} | {r['preset']} | oracle (closed loop) | - | {o['success']:.2f} | {o['iqm']:.4f} | "
+                     f"{o['mean']:.4f} | - | - |")
+        if not r.get("seeds"):
+            L.append(f"| {env} | {r['preset']} | {r['algo'].upper()} | 0 | no finished run | | | | |")
+            continue
+        t = r["target"]
+        mark = "met" if r["target_met"] else "missed"
+        steps = "-" if r["median_training_steps"] is None else f"{r['median_training_steps'] / 1e3:.0f}k"
+        L.append(f"| {env} | {r['preset']} | {r['algo'].upper()} | {r['seeds']} | {_fmt(r['success'], 2)} | "
+                 f"{_fmt(r['iqm'])} | {_fmt(r['mean'])} | {steps} | {mark} (>= {t['success']:.2f}, "
+                 f"<= {t['mean_ratio']:.2f}) |")
+    L += ["", "## Over all cells", "",
+          f"Each algorithm's scores on all {len(cells(spec))} cells x {spec['evaluation']['heldout']} held-out "
+          "instances, per seed.", "",
+          "| algorithm | seeds | episodes | success | IQM time/t_opt | mean time/t_opt |", "|---|---|---|---|---|---|"]
+    for algo, o in stats["overall"].items():
+        L.append(f"| {algo.upper()} | {o['seeds']} | {o['episodes']} | {_fmt(o['success'], 2)} | {_fmt(o['iqm'])} | "
+                 f"{_fmt(o['mean'])} |")
+    if stats["probability_of_improvement"]:
+        L += ["", "Probability of improvement, P(X is faster than Y) on a cell (per-seed mean time / t_opt, "
+              "Mann-Whitney, averaged over the cells):", "",
+              "| X, Y | P(X < Y) [95 % CI] |", "|---|---|"]
+        for k, v in stats["probability_of_improvement"].items():
+            L.append(f"| {k.upper().replace(',', ', ')} | {_fmt(v)} |")
+    L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of held-out episodes with "
+          "time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `results/leaderboard_cells.png` "
+          "(IQM and success per cell with their intervals)."]
+    with open(os.path.join(results, "leaderboard.md"), "w") as fh:
+        fh.write("\n".join(L) + "\n")
+    _figures(stats, results)
+
+
+def _figures(stats, results):
+    from ftsolver.plotting import _plt, save_figure
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for algo, p in stats["profiles"].items():
+        ax.plot(p["x"], p["fraction"], label=algo.upper())
+        ax.fill_between(p["x"], p["lo"], p["hi"], alpha=0.2)
+    ax.set(xlabel="x", ylabel="fraction of episodes with time / t_opt <= x", ylim=(0, 1.02),
+           title="performance profiles (held-out instances, all cells)")
+    ax.legend()
+    fig.tight_layout()
+    save_figure(fig, os.path.join(results, "leaderboard_profiles.png"))
+    plt.close(fig)
+    rows = [r for r in stats["rows"] if r.get("seeds")]
+    if not rows:
+        return
+    fig, ax = plt.subplots(1, 2, figsize=(12, 0.35 * len(rows) + 1.5), sharey=True)
+    labels = [f"{r['env'].split('/')[-1].replace('-v0', '')} {r['preset']} {r['algo'].upper()}" for r in rows]
+    y = np.arange(len(rows))
+    for k, (field, name) in enumerate((("iqm", "IQM time / t_opt"), ("success", "success rate"))):
+        v = np.array([r[field] for r in rows])
+        ax[k].errorbar(v[:, 0], y, xerr=[v[:, 0] - v[:, 1], v[:, 2] - v[:, 0]], fmt="o", capsize=3)
+        ax[k].set(xlabel=name)
+        ax[k].grid(alpha=0.3)
+    ax[0].axvline(1.0, color="k", lw=0.8)
+    ax[0].set_yticks(y, labels, fontsize=7)
+    ax[0].invert_yaxis()
+    fig.tight_layout()
+    save_figure(fig, os.path.join(results, "leaderboard_cells.png"))
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default=os.path.join(ROOT, "runs", "leaderboard"), help="the runs' folder")
+    ap.add_argument("--spec", default=SPEC, help="the sweep file")
+    ap.add_argument("--time-budget", type=float, default=None,
+                    help="seconds of training per run (default: the sweep file's)")
+    ap.add_argument("--cpus", type=int, default=os.cpu_count(), help="parallel runs")
+    ap.add_argument("--results", default=RESULTS, help="where leaderboard.md, .json and the figures go")
+    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "stats"), default="all")
+    args = ap.parse_args(argv)
+    from baselines.sweep import load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    t0 = time.time()
+    timing = os.path.join(args.out, "wall_time.json")
+    prior = json.load(open(timing)) if os.path.exists(timing) else {}
+    if args.stage in ("all", "oracle"):
+        os.makedirs(args.out, exist_ok=True)
+        stage_oracle(spec, args.out, args.cpus)
+    if args.stage in ("all", "sweep"):
+        run_sweep(args.spec, args.out, cpus=args.cpus, verbose=0, time_budget=args.time_budget)
+    if args.stage in ("oracle", "sweep", "all"):
+        from ftsolver._io import write_json_atomic
+
+        prior[args.stage] = prior.get(args.stage, 0.0) + time.time() - t0
+        write_json_atomic(timing, prior)
+    if args.stage in ("all", "stats"):
+        stats = statistics(args.out, spec)
+        stats["time_budget"] = args.time_budget or spec["time_budget"]
+        wall = sum(v for k, v in prior.items())
+        write_results(stats, spec, command(), wall, args.results)
+        with open(os.path.join(args.results, "leaderboard.md")) as fh:
+            print(fh.read())
+
+
+if __name__ == "__main__":
+    main()
