@@ -12,7 +12,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cksum pyproject.toml | cut -d' ' -f1)
 
-.PHONY: demo test bench install clean
+.PHONY: demo test bench leaderboard install clean
 
 install: $(STAMP)
 
@@ -46,6 +46,11 @@ bench: $(STAMP)
 	    $(BIN)/python -m baselines.evaluate --env ftgym/$${v%%:*}-v0 --variant $${v##*:}; done
 	$(BIN)/python -m baselines.benchmark
 	$(BIN)/python benchmarks/oracle_noise.py
+	$(BIN)/python benchmarks/update_readme.py
+
+# PPO, SAC and TD3 generalists, 5 seeds x 6 cells, on a local Ray (about 1.6 h on 2 cores)
+leaderboard: $(STAMP)
+	$(BIN)/python benchmarks/leaderboard.py
 	$(BIN)/python benchmarks/update_readme.py
 
 clean:

@@ -104,9 +104,12 @@ def main():
             ("speed", "Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)"),
             ("oracle_truth", "Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)"),
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
+            ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
             ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)")):
         out += _section(name, title)
+        if name == "leaderboard" and os.path.exists(os.path.join(RESULTS, "leaderboard_profiles.png")):
+            out += ["", "![performance profiles](results/leaderboard_profiles.png)"]
     out += _ppo_sections()
     out += _section("env_speed", "Environment speed (from `results/env_speed.md`)")
     readme_path = os.path.join(ROOT, "README.md")

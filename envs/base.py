@@ -58,6 +58,7 @@ class MinimumTimeEnv(gym.Env):
         self._optimal = None
         self._screen = None
         self._clock = None
+        self._usage = None
 
     @staticmethod
     def _check_goal_scale(goal_scale) -> float:
@@ -93,7 +94,21 @@ class MinimumTimeEnv(gym.Env):
             )
         out = self._step(action)
         self._done = bool(out[2])
+        if self.render_mode is not None:  # what the HUD's actuator bars show
+            self._usage = self._actuator_usage(action, out[4])
         return out
+
+    def _actuator_usage(self, action, info) -> np.ndarray:
+        """Each actuator's force of the last step as a fraction of its range, in [-1, 1]
+        (-1 its low limit, +1 its high one): from the forces the env applied where it
+        reports them (path control computes the torques itself), else the action."""
+        lim = self.actuator_limits
+        for key in ("torques", "force"):
+            if key in info:
+                f = np.atleast_1d(np.asarray(info[key], float)).reshape(-1)
+                if f.size == lim.shape[0]:
+                    return np.clip(self.force_to_action(f, lim), -1.0, 1.0)
+        return np.clip(np.asarray(action, float).reshape(-1), -1.0, 1.0)
 
     def _step(self, action):  # pragma: no cover - abstract
         raise NotImplementedError
@@ -102,6 +117,7 @@ class MinimumTimeEnv(gym.Env):
         """``reset``'s common part: seeding and the check of ``options``."""
         super().reset(seed=seed)
         self._done = False
+        self._usage = None
         if options is not None:
             if not isinstance(options, dict):
                 raise ValueError(f"options={options!r} must be a dict.")
@@ -173,6 +189,7 @@ class MinimumTimeEnv(gym.Env):
         surf = pygame.Surface((W, H))
         surf.fill((255, 255, 255))
         self._draw(pygame, surf, W, H)
+        self._draw_hud(pygame, surf, W, H)
         if self.render_mode == "human":
             self._screen.blit(surf, (0, 0))
             pygame.event.pump()
@@ -183,6 +200,38 @@ class MinimumTimeEnv(gym.Env):
 
     def _draw(self, pygame, surf, W, H):  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def _draw_hud(self, pygame, surf, W, H):
+        """What every frame explains: the elapsed time next to the optimal one, the legend of
+        the ghost (the optimal motion at the same time, in :func:`ghost_color`), and a bar per
+        actuator with the share of its range the last step used (red when saturated)."""
+        if not pygame.font.get_init():
+            pygame.font.init()
+        font = pygame.font.Font(None, 20)
+        try:
+            ref = self.optimal()
+            t_opt = f"{ref.t_f:.3f} s" if ref.success else "none"
+        except Exception:  # pragma: no cover - drawing never breaks an episode
+            t_opt = "?"
+        surf.blit(font.render(f"t = {self.time:.3f} s    t_opt = {t_opt}", True, (20, 20, 20)), (10, 8))
+        pygame.draw.rect(surf, ghost_color(), pygame.Rect(10, 30, 14, 10), 2)
+        surf.blit(font.render("optimal at t", True, (90, 90, 160)), (30, 28))
+        pygame.draw.rect(surf, (200, 60, 60), pygame.Rect(130, 30, 14, 10))
+        surf.blit(font.render("now", True, (150, 40, 40)), (150, 28))
+        n = self.actuator_limits.shape[0]
+        usage = self._usage if self._usage is not None and len(self._usage) == n else np.zeros(n)
+        bw, bh, x0 = 150, 10, W - 150 - 40
+        for k in range(n):
+            y = 10 + k * (bh + 8)
+            surf.blit(font.render(f"u{k + 1}", True, (20, 20, 20)), (x0 - 24, y - 3))
+            pygame.draw.rect(surf, (225, 225, 225), pygame.Rect(x0, y, bw, bh))
+            c = x0 + bw // 2
+            v = float(usage[k])
+            col = (200, 40, 40) if abs(v) >= 0.999 else (60, 120, 200)
+            w = int(round(abs(v) * bw / 2))
+            pygame.draw.rect(surf, col, pygame.Rect(c if v >= 0 else c - w, y, w, bh))
+            pygame.draw.line(surf, (0, 0, 0), (c, y - 2), (c, y + bh + 1), 1)
+            pygame.draw.rect(surf, (120, 120, 120), pygame.Rect(x0, y, bw, bh), 1)
 
     def close(self):
         if self._screen is not None:

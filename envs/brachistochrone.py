@@ -241,13 +241,13 @@ class BrachistochroneEnv(MinimumTimeEnv):
         x0, x1, y0, y1 = min(xs) - 0.1, max(xs) + 0.1, min(ys) - 0.1, max(ys) + 0.1
         sc = min((W - 40) / (x1 - x0), (H - 40) / (y1 - y0))
         P = lambda p: (int(20 + sc * (p[0] - x0)), int(H - 20 - sc * (p[1] - y0)))
-        try:
+        pygame.draw.circle(surf, (0, 160, 0), P(self.b), 8, 2)
+        pygame.draw.circle(surf, (200, 60, 60), P(self.state[:2]), 7)
+        try:  # the ghost on top, as an outline: visible where it coincides
             ref = self.optimal()
             if ref.success:
                 pygame.draw.lines(surf, ghost_color(), False, [P(p) for p in zip(ref.x, ref.y)], 2)
                 g = ref.state(min(self.time, ref.t_f))
-                pygame.draw.circle(surf, ghost_color(), P(g[:2]), 7, 2)
+                pygame.draw.circle(surf, ghost_color(), P(g[:2]), 9, 2)
         except Exception:  # pragma: no cover
             pass
-        pygame.draw.circle(surf, (0, 160, 0), P(self.b), 8, 2)
-        pygame.draw.circle(surf, (200, 60, 60), P(self.state[:2]), 7)

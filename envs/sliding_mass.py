@@ -239,6 +239,6 @@ class SlidingMassEnv(MinimumTimeEnv):
             xr = float(ref.state(min(self.time, ref.t_f))[0][0]) if ref.success else None
         except Exception:  # pragma: no cover - drawing never breaks an episode
             xr = None
-        if xr is not None:
-            pygame.draw.rect(surf, ghost_color(), pygame.Rect(X(xr) - 15, yg - 30, 30, 30), 2)
         pygame.draw.rect(surf, (200, 60, 60), pygame.Rect(X(self.state[0]) - 15, yg - 30, 30, 30))
+        if xr is not None:  # the ghost on top, as an outline: visible where it coincides
+            pygame.draw.rect(surf, ghost_color(), pygame.Rect(X(xr) - 15, yg - 30, 30, 30), 3)

@@ -427,17 +427,17 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         P = lambda p: (int(W / 2 + scale * p[0]), int(H / 2 - scale * p[1]))
         pygame.draw.line(surf, (0, 160, 0), P(self.start), P(self.end), 2)
         pygame.draw.circle(surf, (0, 160, 0), P(self.end), 6, 2)
-        try:
-            ref = self.optimal()
-            if ref.success:
-                qr = ref.state(min(self.time, ref.t_f))[0]
-                e = self.arm.elbow_position(qr)
-                pygame.draw.lines(surf, ghost_color(), False, [P((0, 0)), P(e), P(self.arm.forward_kinematics(qr))], 3)
-        except Exception:  # pragma: no cover
-            pass
         q = self.state[:2]
         e = self.arm.elbow_position(q)
         t = self.arm.forward_kinematics(q)
         pygame.draw.lines(surf, (200, 60, 60), False, [P((0, 0)), P(e), P(t)], 5)
         for p in ((0, 0), e, t):
             pygame.draw.circle(surf, (40, 40, 40), P(p), 6)
+        try:  # the ghost on top, thin: visible where it coincides
+            ref = self.optimal()
+            if ref.success:
+                qr = ref.state(min(self.time, ref.t_f))[0]
+                e = self.arm.elbow_position(qr)
+                pygame.draw.lines(surf, ghost_color(), False, [P((0, 0)), P(e), P(self.arm.forward_kinematics(qr))], 2)
+        except Exception:  # pragma: no cover
+            pass

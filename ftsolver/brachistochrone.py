@@ -365,13 +365,28 @@ def solve_brachistochrone(
             sig_c = np.linspace(0.0, 1.0, pre.x.size)
             sig_f = np.linspace(0.0, 1.0, N)
             y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - margin)
-    elif c1 > 0 or c2 > 0:  # start from the drag-free optimum
+    elif c1 > 0 or c2 > 0:  # start from the drag-free optimum, pulled towards the chord until admissible
         pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, substeps, tol, maxiter)
         if pre.success:
-            y0 = pre.y[1:-1]
-    res = minimize(fun, y0, jac=True, method="L-BFGS-B", bounds=bounds,
-                   options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
-    T, E = total(res.x)
+            chord = y0
+            for lam in (1.0, 0.5, 0.25, 0.125, 0.0):
+                y_try = chord + lam * (pre.y[1:-1] - chord)
+                T_try, E_try = total(y_try)
+                if np.isfinite(T_try) and np.all(E_try[1:] > 0):
+                    y0 = y_try
+                    break
+
+    def run(y_start):
+        r = minimize(fun, y_start, jac=True, method="L-BFGS-B", bounds=bounds,
+                     options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
+        return (r,) + tuple(total(r.x))
+
+    res, T, E = run(y0)
+    chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * scale)
+    if (not np.isfinite(T) or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
+        # The straight chute is admissible whenever the end is below the friction line (it
+        # is steeper than friction, and drag vanishes at rest): start again from there.
+        res, T, E = run(chord)
     if not np.isfinite(T) or np.any(E[1:] <= 0) or T >= 1e5:
         return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
     Y = np.concatenate([[ya], res.x, [yb]])

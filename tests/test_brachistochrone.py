@@ -76,6 +76,40 @@ def test_drag_times_match_an_independent_integration():
     assert bead_time_on_polyline(free.x, free.y, 10.0, 0.05, 0.5, 0.3) > res.t_f
 
 
+def _stalls(x, y, g, mu, c1, c2):
+    """Does the bead stop somewhere on the polyline (solve_ivp, segment by segment)?"""
+    v = 0.0
+    for k in range(len(x) - 1):
+        L = math.hypot(x[k + 1] - x[k], y[k + 1] - y[k])
+        gt = g * (-(y[k + 1] - y[k]) - mu * abs(x[k + 1] - x[k])) / L
+        end = lambda t_, s: s[0] - L  # noqa: E731
+        end.terminal = True
+        stop = lambda t_, s: s[1]  # noqa: E731
+        stop.terminal, stop.direction = True, -1
+        sol = solve_ivp(lambda t_, s: [s[1], gt - c1 * s[1] - c2 * s[1] ** 2], (0, 100), [0.0, v],
+                        events=[end, stop], rtol=1e-10, atol=1e-13)
+        if sol.t_events[0].size == 0 or (v == 0.0 and gt <= 0):
+            return True
+        v = sol.y_events[0][0][1]
+    return False
+
+
+@pytest.mark.parametrize("end,mu,c1,c2", [
+    ((1.02234419, 0.84220142), 0.06338361604153069, 0.3673465661737432, 0.25891845605222213),  # workspace seed 10005
+])
+def test_shallow_ends_with_drag_are_solved_and_beat_the_chord(end, mu, c1, c2):
+    """Where the drag-free optimum dips so deep that drag stops the bead on it, the solver
+    starts nearer the chord (always admissible: steeper than friction): it finds a path, its
+    time matches solve_ivp along it, and it is no slower than the straight chute."""
+    free = solve_brachistochrone(end=end, segments=100, mu=mu)
+    assert _stalls(free.x, free.y, 10.0, mu, c1, c2)  # the case: the drag-free path fails under drag
+    res = solve_brachistochrone(end=end, segments=100, mu=mu, drag_linear=c1, drag_quadratic=c2)
+    assert res.success, res.message
+    assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-5)
+    chord = bead_time_on_polyline([0.0, end[0]], [1.0, end[1]], 10.0, mu, c1, c2)
+    assert res.t_f <= chord * (1 + 1e-9)
+
+
 def test_unreachable_end_is_reported():
     res = solve_brachistochrone(end=(3.0, 0.5), mu=0.3)
     assert not res.success and math.isinf(res.t_f)

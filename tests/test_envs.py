@@ -89,6 +89,31 @@ def test_rgb_array_shows_something():
     assert img.shape == (400, 600, 3) and img.std() > 5
 
 
+@pytest.mark.parametrize("env_id", IDS)
+def test_frames_show_the_time_and_each_actuators_share_of_its_range(env_id):
+    """The HUD: elapsed time and t_opt as text (top left), one bar per actuator (top right)
+    filled from its middle towards the used share of the range: right for +1, left for -1,
+    red when saturated, blue inside."""
+    env = gym.make(env_id, render_mode="rgb_array")
+    u = env.unwrapped
+    n = u.actuator_limits.shape[0]
+    bars = {}
+    for a in (1.0, -1.0, 0.5):
+        env.reset(seed=0)
+        env.step(np.full(env.action_space.shape, a, np.float32))
+        bars[a] = env.render()[11:19, 600 - 190:600 - 40]  # the first actuator's bar, inside its outline
+    left, right = slice(5, 70), slice(80, 145)
+    red = lambda img: (img[..., 0] > 150) & (img[..., 1] < 80)  # noqa: E731
+    blue = lambda img: (img[..., 2] > 150) & (img[..., 0] < 100)  # noqa: E731
+    assert red(bars[1.0][:, right]).mean() > 0.9 and red(bars[1.0][:, left]).mean() < 0.05
+    assert red(bars[-1.0][:, left]).mean() > 0.9 and red(bars[-1.0][:, right]).mean() < 0.05
+    if env_id != "ftgym/Brachistochrone-v0":  # the bead's heading action is the share itself
+        assert blue(bars[0.5][:, 80:110]).mean() > 0.9 and blue(bars[0.5][:, 120:145]).mean() < 0.05
+    img = env.render()
+    assert img[5:25, 10:250].std() > 20  # the time line
+    assert n == 1 or env.render()[29:37, 600 - 190:600 - 40].std() > 20  # the second bar
+
+
 def test_action_maps_onto_asymmetric_limits():
     env = gym.make("ftgym/SlidingMass-v0", force_limits=(-4.0, 10.0)).unwrapped
     env.reset(seed=0)

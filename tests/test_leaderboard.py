@@ -1,0 +1,93 @@
+"""benchmarks/leaderboard.py's statistics on runs made up here, checked against direct
+computations (no training): the IQM, mean and success of a cell, their intervals, the
+performance profile and the probability of improvement."""
+
+import json
+import os
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+pytest.importorskip("rliable")
+sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
+
+
+def _episodes(ratios, success, t_opt=2.0, max_time=10.0):
+    return [{"seed": 10_000 + i, "instance": "random", "time": r * t_opt if ok else max_time, "t_opt": t_opt,
+             "dt": 0.01, "max_time": max_time, "ratio": r if ok else None, "is_success": bool(ok)}
+            for i, (r, ok) in enumerate(zip(ratios, success))]
+
+
+@pytest.fixture
+def board(tmp_path):
+    from baselines.sweep import trial_key, write_optima
+
+    spec = {"env": ["ftgym/SlidingMass-v0"], "algo": ["ppo", "sac"], "seeds": [0, 1, 2, 3, 4],
+            "env_kwargs": {"task_distribution": {"grid": ["chapter"]}, "observe_params": True},
+            "evaluation": {"heldout": 8}, "time_budget": 10}
+    kw = {"task_distribution": "chapter", "observe_params": True}
+    rng = np.random.default_rng(0)
+    write_optima(str(tmp_path), "ftgym/SlidingMass-v0", kw, {10_000 + i: 2.0 for i in range(8)},
+                 {"oracle": _episodes([1.0] * 8, [True] * 8)})
+    truth, summary = {}, []
+    for algo, base in (("ppo", 1.02), ("sac", 1.30)):
+        for seed in range(5):
+            ratios = base + 0.02 * seed + rng.uniform(0, 0.05, 8)
+            success = [True] * 8 if algo == "ppo" else [i != seed for i in range(8)]  # sac misses one each
+            cfg = {"env": "ftgym/SlidingMass-v0", "algo": algo, "seed": seed, "timesteps": None, "time_budget": 10,
+                   "env_kwargs": kw, "train_env_kwargs": {}, "hp": {}}
+            run = tmp_path / "runs" / trial_key(cfg)
+            run.mkdir(parents=True)
+            (run / "heldout.json").write_text(json.dumps({"episodes": _episodes(ratios, success)}))
+            summary.append({"settings": cfg, "status": "done", "run": str(run), "training_steps": 1000,
+                            "wall_time_s": 10.0})
+            truth[(algo, seed)] = np.where(success, ratios, 5.0)  # failures at max_time / t_opt
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    return tmp_path, spec, truth
+
+
+def test_cell_statistics_match_direct_computation(board):
+    from scipy import stats as sps
+
+    import leaderboard
+
+    out, spec, truth = board
+    st = leaderboard.statistics(str(out), spec)
+    rows = {r["algo"]: r for r in st["rows"]}
+    for algo in ("ppo", "sac"):
+        R = np.stack([truth[(algo, s)] for s in range(5)])
+        r = rows[algo]
+        assert r["seeds"] == 5 and r["episodes"] == 40
+        assert r["mean"][0] == pytest.approx(R.mean(), rel=1e-12)
+        assert r["iqm"][0] == pytest.approx(sps.trim_mean(R.ravel(), 0.25), rel=1e-12)
+        for k in ("mean", "iqm", "success"):
+            lo, hi = r[k][1], r[k][2]
+            assert lo <= r[k][0] <= hi
+    assert rows["ppo"]["success"][:3] == (1.0, 1.0, 1.0)
+    assert rows["sac"]["success"][0] == pytest.approx(1 - 5 / 40)  # one miss per seed (seeds 0-4 < 8)
+    assert rows["ppo"]["target_met"] and not rows["sac"]["target_met"]  # mean 1.085 vs 1.37 (and 88 % success)
+    # ppo is faster on every seed: P(PPO < SAC) = 1
+    assert st["probability_of_improvement"]["ppo,sac"][0] == pytest.approx(1.0)
+    # the profile of time / t_opt <= x: none at x = 1, all of PPO by 1.25, SAC's failures never
+    prof = st["profiles"]["ppo"]
+    x = np.array(prof["x"])
+    assert prof["fraction"][0] == 0.0 and prof["fraction"][int(np.searchsorted(x, 1.25))] == 1.0
+    assert max(st["profiles"]["sac"]["fraction"]) == pytest.approx(35 / 40)
+    assert st["oracle"][0]["mean"] == pytest.approx(1.0)
+
+
+def test_results_files_and_figures(board, tmp_path):
+    import leaderboard
+
+    out, spec, _ = board
+    st = leaderboard.statistics(str(out), spec)
+    st["time_budget"] = 10
+    res = tmp_path / "results"
+    leaderboard.write_results(st, spec, "made up", 60.0, str(res))
+    md = (res / "leaderboard.md").read_text()
+    assert "| SlidingMass-v0 | chapter | PPO | 5 |" in md and "oracle (closed loop)" in md
+    assert json.loads((res / "leaderboard.json").read_text())["command"] == "made up"
+    for name in ("leaderboard_profiles.png", "leaderboard_cells.png"):
+        assert (res / name).stat().st_size > 10_000
