@@ -113,8 +113,10 @@ def main(argv=None):
             lines.append(f"| {i} | {preset} | {n} | {1e3 * row['median_reset_and_optimum_s']:.1f} | "
                          f"{1e3 * row['median_reset_s']:.1f} |")
             print(lines[-1], flush=True)
-    lines += ["", "The workspace presets solve their optimum inside `reset` (infeasible draws are "
-              "rejected); the bead with drag is the slow one (its drag pass and optimizer, about a second)."]
+    lines += ["", "No reset solves an optimum: the workspace presets reject infeasible draws by a static "
+              "test (can every pose be held at rest within the limits? then a slow motion exists), and "
+              "`optimal()` solves when asked.  The bead with drag is the slow optimum (its drag pass and "
+              "optimizer, about a second)."]
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
     write_text_atomic(os.path.join(args.out, "env_speed.md"), "\n".join(lines) + "\n")

@@ -155,8 +155,8 @@ class SlidingMassEnv(MinimumTimeEnv):
             self._set_instance(SlidingMass(**params))
             self._custom = custom
             if self.preset == "workspace" and "params" not in options:
-                for _ in range(50):  # reject the family's infeasible corners (a spring too stiff to stop)
-                    if self.optimal().success:
+                for _ in range(50):  # reject the family's infeasible corners (a spring too stiff to push against)
+                    if self._holds_statically():
                         break
                     self._set_instance(SlidingMass(**{**params, **random_sliding_mass(self.np_random)}))
         self.state = np.zeros(2)
@@ -167,6 +167,15 @@ class SlidingMassEnv(MinimumTimeEnv):
 
             self._pm = PymunkMass(self.system)
         return self._obs(), self._info(False)
+
+    def _holds_statically(self) -> bool:
+        """Can the push hold the mass at rest anywhere on the way, against the spring and
+        static friction (``k |d| < f_push - mu m g``)?  Then a slow enough motion is feasible,
+        so the rest-to-rest problem has an optimum: the workspace preset's test of a draw
+        (no solve; tests/test_envs.py checks it against the solver on random draws)."""
+        s = self.system
+        push = s.force_limits[1] if s.distance > 0 else -s.force_limits[0]
+        return bool(s.stiffness * abs(s.distance) < push - s.mu * s.mass * s.g)
 
     # ------------------------------------------------------------------ dynamics
     def simulate(self, state, force, dt):
