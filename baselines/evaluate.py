@@ -10,14 +10,18 @@ import numpy as np
 import envs  # noqa: F401  (registers the ids)
 
 
-def run_episode(env, policy, seed=None, record=False, t_opt=None) -> dict:
+def run_episode(env, policy, seed=None, record=False, t_opt=None, params=None) -> dict:
     """One episode; returns time, t_opt, ratio, is_success, final errors (and traces).
     ``t_opt``: the instance's optimal time if already known (solved once for many policies),
-    else the env's ``optimal()``."""
+    else the env's ``optimal()``; ``params``: the instance's ``param_observation()`` that
+    ``t_opt`` belongs to, checked after the reset."""
     obs, _ = env.reset(seed=seed)
     if hasattr(policy, "reset"):
         policy.reset()
     u = env.unwrapped
+    if params is not None and not np.allclose(u.param_observation(), params, rtol=1e-9, atol=1e-12):
+        raise ValueError(f"reset(seed={seed}) drew another instance than the one whose optimum was given "
+                         f"({u.param_observation()} vs {list(params)}): solve the optima again.")
     if t_opt is None:
         ref = u.optimal()
         if not ref.success:  # no optimum to compare with: an error, never a ratio of 0
@@ -66,11 +70,13 @@ HELDOUT_SEED = 10_000  # random instances from here on are never seen in trainin
 
 
 def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
-             record_first=True, random_seed: int = 1000, optima: dict | None = None) -> dict:
+             record_first=True, random_seed: int = 1000, optima: dict | None = None,
+             optima_params: dict | None = None) -> dict:
     """``episodes`` on the default instance and ``randomized`` seeded random instances (reset
     seeds ``random_seed``, ``random_seed + 1``, ...: 1000 and up select the model during
     training, :data:`HELDOUT_SEED` and up are held out for the leaderboard).  ``optima``:
-    ``{seed: t_opt}`` of the random instances, where already solved."""
+    ``{seed: t_opt}`` of the random instances, where already solved, and ``optima_params``
+    ``{seed: param_observation()}`` of those instances (checked)."""
     base = instance_kwargs(env_kwargs)
     if is_randomized(env_kwargs):
         base["observe_params"] = True  # a randomized agent sees the instance's parameters
@@ -92,8 +98,9 @@ def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, r
                                       if env_kwargs.get("task_distribution") else {})})
         rpol = policy_factory(renv)
         optima = {int(k): v for k, v in (optima or {}).items()}
+        oparams = {int(k): v for k, v in (optima_params or {}).items()}
         res += [run_episode(renv, rpol, seed=random_seed + i, t_opt=optima.get(random_seed + i),
-                            record=record_first and not episodes and i == 0)
+                            params=oparams.get(random_seed + i), record=record_first and not episodes and i == 0)
                 | {"instance": "random", "seed": random_seed + i} for i in range(randomized)]
         if env is None:  # the figure's env: on the recorded (first) random instance
             env = renv

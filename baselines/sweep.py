@@ -159,9 +159,9 @@ def heldout_name(env_id: str, env_kwargs: dict) -> str:
     return f"{env_id.split('/')[-1]}__{digest}"
 
 
-def read_optima(out: str, env_id: str, env_kwargs: dict) -> dict | None:
-    """``{seed: t_opt}`` of a task's held-out instances if solved already (by the leaderboard's
-    oracle stage, :func:`write_optima`), else None."""
+def read_optima(out: str, env_id: str, env_kwargs: dict) -> tuple[dict, dict] | None:
+    """``({seed: t_opt}, {seed: param_observation()})`` of a task's held-out instances if
+    solved already (by the leaderboard's oracle stage, :func:`write_optima`), else None."""
     path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
     if not os.path.exists(path):
         return None
@@ -170,30 +170,34 @@ def read_optima(out: str, env_id: str, env_kwargs: dict) -> dict | None:
     if d.get("env") != env_id or d.get("env_kwargs") != env_kwargs:
         raise ValueError(f"{path} holds the optima of {d.get('env')} {d.get('env_kwargs')}, not of "
                          f"{env_id} {env_kwargs}: remove it.")
-    return {int(k): float(v) for k, v in d["t_opt"].items()}
+    return ({int(k): float(v) for k, v in d["t_opt"].items()},
+            {int(k): v for k, v in (d.get("params") or {}).items()})
 
 
-def write_optima(out: str, env_id: str, env_kwargs: dict, t_opt: dict, extra: dict | None = None) -> str:
+def write_optima(out: str, env_id: str, env_kwargs: dict, t_opt: dict, params: dict,
+                 extra: dict | None = None) -> str:
     from ftsolver._io import write_json_atomic
 
     path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
     os.makedirs(os.path.dirname(path), exist_ok=True)
     write_json_atomic(path, {"env": env_id, "env_kwargs": env_kwargs, "t_opt": {str(k): v for k, v in t_opt.items()},
-                             **(extra or {})})
+                             "params": {str(k): list(map(float, v)) for k, v in params.items()}, **(extra or {})})
     return path
 
 
-def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, optima: dict | None = None) -> dict:
+def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, optima: tuple | None = None) -> dict:
     """The agent in ``folder`` on ``n`` held-out random instances (reset seeds 10000 and up)
     or, for a run on a fixed instance, on that instance: per-episode time / t_opt.
-    ``optima``: the instances' optimal times where solved already (:func:`read_optima`)."""
+    ``optima``: the instances' optimal times and parameters where solved already
+    (:func:`read_optima`)."""
     from baselines.evaluate import HELDOUT_SEED, evaluate, is_randomized
     from baselines.policies import TrainedPolicy
 
     pol = TrainedPolicy.load(folder)
     if is_randomized(env_kwargs):
+        t_opt, params = optima if optima is not None else (None, None)
         ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, random_seed=HELDOUT_SEED,
-                      optima=optima)
+                      optima=t_opt, optima_params=params)
     else:
         ev = evaluate(lambda env: pol, env_id, env_kwargs, 1, 0, record_first=False)
     eps = [{k: e[k] for k in ("seed", "instance", "time", "t_opt", "dt", "max_time", "ratio", "is_success")}

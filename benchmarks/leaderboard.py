@@ -65,8 +65,11 @@ def _oracle_cell(job):
     t0 = time.time()
     env = gym.make(env_id, **kw)
     pol = OraclePolicy(env)
-    eps = [run_episode(env, pol, seed=HELDOUT_SEED + i) | {"seed": HELDOUT_SEED + i} for i in range(n)]
-    write_optima(out, env_id, kw, {e["seed"]: e["t_opt"] for e in eps},
+    eps, params = [], {}
+    for i in range(n):
+        eps.append(run_episode(env, pol, seed=HELDOUT_SEED + i) | {"seed": HELDOUT_SEED + i})
+        params[HELDOUT_SEED + i] = env.unwrapped.param_observation()
+    write_optima(out, env_id, kw, {e["seed"]: e["t_opt"] for e in eps}, params,
                  {"oracle": [{k: e[k] for k in ("seed", "time", "t_opt", "max_time", "ratio", "is_success")}
                              for e in eps], "oracle_seconds": time.time() - t0})
     return env_id, kw["task_distribution"], f"{time.time() - t0:.0f} s"

@@ -30,7 +30,7 @@ def board(tmp_path):
     kw = {"task_distribution": "chapter", "observe_params": True}
     rng = np.random.default_rng(0)
     write_optima(str(tmp_path), "ftgym/SlidingMass-v0", kw, {10_000 + i: 2.0 for i in range(8)},
-                 {"oracle": _episodes([1.0] * 8, [True] * 8)})
+                 {10_000 + i: [0.1 * i] for i in range(8)}, {"oracle": _episodes([1.0] * 8, [True] * 8)})
     truth, summary = {}, []
     for algo, base in (("ppo", 1.02), ("sac", 1.30)):
         for seed in range(5):

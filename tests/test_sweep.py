@@ -100,3 +100,21 @@ def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path):
     assert rep["training_steps"] == 4096 and m["training_steps"] == 4096
     held = json.loads((run / "heldout.json").read_text())
     assert held["episodes"][0]["instance"] == "default" and m["instances"] == "default"
+
+
+def test_cached_optima_must_belong_to_the_instance_drawn():
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/SlidingMass-v0", task_distribution="workspace")
+    env.reset(seed=10_000)
+    params, t_opt = env.unwrapped.param_observation(), env.unwrapped.optimal().t_f
+    ep = run_episode(env, OraclePolicy(env), seed=10_000, t_opt=t_opt, params=params)
+    assert ep["t_opt"] == t_opt and ep["is_success"]
+    with pytest.raises(ValueError, match="drew another instance"):
+        run_episode(env, OraclePolicy(env), seed=10_001, t_opt=t_opt, params=params)
+    with pytest.raises(ValueError, match="t_opt=inf"):
+        run_episode(env, OraclePolicy(env), seed=10_000, t_opt=float("inf"))
