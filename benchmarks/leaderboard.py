@@ -1,7 +1,7 @@
 """The leaderboard: PPO, SAC and TD3 generalists against the optimum, with confidence intervals.
 
     .venv/bin/python benchmarks/leaderboard.py [--out runs/leaderboard] [--time-budget S]
-                                               [--cpus K] [--stage all|oracle|sweep|stats]
+                                               [--cpus K] [--stage all|oracle|sweep|stats|ship]
 
 One command, three stages (each skips what an earlier, interrupted invocation finished):
 
@@ -180,6 +180,73 @@ def statistics(out, spec):
             "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}}
 
 
+def ship(out, spec, trained_dir=None):
+    """Each cell's chosen run, shipped as the generalist ``baselines/trained/<env>__<preset>[__<algo>]``
+    (``load_trained(env, variant=preset, algo=algo)``): of the cell's seeds, the run that did best
+    on its own model-selection instances (the report's random instances, seeds 1000 and up; not the
+    held-out ones, which stay a test set), with its held-out episodes as ``evaluation.json``."""
+    import shutil
+
+    from baselines.agent_io import META, WEIGHTS
+    from baselines.policies import TRAINED_DIR, trained_folder
+    from ftsolver._io import write_json_atomic
+
+    trained_dir = trained_dir or TRAINED_DIR
+    with open(os.path.join(out, "summary.json")) as fh:
+        summary = json.load(fh)
+    shipped = []
+    for env_id, kw, preset in cells(spec):
+        for algo in spec["algo"]:
+            cands = []
+            for e in summary:
+                st = e["settings"]
+                if (st["env"], st["env_kwargs"].get("task_distribution"), st["algo"]) != (env_id, preset, algo):
+                    continue
+                rep_path, held_path = (os.path.join(e["run"] or "", n) for n in ("report.json", "heldout.json"))
+                if e["status"] != "done" or not (os.path.exists(rep_path) and os.path.exists(held_path)):
+                    continue
+                with open(rep_path) as fh:
+                    r = json.load(fh)["summary"]["random"]
+                cands.append(((r["success_rate"], -(r["mean_ratio"] or float("inf"))), e))
+            if not cands:
+                continue
+            _, e = max(cands, key=lambda c: c[0])
+            st = e["settings"]
+            dest = os.path.join(trained_dir, os.path.basename(trained_folder(env_id, preset, algo)))
+            tmp = dest + ".tmp"
+            shutil.rmtree(tmp, ignore_errors=True)
+            os.makedirs(tmp)
+            for name in (META, WEIGHTS, "env_kwargs.json", "report.json", "episode.png"):
+                if os.path.exists(os.path.join(e["run"], name)):
+                    shutil.copyfile(os.path.join(e["run"], name), os.path.join(tmp, name))
+            with open(os.path.join(e["run"], "heldout.json")) as fh:
+                held = json.load(fh)
+            write_json_atomic(os.path.join(tmp, "evaluation.json"), {
+                "command": f".venv/bin/python benchmarks/leaderboard.py --stage ship (run {os.path.basename(e['run'])})",
+                "summary": held["summary"], "episodes": held["episodes"],
+                "note": "held-out instances: reset seeds 10000 and up"})
+            env_args = " ".join(f"{k}={v}" for k, v in st["env_kwargs"].items())
+            ev = spec["evaluation"]
+            with open(os.path.join(tmp, "train.sh"), "w") as fh:
+                fh.write(
+                    "#!/usr/bin/env bash\n"
+                    f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
+                    f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml, on the {preset!r} task preset (a new\n"
+                    f"# instance every episode, its parameters observed), {st['time_budget']:g} s of training; the best\n"
+                    f"# of the leaderboard's {len(cands)} seeds on its own model-selection instances.  Its held-out\n"
+                    "# numbers are in evaluation.json and results/leaderboard.md.\n"
+                    "set -euo pipefail\n"
+                    f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args} \\\n"
+                    f"  --timesteps {st['timesteps']} --time-budget {st['time_budget']:g} --eval-freq {ev['eval_freq']} "
+                    f"--eval-episodes {ev['eval_episodes']} --random-instances {ev['random_instances']} \\\n"
+                    f"  --checkpoint-freq {ev['checkpoint_freq']} --no-progress --out \"${{1:-runs/{os.path.basename(dest)}}}\"\n")
+            shutil.rmtree(dest, ignore_errors=True)
+            os.replace(tmp, dest)
+            shipped.append(dest)
+            print(f"shipped {os.path.relpath(dest, ROOT)} (seed {st['seed']})")
+    return shipped
+
+
 def _fmt(t, digits=3):
     return "-" if t is None else f"{t[0]:.{digits}f} [{t[1]:.{digits}f}, {t[2]:.{digits}f}]"
 
@@ -281,7 +348,9 @@ def main(argv=None):
                     help="seconds of training per run (default: the sweep file's)")
     ap.add_argument("--cpus", type=int, default=os.cpu_count(), help="parallel runs")
     ap.add_argument("--results", default=RESULTS, help="where leaderboard.md, .json and the figures go")
-    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "stats"), default="all")
+    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "stats", "ship"), default="all",
+                    help="all = oracle, sweep and stats; ship (separately) copies each cell's chosen run "
+                         "into baselines/trained/")
     args = ap.parse_args(argv)
     from baselines.sweep import load_spec, run_sweep
 
@@ -306,6 +375,8 @@ def main(argv=None):
         write_results(stats, spec, command(), wall, args.results)
         with open(os.path.join(args.results, "leaderboard.md")) as fh:
             print(fh.read())
+    if args.stage == "ship":
+        ship(args.out, spec)
 
 
 if __name__ == "__main__":

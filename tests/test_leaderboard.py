@@ -22,6 +22,7 @@ def _episodes(ratios, success, t_opt=2.0, max_time=10.0):
 
 @pytest.fixture
 def board(tmp_path):
+    from baselines.evaluate import summarize
     from baselines.sweep import trial_key, write_optima
 
     spec = {"env": ["ftgym/SlidingMass-v0"], "algo": ["ppo", "sac"], "seeds": [0, 1, 2, 3, 4],
@@ -40,7 +41,8 @@ def board(tmp_path):
                    "env_kwargs": kw, "train_env_kwargs": {}, "hp": {}}
             run = tmp_path / "runs" / trial_key(cfg)
             run.mkdir(parents=True)
-            (run / "heldout.json").write_text(json.dumps({"episodes": _episodes(ratios, success)}))
+            eps = _episodes(ratios, success)
+            (run / "heldout.json").write_text(json.dumps({"episodes": eps, "summary": summarize(eps)}))
             summary.append({"settings": cfg, "status": "done", "run": str(run), "training_steps": 1000,
                             "wall_time_s": 10.0})
             truth[(algo, seed)] = np.where(success, ratios, 5.0)  # failures at max_time / t_opt
@@ -91,3 +93,37 @@ def test_results_files_and_figures(board, tmp_path):
     assert json.loads((res / "leaderboard.json").read_text())["command"] == "made up"
     for name in ("leaderboard_profiles.png", "leaderboard_cells.png"):
         assert (res / name).stat().st_size > 10_000
+
+
+def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
+    """``--stage ship``: per cell the seed best on its own model-selection instances (the
+    report), loadable by TrainedPolicy, with the held-out episodes as its evaluation."""
+    import leaderboard
+    from baselines.training import Args, main
+
+    out, spec, _ = board
+    summary = json.loads((out / "summary.json").read_text())
+    # two real (tiny) runs stand in for the PPO cell's seeds 0 and 1; seed 1 selects better
+    for e in summary:
+        if e["settings"]["algo"] == "ppo" and e["settings"]["seed"] in (0, 1):
+            main(Args(env="ftgym/SlidingMass-v0", timesteps=256, out=e["run"], hp={"n_steps": 16, "curriculum": [1]},
+                      env_kwargs=dict(e["settings"]["env_kwargs"]), eval_freq=10_000, eval_episodes=1,
+                      random_instances=1, checkpoint_freq=10_000, progress=False, tensorboard=False, force=True))
+            rep = json.loads((tmp_path / e["run"] / "report.json").read_text())
+            rep["summary"]["random"] = {"success_rate": 0.5 if e["settings"]["seed"] == 1 else 0.2,
+                                        "mean_ratio": 1.3, "episodes": 1, "worst_ratio": 1.3}
+            (tmp_path / e["run"] / "report.json").write_text(json.dumps(rep))
+        elif e["settings"]["algo"] == "ppo":
+            e["status"] = "error"
+    (out / "summary.json").write_text(json.dumps(summary))
+    spec = {**spec, "evaluation": {"heldout": 8, "eval_freq": 1, "eval_episodes": 1, "random_instances": 1,
+                                   "checkpoint_freq": 1}}
+    shipped = leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained"))
+    assert [os.path.basename(p) for p in shipped] == ["ftgym__SlidingMass-v0__chapter"]  # sac has no report
+    dest = tmp_path / "trained" / "ftgym__SlidingMass-v0__chapter"
+    assert "--seed 1 " in (dest / "train.sh").read_text()
+    from baselines.policies import TrainedPolicy
+
+    TrainedPolicy.load(str(dest))
+    assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["episodes"] == 8
+    assert not list(dest.rglob("*.pkl")) and not list(dest.rglob("*.zip"))
