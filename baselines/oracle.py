@@ -30,11 +30,11 @@ def _land_on_curve(sim, y, curve, goal):
     return -1.0
 
 
-def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4):
+def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
     """Actions for ``steps`` steps that bring the state to ``target`` at their end
     (projected Gauss-Newton on the env's own integrator, least squares when there are
-    more unknowns than states); returns the first step's.  ``a0`` holds all steps'
-    actions, flattened."""
+    more unknowns than states); returns the first step's (all of them, flattened, with
+    ``full=True``).  ``a0`` holds all steps' actions, flattened."""
     target = np.asarray(target, float)
     a = np.array(a0, float)
     n = a.size // steps
@@ -54,7 +54,7 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4):
             J[:, j] = (F(a + d) - r) / d[j]
         step, *_ = np.linalg.lstsq(J, -r, rcond=None)
         a = np.clip(a + step, -1.0, 1.0)
-    return a[:n]
+    return a if full else a[:n]
 
 
 def _mirrored_mass_step(u, sgn):
@@ -119,6 +119,7 @@ class OraclePolicy:
         self.env = env
         self.replan = bool(replan)
         self._key = None
+        self._arrive = None  # the arm's committed arrival step (torque mode's terminal phase)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         u = self.env.unwrapped
@@ -198,6 +199,7 @@ class OraclePolicy:
         lim = u.actuator_limits
         if u.time == 0.0:  # a new episode
             self._last = None
+            self._arrive = None
         plan = self._replan(u) if self.replan else None
         if plan is not None:
             ref, t0 = plan, 0.0  # the plan starts now
@@ -212,16 +214,69 @@ class OraclePolicy:
         k_goal = math.ceil((ref.t_f - t0) / u.dt + u.time / u.dt - 1e-9)
         left = k_goal - int(round(u.time / u.dt))
         H = max(left, 2)
-        # the step-averaged optimal torques: of the whole terminal horizon once it has begun,
-        # else of the next step only (that is all that is played)
+        step_now = int(round(u.time / u.dt))
+        terminal = left <= 3 or self._arrive is not None
+        # the step-averaged optimal torques: of the terminal horizon once it has begun (two
+        # steps beyond it, should the commitment slip), else of the next step only (that is
+        # all that is played)
+        n_ff = (max(H, (self._arrive or 0) - step_now) + 2) if terminal else 1
         ff = [u.force_to_action(ref.control(t0 + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
-              for k in range(H if left <= 3 else 1)]
-        if left <= 3:
-            sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)
-            target = np.concatenate([u.q_goal, [0.0, 0.0]])
-            return _deadbeat(sim_q, u.state.copy(), target, np.array([1e-3, 1e-3, 0.05, 0.05]),
-                             np.concatenate(ff), steps=H)
-        return ff[0]
+              for k in range(n_ff)]
+        if not terminal:
+            return ff[0]
+        # Terminal phase: committed to an arrival step, which only moves earlier (a receding
+        # horizon would never close).  Each step takes the shortest horizon whose deadbeat lands
+        # inside the goal set (the tip within pos_tol of the end, every joint rate within
+        # vel_tol, with a margin); if none lands within the commitment, the exact deadbeat onto
+        # it (at least 2 steps: 4 torques for the 4 joint states).
+        if self._arrive is None:
+            # on the braking arc the continuous stop cannot be held to the next step boundary
+            # without overshoot when that boundary comes right after it: then one step later
+            slack = k_goal * u.dt - (u.time + ref.t_f - t0)
+            self._arrive = step_now + H + (1 if slack < 0.5 * u.dt else 0)
+        committed = max(self._arrive - step_now, 1)
+        sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)  # noqa: E731
+        target = np.concatenate([u.q_goal, [0.0, 0.0]])
+        scale = np.array([1e-3, 1e-3, 0.05, 0.05])
+        for h in range(1, committed + 1):
+            acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate(ff[:h]), steps=h, full=True)
+            if h == 1 and not self._arm_arrives(u, sim_q, acts, 1):
+                acts = self._into_goal_set(u, sim_q, acts)  # 2 torques, 4 states: aim for the box itself
+            if self._arm_arrives(u, sim_q, acts, h):
+                self._arrive = step_now + h
+                return acts[:2]
+        h = max(committed, 2)
+        self._arrive = step_now + h
+        return _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate(ff[:h]), steps=h)
+
+    @staticmethod
+    def _goal_measure(u, y):
+        """max(tip error / pos_tol, largest joint rate / vel_tol): < 1 inside the goal set."""
+        tip = u.arm.forward_kinematics(y[:2])
+        return max(float(np.hypot(*(tip - u.end))) / u.pos_tol, float(np.max(np.abs(y[2:]))) / u.vel_tol)
+
+    @classmethod
+    def _into_goal_set(cls, u, sim_q, a0):
+        """One step's torques that bring the state deepest into the goal set (Nelder-Mead on
+        :meth:`_goal_measure`, from the least-squares deadbeat ``a0``): the set is a box in
+        (tip error, rates), which least squares on the exact rest does not exploit."""
+        from scipy.optimize import minimize
+
+        y0 = u.state.copy()
+        f = lambda a: cls._goal_measure(u, sim_q(y0, np.clip(a, -1.0, 1.0)))  # noqa: E731
+        r = minimize(f, np.asarray(a0, float), method="Nelder-Mead",
+                     options={"xatol": 1e-7, "fatol": 1e-4, "maxiter": 200, "initial_simplex": None})
+        return np.clip(r.x, -1.0, 1.0) if r.fun < f(a0) else np.asarray(a0, float)
+
+    @staticmethod
+    def _arm_arrives(u, sim_q, acts, steps, margin=0.99):
+        """Does playing ``acts`` (flattened, ``steps`` steps) end inside the goal set by ``margin``?"""
+        y = u.state.copy()
+        n = acts.size // steps
+        for k in range(steps):
+            y = sim_q(y, np.float32(acts[k * n:(k + 1) * n]).astype(float))
+        tip = u.arm.forward_kinematics(y[:2])
+        return bool(np.hypot(*(tip - u.end)) <= margin * u.pos_tol and np.max(np.abs(y[2:])) <= margin * u.vel_tol)
 
     def _replan(self, u):
         """The optimum from the current state: the tip projected onto the line, the path

@@ -656,6 +656,21 @@ def test_action_noise_is_seeded_clipped_and_validated():
         ActionNoise(gym.make("ftgym/SlidingMass-v0"), sigma=-0.1)
 
 
+@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", range(8))])
+def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, seeds):
+    """Torque control: the terminal phase commits to an arrival step (one later where the
+    continuous stop falls just before a boundary), and takes the shortest horizon that lands in
+    the goal set.  Seeds 13 and 15 of the chapter preset were 2.3 and 2.8 steps late before."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution=preset)
+    pol = OraclePolicy(env)
+    for seed in seeds:
+        ep = run_episode(env, pol, seed=seed)
+        assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
+
+
 @pytest.mark.parametrize("replan", [True, False])
 def test_oracle_reaches_the_goal_on_workspace_arms(replan):
     from baselines import OraclePolicy
