@@ -593,13 +593,16 @@ def test_every_workspace_bead_reaches_b_down_its_chord_and_resets_fast():
     assert (time.perf_counter() - t0) / 200 < 0.05  # a reset is a draw, not a solve (was 2.6 s)
 
 
-def test_workspace_masses_that_hold_statically_have_their_optimum():
-    """The mass's workspace reset accepts a draw when the push beats the spring and static
-    friction all the way (no solve): on 60 draws the solver finds each one's optimum, whose
-    certificate (its motion through the inverse dynamics) passes."""
+@pytest.mark.parametrize("env_id,budget", [("ftgym/SlidingMass-v0", 0.005), ("ftgym/TwoLinkLine-v0", 0.01)])
+def test_workspace_draws_that_hold_statically_have_their_optimum(env_id, budget):
+    """The workspace reset accepts a draw when it can be held at rest all the way (the mass:
+    the push beats the spring and static friction; the arm: every pose of the line within the
+    torque limits), without a solve (17 and 12 ms a reset before): on 60 draws the solver
+    finds each one's optimum, whose certificate (its motion through the inverse dynamics)
+    passes."""
     import time
 
-    env = gym.make("ftgym/SlidingMass-v0", task_distribution="workspace")
+    env = gym.make(env_id, task_distribution="workspace")
     u = env.unwrapped
     t_reset = 0.0
     for seed in range(60):
@@ -609,26 +612,7 @@ def test_workspace_masses_that_hold_statically_have_their_optimum():
         assert u._holds_statically()
         res = u.optimal()
         assert res.success and res.verify().passed, (seed, res.message)
-    assert t_reset / 60 < 0.005  # a draw and one inequality, not a solve (was 17 ms)
-
-
-def test_workspace_arms_that_hold_statically_have_their_optimum():
-    """The arm's workspace reset accepts a draw when every pose of the line can be held at
-    rest (no solve): on 60 draws, the solver finds each accepted instance's optimum."""
-    import time
-
-    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
-    u = env.unwrapped
-    t_reset = 0.0
-    for seed in range(60):
-        t0 = time.perf_counter()
-        env.reset(seed=seed)
-        t_reset += time.perf_counter() - t0
-        assert u._holds_statically()
-        res = u.optimal()
-        assert res.success, (seed, res.message)
-        assert res.verify().passed
-    assert t_reset / 60 < 0.01  # a draw and a static check, not a solve (was 12 ms)
+    assert t_reset / 60 < budget  # a draw and a static test, not a solve
 
 
 @pytest.mark.parametrize("env_id", IDS)
