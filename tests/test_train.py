@@ -220,27 +220,36 @@ def test_log_features_resolve_the_goal_tolerance():
 
 def test_shipped_agents_reach_the_goal():
     """The agent of every env (load_trained(env_id)) reaches the goal on the default instance,
-    and every shipped agent (the randomized-instance ones too) plays it as its
-    evaluation.json claims."""
-    from baselines.evaluate import evaluate
-    from baselines.policies import TRAINED_DIR, load_trained
+    and every shipped agent plays as its evaluation.json claims: the specialists and the
+    0.1-style variants their default instance, the generalists (a task preset, any algorithm)
+    their first three held-out episodes, to the same time."""
+    from baselines.evaluate import HELDOUT_SEED, evaluate
+    from baselines.policies import load_trained, shipped_agents
 
-    shipped = sorted(d for d in os.listdir(TRAINED_DIR) if os.path.exists(os.path.join(TRAINED_DIR, d, "agent.json")))
     import envs
 
-    assert set(envs.ENV_IDS) <= {d.replace("__", "/") for d in shipped}
-    for d in shipped:
-        ns, name, *variant = d.split("__")
-        env_id = f"{ns}/{name}"
-        pol = load_trained(env_id, variant=variant[0] if variant else None)
-        ev = evaluate(lambda env: pol, env_id, pol.env_kwargs, episodes=1, record_first=False)
-        ep = ev["episodes"][0]
-        claimed = json.load(open(os.path.join(TRAINED_DIR, d, "evaluation.json")))["summary"]["default"]
-        if not variant:  # the agent load_trained(env_id) returns must arrive
-            assert ep["is_success"], env_id
-        assert ep["is_success"] == (claimed["success_rate"] == 1.0), d
-        if ep["is_success"]:
-            assert ep["ratio"] == pytest.approx(claimed["mean_ratio"], rel=1e-9), d
+    agents = shipped_agents()
+    assert set(envs.ENV_IDS) <= {a["env"] for a in agents if a["variant"] is None and a["algo"] == "ppo"}
+    for a in agents:
+        pol = load_trained(a["env"], variant=a["variant"], algo=a["algo"])
+        claimed = json.load(open(os.path.join(a["folder"], "evaluation.json")))
+        if "default" in claimed["summary"]:
+            ev = evaluate(lambda env: pol, a["env"], pol.env_kwargs, episodes=1, record_first=False)
+            ep = ev["episodes"][0]
+            c = claimed["summary"]["default"]
+            if a["variant"] is None and a["algo"] == "ppo":  # the agent load_trained(env_id) returns must arrive
+                assert ep["is_success"], a
+            assert ep["is_success"] == (c["success_rate"] == 1.0), a
+            if ep["is_success"]:
+                assert ep["ratio"] == pytest.approx(c["mean_ratio"], rel=1e-9), a
+        else:  # a generalist: its first held-out episodes, replayed as the leaderboard played them
+            want = sorted(claimed["episodes"], key=lambda e: e["seed"])[:3]
+            assert want[0]["seed"] == HELDOUT_SEED
+            ev = evaluate(lambda env: pol, a["env"], pol.env_kwargs, 0, 3, record_first=False,
+                          random_seed=HELDOUT_SEED, optima={e["seed"]: e["t_opt"] for e in want})
+            for ep, w in zip(ev["episodes"], want):
+                assert (ep["seed"], ep["is_success"]) == (w["seed"], w["is_success"]), (a, w)
+                assert ep["time"] == pytest.approx(w["time"], rel=1e-9), (a, w)
 
 
 def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
