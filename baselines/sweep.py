@@ -36,6 +36,7 @@ an interrupted trial resumes from its newest training checkpoint.
 from __future__ import annotations
 
 import argparse
+import glob
 import hashlib
 import json
 import os
@@ -251,7 +252,7 @@ def _tune_trial(config: dict) -> None:
 
 def summarize(out: str, results=None) -> list:
     """``DIR/summary.json``: one entry per trial (its settings, status, success rate and
-    time / t_opt), from Tune's results when given and from the run folders in any case."""
+    time / t_opt), from Tune's results when given, else from the run folders alone."""
     from ftsolver._io import write_json_atomic
 
     entries = []
@@ -270,6 +271,29 @@ def summarize(out: str, results=None) -> list:
                 entry["mean_ratio"] = None
             if entry["run"] is None and cfg.get("out"):
                 entry["run"] = os.path.join(cfg["out"], "runs", trial_key(cfg))
+            entries.append(entry)
+    else:  # from the run folders alone (an interrupted sweep: its finished runs count)
+        for args_path in sorted(glob.glob(os.path.join(out, "runs", "*", "args.json"))):
+            run = os.path.dirname(args_path)
+            with open(args_path) as fh:
+                a = json.load(fh)
+            entry = {"trial": None, "status": "unfinished", "error": None, "run": run,
+                     "settings": {k: a.get(k) for k in ("env", "algo", "seed", "timesteps", "time_budget",
+                                                       "env_kwargs", "train_env_kwargs", "hp")},
+                     "success_rate": None, "mean_ratio": None, "instances": None, "training_steps": None,
+                     "wall_time_s": None}
+            rep_path, held_path = os.path.join(run, "report.json"), os.path.join(run, "heldout.json")
+            if os.path.exists(rep_path):
+                with open(rep_path) as fh:
+                    rep = json.load(fh)
+                kind = "random" if "random" in rep["summary"] else "default"
+                summ = rep["summary"][kind]
+                if os.path.exists(held_path):
+                    with open(held_path) as fh:
+                        held = json.load(fh)["summary"]
+                    kind, summ = ("heldout", held["random"]) if "random" in held else ("default", held["default"])
+                entry.update(status="done", success_rate=summ["success_rate"], mean_ratio=summ["mean_ratio"],
+                             instances=kind, training_steps=rep["training_steps"], wall_time_s=rep["wall_time_s"])
             entries.append(entry)
     entries.sort(key=lambda e: (str(e["settings"]), e["trial"] or ""))
     write_json_atomic(os.path.join(out, "summary.json"), entries)

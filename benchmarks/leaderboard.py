@@ -98,8 +98,16 @@ def _interval(score_dict, func):
 
 
 def statistics(out, spec):
+    import warnings
+
     from rliable import library as rly
     from rliable import metrics
+
+    warnings.filterwarnings("ignore", category=FutureWarning, module="arch")  # rliable's RandomState to arch
+    if not os.path.exists(os.path.join(out, "summary.json")):  # an interrupted sweep: its finished runs
+        from baselines.sweep import summarize
+
+        summarize(out)
 
     from baselines.sweep import heldout_name
 

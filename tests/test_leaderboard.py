@@ -127,3 +127,24 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     TrainedPolicy.load(str(dest))
     assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["episodes"] == 8
     assert not list(dest.rglob("*.pkl")) and not list(dest.rglob("*.zip"))
+
+
+def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
+    """No summary.json (the sweep was stopped): the statistics read the finished runs."""
+    import leaderboard
+
+    out, spec, truth = board
+    summary = json.loads((out / "summary.json").read_text())
+    for e in summary:
+        run = out / "runs" / os.path.basename(e["run"])
+        (run / "args.json").write_text(json.dumps(e["settings"]))
+        if e["settings"]["algo"] == "ppo":
+            (run / "report.json").write_text(json.dumps({"summary": {"random": {"success_rate": 1.0, "mean_ratio": 1.1}},
+                                                         "training_steps": 1000, "wall_time_s": 10.0}))
+    os.remove(out / "summary.json")
+    st = leaderboard.statistics(str(out), spec)
+    rows = {r["algo"]: r for r in st["rows"]}
+    assert rows["ppo"]["seeds"] == 5 and rows["sac"]["seeds"] == 0  # sac's runs never finished
+    R = np.stack([truth[("ppo", s)] for s in range(5)])
+    assert rows["ppo"]["mean"][0] == pytest.approx(R.mean(), rel=1e-12)
+    assert {e["status"] for e in json.loads((out / "summary.json").read_text())} == {"done", "unfinished"}
