@@ -57,6 +57,29 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
     return a if full else a[:n]
 
 
+def _land_in_goal_set(sim, y, goal, tol, margin=0.99):
+    """A one-step action (scalar, in [-1, 1]) whose prediction ends inside the goal set
+    ``|p - goal| <= pos_tol, |pd| <= vel_tol`` (``tol``), by ``margin``; None if there is none.
+    The set is a box: aiming at it is what arrives a step earlier than the exact deadbeat onto
+    the goal at rest, which static friction and the step's own quantization can defeat."""
+    from scipy.optimize import minimize_scalar
+
+    def measure(a):
+        p1, pd1 = sim(y, float(a))
+        return max(abs(p1 - goal) / tol[0], abs(pd1) / tol[1])
+
+    grid = np.linspace(-1.0, 1.0, 41)
+    vals = [measure(a) for a in grid]
+    k = int(np.argmin(vals))
+    best_a, best = float(grid[k]), vals[k]
+    if best > margin:
+        r = minimize_scalar(measure, bounds=(grid[max(k - 1, 0)], grid[min(k + 1, 40)]), method="bounded",
+                            options={"xatol": 1e-9})
+        if r.fun < best:
+            best_a, best = float(r.x), float(r.fun)
+    return best_a if measure(np.float32(best_a)) <= margin else None
+
+
 def _mirrored_mass_step(u, sgn):
     """The mass env's one-step prediction in the frame mirrored so that the motion runs
     towards +: ``sim(y, a)`` with state ``y`` and action ``a`` both mirrored (``a`` maps to
@@ -156,8 +179,10 @@ class OraclePolicy:
         y = np.array([sgn * u.state[0], sgn * u.state[1]])
         b = (abs(lim[0, 0 if sgn > 0 else 1]) + u.system.mu * u.system.mass * u.system.g) / u.system.mass
         if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
-            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
-                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
+            a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol))
+            if a is None:  # not in one step: the two-step deadbeat onto the goal at rest
+                a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
+                                    np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
         else:
             a = _land_on_curve(sim, y, curve, goal)
             if sim(y, a)[1] == 0.0 and y[1] == 0.0:  # would stay stuck in static friction: push

@@ -655,6 +655,20 @@ def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, s
         assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
 
 
+@pytest.mark.parametrize("preset", ["chapter", "workspace"])
+def test_mass_oracle_arrives_within_two_steps_of_the_optimum(preset):
+    """The mass's terminal phase first aims one step into the goal box (workspace seed 64
+    stopped 1.05 tolerances past the goal, stuck in static friction, and took 2 more steps)."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/SlidingMass-v0", task_distribution=preset)
+    pol = OraclePolicy(env)
+    for seed in [64, *range(24)]:
+        ep = run_episode(env, pol, seed=seed)
+        assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
+
+
 @pytest.mark.parametrize("replan", [True, False])
 def test_oracle_reaches_the_goal_on_workspace_arms(replan):
     from baselines import OraclePolicy
