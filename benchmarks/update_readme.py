@@ -36,37 +36,48 @@ TARGETS = {"ftgym/SlidingMass-v0": 1.05, "ftgym/TwoLinkLine-v0": 1.15, "ftgym/Br
 def _ppo_sections():
     """The shipped agents (their evaluation.json and report.json), the study, the profile."""
     from baselines.evaluate import instance_kwargs
+    from baselines.policies import shipped_agents
 
     out = []
-    trained = os.path.join(ROOT, "baselines", "trained")
     rows = []
-    for d in sorted(os.listdir(trained)) if os.path.isdir(trained) else []:
-        ev_path = os.path.join(trained, d, "evaluation.json")
+    for ag in shipped_agents():
+        ev_path = os.path.join(ag["folder"], "evaluation.json")
         if not os.path.exists(ev_path):
             continue
         ev = json.load(open(ev_path))
-        rep_path = os.path.join(trained, d, "report.json")
+        rep_path = os.path.join(ag["folder"], "report.json")
         rep = json.load(open(rep_path)) if os.path.exists(rep_path) else {}
-        ns, name, *variant = d.split("__")
-        env_id = f"{ns}/{name}"
-        own = instance_kwargs(rep.get("env_kwargs", {}))
+        env_id, variant, algo = ag["env"], ag["variant"], ag["algo"].upper()
+        own = {k: v for k, v in instance_kwargs(rep.get("env_kwargs", {})).items() if k != "observe_params"}
         own_label = ", ".join(f"{k}={v}" for k, v in own.items()) or "default"
-        label = "randomized instances" if variant == ["random"] else f"instance {own_label}"
+        preset = (rep.get("env_kwargs") or {}).get("task_distribution")
+        if preset:
+            label = f"the {preset} preset"
+        elif variant == "random":
+            label = "randomized instances"
+        else:
+            label = f"instance {own_label}"
+        generalist = bool(preset) or variant == "random"
         for case, summ in ev.get("cases", {"default": ev["summary"]}).items():
             for kind, s in summ.items():
                 mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.3f}"
                 wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.3f}"
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
-                rows.append(f"| {env_id} | {label} | {own_label if case == 'default' else case} | {kind} | {s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | "
-                            f"{TARGETS.get(env_id, '-') if kind == 'default' and variant != ['random'] else '-'} | {'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
-                            f"{'-' if wall is None else f'{wall / 60:.0f} min'} | {rep.get('model', '-')} |")
+                played = ("held-out" if preset else kind) if kind == "random" else kind
+                target = TARGETS.get(env_id, "-") if kind == "default" and not generalist and algo == "PPO" else "-"
+                rows.append(f"| {env_id} | {algo} | {label} | {own_label if case == 'default' else case} | {played} | "
+                            f"{s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | {target} | "
+                            f"{'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
+                            f"{'-' if wall is None else f'{wall / 60:.1f} min'} | {rep.get('model', '-')} |")
     if rows:
-        out += ["", "### Shipped PPO agents (from `baselines/trained/*/evaluation.json`)", "",
-                "| env | agent trained on | played on | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
-                "|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
+        out += ["", "### Shipped agents (from `baselines/trained/*/evaluation.json`)", "",
+                "| env | algorithm | trained on | played on | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
                 "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
-                "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last."]
+                "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last. "
+                "The preset agents are the leaderboard's (`benchmarks/leaderboard.py --stage ship`), played on its "
+                "held-out instances."]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
