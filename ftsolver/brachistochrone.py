@@ -170,19 +170,30 @@ def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
     def acc(v):  # ftsolver.bead.chute_acceleration for v > 0, in complex arithmetic (complex steps)
         return gt - c1 * v - c2 * v * v
 
-    for _ in range(2):
-        h = T / substeps
-        s_, v = 0.0, v0
-        for _ in range(substeps):
-            k1s, k1v = v, acc(v)
-            k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
-            k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
-            k4s, k4v = v + h * k3v, acc(v + h * k3v)
-            s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
-            v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        dT = (L - s_) / v
-        T = T + dT
-        v = v + acc(v) * dT
+    with np.errstate(all="ignore"):  # diverging trials are caught below, not warned about
+        for it in range(8):  # Newton on s(T) = L, each trial integrated by RK4 (2-3 suffice where the
+            h = T / substeps  # drag-free duration is a fair guess)
+            s_, v = 0.0, v0
+            for _ in range(substeps):
+                k1s, k1v = v, acc(v)
+                k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
+                k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
+                k4s, k4v = v + h * k3v, acc(v + h * k3v)
+                s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
+                v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+            dT = (L - s_) / v
+            T = T + dT
+            v = v + acc(v) * dT
+            rel = np.abs(np.real(dT)) / np.abs(np.real(T))
+            if it >= 1 and np.all(rel < 1e-12):
+                break
+        # a segment whose trial diverged (RK4 unstable, the bead stopping inside the trial) or
+        # did not converge is not admissible: an infinite time, never a wrong finite one
+        bad = ~(np.isfinite(np.real(T)) & (np.real(T) > 0) & np.isfinite(np.real(v)) & (np.real(v) > 0)
+                & (rel < 1e-8))
+    if np.any(bad):
+        T = np.where(bad, np.inf, T)
+        v = np.where(bad, 0.0, v)
     return T, v * v
 
 
@@ -383,11 +394,11 @@ def solve_brachistochrone(
 
     res, T, E = run(y0)
     chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * scale)
-    if (not np.isfinite(T) or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
+    if (not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
         # The straight chute is admissible whenever the end is below the friction line (it
         # is steeper than friction, and drag vanishes at rest): start again from there.
         res, T, E = run(chord)
-    if not np.isfinite(T) or np.any(E[1:] <= 0) or T >= 1e5:
+    if not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5:
         return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
     Y = np.concatenate([[ya], res.x, [yb]])
     tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)

@@ -110,6 +110,28 @@ def test_shallow_ends_with_drag_are_solved_and_beat_the_chord(end, mu, c1, c2):
     assert res.t_f <= chord * (1 + 1e-9)
 
 
+HARD_DRAG = ((2.29297722, 0.68304468), 0.10166072400255786, 0.37361169110468356, 0.41155116086442717)  # seed 1023
+
+
+def test_a_diverging_drag_integration_is_never_a_time():
+    """Workspace seed 1023 (a shallow end, strong drag): the optimizer used to wander where the
+    segments' RK4 trials diverged and returned t_f = -4.6 s ("admissible").  Such segments are
+    now inadmissible: every time is positive and finite."""
+    end, mu, c1, c2 = HARD_DRAG
+    res = solve_brachistochrone(end=end, segments=100, mu=mu, drag_linear=c1, drag_quadratic=c2)
+    assert res.t_f > 0 and np.all(np.isfinite(res.tau)) and np.all(res.tau > 0)
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (issue 8): on this instance the 100-segment path has a "
+                   "segment where solve_ivp stops the bead but the solver's RK4 carries it through; the "
+                   "optimum also differs between 80, 100 and 120 segments by up to 2 %")
+def test_the_hard_drag_instance_agrees_with_solve_ivp():
+    end, mu, c1, c2 = HARD_DRAG
+    res = solve_brachistochrone(end=end, segments=100, mu=mu, drag_linear=c1, drag_quadratic=c2)
+    assert res.success
+    assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-5)
+
+
 def test_unreachable_end_is_reported():
     res = solve_brachistochrone(end=(3.0, 0.5), mu=0.3)
     assert not res.success and math.isinf(res.t_f)
