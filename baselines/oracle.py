@@ -237,9 +237,9 @@ class OraclePolicy:
         # (re-planned) arrival (at least 2: 4 torques for the 4 joint states), once 3 or
         # fewer remain
         k_goal = math.ceil((ref.t_f - t0) / u.dt + u.time / u.dt - 1e-9)
-        left = k_goal - int(round(u.time / u.dt))
-        H = max(left, 2)
         step_now = int(round(u.time / u.dt))
+        left = k_goal - step_now
+        H = max(left, 2)
         terminal = left <= 3 or self._arrive is not None
         # the step-averaged optimal torques: of the terminal horizon once it has begun (two
         # steps beyond it, should the commitment slip), else of the next step only (that is
@@ -290,18 +290,18 @@ class OraclePolicy:
         y0 = u.state.copy()
         f = lambda a: cls._goal_measure(u, sim_q(y0, np.clip(a, -1.0, 1.0)))  # noqa: E731
         r = minimize(f, np.asarray(a0, float), method="Nelder-Mead",
-                     options={"xatol": 1e-7, "fatol": 1e-4, "maxiter": 200, "initial_simplex": None})
+                     options={"xatol": 1e-7, "fatol": 1e-4, "maxiter": 200})
         return np.clip(r.x, -1.0, 1.0) if r.fun < f(a0) else np.asarray(a0, float)
 
-    @staticmethod
-    def _arm_arrives(u, sim_q, acts, steps, margin=0.99):
-        """Does playing ``acts`` (flattened, ``steps`` steps) end inside the goal set by ``margin``?"""
+    @classmethod
+    def _arm_arrives(cls, u, sim_q, acts, steps, margin=0.99):
+        """Does playing ``acts`` (flattened, ``steps`` steps, as the env sees them: float32)
+        end inside the goal set by ``margin``?"""
         y = u.state.copy()
         n = acts.size // steps
         for k in range(steps):
             y = sim_q(y, np.float32(acts[k * n:(k + 1) * n]).astype(float))
-        tip = u.arm.forward_kinematics(y[:2])
-        return bool(np.hypot(*(tip - u.end)) <= margin * u.pos_tol and np.max(np.abs(y[2:])) <= margin * u.vel_tol)
+        return cls._goal_measure(u, y) <= margin
 
     def _replan(self, u):
         """The optimum from the current state: the tip projected onto the line, the path
