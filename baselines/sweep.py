@@ -46,6 +46,7 @@ TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwa
             "samples", "evaluation", "cpus_per_trial"}
 EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "heldout": 0, "checkpoint_freq": 50_000}
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
+SETTINGS = ("env", "algo", "seed", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp")  # of a trial
 
 
 def _as_list(v):
@@ -145,8 +146,7 @@ def param_space(spec: dict, out: str, timesteps=None, time_budget=None) -> dict:
 
 def trial_key(config: dict) -> str:
     """The run folder's name of a trial: readable, and unique for its settings."""
-    settings = {k: config[k] for k in ("env", "algo", "seed", "timesteps", "time_budget", "env_kwargs",
-                                       "train_env_kwargs", "hp")}
+    settings = {k: config[k] for k in SETTINGS}
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:8]
     preset = config["env_kwargs"].get("task_distribution")
     parts = [config["env"].split("/")[-1], str(preset) if isinstance(preset, str) else None, config["algo"],
@@ -214,32 +214,36 @@ def run_trial(config: dict) -> dict:
 
     run = os.path.join(config["out"], "runs", trial_key(config))
     ev = config["evaluation"]
-    report_path = os.path.join(run, "report.json")
-    if not os.path.exists(report_path):
+    if not os.path.exists(os.path.join(run, "report.json")):
         main(Args(env=config["env"], algo=config["algo"], seed=int(config["seed"]), timesteps=config["timesteps"],
                   time_budget=config["time_budget"], out=run, resume=True, env_kwargs=dict(config["env_kwargs"]),
                   train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],
                   random_instances=ev["random_instances"], checkpoint_freq=ev["checkpoint_freq"],
                   progress=False, tensorboard=False))
-    with open(report_path) as fh:
+    if ev["heldout"] and not os.path.exists(os.path.join(run, "heldout.json")):
+        kw = dict(config["env_kwargs"])
+        write_json_atomic(os.path.join(run, "heldout.json"),
+                          heldout_evaluation(run, config["env"], kw, ev["heldout"],
+                                             read_optima(config["out"], config["env"], kw)))
+    return run_metrics(run)
+
+
+def run_metrics(run: str) -> dict:
+    """A finished run's metrics: its training steps and time, and its success rate and mean
+    time / t_opt on the held-out instances where it has them (``heldout.json``), else on the
+    report's own instances (random where it has them)."""
+    with open(os.path.join(run, "report.json")) as fh:
         report = json.load(fh)
-    metrics = {"run": run, "training_steps": report["training_steps"], "wall_time_s": report["wall_time_s"]}
     kind = "random" if "random" in report["summary"] else "default"
     s = report["summary"][kind]
-    metrics.update(success_rate=s["success_rate"], mean_ratio=s["mean_ratio"], instances=kind)
-    if ev["heldout"]:
-        hpath = os.path.join(run, "heldout.json")
-        if not os.path.exists(hpath):
-            kw = dict(config["env_kwargs"])
-            write_json_atomic(hpath, heldout_evaluation(run, config["env"], kw, ev["heldout"],
-                                                        read_optima(config["out"], config["env"], kw)))
+    hpath = os.path.join(run, "heldout.json")
+    if os.path.exists(hpath):
         with open(hpath) as fh:
-            held = json.load(fh)
-        hs = held["summary"].get("random") or held["summary"]["default"]
-        metrics.update(success_rate=hs["success_rate"], mean_ratio=hs["mean_ratio"],
-                       instances="heldout" if "random" in held["summary"] else "default")
-    return metrics
+            held = json.load(fh)["summary"]
+        kind, s = ("heldout", held["random"]) if "random" in held else ("default", held["default"])
+    return {"run": run, "training_steps": report["training_steps"], "wall_time_s": report["wall_time_s"],
+            "success_rate": s["success_rate"], "mean_ratio": s["mean_ratio"], "instances": kind}
 
 
 def _tune_trial(config: dict) -> None:
@@ -262,8 +266,7 @@ def summarize(out: str, results=None) -> list:
             entry = {"trial": os.path.basename(r.path) if r.path else None,
                      "status": "error" if r.error else "done",
                      "error": None if r.error is None else str(r.error).splitlines()[0][:500],
-                     "settings": {k: cfg.get(k) for k in ("env", "algo", "seed", "timesteps", "time_budget",
-                                                         "env_kwargs", "train_env_kwargs", "hp")}}
+                     "settings": {k: cfg.get(k) for k in SETTINGS}}
             m = r.metrics or {}
             entry.update({k: m.get(k) for k in ("run", "success_rate", "mean_ratio", "instances",
                                                 "training_steps", "wall_time_s")})
@@ -278,22 +281,11 @@ def summarize(out: str, results=None) -> list:
             with open(args_path) as fh:
                 a = json.load(fh)
             entry = {"trial": None, "status": "unfinished", "error": None, "run": run,
-                     "settings": {k: a.get(k) for k in ("env", "algo", "seed", "timesteps", "time_budget",
-                                                       "env_kwargs", "train_env_kwargs", "hp")},
+                     "settings": {k: a.get(k) for k in SETTINGS},
                      "success_rate": None, "mean_ratio": None, "instances": None, "training_steps": None,
                      "wall_time_s": None}
-            rep_path, held_path = os.path.join(run, "report.json"), os.path.join(run, "heldout.json")
-            if os.path.exists(rep_path):
-                with open(rep_path) as fh:
-                    rep = json.load(fh)
-                kind = "random" if "random" in rep["summary"] else "default"
-                summ = rep["summary"][kind]
-                if os.path.exists(held_path):
-                    with open(held_path) as fh:
-                        held = json.load(fh)["summary"]
-                    kind, summ = ("heldout", held["random"]) if "random" in held else ("default", held["default"])
-                entry.update(status="done", success_rate=summ["success_rate"], mean_ratio=summ["mean_ratio"],
-                             instances=kind, training_steps=rep["training_steps"], wall_time_s=rep["wall_time_s"])
+            if os.path.exists(os.path.join(run, "report.json")):
+                entry.update(status="done", **run_metrics(run))
             entries.append(entry)
     entries.sort(key=lambda e: (str(e["settings"]), e["trial"] or ""))
     write_json_atomic(os.path.join(out, "summary.json"), entries)
