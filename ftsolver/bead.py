@@ -20,15 +20,25 @@ import numpy as np
 
 from ._chapter_kernel import njit
 
-__all__ = ["chute_acceleration", "bead_step", "bead_steps"]
+__all__ = ["forward_acceleration", "chute_acceleration", "bead_step", "bead_steps"]
+
+
+@njit(cache=True)
+def forward_acceleration(v, gt, c1, c2):
+    """``vd`` while the bead moves forward (``v > 0``), with ``gt = grav - fr`` the
+    along-chute gravity less friction.  Arithmetic only, so complex ``v`` works too (the
+    planner's complex-step derivatives)."""
+    return gt - c1 * v - c2 * v * v
 
 
 @njit(cache=True)
 def chute_acceleration(v, grav, fr, c1, c2, start):
     """``vd`` of the module docstring with ``grav = -g sin(h)`` and ``fr = mu g cos(h)``;
     at ``v == 0`` friction opposes the direction ``start`` the bead starts in."""
-    sg = (1.0 if v > 0.0 else -1.0) if v != 0.0 else start
-    return grav - fr * sg - c1 * v - c2 * v * abs(v)
+    forward = v > 0.0 or (v == 0.0 and start > 0.0)
+    if forward:
+        return forward_acceleration(v, grav - fr, c1, c2)
+    return -forward_acceleration(-v, -grav - fr, c1, c2)  # the mirror image: moving backwards
 
 
 @njit(cache=True)

@@ -18,7 +18,10 @@ Models (per unit mass, so the result does not depend on the mass):
   (:func:`cycloid`).  Paths must advance monotonically in x (they do: the grid is).
 * Drag ``m (c1 v + c2 v^2)`` opposing the motion, ``c1`` in 1/s, ``c2`` in 1/m.  No
   closed form: each segment's motion is integrated in time with ``substeps`` RK4
-  steps and its floating time found by Newton on the segment length (twice).
+  steps and its floating time found by Newton on the segment length, to convergence; a
+  segment the bead cannot finish (it stops on it) or whose Newton does not converge is
+  inadmissible (:func:`_drag_segment`).  The optimizer's objective, its gradient and the
+  returned path all use that one function.
 
 Without drag every segment's floating time is exact for the straight segment
 (``tau = 2 L / (v_i + v_{i+1})``, constant acceleration), so the discrete optimum is
@@ -35,7 +38,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize
 
 from ._chapter_kernel import njit
-from .bead import chute_acceleration
+from .bead import forward_acceleration
 from .systems import _check_segments, _finite
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
@@ -150,51 +153,89 @@ def _grid(xa, xb, n_seg, grid):
     return xa + (xb - xa) * w
 
 
+NEWTON_ITERATIONS = 30  # Newton on s(T) = L per drag segment: 3-5 suffice, more only near a stall
+NEWTON_TOL = 1e-13      # |dT| / T at convergence
+
+
+@njit(cache=True)
+def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps):
+    """One straight segment with drag: entry ``E0 = v0^2``, run ``(dx, dY)`` ->
+    ``(tau, E1)``, or ``(inf, 0)`` when the bead cannot reach the segment's end.
+
+    The speed along the segment obeys :func:`ftsolver.bead.forward_acceleration`; it is
+    integrated in time by ``substeps`` RK4 steps over a trial duration ``T``, and ``T``
+    is found by Newton on ``s(T) = L``, started at the drag-free duration (a lower bound:
+    drag only slows the bead).  Where the bead decelerates, ``s(T)`` is concave, so the
+    iterates rise monotonically to the root; where no root exists (the bead stops before
+    ``L``) they pass the stopping time and the trial's speed falls to zero: the segment is
+    inadmissible.  So is a segment whose Newton does not converge.  Arithmetic only: the
+    same code runs on complex inputs for the complex-step derivatives (``dY`` and ``E0``
+    may be complex, ``dx`` is real).
+    """
+    L = (dx * dx + dY * dY) ** 0.5
+    gt = g * (-dY - mu * abs(dx)) / L  # along-path gravity minus friction
+    e1 = E0 + 2.0 * gt * L             # the drag-free exit energy: an upper bound
+    if not (e1.real > 0.0):
+        return np.inf + 0.0 * L, 0.0 * L
+    v0 = E0 ** 0.5
+    T = 2.0 * L / (v0 + e1 ** 0.5)
+    v = v0
+    dT = T
+    for _ in range(NEWTON_ITERATIONS):
+        h = T / substeps
+        s_ = 0.0 * L
+        v = v0
+        for _ in range(substeps):
+            k1v = forward_acceleration(v, gt, c1, c2)
+            va = v + 0.5 * h * k1v
+            k2v = forward_acceleration(va, gt, c1, c2)
+            vb = v + 0.5 * h * k2v
+            k3v = forward_acceleration(vb, gt, c1, c2)
+            vc = v + h * k3v
+            k4v = forward_acceleration(vc, gt, c1, c2)
+            s_ = s_ + h / 6.0 * (v + 2.0 * va + 2.0 * vb + vc)
+            v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+            if not (v.real > 0.0):  # stopped inside the trial: past the stopping time
+                return np.inf + 0.0 * L, 0.0 * L
+        dT = (L - s_) / v
+        T = T + dT
+        if not (T.real > 0.0 and abs(T.real) < np.inf):
+            return np.inf + 0.0 * L, 0.0 * L
+        if abs(dT.real) <= NEWTON_TOL * T.real:
+            v = v + forward_acceleration(v, gt, c1, c2) * dT
+            if not (v.real > 0.0):
+                return np.inf + 0.0 * L, 0.0 * L
+            return T, v * v
+    return np.inf + 0.0 * L, 0.0 * L  # Newton did not converge: not admissible, never a guess
+
+
+@njit(cache=True)
+def _drag_segments(E0, dx, dY, g, mu, c1, c2, substeps, tau, E1):
+    """:func:`_drag_segment` on independent segments (complex arrays: the derivatives)."""
+    for k in range(dx.shape[0]):
+        tau[k], E1[k] = _drag_segment(E0[k], dx[k], dY[k], g, mu, c1, c2, substeps)
+
+
 def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
-    """One segment for many segments at once (independent given their entry energies):
-    entry ``E0 = v0^2``, run ``(dx, dY)`` -> ``(tau, E1)``.  Complex inputs allowed (the
-    local derivatives are taken by complex step).
+    """Every segment at once given its entry energy ``E0 = v0^2``: ``(tau, E1)``.
+    Complex inputs allowed (the local derivatives are taken by complex step).
 
     Without drag exact: energy ``E1 = E0 + 2 g (-dY - mu |dx|)``, ``tau = 2 L / (v0 + v1)``.
-    With drag ``m (c1 v + c2 v^2)``: RK4 of (s, v) in time over a trial duration, corrected
-    twice by Newton on ``s(tau) = L``.
+    With drag: :func:`_drag_segment` on each.
     """
-    L = np.sqrt(dx * dx + dY * dY)
-    gt = g * (-dY - mu * np.abs(dx)) / L  # along-path gravity minus friction
-    v0 = np.sqrt(E0)
-    v1 = np.sqrt(E0 + 2.0 * gt * L)
-    T = 2.0 * L / (v0 + v1)
     if c1 == 0.0 and c2 == 0.0:
-        return T, v1 * v1
-
-    def acc(v):  # ftsolver.bead.chute_acceleration for v > 0, in complex arithmetic (complex steps)
-        return gt - c1 * v - c2 * v * v
-
-    with np.errstate(all="ignore"):  # diverging trials are caught below, not warned about
-        for it in range(8):  # Newton on s(T) = L, each trial integrated by RK4 (2-3 suffice where the
-            h = T / substeps  # drag-free duration is a fair guess)
-            s_, v = 0.0, v0
-            for _ in range(substeps):
-                k1s, k1v = v, acc(v)
-                k2s, k2v = v + 0.5 * h * k1v, acc(v + 0.5 * h * k1v)
-                k3s, k3v = v + 0.5 * h * k2v, acc(v + 0.5 * h * k2v)
-                k4s, k4v = v + h * k3v, acc(v + h * k3v)
-                s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
-                v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-            dT = (L - s_) / v
-            T = T + dT
-            v = v + acc(v) * dT
-            rel = np.abs(np.real(dT)) / np.abs(np.real(T))
-            if it >= 1 and np.all(rel < 1e-12):
-                break
-        # a segment whose trial diverged (RK4 unstable, the bead stopping inside the trial) or
-        # did not converge is not admissible: an infinite time, never a wrong finite one
-        bad = ~(np.isfinite(np.real(T)) & (np.real(T) > 0) & np.isfinite(np.real(v)) & (np.real(v) > 0)
-                & (rel < 1e-8))
-    if np.any(bad):
-        T = np.where(bad, np.inf, T)
-        v = np.where(bad, 0.0, v)
-    return T, v * v
+        L = np.sqrt(dx * dx + dY * dY)
+        gt = g * (-dY - mu * np.abs(dx)) / L
+        v0 = np.sqrt(E0)
+        v1 = np.sqrt(E0 + 2.0 * gt * L)
+        return 2.0 * L / (v0 + v1), v1 * v1
+    n = len(dx)
+    E0 = np.ascontiguousarray(np.broadcast_to(E0, (n,)), complex)
+    tau = np.empty(n, complex)
+    E1 = np.empty(n, complex)
+    _drag_segments(E0, np.ascontiguousarray(dx, float), np.ascontiguousarray(np.broadcast_to(dY, (n,)), complex),
+                   float(g), float(mu), float(c1), float(c2), int(substeps), tau, E1)
+    return tau, E1
 
 
 def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
@@ -212,47 +253,23 @@ def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
     tau = np.zeros(Y.size - 1)
     E = np.zeros(Y.size)
     _forward_with_drag(np.ascontiguousarray(dx, float), np.ascontiguousarray(dY, float),
-                       g, mu, c1, c2, int(substeps), tau, E)
+                       float(g), float(mu), float(c1), float(c2), int(substeps), tau, E)
     return tau, E
 
 
 @njit(cache=True)
 def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
-    """The sequential pass of :func:`_segment_step` with drag, compiled (the same
-    arithmetic on scalars); inf from where the bead stops."""
+    """The sequential pass along the path: :func:`_drag_segment` from each node's energy
+    to the next; inf (and NaN energies) from where the bead stops."""
     for k in range(dx.shape[0]):
-        L = math.sqrt(dx[k] * dx[k] + dY[k] * dY[k])
-        grav, fr = -g * dY[k] / L, mu * g * abs(dx[k]) / L  # the chute of this segment
-        gt = grav - fr
-        e1 = E[k] + 2.0 * gt * L
-        if not (E[k] >= 0.0 and e1 > 0.0):
+        T, e1 = _drag_segment(E[k], dx[k], dY[k], g, mu, c1, c2, substeps)
+        if not (T < np.inf):
             for j in range(k, dx.shape[0]):
                 tau[j] = np.inf
                 E[j + 1] = np.nan
             return
-        v0 = math.sqrt(E[k])
-        T = 2.0 * L / (v0 + math.sqrt(e1))
-        v = v0
-        for _ in range(2):
-            h = T / substeps
-            s_ = 0.0
-            v = v0
-            for _ in range(substeps):
-                k1s = v
-                k1v = chute_acceleration(v, grav, fr, c1, c2, 1.0)
-                va = v + 0.5 * h * k1v
-                k2s, k2v = va, chute_acceleration(va, grav, fr, c1, c2, 1.0)
-                vb = v + 0.5 * h * k2v
-                k3s, k3v = vb, chute_acceleration(vb, grav, fr, c1, c2, 1.0)
-                vc = v + h * k3v
-                k4s, k4v = vc, chute_acceleration(vc, grav, fr, c1, c2, 1.0)
-                s_ = s_ + h / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
-                v = v + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-            dT = (L - s_) / v
-            T = T + dT
-            v = v + chute_acceleration(v, grav, fr, c1, c2, 1.0) * dT
         tau[k] = T
-        E[k + 1] = v * v
+        E[k + 1] = e1
 
 
 def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
@@ -310,7 +327,7 @@ def solve_brachistochrone(
     :param drag_quadratic: ``c2`` [1/m].
     :param grid: ``"graded"`` (nodes crowded near the start, default) or ``"uniform"``
         (the chapter's equal spacing in x).
-    :param substeps: RK4 steps per segment and Newton pass when there is drag.
+    :param substeps: RK4 steps per segment and Newton trial when there is drag.
     :returns: :class:`BrachistochroneResult`; ``success=False`` if the end cannot be
         reached (e.g. friction too strong) or the optimizer failed.
     """

@@ -122,14 +122,24 @@ def test_a_diverging_drag_integration_is_never_a_time():
     assert res.t_f > 0 and np.all(np.isfinite(res.tau)) and np.all(res.tau > 0)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 8): on this instance the 100-segment path has a "
-                   "segment where solve_ivp stops the bead but the solver's RK4 carries it through; the "
-                   "optimum also differs between 80, 100 and 120 segments by up to 2 %")
-def test_the_hard_drag_instance_agrees_with_solve_ivp():
+def test_the_hard_drag_instance_agrees_with_solve_ivp_and_converges():
+    """Workspace seed 1023: the optimum cruises near the terminal speed below the end and
+    climbs to it at the last moment.  The objective used to take two Newton steps per
+    segment; unconverged on the last, steep climb, it under-estimated the time there, and
+    the optimizer settled where solve_ivp stops the bead (t_f 4.054 / 4.062 / 4.153 s at
+    80 / 100 / 120 segments).  Each path must be one the bead really finishes, in the time
+    solve_ivp gives, and refining the grid must agree."""
     end, mu, c1, c2 = HARD_DRAG
-    res = solve_brachistochrone(end=end, segments=100, mu=mu, drag_linear=c1, drag_quadratic=c2)
-    assert res.success
-    assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-5)
+    times = []
+    for n in (80, 100, 120):
+        res = solve_brachistochrone(end=end, segments=n, mu=mu, drag_linear=c1, drag_quadratic=c2)
+        assert res.success, res.message
+        assert not _stalls(res.x, res.y, 10.0, mu, c1, c2)
+        assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-6)
+        times.append(res.t_f)
+    assert max(times) / min(times) - 1.0 < 2e-3
+    chord = bead_time_on_polyline([0.0, end[0]], [1.0, end[1]], 10.0, mu, c1, c2)
+    assert max(times) < chord
 
 
 def test_unreachable_end_is_reported():
@@ -179,3 +189,21 @@ def test_bad_optimizer_settings_and_an_early_stop_say_so():
     res = solve_brachistochrone(end=(1.0, 0.0), segments=100, maxiter=3)
     assert not res.success and math.isfinite(res.t_f)
     assert "upper bound of the optimum" in res.message
+
+
+def test_random_drag_problems_are_paths_the_bead_finishes_in_the_time_solve_ivp_gives():
+    """Instances drawn here from the workspace family (end, mu, c1, c2 at random): every one
+    is solved, its path is one the bead really finishes (solve_ivp with a stop event, no
+    shared code), in the time solve_ivp gives, and no slower than the straight chute."""
+    from ftsolver.problems import random_bead
+
+    rng = np.random.default_rng(2026)
+    for _ in range(8):
+        p = random_bead(rng)
+        end, mu, c1, c2 = p["b"], p["mu"], p["drag_linear"], p["drag_quadratic"]
+        res = solve_brachistochrone(end=end, segments=40, mu=mu, drag_linear=c1, drag_quadratic=c2)
+        assert res.success, (p, res.message)
+        assert not _stalls(res.x, res.y, 10.0, mu, c1, c2), p
+        assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-6), p
+        chord = bead_time_on_polyline([0.0, end[0]], [1.0, end[1]], 10.0, mu, c1, c2)
+        assert res.t_f <= chord * (1 + 1e-9), p
