@@ -264,6 +264,34 @@ def sample_uniform(rng: np.random.Generator, ranges: dict[str, tuple[float, floa
     return {k: float(rng.uniform(lo, hi)) if hi > lo else float(lo) for k, (lo, hi) in ranges.items()}
 
 
+COARSE_SEGMENTS = 24
+"""Segments of the coarse solve that bounds an optimum from above in the workspace draws."""
+
+TIME_FIT = 0.5
+"""The workspace presets keep a draw only if its optimum takes at most this fraction of the
+env's ``max_time`` (an upper bound of the optimum decides: the bead's straight chute, a
+coarse solve for the arm and the mass): every instance can be finished with the time limit
+at twice the best possible time."""
+
+WORKSPACE_DRAWS = 200
+"""Draws the workspace presets try per reset before giving up with a ``ValueError``."""
+
+
+def draw_workspace_instance(env, draw, admissible, time_bound):
+    """The workspace presets' rejection loop: ``draw()`` sets a random instance on ``env``,
+    ``admissible()`` is the cheap test that it has an optimum (static holding), and
+    ``time_bound()`` an upper bound of its optimal time [s] (``inf`` when unknown).  Keeps
+    the first draw that passes both with ``time_bound() <= TIME_FIT * env.max_time``."""
+    limit = TIME_FIT * env.max_time
+    for _ in range(WORKSPACE_DRAWS):
+        draw()
+        if admissible() and time_bound() <= limit:
+            return
+    raise ValueError(f"max_time={env.max_time!r}: in {WORKSPACE_DRAWS} draws of the workspace preset none "
+                     f"had an optimum within {TIME_FIT:g} x max_time; raise max_time (the registered "
+                     "default fits the whole preset) or use a narrower task_distribution.")
+
+
 PRESETS = ("chapter", "workspace")
 """Named task distributions: ``"chapter"`` (ranges around the chapter's examples, what
 ``randomize=True`` draws) and ``"workspace"`` (everything the system can do, see each env's

@@ -7,10 +7,10 @@ import math
 import numpy as np
 
 from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401 (re-exported)
-from ftsolver.brachistochrone import solve_brachistochrone
+from ftsolver.brachistochrone import chute_time, solve_brachistochrone
 from ftsolver.problems import random_bead
 
-from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
@@ -58,7 +58,8 @@ class BrachistochroneEnv(MinimumTimeEnv):
     ``task_distribution`` (``"chapter"`` = ``randomize=True``: ranges ``RANDOM_RANGES`` of ``bx``,
     ``by``; ``"workspace"``: B with x in [0.3, 2.5] m and y in [-1.5, 0.9] m below the friction
     line, mu in [0, 0.3], drag c1 in [0, 0.5] 1/s and c2 in [0, 0.5] 1/m, all observed
-    (``ftsolver.problems.random_bead``); or a dict of ranges), ``observe_params`` (B in the
+    (``ftsolver.problems.random_bead``), kept where the straight chute (an upper bound of the
+    optimum) takes at most ``envs.base.TIME_FIT`` = half of ``max_time``; or a dict of ranges), ``observe_params`` (B in the
     observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol``: the stages of a training curriculum), ``render_mode``.
 
@@ -135,9 +136,15 @@ class BrachistochroneEnv(MinimumTimeEnv):
             mu, c1, c2 = (float(p[k]) if isinstance(p[k], (int, float)) and math.isfinite(p[k]) and p[k] >= 0
                           else _bad(k, p[k]) for k in names[1:])
         if self.preset == "workspace" and "params" not in options:
-            w = random_bead(self.np_random, tuple(self.a))
-            mu, c1, c2 = w["mu"], w["drag_linear"], w["drag_quadratic"]
-            b = w["b"]
+            def draw():
+                w = random_bead(self.np_random, tuple(self.a))
+                self.g, self.mu, self.c1, self.c2 = g, w["mu"], w["drag_linear"], w["drag_quadratic"]
+                self._set_instance(w["b"])
+
+            # every B below the friction line is reachable (the straight chute is admissible);
+            # keep the draws whose chute time, an upper bound of the optimum, fits the time limit
+            draw_workspace_instance(self, draw, lambda: True, self._time_bound)
+            g, mu, c1, c2, b = self.g, self.mu, self.c1, self.c2, tuple(self.b)
         if (g, mu, c1, c2) != (self.g, self.mu, self.c1, self.c2):
             self.g, self.mu, self.c1, self.c2 = g, mu, c1, c2
             self._set_instance(b if self._reachable(b) else self.b)
@@ -146,7 +153,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
             b = (p.get("bx", b[0]), p.get("by", b[1]))
         if "b" in options:
             b = tuple(options["b"])
-        if not np.allclose(b, self.b) or self.preset == "workspace":
+        if not np.allclose(b, self.b) or (self.preset == "workspace" and "params" in options):
             self._set_instance(b)
         # No optimum is solved here (it is solved when asked for, by optimal()): every B below the
         # friction line is reachable whatever the drag, down the straight chute A-B already.  Its
@@ -231,6 +238,10 @@ class BrachistochroneEnv(MinimumTimeEnv):
         x, y, v = self._xyv
         return {"time": self.time, "is_success": bool(success), "failed": bool(failed), "x": x, "y": y,
                 "speed": abs(v), "heading": heading}
+
+    def _time_bound(self) -> float:
+        """An upper bound of the optimal time [s]: the straight chute from A to B."""
+        return chute_time(tuple(self.a), tuple(self.b), self.g, self.mu, self.c1, self.c2)
 
     def _solve_optimal(self):
         return solve_brachistochrone(tuple(self.a), tuple(self.b), self.g, 100, self.mu, self.c1, self.c2)

@@ -10,7 +10,7 @@ from ftsolver import SlidingMass, solve
 from ftsolver.mass import Propagator, linear_model, step_mass  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
 
-from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
@@ -66,7 +66,8 @@ class SlidingMassEnv(MinimumTimeEnv):
     ``"workspace"``: mass in [0.5, 5] kg, force limits ``-m a_lo`` / ``m a_hi`` with
     accelerations in [5, 20] m/s^2, distance of either sign with |distance| in [1, 10] m,
     mu in [0, 0.5], damping ``m [0, 1]``, stiffness ``m [0, 2]`` (kept where a mass stopped short can
-    start again: ``k |d| <= 0.8 (f_push - mu m g)``), infeasible draws rejected,
+    start again: ``k |d| <= 0.8 (f_push - mu m g)``), infeasible draws rejected and those whose
+    optimum (coarse solve) takes more than half of ``max_time`` (``envs.base.TIME_FIT``),
     L = 10 m and V = sqrt(200) m/s (``ftsolver.problems.random_sliding_mass``); or a dict of
     ranges, checked at its corners when the env is made), ``observe_params`` (the instance's parameters in the
     observation without randomizing: a randomized agent on a fixed instance), ``pos_tol``, ``vel_tol``, ``goal_scale`` (multiplies both tolerances: the stages
@@ -138,7 +139,15 @@ class SlidingMassEnv(MinimumTimeEnv):
         options = self._start(seed, options, ("params",))
         params = dict(self._base)
         custom = False
-        if self.preset == "workspace":
+        if self.preset == "workspace" and "params" not in options:
+            def draw():
+                self._set_instance(SlidingMass(**{**params, **random_sliding_mass(self.np_random)}))
+
+            # reject the family's infeasible corners (a spring too stiff to push against) and the
+            # draws whose optimum does not fit in the time limit
+            draw_workspace_instance(self, draw, self._holds_statically, self._time_bound)
+            self._custom = True
+        elif self.preset == "workspace":
             params.update(random_sliding_mass(self.np_random))
             custom = True
         elif self.randomize:
@@ -151,14 +160,9 @@ class SlidingMassEnv(MinimumTimeEnv):
                                  f"choose from {sorted(params)}.")
             params.update(options["params"])
             custom = True
-        if custom or self._custom:
+        if (custom or self._custom) and not (self.preset == "workspace" and "params" not in options):
             self._set_instance(SlidingMass(**params))
             self._custom = custom
-            if self.preset == "workspace" and "params" not in options:
-                for _ in range(50):  # reject the family's infeasible corners (a spring too stiff to push against)
-                    if self._holds_statically():
-                        break
-                    self._set_instance(SlidingMass(**{**params, **random_sliding_mass(self.np_random)}))
         self.state = np.zeros(2)
         self._xv = (0.0, 0.0)
         self.time = 0.0
@@ -176,6 +180,11 @@ class SlidingMassEnv(MinimumTimeEnv):
         s = self.system
         push = s.force_limits[1] if s.distance > 0 else -s.force_limits[0]
         return bool(s.stiffness * abs(s.distance) < push - s.mu * s.mass * s.g)
+
+    def _time_bound(self) -> float:
+        """An upper bound of the optimal time [s]: the optimum on a coarse grid."""
+        res = solve(self.system, segments=COARSE_SEGMENTS)
+        return res.t_f if res.success else math.inf
 
     # ------------------------------------------------------------------ dynamics
     def simulate(self, state, force, dt):

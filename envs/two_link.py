@@ -12,7 +12,7 @@ from ftsolver.systems import two_link_terms, two_link_tip
 
 from ftsolver.problems import random_two_link
 
-from .base import (OBS_BOUND, MinimumTimeEnv, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
@@ -159,7 +159,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     height ``y`` and the end abscissae ``x_start``, ``x_end``; ``"workspace"``: any line in the annulus
     ``|l1 - l2| + 0.1 (l1 + l2) <= r <= 0.9 (l1 + l2)``, elbow up or down, masses in
     [0.5, 2] kg, lengths in [0.5, 1.5] m, torque limits low in [-150, -40], high in
-    [40, 150] N m per joint, infeasible draws rejected (``ftsolver.problems.random_two_link``);
+    [40, 150] N m per joint, infeasible draws rejected and those whose optimum (coarse solve)
+    takes more than half of ``max_time`` (``envs.base.TIME_FIT``) (``ftsolver.problems.random_two_link``);
     with it the observed parameters add the elbow, masses, lengths and limits; or a dict
     of ranges), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
@@ -244,6 +245,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         m = margin * (hi - lo)
         return bool(np.all(c > lo + m) and np.all(c < hi - m))
 
+    def _time_bound(self) -> float:
+        """An upper bound of the optimal time [s]: the optimum on a coarse grid (24
+        segments: 0.01-2 % above the optimum on random workspace lines, ~2 ms)."""
+        res = solve(self.arm, self.arm.line(self.start, self.end, self.elbow, COARSE_SEGMENTS))
+        return res.t_f if res.success else math.inf
+
     @property
     def _tab(self) -> np.ndarray:
         """The path's TOPP coefficients at 4001 points: ``torque_k = a_k sdd + b_k sd^2 +
@@ -266,14 +273,14 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         arm = self._base_arm
         self.elbow = self._base_elbow
         if self.preset == "workspace" and not ({"line", "params"} & set(options)):
-            for _ in range(50):  # a line anywhere in the annulus; reject the infeasible draws
+            def draw():  # a line anywhere in the annulus
                 spec = random_two_link(self.np_random, "line")
                 arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"],
                                  tuple(map(tuple, spec["torque_limits"])), self._base_arm.g)
                 self.arm, self.actuator_limits, self.elbow = arm, arm.limits, spec["elbow"]
                 self._set_instance(spec["path"]["start"], spec["path"]["end"])
-                if self._holds_statically():
-                    break
+
+            draw_workspace_instance(self, draw, self._holds_statically, self._time_bound)
             return self._begin()
         if "params" in options:  # the arm's parameters for this episode (validated by TwoLinkArm)
             kw = {"m1": arm.m1, "m2": arm.m2, "l1": arm.l1, "l2": arm.l2, "torque_limits": arm.torque_limits,

@@ -41,7 +41,7 @@ from ._chapter_kernel import njit
 from .bead import forward_acceleration
 from .systems import _check_segments, _finite
 
-__all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid"]
+__all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid", "chute_time"]
 
 
 @dataclass(frozen=True)
@@ -270,6 +270,19 @@ def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
             return
         tau[k] = T
         E[k + 1] = e1
+
+
+def chute_time(start, end, g: float = 10.0, mu: float = 0.0, drag_linear: float = 0.0,
+               drag_quadratic: float = 0.0, substeps: int = 64) -> float:
+    """Time [s] of the bead released at rest down the straight chute from ``start`` to
+    ``end`` (``inf`` if it stops on the way): an upper bound of the optimum, the chute being
+    one admissible path whenever its slope beats friction.  With drag ``substeps`` RK4 steps
+    over the one long segment (64: 1e-9 relative on the workspace family)."""
+    (xa, ya), (xb, yb) = (tuple(_finite(n, v) for v in p) for n, p in (("start", start), ("end", end)))
+    tau, _ = _segment_step(np.zeros(1), np.array([xb - xa]), np.array([yb - ya]), float(g), float(mu),
+                           float(drag_linear), float(drag_quadratic), int(substeps))
+    t = float(np.real(tau[0]))
+    return t if math.isfinite(t) and t > 0 else math.inf
 
 
 def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):

@@ -15,6 +15,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import envs
+from envs.base import TIME_FIT
 from baselines import OraclePolicy, SwitchingCurvePolicy
 
 IDS = list(envs.ENV_IDS)
@@ -590,16 +591,22 @@ def test_every_workspace_bead_reaches_b_down_its_chord_and_resets_fast():
         stall.terminal, stall.direction = True, -1
         sol = solve_ivp(f, (0, 100), [0.0, 0.0], events=[arrive, stall], rtol=1e-9, atol=1e-12)
         assert sol.t_events[0].size == 1, (seed, u.b, mu, c1, c2)
+        # the chute time the reset keeps a draw by (an upper bound of the optimum) is this one,
+        # and fits in half the time limit
+        assert u._time_bound() == pytest.approx(sol.t_events[0][0], rel=1e-6)
+        assert sol.t_events[0][0] <= TIME_FIT * u.max_time
     assert (time.perf_counter() - t0) / 200 < 0.05  # a reset is a draw, not a solve (was 2.6 s)
 
 
-@pytest.mark.parametrize("env_id,budget", [("ftgym/SlidingMass-v0", 0.005), ("ftgym/TwoLinkLine-v0", 0.01)])
+@pytest.mark.parametrize("env_id,budget", [("ftgym/SlidingMass-v0", 0.02), ("ftgym/TwoLinkLine-v0", 0.02)])
 def test_workspace_draws_that_hold_statically_have_their_optimum(env_id, budget):
     """The workspace reset accepts a draw when it can be held at rest all the way (the mass:
     the push beats the spring and static friction; the arm: every pose of the line within the
-    torque limits), without a solve (17 and 12 ms a reset before): on 60 draws the solver
-    finds each one's optimum, whose certificate (its motion through the inverse dynamics)
-    passes."""
+    torque limits) and its coarse optimum (24 segments, ~2 ms) fits in half the time limit: on
+    60 draws the solver finds each one's optimum at full resolution, whose certificate (its
+    motion through the inverse dynamics) passes, and that optimum fits too (arm held-out seed
+    10016 took 2.08 s of a 2 s limit before).  No full solve in the reset (17 and 12 ms
+    before)."""
     import time
 
     env = gym.make(env_id, task_distribution="workspace")
@@ -612,7 +619,16 @@ def test_workspace_draws_that_hold_statically_have_their_optimum(env_id, budget)
         assert u._holds_statically()
         res = u.optimal()
         assert res.success and res.verify().passed, (seed, res.message)
-    assert t_reset / 60 < budget  # a draw and a static test, not a solve
+        assert res.t_f <= TIME_FIT * u.max_time, seed
+    assert t_reset / 60 < budget  # a draw, a static test and a coarse solve, not the full one
+    assert gym.make(env_id, task_distribution="workspace").reset(seed=10016)  # the case that did not fit
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_a_time_limit_too_short_for_every_workspace_draw_is_an_error(env_id):
+    env = gym.make(env_id, task_distribution="workspace", max_time=0.04, dt=0.005 if "Mass" not in env_id else 0.01)
+    with pytest.raises(ValueError, match="max_time=0.04: in 200 draws"):
+        env.reset(seed=0)
 
 
 @pytest.mark.parametrize("env_id", IDS)
