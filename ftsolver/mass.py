@@ -9,8 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
-
+from ._chapter_kernel import njit
 from .systems import SlidingMass
 
 __all__ = ["linear_model", "Propagator", "step_mass"]
@@ -25,6 +24,42 @@ def linear_model(system: SlidingMass):
     return m, c, k, fr
 
 
+@njit(cache=True)
+def _exp_augmented(a10, a11, t):
+    """``exp(A t)`` of ``A = [[0, 1, 0], [a10, a11, 1], [0, 0, 0]]`` (the spring-damper with a
+    constant input), as ``(Phi00, Phi01, Phi10, Phi11, Gamma0, Gamma1)``: Taylor series of
+    the scaled matrix (norm <= 1/2, 20 terms: below 1e-18) and repeated squaring,
+    ``[[Phi, Gamma], [0, 1]]^2 = [[Phi^2, Phi Gamma + Gamma], [0, 1]]``.  ~1 us, against
+    ~100 us for scipy's expm."""
+    norm = max(1.0, abs(a10) + abs(a11)) * abs(t)
+    sq = 0
+    while norm > 0.5:
+        norm *= 0.5
+        sq += 1
+    h = t / (2.0 ** sq)
+    # Phi = sum M^n h^n / n!, Gamma = sum_{n>=1} M^(n-1) b h^n / n!, M = [[0, 1], [a10, a11]], b = (0, 1)
+    q00, q01, q10, q11 = 1.0, 0.0, 0.0, 1.0  # the current term of Phi
+    p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0
+    r0, r1 = 0.0, h                           # the current term of Gamma
+    g0, g1 = 0.0, h
+    for n in range(1, 21):
+        f = h / n
+        q00, q01, q10, q11 = f * q01 * a10, f * (q00 + q01 * a11), f * q11 * a10, f * (q10 + q11 * a11)
+        p00 += q00
+        p01 += q01
+        p10 += q10
+        p11 += q11
+        f = h / (n + 1)
+        r0, r1 = f * r1, f * (a10 * r0 + a11 * r1)
+        g0 += r0
+        g1 += r1
+    for _ in range(sq):
+        g0, g1 = p00 * g0 + p01 * g1 + g0, p10 * g0 + p11 * g1 + g1
+        p00, p01, p10, p11 = (p00 * p00 + p01 * p10, p00 * p01 + p01 * p11,
+                              p10 * p00 + p11 * p10, p10 * p01 + p11 * p11)
+    return p00, p01, p10, p11, g0, g1
+
+
 class Propagator:
     """Exact solution of ``m xdd + c xd + k x = u`` with u constant over an interval:
     ``y(t) = Phi(t) y0 + Gamma(t) u / m`` (matrix exponential of the augmented system)."""
@@ -32,7 +67,8 @@ class Propagator:
     def __init__(self, m, c, k):
         self.A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
         self.s = c / m
-        self.closed_form = k == 0.0  # no spring: exp(A t) in closed form, no expm call
+        self._a = (-k / m, -c / m)
+        self.closed_form = k == 0.0  # no spring: exp(A t) in closed form
         self._cache = {}
 
     def __call__(self, t):
@@ -41,8 +77,7 @@ class Propagator:
             if self.closed_form:
                 self._cache[key] = self._damper(key)
             else:
-                E = expm(self.A * t)
-                self._cache[key] = (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])
+                self._cache[key] = _exp_augmented(self._a[0], self._a[1], key)
             if len(self._cache) > 64:
                 self._cache.pop(next(iter(self._cache)))
         return self._cache[key]
