@@ -1,17 +1,19 @@
 """The leaderboard: PPO, SAC and TD3 generalists against the optimum, with confidence intervals.
 
     .venv/bin/python benchmarks/leaderboard.py [--out runs/leaderboard] [--time-budget S]
-                                               [--cpus K] [--stage all|oracle|sweep|stats|ship]
+                                               [--cpus K] [--stage all|oracle|sweep|rescore|stats|ship]
 
-One command, three stages (each skips what an earlier, interrupted invocation finished):
+One command, four stages (each skips what an earlier, interrupted invocation finished):
 
 1. ``oracle``: the held-out instances of every (env, task preset) cell (reset seeds 10000 and
    up, never seen in training or model selection), their optimal times, and the closed-loop
-   oracle (``OraclePolicy``) played on them: ``DIR/heldout/*.json``.
+   oracle (``OraclePolicy``) played on them: ``DIR/heldout/*.json``.  Instances the env no
+   longer draws (its task preset changed) are solved again.
 2. ``sweep``: ``sweeps/leaderboard.yaml`` on Ray Tune (``baselines.sweep``): every env x
    preset x algorithm x seed trained for the same wall time, then played on the held-out
    instances (``DIR/runs/*/heldout.json``).
-3. ``stats``: with rliable, per cell and per algorithm over all cells: the IQM and mean of
+3. ``rescore``: finished runs are played again where their held-out instances changed.
+4. ``stats``: with rliable, per cell and per algorithm over all cells: the IQM and mean of
    time / t_opt with 95 % stratified-bootstrap intervals (over the training seeds), the
    success rate with its interval, performance profiles (the fraction of episodes with
    time / t_opt <= x) and the probability of improvement between algorithms.  Writes
@@ -26,6 +28,7 @@ The performance profiles count a failure as never within x.
 from __future__ import annotations
 
 import argparse
+import glob
 import json
 import os
 import sys
@@ -60,19 +63,42 @@ def _oracle_cell(job):
     from baselines.evaluate import HELDOUT_SEED, run_episode
     from baselines.sweep import read_optima, write_optima
 
-    if read_optima(out, env_id, kw) is not None:
-        return env_id, kw["task_distribution"], "kept"
     t0 = time.time()
     env = gym.make(env_id, **kw)
+    seeds = [HELDOUT_SEED + i for i in range(n)]
+    old = read_optima(out, env_id, kw)
+    stored = _stored_oracle(out, env_id, kw) if old is not None else {}
+    keep = set()
+    if old is not None:  # kept where the instance the env draws today is the one solved then
+        for sd in seeds:
+            env.reset(seed=sd)
+            if sd in old[1] and sd in stored and np.allclose(old[1][sd], env.unwrapped.param_observation()):
+                keep.add(sd)
+        if len(keep) == n:
+            return env_id, kw["task_distribution"], "kept"
     pol = OraclePolicy(env)
     eps, params = [], {}
-    for i in range(n):
-        eps.append(run_episode(env, pol, seed=HELDOUT_SEED + i) | {"seed": HELDOUT_SEED + i})
-        params[HELDOUT_SEED + i] = env.unwrapped.param_observation()
+    for sd in seeds:
+        if sd in keep:
+            eps.append(stored[sd])
+            params[sd] = old[1][sd]
+            continue
+        eps.append(run_episode(env, pol, seed=sd) | {"seed": sd})
+        params[sd] = env.unwrapped.param_observation()
     write_optima(out, env_id, kw, {e["seed"]: e["t_opt"] for e in eps}, params,
                  {"oracle": [{k: e[k] for k in ("seed", "time", "t_opt", "max_time", "ratio", "is_success")}
                              for e in eps], "oracle_seconds": time.time() - t0})
-    return env_id, kw["task_distribution"], f"{time.time() - t0:.0f} s"
+    how = f"{time.time() - t0:.0f} s" if old is None else \
+        f"{n - len(keep)} of {n} instances changed since they were solved: re-solved in {time.time() - t0:.0f} s"
+    return env_id, kw["task_distribution"], how
+
+
+def _stored_oracle(out, env_id, kw) -> dict:
+    """The oracle's episodes stored with a task's held-out optima, by seed."""
+    from baselines.sweep import heldout_name
+
+    with open(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")) as fh:
+        return {int(e["seed"]): e for e in json.load(fh).get("oracle", [])}
 
 
 def stage_oracle(spec, out, cpus):
@@ -80,6 +106,35 @@ def stage_oracle(spec, out, cpus):
     with get_context("spawn").Pool(cpus) as pool:
         for env_id, preset, how in pool.imap_unordered(_oracle_cell, jobs):
             print(f"oracle on the held-out instances of {env_id} {preset}: {how}", flush=True)
+
+
+def stage_rescore(spec, out):
+    """Play every finished run again on the held-out instances whose optimum changed since its
+    ``heldout.json`` was written (an env's task preset changed: the oracle stage re-solved
+    them), so that no score is against a stale instance.  Runs whose instances are current
+    are kept."""
+    from baselines.sweep import heldout_evaluation, read_optima
+    from ftsolver._io import write_json_atomic
+
+    optima = {}
+    for path in sorted(glob.glob(os.path.join(out, "runs", "*", "heldout.json"))):
+        with open(path) as fh:
+            held = json.load(fh)
+        env_id, kw = held["env"], held["env_kwargs"]
+        key = (env_id, json.dumps(kw, sort_keys=True))
+        if key not in optima:
+            optima[key] = read_optima(out, env_id, kw)
+        opt = optima[key]
+        if opt is None or "random" not in {e["instance"] for e in held["episodes"]}:
+            continue
+        stale = [e["seed"] for e in held["episodes"] if opt[0].get(e["seed"]) != e["t_opt"]]
+        if not stale:
+            continue
+        run = os.path.dirname(path)
+        t0 = time.time()
+        write_json_atomic(path, heldout_evaluation(run, env_id, kw, len(held["episodes"]), opt))
+        print(f"rescored {os.path.basename(run)}: {len(stale)} instances had changed ({time.time() - t0:.0f} s)",
+              flush=True)
 
 
 # ------------------------------------------------------------------ statistics
@@ -356,9 +411,10 @@ def main(argv=None):
                     help="seconds of training per run (default: the sweep file's)")
     ap.add_argument("--cpus", type=int, default=os.cpu_count(), help="parallel runs")
     ap.add_argument("--results", default=RESULTS, help="where leaderboard.md, .json and the figures go")
-    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "stats", "ship"), default="all",
-                    help="all = oracle, sweep and stats; ship (separately) copies each cell's chosen run "
-                         "into baselines/trained/")
+    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "rescore", "stats", "ship"), default="all",
+                    help="all = oracle, sweep, rescore and stats (rescore: replay finished runs on the held-out "
+                         "instances that changed since they were scored); ship (separately) copies each "
+                         "cell's chosen run into baselines/trained/")
     args = ap.parse_args(argv)
     from baselines.sweep import load_spec, run_sweep
 
@@ -371,7 +427,9 @@ def main(argv=None):
         stage_oracle(spec, args.out, args.cpus)
     if args.stage in ("all", "sweep"):
         run_sweep(args.spec, args.out, cpus=args.cpus, verbose=0, time_budget=args.time_budget)
-    if args.stage in ("oracle", "sweep", "all"):
+    if args.stage in ("all", "rescore"):
+        stage_rescore(spec, args.out)
+    if args.stage in ("oracle", "sweep", "rescore", "all"):
         from ftsolver._io import write_json_atomic
 
         prior[args.stage] = prior.get(args.stage, 0.0) + time.time() - t0

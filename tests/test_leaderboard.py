@@ -148,3 +148,39 @@ def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
     R = np.stack([truth[("ppo", s)] for s in range(5)])
     assert rows["ppo"]["mean"][0] == pytest.approx(R.mean(), rel=1e-12)
     assert {e["status"] for e in json.loads((out / "summary.json").read_text())} == {"done", "unfinished"}
+
+
+def test_changed_instances_are_solved_again_and_their_runs_rescored(tmp_path):
+    """After an env's task preset changes, the oracle stage re-solves only the held-out
+    instances the env no longer draws, and the rescore stage replays the runs scored on them."""
+    import leaderboard
+    from baselines.sweep import heldout_name
+    from baselines.training import Args, main
+
+    env_id, kw = "ftgym/SlidingMass-v0", {"task_distribution": "chapter", "observe_params": True}
+    out = str(tmp_path)
+    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2].endswith(" s")
+    path = tmp_path / "heldout" / (heldout_name(env_id, kw) + ".json")
+    d = json.loads(path.read_text())
+    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2] == "kept"
+    true_t = d["t_opt"]["10001"]
+    d["params"]["10001"][0] += 0.5  # as if solved on another draw
+    d["t_opt"]["10001"] = 99.0
+    d["oracle"][0]["time"] = 1234.5  # a marker: an unchanged instance's episode is kept, not replayed
+    path.write_text(json.dumps(d))
+    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2].startswith("1 of 3 instances changed")
+    d2 = json.loads(path.read_text())
+    assert d2["t_opt"]["10001"] == pytest.approx(true_t) and d2["oracle"][0]["time"] == 1234.5
+
+    run = tmp_path / "runs" / "a_run"
+    main(Args(env=env_id, timesteps=256, out=str(run), hp={"n_steps": 16, "curriculum": [1]}, env_kwargs=dict(kw),
+              eval_freq=10_000, eval_episodes=1, random_instances=1, checkpoint_freq=10_000, progress=False,
+              tensorboard=False))
+    eps = _episodes([1.1, 1.2, 1.3], [True] * 3, t_opt=2.0)  # scored against other optima
+    (run / "heldout.json").write_text(json.dumps({"env": env_id, "env_kwargs": kw, "episodes": eps}))
+    leaderboard.stage_rescore({}, out)
+    held = json.loads((run / "heldout.json").read_text())
+    assert [e["t_opt"] for e in held["episodes"]] == pytest.approx([d2["t_opt"][str(10_000 + i)] for i in range(3)])
+    mtime = os.path.getmtime(run / "heldout.json")
+    leaderboard.stage_rescore({}, out)  # current now: kept
+    assert os.path.getmtime(run / "heldout.json") == mtime
