@@ -87,21 +87,22 @@ def _eliminate(rows, out):
 
 
 @njit(cache=True)
-def _project(rows, nrows, ylo, yhi, xlo0, xhi0):
+def _project(rows, nrows, ylo, yhi, xlo0, xhi0, bounds):
     """Interval of ``x`` such that some ``y`` in [ylo, yhi] satisfies every row.
 
     ``rows[r] = (alpha, beta, gamma)``: ``alpha x + beta y <= gamma`` for ``r < nrows``;
     ``x`` is kept within [xlo0, xhi0].  Returns ``(xlo, xhi)``; ``xlo > xhi`` when empty.
+    ``bounds``: work space of shape (4, >= nrows + 1).
     """
     xlo = xlo0
     xhi = xhi0
     # upper bounds on y: y <= pu - qu x ; lower bounds: y >= pl - ql x
     nu = 0
     nl = 0
-    pu = np.empty(nrows + 1)
-    qu = np.empty(nrows + 1)
-    pl = np.empty(nrows + 1)
-    ql = np.empty(nrows + 1)
+    pu = bounds[0]
+    qu = bounds[1]
+    pl = bounds[2]
+    ql = bounds[3]
     zero = _ZERO * _colmax(rows, nrows, 1)
     for r in range(nrows):
         a = rows[r, 0]
@@ -155,11 +156,12 @@ def backward(rows, node_lo, node_hi, Kmin, Kmax):
     m = rows.shape[0]
     R = rows.shape[1]
     work = np.empty((R + (R // 2 + 1) ** 2, 3))
+    bounds = np.empty((4, work.shape[0] + 1))
     Kmin[m] = node_lo[m]
     Kmax[m] = node_hi[m]
     for i in range(m - 1, -1, -1):
         n = _eliminate(rows[i], work)
-        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i])
+        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i], bounds)
         scale = max(1.0, abs(hi)) if hi < np.inf else max(1.0, abs(lo))
         if lo > hi:
             if lo - hi <= 1e-9 * scale:
@@ -209,13 +211,14 @@ def forward(rows, Kmin, Kmax, x0, X, kappa):
         return FAIL_START_SLOW, 0
     X[0] = min(max(x0, Kmin[0]), Kmax[0])
     sub = np.empty((R, 3))
+    bounds = np.empty((4, R + 1))
     for i in range(m):
         x = X[i]
         for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
             sub[r, 0] = rows[i, r, 1]
             sub[r, 1] = rows[i, r, 2]
             sub[r, 2] = rows[i, r, 3] - rows[i, r, 0] * x
-        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1])
+        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1], bounds)
         if ylo > yhi:
             # (x_i, K_{i+1}) is admissible up to rounding: tolerate 1e-9 of a range
             if ylo - yhi > 1e-9 * max(1.0, abs(yhi), abs(ylo)):

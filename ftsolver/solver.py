@@ -42,6 +42,7 @@ import numpy as np
 
 from . import _reach
 from ._chapter import chapter_floating_times
+from ._chapter_kernel import njit
 from .systems import MechanicalSystem, Path, PathGeometry, _check_segments
 
 log = logging.getLogger(__name__)
@@ -357,6 +358,9 @@ def _point_terms(system: MechanicalSystem, q, qs, qss):
     Coulomb term with the sign of ``q'``.  Checks what the model returns where it enters.
     """
     P, n = q.shape
+    known = system.path_terms(q, qs, qss)
+    if known is not None:  # a built-in model's closed form (tested against the probing below)
+        return known
     M = _model_output(system.mass_matrix(q), (P, n, n), "mass_matrix")
     h0 = _model_output(system.bias_forces(q, np.zeros_like(q)), (P, n), "bias_forces")
     hp = _model_output(system.bias_forces(q, qs), (P, n), "bias_forces")
@@ -427,35 +431,50 @@ def _rows(terms, lim, h, th, x_lin, margin=None):
     is where ``sd = sqrt(x)`` is linearized for the velocity-linear terms; ``margin``
     (shape (m, n, 2), fractions of the range) tightens the high and low bounds of every
     segment."""
-    a, b, e, c = (t.reshape(len(h), len(th), -1) for t in terms)
+    a, b, e, c = (np.ascontiguousarray(t.reshape(len(h), len(th), -1)) for t in terms)
     m, J, n = a.shape
-    th3 = th[None, :, None]
-    hh = h[:, None, None]
-    if x_lin is None:
-        bb, c0 = b, c
-    else:
-        # sd = sqrt(x) ~ x / sqrt(x_lin): the secant through 0 and x_lin, exact at both
-        # (at a rest point x_lin = 0 and x = 0: the term vanishes)
-        r0 = np.sqrt(np.maximum(x_lin, 0.0))[:, :, None]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bb = b + np.where(r0 > 0.0, e / r0, 0.0)
-        c0 = c
-    # x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta); sdd = x'(s) / 2
-    fx = -a / (2.0 * hh) + bb * (1.0 - th3)
-    fy = a / (2.0 * hh) + bb * th3
-    fk = a * (1.0 - 2.0 * th3) / (2.0 * hh) + bb * th3 * (1.0 - th3)
-    w = lim[:, 1] - lim[:, 0]
-    g_up = (lim[:, 1] - c0) / w
-    g_dn = (c0 - lim[:, 0]) / w
-    if margin is not None:
-        g_up = g_up - margin[:, None, :, 0]
-        g_dn = g_dn - margin[:, None, :, 1]
-    up = np.stack([fx / w, fy / w, fk / w, g_up], -1)
-    dn = np.stack([-fx / w, -fy / w, -fk / w, g_dn], -1)
-    ti = th[1:-1]
-    pos = np.broadcast_to(np.stack([-(1.0 - ti), -ti, -ti * (1.0 - ti), 0.0 * ti], -1), (m, J - 2, 4))
-    return np.ascontiguousarray(
-        np.concatenate([np.concatenate([up, dn], 1).reshape(m, -1, 4), pos], 1))
+    out = np.empty((m, 2 * J * n + J - 2, 4))
+    _rows_kernel(a, b, e, c, np.ascontiguousarray(lim), h, np.ascontiguousarray(th),
+                 np.zeros((m, J)) if x_lin is None else np.ascontiguousarray(x_lin), x_lin is not None,
+                 np.zeros((m, n, 2)) if margin is None else np.ascontiguousarray(margin), out)
+    return out
+
+
+@njit(cache=True)
+def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, out):
+    """:func:`_rows`, compiled.  With ``linear``: ``sd = sqrt(x) ~ x / sqrt(x_lin)``, the
+    secant through 0 and ``x_lin``, exact at both (at a rest point x_lin = 0 and x = 0: the
+    term vanishes).  ``x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta)``,
+    ``sdd = x'(s) / 2``."""
+    m, J, n = a.shape
+    for i in range(m):
+        for j in range(J):
+            t = th[j]
+            r0 = math.sqrt(max(x_lin[i, j], 0.0)) if linear else 0.0
+            for k in range(n):
+                bb = b[i, j, k] + (e[i, j, k] / r0 if r0 > 0.0 else 0.0)
+                aa = a[i, j, k] / (2.0 * h[i])
+                fx = -aa + bb * (1.0 - t)
+                fy = aa + bb * t
+                fk = aa * (1.0 - 2.0 * t) + bb * t * (1.0 - t)
+                w = lim[k, 1] - lim[k, 0]
+                up = j * n + k
+                dn = (J + j) * n + k
+                out[i, up, 0] = fx / w
+                out[i, up, 1] = fy / w
+                out[i, up, 2] = fk / w
+                out[i, up, 3] = (lim[k, 1] - c[i, j, k]) / w - margin[i, k, 0]
+                out[i, dn, 0] = -fx / w
+                out[i, dn, 1] = -fy / w
+                out[i, dn, 2] = -fk / w
+                out[i, dn, 3] = (c[i, j, k] - lim[k, 0]) / w - margin[i, k, 1]
+        for j in range(1, J - 1):
+            t = th[j]
+            r = 2 * J * n + j - 1
+            out[i, r, 0] = -(1.0 - t)
+            out[i, r, 1] = -t
+            out[i, r, 2] = -t * (1.0 - t)
+            out[i, r, 3] = 0.0
 
 
 def _x_at(X, kappa, th):
@@ -522,10 +541,14 @@ def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
     out = []
     m, n = sat.shape
     last, i_last = None, -1
-    for i in range(m):
+    rows = np.nonzero(np.any(sat != 0, axis=1))[0]  # the segments where some actuator holds a bound
+    change = np.ones(rows.size, bool)
+    change[1:] = np.any(sat[rows[1:]] != sat[rows[:-1]], axis=1)  # ... and where that pattern changes
+    before = np.zeros(rows.size, bool)
+    before[:-1] = change[1:]  # the segment before a change: where the previous pattern was last seen
+    for i in rows[change | before]:
+        i = int(i)
         now = {(k, int(sat[i, k])) for k in range(n) if sat[i, k] != 0}
-        if not now:
-            continue
         if last is not None and now != last:
             for k, bnd in sorted(now - last):
                 time = t[i]

@@ -116,6 +116,13 @@ class MechanicalSystem:
         chapter's equal spacing, where the system's default grades it)."""
         raise NotImplementedError
 
+    def path_terms(self, q, qs, qss):
+        """The affine terms of the forces along a path, ``f = a sdd + b sd^2 + e sd + c``
+        at points ``(q, q', q'')`` (each (P, n)), in closed form where a system knows them:
+        ``(a, b, e, c)`` each (P, n), or None (the default), and the solver then reads them
+        off ``mass_matrix`` and ``bias_forces`` with checks of their form."""
+        return None
+
 
 @dataclass(frozen=True)
 class Path:
@@ -490,6 +497,34 @@ class TwoLinkArm(MechanicalSystem):
         _, _, _, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
         return np.stack([hP, hQ], -1)
 
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques ``(P, Q)`` for ``qdd`` at ``(q, qd)``, shape (..., 2): one call of
+        :func:`two_link_terms` (no friction)."""
+        q, qd, qdd = (np.asarray(v, float) for v in (q, qd, qdd))
+        A, B, F, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
+        out = np.empty(np.broadcast_shapes(q.shape, qd.shape, qdd.shape))
+        out[..., 0] = A * qdd[..., 0] + B * qdd[..., 1] + hP
+        out[..., 1] = B * qdd[..., 0] + F * qdd[..., 1] + hQ
+        return out
+
+    def path_terms(self, q, qs, qss):
+        """``(a, b, e, c)`` of :meth:`MechanicalSystem.path_terms` from two evaluations of
+        :func:`two_link_terms` (at ``qd = q'`` and at rest): ``a = M q'``,
+        ``b = M q'' + h(q, q') - h(q, 0)``, ``e = 0``, ``c = h(q, 0)`` (no friction)."""
+        th, ph = q[:, 0], q[:, 1]
+        A, B, F, hP, hQ = two_link_terms(th, ph, qs[:, 0], qs[:, 1], *self.params)
+        z = np.zeros_like(th)
+        _, _, _, gP, gQ = two_link_terms(th, ph, z, z, *self.params)
+        a = np.empty_like(q)
+        b = np.empty_like(q)
+        c = np.empty_like(q)
+        a[:, 0] = A * qs[:, 0] + B * qs[:, 1]
+        a[:, 1] = B * qs[:, 0] + F * qs[:, 1]
+        b[:, 0] = A * qss[:, 0] + B * qss[:, 1] + hP - gP
+        b[:, 1] = B * qss[:, 0] + F * qss[:, 1] + hQ - gQ
+        c[:, 0], c[:, 1] = gP, gQ
+        return a, b, np.zeros_like(q), c
+
     def cartesian_geometry(self, xy, dxy, ddxy, elbow: str = "up", q_near=None):
         """Joint-space geometry of a Cartesian path: ``(q, dq/ds, d2q/ds2)`` at points
         ``xy`` with Cartesian derivatives ``dxy = dX/ds``, ``ddxy`` (each shape (P, 2)),
@@ -502,19 +537,26 @@ class TwoLinkArm(MechanicalSystem):
         q = self.inverse_kinematics(xy, elbow)
         if q_near is not None:
             q[:, 0] += 2 * np.pi * np.round((q_near[:, 0] - q[:, 0]) / (2 * np.pi))
-        J = self.jacobian(q)
-        qs = np.linalg.solve(J, dxy[..., None])[..., 0]
         th, ph = q[:, 0], q[:, 1]
-        w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
         l1, l2 = self.l1, self.l2
         c1, s1 = np.cos(th), np.sin(th)
         c12, s12 = np.cos(th + ph), np.sin(th + ph)
-        Jd = np.stack([
-            np.stack([-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12], -1),
-            np.stack([-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12], -1),
-        ], -2)
-        rhs = ddxy - np.einsum("nij,nj->ni", Jd, qs)
-        qss = np.linalg.solve(J, rhs[..., None])[..., 0]
+        # J = [[j00, j01], [j10, j11]] (see jacobian), det J = l1 l2 sin(phi), nonzero off singular poses
+        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
+        det = j00 * j11 - j01 * j10
+
+        def solve2(r0, r1):
+            out = np.empty(xy.shape)
+            out[:, 0] = (j11 * r0 - j01 * r1) / det
+            out[:, 1] = (j00 * r1 - j10 * r0) / det
+            return out
+
+        qs = solve2(dxy[:, 0], dxy[:, 1])
+        w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
+        # J' q' (J' = dJ/ds along the path)
+        jd0 = -l1 * c1 * w1 * qs[:, 0] - l2 * c12 * w12 * w12
+        jd1 = -l1 * s1 * w1 * qs[:, 0] - l2 * s12 * w12 * w12
+        qss = solve2(ddxy[:, 0] - jd0, ddxy[:, 1] - jd1)
         return q, qs, qss
 
     def line_geometry(self, start, end, s, elbow: str = "up"):

@@ -170,3 +170,32 @@ def test_imports_go_one_way():
                         [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
                     for n in names:
                         assert n.split(".")[0] not in bad, f"{pkg}/{f} imports {n}"
+
+
+def test_the_arms_closed_form_path_terms_equal_the_generic_ones_and_its_geometry_the_ik():
+    """The 2R's closed forms used by the solver (path terms from two calls of its equations,
+    the 2x2 Jacobian solves of cartesian_geometry) against the generic route (mass matrix
+    and bias forces probed by the solver, with its checks) and against finite differences
+    of the inverse kinematics."""
+    from ftsolver.solver import _point_terms
+
+    class Generic(TwoLinkArm):  # the same equations, no closed form: the solver probes them
+        def path_terms(self, q, qs, qss):
+            return None
+
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        p = dict(m1=rng.uniform(0.5, 2), m2=rng.uniform(0.5, 2), l1=rng.uniform(0.5, 1.5), l2=rng.uniform(0.5, 1.5))
+        arm, gen = TwoLinkArm(**p), Generic(**p)
+        q, qs, qss = rng.normal(size=(3, 50, 2))
+        for x, y in zip(_point_terms(arm, q, qs, qss), _point_terms(gen, q, qs, qss)):
+            np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12)
+        r = 0.5 * (abs(arm.l1 - arm.l2) + arm.l1 + arm.l2)
+        a, b = r * np.array([math.cos(0.3), math.sin(0.3)]), r * np.array([math.cos(0.9), math.sin(0.9)])
+        s = np.linspace(0.2, 0.8, 7)
+        for elbow in ("up", "down"):
+            q0, q1, q2 = arm.line_geometry(a, b, s, elbow)
+            e = 1e-5
+            qp, qm = (arm.line_geometry(a, b, s + d, elbow)[0] for d in (e, -e))
+            np.testing.assert_allclose(q1, (qp - qm) / (2 * e), rtol=1e-6, atol=1e-6)
+            np.testing.assert_allclose(q2, (qp - 2 * q0 + qm) / e**2, rtol=1e-3, atol=1e-3)
