@@ -113,6 +113,59 @@ class MinimumTimeEnv(gym.Env):
     def _step(self, action):  # pragma: no cover - abstract
         raise NotImplementedError
 
+    # ------------------------------------------------------------------ the batched transition
+    # Each env's step is one compiled kernel over the rows of a batch, the same for the single
+    # env (a batch of one row) and its native vector env (envs.vector.BatchedEnv):
+    #     transition(S, P, A, dt, O, R)
+    # S (n, state_size): the states, advanced in place; P (n, param_size): the instances
+    # (parameters and tolerances, param_row()); A (n, action dims): the actions, clipped to
+    # [-1, 1]; O (n, base_obs_size) receives the observation before the observed parameters;
+    # R (n, 3 + extra_size) receives (elapsed time, success, failure, extra...).  The reward,
+    # the parameters in the observation and the clipping are common (step_outcome).
+    transition = None
+    extra_size = 0
+
+    def state_row(self) -> np.ndarray:  # pragma: no cover - abstract
+        """The running state as the transition's row."""
+        raise NotImplementedError
+
+    def _set_state_row(self, row) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def param_row(self) -> np.ndarray:  # pragma: no cover - abstract
+        """The current instance as the transition's row."""
+        raise NotImplementedError
+
+    def _advance(self, a):
+        """One step of the transition on this env's own row: ``(obs, reward, success,
+        failed, extra)``."""
+        buf = self._rows
+        if buf is None or buf[0] is not self._instance_key:
+            S = self.state_row()[None, :].copy()
+            O = np.empty((1, self.observation_space.shape[0] - (len(self._param_obs) if self.observe_params else 0)))
+            buf = self._rows = (self._instance_key, S, np.ascontiguousarray(self.param_row()[None, :]),
+                                np.empty((1, self.action_space.shape[0])), O, np.empty((1, 3 + self.extra_size)))
+        _, S, P, A, O, R = buf
+        S[0] = self.state_row()
+        A[0] = a
+        self.transition(S, P, A, self.dt, O, R)
+        self._set_state_row(S[0])
+        t_before = self.time
+        elapsed, success, failed = float(R[0, 0]), bool(R[0, 1]), bool(R[0, 2])
+        self.time = t_before + elapsed
+        reward = -elapsed - ((self.max_time - self.time) if failed else 0.0)
+        return self._obs_from(O[0]), reward, success, failed, R[0, 3:]
+
+    def _obs_from(self, base) -> np.ndarray:
+        """The observation from the transition's part of it: the observed parameters
+        appended, float32, clipped to the observation space."""
+        o = (np.concatenate([base, self._param_obs]) if self.observe_params else base).astype(np.float32)
+        return o.clip(-OBS_BOUND, OBS_BOUND, out=o)
+
+    _rows = None
+    _instance_key = None
+    _param_obs = ()
+
     def _start(self, seed, options, allowed: tuple[str, ...]):
         """``reset``'s common part: seeding and the check of ``options``."""
         super().reset(seed=seed)
@@ -130,6 +183,11 @@ class MinimumTimeEnv(gym.Env):
     @staticmethod
     def _unit_action(action, n: int):
         if n == 1:  # the common scalar case, without numpy overhead
+            if type(action) is np.ndarray and action.shape == (1,):
+                a0 = float(action[0])
+                if a0 != a0 or a0 in (math.inf, -math.inf):
+                    raise ValueError(f"action={action.tolist()} contains NaN or inf; pass finite values in [-1, 1].")
+                return (min(max(a0, -1.0), 1.0),)
             try:
                 a0 = float(action[0] if np.ndim(action) else action)
             except (TypeError, IndexError):

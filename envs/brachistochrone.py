@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401 (re-exported)
 from ftsolver.brachistochrone import chute_time, solve_brachistochrone
@@ -18,6 +19,43 @@ RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
 
 def _bad(name, value):
     raise ValueError(f"{name}={value!r} must be a finite number >= 0.")
+
+
+@njit(cache=True)
+def _time_to_travel(v0, h, dist, dt, g, mu, c1, c2):
+    """When the bead, from speed ``v0`` on the chute ``h``, has run ``dist`` (bisection)."""
+    lo, hi = 0.0, dt
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if abs(bead_step(0.0, 0.0, v0, h, mid, g, mu, c1, c2)[3]) < dist:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+@njit(cache=True)
+def bead_transition(S, P, A, dt, O, R):
+    """The bead's step on every row (see envs.base): the chute of heading ``a pi / 2``, the
+    model's step (``ftsolver.bead.bead_step``; the bead keeps its speed when the chute
+    turns), success at the closest approach to B on the step's chord (the arrival time
+    interpolated on it), failure past B or 2 |AB| below it."""
+    for i in range(S.shape[0]):
+        g, mu, c1, c2, bx, by, dist, vs, tol = P[i, 0], P[i, 1], P[i, 2], P[i, 3], P[i, 4], P[i, 5], P[i, 6], \
+            P[i, 7], P[i, 8]
+        h = A[i, 0] * math.pi / 2
+        x0, y0, v0 = S[i, 0], S[i, 1], abs(S[i, 2])
+        x1, y1, v1, s = bead_step(x0, y0, v0, h, dt, g, mu, c1, c2)
+        dx, dy = x1 - x0, y1 - y0
+        rx, ry = bx - x0, by - y0
+        dd = dx * dx + dy * dy
+        w = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0) if dd > 0 else 0.0
+        success = math.hypot(rx - w * dx, ry - w * dy) <= tol
+        elapsed = _time_to_travel(v0, h, w * abs(s), dt, g, mu, c1, c2) if success else dt
+        failed = (not success) and (x1 > bx + tol or y1 < by - 2 * dist)
+        S[i, 0], S[i, 1], S[i, 2] = x1, y1, v1
+        O[i, 0], O[i, 1], O[i, 2] = (x1 - bx) / dist, (y1 - by) / dist, abs(v1) / vs
+        R[i, 0], R[i, 1], R[i, 2], R[i, 3] = elapsed, success, failed, h
 
 
 class BrachistochroneEnv(MinimumTimeEnv):
@@ -120,6 +158,23 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.dist = float(np.linalg.norm(self.b - self.a))
         self.vscale = math.sqrt(2 * self.g * self.dist)
         self._optimal = None
+        self._param_obs = np.array(self.param_observation(), float)
+        self._instance_key = object()
+
+    # the transition's rows (envs.base): state (x, y, signed speed); instance (g, mu, c1, c2,
+    # bx, by, |AB|, speed scale, pos_tol); extra out: the heading
+    transition = staticmethod(bead_transition)
+    extra_size = 1
+
+    def state_row(self):
+        return np.array(self._xyv)
+
+    def _set_state_row(self, row):
+        self._xyv = (float(row[0]), float(row[1]), float(row[2]))
+        self.state = np.array(self._xyv)
+
+    def param_row(self):
+        return np.array([self.g, self.mu, self.c1, self.c2, self._bx, self._by, self.dist, self.vscale, self.pos_tol])
 
     def reset(self, *, seed=None, options=None):
         options = self._start(seed, options, ("b", "params"))
@@ -167,39 +222,10 @@ class BrachistochroneEnv(MinimumTimeEnv):
 
     def _step(self, action):
         a = self._unit_action(action, 1)
-        h = a[0] * math.pi / 2
-        x0, y0, v0 = self._xyv
-        v0 = abs(v0)  # the bead keeps its speed when the chute turns (no centripetal loss)
-        x1, y1, v1, s = bead_step(x0, y0, v0, h, self.dt, self.g, self.mu, self.c1, self.c2)
-        # closest approach to B on the chord of this step
-        dx, dy = x1 - x0, y1 - y0
-        rx, ry = self._bx - x0, self._by - y0
-        dd = dx * dx + dy * dy
-        w = min(max((rx * dx + ry * dy) / dd, 0.0), 1.0) if dd > 0 else 0.0
-        miss = math.hypot(rx - w * dx, ry - w * dy)
-        success = miss <= self.pos_tol
-        t_before = self.time
-        self.time = t_before + self.dt
-        if success:
-            # the arrival time: when the bead has run w |s| along this step's chute
-            self.time = t_before + self._time_to_travel(v0, h, w * abs(s))
-        self._xyv = (x1, y1, v1)
-        self.state = np.array([x1, y1, v1])
-        failed = not success and (x1 > self._bx + self.pos_tol or y1 < self._by - 2 * self.dist)
-        reward = -(self.time - t_before) - ((self.max_time - self.time) if failed else 0.0)
+        obs, reward, success, failed, extra = self._advance(a)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), reward, bool(success or failed), False, self._info(success, failed, h)
-
-    def _time_to_travel(self, v0, h, dist):
-        lo, hi = 0.0, self.dt
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            if abs(bead_step(0.0, 0.0, v0, h, mid, self.g, self.mu, self.c1, self.c2)[3]) < dist:
-                lo = mid
-            else:
-                hi = mid
-        return hi
+        return obs, reward, bool(success or failed), False, self._info(success, failed, float(extra[0]))
 
     goal_dims = 2  # position error / |AB| (2)
     position_dims = 2
@@ -229,10 +255,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
 
     def _obs(self):
         x, y, v = self._xyv
-        o = [(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]
-        if self.observe_params:
-            o += self.param_observation()
-        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+        return self._obs_from(np.array([(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]))
 
     def _info(self, success, failed, heading=0.0):
         x, y, v = self._xyv

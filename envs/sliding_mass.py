@@ -5,15 +5,45 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ftsolver import SlidingMass, solve
-from ftsolver.mass import Propagator, linear_model, step_mass  # the model, the solver's own
+from ftsolver.mass import linear_model, step_mass  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
 
 from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
+
+
+# the transition's instance row (envs.base): mass, damping, stiffness, friction force, force
+# limits, distance, tolerances, the observation's scales
+_M, _C, _K, _FR, _LO, _HI, _D, _PTOL, _VTOL, _LS, _VS = range(11)
+
+
+@njit(cache=True)
+def mass_evaluate(S, P, O, R):
+    """The mass's observation and success on every row (envs.base): at the distance within
+    ``pos_tol`` with the speed within ``vel_tol``; it never fails.  ``R[i, 1:3] = (success, 0)``."""
+    for i in range(S.shape[0]):
+        x, v = S[i, 0], S[i, 1]
+        R[i, 1] = abs(x - P[i, _D]) <= P[i, _PTOL] and abs(v) <= P[i, _VTOL]
+        R[i, 2] = 0.0
+        O[i, 0], O[i, 1] = (x - P[i, _D]) / P[i, _LS], v / P[i, _VS]
+
+
+@njit(cache=True)
+def mass_transition(S, P, A, dt, O, R):
+    """The mass's step on every row (envs.base): the action mapped onto the row's force
+    limits, the model's exact step with stick-slip (``ftsolver.mass.step_mass``), then
+    :func:`mass_evaluate`.  ``R[i] = (dt, success, 0, force)``."""
+    for i in range(S.shape[0]):
+        f = P[i, _LO] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI] - P[i, _LO])
+        S[i, 0], S[i, 1] = step_mass(S[i, 0], S[i, 1], f, dt, P[i, _M], P[i, _FR], P[i, _K], P[i, _C])
+        R[i, 0] = dt
+        R[i, 3] = f
+    mass_evaluate(S, P, O, R)
 
 
 class SlidingMassEnv(MinimumTimeEnv):
@@ -127,13 +157,13 @@ class SlidingMassEnv(MinimumTimeEnv):
         self.actuator_limits = system.limits  # (1, 2): the force bounds
         self.distance = system.distance
         self._m, self._c, self._k, self._fr = linear_model(system)
-        self._prop = Propagator(self._m, self._c, self._k)
         d = abs(system.distance)
         self.pos_tol = self.goal_scale * (self._pos_tol_arg if self._pos_tol_arg is not None else 5e-5 * d)
         self.vel_tol = self.goal_scale * (self._vel_tol_arg if self._vel_tol_arg is not None
                                           else 1e-3 * math.sqrt(d * system.force_limits[1] / system.mass))
         self._optimal = None
-        self._param_obs = self.param_observation()
+        self._param_obs = np.array(self.param_observation(), float)
+        self._instance_key = object()
 
     def reset(self, *, seed=None, options=None):
         options = self._start(seed, options, ("params",))
@@ -186,27 +216,48 @@ class SlidingMassEnv(MinimumTimeEnv):
         res = solve(self.system, segments=COARSE_SEGMENTS)
         return res.t_f if res.success else math.inf
 
+    # ------------------------------------------------------------------ the transition (envs.base)
+    transition = staticmethod(mass_transition)
+    extra_size = 1  # the force
+
+    def state_row(self):
+        return np.array(self._xv)
+
+    def _set_state_row(self, row):
+        self._xv = (float(row[0]), float(row[1]))
+        self.state = np.array(self._xv)
+
+    def param_row(self):
+        lo, hi = self.system.force_limits
+        return np.array([self._m, self._c, self._k, self._fr, lo, hi, self.distance, self.pos_tol, self.vel_tol,
+                         self.L, self.V], float)
+
+    def _evaluate(self):
+        O, R = np.empty((1, 2)), np.zeros((1, 3 + self.extra_size))
+        mass_evaluate(self.state_row()[None, :], self.param_row()[None, :], O, R)
+        return O[0], bool(R[0, 1])
+
     # ------------------------------------------------------------------ dynamics
     def simulate(self, state, force, dt):
         """The env's integrator on an arbitrary state (used by the oracle's prediction)."""
         return np.array(step_mass(float(state[0]), float(state[1]), float(force), dt,
-                                  self._m, self._fr, self._prop, self._k))
+                                  self._m, self._fr, self._k, self._c))
 
     def _step(self, action):
         a = self._unit_action(action, 1)
-        lo, hi = self.system.force_limits
-        f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)
-        if self._pm is not None:
-            x, v = map(float, self._pm.step(f, self.dt))
-        else:
-            x, v = step_mass(self._xv[0], self._xv[1], f, self.dt, self._m, self._fr, self._prop, self._k)
-        self._xv = (x, v)
-        self.state = np.array([x, v])
-        self.time += self.dt
-        success = abs(x - self.distance) <= self.pos_tol and abs(v) <= self.vel_tol
+        if self._pm is None:
+            obs, reward, success, _, extra = self._advance(a)
+            f = float(extra[0])
+        else:  # the independent engine
+            lo, hi = self.system.force_limits
+            f = lo + 0.5 * (a[0] + 1.0) * (hi - lo)
+            self._set_state_row(np.array(self._pm.step(f, self.dt), float))
+            self.time += self.dt
+            base, success = self._evaluate()
+            obs, reward = self._obs_from(base), -self.dt
         if self.render_mode == "human":
             self.render()
-        return self._obs(), -self.dt, bool(success), False, self._info(success, f)
+        return obs, reward, bool(success), False, self._info(success, f)
 
     def param_observation(self) -> list:
         """The instance's parameters as observed (``observe_params``): distance / L, mu,
@@ -220,11 +271,7 @@ class SlidingMassEnv(MinimumTimeEnv):
         return o
 
     def _obs(self):
-        x, v = self._xv
-        o = [(x - self.distance) / self.L, v / self.V]
-        if self.observe_params:
-            o += self._param_obs
-        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+        return self._obs_from(self._evaluate()[0])
 
     def _info(self, success, force=0.0):
         return {"time": self.time, "is_success": bool(success), "x": self._xv[0], "xd": self._xv[1],

@@ -113,6 +113,46 @@ def path_step(s, sd, frac, dt, nsub, tab, lo, hi):
     return s, sd, ok
 
 
+# the transition's instance row (envs.base): the arm, its limits, the line, the goal, tolerances
+_M1, _M2, _L1, _L2, _G, _LO0, _HI0, _LO1, _HI1, _AX, _AY, _BX, _BY, _QG0, _QG1, _LEN, _LINE_TOL, _POS_TOL, \
+    _VEL_TOL, _NSUB = range(20)
+
+
+@njit(cache=True)
+def arm_evaluate(S, P, O, R, failed, use_line):
+    """The arm's observation, success and failure on every row (envs.base): the tip off the
+    line by more than ``line_tol`` fails where ``use_line`` (torque control; else the
+    caller's ``failed[i]``: path control), success at the end within ``pos_tol`` with both
+    rates within ``vel_tol``.  ``R[i, 1:5] = (success, failure, tip x, tip y)``."""
+    for i in range(S.shape[0]):
+        th, ph, thd, phd = S[i, 0], S[i, 1], S[i, 2], S[i, 3]
+        bx, by, L = P[i, _BX], P[i, _BY], P[i, _LEN]
+        x, y, off = _tip_and_line_distance(th, ph, P[i, _L1], P[i, _L2], P[i, _AX], P[i, _AY], bx, by)
+        fail = off > P[i, _LINE_TOL] if use_line else failed[i]
+        R[i, 1] = (not fail) and math.hypot(x - bx, y - by) <= P[i, _POS_TOL] and max(abs(thd), abs(phd)) <= P[i, _VEL_TOL]
+        R[i, 2] = fail
+        R[i, 3], R[i, 4] = x, y
+        O[i, 0], O[i, 1] = (x - bx) / L, (y - by) / L
+        O[i, 2], O[i, 3] = (th - P[i, _QG0]) / math.pi, (ph - P[i, _QG1]) / math.pi
+        O[i, 4], O[i, 5] = thd / 20.0, phd / 20.0
+
+
+@njit(cache=True)
+def arm_transition(S, P, A, dt, O, R):
+    """The arm's step under torque control on every row (envs.base): the actions mapped onto
+    each row's torque limits, :func:`arm_step` (RK4), then :func:`arm_evaluate`.
+    ``R[i] = (dt, success, failure, tip x, tip y, P, Q)``."""
+    no = np.zeros(S.shape[0], dtype=np.bool_)
+    for i in range(S.shape[0]):
+        tP = P[i, _LO0] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI0] - P[i, _LO0])
+        tQ = P[i, _LO1] + 0.5 * (A[i, 1] + 1.0) * (P[i, _HI1] - P[i, _LO1])
+        y = arm_step(S[i], tP, tQ, dt, int(P[i, _NSUB]), P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2], P[i, _G])
+        S[i, 0], S[i, 1], S[i, 2], S[i, 3] = y[0], y[1], y[2], y[3]
+        R[i, 0] = dt
+        R[i, 5], R[i, 6] = tP, tQ
+    arm_evaluate(S, P, O, R, no, True)
+
+
 class TwoLinkLineEnv(MinimumTimeEnv):
     """
     ## Description
@@ -232,7 +272,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
         self._tab_cache = None
         self._optimal = None
-        self._param_obs = self.param_observation()
+        self._param_obs = np.array(self.param_observation(), float)
+        self._instance_key = object()
 
     def _holds_statically(self, margin: float = 1e-3) -> bool:
         """Can the arm hold every pose of the line at rest, each torque inside its limits by
@@ -317,42 +358,64 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.time = 0.0
         return self._obs(), self._info(False, False)
 
+    # ------------------------------------------------------------------ the transition (envs.base)
+    transition = staticmethod(arm_transition)
+    extra_size = 4  # tip x, tip y, P, Q
+
+    def state_row(self):
+        return np.asarray(self.state, float)
+
+    def _set_state_row(self, row):
+        self.state = row.copy()
+
+    def param_row(self):
+        a, lim = self.arm, self.actuator_limits
+        return np.array([a.m1, a.m2, a.l1, a.l2, a.g, lim[0, 0], lim[0, 1], lim[1, 0], lim[1, 1], *self._ab,
+                         *self._qg, self.length, self.line_tol, self.pos_tol, self.vel_tol, self.substeps], float)
+
+    def _evaluate(self, failed=False):
+        """:func:`arm_evaluate` on the current state: ``(base observation, success, failure)``
+        (path control and the pymunk engine step outside the transition)."""
+        O, R = np.empty((1, 6)), np.zeros((1, 3 + self.extra_size))
+        arm_evaluate(self.state[None, :], self.param_row()[None, :], O, R, np.array([bool(failed)]),
+                     self.control == "torque")
+        self._tip = (float(R[0, 3]), float(R[0, 4]))
+        return O[0], bool(R[0, 1]), bool(R[0, 2])
+
     # ------------------------------------------------------------------ dynamics
     def simulate(self, state, torques, dt):
         return arm_step(np.asarray(state, float), float(torques[0]), float(torques[1]), dt, self.substeps,
                         *self.arm.params)
 
     def _step(self, action):
-        if self.control == "torque":
-            a = self._unit_action(action, 2)
-            tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)
-            if self._pm is not None:
-                self.state = self._pm.step(tau, self.dt)
-            else:
-                self.state = arm_step(self.state, tau[0], tau[1], self.dt, self.substeps, *self.arm.params)
-            failed = False
+        if self.control == "torque" and self._pm is None:
+            obs, reward, success, failed, extra = self._advance(self._unit_action(action, 2))
+            self._tip = (float(extra[0]), float(extra[1]))
+            tau = np.array(extra[2:4])
         else:
-            a = self._unit_action(action, 1)
-            frac = 0.5 * (a[0] + 1.0)
-            tau = self._path_torques(frac)  # the joint torques of the commanded path acceleration, at the step's start
-            self.s, self.sd, ok = path_step(self.s, self.sd, frac, self.dt, self.substeps, self._tab,
-                                            self._lo, self._hi)
-            failed = not ok or self.s < -0.05
-            s_c = min(max(self.s, 0.0), 1.0)
-            q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
-            self.state = np.concatenate([q[0], qs[0] * self.sd])
-        self.time += self.dt
-        th, ph, thd, phd = self.state
-        x, y, off = _tip_and_line_distance(th, ph, self.arm.l1, self.arm.l2, *self._ab)
-        if self.control == "torque":
-            failed = off > self.line_tol
-        self._tip = (x, y)
-        success = (not failed and math.hypot(x - self._ab[2], y - self._ab[3]) <= self.pos_tol
-                   and max(abs(thd), abs(phd)) <= self.vel_tol)
-        reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
+            t_before = self.time
+            if self.control == "torque":  # the independent engine
+                a = self._unit_action(action, 2)
+                tau = self._lo + 0.5 * (a + 1.0) * (self._hi - self._lo)
+                self.state = self._pm.step(tau, self.dt)
+                failed = False
+            else:
+                a = self._unit_action(action, 1)
+                frac = 0.5 * (a[0] + 1.0)
+                tau = self._path_torques(frac)  # the joint torques of the commanded path acceleration, at the step's start
+                self.s, self.sd, ok = path_step(self.s, self.sd, frac, self.dt, self.substeps, self._tab,
+                                                self._lo, self._hi)
+                failed = not ok or self.s < -0.05
+                s_c = min(max(self.s, 0.0), 1.0)
+                q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
+                self.state = np.concatenate([q[0], qs[0] * self.sd])
+            self.time = t_before + self.dt
+            base, success, failed = self._evaluate(failed)
+            obs = self._obs(base)
+            reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), reward, bool(success or failed), False, self._info(success, failed, tau)
+        return obs, reward, bool(success or failed), False, self._info(success, failed, tau)
 
     def _path_torques(self, frac):
         """Joint torques of the path acceleration a fraction ``frac`` of the way from the
@@ -362,17 +425,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         sdd = lo_s + frac * (hi_s - lo_s)
         return r[:2] * sdd + r[2:4] * self.sd**2 + r[4:]
 
-    def _obs(self):
-        th, ph, thd, phd = self.state
-        x, y = self._tip
-        L = self.length
-        o = [(x - self._ab[2]) / L, (y - self._ab[3]) / L, (th - self._qg[0]) / math.pi,
-             (ph - self._qg[1]) / math.pi, thd / 20.0, phd / 20.0]
+    def _obs(self, base=None):
+        if base is None:
+            base = self._evaluate()[0]
         if self.control == "path":
-            o += [self.s - 1.0, self.sd / 5.0]
-        if self.observe_params:
-            o += self._param_obs
-        return np.clip(np.array(o, dtype=np.float32), -OBS_BOUND, OBS_BOUND)
+            base = np.concatenate([base, [self.s - 1.0, self.sd / 5.0]])
+        return self._obs_from(base)
 
     def _param_layout(self):
         return ["start_x", "start_y", "end_x", "end_y"] + (

@@ -12,7 +12,7 @@ import numpy as np
 from ._chapter_kernel import njit
 from .systems import SlidingMass
 
-__all__ = ["linear_model", "Propagator", "step_mass"]
+__all__ = ["linear_model", "propagate", "Propagator", "step_mass"]
 
 
 def linear_model(system: SlidingMass):
@@ -60,52 +60,64 @@ def _exp_augmented(a10, a11, t):
     return p00, p01, p10, p11, g0, g1
 
 
+@njit(cache=True)
+def _damper(s, t):
+    """exp(A t) for ``xdd = -s xd + u`` (no spring): v = e v0 + (1 - e)/s u, x = x0 + (1 - e)/s
+    v0 + (t - (1 - e)/s)/s u, e = exp(-s t); series where s t is small."""
+    st = s * t
+    if st < 1e-5:
+        g1 = t * (1.0 - st / 2.0 + st * st / 6.0)             # (1 - e)/s
+        g2 = t * t * (0.5 - st / 6.0 + st * st / 24.0)        # (t - (1 - e)/s)/s
+    else:
+        g1 = -math.expm1(-st) / s
+        g2 = (t - g1) / s
+    return 1.0, g1, 0.0, math.exp(-st), g2, g1
+
+
+@njit(cache=True)
+def propagate(m, c, k, t):
+    """``(Phi00, Phi01, Phi10, Phi11, Gamma0, Gamma1)``: the exact solution of
+    ``m xdd + c xd + k x = u`` over ``t`` with ``u`` constant, ``y(t) = Phi y0 + Gamma u / m``:
+    in closed form without a spring, else :func:`_exp_augmented`."""
+    if k == 0.0:
+        return _damper(c / m, t)
+    return _exp_augmented(-k / m, -c / m, t)
+
+
+@njit(cache=True)
+def _zero_velocity_time(s, v, u):
+    """Without a spring: when the velocity ``v`` reaches zero under the net acceleration
+    ``u`` of the opposite sign (closed form; -1 if it does not)."""
+    if u == 0.0 or v * u >= 0.0:
+        return -1.0
+    if s == 0.0:
+        return -v / u
+    return math.log1p(-s * v / u) / s  # v / u < 0: the argument is positive
+
+
 class Propagator:
-    """Exact solution of ``m xdd + c xd + k x = u`` with u constant over an interval:
-    ``y(t) = Phi(t) y0 + Gamma(t) u / m`` (matrix exponential of the augmented system)."""
+    """:func:`propagate` for one system, as a callable of ``t`` (the matrix ``A`` of the
+    augmented system kept for reference)."""
 
     def __init__(self, m, c, k):
+        self.m, self.c, self.k = float(m), float(c), float(k)
         self.A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
         self.s = c / m
-        self._a = (-k / m, -c / m)
         self.closed_form = k == 0.0  # no spring: exp(A t) in closed form
-        self._cache = {}
 
     def __call__(self, t):
-        key = float(t)
-        if key not in self._cache:
-            if self.closed_form:
-                self._cache[key] = self._damper(key)
-            else:
-                self._cache[key] = _exp_augmented(self._a[0], self._a[1], key)
-            if len(self._cache) > 64:
-                self._cache.pop(next(iter(self._cache)))
-        return self._cache[key]
-
-    def _damper(self, t):
-        """exp(A t) for ``xdd = -s xd + u``: v = e v0 + (1 - e)/s u, x = x0 + (1 - e)/s v0
-        + (t - (1 - e)/s)/s u, e = exp(-s t); series where s t is small."""
-        st = self.s * t
-        if st < 1e-5:
-            g1 = t * (1.0 - st / 2.0 + st * st / 6.0)             # (1 - e)/s
-            g2 = t * t * (0.5 - st / 6.0 + st * st / 24.0)        # (t - (1 - e)/s)/s
-        else:
-            g1 = -math.expm1(-st) / self.s
-            g2 = (t - g1) / self.s
-        return (1.0, g1, 0.0, math.exp(-st), g2, g1)
+        return propagate(self.m, self.c, self.k, float(t))
 
     def zero_velocity_time(self, v, u):
         """For no spring: when the velocity ``v`` reaches zero under the net acceleration
         ``u`` of the opposite sign (closed form; ``None`` if it does not)."""
-        if u == 0.0 or v * u >= 0.0:
-            return None
-        if self.s == 0.0:
-            return -v / u
-        return math.log1p(-self.s * v / u) / self.s  # v / u < 0: the argument is positive
+        t = _zero_velocity_time(self.s, float(v), float(u))
+        return None if t < 0.0 else t
 
 
-def step_mass(x, v, f, dt, m, fr, prop: Propagator, k, eps=1e-12):
-    """Advance the mass over ``dt`` under the constant force ``f``, exactly.
+@njit(cache=True)
+def step_mass(x, v, f, dt, m, fr, k, c, eps=1e-12):
+    """Advance the mass over ``dt`` under the constant force ``f``, exactly: ``(x, v)``.
 
     Coulomb friction by events: while moving, friction opposes the velocity; when the
     velocity reaches zero the mass sticks if ``|f - k x| <= fr`` (static = kinetic
@@ -121,28 +133,28 @@ def step_mass(x, v, f, dt, m, fr, prop: Propagator, k, eps=1e-12):
         else:
             s = 1.0 if v > 0 else -1.0
         u = (f - s * fr) / m
-        p00, p01, p10, p11, g0, g1 = prop(t_left)
+        p00, p01, p10, p11, g0, g1 = propagate(m, c, k, t_left)
         x1 = p00 * x + p01 * v + g0 * u
         v1 = p10 * x + p11 * v + g1 * u
         if v1 * s > 0.0 or fr == 0.0:
             return x1, v1
         # the velocity reaches zero inside the interval: locate the event
         lo, hi = 0.0, t_left
-        if prop.A[1, 0] == 0.0 and prop.A[1, 1] == 0.0:
+        if k == 0.0 and c == 0.0:
             hi = min(t_left, -v / u) if u != 0 else t_left
-        elif prop.closed_form and prop.zero_velocity_time(v, u) is not None:
-            hi = min(t_left, prop.zero_velocity_time(v, u))
+        elif k == 0.0 and _zero_velocity_time(c / m, v, u) >= 0.0:
+            hi = min(t_left, _zero_velocity_time(c / m, v, u))
         else:
             for _ in range(60):
                 mid = 0.5 * (lo + hi)
-                q = prop(mid)
+                q = propagate(m, c, k, mid)
                 if (q[2] * x + q[3] * v + q[5] * u) * s > 0.0:
                     lo = mid
                 else:
                     hi = mid
                 if hi - lo < eps * dt:
                     break
-        q = prop(hi)
+        q = propagate(m, c, k, hi)
         x = q[0] * x + q[1] * v + q[4] * u
         v = 0.0
         t_left -= hi
