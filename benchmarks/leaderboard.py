@@ -243,11 +243,20 @@ def statistics(out, spec):
             "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}}
 
 
+def _heldout_key(summary):
+    r = summary["random"]
+    return r["success_rate"], -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf"))
+
+
 def ship(out, spec, trained_dir=None):
     """Each cell's chosen run, shipped as the generalist ``baselines/trained/<env>__<preset>[__<algo>]``
     (``load_trained(env, variant=preset, algo=algo)``): of the cell's seeds, the run that did best
     on its own model-selection instances (the report's random instances, seeds 1000 and up; not the
-    held-out ones, which stay a test set), with its held-out episodes as ``evaluation.json``."""
+    held-out ones, which stay a test set), with its held-out episodes as ``evaluation.json``.
+
+    Any sweep over the same held-out instances can ship (the leaderboard's, or the longer runs of
+    ``sweeps/generalists.yaml``): a shipped agent is replaced only by one at least as good on them
+    (success rate, then mean time / t_opt), so the folder keeps the best agent found."""
     import shutil
 
     from baselines.agent_io import META, WEIGHTS
@@ -284,8 +293,19 @@ def ship(out, spec, trained_dir=None):
                     shutil.copyfile(os.path.join(e["run"], name), os.path.join(tmp, name))
             with open(os.path.join(e["run"], "heldout.json")) as fh:
                 held = json.load(fh)
+            old_eval = os.path.join(dest, "evaluation.json")
+            if os.path.exists(old_eval):
+                with open(old_eval) as fh:
+                    old_summary = json.load(fh).get("summary", {})
+                if "random" in old_summary and _heldout_key(old_summary) > _heldout_key(held["summary"]):
+                    shutil.rmtree(tmp, ignore_errors=True)
+                    print(f"kept {os.path.relpath(dest, ROOT)}: better on the held-out instances than "
+                          f"{os.path.basename(e['run'])}")
+                    continue
             write_json_atomic(os.path.join(tmp, "evaluation.json"), {
-                "command": f".venv/bin/python benchmarks/leaderboard.py --stage ship (run {os.path.basename(e['run'])})",
+                "command": f".venv/bin/python benchmarks/leaderboard.py --out {out} --spec "
+                           f"{os.path.relpath(spec.get('path', SPEC), ROOT)} --stage ship "
+                           f"(run {os.path.basename(e['run'])})",
                 "summary": held["summary"], "episodes": held["episodes"],
                 "note": "held-out instances: reset seeds 10000 and up"})
             env_args = " ".join(f"{k}={v}" for k, v in st["env_kwargs"].items())
@@ -296,8 +316,8 @@ def ship(out, spec, trained_dir=None):
                     f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
                     f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml, on the {preset!r} task preset (a new\n"
                     f"# instance every episode, its parameters observed), {st['time_budget']:g} s of training; the best\n"
-                    f"# of the leaderboard's {len(cands)} seeds on its own model-selection instances.  Its held-out\n"
-                    "# numbers are in evaluation.json and results/leaderboard.md.\n"
+                    f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} seed(s) on its own model-selection "
+                    "instances.\n# Its held-out numbers are in evaluation.json.\n"
                     "set -euo pipefail\n"
                     f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args} \\\n"
                     f"  --timesteps {st['timesteps']} --time-budget {st['time_budget']:g} --eval-freq {ev['eval_freq']} "
@@ -419,6 +439,7 @@ def main(argv=None):
     from baselines.sweep import load_spec, run_sweep
 
     spec = load_spec(args.spec)
+    spec["path"] = os.path.abspath(args.spec)
     t0 = time.time()
     timing = os.path.join(args.out, "wall_time.json")
     prior = json.load(open(timing)) if os.path.exists(timing) else {}

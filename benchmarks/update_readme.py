@@ -117,7 +117,8 @@ def main():
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
-            ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)")):
+            ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)"),
+            ("noise_floor", "What the last step allows under action noise (from `results/noise_floor.md`)")):
         out += _section(name, title)
         if name == "leaderboard" and os.path.exists(os.path.join(RESULTS, "leaderboard_profiles.png")):
             out += ["", "![performance profiles](results/leaderboard_profiles.png)"]

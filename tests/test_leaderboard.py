@@ -127,6 +127,12 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     TrainedPolicy.load(str(dest))
     assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["episodes"] == 8
     assert not list(dest.rglob("*.pkl")) and not list(dest.rglob("*.zip"))
+    # a shipped agent better on the held-out instances (as if from a longer sweep) is kept
+    ev = json.loads((dest / "evaluation.json").read_text())
+    ev["summary"]["random"].update(success_rate=1.0, mean_ratio=1.01)
+    (dest / "evaluation.json").write_text(json.dumps(ev))
+    assert leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained")) == []
+    assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["mean_ratio"] == 1.01
 
 
 def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
