@@ -94,6 +94,30 @@ def _mirrored_mass_step(u, sgn):
     return sim
 
 
+def _mass_feedback(u, curve):
+    """The mass's phase-plane feedback onto ``curve`` (``pd*(p)`` in the frame where the motion
+    runs towards +), shared by the oracle (the solver's curve) and the switching-curve law (the
+    analytic one): land on the curve every step; near the goal and slow enough to stop within
+    two steps, one step into the goal set if there is one, else the two-step deadbeat onto the
+    goal at rest.  Returns the env's action (unmirrored)."""
+    sgn = 1.0 if u.distance > 0 else -1.0
+    goal = abs(u.distance)
+    s = u.system
+    b = (abs(u.actuator_limits[0, 0 if sgn > 0 else 1]) + s.mu * s.mass * s.g) / s.mass  # full braking
+    sim = _mirrored_mass_step(u, sgn)
+    y = np.array([sgn * u.state[0], sgn * u.state[1]])
+    if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
+        a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol))
+        if a is None:  # not in one step: the two-step deadbeat onto the goal at rest
+            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
+                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
+    else:
+        a = _land_on_curve(sim, y, curve, goal)
+        if sim(y, a)[1] == 0.0 and y[1] == 0.0:  # would stay stuck in static friction: push
+            a = 1.0
+    return a if sgn > 0 else -a
+
+
 class _PhaseCurve:
     """The optimum as a phase-plane curve pd*(p) of the path coordinate p (increasing),
     interpolated in pd^2 (exact for the constant-acceleration arcs of a bang-bang)."""
@@ -170,24 +194,7 @@ class OraclePolicy:
     # ---- the mass: p = x sign(l)
     def _mass(self, u):
         sgn = 1.0 if u.distance > 0 else -1.0
-        curve = self._curve(u, lambda r: _PhaseCurve(sgn * r.q[:, 0], sgn * r.qd[:, 0]))
-        goal = abs(u.distance)
-        lim = u.actuator_limits
-
-        sim = _mirrored_mass_step(u, sgn)
-
-        y = np.array([sgn * u.state[0], sgn * u.state[1]])
-        b = (abs(lim[0, 0 if sgn > 0 else 1]) + u.system.mu * u.system.mass * u.system.g) / u.system.mass
-        if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
-            a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol))
-            if a is None:  # not in one step: the two-step deadbeat onto the goal at rest
-                a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
-                                    np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
-        else:
-            a = _land_on_curve(sim, y, curve, goal)
-            if sim(y, a)[1] == 0.0 and y[1] == 0.0:  # would stay stuck in static friction: push
-                a = 1.0
-        return a if sgn > 0 else -a
+        return _mass_feedback(u, self._curve(u, lambda r: _PhaseCurve(sgn * r.q[:, 0], sgn * r.qd[:, 0])))
 
     # ---- the arm: p = s on the line
     def _arm(self, u):
@@ -355,19 +362,7 @@ class SwitchingCurvePolicy:
         u = self.env.unwrapped
         s = u.system
         sgn = 1.0 if s.distance > 0 else -1.0
-        lim = u.actuator_limits
-        brake = abs(lim[0, 0 if sgn > 0 else 1])
-        b = (brake + s.mu * s.mass * s.g) / s.mass
+        b = (abs(u.actuator_limits[0, 0 if sgn > 0 else 1]) + s.mu * s.mass * s.g) / s.mass
         goal = abs(s.distance)
-        curve = lambda p: math.sqrt(max(2.0 * b * (goal - p), 0.0))
-
-        sim = _mirrored_mass_step(u, sgn)
-
-        y = np.array([sgn * u.state[0], sgn * u.state[1]])
-        if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
-            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
-                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
-        else:
-            a = _land_on_curve(sim, y, curve, goal)
-        a = np.array([a if sgn > 0 else -a], np.float32)
+        a = np.array([_mass_feedback(u, lambda p: math.sqrt(max(2.0 * b * (goal - p), 0.0)))], np.float32)
         return (a[None, :] if np.ndim(observation) > 1 else a), state
