@@ -8,6 +8,8 @@ as :func:`ftsolver.solve` without sharing any of its discretization.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .systems import TwoLinkArm
@@ -104,26 +106,31 @@ def fast_torque_constraint(system, scheme: str = "interpolation"):
 
 
 def toppra_fast_time(system, tpath, gridpoints: int, scheme: str = "interpolation",
-                     s_range=(0.0, 1.0)) -> float:
+                     s_range=(0.0, 1.0), sd_start: float = 0.0, sd_end: float = 0.0) -> float:
     """Minimum time of toppra's fastest configuration (:func:`fast_torque_constraint`,
-    seidel), with ``gridpoints`` points; inf if toppra fails."""
+    seidel), with ``gridpoints`` points, from path speed ``sd_start`` to ``sd_end``; inf if
+    toppra fails (an infeasible start speed among others)."""
     toppra = _import_toppra()
     import toppra.algorithm as algo
 
     ss = np.linspace(s_range[0], s_range[1], gridpoints)
     inst = algo.TOPPRA([fast_torque_constraint(system, scheme)], tpath, gridpoints=ss, solver_wrapper="seidel")
-    inst.compute_parameterization(0.0, 0.0)
+    try:
+        inst.compute_parameterization(float(sd_start), float(sd_end))
+    except Exception:  # toppra raises on some infeasible boundary conditions
+        return float("inf")
     sd = inst.problem_data.sd_vec
     if sd is None or not np.all(np.isfinite(sd)):
         return float("inf")
     return float(np.sum(2.0 * np.diff(ss) / (sd[:-1] + sd[1:])))
 
 
-def converged_time(system, tpath, gridpoints=(1000, 2000), s_range=(0.0, 1.0)) -> float:
+def converged_time(system, tpath, gridpoints=(1000, 2000), s_range=(0.0, 1.0), sd_start: float = 0.0,
+                   sd_end: float = 0.0) -> float:
     """toppra's time extrapolated to zero spacing: its interpolation scheme is first order,
     so ``2 t(2N) - t(N)`` (Richardson)."""
-    t1, t2 = (toppra_fast_time(system, tpath, g, "interpolation", s_range) for g in gridpoints)
-    return 2.0 * t2 - t1
+    t1, t2 = (toppra_fast_time(system, tpath, g, "interpolation", s_range, sd_start, sd_end) for g in gridpoints)
+    return 2.0 * t2 - t1 if math.isfinite(t1) and math.isfinite(t2) else float("inf")
 
 
 def toppra_time(system, path, gridpoints: int, scheme: str = "interpolation") -> float:

@@ -165,3 +165,26 @@ def test_extreme_scales_are_solved_exactly(kw):
     T = 2 * math.sqrt(abs(m.distance) * m.mass / m.force_limits[1])
     assert res.success, res.message
     assert res.t_f == pytest.approx(T, rel=1e-8)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_2r_problems_from_a_moving_start_match_toppra(seed):
+    """The moving-start solve (what the closed-loop oracle re-plans with) on random 2R lines
+    and arcs: a start speed drawn up to 1.3 x the rest-to-rest optimum's peak path speed.
+    Where ftsolver solves it, toppra (sd_start) agrees within 1e-3; where ftsolver says the
+    start is too fast to stop, toppra finds no motion either."""
+    rng = np.random.default_rng(2000 + seed)
+    spec = random_two_link(rng, "line" if seed % 2 else "arc")
+    system, path = build(spec, 400)
+    peak = float(np.max(solve(system, path).sd))
+    tpath = toppra_ref.geometry_path(path.geometry, 2)
+    for frac in (rng.uniform(0.1, 0.6), rng.uniform(0.6, 1.3)):
+        v0 = frac * peak
+        res = solve(system, path, start_speed=v0)
+        t_ref = toppra_ref.converged_time(system, tpath, sd_start=v0)
+        if res.success:
+            assert abs(res.t_f - t_ref) / t_ref < 1e-3, (spec, v0, res.t_f, t_ref)
+            assert res.sd[0] == pytest.approx(v0)
+        else:
+            assert "too fast" in res.message, res.message
+            assert not math.isfinite(toppra_ref.toppra_fast_time(system, tpath, 2000, sd_start=v0)), (spec, v0)
