@@ -158,7 +158,7 @@ NEWTON_TOL = 1e-13      # |dT| / T at convergence
 
 
 @njit(cache=True)
-def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps):
+def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps, T_start=0.0):
     """One straight segment with drag: entry ``E0 = v0^2``, run ``(dx, dY)`` ->
     ``(tau, E1)``, or ``(inf, 0)`` when the bead cannot reach the segment's end.
 
@@ -170,7 +170,9 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps):
     ``L``) they pass the stopping time and the trial's speed falls to zero: the segment is
     inadmissible.  So is a segment whose Newton does not converge.  Arithmetic only: the
     same code runs on complex inputs for the complex-step derivatives (``dY`` and ``E0``
-    may be complex, ``dx`` is real).
+    may be complex, ``dx`` is real); those start from the converged real duration
+    ``T_start``, where one Newton step carries the derivative exactly (the linearized
+    correction is all a complex step of 1e-30 sees).
     """
     L = (dx * dx + dY * dY) ** 0.5
     gt = g * (-dY - mu * abs(dx)) / L  # along-path gravity minus friction
@@ -178,7 +180,7 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps):
     if not (e1.real > 0.0):
         return np.inf + 0.0 * L, 0.0 * L
     v0 = E0 ** 0.5
-    T = 2.0 * L / (v0 + e1 ** 0.5)
+    T = 2.0 * L / (v0 + e1 ** 0.5) if T_start <= 0.0 else T_start + 0.0 * L
     v = v0
     dT = T
     for _ in range(NEWTON_ITERATIONS):
@@ -210,18 +212,18 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps):
 
 
 @njit(cache=True)
-def _drag_segments(E0, dx, dY, g, mu, c1, c2, substeps, tau, E1):
+def _drag_segments(E0, dx, dY, g, mu, c1, c2, substeps, T_start, tau, E1):
     """:func:`_drag_segment` on independent segments (complex arrays: the derivatives)."""
     for k in range(dx.shape[0]):
-        tau[k], E1[k] = _drag_segment(E0[k], dx[k], dY[k], g, mu, c1, c2, substeps)
+        tau[k], E1[k] = _drag_segment(E0[k], dx[k], dY[k], g, mu, c1, c2, substeps, T_start[k])
 
 
-def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
+def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps, T_start=None):
     """Every segment at once given its entry energy ``E0 = v0^2``: ``(tau, E1)``.
     Complex inputs allowed (the local derivatives are taken by complex step).
 
     Without drag exact: energy ``E1 = E0 + 2 g (-dY - mu |dx|)``, ``tau = 2 L / (v0 + v1)``.
-    With drag: :func:`_drag_segment` on each.
+    With drag: :func:`_drag_segment` on each (from the durations ``T_start`` if given).
     """
     if c1 == 0.0 and c2 == 0.0:
         L = np.sqrt(dx * dx + dY * dY)
@@ -233,8 +235,9 @@ def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps):
     E0 = np.ascontiguousarray(np.broadcast_to(E0, (n,)), complex)
     tau = np.empty(n, complex)
     E1 = np.empty(n, complex)
+    T0 = np.zeros(n) if T_start is None else np.ascontiguousarray(np.real(T_start), float)
     _drag_segments(E0, np.ascontiguousarray(dx, float), np.ascontiguousarray(np.broadcast_to(dY, (n,)), complex),
-                   float(g), float(mu), float(c1), float(c2), int(substeps), tau, E1)
+                   float(g), float(mu), float(c1), float(c2), int(substeps), T0, tau, E1)
     return tau, E1
 
 
@@ -302,19 +305,23 @@ def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
     E0 = E[:-1].astype(complex)
     dY = np.diff(Y).astype(complex)
     one = 1j * h
-    t_e, f_e = _segment_step(E0 + one, dx, dY, g, mu, c1, c2, substeps)
-    t_y0, f_y0 = _segment_step(E0, dx, dY - one, g, mu, c1, c2, substeps)  # d/dY_k: dY = Y_{k+1} - Y_k
-    t_y1, f_y1 = _segment_step(E0, dx, dY + one, g, mu, c1, c2, substeps)
+    t_e, f_e = _segment_step(E0 + one, dx, dY, g, mu, c1, c2, substeps, tau)
+    # a segment depends on its end ordinates only through dY = Y_{k+1} - Y_k: one complex step
+    # in dY gives both, d/dY_{k+1} = d/d(dY) = -d/dY_k
+    t_y, f_y = _segment_step(E0, dx, dY + one, g, mu, c1, c2, substeps, tau)
     dte, dfe = t_e.imag / h, f_e.imag / h
     dte[0] = dfe[0] = 0.0  # E_0 = 0 is given (rest), and sqrt has no complex step at 0
-    m = tau.size
-    a = np.zeros(m + 1)
-    for k in range(m - 1, -1, -1):
+    a = np.zeros(tau.size + 1)
+    _adjoint(dte, dfe, a)
+    d = t_y.imag / h + a[1:] * (f_y.imag / h)  # d T / d(dY_k)
+    return T, d[:-1] - d[1:]
+
+
+@njit(cache=True)
+def _adjoint(dte, dfe, a):
+    """``a_k = dtau_k/dE_k + a_{k+1} dF_k/dE_k`` backwards from ``a_m = 0`` (in place)."""
+    for k in range(dte.shape[0] - 1, -1, -1):
         a[k] = dte[k] + a[k + 1] * dfe[k]
-    gY = np.zeros(m + 1)
-    gY[:-1] += t_y0.imag / h + a[1:] * (f_y0.imag / h)
-    gY[1:] += t_y1.imag / h + a[1:] * (f_y1.imag / h)
-    return T, gY[1:-1]
 
 
 def solve_brachistochrone(
