@@ -4,6 +4,7 @@ switching-curve law of Example 371 for the mass.  All have SB3's ``predict``."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -160,11 +161,20 @@ class OraclePolicy:
 
     :param env: the environment (wrapped or not) that this policy drives.
     :param replan: re-plan from the current state (arm torque mode; see above).
+    :param margin: for noisy actuators (arm torque mode, with ``replan``): plan with every
+        torque limit pulled in by this fraction of its range, and spend that reserve on a
+        feedback of the tip's distance to the line (a critically damped PD through the mass
+        matrix, natural frequency ``1 / (5 dt)``); 0 (default) plays the exact optimum.
+        Under 5 % action noise 0.05 raises the arm's success from about 1 in 6 to 3 in 4
+        (``results/oracle_noise.md``), at the price of the slower plan.
     """
 
-    def __init__(self, env, replan: bool = True):
+    def __init__(self, env, replan: bool = True, margin: float = 0.0):
+        if not (isinstance(margin, (int, float)) and math.isfinite(margin) and 0.0 <= margin < 0.5):
+            raise ValueError(f"margin={margin!r}: a fraction of each actuator's range in [0, 0.5).")
         self.env = env
         self.replan = bool(replan)
+        self.margin = float(margin)
         self._key = None
         self._arrive = None  # the arm's committed arrival step (torque mode's terminal phase)
 
@@ -255,7 +265,7 @@ class OraclePolicy:
         ff = [u.force_to_action(ref.control(t0 + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
               for k in range(n_ff)]
         if not terminal:
-            return ff[0]
+            return ff[0] if not self.margin else self._line_feedback(u, ff[0])
         # Terminal phase: committed to an arrival step, which only moves earlier (a receding
         # horizon would never close).  Each step takes the shortest horizon whose deadbeat lands
         # inside the goal set (the tip within pos_tol of the end, every joint rate within
@@ -310,6 +320,20 @@ class OraclePolicy:
             y = sim_q(y, np.float32(acts[k * n:(k + 1) * n]).astype(float))
         return cls._goal_measure(u, y) <= margin
 
+    def _line_feedback(self, u, a):
+        """``a`` plus the torques of a critically damped PD on the tip's distance to the line
+        (natural frequency 1 / (5 dt)), through the Jacobian and the mass matrix."""
+        d = (u.end - u.start) / np.linalg.norm(u.end - u.start)
+        nrm = np.array([-d[1], d[0]])
+        q, qd = u.state[:2], u.state[2:]
+        J = u.arm.jacobian(q)
+        e = float((u.arm.forward_kinematics(q) - u.start) @ nrm)
+        ed = float((J @ qd) @ nrm)
+        w = 1.0 / (5.0 * u.dt)
+        qdd = np.linalg.solve(J, (-w * w * e - 2.0 * w * ed) * nrm)
+        lim = u.actuator_limits
+        return u.force_to_action(u.action_to_force(a, lim) + u.arm.mass_matrix(q) @ qdd, lim)
+
     def _replan(self, u):
         """The optimum from the current state: the tip projected onto the line, the path
         speed of the tip's velocity along it; None where no plan is to be had (at the end,
@@ -324,11 +348,16 @@ class OraclePolicy:
         if not (0.0 <= s < 1.0 - 1e-4) or sd < 0.0:
             return None
         n = max(40, int(round(400 * (1.0 - s))))
+        arm = u.arm
+        if self.margin:  # the reserve for the line feedback
+            lim, w = arm.limits, np.diff(arm.limits, axis=1)[:, 0]
+            arm = replace(arm, torque_limits=tuple((float(lo + self.margin * r), float(hi - self.margin * r))
+                                                   for (lo, hi), r in zip(lim, w)))
         try:
-            path = u.arm.line(u.start + s * d, u.end, u.elbow, n)
+            path = arm.line(u.start + s * d, u.end, u.elbow, n)
         except ValueError:
             return None
-        res = solve(u.arm, path, start_speed=sd / (1.0 - s))  # path units of the sub-line
+        res = solve(arm, path, start_speed=sd / (1.0 - s))  # path units of the sub-line
         return res if res.success else None
 
     # ---- the bead: pursuit of the optimal path one step ahead

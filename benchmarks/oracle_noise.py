@@ -1,6 +1,7 @@
 """The oracle under action noise: does its feedback keep it at the optimum?
 
-Every env (the arm in both control modes), both task presets, ``--instances`` seeded
+Every env (the arm in both control modes; in torque mode also the oracle with a 5 % torque
+reserve for feedback, ``margin=0.05``), both task presets, ``--instances`` seeded
 instances each, the oracle (re-planning) with and without ``envs.wrappers.ActionNoise``
 (Gaussian, ``--sigma`` of the action range, 5 % by default).  Reports the success rate,
 the mean time / t_opt, and the mean loss of the noisy run over the clean one.
@@ -20,12 +21,13 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
-CASES = [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
-         ("ftgym/Brachistochrone-v0", {})]
+CASES = [("ftgym/SlidingMass-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.05}),
+         ("ftgym/TwoLinkLine-v0", {"control": "path"}, {}), ("ftgym/Brachistochrone-v0", {}, {})]
+# (env id, env kwargs, OraclePolicy kwargs): margin = the torque reserve for feedback (noisy actuators)
 
 
 def _job(spec):
-    env_id, kw, preset, seed, sigma = spec
+    env_id, kw, pol_kw, preset, seed, sigma = spec
     import gymnasium as gym
 
     import envs  # noqa: F401
@@ -38,9 +40,9 @@ def _job(spec):
         env = gym.make(env_id, task_distribution=preset, **kw)
         if s:
             env = ActionNoise(env, s)
-        ep = run_episode(env, OraclePolicy(env), seed=seed)
+        ep = run_episode(env, OraclePolicy(env, **pol_kw), seed=seed)
         out.append(ep)
-    return env_id, repr(kw), preset, out
+    return env_id, repr(kw), repr(pol_kw), preset, out
 
 
 def main(argv=None):
@@ -51,34 +53,34 @@ def main(argv=None):
     ap.add_argument("--sigma", type=float, default=0.05)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    jobs = [(e, kw, p, 2000 + i, args.sigma) for e, kw in CASES for p in ("chapter", "workspace")
+    jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in CASES for p in ("chapter", "workspace")
             for i in range(args.instances if not (e == "ftgym/Brachistochrone-v0" and p == "workspace")
                            else max(1, args.instances // 5))]
     with get_context("spawn").Pool(args.workers) as pool:
         res = pool.map(_job, jobs, chunksize=4)
     rows = {}
-    for env_id, kw, preset, (clean, noisy) in res:
-        rows.setdefault((env_id, kw, preset), []).append((clean, noisy))
+    for env_id, kw, pk, preset, (clean, noisy) in res:
+        rows.setdefault((env_id, kw, pk, preset), []).append((clean, noisy))
     lines = ["# The oracle under action noise", "", f"Command: `{command()}`  ", f"Machine: {machine()}", "",
              f"Gaussian action noise, standard deviation {args.sigma:g} of the action range "
              "(`envs.wrappers.ActionNoise`), on seeded instances of each preset; the same instances "
              "without noise alongside.  Loss: mean of time_noisy / time_clean - 1 over the episodes "
              "that arrive both ways.  (The bead's workspace: a fifth of the instances; its optimum with drag "
              "takes about a second.)", "",
-             "| env | kwargs | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
-             "mean time/t_opt noisy | mean loss |", "|---|---|---|---:|---:|---:|---:|---:|---:|"]
+             "| env | kwargs | oracle | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
+             "mean time/t_opt noisy | mean loss |", "|---|---|---|---|---:|---:|---:|---:|---:|---:|"]
     summary = []
-    for (env_id, kw, preset), eps in rows.items():
+    for (env_id, kw, pk, preset), eps in rows.items():
         sc = np.mean([c["is_success"] for c, _ in eps])
         sn = np.mean([n["is_success"] for _, n in eps])
         both = [(c, n) for c, n in eps if c["is_success"] and n["is_success"]]
         rc = np.mean([c["ratio"] for c, _ in both]) if both else float("nan")
         rn = np.mean([n["ratio"] for _, n in both]) if both else float("nan")
         loss = np.mean([n["time"] / c["time"] - 1.0 for c, n in both]) if both else float("nan")
-        summary.append({"env": env_id, "kwargs": kw, "preset": preset, "episodes": len(eps),
+        summary.append({"env": env_id, "kwargs": kw, "oracle": pk, "preset": preset, "episodes": len(eps),
                         "success_clean": float(sc), "success_noisy": float(sn), "ratio_clean": float(rc),
                         "ratio_noisy": float(rn), "mean_loss": float(loss)})
-        lines.append(f"| {env_id} | {kw} | {preset} | {len(eps)} | {sc:.2f} | {sn:.2f} | {rc:.4f} | {rn:.4f} | "
+        lines.append(f"| {env_id} | {kw} | {pk} | {preset} | {len(eps)} | {sc:.2f} | {sn:.2f} | {rc:.4f} | {rn:.4f} | "
                      f"{100 * loss:+.2f} % |")
         print(lines[-1], flush=True)
     write_json_atomic(os.path.join(RESULTS, "oracle_noise.json"),

@@ -694,3 +694,27 @@ def test_oracle_reaches_the_goal_on_workspace_arms(replan):
     for seed in range(4):
         ep = run_episode(env, OraclePolicy(env, replan=replan), seed=seed)
         assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 6 * ep["dt"], ep
+
+
+def test_the_oracle_with_a_torque_reserve_survives_action_noise():
+    """OraclePolicy(margin=0.05) plans within limits pulled in by 5 % and spends the reserve on
+    feedback to the line.  Clean, it is slower by about what the reserve costs (sqrt(1/0.9));
+    under 5 % Gaussian action noise it arrives on most seeded episodes of the default line,
+    where the exact oracle leaves the line on every one."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    env = gym.make("ftgym/TwoLinkLine-v0")
+    clean = run_episode(env, OraclePolicy(env, margin=0.05), seed=0)
+    assert clean["is_success"] and 1.0 < clean["ratio"] < 1.08
+    wins = {}
+    for m in (0.0, 0.05):
+        ok = []
+        for seed in range(3100, 3108):
+            noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0"), 0.05)
+            ok.append(run_episode(noisy, OraclePolicy(noisy, margin=m), seed=seed)["is_success"])
+        wins[m] = sum(ok)
+    assert wins[0.05] >= 5 and wins[0.05] > wins[0.0]
+    with pytest.raises(ValueError, match="margin=0.6"):
+        OraclePolicy(env, margin=0.6)
