@@ -165,8 +165,8 @@ class OraclePolicy:
         torque limit pulled in by this fraction of its range, and spend that reserve on a
         feedback of the tip's distance to the line (a critically damped PD through the mass
         matrix, natural frequency ``1 / (5 dt)``); 0 (default) plays the exact optimum.
-        Under 5 % action noise 0.05 raises the arm's success from about 1 in 6 to 3 in 4
-        (``results/oracle_noise.md``), at the price of the slower plan.
+        Under 5 % action noise 0.05 raises the arm's success on the chapter preset from about
+        1 in 3 to 3 in 4 (``results/oracle_noise.md``), at the price of the slower plan.
     """
 
     def __init__(self, env, replan: bool = True, margin: float = 0.0):
@@ -287,9 +287,18 @@ class OraclePolicy:
             if self._arm_arrives(u, sim_q, acts, h):
                 self._arrive = step_now + h
                 return acts[:2]
+        # None lands within the commitment (it slipped: a disturbance, such as action noise): the
+        # shortest longer horizon whose deadbeat lands (a short one can ask for more than the
+        # limits, and clipped it overshoots), else the exact deadbeat over the commitment
         h = max(committed, 2)
+        for h_long in range(h + 1, h + 7):
+            guess = np.concatenate((ff + [ff[-1]] * h_long)[:h_long])
+            acts = _deadbeat(sim_q, u.state.copy(), target, scale, guess, steps=h_long, full=True)
+            if self._arm_arrives(u, sim_q, acts, h_long):
+                self._arrive = step_now + h_long
+                return acts[:2]
         self._arrive = step_now + h
-        return _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate(ff[:h]), steps=h)
+        return _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate((ff + [ff[-1]] * h)[:h]), steps=h)
 
     @staticmethod
     def _goal_measure(u, y):
@@ -349,7 +358,8 @@ class OraclePolicy:
             return None
         n = max(40, int(round(400 * (1.0 - s))))
         arm = u.arm
-        if self.margin:  # the reserve for the line feedback
+        if self.margin:  # the reserve for the line feedback (a fallback to less of it, or none, was
+            # tried where the state is too fast for the reserve: it left the line more often)
             lim, w = arm.limits, np.diff(arm.limits, axis=1)[:, 0]
             arm = replace(arm, torque_limits=tuple((float(lo + self.margin * r), float(hi - self.margin * r))
                                                    for (lo, hi), r in zip(lim, w)))
