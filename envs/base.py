@@ -120,8 +120,9 @@ class MinimumTimeEnv(gym.Env):
     # S (n, state_size): the states, advanced in place; P (n, param_size): the instances
     # (parameters and tolerances, param_row()); A (n, action dims): the actions, clipped to
     # [-1, 1]; O (n, base_obs_size) receives the observation before the observed parameters;
-    # R (n, 3 + extra_size) receives (elapsed time, success, failure, extra...).  The reward,
-    # the parameters in the observation and the clipping are common (step_outcome).
+    # R (n, 3 + extra_size) receives (elapsed time, success, failure, extra...).  The reward
+    # (-elapsed, and the rest of the time limit on failure), the observed parameters appended
+    # and the clipping are common: _advance here, BatchedEnv._physics for a batch.
     transition = None
     extra_size = 0
 
@@ -346,8 +347,8 @@ def draw_workspace_instance(env, draw, admissible, time_bound):
         if admissible() and time_bound() <= limit:
             return
     raise ValueError(f"max_time={env.max_time!r}: in {WORKSPACE_DRAWS} draws of the workspace preset none "
-                     f"had an optimum within {TIME_FIT:g} x max_time; raise max_time (the registered "
-                     "default fits the whole preset) or use a narrower task_distribution.")
+                     f"had an optimum within {TIME_FIT:g} x max_time; raise max_time or use a narrower "
+                     "task_distribution.")
 
 
 PRESETS = ("chapter", "workspace")
