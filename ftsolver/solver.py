@@ -485,17 +485,43 @@ def _x_at(X, kappa, th):
 
 def _point_forces(terms, h, th, X, kappa):
     """Forces at the collocation points for node speeds ``x = sd^2``: shape (m, J, n)."""
-    a, b, e, c = (t.reshape(len(h), len(th), -1) for t in terms)
-    x = _x_at(X, kappa, th)
-    d = (X[1:, None] - X[:-1, None] + kappa[:, None] * (1.0 - 2.0 * th[None, :])) / (2.0 * h[:, None])
-    return a * d[:, :, None] + b * x[:, :, None] + e * np.sqrt(np.maximum(x, 0.0))[:, :, None] + c
+    a, b, e, c = (np.ascontiguousarray(t.reshape(len(h), len(th), -1)) for t in terms)
+    F = np.empty(a.shape)
+    _point_forces_kernel(a, b, e, c, h, np.ascontiguousarray(th, float), X, kappa, F)
+    return F
 
 
+@njit(cache=True)
+def _point_forces_kernel(a, b, e, c, h, th, X, kappa, F):
+    """:func:`_point_forces`, compiled: ``f = a sdd + b x + e sqrt(x) + c`` with
+    ``x(theta)`` and ``sdd = x'(s) / 2`` of the segment's quadratic."""
+    m, J, n = a.shape
+    for i in range(m):
+        for j in range(J):
+            t = th[j]
+            x = X[i] * (1.0 - t) + X[i + 1] * t + kappa[i] * t * (1.0 - t)
+            sdd = (X[i + 1] - X[i] + kappa[i] * (1.0 - 2.0 * t)) / (2.0 * h[i])
+            r = math.sqrt(max(x, 0.0))
+            for k in range(n):
+                F[i, j, k] = a[i, j, k] * sdd + b[i, j, k] * x + e[i, j, k] * r + c[i, j, k]
+
+
+@njit(cache=True)
 def _excess(F, lim):
     """Largest excess over the high and the low bound on every segment, in fractions of
     the range: shape (m, n, 2) (<= 0 inside)."""
-    w = lim[:, 1] - lim[:, 0]
-    return np.stack([(F.max(axis=1) - lim[:, 1]) / w, (lim[:, 0] - F.min(axis=1)) / w], -1)
+    m, J, n = F.shape
+    out = np.empty((m, n, 2))
+    for i in range(m):
+        for k in range(n):
+            hi, lo = -np.inf, np.inf
+            for j in range(J):
+                hi = max(hi, F[i, j, k])
+                lo = min(lo, F[i, j, k])
+            w = lim[k, 1] - lim[k, 0]
+            out[i, k, 0] = (hi - lim[k, 1]) / w
+            out[i, k, 1] = (lim[k, 0] - lo) / w
+    return out
 
 
 def _segment_saturation(F, lim, margin):
@@ -718,7 +744,7 @@ def solve(
                 x_lin = x_new
             if not done:
                 continue  # tighten only once the linearization has settled
-            exc = _excess(_point_forces(terms_fine, h, fine, X, kappa), lim)
+            exc = _excess(_point_forces(terms_fine, h, fine, X, kappa), np.ascontiguousarray(lim))
             bulge = exc > 0.1 * VERIFY_TOL
             if not bulge.any():
                 break
