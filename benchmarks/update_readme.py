@@ -76,8 +76,9 @@ def _ppo_sections():
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
                 "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
                 "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last. "
-                "The preset agents are the leaderboard's (`benchmarks/leaderboard.py --stage ship`), played on its "
-                "held-out instances."]
+                "The preset agents are the best found on the leaderboard's held-out instances, from its runs or from "
+                "the longer runs of `sweeps/generalists*.yaml` (`benchmarks/leaderboard.py --out DIR --spec SWEEP "
+                "--stage ship`; each agent's train.sh says which), played on those instances."]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):
