@@ -454,6 +454,24 @@ def test_mass_propagator_closed_form_equals_expm(c):
     assert prop.zero_velocity_time(v, 2.5) is None
 
 
+@pytest.mark.parametrize("k,c", [(1e-8, 0.0), (0.5, 0.0), (2.0, 0.4), (50.0, 5.0), (1e3, 1e2)])
+def test_mass_propagator_with_a_spring_equals_expm(k, c):
+    """With a spring the propagator is a compiled Taylor series with squaring: the matrix
+    exponential's numbers (scipy's expm, no shared code) over steps from 1e-7 s to 2 s."""
+    from scipy.linalg import expm
+
+    from ftsolver.mass import propagate
+
+    m = 1.7
+    A = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, 1.0], [0.0, 0.0, 0.0]])
+    for t in (1e-7, 0.013, 0.02, 0.7, 2.0):
+        E = expm(A * t)
+        ref = np.array([E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2]])
+        got = np.array(propagate(m, c, k, t))
+        np.testing.assert_allclose(got[:4], ref[:4], rtol=1e-11, atol=1e-13 * np.abs(ref[:4]).max())
+        np.testing.assert_allclose(got[4:], ref[4:], rtol=1e-11, atol=1e-13 * np.abs(ref[4:]).max())
+
+
 def test_path_mode_reports_the_commanded_torques():
     """Path control: info["torques"] are the joint torques of the commanded path
     acceleration; at a = +-1 (the extreme admissible ones) an actuator is saturated."""
