@@ -53,19 +53,23 @@ def _policy(name, env, env_id):
     return load_trained(env_id, variant=name[4:] if name.startswith("ppo-") else None)
 
 
+PRESET_VARIANTS = ("chapter", "workspace")  # the leaderboard's generalists: scored there, on held-out instances
+
+
 def _policies(env_id):
-    from baselines.policies import TRAINED_DIR, slug
+    """The oracles and the shipped PPO agents of ``env_id`` (``ppo``, ``ppo-<variant>``); the
+    task-preset generalists and the SAC/TD3 agents are the leaderboard's, scored on its held-out
+    instances (the instances here, seeds 1000 and up, are those training selected models on)."""
+    from baselines.policies import shipped_agents
 
     names = ["oracle"]
     if env_id == "ftgym/TwoLinkLine-v0":
         names.append("oracle-open")
     if env_id == "ftgym/SlidingMass-v0":
         names.append("switching-curve")
-    if os.path.exists(os.path.join(TRAINED_DIR, slug(env_id), "agent.json")):
-        names.append("ppo")
-    for d in sorted(os.listdir(TRAINED_DIR)):  # the variants: <env>__<variant>/
-        if d.startswith(slug(env_id) + "__") and os.path.exists(os.path.join(TRAINED_DIR, d, "agent.json")):
-            names.append("ppo-" + d[len(slug(env_id)) + 2:])
+    for ag in shipped_agents():
+        if ag["env"] == env_id and ag["algo"] == "ppo" and ag["variant"] not in PRESET_VARIANTS:
+            names.append("ppo" if ag["variant"] is None else "ppo-" + ag["variant"])
     return names
 
 
