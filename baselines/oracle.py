@@ -165,8 +165,9 @@ class OraclePolicy:
         torque limit pulled in by this fraction of its range, and spend that reserve on a
         feedback of the tip's distance to the line (a critically damped PD through the mass
         matrix, natural frequency ``1 / (5 dt)``); 0 (default) plays the exact optimum.
-        Under 5 % action noise 0.05 raises the arm's success on the chapter preset from about
-        1 in 3 to 3 in 4 (``results/oracle_noise.md``), at the price of the slower plan.
+        Under 5 % action noise 0.05 raises the arm's success from 16 % to 83 % of 100 chapter
+        instances and from 30 % to 89 % of the workspace's (``results/oracle_noise.md``), at the
+        price of the slower plan (about 5 % clean).
     """
 
     def __init__(self, env, replan: bool = True, margin: float = 0.0):
