@@ -30,7 +30,9 @@ def _section(name: str, title: str) -> list:
         return ["", f"### {title}", "", fh.read().split("\n", 2)[2].strip()]
 
 
-TARGETS = {"ftgym/SlidingMass-v0": 1.05, "ftgym/TwoLinkLine-v0": 1.15, "ftgym/Brachistochrone-v0": 1.05}
+TARGETS = {"ftgym/SlidingMass-v0": 1.03, "ftgym/TwoLinkLine-v0": 1.03, "ftgym/Brachistochrone-v0": 1.03}
+# issue 10: specialists <= 1.03 x t_opt on the default instance; generalists per task preset
+PRESET_TARGETS = {"chapter": ">= 0.95, <= 1.10", "workspace": ">= 0.90, <= 1.15"}
 
 
 def _ppo_sections():
@@ -65,7 +67,11 @@ def _ppo_sections():
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
                 played = ("held-out" if preset else kind) if kind == "random" else kind
-                target = TARGETS.get(env_id, "-") if kind == "default" and not generalist and algo == "PPO" else "-"
+                own_case = case == "default" and kind == "default" and not generalist
+                if preset:
+                    target = PRESET_TARGETS.get(preset, "-")
+                else:
+                    target = f"<= {TARGETS[env_id]}" if own_case and env_id in TARGETS else "-"
                 rows.append(f"| {env_id} | {algo} | {label} | {own_label if case == 'default' else case} | {played} | "
                             f"{s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | {target} | "
                             f"{'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
