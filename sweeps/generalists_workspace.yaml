@@ -1,9 +1,9 @@
-# A longer single-seed PPO generalist on the bead's 'workspace' preset (issue 10's per-agent
-# budget, 30 min), the parameters observed:
+# Longer single-seed PPO generalists on the 'workspace' preset of the bead and the arm (issue 10's
+# per-agent budget, 30 min each), the parameters observed:
 #   python -m baselines.sweep sweeps/generalists_workspace.yaml --out runs/generalists_ws --cpus 1
 # Scored on the leaderboard's 100 held-out workspace instances (reset seeds 10000 and up).
 name: generalists_workspace
-env: ftgym/Brachistochrone-v0
+env: [ftgym/Brachistochrone-v0, ftgym/TwoLinkLine-v0]
 algo: ppo
 seeds: [0]
 timesteps: 100000000          # never reached: the time budget ends each run
