@@ -141,12 +141,12 @@ class MinimumTimeEnv(gym.Env):
         """One step of the transition on this env's own row: ``(obs, reward, success,
         failed, extra)``."""
         buf = self._rows
-        if buf is None or buf[0] is not self._instance_key:
+        if buf is None:
             S = self.state_row()[None, :].copy()
             O = np.empty((1, self.observation_space.shape[0] - (len(self._param_obs) if self.observe_params else 0)))
-            buf = self._rows = (self._instance_key, S, np.ascontiguousarray(self.param_row()[None, :]),
-                                np.empty((1, self.action_space.shape[0])), O, np.empty((1, 3 + self.extra_size)))
-        _, S, P, A, O, R = buf
+            buf = self._rows = (S, np.empty((1, self.action_space.shape[0])), O, np.empty((1, 3 + self.extra_size)))
+        S, A, O, R = buf
+        P = self._instance_row()
         S[0] = self.state_row()
         A[0] = a
         self.transition(S, P, A, self.dt, O, R)
@@ -157,6 +157,13 @@ class MinimumTimeEnv(gym.Env):
         reward = -elapsed - ((self.max_time - self.time) if failed else 0.0)
         return self._obs_from(O[0]), reward, success, failed, R[0, 3:]
 
+    def _instance_row(self) -> np.ndarray:
+        """``param_row()`` as a (1, param_size) array, built once per instance."""
+        cached = self._prow
+        if cached is None or cached[0] is not self._instance_key:
+            cached = self._prow = (self._instance_key, np.ascontiguousarray(self.param_row()[None, :]))
+        return cached[1]
+
     def _obs_from(self, base) -> np.ndarray:
         """The observation from the transition's part of it: the observed parameters
         appended, float32, clipped to the observation space."""
@@ -164,6 +171,7 @@ class MinimumTimeEnv(gym.Env):
         return o.clip(-OBS_BOUND, OBS_BOUND, out=o)
 
     _rows = None
+    _prow = None
     _instance_key = None
     _param_obs = ()
 

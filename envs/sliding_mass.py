@@ -234,7 +234,7 @@ class SlidingMassEnv(MinimumTimeEnv):
 
     def _evaluate(self):
         O, R = np.empty((1, 2)), np.zeros((1, 3 + self.extra_size))
-        mass_evaluate(self.state_row()[None, :], self.param_row()[None, :], O, R)
+        mass_evaluate(self.state_row()[None, :], self._instance_row(), O, R)
         return O[0], bool(R[0, 1])
 
     # ------------------------------------------------------------------ dynamics

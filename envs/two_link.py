@@ -377,7 +377,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         """:func:`arm_evaluate` on the current state: ``(base observation, success, failure)``
         (path control and the pymunk engine step outside the transition)."""
         O, R = np.empty((1, 6)), np.zeros((1, 3 + self.extra_size))
-        arm_evaluate(self.state[None, :], self.param_row()[None, :], O, R, np.array([bool(failed)]),
+        arm_evaluate(self.state[None, :], self._instance_row(), O, R, np.array([bool(failed)]),
                      self.control == "torque")
         self._tip = (float(R[0, 3]), float(R[0, 4]))
         return O[0], bool(R[0, 1]), bool(R[0, 2])
