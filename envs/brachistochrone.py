@@ -11,7 +11,7 @@ from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401
 from ftsolver.brachistochrone import chute_time, solve_brachistochrone
 from ftsolver.problems import random_bead
 
-from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
@@ -41,8 +41,7 @@ def bead_transition(S, P, A, dt, O, R):
     turns), success at the closest approach to B on the step's chord (the arrival time
     interpolated on it), failure past B or 2 |AB| below it."""
     for i in range(S.shape[0]):
-        g, mu, c1, c2, bx, by, dist, vs, tol = P[i, 0], P[i, 1], P[i, 2], P[i, 3], P[i, 4], P[i, 5], P[i, 6], \
-            P[i, 7], P[i, 8]
+        g, mu, c1, c2, bx, by, dist, tol = P[i, 0], P[i, 1], P[i, 2], P[i, 3], P[i, 4], P[i, 5], P[i, 6], P[i, 8]
         h = A[i, 0] * math.pi / 2
         x0, y0, v0 = S[i, 0], S[i, 1], abs(S[i, 2])
         x1, y1, v1, s = bead_step(x0, y0, v0, h, dt, g, mu, c1, c2)
@@ -54,8 +53,17 @@ def bead_transition(S, P, A, dt, O, R):
         elapsed = _time_to_travel(v0, h, w * abs(s), dt, g, mu, c1, c2) if success else dt
         failed = (not success) and (x1 > bx + tol or y1 < by - 2 * dist)
         S[i, 0], S[i, 1], S[i, 2] = x1, y1, v1
-        O[i, 0], O[i, 1], O[i, 2] = (x1 - bx) / dist, (y1 - by) / dist, abs(v1) / vs
         R[i, 0], R[i, 1], R[i, 2], R[i, 3] = elapsed, success, failed, h
+    bead_observe(S, P, O)
+
+
+@njit(cache=True)
+def bead_observe(S, P, O):
+    """The bead's observation on every row: its offset from B over |AB|, its speed over the
+    speed scale (the transition's, and the reset's)."""
+    for i in range(S.shape[0]):
+        bx, by, dist, vs = P[i, 4], P[i, 5], P[i, 6], P[i, 7]
+        O[i, 0], O[i, 1], O[i, 2] = (S[i, 0] - bx) / dist, (S[i, 1] - by) / dist, abs(S[i, 2]) / vs
 
 
 class BrachistochroneEnv(MinimumTimeEnv):
@@ -254,8 +262,9 @@ class BrachistochroneEnv(MinimumTimeEnv):
         return o
 
     def _obs(self):
-        x, y, v = self._xyv
-        return self._obs_from(np.array([(x - self._bx) / self.dist, (y - self._by) / self.dist, abs(v) / self.vscale]))
+        O = np.empty((1, 3))
+        bead_observe(self.state_row()[None, :], self._instance_row(), O)
+        return self._obs_from(O[0])
 
     def _info(self, success, failed, heading=0.0):
         x, y, v = self._xyv

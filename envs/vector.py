@@ -165,11 +165,6 @@ class BatchedEnv(VectorEnv):
         return self.envs[i].optimal()
 
 
-    # the sub-envs' optima (the oracle per instance)
-    def optimal(self, i: int):
-        return self.envs[i].optimal()
-
-
 # ------------------------------------------------------------------------ the three envs
 class SlidingMassVectorEnv(BatchedEnv):
     single_cls = SlidingMassEnv
