@@ -58,17 +58,36 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
     return a if full else a[:n]
 
 
-def _land_in_goal_set(sim, y, goal, tol, margin=0.99):
+# standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
+# draws for the expected success of a landing (deterministic, so the policy is)
+_Z = np.array([math.sqrt(2.0) * float(__import__("scipy.special", fromlist=["erfinv"]).erfinv(2.0 * (i + 0.5) / 32 - 1.0))
+               for i in range(32)])
+
+
+def _land_in_goal_set(sim, y, goal, tol, margin=0.99, noise=0.0):
     """A one-step action (scalar, in [-1, 1]) whose prediction ends inside the goal set
     ``|p - goal| <= pos_tol, |pd| <= vel_tol`` (``tol``), by ``margin``; None if there is none.
     The set is a box: aiming at it is what arrives a step earlier than the exact deadbeat onto
-    the goal at rest, which static friction and the step's own quantization can defeat."""
+    the goal at rest, which static friction and the step's own quantization can defeat.
+
+    With ``noise`` (the standard deviation of the action noise, in action units, as estimated
+    from the episode so far) the action that arrives with the highest probability under that
+    noise (clipped to [-1, 1] as the env clips), on 32 quantiles of it; None if it never does."""
     from scipy.optimize import minimize_scalar
 
     def measure(a):
         p1, pd1 = sim(y, float(a))
         return max(abs(p1 - goal) / tol[0], abs(pd1) / tol[1])
 
+    if noise > 0.0:
+        grid = np.linspace(-1.0, 1.0, 81)
+        hit = np.array([np.mean([measure(np.float32(min(max(a + noise * z, -1.0), 1.0))) <= margin for z in _Z])
+                        for a in grid])
+        if hit.max() <= 0.0:
+            return None
+        # among the most likely, the one nearest the middle of that plateau
+        best = np.flatnonzero(hit >= hit.max() - 1e-12)
+        return float(grid[best[len(best) // 2]])
     grid = np.linspace(-1.0, 1.0, 41)
     vals = [measure(a) for a in grid]
     k = int(np.argmin(vals))
@@ -95,7 +114,30 @@ def _mirrored_mass_step(u, sgn):
     return sim
 
 
-def _mass_feedback(u, curve):
+def _mass_deadbeat(sim, y, goal, tol, longest=8):
+    """The first action of the shortest deadbeat (2 to ``longest`` steps) onto the goal at rest
+    whose play ends inside the goal set; the two-step one if none does.  A short deadbeat from
+    a state a disturbance has pushed off (past the goal, say) asks for more than the limits,
+    and clipped it overshoots again: the longer ones stay inside them."""
+    scale = np.array(tol, float)
+    first = None
+    toward = 1.0 if goal > y[0] else -1.0
+    for h in range(2, longest + 1):
+        # from rest in static friction the Jacobian is zero: start also from pushes that break away
+        for a0 in (np.zeros(h), *(np.r_[s * toward, np.full(h - 1, -s * toward)] for s in (0.5, 1.0))):
+            acts = _deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0], scale, a0, steps=h,
+                             iterations=6, full=True)
+            yy = y
+            for a in acts:
+                yy = sim(yy, float(np.float32(a)))
+            if abs(yy[0] - goal) <= 0.99 * tol[0] and abs(yy[1]) <= 0.99 * tol[1]:
+                return float(acts[0])
+            if first is None:
+                first = float(acts[0])
+    return first
+
+
+def _mass_feedback(u, curve, noise=0.0):
     """The mass's phase-plane feedback onto ``curve`` (``pd*(p)`` in the frame where the motion
     runs towards +), shared by the oracle (the solver's curve) and the switching-curve law (the
     analytic one): land on the curve every step; near the goal and slow enough to stop within
@@ -108,15 +150,28 @@ def _mass_feedback(u, curve):
     sim = _mirrored_mass_step(u, sgn)
     y = np.array([sgn * u.state[0], sgn * u.state[1]])
     if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
-        a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol))
-        if a is None:  # not in one step: the two-step deadbeat onto the goal at rest
-            a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [goal, 0.0],
-                                np.array([u.pos_tol, u.vel_tol]), [0.0, 0.0])[0])
+        a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol), noise=noise)
+        if a is None:  # not in one step: the shortest deadbeat onto the goal at rest that lands
+            a = _mass_deadbeat(sim, y, goal, (u.pos_tol, u.vel_tol))
     else:
         a = _land_on_curve(sim, y, curve, goal)
         if sim(y, a)[1] == 0.0 and y[1] == 0.0:  # would stay stuck in static friction: push
             a = 1.0
     return a if sgn > 0 else -a
+
+
+# the action-noise draws the automatic reserve waits for (the braking comes later; an
+# estimate from 8 draws is within about 25 %, and half of it is the reserve)
+_NOISE_DRAWS = 8
+
+
+def _pulled_in(arm, margin):
+    """The arm with every torque limit pulled in by ``margin`` of its range (itself if 0)."""
+    if not margin:
+        return arm
+    lim, w = arm.limits, np.diff(arm.limits, axis=1)[:, 0]
+    return replace(arm, torque_limits=tuple((float(lo + margin * r), float(hi - margin * r))
+                                            for (lo, hi), r in zip(lim, w)))
 
 
 class _PhaseCurve:
@@ -161,23 +216,33 @@ class OraclePolicy:
 
     :param env: the environment (wrapped or not) that this policy drives.
     :param replan: re-plan from the current state (arm torque mode; see above).
-    :param margin: for noisy actuators (arm torque mode, with ``replan``): plan with every
-        torque limit pulled in by this fraction of its range, and spend that reserve on a
-        feedback of the tip's distance to the line (a critically damped PD through the mass
-        matrix, natural frequency ``1 / (5 dt)``); 0 (default) plays the exact optimum.
-        Under 5 % action noise 0.05 raises the arm's success from 16 % to 83 % of 100 chapter
-        instances and from 30 % to 89 % of the workspace's (``results/oracle_noise.md``), at the
-        price of the slower plan (about 5 % clean).
+    :param margin: a reserve for noisy actuators, a fraction of each actuator's range.  The
+        arm's torque mode (with ``replan``) plans with every torque limit pulled in by it and
+        spends the reserve on a feedback of the tip's distance to the line (a critically damped
+        PD through the mass matrix, natural frequency ``1 / (5 dt)``).  The mass plans its
+        braking with the braking limit pulled in (pushing is saturated either way) and its
+        phase-plane feedback spends the reserve.  ``"auto"`` (default): the mass's reserve is
+        half the action noise's standard deviation as the policy has seen it this episode (each
+        step's applied action recovered from the observed velocity through the env's own step),
+        fixed once 8 steps have shown it, and its final step maximizes the chance of arriving
+        under that noise; 0 without noise, so clean it plays the exact optimum.  The arm's
+        reserve under ``"auto"`` is 0.  A number sets the reserve of both.  Under 5 % action
+        noise ``results/oracle_noise.md`` has the numbers (the arm with 0.05: success from 16 %
+        to 83 % of 100 chapter instances, 30 % to 89 % of the workspace's, the plan about 5 %
+        slower clean).
     """
 
-    def __init__(self, env, replan: bool = True, margin: float = 0.0):
-        if not (isinstance(margin, (int, float)) and math.isfinite(margin) and 0.0 <= margin < 0.5):
-            raise ValueError(f"margin={margin!r}: a fraction of each actuator's range in [0, 0.5).")
+    def __init__(self, env, replan: bool = True, margin="auto"):
+        if not (margin == "auto" or (isinstance(margin, (int, float)) and not isinstance(margin, bool)
+                                     and math.isfinite(margin) and 0.0 <= margin < 0.5)):
+            raise ValueError(f"margin={margin!r}: 'auto' or a fraction of each actuator's range in [0, 0.5).")
         self.env = env
         self.replan = bool(replan)
-        self.margin = float(margin)
+        self.auto = margin == "auto"
+        self.margin = 0.0 if self.auto else float(margin)
         self._key = None
         self._arrive = None  # the arm's committed arrival step (torque mode's terminal phase)
+        self._sent, self._noise_draws = None, []  # the mass's last state and action, its noise draws
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         u = self.env.unwrapped
@@ -205,7 +270,57 @@ class OraclePolicy:
     # ---- the mass: p = x sign(l)
     def _mass(self, u):
         sgn = 1.0 if u.distance > 0 else -1.0
-        return _mass_feedback(u, self._curve(u, lambda r: _PhaseCurve(sgn * r.q[:, 0], sgn * r.qd[:, 0])))
+        noise = self._noise_estimate(u)
+        if self.auto:  # the reserve, once the noise has shown itself (and then fixed: one re-solve)
+            if u.time == 0.0:
+                self._reserve = 0.0
+            if self._reserve == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
+                self._reserve = min(0.5 * noise, 0.25)
+            margin = self._reserve
+        else:
+            margin = self.margin
+
+        def make(ref):
+            if margin:  # the reserve on the braking side only: pushing is saturated anyway
+                from ftsolver import solve
+
+                lo, hi = (float(x) for x in u.system.force_limits)
+                r = margin * (hi - lo)
+                lim = (lo + r, hi) if sgn > 0 else (lo, hi - r)
+                ref = solve(replace(u.system, force_limits=lim), segments=400)
+                if not ref.success:  # no motion with the reserve: the exact optimum
+                    ref = u.optimal()
+            return _PhaseCurve(sgn * ref.q[:, 0], sgn * ref.qd[:, 0])
+
+        if getattr(self, "_curve_margin", None) != margin:
+            self._key, self._curve_margin = None, margin
+        a = _mass_feedback(u, self._curve(u, make), noise if self.auto else 0.0)
+        self._sent = (u.state.copy(), float(np.float32(a)))
+        return a
+
+    def _noise_estimate(self, u, v_of=None, v1=None, moving=True):
+        """The action noise's standard deviation (action units) as seen so far this episode:
+        each step's applied action recovered from the observed velocity through the env's own
+        step (where the mass moved both before and after, and the recovered action is inside
+        [-1, 1]: a clipped one tells only a bound), minus the action sent.  0 without noise
+        (the model is the env's: the residuals are rounding)."""
+        if u.time == 0.0:
+            self._noise_draws, self._sent = [], None
+        if self._sent is not None:
+            y0, a0 = self._sent
+            if v_of is None:  # the mass
+                lim = u.actuator_limits
+                v_of = lambda a: u.simulate(y0, u.action_to_force([a], lim)[0], u.dt)[1]  # noqa: E731
+                v1 = float(u.state[1])
+                moving = y0[1] != 0.0 and v1 != 0.0
+            else:  # path control: v_of(y0, a) given
+                v_of = (lambda f: (lambda a: f(y0, a)))(v_of)
+            lo, hi = v_of(-1.0) - v1, v_of(1.0) - v1
+            if moving and lo < 0.0 < hi:
+                self._noise_draws.append(brentq(lambda a: v_of(a) - v1, -1.0, 1.0, xtol=1e-10) - a0)
+        d = np.asarray(self._noise_draws[-200:], float)
+        sd = float(np.sqrt(np.mean(d * d))) if d.size >= 5 else 0.0
+        return sd if sd > 1e-4 else 0.0
 
     # ---- the arm: p = s on the line
     def _arm(self, u):
@@ -221,10 +336,26 @@ class OraclePolicy:
 
         if u.control == "path":
             y = np.array(u.path_state)
+            noise = self._noise_estimate(u, lambda y0, a: u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)[1],
+                                         float(y[1]), y[1] > 0.0 and y[0] < 1.0 - 1e-3)
+            if self.auto:  # the reserve, once the noise has shown itself: the plan with the limits pulled in
+                if u.time == 0.0:
+                    self._reserve = 0.0
+                if self._reserve == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
+                    self._reserve = min(0.5 * noise, 0.25)
+                    from ftsolver import solve
+
+                    plan = solve(_pulled_in(u.arm, self._reserve), u.arm.line(u.start, u.end, u.elbow, 400))
+                    if plan.success:  # else the exact optimum's curve stays
+                        self._key, self._c = u.optimal(), _PhaseCurve(plan.s, plan.sd)
+                        curve = self._c
             lo_s, hi_s = u.sdd_interval(y[0], y[1])
             if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
-                a = float(_deadbeat(lambda y_, a_: sim(y_, a_[0]), y, [1.0, 0.0], np.array([1e-4, 1e-3]),
-                                    [0.0, 0.0])[0])
+                # the goal set in path units: the tip within pos_tol of the end, every joint rate
+                # (J^-1 (end - start) sd at the end) within vel_tol
+                d = u.end - u.start
+                rate = float(np.max(np.abs(np.linalg.solve(u.arm.jacobian(u.q_goal), d))))
+                a = _mass_deadbeat(sim, y, 1.0, (u.pos_tol / float(np.hypot(*d)), u.vel_tol / rate))
             else:
                 # aim a hair below the optimal curve: where it touches the maximum-velocity
                 # curve, landing on it with a held step can cross into the uncontrollable set
@@ -233,7 +364,42 @@ class OraclePolicy:
                 # see the action (float32)
                 while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
                     a = max(-1.0, a - 0.01)
+            self._sent = (y, float(np.float32(a)))
             return [a]
+        if self.auto and self.replan:  # the reserve, once the noise has shown itself
+            noise = self._torque_noise_estimate(u)
+            if u.time == 0.0:
+                self.margin = 0.0
+            if self.margin == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
+                self.margin = min(0.5 * noise, 0.25)
+        a = np.asarray(self._torque(u), float)
+        self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float))
+        return a
+
+    def _torque_noise_estimate(self, u):
+        """The torque mode's action noise as seen so far (see :meth:`_noise_estimate`): the
+        applied actions recovered from the observed joint rates through the env's own step
+        (Newton on the two rates), the components off the bounds."""
+        if u.time == 0.0:
+            self._noise_draws, self._sent = [], None
+        if self._sent is not None:
+            y0, a0 = self._sent
+            lim = u.actuator_limits
+            rates = lambda a: u.simulate(y0, u.action_to_force(a, lim), u.dt)[2:]  # noqa: E731
+            target = u.state[2:].astype(float)
+            a = a0.copy()
+            for _ in range(4):
+                r = rates(a) - target
+                J = np.column_stack([(rates(a + e) - rates(a)) / 1e-7 for e in np.eye(2) * 1e-7])
+                a = a - np.linalg.solve(J, r)
+            if np.max(np.abs(rates(a) - target)) < 1e-9 * (1.0 + np.max(np.abs(target))):
+                self._noise_draws.extend(float(x) for x in (a - a0)[np.abs(a) < 1.0])
+        d = np.asarray(self._noise_draws[-200:], float)
+        sd = float(np.sqrt(np.mean(d * d))) if d.size >= 5 else 0.0
+        return sd if sd > 1e-4 else 0.0
+
+    def _torque(self, u):
+        """The torque mode's action (see the class docstring)."""
         # Torque mode: the optimal torques averaged over the step (admissible: the box
         # of limits is convex; the same impulse as the bang-bang within the step), and
         # in the last two steps the deadbeat onto the goal at rest.  The env integrates
@@ -358,12 +524,9 @@ class OraclePolicy:
         if not (0.0 <= s < 1.0 - 1e-4) or sd < 0.0:
             return None
         n = max(40, int(round(400 * (1.0 - s))))
-        arm = u.arm
-        if self.margin:  # the reserve for the line feedback (a fallback to less of it, or none, was
-            # tried where the state is too fast for the reserve: it left the line more often)
-            lim, w = arm.limits, np.diff(arm.limits, axis=1)[:, 0]
-            arm = replace(arm, torque_limits=tuple((float(lo + self.margin * r), float(hi - self.margin * r))
-                                                   for (lo, hi), r in zip(lim, w)))
+        # the reserve for the line feedback (a fallback to less of it, or none, was tried where
+        # the state is too fast for the reserve: it left the line more often)
+        arm = _pulled_in(u.arm, self.margin)
         try:
             path = arm.line(u.start + s * d, u.end, u.elbow, n)
         except ValueError:

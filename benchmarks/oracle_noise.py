@@ -1,7 +1,8 @@
 """The oracle under action noise: does its feedback keep it at the optimum?
 
-Every env (the arm in both control modes; in torque mode also the oracle with a 5 % torque
-reserve for feedback, ``margin=0.05``), both task presets, ``--instances`` seeded
+Every env (the arm in both control modes), both task presets, the oracle with its default
+reserve (``margin="auto"``) and the exact one (``margin=0``; in torque mode also a fixed 5 %
+reserve, ``margin=0.05``), ``--instances`` seeded
 instances each, the oracle (re-planning) with and without ``envs.wrappers.ActionNoise``
 (Gaussian, ``--sigma`` of the action range, 5 % by default).  Reports the success rate,
 the mean time / t_opt, and the mean loss of the noisy run over the clean one.
@@ -21,9 +22,35 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
-CASES = [("ftgym/SlidingMass-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.05}),
-         ("ftgym/TwoLinkLine-v0", {"control": "path"}, {}), ("ftgym/Brachistochrone-v0", {}, {})]
-# (env id, env kwargs, OraclePolicy kwargs): margin = the torque reserve for feedback (noisy actuators)
+CASES = [("ftgym/SlidingMass-v0", {}, {}), ("ftgym/SlidingMass-v0", {}, {"margin": 0.0}),
+         ("ftgym/TwoLinkLine-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.0}),
+         ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.05}),
+         ("ftgym/TwoLinkLine-v0", {"control": "path"}, {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}, {"margin": 0.0}),
+         ("ftgym/Brachistochrone-v0", {}, {})]
+# (env id, env kwargs, OraclePolicy kwargs): margin = the actuator reserve for feedback (noisy
+# actuators); the default "auto" sizes it from the noise the policy sees, 0 is the exact optimum
+
+
+def _floor(u, sigma):
+    """The clipped-mean optimum over t_opt: the optimum with every limit pulled in by the mean
+    that clipping takes off a saturated action, 2 sigma / sqrt(2 pi) of the half-range (sigma /
+    sqrt(2 pi) of the range), the part of the loss that no policy gets back where the optimum
+    saturates (the mean applied action is at most that far inside); None for the bead (its
+    action is a heading, not an effort)."""
+    from dataclasses import replace
+
+    from baselines.oracle import _pulled_in
+    from ftsolver import solve
+
+    f = sigma / np.sqrt(2.0 * np.pi)
+    if hasattr(u, "arm"):
+        res = solve(_pulled_in(u.arm, f), u.arm.line(u.start, u.end, u.elbow, 400))
+    elif hasattr(getattr(u, "system", None), "force_limits"):
+        lo, hi = u.system.force_limits
+        res = solve(replace(u.system, force_limits=(lo + f * (hi - lo), hi - f * (hi - lo))), segments=400)
+    else:
+        return None
+    return float(res.t_f / u.optimal().t_f) if res.success else None
 
 
 def _job(spec):
@@ -41,6 +68,8 @@ def _job(spec):
         if s:
             env = ActionNoise(env, s)
         ep = run_episode(env, OraclePolicy(env, **pol_kw), seed=seed)
+        if s:
+            ep["floor"] = _floor(env.unwrapped, s)
         out.append(ep)
     return env_id, repr(kw), repr(pol_kw), preset, out
 
@@ -65,10 +94,15 @@ def main(argv=None):
              f"Gaussian action noise, standard deviation {args.sigma:g} of the action range "
              "(`envs.wrappers.ActionNoise`), on seeded instances of each preset; the same instances "
              "without noise alongside.  Loss: mean of time_noisy / time_clean - 1 over the episodes "
-             "that arrive both ways.  (The bead's workspace: a fifth of the instances; its optimum with drag "
-             "takes about a second.)", "",
+             "that arrive both ways.  Floor: the mean of the clipped-mean optimum over t_opt, the optimum "
+             "with every limit pulled in by what clipping takes off a saturated action on average "
+             f"({args.sigma:g} / sqrt(2 pi) of the range): the loss that no policy gets back where the "
+             "optimum saturates (the bead steers, its noise is on the heading: none).  The oracle's "
+             "default reserve is `margin='auto'` (sized from the noise it sees, 0 clean); `margin=0` is "
+             "the exact optimum under noise.  (The bead's workspace: a fifth of the instances; its "
+             "optimum with drag takes about a second.)", "",
              "| env | kwargs | oracle | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
-             "mean time/t_opt noisy | mean loss |", "|---|---|---|---|---:|---:|---:|---:|---:|---:|"]
+             "mean time/t_opt noisy | mean loss | floor |", "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     summary = []
     for (env_id, kw, pk, preset), eps in rows.items():
         sc = np.mean([c["is_success"] for c, _ in eps])
@@ -77,11 +111,13 @@ def main(argv=None):
         rc = np.mean([c["ratio"] for c, _ in both]) if both else float("nan")
         rn = np.mean([n["ratio"] for _, n in both]) if both else float("nan")
         loss = np.mean([n["time"] / c["time"] - 1.0 for c, n in both]) if both else float("nan")
+        floors = [n["floor"] for _, n in eps if n.get("floor") is not None]
+        floor = float(np.mean(floors)) - 1.0 if floors else None
         summary.append({"env": env_id, "kwargs": kw, "oracle": pk, "preset": preset, "episodes": len(eps),
                         "success_clean": float(sc), "success_noisy": float(sn), "ratio_clean": float(rc),
-                        "ratio_noisy": float(rn), "mean_loss": float(loss)})
+                        "ratio_noisy": float(rn), "mean_loss": float(loss), "floor": floor})
         lines.append(f"| {env_id} | {kw} | {pk} | {preset} | {len(eps)} | {sc:.2f} | {sn:.2f} | {rc:.4f} | {rn:.4f} | "
-                     f"{100 * loss:+.2f} % |")
+                     f"{100 * loss:+.2f} % | " + ("-" if floor is None else f"{100 * floor:+.2f} %") + " |")
         print(lines[-1], flush=True)
     write_json_atomic(os.path.join(RESULTS, "oracle_noise.json"),
                       {"command": command(), "machine": machine(), "sigma": args.sigma, "rows": summary})

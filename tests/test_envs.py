@@ -736,3 +736,56 @@ def test_the_oracle_with_a_torque_reserve_survives_action_noise():
     assert wins[0.05] >= 5 and wins[0.05] > wins[0.0]
     with pytest.raises(ValueError, match="margin=0.6"):
         OraclePolicy(env, margin=0.6)
+
+
+def test_the_mass_oracle_adapts_to_action_noise_it_sees():
+    """The default OraclePolicy (margin="auto") recovers each step's applied action from the
+    observed velocity: clean it sees no noise and plays the exact optimum (the same episode as
+    margin=0); under 5 % noise its estimate is near the truth (0.1 in action units, a bit less:
+    clipped draws are left out), it keeps a braking reserve, and it loses much less than the
+    fixed exact oracle, whose full braking cannot absorb the noise's clipping and overshoots."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    env = gym.make("ftgym/SlidingMass-v0", task_distribution="chapter")
+    for seed in (2000, 2001):
+        auto, exact = (run_episode(env, OraclePolicy(env, margin=m), seed=seed) for m in ("auto", 0.0))
+        assert auto["is_success"] and auto["time"] == exact["time"]
+    loss = {}
+    for m in ("auto", 0.0):
+        ratios = []
+        for seed in range(2000, 2006):
+            clean = run_episode(env, OraclePolicy(env, margin=0.0), seed=seed)
+            noisy = ActionNoise(gym.make("ftgym/SlidingMass-v0", task_distribution="chapter"), 0.05)
+            pol = OraclePolicy(noisy, margin=m)
+            ep = run_episode(noisy, pol, seed=seed)
+            assert ep["is_success"], (m, seed)
+            ratios.append(ep["time"] / clean["time"])
+            if m == "auto":
+                assert 0.07 < pol._noise_estimate(noisy.unwrapped) < 0.12
+                assert 0.03 < pol._reserve < 0.075
+        loss[m] = np.mean(ratios) - 1.0
+    assert loss["auto"] < 0.10 and loss["auto"] < 0.6 * loss[0.0], loss
+
+
+def test_the_mass_deadbeat_breaks_away_from_static_friction():
+    """Stuck at rest a hair short of the goal (static friction holds it), the Gauss-Newton
+    deadbeat started from zero force has a zero Jacobian and would push nothing for ever; the
+    terminal phase starts it also from pushes that break away, and its plan lands in the goal set."""
+    from baselines.oracle import _mass_deadbeat, _mirrored_mass_step
+
+    env = gym.make("ftgym/SlidingMass-v0", mu=0.3)
+    env.reset(seed=0)
+    u = env.unwrapped
+    goal, tol = abs(u.distance), (u.pos_tol, u.vel_tol)
+    sim = _mirrored_mass_step(u, 1.0)
+    y = np.array([goal - 1.5 * u.pos_tol, 0.0])
+    assert np.array_equal(sim(y, 0.0), y)  # stuck
+    a = _mass_deadbeat(sim, y, goal, tol)
+    assert a > 0.0  # it pushes towards the goal
+    # and the plan it starts arrives: replay the deadbeat's steps from the mirrored state
+    yy, steps = sim(y, a), 1
+    while not (abs(yy[0] - goal) <= tol[0] and abs(yy[1]) <= tol[1]) and steps < 8:
+        yy, steps = sim(yy, _mass_deadbeat(sim, yy, goal, tol)), steps + 1
+    assert abs(yy[0] - goal) <= tol[0] and abs(yy[1]) <= tol[1], (yy, steps)
