@@ -3,8 +3,10 @@
 Example 384 (A(0, 1) -> B(1, 0), g = 10, no friction) against the cycloid's closed form,
 and with friction and drag (mu = 0.1, c1 = 0.2, c2 = 0.1) where no closed form exists.
 The gradient of the travel time is an adjoint sweep over per-segment complex-step
-derivatives (O(N) per evaluation; it was O(N^2) by complex steps of the whole path), and
-grids finer than 160 segments start from the optimum of a grid 4x coarser.
+derivatives (O(N) per evaluation; it was O(N^2) by complex steps of the whole path); L-BFGS
+runs preconditioned by the drag-free tridiagonal Hessian (7-8 iterations on the finest grid,
+where plain L-BFGS took 500-1900); grids finer than 160 segments start from the optimum of a
+grid 4x coarser; with drag each segment's motion is in closed form (a Riccati equation).
 
     .venv/bin/python benchmarks/brachistochrone_cost.py
 """
@@ -42,7 +44,9 @@ def main():
     lines = ["# Brachistochrone: cost and accuracy against the number of segments", "",
              f"Command: `{command()}`", "",
              f"Example 384, A(0, 1) -> B(1, 0), g = 10: the cycloid takes {T:.10f} s.  With friction and drag: "
-             "mu = 0.1, c1 = 0.2 1/s, c2 = 0.1 1/m (no closed form).", "",
+             "mu = 0.1, c1 = 0.2 1/s, c2 = 0.1 1/m (no closed form for the path).  Time: the whole solve, "
+             "its coarser warm starts included; iterations: L-BFGS's on the finest grid (preconditioned by "
+             "the drag-free Hessian; where that Hessian is not positive definite at the start, plain).", "",
              "| segments | t_f [s] | error vs cycloid | time [s] | L-BFGS iterations | with friction + drag: t_f [s] | time [s] |",
              "|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:

@@ -20,7 +20,7 @@ import numpy as np
 
 from ._chapter_kernel import njit
 
-__all__ = ["forward_acceleration", "chute_acceleration", "bead_step", "bead_steps"]
+__all__ = ["forward_acceleration", "forward_motion", "chute_acceleration", "bead_step", "bead_steps"]
 
 
 @njit(cache=True)
@@ -29,6 +29,98 @@ def forward_acceleration(v, gt, c1, c2):
     along-chute gravity less friction.  Arithmetic only, so complex ``v`` works too (the
     planner's complex-step derivatives)."""
     return gt - c1 * v - c2 * v * v
+
+
+@njit(cache=True)
+def _log1p(z):
+    """``log(1 + z)`` accurate for small ``z``, real or complex (Kahan's trick: numba has no
+    complex log1p, and the complex-step derivatives run this code on complex inputs)."""
+    w = 1.0 + z
+    if w == 1.0:
+        return z
+    return np.log(w) * (z / (w - 1.0))
+
+
+@njit(cache=True)
+def _expm1(x):
+    """``exp(x) - 1`` accurate for small ``x``, real or complex (Kahan's trick)."""
+    u = np.exp(x)
+    if u == 1.0:
+        return x
+    um1 = u - 1.0
+    if um1 == -1.0:
+        return um1
+    return um1 * (x / np.log(u))
+
+
+@njit(cache=True)
+def _cosh_sinh(lam2, t):
+    """``(cosh(l t) - 1, sinh(l t) / l)`` with ``l^2 = lam2`` of any sign (entire in
+    ``lam2``: trigonometric where it is negative; a series where ``|lam2 t^2|`` is small)."""
+    x = lam2 * t * t
+    if abs(x) < 1e-2:
+        cm1 = 0.5 * x * (1.0 + x / 12.0 * (1.0 + x / 30.0 * (1.0 + x / 56.0 * (1.0 + x / 90.0))))
+        sh = t * (1.0 + x / 6.0 * (1.0 + x / 20.0 * (1.0 + x / 42.0 * (1.0 + x / 72.0))))
+        return cm1, sh
+    if lam2.real >= 0.0:
+        lam = lam2 ** 0.5
+        half = np.sinh(0.5 * lam * t)
+        return 2.0 * half * half, np.sinh(lam * t) / lam
+    om = (-lam2) ** 0.5
+    half = np.sin(0.5 * om * t)
+    return -2.0 * half * half, np.sin(om * t) / om
+
+
+@njit(cache=True)
+def forward_motion(v0, t, gt, c1, c2):
+    """Distance and speed ``(s, v)`` after time ``t`` of forward motion along a chute from
+    speed ``v0``: the exact solution of ``vd = gt - c1 v - c2 v^2``
+    (:func:`forward_acceleration`).  A Riccati equation: ``v = y' / (c2 y)`` with
+    ``y'' + c1 y' - gt c2 y = 0``, so ``y = exp(-c1 t / 2) (cosh(l t) + m sinh(l t) / l)``,
+    ``l^2 = c1^2 / 4 + gt c2``, ``m = c2 v0 + c1 / 2``, and ``s = ln(y) / c2``; with
+    ``c2 = 0`` the linear law ``v = w + (v0 - w) exp(-c1 t)``, ``w = gt / c1``.  Valid while
+    the bead moves forward (``v > 0``: the caller checks; past the stop the formula runs on
+    into negative speeds, and ``s`` is NaN once ``y <= 0``).  Arithmetic only (complex inputs
+    work: the planner's complex-step derivatives)."""
+    if c2 == 0.0:
+        if c1 == 0.0:
+            return v0 * t + 0.5 * gt * t * t, v0 + gt * t
+        x = c1 * t
+        om = -_expm1(-x)                                    # 1 - exp(-c1 t)
+        if abs(x) < 0.1:  # (x - om) / x^2, whose direct form cancels for small x
+            g2 = 0.5 - x / 6.0 * (1.0 - x / 4.0 * (1.0 - x / 5.0 * (1.0 - x / 6.0 * (1.0 - x / 7.0 * (1.0 - x / 8.0)))))
+        else:
+            g2 = (x - om) / (x * x)
+        return v0 * t * (om / x) + gt * t * t * g2, v0 * (1.0 - om) + gt * t * (om / x)
+    D = c1 * c1 + 4.0 * gt * c2  # 4 l^2, the discriminant of gt - c1 v - c2 v^2
+    if D.real > 0.0:
+        # two real roots r+ > r-: (v - r+) / (v - r-) = rho exp(-k t), k = sqrt(D); written
+        # without r- = -(c1 + k) / (2 c2) itself and without 1 - rho as a difference, so that
+        # neither a small c2 (r- far away) nor a small k (rho near 1) cancels digits
+        k = D ** 0.5
+        rp = 2.0 * gt / (c1 + k)            # r+
+        den = c2 * v0 + 0.5 * (c1 + k)      # c2 (v0 - r-) > 0
+        rho_c = (v0 - rp) / den             # rho / c2
+        one_m_rho = k / den                 # 1 - rho
+        rho = c2 * rho_c
+        om = -_expm1(-k * t)                # 1 - exp(-k t)
+        x = rho * om / one_m_rho            # (1 - rho E) / (1 - rho) - 1
+        if not ((1.0 + x).real > 0.0):
+            return np.nan + 0.0 * x, -1.0 + 0.0 * x
+        lx = _log1p(x) / x if x != 0.0 else 1.0 + 0.0 * x
+        s = rp * t + rho_c * om / one_m_rho * lx
+        # v = r+ + (v0 - r+) (1 - rho) E / (1 - rho E), the denominator as a sum
+        v = rp + (v0 - rp) * one_m_rho * (1.0 - om) / (one_m_rho + rho * om)
+        return s, v
+    lam2 = 0.25 * D
+    m = c2 * v0 + 0.5 * c1
+    cm1, sh = _cosh_sinh(lam2, t)
+    z = cm1 + m * sh  # y exp(c1 t / 2) - 1
+    if not ((1.0 + z).real > 0.0):
+        return np.nan + 0.0 * z, -1.0 + 0.0 * z
+    s = (_log1p(z) - 0.5 * c1 * t) / c2
+    v = ((lam2 * sh + m * (1.0 + cm1)) / (1.0 + z) - 0.5 * c1) / c2
+    return s, v
 
 
 @njit(cache=True)

@@ -17,8 +17,9 @@ Models (per unit mass, so the result does not depend on the mass):
   again a cycloid, in axes rotated by ``atan(mu)`` with gravity ``g sqrt(1 + mu^2)``
   (:func:`cycloid`).  Paths must advance monotonically in x (they do: the grid is).
 * Drag ``m (c1 v + c2 v^2)`` opposing the motion, ``c1`` in 1/s, ``c2`` in 1/m.  No
-  closed form: each segment's motion is integrated in time with ``substeps`` RK4
-  steps and its floating time found by Newton on the segment length, to convergence; a
+  closed form for the path, but along one straight segment the motion is the exact solution
+  of a Riccati equation (:func:`ftsolver.bead.forward_motion`), and the segment's floating
+  time is found by Newton on its length, to convergence; a
   segment the bead cannot finish (it stops on it) or whose Newton does not converge is
   inadmissible (:func:`_drag_segment`).  The optimizer's objective, its gradient and the
   returned path all use that one function.
@@ -38,7 +39,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize
 
 from ._chapter_kernel import njit
-from .bead import forward_acceleration
+from .bead import forward_motion
 from .systems import _check_segments, _finite
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid", "chute_time"]
@@ -158,21 +159,21 @@ NEWTON_TOL = 1e-13      # |dT| / T at convergence
 
 
 @njit(cache=True)
-def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps, T_start=0.0):
+def _drag_segment(E0, dx, dY, g, mu, c1, c2, T_start=0.0):
     """One straight segment with drag: entry ``E0 = v0^2``, run ``(dx, dY)`` ->
     ``(tau, E1)``, or ``(inf, 0)`` when the bead cannot reach the segment's end.
 
-    The speed along the segment obeys :func:`ftsolver.bead.forward_acceleration`; it is
-    integrated in time by ``substeps`` RK4 steps over a trial duration ``T``, and ``T``
-    is found by Newton on ``s(T) = L``, started at the drag-free duration (a lower bound:
-    drag only slows the bead).  Where the bead decelerates, ``s(T)`` is concave, so the
-    iterates rise monotonically to the root; where no root exists (the bead stops before
-    ``L``) they pass the stopping time and the trial's speed falls to zero: the segment is
-    inadmissible.  So is a segment whose Newton does not converge.  Arithmetic only: the
-    same code runs on complex inputs for the complex-step derivatives (``dY`` and ``E0``
-    may be complex, ``dx`` is real); those start from the converged real duration
-    ``T_start``, where one Newton step carries the derivative exactly (the linearized
-    correction is all a complex step of 1e-30 sees).
+    The motion along the segment is :func:`ftsolver.bead.forward_motion`, the exact
+    solution of :func:`ftsolver.bead.forward_acceleration` (closed form: nothing is
+    integrated), and ``T`` is found by Newton on ``s(T) = L``, started at the drag-free
+    duration (a lower bound: drag only slows the bead).  Where the bead decelerates,
+    ``s(T)`` is concave, so the iterates rise monotonically to the root; where no root
+    exists (the bead stops before ``L``) they pass the stopping time and the trial's speed
+    falls to zero: the segment is inadmissible.  So is a segment whose Newton does not
+    converge.  Arithmetic only: the same code runs on complex inputs for the complex-step
+    derivatives (``dY`` and ``E0`` may be complex, ``dx`` is real); those start from the
+    converged real duration ``T_start``, where one Newton step carries the derivative
+    exactly (the linearized correction is all a complex step of 1e-30 sees).
     """
     L = (dx * dx + dY * dY) ** 0.5
     gt = g * (-dY - mu * abs(dx)) / L  # along-path gravity minus friction
@@ -181,30 +182,16 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps, T_start=0.0):
         return np.inf + 0.0 * L, 0.0 * L
     v0 = E0 ** 0.5
     T = 2.0 * L / (v0 + e1 ** 0.5) if T_start <= 0.0 else T_start + 0.0 * L
-    v = v0
-    dT = T
     for _ in range(NEWTON_ITERATIONS):
-        h = T / substeps
-        s_ = 0.0 * L
-        v = v0
-        for _ in range(substeps):
-            k1v = forward_acceleration(v, gt, c1, c2)
-            va = v + 0.5 * h * k1v
-            k2v = forward_acceleration(va, gt, c1, c2)
-            vb = v + 0.5 * h * k2v
-            k3v = forward_acceleration(vb, gt, c1, c2)
-            vc = v + h * k3v
-            k4v = forward_acceleration(vc, gt, c1, c2)
-            s_ = s_ + h / 6.0 * (v + 2.0 * va + 2.0 * vb + vc)
-            v = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-            if not (v.real > 0.0):  # stopped inside the trial: past the stopping time
-                return np.inf + 0.0 * L, 0.0 * L
+        s_, v = forward_motion(v0, T, gt, c1, c2)
+        if not (v.real > 0.0) or not (abs(s_.real) < np.inf):  # past the stopping time
+            return np.inf + 0.0 * L, 0.0 * L
         dT = (L - s_) / v
         T = T + dT
         if not (T.real > 0.0 and abs(T.real) < np.inf):
             return np.inf + 0.0 * L, 0.0 * L
         if abs(dT.real) <= NEWTON_TOL * T.real:
-            v = v + forward_acceleration(v, gt, c1, c2) * dT
+            v = forward_motion(v0, T, gt, c1, c2)[1]
             if not (v.real > 0.0):
                 return np.inf + 0.0 * L, 0.0 * L
             return T, v * v
@@ -212,13 +199,13 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, substeps, T_start=0.0):
 
 
 @njit(cache=True)
-def _drag_segments(E0, dx, dY, g, mu, c1, c2, substeps, T_start, tau, E1):
+def _drag_segments(E0, dx, dY, g, mu, c1, c2, T_start, tau, E1):
     """:func:`_drag_segment` on independent segments (complex arrays: the derivatives)."""
     for k in range(dx.shape[0]):
-        tau[k], E1[k] = _drag_segment(E0[k], dx[k], dY[k], g, mu, c1, c2, substeps, T_start[k])
+        tau[k], E1[k] = _drag_segment(E0[k], dx[k], dY[k], g, mu, c1, c2, T_start[k])
 
 
-def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps, T_start=None):
+def _segment_step(E0, dx, dY, g, mu, c1, c2, T_start=None):
     """Every segment at once given its entry energy ``E0 = v0^2``: ``(tau, E1)``.
     Complex inputs allowed (the local derivatives are taken by complex step).
 
@@ -237,11 +224,11 @@ def _segment_step(E0, dx, dY, g, mu, c1, c2, substeps, T_start=None):
     E1 = np.empty(n, complex)
     T0 = np.zeros(n) if T_start is None else np.ascontiguousarray(np.real(T_start), float)
     _drag_segments(E0, np.ascontiguousarray(dx, float), np.ascontiguousarray(np.broadcast_to(dY, (n,)), complex),
-                   float(g), float(mu), float(c1), float(c2), int(substeps), T0, tau, E1)
+                   float(g), float(mu), float(c1), float(c2), T0, tau, E1)
     return tau, E1
 
 
-def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
+def _segment_times(x, Y, ya, g, mu, c1, c2):
     """Floating times of all segments and the energies ``E = v^2`` at the nodes for the
     ordinates ``Y`` (shape (N,)): ``(tau (N-1,), E (N,))``."""
     dx = np.diff(x)
@@ -256,16 +243,16 @@ def _segment_times(x, Y, ya, g, mu, c1, c2, substeps):
     tau = np.zeros(Y.size - 1)
     E = np.zeros(Y.size)
     _forward_with_drag(np.ascontiguousarray(dx, float), np.ascontiguousarray(dY, float),
-                       float(g), float(mu), float(c1), float(c2), int(substeps), tau, E)
+                       float(g), float(mu), float(c1), float(c2), tau, E)
     return tau, E
 
 
 @njit(cache=True)
-def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
+def _forward_with_drag(dx, dY, g, mu, c1, c2, tau, E):
     """The sequential pass along the path: :func:`_drag_segment` from each node's energy
     to the next; inf (and NaN energies) from where the bead stops."""
     for k in range(dx.shape[0]):
-        T, e1 = _drag_segment(E[k], dx[k], dY[k], g, mu, c1, c2, substeps)
+        T, e1 = _drag_segment(E[k], dx[k], dY[k], g, mu, c1, c2)
         if not (T < np.inf):
             for j in range(k, dx.shape[0]):
                 tau[j] = np.inf
@@ -276,19 +263,19 @@ def _forward_with_drag(dx, dY, g, mu, c1, c2, substeps, tau, E):
 
 
 def chute_time(start, end, g: float = 10.0, mu: float = 0.0, drag_linear: float = 0.0,
-               drag_quadratic: float = 0.0, substeps: int = 64) -> float:
+               drag_quadratic: float = 0.0) -> float:
     """Time [s] of the bead released at rest down the straight chute from ``start`` to
     ``end`` (``inf`` if it stops on the way): an upper bound of the optimum, the chute being
-    one admissible path whenever its slope beats friction.  With drag ``substeps`` RK4 steps
-    over the one long segment (64: 1e-9 relative on the workspace family)."""
+    one admissible path whenever its slope beats friction (with drag in closed form, as every
+    segment of the planner: :func:`_drag_segment`)."""
     (xa, ya), (xb, yb) = (tuple(_finite(n, v) for v in p) for n, p in (("start", start), ("end", end)))
     tau, _ = _segment_step(np.zeros(1), np.array([xb - xa]), np.array([yb - ya]), float(g), float(mu),
-                           float(drag_linear), float(drag_quadratic), int(substeps))
+                           float(drag_linear), float(drag_quadratic))
     t = float(np.real(tau[0]))
     return t if math.isfinite(t) and t > 0 else math.inf
 
 
-def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
+def _time_and_gradient(x, Y, ya, g, mu, c1, c2, h):
     """Total time and its gradient with respect to the interior ordinates, in O(N): the
     local derivatives of every segment by complex step (all segments at once), chained
     by an adjoint sweep backwards along the path.
@@ -297,7 +284,7 @@ def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
     ``a_k = dT/dE_k``: ``a_k = dtau_k/dE_k + a_{k+1} dF_k/dE_k`` and
     ``dT/dY_j = sum_{k in (j-1, j)} dtau_k/dY_j + a_{k+1} dF_k/dY_j``.
     """
-    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2)
     T = float(tau.sum())
     if not np.isfinite(T) or np.any(E[1:] <= 0):
         return np.inf, None
@@ -305,10 +292,10 @@ def _time_and_gradient(x, Y, ya, g, mu, c1, c2, substeps, h):
     E0 = E[:-1].astype(complex)
     dY = np.diff(Y).astype(complex)
     one = 1j * h
-    t_e, f_e = _segment_step(E0 + one, dx, dY, g, mu, c1, c2, substeps, tau)
+    t_e, f_e = _segment_step(E0 + one, dx, dY, g, mu, c1, c2, tau)
     # a segment depends on its end ordinates only through dY = Y_{k+1} - Y_k: one complex step
     # in dY gives both, d/dY_{k+1} = d/d(dY) = -d/dY_k
-    t_y, f_y = _segment_step(E0, dx, dY + one, g, mu, c1, c2, substeps, tau)
+    t_y, f_y = _segment_step(E0, dx, dY + one, g, mu, c1, c2, tau)
     dte, dfe = t_e.imag / h, f_e.imag / h
     dte[0] = dfe[0] = 0.0  # E_0 = 0 is given (rest), and sqrt has no complex step at 0
     a = np.zeros(tau.size + 1)
@@ -324,6 +311,57 @@ def _adjoint(dte, dfe, a):
         a[k] = dte[k] + a[k + 1] * dfe[k]
 
 
+def _tridiagonal_hessian(fun_grad, y, eps):
+    """The tridiagonal Hessian of ``fun_grad`` (returns ``(f, gradient)``) at ``y``: central
+    differences of the gradient, every third ordinate perturbed at once (exact where the
+    Hessian is tridiagonal, as the drag-free time is: a segment's time depends on its two
+    end ordinates, its entry energy on its own)."""
+    n = y.size
+    d0, d1 = np.zeros(n), np.zeros(max(n - 1, 0))
+    for c in range(3):
+        e = np.zeros(n)
+        e[c::3] = eps
+        dg = (fun_grad(y + e)[1] - fun_grad(y - e)[1]) / (2.0 * eps)
+        d0[c::3] = dg[c::3]
+        j = np.arange(c, n - 1, 3)
+        d1[j] = dg[j + 1]  # H[j + 1, j]
+    return d0, d1
+
+
+def _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol):
+    """L-BFGS on ``fun`` in the variables ``z = U (y - y_start)``, ``U^T U`` the drag-free
+    Hessian at the start (tridiagonal, banded Cholesky): the time's Hessian has a condition
+    number that grows like N^2 (plain L-BFGS took 500-1900 iterations at 1000 segments), the
+    preconditioned one converges in tens.  Unbounded: a step past the friction line or onto a
+    stall is inadmissible (``fun`` returns 1e6) and the line search steps back.  Returns the
+    result with ``x`` in the ordinates, or None where the Hessian is not positive definite."""
+    from scipy.linalg import LinAlgError, cholesky_banded, solve_banded
+
+    n = y_start.size
+    if n < 2:
+        return None
+    d0, d1 = _tridiagonal_hessian(fun_free, y_start, 1e-6 * max(1.0, float(np.abs(y_start).max())))
+    ab = np.zeros((2, n))
+    ab[0, 1:], ab[1] = d1, d0
+    try:
+        U = cholesky_banded(ab)  # upper banded: H = U^T U
+    except LinAlgError:
+        return None
+    if not np.all(np.isfinite(U)):
+        return None
+    Lt = np.zeros_like(U)  # U^T, lower banded
+    Lt[0], Lt[1, :-1] = U[1], U[0, 1:]
+
+    def f(z):
+        T, grad = fun(y_start + solve_banded((0, 1), U, z))
+        return T, solve_banded((1, 0), Lt, grad)
+
+    r = minimize(f, np.zeros(n), jac=True, method="L-BFGS-B",
+                 options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
+    r.x = y_start + solve_banded((0, 1), U, r.x)
+    return r
+
+
 def solve_brachistochrone(
     start=(0.0, 1.0),
     end=(1.0, 0.0),
@@ -333,7 +371,7 @@ def solve_brachistochrone(
     drag_linear: float = 0.0,
     drag_quadratic: float = 0.0,
     grid: str = "graded",
-    substeps: int = 8,
+    substeps=None,
     tol: float = 1e-13,
     maxiter: int = 20000,
 ) -> BrachistochroneResult:
@@ -347,7 +385,8 @@ def solve_brachistochrone(
     :param drag_quadratic: ``c2`` [1/m].
     :param grid: ``"graded"`` (nodes crowded near the start, default) or ``"uniform"``
         (the chapter's equal spacing in x).
-    :param substeps: RK4 steps per segment and Newton trial when there is drag.
+    :param substeps: no longer used (deprecated): the segments with drag are solved in
+        closed form (:func:`ftsolver.bead.forward_motion`); passing it warns.
     :returns: :class:`BrachistochroneResult`; ``success=False`` if the end cannot be
         reached (e.g. friction too strong) or the optimizer failed.
     """
@@ -367,12 +406,17 @@ def solve_brachistochrone(
             f"end x={xb} must be to the right of start x={xa}: the path is a function "
             "y(x) on a grid in x; mirror the problem if needed."
         )
-    for name, v, lo in (("substeps", substeps, 1), ("maxiter", maxiter, 1)):
+    if substeps is not None:
+        import warnings
+
+        warnings.warn("solve_brachistochrone(substeps=...) has no effect: the segments with drag are "
+                      "solved in closed form; drop the argument.", DeprecationWarning, stacklevel=2)
+    for name, v, lo in (("maxiter", maxiter, 1),):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ValueError(f"{name}={v!r} must be an integer >= {lo}.")
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise ValueError(f"tol={tol!r} must be a positive number.")
-    params = dict(start=(xa, ya), end=(xb, yb), grid=grid, substeps=substeps)
+    params = dict(start=(xa, ya), end=(xb, yb), grid=grid)
     x = _grid(xa, xb, n_seg, grid)
     N = x.size
 
@@ -391,13 +435,13 @@ def solve_brachistochrone(
     scale = ya - ceiling[-1] + (ya - yb)
 
     def total(yi):
-        tau, E = _segment_times(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, substeps)
+        tau, E = _segment_times(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2)
         return tau.sum(), E
 
     h = 1e-30 * scale
 
     def fun(yi):
-        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, substeps, h)
+        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, h)
         if grad is None:
             return 1e6, np.zeros(yi.size)
         return T, grad
@@ -408,13 +452,13 @@ def solve_brachistochrone(
     bounds = [(None, c - margin) for c in ceiling[1:-1]]
     y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * scale)
     if n_seg > 160:  # fine grids start from the optimum of a grid 4x coarser (in sigma)
-        pre = solve_brachistochrone(start, end, g, max(40, n_seg // 4), mu, c1, c2, grid, substeps, tol, maxiter)
+        pre = solve_brachistochrone(start, end, g, max(40, n_seg // 4), mu, c1, c2, grid, tol=tol, maxiter=maxiter)
         if pre.success:
             sig_c = np.linspace(0.0, 1.0, pre.x.size)
             sig_f = np.linspace(0.0, 1.0, N)
             y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - margin)
     elif c1 > 0 or c2 > 0:  # start from the drag-free optimum, pulled towards the chord until admissible
-        pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, substeps, tol, maxiter)
+        pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, tol=tol, maxiter=maxiter)
         if pre.success:
             chord = y0
             for lam in (1.0, 0.5, 0.25, 0.125, 0.0):
@@ -424,7 +468,20 @@ def solve_brachistochrone(
                     y0 = y_try
                     break
 
+    def fun_free(yi):  # drag-free (friction kept): the preconditioner's objective
+        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, 0.0, 0.0, h)
+        if grad is None:
+            return 1e6, np.zeros(yi.size)
+        return T, grad
+
     def run(y_start):
+        r = _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol)
+        if r is not None:
+            out = (r,) + tuple(total(r.x))
+            if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1]):
+                return out
+        # no preconditioner (its Hessian not positive definite at the start) or no admissible
+        # result from it: plain L-BFGS-B, with the ceiling as bounds
         r = minimize(fun, y_start, jac=True, method="L-BFGS-B", bounds=bounds,
                      options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
         return (r,) + tuple(total(r.x))
@@ -438,7 +495,7 @@ def solve_brachistochrone(
     if not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5:
         return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
     Y = np.concatenate([[ya], res.x, [yb]])
-    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2, substeps)
+    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2)
     v = np.sqrt(np.maximum(E, 0.0))
     t = np.concatenate([[0.0], np.cumsum(tau)])
     heading = np.arctan2(np.diff(Y), np.diff(x))

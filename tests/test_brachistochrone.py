@@ -169,15 +169,15 @@ def test_adjoint_gradient_equals_finite_differences(drag):
     mu, c1, c2 = drag
     x = _grid(0.0, 2.0, 20, "graded")
     Y = 1.0 - 0.5 * x - 0.3 * np.sin(np.pi * x / 2)
-    T, grad = _time_and_gradient(x, Y, 1.0, 10.0, mu, c1, c2, 8, 1e-30)
+    T, grad = _time_and_gradient(x, Y, 1.0, 10.0, mu, c1, c2, 1e-30)
     fd = []
     for j in range(1, len(Y) - 1):
         e = 1e-6
         Yp, Ym = Y.copy(), Y.copy()
         Yp[j] += e
         Ym[j] -= e
-        fd.append((_segment_times(x, Yp, 1.0, 10.0, mu, c1, c2, 8)[0].sum()
-                   - _segment_times(x, Ym, 1.0, 10.0, mu, c1, c2, 8)[0].sum()) / (2 * e))
+        fd.append((_segment_times(x, Yp, 1.0, 10.0, mu, c1, c2)[0].sum()
+                   - _segment_times(x, Ym, 1.0, 10.0, mu, c1, c2)[0].sum()) / (2 * e))
     np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-7)
 
 
@@ -207,3 +207,51 @@ def test_random_drag_problems_are_paths_the_bead_finishes_in_the_time_solve_ivp_
         assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 10.0, mu, c1, c2), rel=1e-6), p
         chord = bead_time_on_polyline([0.0, end[0]], [1.0, end[1]], 10.0, mu, c1, c2)
         assert res.t_f <= chord * (1 + 1e-9), p
+
+
+def test_the_chute_motion_in_closed_form_is_the_ode_solution():
+    """``forward_motion`` (the exact solution of vd = gt - c1 v - c2 v^2 that the planner's
+    segments use) against solve_ivp on random draws: every branch (real roots, complex roots,
+    linear drag only, no drag) and the edge cases where a careless formula cancels digits
+    (c2 tiny next to c1, a discriminant near zero, steps short next to the time scale); and
+    its complex-step derivatives against central differences on both branches."""
+    from scipy.integrate import solve_ivp
+
+    from ftsolver.bead import forward_motion
+
+    rng = np.random.default_rng(7)
+    cases = []
+    for _ in range(160):
+        c1 = float(rng.choice([0.0, rng.uniform(0.0, 1.0), 1e-4]))
+        c2 = float(rng.choice([0.0, rng.uniform(0.0, 1.0), 1e-9, 1e-5]))
+        cases.append((rng.uniform(0.05, 5.0), rng.uniform(-10.0, 10.0), c1, c2,
+                      float(rng.choice([1e-4, 1e-3, 1e-2, 0.1, 0.5]))))
+    # near a zero discriminant c1^2 + 4 gt c2, from both sides
+    cases += [(1.0, -0.25 * 0.3 ** 2 / 0.2 * (1.0 + e), 0.3, 0.2, 0.2) for e in (1e-12, -1e-12, 1e-6, -1e-6)]
+    checked = 0
+    for v0, gt, c1, c2, t in cases:
+        sol = solve_ivp(lambda _, y: [y[1], gt - c1 * y[1] - c2 * y[1] * y[1]], (0.0, t), [0.0, v0],
+                        method="DOP853", rtol=1e-13, atol=1e-15)
+        s_ref, v_ref = sol.y[:, -1]
+        if v_ref <= 0.01 * v0:  # stopped (or nearly) within t: not forward motion
+            continue
+        s, v = forward_motion(v0, t, gt, c1, c2)
+        assert abs(s - s_ref) <= 1e-10 * abs(s_ref) and abs(v - v_ref) <= 1e-10 * abs(v_ref), \
+            (v0, gt, c1, c2, t, s, s_ref, v, v_ref)
+        checked += 1
+    assert checked > 120
+    for v0, gt, c1, c2, t in [(1.3, -4.0, 0.3, 0.7, 0.2), (1.3, 4.0, 0.3, 0.7, 0.2), (0.8, 2.0, 0.5, 1e-6, 0.05)]:
+        for d in np.eye(3):  # derivatives in v0, t, gt by complex step vs central differences
+            h = 1e-30
+            cs = np.imag(forward_motion(v0 + 1j * h * d[0], t + 1j * h * d[1], gt + 1j * h * d[2], c1, c2)) / h
+            e = 1e-6
+            fd = (np.array(forward_motion(v0 + e * d[0], t + e * d[1], gt + e * d[2], c1, c2))
+                  - np.array(forward_motion(v0 - e * d[0], t - e * d[1], gt - e * d[2], c1, c2))) / (2 * e)
+            assert np.allclose(cs, fd, rtol=1e-7, atol=1e-9), (v0, gt, c1, c2, t, d, cs, fd)
+
+
+def test_substeps_is_deprecated_and_warns():
+    """The drag segments are solved in closed form: ``substeps`` changes nothing, and says so."""
+    with pytest.warns(DeprecationWarning, match="substeps"):
+        r = solve_brachistochrone(segments=20, drag_linear=0.2, substeps=8)
+    assert r.success and r.t_f == solve_brachistochrone(segments=20, drag_linear=0.2).t_f
