@@ -9,6 +9,9 @@ order interpolation scheme at 1000 and 2000 gridpoints, Richardson-extrapolated)
 see the same exact path geometry and the same limits.  The error is
 ``t_ftsolver / t_toppra - 1``: positive = ftsolver slower.
 
+Then every feasible random problem once more from a moving start (a start path speed drawn up
+to 1.3 x its optimum's peak, toppra with ``sd_start``; ``--no-moving`` skips it).
+
     .venv/bin/python benchmarks/oracle_truth.py [--n 300] [--segments 400] [--seed 0]
 """
 
@@ -52,8 +55,11 @@ def main(argv=None):
     ap.add_argument("--segments", type=int, default=400)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=RESULTS)
+    ap.add_argument("--no-moving", dest="moving", action="store_false",
+                    help="skip the moving-start solve of every problem")
     args = ap.parse_args(argv)
-    rows = []
+    rows, moving = [], []
+    mrng = np.random.default_rng([args.seed, 1])
     t0 = time.time()
     for k, (spec, system, path) in enumerate(problems(args.n, args.seed, args.segments)):
         t1 = time.perf_counter()
@@ -65,6 +71,17 @@ def main(argv=None):
                      if np.isfinite(ref) else None, "rel_error": err, "success": res.success,
                      "message": res.message, "switches": len(res.switches), "solve_ms": 1e3 * dt,
                      "max_violation": None if res.verification is None else res.verification.max_violation})
+        if args.moving and k >= len(REPRODUCERS) and res.success:
+            # from a moving start: a start speed drawn up to 1.3 x the rest-to-rest peak path speed
+            # (where ftsolver says "too fast to stop", toppra must find no motion either)
+            v0 = float(mrng.uniform(0.1, 1.3) * np.max(res.sd))
+            mres = solve(system, path, start_speed=v0)
+            tpath = geometry_path(path.geometry, system.n_dof)
+            mref = converged_time(system, tpath, sd_start=v0)
+            moving.append({"spec": spec, "start_speed": v0, "ftsolver": mres.t_f if mres.success else None,
+                           "toppra": mref if np.isfinite(mref) else None, "success": mres.success,
+                           "message": mres.message,
+                           "rel_error": mres.t_f / mref - 1.0 if mres.success and np.isfinite(mref) else None})
         if (k + 1) % 50 == 0:
             print(f"{k + 1} problems, {time.time() - t0:.0f} s", flush=True)
     # where ftsolver is below toppra's extrapolation, refine toppra (4000 and 8000 gridpoints):
@@ -88,7 +105,16 @@ def main(argv=None):
                "within_1e-3": int(np.sum(a < 1e-3)), "histogram_abs": hist,
                "segments": args.segments, "median_solve_ms": float(np.median([r["solve_ms"] for r in rows])),
                "wall_s": time.time() - t0}
-    out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows}
+    if moving:
+        merr = np.array([r["rel_error"] for r in moving if r["rel_error"] is not None])
+        summary["moving"] = {
+            "problems": len(moving), "compared": int(merr.size),
+            "both_infeasible": sum(1 for r in moving if not r["success"] and r["toppra"] is None),
+            "disagree_on_feasibility": sum(1 for r in moving if r["success"] != (r["toppra"] is not None)),
+            "within_1e-3": int(np.sum(np.abs(merr) < 1e-3)),
+            "median_abs": float(np.median(np.abs(merr))) if merr.size else None,
+            "worst": float(merr[np.argmax(np.abs(merr))]) if merr.size else None}
+    out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows, "moving": moving}
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "oracle_truth.json"), out)
     s = summary
@@ -117,6 +143,20 @@ def main(argv=None):
         *[f"| {r['spec']['path']['start']} -> {r['spec']['path']['end']} | {r['ftsolver']:.6f} | "
           f"{r['toppra']:.6f} | {r['rel_error']:+.1e} |" for r in rows[:len(REPRODUCERS)]],
     ]
+    if moving:
+        m = summary["moving"]
+        lines += ["", "From a moving start (every feasible random problem again, the start path speed drawn "
+                  "uniformly in 0.1-1.3 x its rest-to-rest optimum's peak; toppra with `sd_start`; \"both "
+                  "infeasible\": too fast to stop for both):", "",
+                  "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | median abs error | worst error |",
+                  "|---:|---:|---:|---:|---:|---:|---:|",
+                  f"| {m['problems']} | {m['compared']} | {m['both_infeasible']} | {m['disagree_on_feasibility']} | "
+                  f"{m['within_1e-3']} | " + (f"{m['median_abs']:.1e} | {m['worst']:+.1e} |" if m["compared"] else "- | - |")]
+        bad = [r for r in moving if r["success"] != (r["toppra"] is not None)]
+        if bad:
+            lines += ["", "Moving-start disagreements on feasibility:", ""] + [
+                f"- {r['spec']} from {r['start_speed']:.4g}: ftsolver {'ok' if r['success'] else r['message']}, "
+                f"toppra {r['toppra']}" for r in bad]
     if disagree:
         lines += ["", "Disagreements on feasibility:", ""] + [
             f"- {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, toppra {r['toppra']}"
