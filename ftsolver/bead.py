@@ -71,6 +71,40 @@ def _cosh_sinh(lam2, t):
     return -2.0 * half * half, np.sin(om * t) / om
 
 
+_SERIES_TERMS = 60
+
+
+@njit(cache=True)
+def _series_motion(v0, t, gt, c1, c2):
+    """``(s, v)`` of :func:`forward_motion` by the Taylor series of ``v(t)`` about 0: with
+    ``v = sum v_n t^n``, ``v_1 = gt - c1 v_0 - c2 v_0^2`` and ``(n + 1) v_(n+1) = -c1 v_n -
+    c2 sum_(i+j=n) v_i v_j``; summed until two terms in a row fall below 1e-17 of the sum
+    (one alone can be a zero coefficient: from rest without linear drag the series is odd);
+    for ``|t| < R / 4``, R the radius of convergence, within about 30 terms."""
+    c = np.zeros(_SERIES_TERMS, dtype=np.asarray(v0 + t + gt).dtype)
+    c[0] = v0
+    c[1] = gt - c1 * v0 - c2 * v0 * v0
+    s = v0 * t + 0.5 * c[1] * t * t
+    v = v0 + c[1] * t
+    tn = t  # t^n
+    small = False  # was the last term negligible (two in a row end the sum: a series can have zeros)
+    for n in range(1, _SERIES_TERMS - 1):
+        conv = 0.0 * c[0]
+        for i in range(n + 1):
+            conv = conv + c[i] * c[n - i]
+        c[n + 1] = -(c1 * c[n] + c2 * conv) / (n + 1)
+        tn = tn * t
+        dv = c[n + 1] * tn
+        v = v + dv
+        ds = dv * t / (n + 2)
+        s = s + ds
+        now = abs(dv) <= 1e-17 * abs(v) and abs(ds) <= 1e-17 * abs(s)
+        if now and small:
+            break
+        small = now
+    return s, v
+
+
 @njit(cache=True)
 def forward_motion(v0, t, gt, c1, c2):
     """Distance and speed ``(s, v)`` after time ``t`` of forward motion along a chute from
@@ -93,6 +127,18 @@ def forward_motion(v0, t, gt, c1, c2):
             g2 = (x - om) / (x * x)
         return v0 * t * (om / x) + gt * t * t * g2, v0 * (1.0 - om) + gt * t * (om / x)
     D = c1 * c1 + 4.0 * gt * c2  # 4 l^2, the discriminant of gt - c1 v - c2 v^2
+    # The closed forms below cancel digits where the drag is weak: a terminal speed r+ far
+    # above the bead's (real roots), or c1 / 2 far above c2 v (complex roots).  There, if well
+    # inside the radius of convergence in t, the Taylor series instead: the poles of v are the
+    # zeros of cosh(l t) + m sinh(l t) / l, none within |t| (|l| + |m|) <= 1/2 (it stays within
+    # 0.65 of 1 there), and the series is used within a quarter of that.
+    speed = abs(v0) + abs(gt * t)  # the bead's speed scale over the step
+    if D.real > 0.0:
+        weak = abs(2.0 * gt / (c1 + D ** 0.5)) > 1e3 * speed
+    else:
+        weak = 0.5 * abs(c1) > 1e3 * abs(c2) * speed
+    if weak and abs(t) * (0.5 * abs(D) ** 0.5 + abs(c2 * v0 + 0.5 * c1)) <= 0.125:
+        return _series_motion(v0, t, gt, c1, c2)
     if D.real > 0.0:
         # two real roots r+ > r-: (v - r+) / (v - r-) = rho exp(-k t), k = sqrt(D); written
         # without r- = -(c1 + k) / (2 c2) itself and without 1 - rho as a difference, so that

@@ -478,10 +478,12 @@ def solve_brachistochrone(
         r = _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol)
         if r is not None:
             out = (r,) + tuple(total(r.x))
-            if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1]):
-                return out
-        # no preconditioner (its Hessian not positive definite at the start) or no admissible
-        # result from it: plain L-BFGS-B, with the ceiling as bounds
+            if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1] - margin):
+                if r.success or "REL_REDUCTION" in str(r.message):
+                    return out
+                y_start = r.x  # admissible but not converged (its line search gave up): go on plainly
+        # no preconditioner (its Hessian not positive definite at the start), no admissible
+        # result from it, or not converged: plain L-BFGS-B, with the ceiling as bounds
         r = minimize(fun, y_start, jac=True, method="L-BFGS-B", bounds=bounds,
                      options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
         return (r,) + tuple(total(r.x))

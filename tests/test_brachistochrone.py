@@ -226,6 +226,10 @@ def test_the_chute_motion_in_closed_form_is_the_ode_solution():
         c2 = float(rng.choice([0.0, rng.uniform(0.0, 1.0), 1e-9, 1e-5]))
         cases.append((rng.uniform(0.05, 5.0), rng.uniform(-10.0, 10.0), c1, c2,
                       float(rng.choice([1e-4, 1e-3, 1e-2, 0.1, 0.5]))))
+    # weak drag, where the closed forms' terms (terminal speeds far above the bead's) cancel
+    # (from rest without linear drag, the series of the solution has only odd powers)
+    cases += [(v0, gt, c1, c2, t) for v0 in (0.0, 1.0) for gt in (9.7, -3.0) for c1, c2 in
+              ((0.0, 1.1e-6), (1e-4, 1e-9), (0.2, 1e-9), (1e-5, 0.0), (0.0, 0.77)) for t in (1e-3, 0.035, 0.15)]
     # near a zero discriminant c1^2 + 4 gt c2, from both sides
     cases += [(1.0, -0.25 * 0.3 ** 2 / 0.2 * (1.0 + e), 0.3, 0.2, 0.2) for e in (1e-12, -1e-12, 1e-6, -1e-6)]
     checked = 0
@@ -233,10 +237,12 @@ def test_the_chute_motion_in_closed_form_is_the_ode_solution():
         sol = solve_ivp(lambda _, y: [y[1], gt - c1 * y[1] - c2 * y[1] * y[1]], (0.0, t), [0.0, v0],
                         method="DOP853", rtol=1e-13, atol=1e-15)
         s_ref, v_ref = sol.y[:, -1]
-        if v_ref <= 0.01 * v0:  # stopped (or nearly) within t: not forward motion
+        if v_ref <= 0.01 * v0 or v_ref <= 0.0:  # stopped (or nearly) within t: not forward motion
+            continue
+        if v0 == 0.0 and gt <= 0.0:  # never starts
             continue
         s, v = forward_motion(v0, t, gt, c1, c2)
-        assert abs(s - s_ref) <= 1e-10 * abs(s_ref) and abs(v - v_ref) <= 1e-10 * abs(v_ref), \
+        assert abs(s - s_ref) <= 1e-11 * abs(s_ref) and abs(v - v_ref) <= 1e-11 * abs(v_ref), \
             (v0, gt, c1, c2, t, s, s_ref, v, v_ref)
         checked += 1
     assert checked > 120
@@ -255,3 +261,19 @@ def test_substeps_is_deprecated_and_warns():
     with pytest.warns(DeprecationWarning, match="substeps"):
         r = solve_brachistochrone(segments=20, drag_linear=0.2, substeps=8)
     assert r.success and r.t_f == solve_brachistochrone(segments=20, drag_linear=0.2).t_f
+
+
+@pytest.mark.parametrize("end,mu,c1,c2,segments", [
+    ((2.9492733609462762, -0.70697734969588), 0.0, 0.0, 1.11557369559302e-06, 20),  # weak drag
+    ((2.263314361364084, 0.55831270727065), 0.0, 0.0, 1.2529598285579602e-06, 200),
+    ((0.347650001454343, 0.8322458305473437), 0.3687767694906941, 0.0, 0.771280233767279, 200),  # from rest, c1 = 0
+    ((2.1831134238943206, -1.1058750434468165), 0.0, 0.0, 8.57649528780777e-05, 60),
+])
+def test_random_drag_problems_found_by_fuzzing_are_solved_exactly(end, mu, c1, c2, segments):
+    """Draws where the first closed forms lost digits (a weak drag: terminal speeds far above
+    the bead's; from rest without linear drag: an odd series whose zero terms ended the sum
+    early) and the plain optimizer stopped short: each is solved, and its time is the
+    bead's along the returned path by solve_ivp."""
+    res = solve_brachistochrone((0.0, 1.0), end, 9.81, segments, mu, c1, c2)
+    assert res.success, res.message
+    assert res.t_f == pytest.approx(bead_time_on_polyline(res.x, res.y, 9.81, mu, c1, c2), rel=1e-9)
