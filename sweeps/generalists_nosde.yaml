@@ -1,12 +1,12 @@
-# PPO generalists of the mass and the arm without gSDE (use_sde: false), both presets, 30 min
+# PPO generalists of the mass without gSDE (use_sde: false), both presets, 30 min
 # each, the parameters observed:
 #   python -m baselines.sweep sweeps/generalists_nosde.yaml --out runs/generalists_nosde --cpus 2
 # With gSDE (ppo.yml's default, the winner of the specialist study) the mass generalist of
 # sweeps/generalists.yaml never arrived in 30 min (0 of 20 instances; the deterministic policy
-# hovered 0.1-1 m off the goal); without it the same run arrives on most evaluation episodes.
+# hovered 0.1-1 m off the goal); without it the same run arrives on 97 of 100 held-out instances.
 # Scored on the leaderboard's 100 held-out instances (reset seeds 10000 and up).
 name: generalists_nosde
-env: [ftgym/SlidingMass-v0, ftgym/TwoLinkLine-v0]
+env: [ftgym/SlidingMass-v0]            # the only env whose ppo.yml section uses gSDE
 algo: ppo
 seeds: [0]
 timesteps: 100000000          # never reached: the time budget ends each run
