@@ -309,17 +309,21 @@ def ship(out, spec, trained_dir=None):
                 "summary": held["summary"], "episodes": held["episodes"],
                 "note": "held-out instances: reset seeds 10000 and up"})
             env_args = " ".join(f"{k}={v}" for k, v in st["env_kwargs"].items())
+            hp = st.get("hp") or {}
+            hp_args = (" --hp " + " ".join(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}" for k, v in hp.items())
+                       if hp else "")
+            hp_note = (" but " + ", ".join(f"{k}={v}" for k, v in hp.items())) if hp else ""
             ev = spec["evaluation"]
             with open(os.path.join(tmp, "train.sh"), "w") as fh:
                 fh.write(
                     "#!/usr/bin/env bash\n"
                     f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
-                    f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml, on the {preset!r} task preset (a new\n"
+                    f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml{hp_note}, on the {preset!r} task preset (a new\n"
                     f"# instance every episode, its parameters observed), {st['time_budget']:g} s of training; the best\n"
                     f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} seed(s) on its own model-selection "
                     "instances.\n# Its held-out numbers are in evaluation.json.\n"
                     "set -euo pipefail\n"
-                    f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args} \\\n"
+                    f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args}{hp_args} \\\n"
                     f"  --timesteps {st['timesteps']} --time-budget {st['time_budget']:g} --eval-freq {ev['eval_freq']} "
                     f"--eval-episodes {ev['eval_episodes']} --random-instances {ev['random_instances']} \\\n"
                     f"  --checkpoint-freq {ev['checkpoint_freq']} --no-progress --out \"${{1:-runs/{os.path.basename(dest)}}}\"\n")

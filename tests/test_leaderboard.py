@@ -113,6 +113,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
             rep["summary"]["random"] = {"success_rate": 0.5 if e["settings"]["seed"] == 1 else 0.2,
                                         "mean_ratio": 1.3, "episodes": 1, "worst_ratio": 1.3}
             (tmp_path / e["run"] / "report.json").write_text(json.dumps(rep))
+            e["settings"]["hp"] = {"gamma": 0.99} if e["settings"]["seed"] == 1 else {}  # the sweep's overrides
         elif e["settings"]["algo"] == "ppo":
             e["status"] = "error"
     (out / "summary.json").write_text(json.dumps(summary))
@@ -121,7 +122,8 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     shipped = leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained"))
     assert [os.path.basename(p) for p in shipped] == ["ftgym__SlidingMass-v0__chapter"]  # sac has no report
     dest = tmp_path / "trained" / "ftgym__SlidingMass-v0__chapter"
-    assert "--seed 1 " in (dest / "train.sh").read_text()
+    sh = (dest / "train.sh").read_text()
+    assert "--seed 1 " in sh and "--hp gamma=0.99 " in sh  # the command that made it, overrides included
     from baselines.policies import TrainedPolicy
 
     TrainedPolicy.load(str(dest))
