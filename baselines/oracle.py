@@ -242,7 +242,7 @@ class OraclePolicy:
         self.margin = 0.0 if self.auto else float(margin)
         self._key = None
         self._arrive = None  # the arm's committed arrival step (torque mode's terminal phase)
-        self._sent, self._noise_draws = None, []  # the mass's last state and action, its noise draws
+        self._sent, self._noise_draws = None, []  # the last state, action and time sent; the noise draws
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         u = self.env.unwrapped
@@ -295,7 +295,7 @@ class OraclePolicy:
         if getattr(self, "_curve_margin", None) != margin:
             self._key, self._curve_margin = None, margin
         a = _mass_feedback(u, self._curve(u, make), noise if self.auto else 0.0)
-        self._sent = (u.state.copy(), float(np.float32(a)))
+        self._sent = (u.state.copy(), float(np.float32(a)), u.time)
         return a
 
     def _noise_estimate(self, u, v_of=None, v1=None, moving=True):
@@ -306,8 +306,9 @@ class OraclePolicy:
         (the model is the env's: the residuals are rounding)."""
         if u.time == 0.0:
             self._noise_draws, self._sent = [], None
-        if self._sent is not None:
-            y0, a0 = self._sent
+        if self._sent is not None and abs(u.time - self._sent[2] - u.dt) < 1e-9 * max(1.0, u.time):
+            # (the step after the one sent: a second predict on the same state learns nothing)
+            y0, a0, _ = self._sent
             if v_of is None:  # the mass
                 lim = u.actuator_limits
                 v_of = lambda a: u.simulate(y0, u.action_to_force([a], lim)[0], u.dt)[1]  # noqa: E731
@@ -364,7 +365,7 @@ class OraclePolicy:
                 # see the action (float32)
                 while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
                     a = max(-1.0, a - 0.01)
-            self._sent = (y, float(np.float32(a)))
+            self._sent = (y, float(np.float32(a)), u.time)
             return [a]
         if self.auto and self.replan:  # the reserve, once the noise has shown itself
             noise = self._torque_noise_estimate(u)
@@ -373,7 +374,7 @@ class OraclePolicy:
             if self.margin == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
                 self.margin = min(0.5 * noise, 0.25)
         a = np.asarray(self._torque(u), float)
-        self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float))
+        self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
 
     def _torque_noise_estimate(self, u):
@@ -382,8 +383,8 @@ class OraclePolicy:
         (Newton on the two rates), the components off the bounds."""
         if u.time == 0.0:
             self._noise_draws, self._sent = [], None
-        if self._sent is not None:
-            y0, a0 = self._sent
+        if self._sent is not None and abs(u.time - self._sent[2] - u.dt) < 1e-9 * max(1.0, u.time):
+            y0, a0, _ = self._sent
             lim = u.actuator_limits
             rates = lambda a: u.simulate(y0, u.action_to_force(a, lim), u.dt)[2:]  # noqa: E731
             target = u.state[2:].astype(float)

@@ -789,3 +789,23 @@ def test_the_mass_deadbeat_breaks_away_from_static_friction():
     while not (abs(yy[0] - goal) <= tol[0] and abs(yy[1]) <= tol[1]) and steps < 8:
         yy, steps = sim(yy, _mass_deadbeat(sim, yy, goal, tol)), steps + 1
     assert abs(yy[0] - goal) <= tol[0] and abs(yy[1]) <= tol[1], (yy, steps)
+
+
+def test_the_noise_estimate_learns_only_from_a_step_it_sent():
+    """A second predict on the same state (no step between) must not count as a noise draw:
+    the estimate reads the step after the action it sent, nothing else."""
+    from baselines import OraclePolicy
+    from envs.wrappers import ActionNoise
+
+    env = ActionNoise(gym.make("ftgym/SlidingMass-v0", task_distribution="chapter"), 0.05)
+    obs, _ = env.reset(seed=3)
+    pol = OraclePolicy(env)
+    for _ in range(12):
+        a, _ = pol.predict(obs)
+        obs, *_ = env.step(a)
+    assert len(pol._noise_draws) >= 5
+    pol.predict(obs)  # reads the last step's draw (if it is one: not clipped, moving)
+    m = len(pol._noise_draws)
+    for _ in range(3):
+        pol.predict(obs)  # the same state again: nothing new to learn
+    assert len(pol._noise_draws) == m
