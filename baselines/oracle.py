@@ -22,12 +22,11 @@ def _land_on_curve(sim, y, curve, goal):
     g_hi = gap(1.0)
     if g_hi <= 1e-6 * (abs(y[1]) + 1e-9) + 1e-12:
         return 1.0
-    prev, g_prev = 1.0, g_hi
+    prev = 1.0
     for a in np.linspace(0.75, -1.0, 8):  # the first crossing from the top
-        g = gap(a)
-        if g <= 0.0:
+        if gap(a) <= 0.0:
             return brentq(gap, a, prev, xtol=1e-12)
-        prev, g_prev = a, g
+        prev = a
     return -1.0
 
 
