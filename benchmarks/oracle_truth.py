@@ -2,7 +2,8 @@
 
 Problems: ``--n`` random draws of :mod:`ftsolver.problems` (2R lines and arcs anywhere in
 the annulus, both elbows, random masses, lengths and asymmetric torque limits; one in
-five the polar RP of Exercise 13 on a random line), plus the four reproducers of the
+five the polar RP of Exercise 13 on a random line, one in five Exercise 14's RRR arm on a random
+line in space), plus the four reproducers of the
 issue where version 0.1 was 0.2-2.5 % slow.  For each: ftsolver at ``--segments``
 segments (default 400) and toppra's converged time (its fastest configuration, first-
 order interpolation scheme at 1000 and 2000 gridpoints, Richardson-extrapolated).  Both
@@ -29,7 +30,7 @@ from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import TwoLinkArm, solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import build, random_polar, random_two_link  # noqa: E402
+from ftsolver.problems import build, random_articulated, random_polar, random_two_link  # noqa: E402
 from ftsolver.toppra_ref import converged_time, geometry_path  # noqa: E402
 
 REPRODUCERS = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77))),
@@ -45,7 +46,7 @@ def problems(n, seed, segments):
             arm, arm.line(a, b, elbow, segments)
     rng = np.random.default_rng(seed)
     for k in range(n):
-        spec = random_polar(rng) if k % 5 == 4 else random_two_link(rng)
+        spec = random_polar(rng) if k % 5 == 4 else random_articulated(rng) if k % 5 == 2 else random_two_link(rng)
         yield (spec, *build(spec, segments))
 
 
@@ -123,7 +124,8 @@ def main(argv=None):
         f"Command: `{command()}`  ", f"Machine: {machine()}", "",
         f"{s['problems']} problems ({len(REPRODUCERS)} issue reproducers, the rest drawn by "
         "`ftsolver.problems`: 2R lines and arcs anywhere in the annulus, both elbows, random masses, "
-        "lengths and asymmetric limits; every fifth the polar RP).  ftsolver at "
+        "lengths and asymmetric limits; one in five the polar RP, one in five the RRR arm of Exercise 14 "
+        "on a random line in space).  ftsolver at "
         f"{s['segments']} segments; toppra's fastest configuration at 1000 and 2000 gridpoints, "
         "Richardson-extrapolated (its scheme is first order).  Error = t_ftsolver / t_toppra - 1 "
         "(positive: ftsolver slower).", "",
@@ -137,7 +139,12 @@ def main(argv=None):
         f"{s['ftsolver_faster_than_toppra_by_more_than_1e-5']} problems; toppra refined to 4000 and 8000 "
         "gridpoints there gives: " + (", ".join(f"{r['rel_error']:+.1e} -> {r['rel_error_4000_8000']:+.1e}"
                                                for r in rows if "rel_error_4000_8000" in r) or "-") +
-        " (the extrapolation from 1000/2000 keeps a remainder of that order).", "",
+        " (the extrapolation from 1000/2000 keeps a remainder of that order).  Where ftsolver stays "
+        "faster, its certificate plays its motion at 5 points per segment through the inverse dynamics: "
+        "largest bound violation " + (", ".join(f"{r['max_violation']:.1e}" for r in rows if "rel_error_4000_8000" in r
+                                                and r["rel_error_4000_8000"] < -1e-5 and r["max_violation"] is not None)
+                                      or "-") +
+        " of a range (the tolerance of its certificate is 1e-6), so that motion keeps the limits and toppra's estimate is the high one.", "",
         "The issue's reproducers (0.1 was 0.2-2.5 % slow):", "",
         "| start -> end | ftsolver | toppra | error |", "|---|---:|---:|---:|",
         *[f"| {r['spec']['path']['start']} -> {r['spec']['path']['end']} | {r['ftsolver']:.6f} | "

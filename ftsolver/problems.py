@@ -26,7 +26,7 @@ import numpy as np
 
 from .systems import TwoLinkArm, polar_line, polar_manipulator
 
-__all__ = ["random_two_link", "random_polar", "random_sliding_mass", "random_bead", "build"]
+__all__ = ["random_two_link", "random_polar", "random_articulated", "random_sliding_mass", "random_bead", "build"]
 
 
 def _inside(arm_l, xy, margin=0.1):
@@ -85,8 +85,39 @@ def random_polar(rng: np.random.Generator) -> dict:
     raise RuntimeError("no admissible random path found")  # pragma: no cover
 
 
+def random_articulated(rng: np.random.Generator) -> dict:
+    """A random straight line for Exercise 14's RRR arm (:class:`~ftsolver.ArticulatedArm`):
+    link lengths ``l2, l3`` in [0.6, 1.4] m, masses ``m2, m3`` in [4, 16] kg, shoulder height 1 m,
+    torque limits low in [-400, -150], [-600, -250], [-300, -100] N m and high in the mirrored
+    ranges (per joint: strong enough to hold most poses), elbow up or down; the line longer than
+    a fifth of the reach, its tip at least 0.3 m from the base's axis and the elbow never within
+    0.1 rad (in sine) of folded or stretched out."""
+    from .articulated import ArticulatedArm
+
+    for _ in range(1000):
+        l2, l3 = (float(v) for v in rng.uniform(0.6, 1.4, 2))
+        m2, m3 = (float(v) for v in rng.uniform(4.0, 16.0, 2))
+        lim = [[-float(rng.uniform(lo, hi)), float(rng.uniform(lo, hi))] for lo, hi in ((150, 400), (250, 600), (100, 300))]
+        elbow = "up" if rng.random() < 0.5 else "down"
+        R = l2 + l3
+        a, b = rng.uniform(-0.75 * R, 0.75 * R, (2, 3)) + np.array([0.0, 0.0, 1.0])
+        if np.linalg.norm(b - a) < 0.2 * R:
+            continue
+        arm = ArticulatedArm(l2=l2, l3=l3, m2=m2, m3=m3, torque_limits=tuple(map(tuple, lim)))
+        try:
+            path = arm.line(a, b, elbow, 100)
+        except ValueError:
+            continue
+        d = np.linalg.norm(arm.forward_kinematics(path.nodes)[:, :2], axis=1)
+        if d.min() > 0.3 and np.abs(np.sin(path.nodes[:, 2])).min() > 0.1:
+            return {"system": "articulated", "l2": l2, "l3": l3, "m2": m2, "m3": m3, "torque_limits": lim,
+                    "elbow": elbow, "path": {"kind": "line", "start": a.tolist(), "end": b.tolist()}}
+    raise RuntimeError("no admissible random path found")  # pragma: no cover
+
+
 def build(spec: dict, segments: int = 400):
-    """``(system, path)`` of a spec from :func:`random_two_link` or :func:`random_polar`."""
+    """``(system, path)`` of a spec from :func:`random_two_link`, :func:`random_polar` or
+    :func:`random_articulated`."""
     p = spec["path"]
     if spec["system"] == "two_link":
         arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"], tuple(map(tuple, spec["torque_limits"])))
@@ -96,7 +127,13 @@ def build(spec: dict, segments: int = 400):
     if spec["system"] == "polar":
         sys_ = polar_manipulator(spec["m1"], spec["m2"], 0.5, spec["torque_limit"], spec["force_limit"])
         return sys_, polar_line(p["start"], p["end"], segments)
-    raise ValueError(f"spec system {spec['system']!r}: 'two_link' or 'polar'.")
+    if spec["system"] == "articulated":
+        from .articulated import ArticulatedArm
+
+        arm = ArticulatedArm(l2=spec["l2"], l3=spec["l3"], m2=spec["m2"], m3=spec["m3"],
+                             torque_limits=tuple(map(tuple, spec["torque_limits"])))
+        return arm, arm.line(p["start"], p["end"], spec["elbow"], segments)
+    raise ValueError(f"spec system {spec['system']!r}: 'two_link', 'polar' or 'articulated'.")
 
 
 def random_sliding_mass(rng: np.random.Generator) -> dict:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ftsolver import InverseDynamicsSystem, Path, SlidingMass, TwoLinkArm, polar_manipulator, solve
-from ftsolver.problems import build, random_polar, random_two_link
+from ftsolver.problems import build, random_articulated, random_polar, random_two_link
 from ftsolver.solver import VERIFY_TOL
 
 toppra_ref = pytest.importorskip("ftsolver.toppra_ref")
@@ -30,6 +30,20 @@ def test_random_2r_and_polar_problems_match_toppra(seed):
     assert abs(res.t_f - t_ref) / t_ref < 1e-3, (spec, res.t_f, t_ref)
     fine = res.verify(21)
     assert fine.passed and fine.max_violation <= VERIFY_TOL, fine
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_rrr_problems_match_toppra(seed):
+    """Exercise 14's RRR arm with random lengths, masses and limits on random lines in space
+    (``ftsolver.problems.random_articulated``): within 1e-3 of toppra's converged time at 400
+    segments where both find a motion, and infeasible for both otherwise."""
+    spec = random_articulated(np.random.default_rng(3000 + seed))
+    system, path = build(spec, 400)
+    res = solve(system, path)
+    t_ref = toppra_ref.converged_time(system, toppra_ref.geometry_path(path.geometry, 3))
+    assert res.success == math.isfinite(t_ref), (spec, res.message, t_ref)
+    if res.success:
+        assert abs(res.t_f - t_ref) / t_ref < 1e-3, (spec, res.t_f, t_ref)
 
 
 def test_the_issue_reproducers_are_no_longer_slow():
