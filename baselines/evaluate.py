@@ -195,8 +195,12 @@ def main(argv=None):
     ap.add_argument("--episodes", type=int, default=5)
     ap.add_argument("--instances", type=int, default=100, help="seeded random instances (randomized agents)")
     ap.add_argument("--variant", default=None, help='"random": the agent trained on randomized instances')
+    ap.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"), help="the shipped agent's algorithm")
     args = ap.parse_args(argv)
-    pol = load_trained(args.env, variant=args.variant)
+    if args.episodes < 1 or args.instances < 0:
+        ap.error(f"--episodes {args.episodes} must be >= 1 and --instances {args.instances} >= 0")
+    pol = load_trained(args.env, variant=args.variant, algo=args.algo)
+    name_ = args.algo.upper()
     randomized = is_randomized(pol.env_kwargs)
     own = pol.env_kwargs
     cases = {"default": {}, **{name: kw for name, kw in EVAL_CASES.get(args.env, {}).items()
@@ -206,14 +210,16 @@ def main(argv=None):
                               record_first=name == "default")
                for name, kw in cases.items()}
     ev = results["default"]
-    folder = trained_folder(args.env, args.variant)
+    folder = trained_folder(args.env, args.variant, args.algo)
     first = ev["episodes"][0]
     plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
-                 title=f"PPO on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
+                 title=f"{name_} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
     cmd = f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}"
     if args.variant:
         cmd += f" --variant {args.variant}"
+    if args.algo != "ppo":
+        cmd += f" --algo {args.algo}"
     if randomized:
         cmd += f" --instances {args.instances}"
     write_json_atomic(os.path.join(folder, "evaluation.json"), {
@@ -222,7 +228,7 @@ def main(argv=None):
         "case_kwargs": cases,
         "case_episodes": {name: r["episodes"] for name, r in results.items() if name != "default"}})
     for name, r in results.items():
-        print(table(r["summary"], f"PPO {name}" if name != "default" else "PPO"))
+        print(table(r["summary"], f"{name_} {name}" if name != "default" else name_))
 
 if __name__ == "__main__":
     main()

@@ -192,3 +192,37 @@ def test_changed_instances_are_solved_again_and_their_runs_rescored(tmp_path):
     mtime = os.path.getmtime(run / "heldout.json")
     leaderboard.stage_rescore({}, out)  # current now: kept
     assert os.path.getmtime(run / "heldout.json") == mtime
+
+
+def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluation(tmp_path, monkeypatch):
+    """``benchmarks/ship_specialists.py``: a finished SAC run on the default instance becomes
+    ``<env>__sac`` (loadable by ``load_trained(env, algo="sac")`` without unpickling), with a
+    ``train.sh`` that names the algorithm and the sweep's budget and an evaluation written by
+    ``python -m baselines.evaluate --env ENV --algo sac``; a worse run does not replace it."""
+    import ship_specialists
+
+    import baselines.policies as policies
+    from baselines.training import Args, main
+
+    monkeypatch.setattr(policies, "TRAINED_DIR", str(tmp_path / "trained"))
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("name: tiny\nenv: ftgym/SlidingMass-v0\nalgo: sac\nseeds: [0]\ntimesteps: 400\ntime_budget: 60\n"
+                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, heldout: 0, "
+                    "checkpoint_freq: 100000}\n")
+    run = tmp_path / "out" / "runs" / "SlidingMass-v0__sac__s0__x"
+    main(Args(env="ftgym/SlidingMass-v0", algo="sac", timesteps=400, out=str(run),
+              hp={"learning_starts": 100, "curriculum": [1]}, eval_freq=100_000, eval_episodes=1, random_instances=0,
+              checkpoint_freq=100_000, progress=False, tensorboard=False))
+    ship_specialists.main(["--out", str(tmp_path / "out"), "--spec", str(spec)])
+    dest = tmp_path / "trained" / "ftgym__SlidingMass-v0__sac"
+    sh = (dest / "train.sh").read_text()
+    assert "--algo sac" in sh and "--timesteps 400 --time-budget 60" in sh
+    ev = json.loads((dest / "evaluation.json").read_text())
+    assert ev["command"].endswith("--algo sac") and ev["summary"]["default"]["episodes"] == 5
+    assert type(policies.load_trained("ftgym/SlidingMass-v0", algo="sac").model).__name__ == "SACPolicy"
+    assert not list(dest.rglob("*.pkl")) and not list(dest.rglob("*.zip"))
+    # a run worse on its instance than the shipped agent leaves it in place
+    ev["summary"]["default"].update(success_rate=1.0, mean_ratio=1.0)
+    (dest / "evaluation.json").write_text(json.dumps(ev))
+    ship_specialists.main(["--out", str(tmp_path / "out"), "--spec", str(spec)])
+    assert json.loads((dest / "evaluation.json").read_text())["summary"]["default"]["mean_ratio"] == 1.0

@@ -1,0 +1,88 @@
+"""Ship the specialists of a sweep on the default instances (``sweeps/specialists_offpolicy.yaml``):
+each finished run's chosen model as ``baselines/trained/<env>[__<algo>]`` (``load_trained(env,
+algo=algo)``) with its report, the command that trained it (``train.sh``) and its evaluation
+(``python -m baselines.evaluate --env ENV --algo ALGO``: ``evaluation.json``, ``episode.png``).
+A shipped agent is replaced only by one at least as good on its instance (success, then mean
+time / t_opt).
+
+    .venv/bin/python benchmarks/ship_specialists.py --out runs/specialists_offpolicy [--spec SWEEP]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _common import ROOT  # noqa: E402
+
+
+def _key(summary):
+    s = summary.get("default") or {}
+    return (s.get("success_rate") or 0.0, -(s.get("mean_ratio") or float("inf")))
+
+
+def main(argv=None):
+    from baselines.agent_io import META, WEIGHTS
+    from baselines.evaluate import main as evaluate_main
+    from baselines.policies import trained_folder
+    from baselines.sweep import load_spec
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True, help="the sweep's output folder")
+    ap.add_argument("--spec", default=os.path.join(ROOT, "sweeps", "specialists_offpolicy.yaml"))
+    args = ap.parse_args(argv)
+    spec = load_spec(args.spec)
+    ev = spec["evaluation"]
+    for run in sorted(os.listdir(os.path.join(args.out, "runs"))):
+        folder = os.path.join(args.out, "runs", run)
+        rep_path = os.path.join(folder, "report.json")
+        if not os.path.exists(rep_path):
+            print(f"skipped {run}: not finished")
+            continue
+        with open(rep_path) as fh:
+            rep = json.load(fh)
+        if rep.get("env_kwargs"):
+            print(f"skipped {run}: not a specialist of the default instance")
+            continue
+        env_id, algo = rep["env"], rep["algo"]
+        dest = trained_folder(env_id, None, algo)
+        old = os.path.join(dest, "evaluation.json")
+        if os.path.exists(old):
+            with open(old) as fh:
+                if _key(json.load(fh)["summary"]) > _key(rep["summary"]):
+                    print(f"kept {os.path.relpath(dest, ROOT)}: better than {run}")
+                    continue
+        tmp = dest + ".tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        os.makedirs(tmp)
+        for name in (WEIGHTS, META, "env_kwargs.json", "report.json"):
+            shutil.copyfile(os.path.join(folder, name), os.path.join(tmp, name))
+        hp = " ".join(f"{k}={v}" for k, v in (spec.get("hp") or {}).items())
+        with open(os.path.join(tmp, "train.sh"), "w") as fh:
+            fh.write(
+                "#!/usr/bin/env bash\n"
+                f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
+                f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml on the default instance, "
+                f"{spec['timesteps']} steps or\n# {spec['time_budget']:g} s of training, whichever ended first "
+                f"({rep['training_steps']} steps here, on one core\n# while another training shared the machine); "
+                f"the shipped model is the run's {rep.get('model', 'last')}\n# (sweep {spec.get('name')}).  "
+                "Evaluation (evaluation.json, episode.png): .venv/bin/python -m baselines.evaluate "
+                f"--env {env_id} --algo {algo}\n"
+                "set -euo pipefail\n"
+                f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {rep['seed']} "
+                f"--timesteps {spec['timesteps']} --time-budget {spec['time_budget']:g}"
+                + (f" --hp {hp}" if hp else "") +
+                f" \\\n  --eval-freq {ev['eval_freq']} --eval-episodes {ev['eval_episodes']} "
+                f"--checkpoint-freq {ev['checkpoint_freq']} --no-progress --out \"${{1:-runs/{os.path.basename(dest)}}}\"\n")
+        shutil.rmtree(dest, ignore_errors=True)
+        os.replace(tmp, dest)
+        evaluate_main(["--env", env_id, "--algo", algo])
+        print(f"shipped {os.path.relpath(dest, ROOT)} from {run}")
+
+
+if __name__ == "__main__":
+    main()
