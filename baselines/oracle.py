@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 from scipy.optimize import brentq
+from scipy.special import erfinv
 
 
 def _land_on_curve(sim, y, curve, goal):
@@ -59,8 +60,7 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
 
 # standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
 # draws for the expected success of a landing (deterministic, so the policy is)
-_Z = np.array([math.sqrt(2.0) * float(__import__("scipy.special", fromlist=["erfinv"]).erfinv(2.0 * (i + 0.5) / 32 - 1.0))
-               for i in range(32)])
+_Z = math.sqrt(2.0) * erfinv(2.0 * (np.arange(32) + 0.5) / 32 - 1.0)
 
 
 def _land_in_goal_set(sim, y, goal, tol, margin=0.99, noise=0.0):
@@ -219,16 +219,17 @@ class OraclePolicy:
         arm's torque mode (with ``replan``) plans with every torque limit pulled in by it and
         spends the reserve on a feedback of the tip's distance to the line (a critically damped
         PD through the mass matrix, natural frequency ``1 / (5 dt)``).  The mass plans its
-        braking with the braking limit pulled in (pushing is saturated either way) and its
-        phase-plane feedback spends the reserve.  ``"auto"`` (default): the mass's reserve is
-        half the action noise's standard deviation as the policy has seen it this episode (each
-        step's applied action recovered from the observed velocity through the env's own step),
-        fixed once 8 steps have shown it, and its final step maximizes the chance of arriving
-        under that noise; 0 without noise, so clean it plays the exact optimum.  The arm's
-        reserve under ``"auto"`` is 0.  A number sets the reserve of both.  Under 5 % action
-        noise ``results/oracle_noise.md`` has the numbers (the arm with 0.05: success from 16 %
-        to 83 % of 100 chapter instances, 30 % to 89 % of the workspace's, the plan about 5 %
-        slower clean).
+        braking with the braking limit pulled in (pushing is saturated either way), path
+        control with every limit pulled in, and their phase-plane feedback spends the reserve.
+        ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
+        policy has seen it this episode (each step's applied action recovered from the observed
+        state through the env's own step), fixed once 8 draws have shown it; the mass's final
+        step also maximizes the chance of arriving under that noise.  Without noise the draws
+        are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
+        the reserve from the first step.  Under 5 % action noise ``results/oracle_noise.md`` has
+        the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
+        100/98 % against 99/94 % (path control), 82/90 % against 16/30 % (the arm's torque mode;
+        a fixed 0.05: 83/89 %, its plan about 5 % slower clean), chapter/workspace presets.
     """
 
     def __init__(self, env, replan: bool = True, margin="auto"):
