@@ -164,8 +164,9 @@ def _drag_segment(E0, dx, dY, g, mu, c1, c2, T_start=0.0):
     ``(tau, E1)``, or ``(inf, 0)`` when the bead cannot reach the segment's end.
 
     The motion along the segment is :func:`ftsolver.bead.forward_motion`, the exact
-    solution of :func:`ftsolver.bead.forward_acceleration` (closed form: nothing is
-    integrated), and ``T`` is found by Newton on ``s(T) = L``, started at the drag-free
+    solution of :func:`ftsolver.bead.forward_acceleration` (closed form, or its Taylor
+    series where the closed forms would cancel digits: nothing is integrated step by step),
+    and ``T`` is found by Newton on ``s(T) = L``, started at the drag-free
     duration (a lower bound: drag only slows the bead).  Where the bead decelerates,
     ``s(T)`` is concave, so the iterates rise monotonically to the root; where no root
     exists (the bead stops before ``L``) they pass the stopping time and the trial's speed
