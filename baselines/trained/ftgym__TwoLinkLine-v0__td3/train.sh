@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The command that produced this agent (run from the repository root): TD3 with the
+# settings of baselines/hyperparams/td3.yml + ftgym.yml on the default instance, 300000 steps or
+# 900 s of training, whichever ended first (300000 steps here, on one core
+# while another training shared the machine); the shipped model is the run's last
+# (sweep specialists_offpolicy).  Evaluation (evaluation.json, episode.png): .venv/bin/python -m baselines.evaluate --env ftgym/TwoLinkLine-v0 --algo td3
+set -euo pipefail
+.venv/bin/python train.py --env ftgym/TwoLinkLine-v0 --algo td3 --seed 0 --timesteps 300000 --time-budget 900 \
+  --eval-freq 10000 --eval-episodes 1 --checkpoint-freq 50000 --no-progress --out "${1:-runs/ftgym__TwoLinkLine-v0__td3}"
