@@ -329,37 +329,52 @@ def _tridiagonal_hessian(fun_grad, y, eps):
     return d0, d1
 
 
-def _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol):
-    """L-BFGS on ``fun`` in the variables ``z = U (y - y_start)``, ``U^T U`` the drag-free
-    Hessian at the start (tridiagonal, banded Cholesky): the time's Hessian has a condition
-    number that grows like N^2 (plain L-BFGS took 500-1900 iterations at 1000 segments), the
-    preconditioned one converges in tens.  Unbounded: a step past the friction line or onto a
+def _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol, rounds=30, per_round=40):
+    """L-BFGS on ``fun`` in the variables ``z = U (y - y0)``, ``U^T U`` the drag-free Hessian
+    at ``y0`` (tridiagonal, banded Cholesky): the time's Hessian has a condition number that
+    grows like N^2 (plain L-BFGS took 500-1900 iterations at 1000 segments), the
+    preconditioned one converges in tens.  ``y0`` is the start, and again the iterate after
+    every round that did not converge (``per_round`` iterations, or a line search that gave
+    up: from a poor start, such as the chord, the Hessian there is a poor preconditioner near
+    the optimum): a Newton-like refresh, at most ``rounds`` of them.  Unbounded: a step past the friction line or onto a
     stall is inadmissible (``fun`` returns 1e6) and the line search steps back.  Returns the
-    result with ``x`` in the ordinates, or None where the Hessian is not positive definite."""
+    last round's result with ``x`` in the ordinates (its ``nit`` the total), or None where the
+    Hessian is not positive definite at the start."""
     from scipy.linalg import LinAlgError, cholesky_banded, solve_banded
 
     n = y_start.size
     if n < 2:
         return None
-    d0, d1 = _tridiagonal_hessian(fun_free, y_start, 1e-6 * max(1.0, float(np.abs(y_start).max())))
-    ab = np.zeros((2, n))
-    ab[0, 1:], ab[1] = d1, d0
-    try:
-        U = cholesky_banded(ab)  # upper banded: H = U^T U
-    except LinAlgError:
-        return None
-    if not np.all(np.isfinite(U)):
-        return None
-    Lt = np.zeros_like(U)  # U^T, lower banded
-    Lt[0], Lt[1, :-1] = U[1], U[0, 1:]
+    y0, nit, r = y_start, 0, None
+    for _ in range(rounds):
+        d0, d1 = _tridiagonal_hessian(fun_free, y0, 1e-6 * max(1.0, float(np.abs(y0).max())))
+        ab = np.zeros((2, n))
+        ab[0, 1:], ab[1] = d1, d0
+        try:
+            U = cholesky_banded(ab)  # upper banded: H = U^T U
+        except LinAlgError:
+            U = None
+        if U is None or not np.all(np.isfinite(U)):
+            if r is None:
+                return None
+            break  # keep the last round's result
+        Lt = np.zeros_like(U)  # U^T, lower banded
+        Lt[0], Lt[1, :-1] = U[1], U[0, 1:]
 
-    def f(z):
-        T, grad = fun(y_start + solve_banded((0, 1), U, z))
-        return T, solve_banded((1, 0), Lt, grad)
+        def f(z, U=U, Lt=Lt, y0=y0):
+            T, grad = fun(y0 + solve_banded((0, 1), U, z))
+            return T, solve_banded((1, 0), Lt, grad)
 
-    r = minimize(f, np.zeros(n), jac=True, method="L-BFGS-B",
-                 options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
-    r.x = y_start + solve_banded((0, 1), U, r.x)
+        cap = min(per_round, maxiter - nit)
+        r = minimize(f, np.zeros(n), jac=True, method="L-BFGS-B",
+                     options=dict(maxiter=cap, maxfun=4 * cap, ftol=tol, gtol=1e-12))
+        r.x = y0 + solve_banded((0, 1), U, r.x)
+        k = int(r.nit)
+        nit += k
+        r.nit = nit
+        if r.success or nit >= maxiter or k <= 1:  # converged, out of iterations, or no progress
+            break
+        y0 = r.x  # at the round's cap, or its line search gave up: refresh where the iterate is now
     return r
 
 
@@ -452,12 +467,14 @@ def solve_brachistochrone(
     margin = 1e-9 * scale
     bounds = [(None, c - margin) for c in ceiling[1:-1]]
     y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * scale)
+    warm = False  # a start near the optimum (one preconditioner serves), or the chord (refresh it)
     if n_seg > 160:  # fine grids start from the optimum of a grid 4x coarser (in sigma)
         pre = solve_brachistochrone(start, end, g, max(40, n_seg // 4), mu, c1, c2, grid, tol=tol, maxiter=maxiter)
         if pre.success:
             sig_c = np.linspace(0.0, 1.0, pre.x.size)
             sig_f = np.linspace(0.0, 1.0, N)
             y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - margin)
+            warm = True
     elif c1 > 0 or c2 > 0:  # start from the drag-free optimum, pulled towards the chord until admissible
         pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, tol=tol, maxiter=maxiter)
         if pre.success:
@@ -466,7 +483,7 @@ def solve_brachistochrone(
                 y_try = chord + lam * (pre.y[1:-1] - chord)
                 T_try, E_try = total(y_try)
                 if np.isfinite(T_try) and np.all(E_try[1:] > 0):
-                    y0 = y_try
+                    y0, warm = y_try, lam > 0.0
                     break
 
     def fun_free(yi):  # drag-free (friction kept): the preconditioner's objective
@@ -475,8 +492,10 @@ def solve_brachistochrone(
             return 1e6, np.zeros(yi.size)
         return T, grad
 
-    def run(y_start):
-        r = _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol)
+    def run(y_start, warm=False):
+        # from a warm start the preconditioner at the start serves to the end; from the chord it
+        # does not (the Hessian changes along the way): plain L-BFGS-B there
+        r = _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol) if warm else None
         if r is not None:
             out = (r,) + tuple(total(r.x))
             if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1] - margin):
@@ -489,7 +508,7 @@ def solve_brachistochrone(
                      options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
         return (r,) + tuple(total(r.x))
 
-    res, T, E = run(y0)
+    res, T, E = run(y0, warm)
     chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * scale)
     if (not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
         # The straight chute is admissible whenever the end is below the friction line (it
