@@ -164,8 +164,9 @@ def _mass_feedback(u, curve, noise=0.0):
 _NOISE_DRAWS = 8
 
 
-def _pulled_in(arm, margin):
-    """The arm with every torque limit pulled in by ``margin`` of its range (itself if 0)."""
+def pulled_in(arm, margin):
+    """The arm with every torque limit pulled in by ``margin`` of its range (itself if 0): the
+    plans of a reserve for noisy actuators (and the noise benchmark's clipped-mean floor)."""
     if not margin:
         return arm
     lim, w = arm.limits, np.diff(arm.limits, axis=1)[:, 0]
@@ -346,7 +347,7 @@ class OraclePolicy:
                     self._reserve = min(0.5 * noise, 0.25)
                     from ftsolver import solve
 
-                    plan = solve(_pulled_in(u.arm, self._reserve), u.arm.line(u.start, u.end, u.elbow, 400))
+                    plan = solve(pulled_in(u.arm, self._reserve), u.arm.line(u.start, u.end, u.elbow, 400))
                     if plan.success:  # else the exact optimum's curve stays
                         self._key, self._c = u.optimal(), _PhaseCurve(plan.s, plan.sd)
                         curve = self._c
@@ -527,7 +528,7 @@ class OraclePolicy:
         n = max(40, int(round(400 * (1.0 - s))))
         # the reserve for the line feedback (a fallback to less of it, or none, was tried where
         # the state is too fast for the reserve: it left the line more often)
-        arm = _pulled_in(u.arm, self.margin)
+        arm = pulled_in(u.arm, self.margin)
         try:
             path = arm.line(u.start + s * d, u.end, u.elbow, n)
         except ValueError:

@@ -39,12 +39,12 @@ def _floor(u, sigma):
     action is a heading, not an effort)."""
     from dataclasses import replace
 
-    from baselines.oracle import _pulled_in
+    from baselines.oracle import pulled_in
     from ftsolver import solve
 
     f = sigma / np.sqrt(2.0 * np.pi)
     if hasattr(u, "arm"):
-        res = solve(_pulled_in(u.arm, f), u.arm.line(u.start, u.end, u.elbow, 400))
+        res = solve(pulled_in(u.arm, f), u.arm.line(u.start, u.end, u.elbow, 400))
     elif hasattr(getattr(u, "system", None), "force_limits"):
         lo, hi = u.system.force_limits
         res = solve(replace(u.system, force_limits=(lo + f * (hi - lo), hi - f * (hi - lo))), segments=400)
