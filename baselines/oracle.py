@@ -273,11 +273,7 @@ class OraclePolicy:
         sgn = 1.0 if u.distance > 0 else -1.0
         noise = self._noise_estimate(u)
         if self.auto:  # the reserve, once the noise has shown itself (and then fixed: one re-solve)
-            if u.time == 0.0:
-                self._reserve = 0.0
-            if self._reserve == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
-                self._reserve = min(0.5 * noise, 0.25)
-            margin = self._reserve
+            self._reserve = margin = self._auto_reserve(u, noise, getattr(self, "_reserve", 0.0))
         else:
             margin = self.margin
 
@@ -298,6 +294,21 @@ class OraclePolicy:
         a = _mass_feedback(u, self._curve(u, make), noise if self.auto else 0.0)
         self._sent = (u.state.copy(), float(np.float32(a)), u.time)
         return a
+
+    def _noise_sd(self):
+        """The RMS of the noise draws (the last 200), 0 below 5 draws or at rounding level."""
+        d = np.asarray(self._noise_draws[-200:], float)
+        sd = float(np.sqrt(np.mean(d * d))) if d.size >= 5 else 0.0
+        return sd if sd > 1e-4 else 0.0
+
+    def _auto_reserve(self, u, noise, current):
+        """The automatic reserve: 0 at an episode's start, then half the noise estimate once
+        ``_NOISE_DRAWS`` draws are in (fixed from there: one re-plan)."""
+        if u.time == 0.0:
+            return 0.0
+        if current == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
+            return min(0.5 * noise, 0.25)
+        return current
 
     def _noise_estimate(self, u, v_of=None, v1=None, moving=True):
         """The action noise's standard deviation (action units) as seen so far this episode:
@@ -320,9 +331,7 @@ class OraclePolicy:
             lo, hi = v_of(-1.0) - v1, v_of(1.0) - v1
             if moving and lo < 0.0 < hi:
                 self._noise_draws.append(brentq(lambda a: v_of(a) - v1, -1.0, 1.0, xtol=1e-10) - a0)
-        d = np.asarray(self._noise_draws[-200:], float)
-        sd = float(np.sqrt(np.mean(d * d))) if d.size >= 5 else 0.0
-        return sd if sd > 1e-4 else 0.0
+        return self._noise_sd()
 
     # ---- the arm: p = s on the line
     def _arm(self, u):
@@ -341,10 +350,9 @@ class OraclePolicy:
             noise = self._noise_estimate(u, lambda y0, a: u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)[1],
                                          float(y[1]), y[1] > 0.0 and y[0] < 1.0 - 1e-3)
             if self.auto:  # the reserve, once the noise has shown itself: the plan with the limits pulled in
-                if u.time == 0.0:
-                    self._reserve = 0.0
-                if self._reserve == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
-                    self._reserve = min(0.5 * noise, 0.25)
+                before = 0.0 if u.time == 0.0 else getattr(self, "_reserve", 0.0)
+                self._reserve = self._auto_reserve(u, noise, before)
+                if self._reserve != before:
                     from ftsolver import solve
 
                     plan = solve(pulled_in(u.arm, self._reserve), u.arm.line(u.start, u.end, u.elbow, 400))
@@ -369,11 +377,7 @@ class OraclePolicy:
             self._sent = (y, float(np.float32(a)), u.time)
             return [a]
         if self.auto and self.replan:  # the reserve, once the noise has shown itself
-            noise = self._torque_noise_estimate(u)
-            if u.time == 0.0:
-                self.margin = 0.0
-            if self.margin == 0.0 and noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
-                self.margin = min(0.5 * noise, 0.25)
+            self.margin = self._auto_reserve(u, self._torque_noise_estimate(u), self.margin)
         a = np.asarray(self._torque(u), float)
         self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
@@ -396,9 +400,7 @@ class OraclePolicy:
                 a = a - np.linalg.solve(J, r)
             if np.max(np.abs(rates(a) - target)) < 1e-9 * (1.0 + np.max(np.abs(target))):
                 self._noise_draws.extend(float(x) for x in (a - a0)[np.abs(a) < 1.0])
-        d = np.asarray(self._noise_draws[-200:], float)
-        sd = float(np.sqrt(np.mean(d * d))) if d.size >= 5 else 0.0
-        return sd if sd > 1e-4 else 0.0
+        return self._noise_sd()
 
     def _torque(self, u):
         """The torque mode's action (see the class docstring)."""
