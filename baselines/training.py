@@ -50,8 +50,8 @@ class Args:
                 "ftgym's extras are read from ftgym.yml in the same folder)"})
     out: str | None = field(default=None, metadata={"help": "run folder (default runs/<env>__<algo>__<seed>__<time>)"})
     time_budget: float | None = field(default=None, metadata={
-        "help": "stop training after this many seconds of wall time (> 0; the run is then evaluated and "
-                "shipped as usual): equal-time comparisons between algorithms"})
+        "help": "stop training after this many seconds of wall time, counted from the first training step "
+                "(> 0; the run is then evaluated and shipped as usual): equal-time comparisons between algorithms"})
     resume: bool = field(default=False, metadata={"help": "continue from the newest readable checkpoint in --out"})
     force: bool = field(default=False, metadata={"help": "start afresh in an --out that holds a finished or "
                                                         "checkpointed run (its files are replaced)"})
@@ -473,7 +473,6 @@ def main(args: Args) -> dict:
 
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
-    t_start = time.time()
     done_steps = 0
     ckpts = _checkpoints(out) if args.resume else []
     if args.resume and not ckpts:
@@ -553,6 +552,9 @@ def main(args: Args) -> dict:
         best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
     stage_log = list(state.get("log", []))
     out_of_time = False
+    # --time-budget counts from here: building the envs, the model and the evaluation env can
+    # take seconds on a loaded machine, and a short budget must still buy training
+    t_start = time.time()
     while True:
         scale = stages[stage]
         last = stage == len(stages) - 1
