@@ -53,15 +53,17 @@ def _colmax(rows, nrows, col):
 
 
 @njit(cache=True)
-def _eliminate(rows, out):
+def _eliminate(rows, out, up, dn):
     """Fourier-Motzkin elimination of the third unknown.
 
     ``rows[r] = (alpha, beta, delta, gamma)``: ``alpha x + beta y + delta k <= gamma``.
     Writes the rows ``(alpha, beta, gamma)`` of the projection onto ``(x, y)`` into
-    ``out`` and returns their number.
+    ``out`` and returns their number.  ``up``, ``dn``: work space of shape (>= R, 3).
     """
     R = rows.shape[0]
     n = 0
+    nu = 0
+    nd = 0
     zero = _ZERO * _colmax(rows, R, 2)
     for r in range(R):
         d = rows[r, 2]
@@ -70,29 +72,34 @@ def _eliminate(rows, out):
             out[n, 1] = rows[r, 1]
             out[n, 2] = rows[r, 3]
             n += 1
-    for u in range(R):
-        du = rows[u, 2]
-        if not du > zero:
-            continue
-        for l in range(R):
-            dl = rows[l, 2]
-            if not dl < -zero:
-                continue
+        elif d > 0.0:  # k <= (gamma - alpha x - beta y) / delta: divided once
+            up[nu, 0] = rows[r, 0] / d
+            up[nu, 1] = rows[r, 1] / d
+            up[nu, 2] = rows[r, 3] / d
+            nu += 1
+        else:
+            dn[nd, 0] = rows[r, 0] / d
+            dn[nd, 1] = rows[r, 1] / d
+            dn[nd, 2] = rows[r, 3] / d
+            nd += 1
+    for u in range(nu):
+        for l in range(nd):
             # row_u / du + row_l / |dl|: the kappa terms cancel
-            out[n, 0] = rows[u, 0] / du - rows[l, 0] / dl
-            out[n, 1] = rows[u, 1] / du - rows[l, 1] / dl
-            out[n, 2] = rows[u, 3] / du - rows[l, 3] / dl
+            out[n, 0] = up[u, 0] - dn[l, 0]
+            out[n, 1] = up[u, 1] - dn[l, 1]
+            out[n, 2] = up[u, 2] - dn[l, 2]
             n += 1
     return n
 
 
 @njit(cache=True)
-def _project(rows, nrows, ylo, yhi, xlo0, xhi0, bounds):
+def _project(rows, nrows, ylo, yhi, xlo0, xhi0, bounds, hint):
     """Interval of ``x`` such that some ``y`` in [ylo, yhi] satisfies every row.
 
     ``rows[r] = (alpha, beta, gamma)``: ``alpha x + beta y <= gamma`` for ``r < nrows``;
     ``x`` is kept within [xlo0, xhi0].  Returns ``(xlo, xhi)``; ``xlo > xhi`` when empty.
-    ``bounds``: work space of shape (4, >= nrows + 1).
+    ``bounds``: work space of shape (4, >= nrows + 1); ``hint`` (4 integers, updated): the
+    pairs of bounds on ``y`` that were tightest on the previous call.
     """
     xlo = xlo0
     xhi = xhi0
@@ -131,18 +138,61 @@ def _project(rows, nrows, ylo, yhi, xlo0, xhi0, bounds):
         pl[nl] = ylo
         ql[nl] = 0.0
         nl += 1
+    # every pair bounds x: (pl - ql x) <= (pu - qu x)  <=>  c x <= rr.  First the pairs
+    # that were tightest on the previous call (``hint``; neighbouring segments share their
+    # active pairs): a pair's bound is a valid bound, so where y is feasible at it, it is
+    # the tightest, exactly (nu + nl operations instead of nu nl)
+    fast = False
+    uh, lh, ul, ll = hint[0], hint[1], hint[2], hint[3]
+    if uh < nu and lh < nl and ul < nu and ll < nl:
+        ch = qu[uh] - ql[lh]
+        cl = qu[ul] - ql[ll]
+        if ch > 0.0 and cl < 0.0:
+            xh = (pu[uh] - pl[lh]) / ch
+            xl = (pu[ul] - pl[ll]) / cl
+            fast = xl <= xh and _y_feasible(xh, pu, qu, nu, pl, ql, nl) and _y_feasible(xl, pu, qu, nu, pl, ql, nl)
+            if fast:
+                return max(xlo, xl), min(xhi, xh)
+    # all pairs.  The tightest bound of each side is found by cross-multiplication (c > 0
+    # throughout: rr1 / c1 < rr2 / c2 <=> rr1 c2 < rr2 c1) and divided out once
+    hn, hd = 0.0, 0.0  # the best upper bound hn / hd so far (hd = 0: none)
+    ln, ld = 0.0, 0.0  # the best lower bound ln / ld, ld > 0 (the pair's -c)
     for u in range(nu):
         for l in range(nl):
             c = qu[u] - ql[l]
             rr = pu[u] - pl[l]
-            # (pl - ql x) <= (pu - qu x)  <=>  c x <= rr
             if c > 0.0:
-                xhi = min(xhi, rr / c)
+                if hd == 0.0 or rr * hd < hn * c:
+                    hn, hd = rr, c
+                    hint[0], hint[1] = u, l
             elif c < 0.0:
-                xlo = max(xlo, rr / c)
+                if ld == 0.0 or -rr * ld > ln * -c:
+                    ln, ld = -rr, -c
+                    hint[2], hint[3] = u, l
             elif rr < -_TOL * max(1.0, abs(pu[u]), abs(pl[l])):
                 return 1.0, 0.0
+    if hd > 0.0:
+        xhi = min(xhi, hn / hd)
+    else:
+        hint[0] = nu  # no pair: no hint
+    if ld > 0.0:
+        xlo = max(xlo, ln / ld)
+    else:
+        hint[2] = nu
     return xlo, xhi
+
+
+@njit(cache=True)
+def _y_feasible(x, pu, qu, nu, pl, ql, nl):
+    """Whether some ``y`` has ``pl - ql x <= y <= pu - qu x`` for every bound, to rounding
+    (1e-13 of the values)."""
+    U = np.inf
+    for u in range(nu):
+        U = min(U, pu[u] - qu[u] * x)
+    L = -np.inf
+    for l in range(nl):
+        L = max(L, pl[l] - ql[l] * x)
+    return L <= U + 1e-13 * max(1.0, abs(U), abs(L))
 
 
 @njit(cache=True)
@@ -157,11 +207,14 @@ def backward(rows, node_lo, node_hi, Kmin, Kmax):
     R = rows.shape[1]
     work = np.empty((R + (R // 2 + 1) ** 2, 3))
     bounds = np.empty((4, work.shape[0] + 1))
+    up = np.empty((R, 3))
+    dn = np.empty((R, 3))
+    hint = np.full(4, bounds.shape[1], np.int64)
     Kmin[m] = node_lo[m]
     Kmax[m] = node_hi[m]
     for i in range(m - 1, -1, -1):
-        n = _eliminate(rows[i], work)
-        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i], bounds)
+        n = _eliminate(rows[i], work, up, dn)
+        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i], bounds, hint)
         scale = max(1.0, abs(hi)) if hi < np.inf else max(1.0, abs(lo))
         if lo > hi:
             if lo - hi <= 1e-9 * scale:
@@ -212,13 +265,15 @@ def forward(rows, Kmin, Kmax, x0, X, kappa):
     X[0] = min(max(x0, Kmin[0]), Kmax[0])
     sub = np.empty((R, 3))
     bounds = np.empty((4, R + 1))
+    hint = np.full(4, R + 1, np.int64)
     for i in range(m):
         x = X[i]
         for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
             sub[r, 0] = rows[i, r, 1]
             sub[r, 1] = rows[i, r, 2]
             sub[r, 2] = rows[i, r, 3] - rows[i, r, 0] * x
-        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1], bounds)
+        hint[0] = R + 1  # few rows here: the hint rarely pays (measured), all pairs
+        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1], bounds, hint)
         if ylo > yhi:
             # (x_i, K_{i+1}) is admissible up to rounding: tolerate 1e-9 of a range
             if ylo - yhi > 1e-9 * max(1.0, abs(yhi), abs(ylo)):

@@ -274,35 +274,26 @@ class Result:
         P = int(points_per_segment)
         if P < 2:
             raise ValueError(f"points_per_segment={points_per_segment!r}: need at least 2 (both ends).")
-        m = self.segments
         th = np.linspace(0.0, 1.0, P)
-        seg = np.repeat(np.arange(m), P)
-        h = np.diff(self.s)
-        s = self.s[seg] + np.tile(th, m) * h[seg]
-        x0 = (self.sd[:-1] ** 2)[seg]
-        x1 = (self.sd[1:] ** 2)[seg]
-        kap = self.kappa[seg]
-        tt = np.tile(th, m)
-        x = np.maximum(x0 + tt * (x1 - x0) + kap * tt * (1.0 - tt), 0.0)
-        sd = np.sqrt(x)
-        sdd = (x1 - x0 + kap * (1.0 - 2.0 * tt)) / (2.0 * h[seg])
         q, qs, qss = self.geometry.points(th)
-        v = np.where(sd > 0.0, sd, 1e-12 * max(float(np.max(self.sd)), 1e-300))  # see _joint_state
-        qd, qdd = qs * v[:, None], qss * x[:, None] + qs * sdd[:, None]
+        qd, qdd = np.empty(q.shape), np.empty(q.shape)
+        _motion_at_points(self.s, self.sd, self.kappa, th, qs, qss,
+                          1e-12 * max(float(np.max(self.sd)), 1e-300), qd, qdd)  # see _joint_state
         with np.errstate(all="ignore"):
             f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
-        lo, hi = self.limits[:, 0], self.limits[:, 1]
-        over = np.maximum(f - hi, lo - f) / (hi - lo)
-        over = np.where(np.isfinite(over), over, np.inf)
-        j = int(np.argmax(over)) if over.size else 0
-        r, k = np.unravel_index(j, over.shape)
-        worst = float(over[r, k])
+        if f.shape != q.shape:
+            raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
+        r, k, worst = _worst_excess(np.ascontiguousarray(f), np.ascontiguousarray(self.limits))
         # time of that point: inside segment i, s - s_i = sd_i dt + sdd dt^2 / 2
-        i = int(seg[r])
-        dt = _reach.segment_time(s[r] - self.s[i], x0[r], x[r], kap[r] * tt[r] ** 2) if tt[r] > 0 else 0.0
+        i, jj = divmod(int(r), P)
+        tt = th[jj]
+        hi_ = self.s[i + 1] - self.s[i]
+        x0, x1, kap = self.sd[i] ** 2, self.sd[i + 1] ** 2, self.kappa[i]
+        x = max(x0 + tt * (x1 - x0) + kap * tt * (1.0 - tt), 0.0)
+        dt = _reach.segment_time(tt * hi_, x0, x, kap * tt ** 2) if tt > 0 else 0.0
         end_err = abs(float(self.sd[-1]) - self._end_speed)
         passed = worst <= tol and end_err <= tol * max(1.0, self._end_speed)
-        return Verification(worst, int(k), float(self.t[i] + dt), float(s[r]), i, end_err, P,
+        return Verification(worst, int(k), float(self.t[i] + dt), float(self.s[i] + tt * hi_), i, end_err, P,
                             bool(passed), float(tol))
 
     @property
@@ -334,6 +325,49 @@ class Result:
         from .plotting import plot_result
 
         return plot_result(self, path=path, title=title)
+
+
+@njit(cache=True)
+def _worst_excess(f, lim):
+    """Row, actuator and size of the largest excess of forces ``f`` (shape (P, n)) over
+    their bounds, in fractions of the range (NaN or inf: an infinite excess)."""
+    worst, rw, kw = -np.inf, 0, 0
+    for r in range(f.shape[0]):
+        for k in range(f.shape[1]):
+            lo, hi = lim[k, 0], lim[k, 1]
+            e = max(f[r, k] - hi, lo - f[r, k]) / (hi - lo)
+            if not math.isfinite(e):
+                e = np.inf
+            if e > worst:
+                worst, rw, kw = e, r, k
+    return rw, kw, worst
+
+
+@njit(cache=True)
+def _motion_at_points(s, sd, kappa, th, qs, qss, v_min, qd, qdd):
+    """Joint velocities and accelerations of the motion at the fractions ``th`` of every
+    segment (rows segment by segment, as :meth:`PathGeometry.points`): ``x = sd^2``
+    quadratic over the segment, ``sdd = x'(s) / 2``; at zero path speed ``v_min`` stands for
+    ``sd`` in ``qd`` (so that Coulomb friction takes the sign of the motion)."""
+    m = s.shape[0] - 1
+    P = th.shape[0]
+    n = qs.shape[1]
+    for i in range(m):
+        h = s[i + 1] - s[i]
+        x0 = sd[i] * sd[i]
+        x1 = sd[i + 1] * sd[i + 1]
+        kap = kappa[i]
+        for j in range(P):
+            t = th[j]
+            x = max(x0 + t * (x1 - x0) + kap * t * (1.0 - t), 0.0)
+            v = math.sqrt(x)
+            if not v > 0.0:
+                v = v_min
+            sdd = (x1 - x0 + kap * (1.0 - 2.0 * t)) / (2.0 * h)
+            r = i * P + j
+            for k in range(n):
+                qd[r, k] = qs[r, k] * v
+                qdd[r, k] = qss[r, k] * x + qs[r, k] * sdd
 
 
 # --------------------------------------------------------------------------- set-up
@@ -424,25 +458,15 @@ def _model_output(value, shape, what) -> np.ndarray:
     return arr
 
 
-def _rows(terms, lim, h, th, x_lin, margin=None):
-    """The half-spaces ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma`` of every
-    segment, shape (m, 2 J n + J - 2, 4): the bounds in fractions of each actuator's range,
-    then ``x >= 0`` at the interior collocation points.  ``x_lin`` (shape (m, J) or None)
-    is where ``sd = sqrt(x)`` is linearized for the velocity-linear terms; ``margin``
-    (shape (m, n, 2), fractions of the range) tightens the high and low bounds of every
-    segment."""
-    a, b, e, c = (np.ascontiguousarray(t.reshape(len(h), len(th), -1)) for t in terms)
-    m, J, n = a.shape
-    out = np.empty((m, 2 * J * n + J - 2, 4))
-    _rows_kernel(a, b, e, c, np.ascontiguousarray(lim), h, np.ascontiguousarray(th),
-                 np.zeros((m, J)) if x_lin is None else np.ascontiguousarray(x_lin), x_lin is not None,
-                 np.zeros((m, n, 2)) if margin is None else np.ascontiguousarray(margin), out)
-    return out
-
-
 @njit(cache=True)
-def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, out):
-    """:func:`_rows`, compiled.  With ``linear``: ``sd = sqrt(x) ~ x / sqrt(x_lin)``, the
+def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out):
+    """The half-spaces ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma`` of every
+    segment into ``out``, shape (m, 2 J n + J - 2, 4): the bounds in fractions of each
+    actuator's range, then ``x >= 0`` at the interior collocation points.  ``a .. c``: the
+    force terms at the collocation points ``th`` (shape (m, J, n)).  ``margin`` (shape
+    (m, n, 2), fractions of the range) tightens the high and low bounds of every segment;
+    ``scale`` multiplies the coefficients of the bound rows (the rows in ``x / scale``;
+    the rows ``x >= 0`` are the same in any unit).  With ``linear``: ``sd = sqrt(x) ~ x / sqrt(x_lin)``, the
     secant through 0 and ``x_lin``, exact at both (at a rest point x_lin = 0 and x = 0: the
     term vanishes).  ``x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta)``,
     ``sdd = x'(s) / 2``."""
@@ -460,13 +484,13 @@ def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, out):
                 w = lim[k, 1] - lim[k, 0]
                 up = j * n + k
                 dn = (J + j) * n + k
-                out[i, up, 0] = fx / w
-                out[i, up, 1] = fy / w
-                out[i, up, 2] = fk / w
+                out[i, up, 0] = fx / w * scale
+                out[i, up, 1] = fy / w * scale
+                out[i, up, 2] = fk / w * scale
                 out[i, up, 3] = (lim[k, 1] - c[i, j, k]) / w - margin[i, k, 0]
-                out[i, dn, 0] = -fx / w
-                out[i, dn, 1] = -fy / w
-                out[i, dn, 2] = -fk / w
+                out[i, dn, 0] = -fx / w * scale
+                out[i, dn, 1] = -fy / w * scale
+                out[i, dn, 2] = -fk / w * scale
                 out[i, dn, 3] = (c[i, j, k] - lim[k, 0]) / w - margin[i, k, 1]
         for j in range(1, J - 1):
             t = th[j]
@@ -477,10 +501,83 @@ def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, out):
             out[i, r, 3] = 0.0
 
 
-def _x_at(X, kappa, th):
-    """``x = sd^2`` at the fractions ``th`` of every segment, shape (m, J)."""
-    t = th[None, :]
-    return X[:-1, None] * (1.0 - t) + X[1:, None] * t + kappa[:, None] * t * (1.0 - t)
+@njit(cache=True)
+def _speed_scale(a, b, lim, h, th):
+    """``x_s``: the speed^2 over which a segment's forces change by a whole range, the
+    inverse of the median of ``|alpha| + |beta|`` over the bound rows (without the
+    velocity-linear terms), or 1 where no force depends on the speed."""
+    m, J, n = a.shape
+    vals = np.empty(m * J * n)
+    c = 0
+    for i in range(m):
+        for j in range(J):
+            t = th[j]
+            for k in range(n):
+                aa = a[i, j, k] / (2.0 * h[i])
+                w = lim[k, 1] - lim[k, 0]
+                v = abs((-aa + b[i, j, k] * (1.0 - t)) / w) + abs((aa + b[i, j, k] * t) / w)
+                if v > 0.0:
+                    vals[c] = v
+                    c += 1
+    return 1.0 / np.median(vals[:c]) if c > 0 else 1.0
+
+
+@njit(cache=True)
+def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, x_s, has_linear,
+            max_passes, bulge_tol, Kmin, Kmax, X, kappa, margin, rows):
+    """The backward and forward passes, rerun until nothing bulges.
+
+    ``a .. c`` (shape (m, J, n)): the force terms at the collocation points ``th``;
+    ``af .. cf``: at the check points ``fine``.  Where the forces bulge past a bound between
+    the collocation points by more than ``bulge_tol`` of the range, that segment's bound
+    is tightened (``margin``, in place) by twice the bulge and the passes rerun (the bulge
+    is O(h^2): the time stays second-order accurate).  With ``has_linear`` (damping) the
+    velocity-linear terms are linearized at the previous pass's speeds, and the bounds are
+    tightened only once that has settled.  Fills ``Kmin``, ``Kmax`` (the controllable
+    sets), ``X`` and ``kappa`` (the motion); returns the passes' ``(status, node)``.
+    """
+    m, J, n = a.shape
+    x_lin = np.zeros((m, J))
+    linear = False
+    F = np.empty(af.shape)
+    lo_s = node_lo / x_s
+    hi_s = node_hi / x_s
+    for _ in range(max_passes):
+        _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows)
+        st, node = _reach.backward(rows, lo_s, hi_s, Kmin, Kmax)
+        if st == _reach.OK:
+            st, node = _reach.forward(rows, Kmin, Kmax, x0 / x_s, X, kappa)
+        Kmin *= x_s
+        Kmax *= x_s
+        if st != _reach.OK:
+            return st, node
+        X *= x_s
+        kappa *= x_s
+        if has_linear:
+            settled = linear
+            tol = 1e-12 * max(1.0, X.max())
+            for i in range(m):
+                for j in range(J):
+                    t = th[j]
+                    x = X[i] * (1.0 - t) + X[i + 1] * t + kappa[i] * t * (1.0 - t)
+                    if abs(x - x_lin[i, j]) > tol:
+                        settled = False
+                    x_lin[i, j] = x
+            linear = True
+            if not settled:
+                continue  # tighten only once the linearization has settled
+        _point_forces_kernel(af, bf, ef, cf, h, fine, X, kappa, F)
+        exc = _excess(F, lim)
+        bulged = False
+        for i in range(m):
+            for k in range(n):
+                for side in range(2):
+                    if exc[i, k, side] > bulge_tol:
+                        margin[i, k, side] += 2.0 * exc[i, k, side]
+                        bulged = True
+        if not bulged:
+            break
+    return _reach.OK, -1
 
 
 def _point_forces(terms, h, th, X, kappa):
@@ -529,12 +626,8 @@ def _segment_saturation(F, lim, margin):
     point, to ``SATURATION_TOL`` of its range plus the segment's tightening ``margin``,
     shape (m, n, 2)) and not the other one; 0 where it reaches neither, or both (a
     bang-bang switch inside the segment): shape (m, n)."""
-    w = lim[:, 1] - lim[:, 0]
-    hi = F.max(axis=1) >= lim[:, 1] - (SATURATION_TOL + margin[:, :, 0]) * w
-    lo = F.min(axis=1) <= lim[:, 0] + (SATURATION_TOL + margin[:, :, 1]) * w
-    sat = np.zeros(hi.shape, np.int8)
-    sat[hi & ~lo] = 1
-    sat[lo & ~hi] = -1
+    sat = np.empty(F.shape[::2], np.int8)
+    _saturation_kernel(F, np.ascontiguousarray(lim), margin, SATURATION_TOL, False, sat)
     return sat
 
 
@@ -542,19 +635,47 @@ def _staying(F, lim):
     """+1/-1 where an actuator stays within ``HOLD_TOL`` of its high/low bound at every
     collocation point of a segment, else 0: shape (m, n).  The switching points are
     changes of this pattern."""
-    w = lim[:, 1] - lim[:, 0]
-    sat = np.zeros(F.shape[::2], np.int8)
-    sat[F.min(axis=1) >= lim[:, 1] - HOLD_TOL * w] = 1
-    sat[F.max(axis=1) <= lim[:, 0] + HOLD_TOL * w] = -1
+    sat = np.empty(F.shape[::2], np.int8)
+    _saturation_kernel(F, np.ascontiguousarray(lim), np.zeros((1, 1, 2)), HOLD_TOL, True, sat)
     return sat
 
 
-def _impulse(F, X, kappa, h, th, j, k):
-    """Time integral of actuator k's force over segment j (trapezoid in time through the
-    collocation points)."""
-    tt = [0.0] + [_reach.segment_time(p * h[j], X[j], X[j] + p * (X[j + 1] - X[j])
-                                      + kappa[j] * p * (1 - p), kappa[j] * p * p) for p in th[1:]]
-    return float(np.trapezoid(F[j, :, k], tt))
+@njit(cache=True)
+def _saturation_kernel(F, lim, margin, tol, whole, sat):
+    """:func:`_segment_saturation` (``whole=False``: the bound reached at some point, and
+    not the other) and :func:`_staying` (``whole=True``: the bound held at every point)."""
+    m, J, n = F.shape
+    for i in range(m):
+        for k in range(n):
+            hi, lo = -np.inf, np.inf
+            for j in range(J):
+                hi = max(hi, F[i, j, k])
+                lo = min(lo, F[i, j, k])
+            w = lim[k, 1] - lim[k, 0]
+            if whole:
+                up = lo >= lim[k, 1] - tol * w
+                down = hi <= lim[k, 0] + tol * w
+                sat[i, k] = 1 if up else (-1 if down else 0)
+            else:
+                up = hi >= lim[k, 1] - (tol + margin[i, k, 0]) * w
+                down = lo <= lim[k, 0] + (tol + margin[i, k, 1]) * w
+                sat[i, k] = 1 if up and not down else (-1 if down and not up else 0)
+
+
+@njit(cache=True)
+def _impulse(F, X, kappa, h, th, j0, j1, k):
+    """Time integral of actuator k's force over segments ``j0 .. j1 - 1`` (trapezoid in
+    time through the collocation points of each)."""
+    total = 0.0
+    for j in range(j0, j1):
+        t_prev, f_prev = 0.0, F[j, 0, k]
+        for c in range(1, th.shape[0]):
+            p = th[c]
+            tc = _reach.segment_time(p * h[j], X[j], X[j] + p * (X[j + 1] - X[j]) + kappa[j] * p * (1 - p),
+                                     kappa[j] * p * p)
+            total += 0.5 * (f_prev + F[j, c, k]) * (tc - t_prev)
+            t_prev, f_prev = tc, F[j, c, k]
+    return total
 
 
 def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
@@ -562,7 +683,7 @@ def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
 
     A change of bound of one actuator through transition segments (where it is on
     neither bound, or on both) is placed where the bang-bang force carries the same
-    impulse as the motion's force over them (``impulse(j, k)``).
+    impulse as the motion's force over them (``impulse(j0, j1, k)``: over segments j0 .. j1 - 1).
     """
     out = []
     m, n = sat.shape
@@ -582,7 +703,7 @@ def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
                     f_after = lim[k, 1] if bnd > 0 else lim[k, 0]
                     f_before = lim[k, 0] if bnd > 0 else lim[k, 1]
                     ta, tb = t[i_last + 1], t[i]
-                    imp = sum(impulse(j, k) for j in range(i_last + 1, i))
+                    imp = impulse(i_last + 1, i, k)
                     ts = (imp - f_after * tb + f_before * ta) / (f_before - f_after)
                     time = float(np.clip(ts, ta, tb))
                 out.append(SwitchPoint(float(time), int(i), int(k), "high" if bnd > 0 else "low"))
@@ -711,44 +832,22 @@ def solve(
         Kmax = np.empty(m + 1)
         X = np.empty(m + 1)
         kappa = np.empty(m)
-        has_linear = bool(np.any(terms[2] != 0.0))
-        x_lin = None
         margin = np.zeros((m, system.n_dof, 2))
-        x_s = None
-        nf = 2 * collocation * system.n_dof  # the bound rows; then x >= 0 inside
-        for _ in range(_MAX_PASSES):
-            rows = _rows(terms, lim, h, th, x_lin, margin)
-            if x_s is None:
-                # the passes run on x / x_s, x_s the speed^2 over which a segment's forces
-                # change by a whole range: their tolerances are then relative at any scale
-                bound = np.abs(rows[:, :nf, :2]).sum(-1)
-                x_s = 1.0 / float(np.median(bound[bound > 0])) if np.any(bound > 0) else 1.0
-            rows[:, :nf, :3] *= x_s  # the rows x >= 0 are homogeneous: the same in x / x_s
-            st, node = _reach.backward(rows, node_lo / x_s, node_hi / x_s, Kmin, Kmax)
-            if st == _reach.OK:
-                st, node = _reach.forward(rows, Kmin, Kmax, v0 * v0 / x_s, X, kappa)
-            Kmin *= x_s
-            Kmax *= x_s
-            if st != _reach.OK:
-                msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0,
-                                           vmax=math.sqrt(max(Kmax[0], 0.0)), vmin=math.sqrt(max(Kmin[0], 0.0)))
-                return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
-                               stencil, lim)
-            X *= x_s
-            kappa *= x_s
-            done = True
-            if has_linear:
-                x_new = _x_at(X, kappa, th)
-                done = x_lin is not None and \
-                    np.max(np.abs(x_new - x_lin)) <= 1e-12 * max(1.0, X.max())
-                x_lin = x_new
-            if not done:
-                continue  # tighten only once the linearization has settled
-            exc = _excess(_point_forces(terms_fine, h, fine, X, kappa), np.ascontiguousarray(lim))
-            bulge = exc > 0.1 * VERIFY_TOL
-            if not bulge.any():
-                break
-            margin[bulge] += 2.0 * exc[bulge]
+        J = len(th)
+        T = tuple(np.ascontiguousarray(t.reshape(m, J, -1)) for t in terms)
+        TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
+        lim_c = np.ascontiguousarray(lim)
+        # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
+        # a whole range: their tolerances are then relative at any scale
+        x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
+        st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
+                           bool(np.any(T[2] != 0.0)), _MAX_PASSES, 0.1 * VERIFY_TOL,
+                           Kmin, Kmax, X, kappa, margin, np.empty((m, 2 * J * system.n_dof + J - 2, 4)))
+        if st != _reach.OK:
+            msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0,
+                                       vmax=math.sqrt(max(Kmax[0], 0.0)), vmin=math.sqrt(max(Kmin[0], 0.0)))
+            return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
+                           stencil, lim)
         status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
 
     sd = np.sqrt(np.maximum(X, 0.0))
@@ -763,7 +862,7 @@ def solve(
     forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
     seg_sat = _segment_saturation(F, lim, margin)
     saturation = np.concatenate([seg_sat, seg_sat[-1:]])
-    switches = _switches(t, F, _staying(F, lim), lim, lambda j, k: _impulse(F, X, kappa, h, th, j, k))
+    switches = _switches(t, F, _staying(F, lim), lim, lambda j0, j1, k: _impulse(F, X, kappa, h, th, j0, j1, k))
     qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
     qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,

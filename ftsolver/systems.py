@@ -23,6 +23,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ._chapter_kernel import HAVE_NUMBA, njit
+
 __all__ = [
     "MechanicalSystem",
     "SlidingMass",
@@ -32,6 +34,8 @@ __all__ = [
     "Path",
     "PathGeometry",
     "two_link_terms",
+    "two_link_ik",
+    "two_link_path_rates",
 ]
 
 
@@ -439,9 +443,108 @@ def two_link_terms(th, ph, thd, phd, m1, m2, l1, l2, g):
     return A, B, F, hP, hQ
 
 
+def two_link_ik(X, Y, c2, l1, l2, sgn):
+    """Joint angles ``(theta, phi)`` reaching ``(X, Y)``, given ``c2 = cos phi`` (from the
+    law of cosines, ``|c2| <= 1``) and the elbow ``sgn`` (-1 up, +1 down); floats, arrays,
+    or compiled by numba alike."""
+    s2 = np.sqrt(np.maximum(1.0 - c2 * c2, 0.0)) * sgn
+    return np.arctan2(Y, X) - np.arctan2(l2 * s2, l1 + l2 * c2), np.arctan2(s2, c2)
+
+
+def two_link_path_rates(c1, s1, c12, s12, dX, dY, ddX, ddY, l1, l2):
+    """Joint rates along a Cartesian curve: ``q' = J^-1 X'`` and ``q'' = J^-1 (X'' - J' q')``
+    (``J' = dJ/ds``) at the pose with ``cos, sin`` of ``theta`` and of ``theta + phi``,
+    returned as ``(q'_0, q'_1, q''_0, q''_1)``; floats, arrays, or compiled by numba alike.
+    ``det J = l1 l2 sin(phi)``: nonzero off the singular poses."""
+    j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
+    det = j00 * j11 - j01 * j10
+    w0 = (j11 * dX - j01 * dY) / det
+    w1 = (j00 * dY - j10 * dX) / det
+    w12 = w0 + w1
+    r0 = ddX - (-l1 * c1 * w0 * w0 - l2 * c12 * w12 * w12)
+    r1 = ddY - (-l1 * s1 * w0 * w0 - l2 * s12 * w12 * w12)
+    return w0, w1, (j11 * r0 - j01 * r1) / det, (j00 * r1 - j10 * r0) / det
+
+
 def two_link_tip(th, ph, l1, l2):
     """Tip position (X, Y) of the 2R; floats, arrays, or compiled by numba alike."""
     return l1 * np.cos(th) + l2 * np.cos(th + ph), l1 * np.sin(th) + l2 * np.sin(th + ph)
+
+
+_MIN_SIN_PHI = 1e-3  # |sin phi| below this on a Cartesian path: a singular pose, rejected
+
+# compiled twins of the three functions above (the same source), and the loops over the
+# points of a path that the solver runs on them
+_terms_c = njit(cache=True)(two_link_terms)
+_rates_c = njit(cache=True)(two_link_path_rates)
+
+
+@njit(cache=True)
+def _unwrap(p):
+    """``np.unwrap(p)`` of a 1-d array (period 2 pi), compiled: numpy's own rule, step by step."""
+    out = np.empty_like(p)
+    if p.shape[0] == 0:
+        return out
+    two_pi = 2.0 * math.pi
+    out[0] = p[0]
+    corr = 0.0
+    for i in range(1, p.shape[0]):
+        dd = p[i] - p[i - 1]
+        ddmod = (dd + math.pi) % two_pi - math.pi
+        if ddmod == -math.pi and dd > 0.0:
+            ddmod = math.pi
+        if abs(dd) >= math.pi:
+            corr += ddmod - dd
+        out[i] = p[i] + corr
+    return out
+
+
+@njit(cache=True)
+def _arm_geometry_kernel(xy, dxy, ddxy, th_near, l1, l2, sgn, q, qs, qss):
+    """:meth:`TwoLinkArm.cartesian_geometry` point by point, theta on the branch nearest
+    ``th_near``; returns -1, or the first point outside the workspace."""
+    two_pi = 2.0 * math.pi
+    for p in range(xy.shape[0]):
+        X, Y = xy[p, 0], xy[p, 1]
+        c2 = (X * X + Y * Y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+        if not abs(c2) <= 1.0:
+            return p
+        # two_link_ik without its trigonometry: with k = (l1 + l2 c2, l2 s2) the tip is
+        # R(theta) k, so cos and sin of theta follow from (X, Y) by one rotation
+        s2 = math.sqrt(max(1.0 - c2 * c2, 0.0)) * sgn
+        k1, k2 = l1 + l2 * c2, l2 * s2
+        r2 = k1 * k1 + k2 * k2
+        c1, s1 = (X * k1 + Y * k2) / r2, (Y * k1 - X * k2) / r2
+        th, ph = math.atan2(s1, c1), math.atan2(s2, c2)
+        th += two_pi * math.floor((th_near[p] - th) / two_pi + 0.5)
+        w0, w1, a0, a1 = _rates_c(c1, s1, c1 * c2 - s1 * s2, s1 * c2 + c1 * s2, dxy[p, 0], dxy[p, 1],
+                                  ddxy[p, 0], ddxy[p, 1], l1, l2)
+        q[p, 0], q[p, 1] = th, ph
+        qs[p, 0], qs[p, 1] = w0, w1
+        qss[p, 0], qss[p, 1] = a0, a1
+    return -1
+
+
+@njit(cache=True)
+def _arm_path_terms_kernel(q, qs, qss, m1, m2, l1, l2, g, a, b, c):
+    """:meth:`TwoLinkArm.path_terms` point by point."""
+    for p in range(q.shape[0]):
+        A, B, F, hP, hQ = _terms_c(q[p, 0], q[p, 1], qs[p, 0], qs[p, 1], m1, m2, l1, l2, g)
+        _, _, _, gP, gQ = _terms_c(q[p, 0], q[p, 1], 0.0, 0.0, m1, m2, l1, l2, g)
+        a[p, 0] = A * qs[p, 0] + B * qs[p, 1]
+        a[p, 1] = B * qs[p, 0] + F * qs[p, 1]
+        b[p, 0] = A * qss[p, 0] + B * qss[p, 1] + hP - gP
+        b[p, 1] = B * qss[p, 0] + F * qss[p, 1] + hQ - gQ
+        c[p, 0], c[p, 1] = gP, gQ
+
+
+@njit(cache=True)
+def _arm_inverse_dynamics_kernel(q, qd, qdd, m1, m2, l1, l2, g, out):
+    """:meth:`TwoLinkArm.inverse_dynamics` point by point."""
+    for p in range(q.shape[0]):
+        A, B, F, hP, hQ = _terms_c(q[p, 0], q[p, 1], qd[p, 0], qd[p, 1], m1, m2, l1, l2, g)
+        out[p, 0] = A * qdd[p, 0] + B * qdd[p, 1] + hP
+        out[p, 1] = B * qdd[p, 0] + F * qdd[p, 1] + hQ
 
 
 @dataclass(frozen=True)
@@ -501,6 +604,11 @@ class TwoLinkArm(MechanicalSystem):
         """Joint torques ``(P, Q)`` for ``qdd`` at ``(q, qd)``, shape (..., 2): one call of
         :func:`two_link_terms` (no friction)."""
         q, qd, qdd = (np.asarray(v, float) for v in (q, qd, qdd))
+        if HAVE_NUMBA and q.ndim == 2 and q.shape[1] == 2 and q.shape == qd.shape == qdd.shape:
+            out = np.empty(q.shape)
+            _arm_inverse_dynamics_kernel(np.ascontiguousarray(q), np.ascontiguousarray(qd),
+                                         np.ascontiguousarray(qdd), *self.params, out)
+            return out
         A, B, F, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
         out = np.empty(np.broadcast_shapes(q.shape, qd.shape, qdd.shape))
         out[..., 0] = A * qdd[..., 0] + B * qdd[..., 1] + hP
@@ -511,6 +619,11 @@ class TwoLinkArm(MechanicalSystem):
         """``(a, b, e, c)`` of :meth:`MechanicalSystem.path_terms` from two evaluations of
         :func:`two_link_terms` (at ``qd = q'`` and at rest): ``a = M q'``,
         ``b = M q'' + h(q, q') - h(q, 0)``, ``e = 0``, ``c = h(q, 0)`` (no friction)."""
+        if HAVE_NUMBA:
+            a, b, c = np.empty(q.shape), np.empty(q.shape), np.empty(q.shape)
+            _arm_path_terms_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(qs, dtype=float),
+                                   np.ascontiguousarray(qss, dtype=float), *self.params, a, b, c)
+            return a, b, np.zeros(q.shape), c
         th, ph = q[:, 0], q[:, 1]
         A, B, F, hP, hQ = two_link_terms(th, ph, qs[:, 0], qs[:, 1], *self.params)
         z = np.zeros_like(th)
@@ -529,35 +642,32 @@ class TwoLinkArm(MechanicalSystem):
         """Joint-space geometry of a Cartesian path: ``(q, dq/ds, d2q/ds2)`` at points
         ``xy`` with Cartesian derivatives ``dxy = dX/ds``, ``ddxy`` (each shape (P, 2)),
         exactly, from the inverse kinematics and the Jacobian (``J q' = X'``,
-        ``J q'' = X'' - J' q'``).  ``q_near`` (shape (P, 2)) picks the branch of ``theta``
-        (multiples of 2 pi) nearest to it."""
+        ``J q'' = X'' - J' q'``, :func:`two_link_path_rates`).  ``q_near`` (shape (P, 2))
+        picks the branch of ``theta`` (multiples of 2 pi) nearest to it."""
         xy = np.atleast_2d(np.asarray(xy, float))
+        return self._geometry(xy, dxy, ddxy, elbow, None if q_near is None else np.asarray(q_near, float)[:, 0])
+
+    def _geometry(self, xy, dxy, ddxy, elbow, th_near):
+        """:meth:`cartesian_geometry` with ``th_near`` (shape (P,) or None) for the branch."""
         dxy = np.broadcast_to(np.asarray(dxy, float), xy.shape)
         ddxy = np.broadcast_to(np.asarray(ddxy, float), xy.shape)
+        if th_near is not None and HAVE_NUMBA and xy.ndim == 2 and elbow in ("up", "down"):
+            # compiled: the same two functions, one pass over the points (the solver
+            # evaluates the geometry at every check point of every segment)
+            q, qs, qss = np.empty(xy.shape), np.empty(xy.shape), np.empty(xy.shape)
+            bad = _arm_geometry_kernel(np.ascontiguousarray(xy), np.ascontiguousarray(dxy),
+                                       np.ascontiguousarray(ddxy), np.ascontiguousarray(th_near, dtype=float),
+                                       self.l1, self.l2, -1.0 if elbow == "up" else 1.0, q, qs, qss)
+            if bad < 0:
+                return q, qs, qss
+            # outside the workspace: the numpy route below says where
         q = self.inverse_kinematics(xy, elbow)
-        if q_near is not None:
-            q[:, 0] += 2 * np.pi * np.round((q_near[:, 0] - q[:, 0]) / (2 * np.pi))
+        if th_near is not None:
+            q[:, 0] += 2 * np.pi * np.round((th_near - q[:, 0]) / (2 * np.pi))
         th, ph = q[:, 0], q[:, 1]
-        l1, l2 = self.l1, self.l2
-        c1, s1 = np.cos(th), np.sin(th)
-        c12, s12 = np.cos(th + ph), np.sin(th + ph)
-        # J = [[j00, j01], [j10, j11]] (see jacobian), det J = l1 l2 sin(phi), nonzero off singular poses
-        j00, j01, j10, j11 = -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12
-        det = j00 * j11 - j01 * j10
-
-        def solve2(r0, r1):
-            out = np.empty(xy.shape)
-            out[:, 0] = (j11 * r0 - j01 * r1) / det
-            out[:, 1] = (j00 * r1 - j10 * r0) / det
-            return out
-
-        qs = solve2(dxy[:, 0], dxy[:, 1])
-        w1, w12 = qs[:, 0], qs[:, 0] + qs[:, 1]
-        # J' q' (J' = dJ/ds along the path)
-        jd0 = -l1 * c1 * w1 * qs[:, 0] - l2 * c12 * w12 * w12
-        jd1 = -l1 * s1 * w1 * qs[:, 0] - l2 * s12 * w12 * w12
-        qss = solve2(ddxy[:, 0] - jd0, ddxy[:, 1] - jd1)
-        return q, qs, qss
+        r = two_link_path_rates(np.cos(th), np.sin(th), np.cos(th + ph), np.sin(th + ph), dxy[:, 0], dxy[:, 1],
+                                ddxy[:, 0], ddxy[:, 1], self.l1, self.l2)
+        return q, np.stack(r[:2], -1), np.stack(r[2:], -1)
 
     def line_geometry(self, start, end, s, elbow: str = "up"):
         """Exact path geometry of the line ``start -> end`` at parameters ``s`` in [0, 1]:
@@ -613,14 +723,12 @@ class TwoLinkArm(MechanicalSystem):
                 f"{abs(self.l1 - self.l2):.6g} <= r <= {self.l1 + self.l2:.6g} m; "
                 "move the target inside it."
             )
-        s2 = np.sqrt(np.clip(1.0 - c2**2, 0.0, None)) * (-1.0 if elbow == "up" else 1.0)
-        ph = np.arctan2(s2, c2)
-        th = np.arctan2(Y, X) - np.arctan2(self.l2 * s2, self.l1 + self.l2 * c2)
-        return np.stack([np.unwrap(th) if th.ndim else th, ph], -1)
+        th, ph = two_link_ik(X, Y, c2, self.l1, self.l2, -1.0 if elbow == "up" else 1.0)
+        return np.stack([_unwrap(th) if th.ndim == 1 and HAVE_NUMBA else (np.unwrap(th) if th.ndim else th), ph], -1)
 
     def cartesian_path(
         self, fn: Callable[[np.ndarray], tuple], elbow: str = "up", segments: int = 200,
-        min_sin_phi: float = 1e-3, derivatives: Callable | None = None,
+        min_sin_phi: float = _MIN_SIN_PHI, derivatives: Callable | None = None,
     ) -> Path:
         """Joint-space path of ``fn(s) -> (X, Y)``, ``s`` in [0, 1], by inverse kinematics.
 
@@ -634,6 +742,14 @@ class TwoLinkArm(MechanicalSystem):
         (``|sin phi| < min_sin_phi``: arm stretched out or folded) is rejected: there the
         joint rates of a Cartesian path are unbounded.
         """
+        if derivatives is None:
+            curve = None
+        else:
+            curve = _GivenCurve(fn, derivatives)
+        return self._cartesian_path(fn, elbow, segments, min_sin_phi, curve)
+
+    def _cartesian_path(self, fn, elbow, segments, min_sin_phi, curve) -> Path:
+        """:meth:`cartesian_path` with the curve between the nodes given (None: the spline)."""
         segments = _check_segments(segments)
         s = np.linspace(0.0, 1.0, segments + 1)
         xy = self._cartesian_points(fn, s, "fn")
@@ -646,12 +762,10 @@ class TwoLinkArm(MechanicalSystem):
                 f"(X, Y)=({xy[i, 0]:.6g}, {xy[i, 1]:.6g}), |sin phi|={sp[i]:.2e}: "
                 "keep the path away from r = |l1-l2| and r = l1+l2."
             )
-        if derivatives is None:
+        if curve is None:
             from scipy.interpolate import CubicSpline
 
             curve = _SplineCurve(CubicSpline(s, xy, axis=0))
-        else:
-            curve = _GivenCurve(fn, derivatives)
         return Path.from_nodes(q, s, cartesian=xy, geometry=_ArmGeometry(self, elbow, s, q, curve))
 
     @staticmethod
@@ -681,7 +795,7 @@ class TwoLinkArm(MechanicalSystem):
         if np.allclose(a, b):
             raise ValueError("start and end coincide: a zero-length path.")
         line = _Line(a, b)
-        return self.cartesian_path(line, elbow, segments, derivatives=line.derivatives)
+        return self._cartesian_path(line, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(line))
 
     def arc(self, center, radius: float, angle0: float, angle1: float, elbow: str = "up",
             segments: int = 200) -> Path:
@@ -695,7 +809,7 @@ class TwoLinkArm(MechanicalSystem):
         if not (math.isfinite(a0) and math.isfinite(a1)) or a0 == a1:
             raise ValueError(f"angle0={angle0!r}, angle1={angle1!r}: two different finite angles.")
         arc = _Arc(c, r, a0, a1)
-        return self.cartesian_path(arc, elbow, segments, derivatives=arc.derivatives)
+        return self._cartesian_path(arc, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(arc))
 
     def default_path(self, segments: int, grid: str = "graded") -> Path:
         """Example 385's line (equally spaced nodes on either ``grid``)."""
@@ -715,6 +829,10 @@ class _Line:
         z = np.zeros_like(np.asarray(s, float))
         return (self.d[0] + z, self.d[1] + z), (z, z)
 
+    def curve(self, s):
+        """``(X, X', X'')`` at ``s`` (shape (P,)), each shape (P, 2) or broadcastable to it."""
+        return self.a + self.d * s[:, None], self.d, np.zeros(2)
+
 
 class _Arc:
     """``c + r (cos a, sin a)``, ``a = a0 + (a1 - a0) s``."""
@@ -732,6 +850,13 @@ class _Arc:
         return ((-r * d * np.sin(a), r * d * np.cos(a)),
                 (-r * d * d * np.cos(a), -r * d * d * np.sin(a)))
 
+    def curve(self, s):
+        """``(X, X', X'')`` at ``s`` (shape (P,)), each shape (P, 2)."""
+        a = self.a0 + self.da * s
+        u = np.stack([np.cos(a), np.sin(a)], -1)
+        r, d = self.r, self.da
+        return self.c + r * u, (r * d) * np.stack([-u[:, 1], u[:, 0]], -1), (-r * d * d) * u
+
 
 class _SplineCurve:
     def __init__(self, spline):
@@ -739,6 +864,16 @@ class _SplineCurve:
 
     def __call__(self, s):
         return self.spline(s), self.spline(s, 1), self.spline(s, 2)
+
+
+class _BuiltinCurve:
+    """A line or arc of this module: its own exact ``curve`` (no checks of user output)."""
+
+    def __init__(self, shape):
+        self.shape = shape
+
+    def __call__(self, s):
+        return self.shape.curve(np.atleast_1d(np.asarray(s, float)))
 
 
 class _GivenCurve:
@@ -762,8 +897,7 @@ class _ArmGeometry:
     def __call__(self, s):
         s = np.asarray(s, float)
         X, dX, ddX = self.curve(s)
-        q_near = np.stack([np.interp(s, self.s, self.q[:, 0]), np.interp(s, self.s, self.q[:, 1])], -1)
-        return self.arm.cartesian_geometry(X, dX, ddX, self.elbow, q_near)
+        return self.arm._geometry(np.atleast_2d(X), dX, ddX, self.elbow, np.interp(s, self.s, self.q[:, 0]))
 
 
 # --------------------------------------------------------------------------- generic

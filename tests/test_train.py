@@ -241,7 +241,10 @@ def test_shipped_agents_reach_the_goal():
                 assert ep["is_success"], a
             assert ep["is_success"] == (c["success_rate"] == 1.0), a
             if ep["is_success"]:
-                assert ep["ratio"] == pytest.approx(c["mean_ratio"], rel=1e-9), a
+                # the same episode: its time is a whole number of steps (another episode
+                # differs by dt / t_opt ~ 1e-2); t_opt is the solver's, whose rounding moves
+                # at 1e-9 when its kernels change (the compiled 2R geometry did)
+                assert ep["ratio"] == pytest.approx(c["mean_ratio"], rel=1e-7), a
         else:  # a generalist: its first held-out episodes, replayed as the leaderboard played them
             want = sorted(claimed["episodes"], key=lambda e: e["seed"])[:3]
             assert want[0]["seed"] == HELDOUT_SEED
