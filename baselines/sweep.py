@@ -341,6 +341,9 @@ def main(argv=None) -> int:
         ap.error(f"--time-budget {args.time_budget}: must be > 0 seconds")
     if args.cpus is not None and args.cpus < 1:
         ap.error(f"--cpus {args.cpus}: must be >= 1")
+    if args.cpus is not None and args.address:
+        ap.error(f"--cpus {args.cpus} sizes the local Ray; with --address {args.address} the cluster's own "
+                 "CPUs are used (leave out one of the two)")
     try:
         entries = run_sweep(args.spec, args.out, args.timesteps, args.address, args.cpus, 0 if args.quiet else 1,
                             args.time_budget)

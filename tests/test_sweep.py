@@ -37,6 +37,19 @@ def test_sweep_files_are_validated(tmp_path, text, message):
     assert message in str(exc.value)
 
 
+@pytest.mark.parametrize("args,message", [
+    (["--cpus", "2", "--address", "auto"], "--cpus 2 sizes the local Ray; with --address auto"),
+    (["--cpus", "0"], "--cpus 0: must be >= 1"),
+    (["--timesteps", "0"], "--timesteps 0: must be >= 1"),
+])
+def test_sweep_options_are_validated(tmp_path, capsys, args, message):
+    from baselines.sweep import main
+
+    with pytest.raises(SystemExit) as exc:
+        main([os.path.join(ROOT, "sweeps", "smoke.yaml"), "--out", str(tmp_path / "o"), *args])
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+
+
 def test_search_space_and_trial_keys():
     ray = pytest.importorskip("ray")  # noqa: F841
     from baselines.sweep import param_space, trial_key
