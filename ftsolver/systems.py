@@ -473,7 +473,7 @@ def two_link_tip(th, ph, l1, l2):
 
 _MIN_SIN_PHI = 1e-3  # |sin phi| below this on a Cartesian path: a singular pose, rejected
 
-# compiled twins of the three functions above (the same source), and the loops over the
+# compiled twins of the model's functions above (the same source), and the loops over the
 # points of a path that the solver runs on them
 _terms_c = njit(cache=True)(two_link_terms)
 _rates_c = njit(cache=True)(two_link_path_rates)
@@ -510,7 +510,9 @@ def _arm_geometry_kernel(xy, dxy, ddxy, th_near, l1, l2, sgn, q, qs, qss):
         if not abs(c2) <= 1.0:
             return p
         # two_link_ik without its trigonometry: with k = (l1 + l2 c2, l2 s2) the tip is
-        # R(theta) k, so cos and sin of theta follow from (X, Y) by one rotation
+        # R(theta) k, so cos and sin of theta follow from (X, Y) by one rotation (theta's
+        # branch is th_near's here; inverse_kinematics keeps two_link_ik's, which the
+        # environments observe)
         s2 = math.sqrt(max(1.0 - c2 * c2, 0.0)) * sgn
         k1, k2 = l1 + l2 * c2, l2 * s2
         r2 = k1 * k1 + k2 * k2
