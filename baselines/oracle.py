@@ -310,17 +310,24 @@ class OraclePolicy:
             return min(0.5 * noise, 0.25)
         return current
 
+    def _step_sent(self, u):
+        """``(state, action)`` sent on the step that led to the current state, else None (a
+        second predict on the same state learns nothing); a new episode clears the draws."""
+        if u.time == 0.0:
+            self._noise_draws, self._sent = [], None
+        if self._sent is not None and abs(u.time - self._sent[2] - u.dt) < 1e-9 * max(1.0, u.time):
+            return self._sent[0], self._sent[1]
+        return None
+
     def _noise_estimate(self, u, v_of=None, v1=None, moving=True):
         """The action noise's standard deviation (action units) as seen so far this episode:
         each step's applied action recovered from the observed velocity through the env's own
         step (where the mass moved both before and after, and the recovered action is inside
         [-1, 1]: a clipped one tells only a bound), minus the action sent.  0 without noise
         (the model is the env's: the residuals are rounding)."""
-        if u.time == 0.0:
-            self._noise_draws, self._sent = [], None
-        if self._sent is not None and abs(u.time - self._sent[2] - u.dt) < 1e-9 * max(1.0, u.time):
-            # (the step after the one sent: a second predict on the same state learns nothing)
-            y0, a0, _ = self._sent
+        sent = self._step_sent(u)
+        if sent is not None:
+            y0, a0 = sent
             if v_of is None:  # the mass
                 lim = u.actuator_limits
                 v_of = lambda a: u.simulate(y0, u.action_to_force([a], lim)[0], u.dt)[1]  # noqa: E731
@@ -386,10 +393,9 @@ class OraclePolicy:
         """The torque mode's action noise as seen so far (see :meth:`_noise_estimate`): the
         applied actions recovered from the observed joint rates through the env's own step
         (Newton on the two rates), the components off the bounds."""
-        if u.time == 0.0:
-            self._noise_draws, self._sent = [], None
-        if self._sent is not None and abs(u.time - self._sent[2] - u.dt) < 1e-9 * max(1.0, u.time):
-            y0, a0, _ = self._sent
+        sent = self._step_sent(u)
+        if sent is not None:
+            y0, a0 = sent
             lim = u.actuator_limits
             rates = lambda a: u.simulate(y0, u.action_to_force(a, lim), u.dt)[2:]  # noqa: E731
             target = u.state[2:].astype(float)
