@@ -248,6 +248,12 @@ def _heldout_key(summary):
     return r["success_rate"], -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf"))
 
 
+def _budget_words(st) -> str:
+    if st.get("time_budget") is not None:
+        return f"{st['time_budget']:g} s of training"
+    return f"{st['timesteps']:g} env steps" if st.get("timesteps") is not None else "the YAML's env steps"
+
+
 def ship(out, spec, trained_dir=None):
     """Each cell's chosen run, shipped as the generalist ``baselines/trained/<env>__<preset>[__<algo>]``
     (``load_trained(env, variant=preset, algo=algo)``): of the cell's seeds, the run that did best
@@ -257,6 +263,7 @@ def ship(out, spec, trained_dir=None):
     Any sweep over the same held-out instances can ship (the leaderboard's, or the longer runs of
     ``sweeps/generalists.yaml``): a shipped agent is replaced only by one at least as good on them
     (success rate, then mean time / t_opt), so the folder keeps the best agent found."""
+    import shlex
     import shutil
 
     from baselines.agent_io import META, WEIGHTS
@@ -308,23 +315,27 @@ def ship(out, spec, trained_dir=None):
                            f"(run {os.path.basename(e['run'])})",
                 "summary": held["summary"], "episodes": held["episodes"],
                 "note": "held-out instances: reset seeds 10000 and up"})
-            env_args = " ".join(f"{k}={v}" for k, v in st["env_kwargs"].items())
+            # each key=value one shell word (a list such as curriculum=[10, 3, 1] has spaces)
+            env_args = " ".join(shlex.quote(f"{k}={v}") for k, v in st["env_kwargs"].items())
             hp = st.get("hp") or {}
-            hp_args = (" --hp " + " ".join(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}" for k, v in hp.items())
+            hp_args = (" --hp " + " ".join(shlex.quote(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}")
+                                           for k, v in hp.items())
                        if hp else "")
             hp_note = (" but " + ", ".join(f"{k}={v}" for k, v in hp.items())) if hp else ""
             ev = spec["evaluation"]
+            budget = (f"--timesteps {int(st['timesteps'])} " if st["timesteps"] is not None else "") + \
+                (f"--time-budget {st['time_budget']:g} " if st["time_budget"] is not None else "")
             with open(os.path.join(tmp, "train.sh"), "w") as fh:
                 fh.write(
                     "#!/usr/bin/env bash\n"
                     f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
                     f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml{hp_note}, on the {preset!r} task preset (a new\n"
-                    f"# instance every episode, its parameters observed), {st['time_budget']:g} s of training; the best\n"
+                    f"# instance every episode, its parameters observed), {_budget_words(st)}; the best\n"
                     f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} seed(s) on its own model-selection "
                     "instances.\n# Its held-out numbers are in evaluation.json.\n"
                     "set -euo pipefail\n"
                     f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args}{hp_args} \\\n"
-                    f"  --timesteps {st['timesteps']} --time-budget {st['time_budget']:g} --eval-freq {ev['eval_freq']} "
+                    f"  {budget}--eval-freq {ev['eval_freq']} "
                     f"--eval-episodes {ev['eval_episodes']} --random-instances {ev['random_instances']} \\\n"
                     f"  --checkpoint-freq {ev['checkpoint_freq']} --no-progress --out \"${{1:-runs/{os.path.basename(dest)}}}\"\n")
             shutil.rmtree(dest, ignore_errors=True)

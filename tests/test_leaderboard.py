@@ -113,7 +113,8 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
             rep["summary"]["random"] = {"success_rate": 0.5 if e["settings"]["seed"] == 1 else 0.2,
                                         "mean_ratio": 1.3, "episodes": 1, "worst_ratio": 1.3}
             (tmp_path / e["run"] / "report.json").write_text(json.dumps(rep))
-            e["settings"]["hp"] = {"gamma": 0.99} if e["settings"]["seed"] == 1 else {}  # the sweep's overrides
+            # the sweep's overrides (a list value has spaces: one shell word all the same)
+            e["settings"]["hp"] = {"gamma": 0.99, "curriculum": [3, 1]} if e["settings"]["seed"] == 1 else {}
         elif e["settings"]["algo"] == "ppo":
             e["status"] = "error"
     (out / "summary.json").write_text(json.dumps(summary))
@@ -124,6 +125,15 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     dest = tmp_path / "trained" / "ftgym__SlidingMass-v0__chapter"
     sh = (dest / "train.sh").read_text()
     assert "--seed 1 " in sh and "--hp gamma=0.99 " in sh  # the command that made it, overrides included
+    import shlex
+
+    from baselines.training import parse_args
+
+    cmd = shlex.split(sh.split("set -euo pipefail\n", 1)[1].replace("\\\n", " "))
+    assert cmd[:2] == [".venv/bin/python", "train.py"]
+    again = parse_args(cmd[2:])  # the command parses back to the run's settings
+    assert again.hp == {"gamma": 0.99, "curriculum": [3, 1]} and again.seed == 1
+    assert again.env_kwargs == summary_settings_env_kwargs(summary)
     from baselines.policies import TrainedPolicy
 
     TrainedPolicy.load(str(dest))
@@ -192,6 +202,11 @@ def test_changed_instances_are_solved_again_and_their_runs_rescored(tmp_path):
     mtime = os.path.getmtime(run / "heldout.json")
     leaderboard.stage_rescore({}, out)  # current now: kept
     assert os.path.getmtime(run / "heldout.json") == mtime
+
+
+def summary_settings_env_kwargs(summary):
+    return next(e["settings"]["env_kwargs"] for e in summary if e["settings"]["algo"] == "ppo"
+                and e["settings"]["seed"] == 1)
 
 
 def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluation(tmp_path, monkeypatch):
