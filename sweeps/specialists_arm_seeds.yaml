@@ -4,6 +4,9 @@
 #   python -m baselines.sweep sweeps/specialists_arm_seeds.yaml --out runs/specialists_arm_seeds --cpus 1
 #   python benchmarks/ship_specialists.py --out runs/specialists_arm_seeds --spec sweeps/specialists_arm_seeds.yaml
 # (ships a run only where it beats the shipped agent on its instance).
+# Result (2026-12-15, 3M steps, 9-21 min each): seed 1 never arrives, seeds 2 and 3 reach
+# 1.099 x t_opt; the shipped seed-0 agent (1.053) stays.  The seed spread of this recipe is
+# wider than the gap to the 1.03 target: more seeds of it are not the way there.
 name: specialists_arm_seeds
 env: ftgym/TwoLinkLine-v0
 algo: ppo
