@@ -162,6 +162,7 @@ def _mass_feedback(u, curve, noise=0.0):
 # the action-noise draws the automatic reserve waits for (the braking comes later; an
 # estimate from 8 draws is within about 25 %, and half of it is the reserve)
 _NOISE_DRAWS = 8
+_LANDING_STEPS = 12  # the bead's noise-aware approach to B starts this many steps out
 
 
 def pulled_in(arm, margin):
@@ -225,7 +226,9 @@ class OraclePolicy:
         ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
         policy has seen it this episode (each step's applied action recovered from the observed
         state through the env's own step), fixed once 8 draws have shown it; the mass's final
-        step also maximizes the chance of arriving under that noise.  Without noise the draws
+        step also maximizes the chance of arriving under that noise, and the bead (its goal: to
+        pass within ``pos_tol`` of B) zigzags off a little progress near B so that the step that
+        passes B starts close to it (:meth:`_bead_landing`).  Without noise the draws
         are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
         the reserve from the first step.  Under 5 % action noise ``results/oracle_noise.md`` has
         the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
@@ -548,6 +551,7 @@ class OraclePolicy:
     def _bead(self, u):
         ref = u.optimal()
         x, y, v = u.state
+        noise = self._bead_noise_estimate(u) if self.auto else 0.0
         t_ahead = u.time + u.dt
         target = ref.state(min(t_ahead, ref.t_f))[:2] if t_ahead < ref.t_f else u.b
         if not np.all(np.isfinite(target)):  # no optimal path to follow: straight at B
@@ -555,7 +559,99 @@ class OraclePolicy:
         if np.hypot(*(u.b - [x, y])) < 1.5 * max(abs(v), 1e-3) * u.dt:
             target = u.b
         h = math.atan2(target[1] - y, target[0] - x)
-        return [float(np.clip(h / (math.pi / 2), -1.0, 1.0))]
+        if noise > 0.0 and len(self._noise_draws) >= _NOISE_DRAWS:
+            h = self._bead_landing(u, h, noise * math.pi / 2)
+        a = float(np.clip(h / (math.pi / 2), -1.0, 1.0))
+        self._sent = (u.state.copy(), a, u.time)
+        return [a]
+
+    def _bead_noise_estimate(self, u):
+        """The heading noise as seen so far (action units; see :meth:`_noise_estimate`): the
+        applied heading is the direction the bead moved in during the step (a chute is
+        straight), where it moved forward and the heading was inside its bounds."""
+        sent = self._step_sent(u)
+        if sent is not None:
+            (x0, y0, _), a0 = sent
+            dx, dy = u.state[0] - x0, u.state[1] - y0
+            if u.state[2] > 0.0 and math.hypot(dx, dy) > 1e-9:
+                a = math.atan2(dy, dx) / (math.pi / 2)
+                if abs(a) < 1.0:
+                    self._noise_draws.append(a - a0)
+        return self._noise_sd()
+
+    def _bead_landing(self, u, h_plan, sigma):
+        """Near B under heading noise (standard deviation ``sigma`` [rad]): the heading of this
+        step that minimizes the expected arrival time, a failure counted at the time limit.
+
+        The step that passes B misses the goal set (``pos_tol``) when ``d |sin e| > pos_tol``,
+        ``d`` its start distance from B and ``e`` its heading error: the last step should
+        start close to B.  The bead's speed is set by its height, so the only way to shorten
+        ``d`` is to lose progress: a zigzag of ``+-alpha`` about the plan's heading for the
+        steps before the last (each loses ``L (1 - cos alpha)``, ``L`` a step's length).  Each
+        candidate ``alpha`` (and first side) is played through the env's own bead model with
+        the plan's headings, to the step that passes B, and scored by that step's start
+        distance (widened by the previous step's lateral noise).  Re-chosen every step; far
+        from B (over ``_LANDING_STEPS`` steps) the plan's heading stands."""
+        from ftsolver.bead import bead_step
+
+        x, y, v = (float(c) for c in u.state)
+        bx, by = float(u.b[0]), float(u.b[1])
+        L = max(v, 1e-3) * u.dt
+        if math.hypot(bx - x, by - y) > _LANDING_STEPS * L:
+            return h_plan
+        tol, dt = u.pos_tol, u.dt
+        phys = (dt, u.g, u.mu, u.c1, u.c2)
+        ref = u.optimal()
+        horizon = _LANDING_STEPS + 8
+        tt = u.time + dt * np.arange(1, horizon + 1)
+        targets = np.array(ref.state(np.minimum(tt, ref.t_f)))[..., :2] if ref.success else None
+
+        def plan_heading(j, xs, ys, vs):  # the oracle's own heading j steps ahead (see _bead)
+            if targets is None or tt[j] >= ref.t_f or math.hypot(bx - xs, by - ys) < 1.5 * max(vs, 1e-3) * dt:
+                return math.atan2(by - ys, bx - xs)
+            return math.atan2(targets[j, 1] - ys, targets[j, 0] - xs)
+
+        def p_hit(d, sd):  # P(|d sin e| <= tol), e ~ N(0, sd)
+            return 1.0 if d <= tol else math.erf(math.asin(tol / d) / (sd * math.sqrt(2.0)))
+
+        best, best_h = math.inf, h_plan
+        for alpha in np.linspace(0.0, 0.5, 26):
+            for side in ((1.0,) if alpha == 0.0 else (1.0, -1.0)):
+                xs, ys, vs, t_arr, s_prev, first, result, var_d = x, y, v, u.time, 0.0, None, None, 0.0
+                for j in range(horizon):
+                    hb = h_plan if j == 0 else plan_heading(j - 1, xs, ys, vs)
+                    dist = math.hypot(bx - xs, by - ys)
+                    h_direct = math.atan2(by - ys, bx - xs)
+                    # the step that would pass B straight at it is the last: no zigzag there
+                    x_try, y_try, v_try, s_try = bead_step(xs, ys, vs, h_direct, *phys)
+                    if s_try >= dist:
+                        if j == 0:
+                            first = h_direct if dist < 1.5 * L else hb
+                        result = (t_arr + dt * dist / max(s_try, 1e-12), dist, s_try)
+                        break
+                    h = min(max(hb + side * alpha * (1.0 if j % 2 == 0 else -1.0), -math.pi / 2), math.pi / 2)
+                    if j == 0:
+                        first = h
+                    xs, ys, vs, s_prev = bead_step(xs, ys, vs, h, *phys)
+                    # the progress of a step at alpha off the line to B varies by L sin(alpha) e
+                    var_d += (s_prev * math.sin(alpha) * sigma) ** 2 + (0.5 * s_prev * sigma * sigma) ** 2
+                    t_arr += dt
+                    if vs <= 0.0:
+                        break
+                if result is None:
+                    continue
+                # the last step's start distance is uncertain by the progress noise: below 0
+                # the step before passes B instead, from about a step's length
+                t_a, d_nom, s_last = result
+                sd_d = math.sqrt(var_d)
+                p = 0.0
+                for z in _Z:
+                    d = d_nom + sd_d * z
+                    p += p_hit(math.hypot(d, s_prev * sigma) if d >= 0.0 else s_last + d, sigma)
+                score = t_a + (1.0 - p / len(_Z)) * u.max_time
+                if score < best:
+                    best, best_h = score, first
+        return best_h
 
 
 class SwitchingCurvePolicy:

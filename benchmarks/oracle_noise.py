@@ -26,7 +26,7 @@ CASES = [("ftgym/SlidingMass-v0", {}, {}), ("ftgym/SlidingMass-v0", {}, {"margin
          ("ftgym/TwoLinkLine-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.0}),
          ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.05}),
          ("ftgym/TwoLinkLine-v0", {"control": "path"}, {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}, {"margin": 0.0}),
-         ("ftgym/Brachistochrone-v0", {}, {})]
+         ("ftgym/Brachistochrone-v0", {}, {}), ("ftgym/Brachistochrone-v0", {}, {"margin": 0.0})]
 # (env id, env kwargs, OraclePolicy kwargs): margin = the actuator reserve for feedback (noisy
 # actuators); the default "auto" sizes it from the noise the policy sees, 0 is the exact optimum
 
@@ -83,8 +83,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in CASES for p in ("chapter", "workspace")
-            for i in range(args.instances if not (e == "ftgym/Brachistochrone-v0" and p == "workspace")
-                           else max(1, args.instances // 5))]
+            for i in range(args.instances)]
     with get_context("spawn").Pool(args.workers) as pool:
         res = pool.map(_job, jobs, chunksize=4)
     rows = {}
@@ -99,8 +98,8 @@ def main(argv=None):
              f"({args.sigma:g} / sqrt(2 pi) of the range): the loss that no policy gets back where the "
              "optimum saturates (the bead steers, its noise is on the heading: none).  The oracle's "
              "default reserve is `margin='auto'` (sized from the noise it sees, 0 clean); `margin=0` is "
-             "the exact optimum under noise.  (The bead's workspace: a fifth of the instances; its "
-             "optimum with drag takes about a second.)", "",
+             "the exact optimum under noise (for the bead: its direct final approach, without the "
+             "noise-aware landing).", "",
              "| env | kwargs | oracle | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
              "mean time/t_opt noisy | mean loss | floor |", "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     summary = []

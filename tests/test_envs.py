@@ -809,3 +809,34 @@ def test_the_noise_estimate_learns_only_from_a_step_it_sent():
     for _ in range(3):
         pol.predict(obs)  # the same state again: nothing new to learn
     assert len(pol._noise_draws) == m
+
+
+def test_the_bead_oracle_lands_under_heading_noise():
+    """The bead's goal is passing within pos_tol (5 mm) of B; a step passing B from d misses
+    it when d |sin e| > pos_tol (e the heading error), and at 5 % noise (0.16 rad) from a
+    whole step (~45 mm) that is a coin toss.  The auto oracle sees the noise (the direction the
+    bead moved in is the applied heading) and zigzags off progress so that the last step
+    starts close to B: on the same 40 instances it arrives more often than the exact oracle,
+    clean it plays the same episodes, and it loses little time."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    env = gym.make("ftgym/Brachistochrone-v0", task_distribution="chapter")
+    for seed in (2000, 2001):
+        auto, exact = (run_episode(env, OraclePolicy(env, margin=m), seed=seed) for m in ("auto", 0.0))
+        assert auto["is_success"] and auto["time"] == exact["time"]
+    arrived, loss = {}, []
+    for m in ("auto", 0.0):
+        arrived[m] = 0
+        for seed in range(2000, 2040):
+            noisy = ActionNoise(gym.make("ftgym/Brachistochrone-v0", task_distribution="chapter"), 0.05)
+            pol = OraclePolicy(noisy, margin=m)
+            ep = run_episode(noisy, pol, seed=seed)
+            arrived[m] += ep["is_success"]
+            if m == "auto":
+                assert 0.07 < pol._noise_sd() < 0.13  # 0.1 in action units
+                if ep["is_success"]:
+                    loss.append(ep["time"] / run_episode(env, OraclePolicy(env), seed=seed)["time"] - 1.0)
+    assert arrived["auto"] >= 38 and arrived["auto"] > arrived[0.0] + 1, arrived
+    assert np.mean(loss) < 0.03, np.mean(loss)
