@@ -4,6 +4,8 @@
 #   python -m baselines.sweep sweeps/generalists_mass_chapter.yaml --out runs/generalists_mass_chapter --cpus 1
 # Shipped before: sweeps/generalists_nosde.yaml (curriculum [10, 3, 1], gamma 0.995), 97 of 100
 # held-out instances at 1.137 x t_opt.
+# Result (2026-12-15): 88 of 100 at 1.168: worse on the chapter preset (the shipped agent stays);
+# gamma 0.99 is the workspace preset's winner, not the chapter's.
 name: generalists_mass_chapter
 env: ftgym/SlidingMass-v0
 algo: ppo
