@@ -98,7 +98,7 @@ def main(argv=None):
     for i in IDS[:3]:
         for preset in ("chapter", "workspace"):
             e = gym.make(i, task_distribution=preset).unwrapped
-            n = 8 if i == "ftgym/Brachistochrone-v0" and preset == "workspace" else 30
+            n = 30
             tot, res = [], []
             for seed in range(n):
                 t0 = time.perf_counter()
