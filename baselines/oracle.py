@@ -233,7 +233,8 @@ class OraclePolicy:
         the reserve from the first step.  Under 5 % action noise ``results/oracle_noise.md`` has
         the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
         100/98 % against 99/94 % (path control), 82/90 % against 16/30 % (the arm's torque mode;
-        a fixed 0.05: 83/89 %, its plan about 5 % slower clean), chapter/workspace presets.
+        a fixed 0.05: 83/89 %, its plan about 5 % slower clean), 93/96 % against 87/90 % (the
+        bead, its landing), chapter/workspace presets.
     """
 
     def __init__(self, env, replan: bool = True, margin="auto"):
