@@ -77,7 +77,7 @@ def _eliminate(rows, out, up, dn):
             up[nu, 1] = rows[r, 1] / d
             up[nu, 2] = rows[r, 3] / d
             nu += 1
-        else:
+        elif d < 0.0:
             dn[nd, 0] = rows[r, 0] / d
             dn[nd, 1] = rows[r, 1] / d
             dn[nd, 2] = rows[r, 3] / d
