@@ -2,6 +2,8 @@
 # winner gamma 0.99 on seed 0: 75 of 100 held-out instances at 1.42 x t_opt): seed 1 at gamma
 # 0.99 (the seed spread) and at 0.98 (a shorter horizon still), 25 min each, both cores:
 #   python -m baselines.sweep sweeps/generalists_mass_ws2.yaml --out runs/generalists_mass_ws2 --cpus 2
+# Result (2026-12-15): gamma 0.98 arrives on 82 of 100 held-out instances at 1.275 (shipped);
+# gamma 0.99 on this seed on 9 at 1.57: the recipe's seed spread is large.
 name: generalists_mass_ws2
 env: ftgym/SlidingMass-v0
 algo: ppo
