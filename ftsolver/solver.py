@@ -604,6 +604,16 @@ def _point_forces_kernel(a, b, e, c, h, th, X, kappa, F):
 
 
 @njit(cache=True)
+def _segment_range(F, i, k):
+    """Largest and smallest force of actuator ``k`` over the points of segment ``i``."""
+    hi, lo = -np.inf, np.inf
+    for j in range(F.shape[1]):
+        hi = max(hi, F[i, j, k])
+        lo = min(lo, F[i, j, k])
+    return hi, lo
+
+
+@njit(cache=True)
 def _excess(F, lim):
     """Largest excess over the high and the low bound on every segment, in fractions of
     the range: shape (m, n, 2) (<= 0 inside)."""
@@ -611,10 +621,7 @@ def _excess(F, lim):
     out = np.empty((m, n, 2))
     for i in range(m):
         for k in range(n):
-            hi, lo = -np.inf, np.inf
-            for j in range(J):
-                hi = max(hi, F[i, j, k])
-                lo = min(lo, F[i, j, k])
+            hi, lo = _segment_range(F, i, k)
             w = lim[k, 1] - lim[k, 0]
             out[i, k, 0] = (hi - lim[k, 1]) / w
             out[i, k, 1] = (lim[k, 0] - lo) / w
@@ -647,10 +654,7 @@ def _saturation_kernel(F, lim, margin, tol, whole, sat):
     m, J, n = F.shape
     for i in range(m):
         for k in range(n):
-            hi, lo = -np.inf, np.inf
-            for j in range(J):
-                hi = max(hi, F[i, j, k])
-                lo = min(lo, F[i, j, k])
+            hi, lo = _segment_range(F, i, k)
             w = lim[k, 1] - lim[k, 0]
             if whole:
                 up = lo >= lim[k, 1] - tol * w
