@@ -60,7 +60,14 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
 
 # standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
 # draws for the expected success of a landing (deterministic, so the policy is)
+# the torque mode's tracking aims below the plan's phase curve by this many times the action noise's
+# standard deviation (action units), as a fraction of the path speed: the noise pushes the state
+# above the curve half the time, and where the curve runs along the limits braking cannot bring it
+# back (0.4 at 5 % noise: 4 % below; 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace
+# instances at mean time / t_opt 1.125, 1.128, 1.139, 1.148)
+_BELOW = 0.4
 _Z = math.sqrt(2.0) * erfinv(2.0 * (np.arange(32) + 0.5) / 32 - 1.0)
+_PAIR = np.random.default_rng(0).permutation(32)  # a second component's quantiles, paired off (a Latin square)
 
 
 def _land_in_goal_set(sim, y, goal, tol, margin=0.99, noise=0.0):
@@ -215,6 +222,13 @@ class OraclePolicy:
     same curve, from below it full push until it is met.  ``replan=False`` keeps 0.1's
     torque-mode oracle (the plan's torques by the clock) for comparison.
 
+    With a reserve (``margin`` > 0, or ``"auto"`` once the noise has shown itself) the torque
+    mode with ``replan`` tracks instead of re-planning (:meth:`_tracking`): path control's
+    phase-plane feedback onto the plan with the limits pulled in (aimed a little below it, by
+    ``_BELOW`` times the noise), played through computed torque with a PD across the line, and
+    near the end the step most likely to arrive under the noise.  The re-planned clock fell
+    behind under noise and overshot the end.
+
     :param env: the environment (wrapped or not) that this policy drives.
     :param replan: re-plan from the current state (arm torque mode; see above).
     :param margin: a reserve for noisy actuators, a fraction of each actuator's range.  The
@@ -232,8 +246,8 @@ class OraclePolicy:
         are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
         the reserve from the first step.  Under 5 % action noise ``results/oracle_noise.md`` has
         the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
-        100/98 % against 99/94 % (path control), 82/90 % against 16/30 % (the arm's torque mode;
-        a fixed 0.05: 83/89 %, its plan about 5 % slower clean), 93/96 % against 87/90 % (the
+        100/98 % against 99/94 % (path control), see the file against 16/30 % (the arm's torque mode;
+        a fixed 0.05: see the file, its plan about 5 % slower clean), 93/96 % against 87/90 % (the
         bead, its landing), chapter/workspace presets.
     """
 
@@ -387,11 +401,129 @@ class OraclePolicy:
                     a = max(-1.0, a - 0.01)
             self._sent = (y, float(np.float32(a)), u.time)
             return [a]
+        noise = self._torque_noise_estimate(u) if self.replan else 0.0
         if self.auto and self.replan:  # the reserve, once the noise has shown itself
-            self.margin = self._auto_reserve(u, self._torque_noise_estimate(u), self.margin)
-        a = np.asarray(self._torque(u), float)
+            self.margin = self._auto_reserve(u, noise, self.margin)
+        if u.time == 0.0:
+            self._track = None
+        a = np.asarray(self._tracking(u, noise) if self.replan and self.margin else self._torque(u), float)
         self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
+
+    @staticmethod
+    def _likely_arrival(u, center, noise):
+        """The torque-mode action (of a grid around ``center``, the bounds included) whose step
+        ends in the goal set with the highest probability under action noise of standard
+        deviation ``noise`` (action units, clipped as the env clips), on 32 paired quantiles of
+        it, played through the env's own transition and success test: ``(action, probability)``.
+        A saturated component is clipped back to its bound half the time: the grid finds where
+        that beats aiming inside."""
+        axes = [np.unique(np.clip(np.r_[c + np.linspace(-0.5, 0.5, 11), -1.0, 1.0], -1.0, 1.0)) for c in center]
+        cand = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)
+        z = np.stack([_Z, _Z[_PAIR]], 1)
+        A = np.clip(cand[:, None, :] + noise * z[None], -1.0, 1.0).astype(np.float32).astype(float).reshape(-1, 2)
+        n = A.shape[0]
+        S = np.tile(u.state_row(), (n, 1))
+        P = np.tile(u.param_row(), (n, 1))
+        O, R = np.empty((n, u.goal_dims)), np.zeros((n, 3 + u.extra_size))
+        u.transition(S, P, A, u.dt, O, R)
+        hit = (R[:, 1] > 0.5).reshape(len(cand), len(_Z)).mean(1)
+        k = int(np.argmax(hit))
+        return cand[k], float(hit[k])
+
+    def _tracking(self, u, noise=0.0):
+        """The torque mode with a reserve (noisy actuators): path control's phase-plane feedback
+        played through computed torque.  The tip is projected onto the line, ``(s, sd)`` along it
+        and ``(e, ed)`` across; the tip acceleration asked for is ``sdd`` along the line plus a
+        critically damped PD of ``e`` across it (natural frequency ``1 / (5 dt)``), the joint
+        torques of it are affine in ``sdd`` (the model's inverse dynamics), and ``sdd`` is the one
+        whose one-step prediction lands on the phase curve of the plan with the limits pulled in
+        by the reserve, within the range that keeps every torque inside its limits (the PD is
+        scaled down until there is one).  Near the end, the terminal deadbeat of the joint state
+        into the goal set.  Unlike the clock of a plan, this feedback never falls behind: a
+        noisy step too slow or too fast is met by the curve at the next one."""
+        arm, lim = u.arm, u.actuator_limits
+        if self._track is None or self._track[0] != self.margin:
+            from ftsolver import solve
+
+            plan = solve(pulled_in(arm, self.margin), arm.line(u.start, u.end, u.elbow, 400))
+            ref = plan if plan.success else u.optimal()
+            self._track = (self.margin, _PhaseCurve(ref.s, ref.sd))
+        curve = self._track[1]
+        d = u.end - u.start
+        L2 = float(d @ d)
+        nrm = np.array([-d[1], d[0]]) / math.sqrt(L2)
+        q, qd = u.state[:2].astype(float), u.state[2:].astype(float)
+        J = arm.jacobian(q)
+        p, v = arm.forward_kinematics(q) - u.start, J @ qd
+        s, sd, e, ed = float(p @ d) / L2, float(v @ d) / L2, float(p @ nrm), float(v @ nrm)
+        sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)  # noqa: E731
+        lo_s, _ = u.sdd_interval(s, max(sd, 0.0))
+        if 1.0 - s < 0.05 and sd <= 2 * u.dt * max(-lo_s, 1e-9):  # the end: into the goal set
+            target = np.concatenate([u.q_goal, [0.0, 0.0]])
+            scale = np.array([1e-3, 1e-3, 0.05, 0.05])
+            guess = np.asarray(self._sent[1] if self._sent is not None else np.zeros(2), float)
+            for h in range(1, 6):
+                acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, max(h, 2))[:2 * h] if h > 1
+                                 else guess, steps=h, full=True)
+                if h == 1:
+                    if not self._arm_arrives(u, sim_q, acts, 1):
+                        acts = self._into_goal_set(u, sim_q, acts)
+                    if noise > 0.0:  # the step most likely to arrive under the noise, if any may
+                        a, p_hit = self._likely_arrival(u, acts[:2], noise)
+                        if p_hit > 0.0:
+                            return a
+                if self._arm_arrives(u, sim_q, acts, h):
+                    return acts[:2]
+            return _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, 2), steps=2)
+        # the tip's acceleration at qdd = 0 (J' qd), by a central difference of J along qd
+        eps = 1e-6
+        jdqd = (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) @ qd / (2 * eps)
+        Jinv = np.linalg.inv(J)
+        tau0 = arm.inverse_dynamics(q, qd, -Jinv @ jdqd)  # sdd = 0, no PD
+        A = arm.inverse_dynamics(q, qd, Jinv @ d) - arm.inverse_dynamics(q, qd, np.zeros(2))  # per unit sdd
+        w = 1.0 / (5.0 * u.dt)
+        Bn = arm.inverse_dynamics(q, qd, Jinv @ (nrm * (-w * w * e - 2.0 * w * ed))) \
+            - arm.inverse_dynamics(q, qd, np.zeros(2))  # the PD's torques
+
+        def interval(lam):  # the sdd keeping every torque inside its limits with lam of the PD
+            b = tau0 + lam * Bn
+            lo_, hi_ = -np.inf, np.inf
+            for k in range(2):
+                if abs(A[k]) < 1e-12:
+                    if not lim[k, 0] <= b[k] <= lim[k, 1]:
+                        return np.inf, -np.inf
+                    continue
+                r = sorted(((lim[k, 0] - b[k]) / A[k], (lim[k, 1] - b[k]) / A[k]))
+                lo_, hi_ = max(lo_, r[0]), min(hi_, r[1])
+            return lo_, hi_
+
+        lam = 1.0
+        lo, hi = interval(lam)
+        if lo > hi:  # the PD scaled down until some sdd fits (bisection on its share)
+            a_, b_ = 0.0, 1.0
+            if interval(0.0)[0] > interval(0.0)[1]:
+                b_ = 0.0
+            for _ in range(30):
+                mid = 0.5 * (a_ + b_)
+                a_, b_ = (mid, b_) if interval(mid)[0] <= interval(mid)[1] else (a_, mid)
+            lam = a_
+            lo, hi = interval(lam)
+            if lo > hi:  # above the limits even without the PD: the middle of the violation
+                lo = hi = 0.5 * (lo + hi)
+
+        def gap(x):
+            s1, sd1 = s + sd * u.dt + 0.5 * x * u.dt**2, sd + x * u.dt
+            return sd1 - (1.0 - 1e-3 - _BELOW * noise) * curve(min(s1, 1.0))
+
+        if lo == hi or gap(hi) <= 0.0:
+            sdd = hi
+        elif gap(lo) >= 0.0:
+            sdd = lo
+        else:
+            sdd = brentq(gap, lo, hi, xtol=1e-10)
+        tau = np.clip(tau0 + lam * Bn + A * sdd, lim[:, 0], lim[:, 1])
+        return u.force_to_action(tau, lim)
 
     def _torque_noise_estimate(self, u):
         """The torque mode's action noise as seen so far (see :meth:`_noise_estimate`): the

@@ -738,6 +738,29 @@ def test_the_oracle_with_a_torque_reserve_survives_action_noise():
         OraclePolicy(env, margin=0.6)
 
 
+def test_the_torque_oracle_tracks_the_phase_curve_under_noise():
+    """Under 5 % action noise the default torque-mode oracle, once it has seen the noise, plays
+    path control's phase-plane feedback through computed torque (with a PD across the line) and
+    lands by the step most likely to arrive.  These seeded episodes all failed with the plan's
+    clock (it fell behind, overshot the end by more than line_tol); clean, nothing changes (the
+    same episode as margin=0)."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    ratios = []
+    for preset, seed in [("chapter", 5), ("chapter", 8), ("chapter", 16), ("workspace", 0), ("workspace", 2),
+                         ("workspace", 9), ("workspace", 35)]:
+        noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution=preset), 0.05)
+        ep = run_episode(noisy, OraclePolicy(noisy), seed=seed)
+        assert ep["is_success"], (preset, seed, ep)
+        ratios.append(ep["ratio"])
+    assert np.mean(ratios) < 1.25, ratios
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
+    auto, exact = (run_episode(env, OraclePolicy(env, margin=m), seed=2) for m in ("auto", 0.0))
+    assert auto["is_success"] and auto["time"] == exact["time"]
+
+
 def test_the_mass_oracle_adapts_to_action_noise_it_sees():
     """The default OraclePolicy (margin="auto") recovers each step's applied action from the
     observed velocity: clean it sees no noise and plays the exact optimum (the same episode as
