@@ -84,8 +84,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in CASES for p in ("chapter", "workspace")
             for i in range(args.instances)]
+    from tqdm import tqdm
+
     with get_context("spawn").Pool(args.workers) as pool:
-        res = pool.map(_job, jobs, chunksize=4)
+        res = list(tqdm(pool.imap(_job, jobs, chunksize=4), total=len(jobs), desc="oracle under noise", unit="instance"))
     rows = {}
     for env_id, kw, pk, preset, (clean, noisy) in res:
         rows.setdefault((env_id, kw, pk, preset), []).append((clean, noisy))
