@@ -60,11 +60,10 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
 
 # standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
 # draws for the expected success of a landing (deterministic, so the policy is)
-# the torque mode's tracking aims below the plan's phase curve by this many times the action noise's
-# standard deviation (action units), as a fraction of the path speed: the noise pushes the state
-# above the curve half the time, and where the curve runs along the limits braking cannot bring it
-# back (0.4 at 5 % noise: 4 % below; 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace
-# instances at mean time / t_opt 1.125, 1.128, 1.139, 1.148)
+# under noise the arm's feedback stays below the phase curve by this many times the action noise's
+# standard deviation (action units), as a fraction of the path speed (OraclePolicy._aim); in torque
+# mode 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace instances (mean time / t_opt
+# 1.125, 1.128, 1.139, 1.148)
 _BELOW = 0.4
 _Z = math.sqrt(2.0) * erfinv(2.0 * (np.arange(32) + 0.5) / 32 - 1.0)
 _PAIR = np.random.default_rng(0).permutation(32)  # a second component's quantiles, paired off (a Latin square)
@@ -394,7 +393,7 @@ class OraclePolicy:
             else:
                 # aim a hair below the optimal curve: where it touches the maximum-velocity
                 # curve, landing on it with a held step can cross into the uncontrollable set
-                a = _land_on_curve(sim_safe, y, lambda p: (1.0 - 1e-3) * curve(p), 1.0)
+                a = _land_on_curve(sim_safe, y, self._aim(u, curve, noise), 1.0)
                 # off the edge of admissibility that the root may have found, as the env will
                 # see the action (float32)
                 while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
@@ -409,6 +408,27 @@ class OraclePolicy:
         a = np.asarray(self._tracking(u, noise) if self.replan and self.margin else self._torque(u), float)
         self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
+
+    def _aim(self, u, curve, noise, whole=False):
+        """The phase curve the arm's feedback lands on: a hair below ``curve`` (where it
+        touches the maximum-velocity curve, landing on it with a held step can cross into the
+        uncontrollable set).  Under noise also at most ``1 - _BELOW * noise`` of the exact
+        optimum's curve (full limits), the edge of what can still be braked where that optimum
+        brakes or touches the maximum-velocity curve: above it path control soon has no
+        admissible action, and the noise pushes the state above the aim half the time.  With
+        ``whole`` (torque mode) ``curve`` itself scaled down by that much: computed torque
+        spends part of the range across the line, and above the curve, where it runs close
+        to the limits, it left the curve for good."""
+        if noise <= 0.0:
+            return lambda p: (1.0 - 1e-3) * curve(p)
+        f = 1.0 - _BELOW * noise
+        if whole:
+            return lambda p: (f - 1e-3) * curve(p)
+        key = u.optimal()
+        if getattr(self, "_edge_key", None) is not key:
+            self._edge_key, self._edge = key, _PhaseCurve(key.s, key.sd)
+        edge = self._edge
+        return lambda p: min((1.0 - 1e-3) * curve(p), f * edge(p))
 
     @staticmethod
     def _likely_arrival(u, center, noise):
@@ -512,9 +532,11 @@ class OraclePolicy:
             if lo > hi:  # above the limits even without the PD: the middle of the violation
                 lo = hi = 0.5 * (lo + hi)
 
+        aim = self._aim(u, curve, noise, whole=True)
+
         def gap(x):
             s1, sd1 = s + sd * u.dt + 0.5 * x * u.dt**2, sd + x * u.dt
-            return sd1 - (1.0 - 1e-3 - _BELOW * noise) * curve(min(s1, 1.0))
+            return sd1 - aim(min(s1, 1.0))
 
         if lo == hi or gap(hi) <= 0.0:
             sdd = hi

@@ -761,6 +761,18 @@ def test_the_torque_oracle_tracks_the_phase_curve_under_noise():
     assert auto["is_success"] and auto["time"] == exact["time"]
 
 
+def test_path_control_under_noise_stays_below_the_edge_of_what_brakes():
+    """Path control under 5 % noise aims no higher than a fraction of the exact optimum's
+    curve (1 - 0.4 x the noise): workspace seed 2005 was pushed above it on a braking arc and
+    left the admissible set (a failure) with the reserve curve alone."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", control="path"), 0.05)
+    assert run_episode(noisy, OraclePolicy(noisy), seed=2005)["is_success"]
+
+
 def test_the_mass_oracle_adapts_to_action_noise_it_sees():
     """The default OraclePolicy (margin="auto") recovers each step's applied action from the
     observed velocity: clean it sees no noise and plays the exact optimum (the same episode as
