@@ -17,6 +17,7 @@
     samples: 1                         # random draws of the sampled entries per grid point
     evaluation: {eval_freq: 2000, eval_episodes: 2, random_instances: 0, heldout: 100}
     cpus_per_trial: 1
+    init: null                         # or an agent folder to start every trial from (train.py --init)
 
 Any value of ``env_kwargs`` or ``hp`` may be ``{grid: [...]}`` (a grid axis) or one of
 ``{choice: [...]}``, ``{uniform: [lo, hi]}``, ``{loguniform: [lo, hi]}``, ``{randint: [lo, hi]}``
@@ -43,7 +44,7 @@ import os
 import sys
 
 TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp",
-            "samples", "evaluation", "cpus_per_trial"}
+            "samples", "evaluation", "cpus_per_trial", "init"}
 EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "heldout": 0, "checkpoint_freq": 50_000}
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
 SETTINGS = ("env", "algo", "seed", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp")  # of a trial
@@ -102,6 +103,12 @@ def load_spec(path: str) -> dict:
         raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
     if out["time_budget"] is not None and not (isinstance(out["time_budget"], (int, float)) and out["time_budget"] > 0):
         raise ValueError(f"{path}: time_budget {out['time_budget']!r} must be > 0 seconds.")
+    init = spec.get("init")
+    if init is not None:  # a warm start (train.py --init), made absolute here: Ray runs trials elsewhere
+        if not isinstance(init, str) or not os.path.exists(os.path.join(init, "agent.json")):
+            raise ValueError(f"{path}: init {init!r} is not an agent folder (one with agent.json), "
+                             "relative to where the sweep is started.")
+        out["init"] = os.path.abspath(init)
     if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
         raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
     ev = dict(spec.get("evaluation") or {})
@@ -141,12 +148,15 @@ def param_space(spec: dict, out: str, timesteps=None, time_budget=None) -> dict:
         "env_kwargs": {k: _tune_value(v) for k, v in spec["env_kwargs"].items()},
         "train_env_kwargs": {k: _tune_value(v) for k, v in spec["train_env_kwargs"].items()},
         "hp": {k: _tune_value(v) for k, v in spec["hp"].items()},
+        **({"init": spec["init"]} if spec.get("init") else {}),
     }
 
 
 def trial_key(config: dict) -> str:
     """The run folder's name of a trial: readable, and unique for its settings."""
     settings = {k: config[k] for k in SETTINGS}
+    if config.get("init"):  # only then: the keys of the sweeps without it stay what they were
+        settings["init"] = config["init"]
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:8]
     preset = config["env_kwargs"].get("task_distribution")
     parts = [config["env"].split("/")[-1], str(preset) if isinstance(preset, str) else None, config["algo"],
@@ -220,7 +230,7 @@ def run_trial(config: dict) -> dict:
                   train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],
                   random_instances=ev["random_instances"], checkpoint_freq=ev["checkpoint_freq"],
-                  progress=False, tensorboard=False))
+                  progress=False, tensorboard=False, init=config.get("init")))
     if ev["heldout"] and not os.path.exists(os.path.join(run, "heldout.json")):
         kw = dict(config["env_kwargs"])
         write_json_atomic(os.path.join(run, "heldout.json"),

@@ -53,6 +53,10 @@ class Args:
         "help": "stop training after this many seconds of wall time, counted from the first training step "
                 "(> 0; the run is then evaluated and shipped as usual): equal-time comparisons between algorithms"})
     resume: bool = field(default=False, metadata={"help": "continue from the newest readable checkpoint in --out"})
+    init: str | None = field(default=None, metadata={
+        "help": "start from the policy (and normalization statistics) of this agent folder, e.g. a "
+                "shipped agent: fine-tuning, or a warm start on a wider task; the algorithm, the "
+                "network and the observation layout must match (read in the safe format)"})
     force: bool = field(default=False, metadata={"help": "start afresh in an --out that holds a finished or "
                                                         "checkpointed run (its files are replaced)"})
     env_kwargs: dict = field(default_factory=dict, metadata={"help": "env constructor arguments, as key=value"})
@@ -353,6 +357,35 @@ def _load_checkpoint(model, venv, folder):
         apply_normalization(venv, norm)
 
 
+def _init_from(model, venv, folder, algo, spec):
+    """Put the policy of the agent in ``folder`` (the safe format) into a freshly built
+    ``model``, and its normalization statistics into ``venv``: a warm start.  The optimizer
+    and the counters start afresh.  Raises ``ValueError`` where the agent does not fit: another
+    algorithm, another network or observation layout, other observation features."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from baselines.agent_io import apply_normalization, load_agent
+
+    policy, meta = load_agent(folder)
+    if meta["algo"] != algo:
+        raise ValueError(f"--init {folder}: a {meta['algo']} agent, and this run trains {algo}; "
+                         f"pass --algo {meta['algo']} or another agent.")
+    theirs = meta.get("spec", {})
+    for key in ("log_features", "action_levels", "action_repeat", "normalized"):
+        if theirs.get(key) != spec.get(key):
+            raise ValueError(f"--init {folder}: its {key} is {theirs.get(key)!r}, this run's {spec.get(key)!r}; "
+                             "the policy would see other observations or play other actions.")
+    mine, new = model.policy.state_dict(), policy.state_dict()
+    wrong = sorted(k for k in set(mine) | set(new) if k not in mine or k not in new or mine[k].shape != new[k].shape)
+    if wrong:
+        raise ValueError(f"--init {folder}: its network does not fit this run's (first differences: {wrong[:3]}); "
+                         "the observation layout (env, observe_params, preset) and the policy_kwargs must match.")
+    model.policy.load_state_dict(new)
+    norm = meta.get("normalization")
+    if isinstance(venv, VecNormalize) and norm is not None:
+        apply_normalization(venv, norm)
+
+
 def _record_elapsed(path, steps, seconds):
     """Training seconds at a checkpoint of ``steps`` steps (``checkpoints/elapsed.json``)."""
     from ftsolver._io import write_json_atomic
@@ -496,6 +529,9 @@ def main(args: Args) -> dict:
             break
         except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
             print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+    if resumed is None and args.init:
+        _init_from(model, venv, args.init, algo, spec)
+        print(f"initialized from {args.init}")
     if ckpts and resumed is None:
         raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
                          "pass --force to start afresh.")

@@ -28,6 +28,7 @@ def write(tmp_path, text):
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nhp: {n_steps: {grid: []}}\n", "non-empty list"),
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nevaluation: {episodes: 3}\n", "unknown evaluation keys"),
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ntimesteps: 0\n", "timesteps 0 must be >= 1"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ninit: no/such/agent\n", "is not an agent folder"),
 ])
 def test_sweep_files_are_validated(tmp_path, text, message):
     from baselines.sweep import load_spec
@@ -66,6 +67,17 @@ def test_search_space_and_trial_keys():
     k = trial_key(cfg)
     assert k.startswith("SlidingMass-v0__workspace__sac__s1__") and k == trial_key(dict(cfg))
     assert trial_key({**cfg, "hp": {"n_steps": 128}}) != k and trial_key({**cfg, "seed": 2}) != k
+    # a warm start is a setting of its own; without one the key is what it always was
+    assert trial_key({**cfg, "init": "/a/b"}) != k and trial_key({**cfg, "init": None}) == k
+
+
+def test_a_sweeps_init_is_an_absolute_agent_folder(tmp_path, monkeypatch):
+    from baselines.sweep import load_spec
+
+    monkeypatch.chdir(ROOT)
+    spec = load_spec(write(tmp_path, "env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\n"
+                                     "init: baselines/trained/ftgym__SlidingMass-v0\n"))
+    assert spec["init"] == os.path.join(ROOT, "baselines", "trained", "ftgym__SlidingMass-v0")
 
 
 def test_two_trial_sweep_runs_on_a_local_ray_and_restores(tmp_path):

@@ -401,3 +401,27 @@ def test_goal_tolerances_follow_the_env(env_id):
     assert set(errs) == {"position_error", "velocity_error"} and errs["position_error"] != 0.0
     with pytest.warns(DeprecationWarning, match="actuator_limits"):
         assert (u.torque_limits == u.actuator_limits).all()
+
+
+def test_init_starts_from_an_agent_and_refuses_one_that_does_not_fit(tmp_path):
+    """--init puts a shipped agent's policy into the new run (a warm start, read in the safe
+    format): with learning_rate 0 the trained weights are the agent's, to the bit.  An agent of
+    another env (another network) or another algorithm is refused with the reason."""
+    from safetensors.torch import load_file
+
+    agent = os.path.join(ROOT, "baselines", "trained", "ftgym__SlidingMass-v0")
+    out = tmp_path / "run"
+    p = run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "2048", "--out", str(out), "--init", agent,
+                  "--eval-freq", "100000", "--eval-episodes", "1", "--checkpoint-freq", "100000",
+                  "--hp", "learning_rate=0.0", "curriculum=[1]")
+    assert "initialized from" in p.stdout
+    mine, theirs = load_file(str(out / "policy.safetensors")), load_file(os.path.join(agent, "policy.safetensors"))
+    assert set(mine) == set(theirs) and all(bool((mine[k] == theirs[k]).all()) for k in mine)
+    for algo, other, words in (("ppo", "ftgym__TwoLinkLine-v0", "would see other observations"),
+                               ("ppo", "ftgym__SlidingMass-v0__chapter", "network does not fit"),
+                               ("sac", "ftgym__SlidingMass-v0", "a ppo agent")):
+        bad = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", "--env",
+                              "ftgym/SlidingMass-v0", "--algo", algo, "--timesteps", "256", "--out",
+                              str(tmp_path / f"bad_{algo}"), "--init", os.path.join(ROOT, "baselines", "trained", other)],
+                             cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert bad.returncode == 2 and words in bad.stderr, bad.stderr[-2000:]
