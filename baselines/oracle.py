@@ -238,12 +238,15 @@ class OraclePolicy:
         control with every limit pulled in, and their phase-plane feedback spends the reserve.
         ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
         policy has seen it this episode (each step's applied action recovered from the observed
-        state through the env's own step), fixed once 8 draws have shown it; the mass's final
+        state through the env's own step), fixed once 8 draws have shown it; path control
+        keeps no reserve in its plan and instead aims below the exact optimum's curve by
+        ``_BELOW`` times the noise (:meth:`_aim`: it lost less than the plan with pulled-in
+        limits, 6.5/8.2 % against 5.7/6.9 %); the mass's final
         step also maximizes the chance of arriving under that noise, and the bead (its goal: to
         pass within ``pos_tol`` of B) zigzags off a little progress near B so that the step that
         passes B starts close to it (:meth:`_bead_landing`).  Without noise the draws
         are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
-        the reserve from the first step.  Under 5 % action noise ``results/oracle_noise.md`` has
+        the reserve from the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise ``results/oracle_noise.md`` has
         the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
         100/98 % against 99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode,
         losing 13/14 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 93/96 % against 87/90 % (the
@@ -373,16 +376,18 @@ class OraclePolicy:
             y = np.array(u.path_state)
             noise = self._noise_estimate(u, lambda y0, a: u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)[1],
                                          float(y[1]), y[1] > 0.0 and y[0] < 1.0 - 1e-3)
-            if self.auto:  # the reserve, once the noise has shown itself: the plan with the limits pulled in
-                before = 0.0 if u.time == 0.0 else getattr(self, "_reserve", 0.0)
-                self._reserve = self._auto_reserve(u, noise, before)
-                if self._reserve != before:
-                    from ftsolver import solve
+            if self.margin and getattr(self, "_reserve_key", None) is not u.optimal():
+                # a fixed reserve: the plan with the limits pulled in (under "auto" the aim below
+                # the exact optimum's curve spends the reserve instead, see _aim)
+                from ftsolver import solve
 
-                    plan = solve(pulled_in(u.arm, self._reserve), u.arm.line(u.start, u.end, u.elbow, 400))
-                    if plan.success:  # else the exact optimum's curve stays
-                        self._key, self._c = u.optimal(), _PhaseCurve(plan.s, plan.sd)
-                        curve = self._c
+                self._reserve_key = u.optimal()
+                plan = solve(pulled_in(u.arm, self.margin), u.arm.line(u.start, u.end, u.elbow, 400))
+                if plan.success:  # else the exact optimum's curve stays
+                    self._key, self._c = u.optimal(), _PhaseCurve(plan.s, plan.sd)
+                    curve = self._c
+            if not (self.auto or self.margin):
+                noise = 0.0  # margin=0: the exact optimum, blind to the noise
             lo_s, hi_s = u.sdd_interval(y[0], y[1])
             if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
                 # the goal set in path units: the tip within pos_tol of the end, every joint rate

@@ -771,6 +771,10 @@ def test_path_control_under_noise_stays_below_the_edge_of_what_brakes():
 
     noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", control="path"), 0.05)
     assert run_episode(noisy, OraclePolicy(noisy), seed=2005)["is_success"]
+    # clean: "auto" and 0 play the exact optimum; a fixed reserve plans with the limits pulled in
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path")
+    auto, exact, fixed = (run_episode(env, OraclePolicy(env, margin=m), seed=0) for m in ("auto", 0.0, 0.05))
+    assert auto["time"] == exact["time"] and fixed["is_success"] and fixed["time"] > exact["time"] + 2 * env.unwrapped.dt
 
 
 def test_the_mass_oracle_adapts_to_action_noise_it_sees():
