@@ -13,6 +13,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import shlex
 import shutil
 import sys
 
@@ -23,6 +25,29 @@ from _common import ROOT  # noqa: E402
 def _key(summary):
     s = summary.get("default") or {}
     return (s.get("success_rate") or 0.0, -(s.get("mean_ratio") or float("inf")))
+
+
+def _prepend_init_recipe(script, init, name):
+    """Make ``script`` (a fine-tuning's train.sh, whose ``--init`` names the agent it started
+    from) reproducible on its own: first the starting agent's own train.sh into
+    ``runs/<name>__init``, then the fine-tuning from that run's chosen model (its ``best/`` where
+    the starting agent was its run's best model), since the starting agent's folder may be the
+    one this agent replaces."""
+    with open(os.path.join(init, "train.sh")) as fh:
+        base = "\n".join(ln for ln in fh.read().splitlines() if not ln.startswith("#!") and ln != "set -euo pipefail")
+    with open(os.path.join(init, "report.json")) as fh:
+        chosen = str(json.load(fh).get("model", "last"))
+    first = f"runs/{name}__init"
+    base, n = re.subn(r'--out "\$\{1:-[^}"]*\}"', f"--out {first}", base)
+    if n != 1:
+        raise ValueError(f"{init}/train.sh: no single --out \"${{1:-...}}\" to redirect; write the recipe by hand.")
+    with open(script) as fh:
+        body = "\n".join(ln for ln in fh.read().splitlines()[1:] if ln != "set -euo pipefail")
+    body = body.replace(f"--init {init}", f"--init {first}" + ("/best" if chosen.startswith("best") else ""))
+    with open(script, "w") as fh:
+        fh.write("#!/usr/bin/env bash\nset -euo pipefail\n"
+                 f"# 1. The agent this one was fine-tuned from ({os.path.relpath(init, ROOT)} when it was), "
+                 f"trained into {first}:\n{base}\n# 2. The fine-tuning:\n{body}\n")
 
 
 def main(argv=None):
@@ -61,23 +86,29 @@ def main(argv=None):
         os.makedirs(tmp)
         for name in (WEIGHTS, META, "env_kwargs.json", "report.json"):
             shutil.copyfile(os.path.join(folder, name), os.path.join(tmp, name))
-        hp = " ".join(f"{k}={v}" for k, v in (spec.get("hp") or {}).items())
+        with open(os.path.join(folder, "args.json")) as fh:
+            targs = json.load(fh)  # the trial's own settings (a grid's point, not the grid)
+        hp = " ".join(shlex.quote(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}") for k, v in targs["hp"].items())
+        budget = (f"{targs['timesteps']} steps" + (f" or\n# {targs['time_budget']:g} s of training, whichever ended first"
+                                                   if targs.get("time_budget") else ""))
         with open(os.path.join(tmp, "train.sh"), "w") as fh:
             fh.write(
                 "#!/usr/bin/env bash\n"
                 f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
                 f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml on the default instance, "
-                f"{spec['timesteps']} steps or\n# {spec['time_budget']:g} s of training, whichever ended first "
-                f"({rep['training_steps']} steps here, on one core\n# while another training shared the machine); "
+                f"{budget} ({rep['training_steps']} steps here, on one core\n# while another training shared the machine); "
                 f"the shipped model is the run's {rep.get('model', 'last')}\n# (sweep {spec.get('name')}).  "
                 "Evaluation (evaluation.json, episode.png): .venv/bin/python -m baselines.evaluate "
                 f"--env {env_id} --algo {algo}\n"
                 "set -euo pipefail\n"
                 f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {rep['seed']} "
-                f"--timesteps {spec['timesteps']} --time-budget {spec['time_budget']:g}"
-                + (f" --hp {hp}" if hp else "") +
+                f"--timesteps {targs['timesteps']}"
+                + (f" --time-budget {targs['time_budget']:g}" if targs.get("time_budget") else "")
+                + (f" --hp {hp}" if hp else "") + (f" --init {targs['init']}" if targs.get("init") else "") +
                 f" \\\n  --eval-freq {ev['eval_freq']} --eval-episodes {ev['eval_episodes']} "
                 f"--checkpoint-freq {ev['checkpoint_freq']} --no-progress --out \"${{1:-runs/{os.path.basename(dest)}}}\"\n")
+        if targs.get("init"):  # a warm start: the recipe of the agent it started from comes first
+            _prepend_init_recipe(os.path.join(tmp, "train.sh"), targs["init"], os.path.basename(dest))
         shutil.rmtree(dest, ignore_errors=True)
         os.replace(tmp, dest)
         evaluate_main(["--env", env_id, "--algo", algo])

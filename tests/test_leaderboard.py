@@ -225,13 +225,14 @@ def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluatio
                     "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, heldout: 0, "
                     "checkpoint_freq: 100000}\n")
     run = tmp_path / "out" / "runs" / "SlidingMass-v0__sac__s0__x"
-    main(Args(env="ftgym/SlidingMass-v0", algo="sac", timesteps=400, out=str(run),
+    main(Args(env="ftgym/SlidingMass-v0", algo="sac", timesteps=400, time_budget=60, out=str(run),
               hp={"learning_starts": 100, "curriculum": [1]}, eval_freq=100_000, eval_episodes=1, random_instances=0,
               checkpoint_freq=100_000, progress=False, tensorboard=False))
     ship_specialists.main(["--out", str(tmp_path / "out"), "--spec", str(spec)])
     dest = tmp_path / "trained" / "ftgym__SlidingMass-v0__sac"
     sh = (dest / "train.sh").read_text()
-    assert "--algo sac" in sh and "--timesteps 400 --time-budget 60" in sh
+    # the run's own settings (args.json), quoted for the shell
+    assert "--algo sac" in sh and "--timesteps 400 --time-budget 60 --hp learning_starts=100 'curriculum=[1]'" in sh
     ev = json.loads((dest / "evaluation.json").read_text())
     assert ev["command"].endswith("--algo sac") and ev["summary"]["default"]["episodes"] == 5
     assert type(policies.load_trained("ftgym/SlidingMass-v0", algo="sac").model).__name__ == "SACPolicy"
@@ -241,3 +242,34 @@ def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluatio
     (dest / "evaluation.json").write_text(json.dumps(ev))
     ship_specialists.main(["--out", str(tmp_path / "out"), "--spec", str(spec)])
     assert json.loads((dest / "evaluation.json").read_text())["summary"]["default"]["mean_ratio"] == 1.0
+
+
+def test_ship_specialists_writes_a_fine_tunings_recipe_in_two_steps(tmp_path, monkeypatch):
+    """A run started from an agent (``--init``, a sweep's ``init:``) that replaces that very
+    agent gets a train.sh that first retrains the agent it started from (its own train.sh into
+    runs/<name>__init) and then fine-tunes from that run's chosen model."""
+    import shutil
+
+    import ship_specialists
+
+    import baselines.policies as policies
+    from baselines.training import Args, main
+
+    monkeypatch.setattr(policies, "TRAINED_DIR", str(tmp_path / "trained"))
+    start = tmp_path / "trained" / "ftgym__SlidingMass-v0"
+    shutil.copytree(os.path.join(ROOT, "baselines", "trained", "ftgym__SlidingMass-v0"), start)
+    (start / "evaluation.json").unlink()  # nothing to beat: it ships
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(f"name: ft\nenv: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ntimesteps: 256\ninit: {start}\n"
+                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, heldout: 0, "
+                    "checkpoint_freq: 100000}\n")
+    run = tmp_path / "out" / "runs" / "SlidingMass-v0__ppo__s0__x"
+    main(Args(env="ftgym/SlidingMass-v0", timesteps=256, out=str(run), init=str(start),
+              hp={"n_steps": 16, "curriculum": [1], "learning_rate": 0.0}, eval_freq=100_000, eval_episodes=1,
+              random_instances=0, checkpoint_freq=100_000, progress=False, tensorboard=False))
+    ship_specialists.main(["--out", str(tmp_path / "out"), "--spec", str(spec)])
+    sh = (start / "train.sh").read_text()
+    first = sh.index("--out runs/ftgym__SlidingMass-v0__init")
+    second = sh.index("--init runs/ftgym__SlidingMass-v0__init/best")  # the starting run's best model
+    assert sh.startswith("#!/usr/bin/env bash\nset -euo pipefail\n") and first < second
+    assert str(start) not in sh.split("# 2. The fine-tuning:")[1]
