@@ -3,6 +3,8 @@
 # same recipe on seeds 0 and 2, to see the seed spread at gamma 0.98 and keep the best.
 # 25 min each, one after the other on one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws3.yaml --out runs/generalists_mass_ws3 --cpus 1
+# Result (2026-12-15): seed 0 arrives on 59 of 100 held-out instances at 1.247 x t_opt, seed 2 on
+# 70 at 1.508; the shipped seed 1 (82 at 1.275) stays.  Over the three seeds of this recipe: 59-82 %.
 name: generalists_mass_ws3
 env: ftgym/SlidingMass-v0
 algo: ppo
