@@ -248,7 +248,7 @@ class OraclePolicy:
         are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
         the reserve from the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise ``results/oracle_noise.md`` has
         the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
-        100/98 % against 99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode,
+        100/99 % against 99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode,
         losing 13/14 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 93/96 % against 87/90 % (the
         bead, its landing), chapter/workspace presets.
     """
