@@ -4,6 +4,8 @@
 #   python -m baselines.sweep sweeps/specialists_arm_finetune.yaml --out runs/specialists_arm_finetune --cpus 1
 # (more seeds of the recipe from scratch spread wider than the gap to 1.03:
 # sweeps/specialists_arm_seeds.yaml).
+# Result (2026-12-15): learning rate 1e-4: 1.076 x t_opt, 3e-5: 1.065 (the runs' chosen models); the
+# fine-tuning moves the policy off its 1.053 and does not find better: the shipped agent stays.
 name: specialists_arm_finetune
 env: ftgym/TwoLinkLine-v0
 algo: ppo
