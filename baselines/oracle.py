@@ -58,13 +58,13 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
     return a if full else a[:n]
 
 
-# standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
-# draws for the expected success of a landing (deterministic, so the policy is)
 # under noise the arm's feedback stays below the phase curve by this many times the action noise's
 # standard deviation (action units), as a fraction of the path speed (OraclePolicy._aim); in torque
 # mode 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace instances (mean time / t_opt
 # 1.125, 1.128, 1.139, 1.148)
 _BELOW = 0.4
+# standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
+# draws for the expected success of a landing (deterministic, so the policy is)
 _Z = math.sqrt(2.0) * erfinv(2.0 * (np.arange(32) + 0.5) / 32 - 1.0)
 _PAIR = np.random.default_rng(0).permutation(32)  # a second component's quantiles, paired off (a Latin square)
 
@@ -238,19 +238,20 @@ class OraclePolicy:
         control with every limit pulled in, and their phase-plane feedback spends the reserve.
         ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
         policy has seen it this episode (each step's applied action recovered from the observed
-        state through the env's own step), fixed once 8 draws have shown it; path control
-        keeps no reserve in its plan and instead aims below the exact optimum's curve by
-        ``_BELOW`` times the noise (:meth:`_aim`: it lost less than the plan with pulled-in
-        limits, 6.5/8.2 % against 5.7/6.9 %); the mass's final
-        step also maximizes the chance of arriving under that noise, and the bead (its goal: to
-        pass within ``pos_tol`` of B) zigzags off a little progress near B so that the step that
-        passes B starts close to it (:meth:`_bead_landing`).  Without noise the draws
-        are rounding, the reserve is 0 and the policy plays the exact optimum.  A number fixes
-        the reserve from the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise ``results/oracle_noise.md`` has
-        the numbers: ``"auto"`` against the exact ``0``, success 100 % against 100 % (mass),
-        100/99 % against 99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode,
-        losing 13/14 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 93/96 % against 87/90 % (the
-        bead, its landing), chapter/workspace presets.
+        state through the env's own step), fixed once 8 draws have shown it.  Path control
+        keeps no reserve in its plan under ``"auto"`` and aims below the exact optimum's curve
+        by ``_BELOW`` times the noise instead (:meth:`_aim`; with the plan's limits pulled in
+        as well it lost 6.5/8.2 % against 5.7/6.9 %).  The mass's final step also maximizes
+        the chance of arriving under that noise, and the bead (its goal: to pass within
+        ``pos_tol`` of B) zigzags off a little progress near B so that the step that passes B
+        starts close to it (:meth:`_bead_landing`).  Without noise the draws are rounding, the
+        reserve is 0 and the policy plays the exact optimum.  A number fixes the reserve from
+        the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise
+        ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
+        (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
+        99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode, losing
+        13/14 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 93/96 % against
+        87/90 % (the bead, its landing).
     """
 
     def __init__(self, env, replan: bool = True, margin="auto"):
