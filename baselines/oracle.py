@@ -216,8 +216,8 @@ class OraclePolicy:
     there at the current path speed (``solve(..., start_speed=...)``), and the policy plays
     its first step's averaged torques; the terminal deadbeat aims at the re-planned
     arrival.  (A PD correction of the distance to the line on top, through the mass
-    matrix, was tried and made it leave the line: the torques are saturated.)  The phase-plane feedback of the mass and of path control
-    already is that re-planning: from a state on the optimal curve the optimum is the
+    matrix, was tried and made it leave the line: the torques are saturated.)  The
+    phase-plane feedback of the mass and of path control already is that re-planning: from a state on the optimal curve the optimum is the
     same curve, from below it full push until it is met.  ``replan=False`` keeps 0.1's
     torque-mode oracle (the plan's torques by the clock) for comparison.
 

@@ -529,12 +529,12 @@ def main(args: Args) -> dict:
             break
         except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
             print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
-    if resumed is None and args.init:
-        _init_from(model, venv, args.init, algo, spec)
-        print(f"initialized from {args.init}")
     if ckpts and resumed is None:
         raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
                          "pass --force to start afresh.")
+    if resumed is None and args.init:  # a resumed run has its own weights: the checkpoint's
+        _init_from(model, venv, args.init, algo, spec)
+        print(f"initialized from {args.init}")
     if resumed is not None:
         prior_s = float(json.load(open(el_path)).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
         print(f"resumed from {resumed} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
