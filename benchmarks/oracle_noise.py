@@ -71,7 +71,7 @@ def _job(spec):
         if s:
             ep["floor"] = _floor(env.unwrapped, s)
         out.append(ep)
-    return env_id, repr(kw), repr(pol_kw), preset, out
+    return env_id, repr(kw), repr(pol_kw), preset, seed, out
 
 
 def main(argv=None):
@@ -89,8 +89,8 @@ def main(argv=None):
     with get_context("spawn").Pool(args.workers) as pool:
         res = list(tqdm(pool.imap(_job, jobs, chunksize=4), total=len(jobs), desc="oracle under noise", unit="instance"))
     rows = {}
-    for env_id, kw, pk, preset, (clean, noisy) in res:
-        rows.setdefault((env_id, kw, pk, preset), []).append((clean, noisy))
+    for env_id, kw, pk, preset, seed, (clean, noisy) in res:
+        rows.setdefault((env_id, kw, pk, preset), []).append((clean, noisy, seed))
     lines = ["# The oracle under action noise", "", f"Command: `{command()}`  ", f"Machine: {machine()}", "",
              f"Gaussian action noise, standard deviation {args.sigma:g} of the action range "
              "(`envs.wrappers.ActionNoise`), on seeded instances of each preset; the same instances "
@@ -101,24 +101,33 @@ def main(argv=None):
              "optimum saturates (the bead steers, its noise is on the heading: none).  The oracle's "
              "default reserve is `margin='auto'` (sized from the noise it sees, 0 clean); `margin=0` is "
              "the exact optimum under noise (for the bead: its direct final approach, without the "
-             "noise-aware landing).", "",
+             "noise-aware landing).  Median and worst loss: the mean's tail (the worst's reset seed in "
+             "brackets): where one step's noise is several times the goal's tolerances, every step near "
+             "the goal is a lottery (`results/noise_floor.md`).", "",
              "| env | kwargs | oracle | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
-             "mean time/t_opt noisy | mean loss | floor |", "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "mean time/t_opt noisy | mean loss | median loss | worst loss | floor |",
+             "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     summary = []
     for (env_id, kw, pk, preset), eps in rows.items():
-        sc = np.mean([c["is_success"] for c, _ in eps])
-        sn = np.mean([n["is_success"] for _, n in eps])
-        both = [(c, n) for c, n in eps if c["is_success"] and n["is_success"]]
-        rc = np.mean([c["ratio"] for c, _ in both]) if both else float("nan")
-        rn = np.mean([n["ratio"] for _, n in both]) if both else float("nan")
-        loss = np.mean([n["time"] / c["time"] - 1.0 for c, n in both]) if both else float("nan")
-        floors = [n["floor"] for _, n in eps if n.get("floor") is not None]
+        sc = np.mean([c["is_success"] for c, _, _ in eps])
+        sn = np.mean([n["is_success"] for _, n, _ in eps])
+        both = [(c, n, sd) for c, n, sd in eps if c["is_success"] and n["is_success"]]
+        rc = np.mean([c["ratio"] for c, _, _ in both]) if both else float("nan")
+        rn = np.mean([n["ratio"] for _, n, _ in both]) if both else float("nan")
+        losses = np.array([n["time"] / c["time"] - 1.0 for c, n, _ in both])
+        loss = float(losses.mean()) if both else float("nan")
+        med = float(np.median(losses)) if both else float("nan")
+        k = int(np.argmax(losses)) if both else -1
+        worst, worst_seed = (float(losses[k]), int(both[k][2])) if both else (float("nan"), None)
+        floors = [n["floor"] for _, n, _ in eps if n.get("floor") is not None]
         floor = float(np.mean(floors)) - 1.0 if floors else None
         summary.append({"env": env_id, "kwargs": kw, "oracle": pk, "preset": preset, "episodes": len(eps),
                         "success_clean": float(sc), "success_noisy": float(sn), "ratio_clean": float(rc),
-                        "ratio_noisy": float(rn), "mean_loss": float(loss), "floor": floor})
+                        "ratio_noisy": float(rn), "mean_loss": float(loss), "median_loss": med, "worst_loss": worst,
+                        "worst_seed": worst_seed, "floor": floor})
         lines.append(f"| {env_id} | {kw} | {pk} | {preset} | {len(eps)} | {sc:.2f} | {sn:.2f} | {rc:.4f} | {rn:.4f} | "
-                     f"{100 * loss:+.2f} % | " + ("-" if floor is None else f"{100 * floor:+.2f} %") + " |")
+                     f"{100 * loss:+.2f} % | {100 * med:+.2f} % | {100 * worst:+.1f} % ({worst_seed}) | "
+                     + ("-" if floor is None else f"{100 * floor:+.2f} %") + " |")
         print(lines[-1], flush=True)
     write_json_atomic(os.path.join(RESULTS, "oracle_noise.json"),
                       {"command": command(), "machine": machine(), "sigma": args.sigma, "rows": summary})
