@@ -3,6 +3,8 @@
 # horizon, gamma 0.98, lifted it from 75 to 82 %) and log features of the goal errors (the tip
 # must land within 1 mm on lines of about 2 m), 30 min each, one after the other on one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch2.yaml --out runs/generalists_arm_ch2 --cpus 1
+# Result (2026-12-15): without log features 45 of 100 held-out instances at 1.74 x t_opt; with them
+# 98 at 1.166 (shipped; the target is >= 95 % and <= 1.10).
 name: generalists_arm_ch2
 env: ftgym/TwoLinkLine-v0
 algo: ppo
