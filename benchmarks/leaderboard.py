@@ -331,7 +331,7 @@ def ship(out, spec, trained_dir=None):
                     f"# The command that produced this agent (run from the repository root): {algo.upper()} with the\n"
                     f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml{hp_note}, on the {preset!r} task preset (a new\n"
                     f"# instance every episode, its parameters observed), {_budget_words(st)}; the best\n"
-                    f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} seed(s) on its own model-selection "
+                    f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} run(s) on its own model-selection "
                     "instances.\n# Its held-out numbers are in evaluation.json.\n"
                     "set -euo pipefail\n"
                     f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args}{hp_args} \\\n"
