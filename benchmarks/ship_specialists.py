@@ -89,8 +89,9 @@ def main(argv=None):
         with open(os.path.join(folder, "args.json")) as fh:
             targs = json.load(fh)  # the trial's own settings (a grid's point, not the grid)
         hp = " ".join(shlex.quote(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}") for k, v in targs["hp"].items())
-        budget = (f"{targs['timesteps']} steps" + (f" or\n# {targs['time_budget']:g} s of training, whichever ended first"
-                                                   if targs.get("time_budget") else ""))
+        steps = targs.get("timesteps")
+        budget = ((f"{steps} steps" if steps else "the YAML's steps")
+                  + (f" or\n# {targs['time_budget']:g} s of training, whichever ended first" if targs.get("time_budget") else ""))
         with open(os.path.join(tmp, "train.sh"), "w") as fh:
             fh.write(
                 "#!/usr/bin/env bash\n"
@@ -101,8 +102,8 @@ def main(argv=None):
                 "Evaluation (evaluation.json, episode.png): .venv/bin/python -m baselines.evaluate "
                 f"--env {env_id} --algo {algo}\n"
                 "set -euo pipefail\n"
-                f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {rep['seed']} "
-                f"--timesteps {targs['timesteps']}"
+                f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {rep['seed']}"
+                + (f" --timesteps {steps}" if steps else "")
                 + (f" --time-budget {targs['time_budget']:g}" if targs.get("time_budget") else "")
                 + (f" --hp {hp}" if hp else "") + (f" --init {targs['init']}" if targs.get("init") else "") +
                 f" \\\n  --eval-freq {ev['eval_freq']} --eval-episodes {ev['eval_episodes']} "
