@@ -741,9 +741,11 @@ def test_the_oracle_with_a_torque_reserve_survives_action_noise():
 def test_the_torque_oracle_tracks_the_phase_curve_under_noise():
     """Under 5 % action noise the default torque-mode oracle, once it has seen the noise, plays
     path control's phase-plane feedback through computed torque (with a PD across the line) and
-    lands by the step most likely to arrive.  These seeded episodes all failed with the plan's
-    clock (it fell behind, overshot the end by more than line_tol); clean, nothing changes (the
-    same episode as margin=0)."""
+    lands by the step most likely to arrive.  The chapter episodes failed with the plan's clock
+    (it fell behind and overshot the end by more than line_tol; workspace seed 35 took 5.0 x
+    t_opt); the workspace ones failed when the tracking aimed at the reserve plan's curve itself,
+    without staying below it by 0.4 x the noise.  Clean, nothing changes (the same episode as
+    margin=0)."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
     from envs.wrappers import ActionNoise
