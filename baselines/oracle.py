@@ -507,10 +507,10 @@ class OraclePolicy:
         jdqd = (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) @ qd / (2 * eps)
         Jinv = np.linalg.inv(J)
         tau0 = arm.inverse_dynamics(q, qd, -Jinv @ jdqd)  # sdd = 0, no PD
-        A = arm.inverse_dynamics(q, qd, Jinv @ d) - arm.inverse_dynamics(q, qd, np.zeros(2))  # per unit sdd
+        h0 = arm.inverse_dynamics(q, qd, np.zeros(2))
+        A = arm.inverse_dynamics(q, qd, Jinv @ d) - h0  # per unit sdd
         w = 1.0 / (5.0 * u.dt)
-        Bn = arm.inverse_dynamics(q, qd, Jinv @ (nrm * (-w * w * e - 2.0 * w * ed))) \
-            - arm.inverse_dynamics(q, qd, np.zeros(2))  # the PD's torques
+        Bn = arm.inverse_dynamics(q, qd, Jinv @ (nrm * (-w * w * e - 2.0 * w * ed))) - h0  # the PD's torques
 
         def interval(lam):  # the sdd keeping every torque inside its limits with lam of the PD
             b = tau0 + lam * Bn
@@ -524,15 +524,18 @@ class OraclePolicy:
                 lo_, hi_ = max(lo_, r[0]), min(hi_, r[1])
             return lo_, hi_
 
+        def fits(lam):
+            lo_, hi_ = interval(lam)
+            return lo_ <= hi_
+
         lam = 1.0
         lo, hi = interval(lam)
         if lo > hi:  # the PD scaled down until some sdd fits (bisection on its share)
             a_, b_ = 0.0, 1.0
-            if interval(0.0)[0] > interval(0.0)[1]:
-                b_ = 0.0
-            for _ in range(30):
-                mid = 0.5 * (a_ + b_)
-                a_, b_ = (mid, b_) if interval(mid)[0] <= interval(mid)[1] else (a_, mid)
+            if fits(0.0):
+                for _ in range(30):
+                    mid = 0.5 * (a_ + b_)
+                    a_, b_ = (mid, b_) if fits(mid) else (a_, mid)
             lam = a_
             lo, hi = interval(lam)
             if lo > hi:  # above the limits even without the PD: the middle of the violation
