@@ -105,6 +105,35 @@ def _land_in_goal_set(sim, y, goal, tol, margin=0.99, noise=0.0):
     return best_a if measure(np.float32(best_a)) <= margin else None
 
 
+def _admissible_sd(step):
+    """The path speed of a ``simulate_path`` step, NaN where it left the admissible set."""
+    return step[1] if step[2] else math.nan
+
+
+def _nearest_root(f, a0, n=21):
+    """The root of ``f`` on [-1, 1] nearest ``a0``: brentq in the sign change of a grid (with
+    ``a0`` on it) nearest ``a0``; NaN values of ``f`` break the grid.  None if there is none."""
+    a = np.unique(np.r_[np.linspace(-1.0, 1.0, n), np.clip(a0, -1.0, 1.0)])
+    r = np.array([f(x) for x in a])
+    best = None
+    for i in range(len(a) - 1):
+        if not (np.isfinite(r[i]) and np.isfinite(r[i + 1])):
+            continue
+        if r[i] == 0.0:
+            root = a[i]
+        elif r[i + 1] == 0.0:
+            root = a[i + 1]
+        elif (r[i] < 0.0) != (r[i + 1] < 0.0):
+            root = brentq(f, a[i], a[i + 1], xtol=1e-10)
+        else:
+            continue
+        if best is None or abs(root - a0) < abs(best - a0):
+            best = root
+    if best is not None and (best <= -1.0 or best >= 1.0):
+        return None  # at a bound: the applied action may have been clipped there
+    return None if best is None else float(best)
+
+
 def _mirrored_mass_step(u, sgn):
     """The mass env's one-step prediction in the frame mirrored so that the motion runs
     towards +: ``sim(y, a)`` with state ``y`` and action ``a`` both mirrored (``a`` maps to
@@ -345,7 +374,11 @@ class OraclePolicy:
         each step's applied action recovered from the observed velocity through the env's own
         step (where the mass moved both before and after, and the recovered action is inside
         [-1, 1]: a clipped one tells only a bound), minus the action sent.  0 without noise
-        (the model is the env's: the residuals are rounding)."""
+        (the model is the env's: the residuals are rounding).  ``v_of(y0, a)`` (path control)
+        is NaN where the step would leave the admissible set: the env would have failed the
+        episode, so the applied action was not there.  The velocity need not be monotone in
+        the action across that edge, so the root is the one nearest the action sent, on a
+        grid's sign changes (a root anywhere in [-1, 1] once read 1.3 of noise on a clean run)."""
         sent = self._step_sent(u)
         if sent is not None:
             y0, a0 = sent
@@ -356,9 +389,9 @@ class OraclePolicy:
                 moving = y0[1] != 0.0 and v1 != 0.0
             else:  # path control: v_of(y0, a) given
                 v_of = (lambda f: (lambda a: f(y0, a)))(v_of)
-            lo, hi = v_of(-1.0) - v1, v_of(1.0) - v1
-            if moving and lo < 0.0 < hi:
-                self._noise_draws.append(brentq(lambda a: v_of(a) - v1, -1.0, 1.0, xtol=1e-10) - a0)
+            a = _nearest_root(lambda a: v_of(a) - v1, a0) if moving else None
+            if a is not None:
+                self._noise_draws.append(a - a0)
         return self._noise_sd()
 
     # ---- the arm: p = s on the line
@@ -375,7 +408,7 @@ class OraclePolicy:
 
         if u.control == "path":
             y = np.array(u.path_state)
-            noise = self._noise_estimate(u, lambda y0, a: u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)[1],
+            noise = self._noise_estimate(u, lambda y0, a: _admissible_sd(u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)),
                                          float(y[1]), y[1] > 0.0 and y[0] < 1.0 - 1e-3)
             if self.margin and getattr(self, "_reserve_key", None) is not u.optimal():
                 # a fixed reserve: the plan with the limits pulled in (under "auto" the aim below

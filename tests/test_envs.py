@@ -689,6 +689,26 @@ def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, s
         assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
 
 
+def test_clean_path_control_sees_no_noise_and_arrives_within_two_steps():
+    """Path control's noise estimate recovers each step's action from the observed path speed.
+    Where a step's end crosses the edge of the admissible set, the speed is not monotone in the
+    action: a root anywhere in [-1, 1] read a draw of 1.3 on clean workspace seed 1020, the
+    estimate then aimed 8 % below the optimum's curve and arrived 3.8 steps late (1041: 2.9)."""
+    from baselines import OraclePolicy
+
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace")
+    for seed in (1020, 1041, 3, 7):
+        obs, _ = env.reset(seed=seed)
+        pol, done = OraclePolicy(env), False
+        while not done:
+            a, _ = pol.predict(obs)
+            obs, _, term, trunc, info = env.step(a)
+            done = term or trunc
+            assert pol._noise_sd() == 0.0, (seed, env.unwrapped.time, max(map(abs, pol._noise_draws)))
+        t_opt = env.unwrapped.optimal().t_f
+        assert info["is_success"] and env.unwrapped.time <= t_opt + 2 * env.unwrapped.dt, (seed, env.unwrapped.time, t_opt)
+
+
 @pytest.mark.parametrize("preset", ["chapter", "workspace"])
 def test_mass_oracle_arrives_within_two_steps_of_the_optimum(preset):
     """The mass's terminal phase first aims one step into the goal box (workspace seed 64
@@ -745,19 +765,31 @@ def test_the_torque_oracle_tracks_the_phase_curve_under_noise():
     (it fell behind and overshot the end by more than line_tol; workspace seed 35 took 5.0 x
     t_opt); the workspace ones failed when the tracking aimed at the reserve plan's curve itself,
     without staying below it by 0.4 x the noise.  Clean, nothing changes (the same episode as
-    margin=0)."""
+    margin=0).
+
+    The tracking is judged by the approach (the tip first within 2 pos_tol of the end), not by
+    the arrival: once there, each step lands with the probability the noise leaves (on seed 35
+    about 0.06 per step, results/noise_floor.md), a lottery whose outcome no policy controls
+    (seed 35 arrives at 1.37 or 5.44 x t_opt for sigma 0.05 (1 + 1e-6) or 0.05)."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
     from envs.wrappers import ActionNoise
 
-    ratios = []
+    approach = {}
     for preset, seed in [("chapter", 5), ("chapter", 8), ("chapter", 16), ("workspace", 0), ("workspace", 2),
                          ("workspace", 9), ("workspace", 35)]:
         noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution=preset), 0.05)
-        ep = run_episode(noisy, OraclePolicy(noisy), seed=seed)
-        assert ep["is_success"], (preset, seed, ep)
-        ratios.append(ep["ratio"])
-    assert np.mean(ratios) < 1.25, ratios
+        obs, _ = noisy.reset(seed=seed)
+        u, pol, done, t_near = noisy.unwrapped, OraclePolicy(noisy), False, None
+        while not done:
+            a, _ = pol.predict(obs)
+            obs, _, term, trunc, info = noisy.step(a)
+            done = term or trunc
+            if t_near is None and np.hypot(*(u.arm.forward_kinematics(u.state[:2]) - u.end)) <= 2 * u.pos_tol:
+                t_near = u.time
+        assert info["is_success"], (preset, seed, info)
+        approach[preset, seed] = t_near / u.optimal().t_f
+    assert max(approach.values()) < 1.15 and np.mean(list(approach.values())) < 1.10, approach
     env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
     auto, exact = (run_episode(env, OraclePolicy(env, margin=m), seed=2) for m in ("auto", 0.0))
     assert auto["is_success"] and auto["time"] == exact["time"]
