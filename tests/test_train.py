@@ -1,11 +1,13 @@
 """train.py end to end (tiny budgets), --resume, and the shipped agents."""
 
 import json
+import math
 import os
 import subprocess
 import sys
 
 import gymnasium as gym
+import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -218,6 +220,34 @@ def test_log_features_resolve_the_goal_tolerance():
     assert np.all(f[1, 3:] == 0)
 
 
+class _Nudged:
+    """A shipped policy seeing every observation scaled by ``1 + eps``: a probe of how much an
+    episode's outcome hangs on float rounding."""
+
+    def __init__(self, pol, eps):
+        self.pol, self.eps = pol, eps
+
+    def predict(self, observation, **kw):
+        return self.pol.predict(np.asarray(observation) * (1.0 + self.eps), **kw)
+
+    def __getattr__(self, name):
+        return getattr(self.pol, name)
+
+
+def _replays_or_is_chaotic(run, pol, claimed_time, rel):
+    """True if the replay (``run(policy) -> episode``) matches ``claimed_time`` to ``rel``, or
+    else if the episode is chaotic at float32 level: observations nudged by +-1e-6 change its
+    time.  A policy that hovers near the goal (the mass's ``random`` agent dithers 30 steps in
+    stick-slip) lands on a step the network's float32 rounding decides, and that rounding
+    differs between CPUs (on an AMD EPYC it arrived at 1.90 x t_opt, on the machine that wrote
+    its evaluation.json at 2.95); a changed loader, env or weights still fails on every
+    episode that is not chaotic."""
+    ep = run(pol)
+    if ep["time"] == pytest.approx(claimed_time, rel=rel):
+        return True
+    return any(run(_Nudged(pol, e))["time"] != pytest.approx(ep["time"], rel=rel) for e in (1e-6, -1e-6))
+
+
 def test_shipped_agents_reach_the_goal():
     """The agent of every env (load_trained(env_id)) reaches the goal on the default instance,
     and every shipped agent plays as its evaluation.json claims: the specialists and the
@@ -234,25 +264,32 @@ def test_shipped_agents_reach_the_goal():
         pol = load_trained(a["env"], variant=a["variant"], algo=a["algo"])
         claimed = json.load(open(os.path.join(a["folder"], "evaluation.json")))
         if "default" in claimed["summary"]:
-            ev = evaluate(lambda env: pol, a["env"], pol.env_kwargs, episodes=1, record_first=False)
-            ep = ev["episodes"][0]
+            run = lambda p: evaluate(lambda env: p, a["env"], p.env_kwargs, episodes=1,  # noqa: E731
+                                     record_first=False)["episodes"][0]
+            ep = run(pol)
             c = claimed["summary"]["default"]
             if a["variant"] is None and a["algo"] == "ppo":  # the agent load_trained(env_id) returns must arrive
                 assert ep["is_success"], a
-            assert ep["is_success"] == (c["success_rate"] == 1.0), a
-            if ep["is_success"]:
+            if c["success_rate"] == 1.0:
                 # the same episode: its time is a whole number of steps (another episode
                 # differs by dt / t_opt ~ 1e-2); t_opt is the solver's, whose rounding moves
                 # at 1e-9 when its kernels change (the compiled 2R geometry did)
-                assert ep["ratio"] == pytest.approx(c["mean_ratio"], rel=1e-7), a
+                claimed_time = c["mean_ratio"] * ep["t_opt"]
+                assert _replays_or_is_chaotic(run, pol, claimed_time, 1e-7), (a, ep["time"], claimed_time)
+            else:
+                assert not ep["is_success"] or _replays_or_is_chaotic(run, pol, math.inf, 1e-7), a
         else:  # a generalist: its first held-out episodes, replayed as the leaderboard played them
             want = sorted(claimed["episodes"], key=lambda e: e["seed"])[:3]
             assert want[0]["seed"] == HELDOUT_SEED
-            ev = evaluate(lambda env: pol, a["env"], pol.env_kwargs, 0, 3, record_first=False,
-                          random_seed=HELDOUT_SEED, optima={e["seed"]: e["t_opt"] for e in want})
-            for ep, w in zip(ev["episodes"], want):
-                assert (ep["seed"], ep["is_success"]) == (w["seed"], w["is_success"]), (a, w)
-                assert ep["time"] == pytest.approx(w["time"], rel=1e-9), (a, w)
+            for w in want:
+                run = lambda p, w=w: evaluate(lambda env: p, a["env"], p.env_kwargs, 0, 1,  # noqa: E731
+                                              record_first=False, random_seed=w["seed"],
+                                              optima={w["seed"]: w["t_opt"]})["episodes"][0]
+                # the bead's time is a crossing interpolated inside a step: it carries the
+                # float32 network's rounding, which differs between CPUs (2.8e-9 on an AMD EPYC
+                # against the machine that wrote the file); a different action in any step
+                # moves it by more than 1e-4
+                assert _replays_or_is_chaotic(run, pol, w["time"], 1e-6), (a, w)
 
 
 def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
