@@ -52,6 +52,10 @@ def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
     return out
 
 
+# observe_line: the cross-track rate as the distance it covers in this time, over line_tol
+LINE_RATE_TIME = 0.05
+
+
 @njit(cache=True)
 def _tip_and_line_distance(th, ph, l1, l2, ax, ay, bx, by):
     """Tip position and its distance to the segment a-b."""
@@ -135,6 +139,16 @@ def arm_evaluate(S, P, O, R, failed, use_line):
         O[i, 0], O[i, 1] = (x - bx) / L, (y - by) / L
         O[i, 2], O[i, 3] = (th - P[i, _QG0]) / math.pi, (ph - P[i, _QG1]) / math.pi
         O[i, 4], O[i, 5] = thd / 20.0, phd / 20.0
+        if O.shape[1] >= 10:  # observe_line: the tip in the line's frame (see TwoLinkLineEnv)
+            ux, uy = (bx - P[i, _AX]) / L, (by - P[i, _AY]) / L
+            l1, l2, tol = P[i, _L1], P[i, _L2], P[i, _LINE_TOL]
+            s1, c1, s12, c12 = math.sin(th), math.cos(th), math.sin(th + ph), math.cos(th + ph)
+            vx = -(l1 * s1 + l2 * s12) * thd - l2 * s12 * phd
+            vy = (l1 * c1 + l2 * c12) * thd + l2 * c12 * phd
+            O[i, 6] = ((x - bx) * ux + (y - by) * uy) / L
+            O[i, 7] = (-(x - bx) * uy + (y - by) * ux) / tol
+            O[i, 8] = (vx * ux + vy * uy) / (5.0 * L)
+            O[i, 9] = (-vx * uy + vy * ux) * LINE_RATE_TIME / tol
 
 
 @njit(cache=True)
@@ -173,7 +187,11 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     ## Observation Space
     ``Box(-50, 50, float32)`` (values clipped to it): tip minus goal over the line length (2), joint angles
     minus their goal values over pi (2), joint rates over 20 rad/s (2); in path mode
-    also the path parameter minus 1 and its rate over 5 /s; with ``randomize`` the
+    also the path parameter minus 1 and its rate over 5 /s; with ``observe_line``
+    (torque mode) the tip in the line's frame (4): along the line, the signed distance
+    to the end over the length (-1 at the start), across it the signed distance over
+    ``line_tol`` (+-1: the failure), the along rate over 5 lengths/s and the across rate
+    as the distance covered in 0.05 s over ``line_tol``; with ``randomize`` the
     line's end points over 2 m (4).
 
     ## Rewards
@@ -202,7 +220,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     [40, 150] N m per joint, infeasible draws rejected and those whose optimum (coarse solve)
     takes more than half of ``max_time`` (``envs.base.TIME_FIT``) (``ftsolver.problems.random_two_link``);
     with it the observed parameters add the elbow, masses, lengths and limits; or a dict
-    of ranges), ``observe_params`` (the line's
+    of ranges), ``observe_line`` (the tip's along and across errors and rates in the
+    line's frame, torque mode: on lines of any direction an agent need not work out the
+    frame itself), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``render_mode``.
 
@@ -219,7 +239,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def __init__(self, start=(1.0, 1.5), end=(-1.0, 1.5), elbow="up", torque_limits=((-100.0, 100.0), (-100.0, 100.0)),
                  m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
                  line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None, observe_params=False,
-                 max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None):
+                 max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None, observe_line=False):
         super().__init__(dt, max_time, render_mode)
         self.goal_scale = self._check_goal_scale(goal_scale)
         if physics not in ("analytic", "pymunk"):
@@ -254,7 +274,14 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
                                  f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)
-        n_obs = 6 + (2 if control == "path" else 0) + (len(self._param_layout()) if self.observe_params else 0)
+        if not isinstance(observe_line, (bool, np.bool_)):
+            raise ValueError(f"observe_line={observe_line!r}: True or False.")
+        if observe_line and control != "torque":
+            raise ValueError('observe_line=True is for control="torque": path control observes the '
+                             "path parameter and its rate already.")
+        self.observe_line = bool(observe_line)
+        self._n_base = 10 if self.observe_line else 6
+        n_obs = self._n_base + (2 if control == "path" else 0) + (len(self._param_layout()) if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
         self._set_instance(*self._base)
@@ -376,7 +403,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def _evaluate(self, failed=False):
         """:func:`arm_evaluate` on the current state: ``(base observation, success, failure)``
         (path control and the pymunk engine step outside the transition)."""
-        O, R = np.empty((1, 6)), np.zeros((1, 3 + self.extra_size))
+        O, R = np.empty((1, self._n_base)), np.zeros((1, 3 + self.extra_size))
         arm_evaluate(self.state[None, :], self._instance_row(), O, R, np.array([bool(failed)]),
                      self.control == "torque")
         self._tip = (float(R[0, 3]), float(R[0, 4]))

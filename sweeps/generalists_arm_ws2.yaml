@@ -3,6 +3,9 @@
 # (sweeps/generalists_arm_ch2.yaml: gamma 0.98 and log features of the goal errors lifted it from
 # 45 to 98 %), one seed, 50 min on one core (the other stays free for the benchmarks):
 #   python -m baselines.sweep sweeps/generalists_arm_ws2.yaml --out runs/generalists_arm_ws2 --cpus 1
+# Result (2026-12-17): stopped at 1.1M steps (17 min): 0 of 55 evaluation episodes arrived, each
+# ended off the line or at the time limit; the next round observes the line's frame
+# (sweeps/generalists_arm_ws3.yaml).
 name: generalists_arm_ws2
 env: ftgym/TwoLinkLine-v0
 algo: ppo

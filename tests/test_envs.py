@@ -913,3 +913,34 @@ def test_the_bead_oracle_lands_under_heading_noise():
                     loss.append(ep["time"] / run_episode(env, OraclePolicy(env), seed=seed)["time"] - 1.0)
     assert arrived["auto"] >= 38 and arrived["auto"] > arrived[0.0] + 1, arrived
     assert np.mean(loss) < 0.03, np.mean(loss)
+
+
+def test_the_arm_observes_the_tip_in_the_line_frame():
+    """observe_line=True appends the tip's along and across errors and rates in the line's
+    frame (torque mode), checked here against forward kinematics and a central difference of
+    the tip along the joint rates, at random states of random workspace lines."""
+    rng = np.random.default_rng(5)
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", observe_line=True)
+    plain = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace")
+    assert env.observation_space.shape[0] == plain.observation_space.shape[0] + 4
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        u = env.unwrapped
+        np.testing.assert_allclose(obs[6:10], [-1.0, 0.0, 0.0, 0.0], atol=1e-6)  # at rest at the start
+        np.testing.assert_array_equal(np.delete(obs, range(6, 10)), plain.reset(seed=seed)[0])
+        for _ in range(3):
+            u.state = np.r_[u.q_start + rng.normal(0, 0.05, 2), rng.normal(0, 2.0, 2)]
+            o = np.asarray(u._obs(), float)
+            fk = u.arm.forward_kinematics
+            q, qd = u.state[:2], u.state[2:]
+            tip, eps = fk(q), 1e-6
+            v = (fk(q + eps * qd) - fk(q - eps * qd)) / (2 * eps)
+            d = (u.end - u.start) / u.length
+            n = np.array([-d[1], d[0]])
+            want = [(tip - u.end) @ d / u.length, (tip - u.start) @ n / u.line_tol,
+                    v @ d / (5 * u.length), v @ n * 0.05 / u.line_tol]
+            np.testing.assert_allclose(o[6:10], np.clip(want, -50, 50), rtol=1e-5, atol=1e-5)
+    with pytest.raises(ValueError, match='observe_line=True is for control="torque"'):
+        gym.make("ftgym/TwoLinkLine-v0", control="path", observe_line=True)
+    with pytest.raises(ValueError, match="observe_line='yes'"):
+        gym.make("ftgym/TwoLinkLine-v0", observe_line="yes")

@@ -14,12 +14,17 @@ PHYSICS = {"ftgym/SlidingMass-v0": {"mu": 0.2, "damping": 0.3, "stiffness": 0.5}
 
 
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
-@pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics"])
+@pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics", "observe"])
 def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
     """Step for step: a fixed instance, the chapter's random family, the whole workspace
-    (every sub-env its own parameters), and friction, damping, spring and drag switched on."""
+    (every sub-env its own parameters), friction, damping, spring and drag switched on, and
+    the arm's line-frame observation on the workspace."""
     if kw == "physics":
         kw = PHYSICS[env_id]
+    if kw == "observe":
+        if env_id != "ftgym/TwoLinkLine-v0":
+            pytest.skip("observe_line is the arm's")
+        kw = {"task_distribution": "workspace", "observe_line": True}
     n = 4
     ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=40, **kw)
     se = [gym.make(env_id, max_episode_steps=40, **kw) for _ in range(n)]
