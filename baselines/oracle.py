@@ -811,9 +811,16 @@ class OraclePolicy:
         def p_hit(d, sd):  # P(|d sin e| <= tol), e ~ N(0, sd)
             return 1.0 if d <= tol else math.erf(math.asin(tol / d) / (sd * math.sqrt(2.0)))
 
+        # a zigzag under way goes on alternating: the last step's side of the plan's heading
+        # fixes this one's (re-chosen freely, two steps to the same side steer off the line and
+        # lose next to no progress: on chapter seed 2024 the start distance of the last step
+        # stayed at 0.96 of a step for ten steps, and it missed)
+        key = getattr(self, "_zig_key", None)
+        last = self._zig_side if key is not None and key[0] is u.optimal() and abs(key[1] + dt - u.time) < 1e-9 else 0.0
+        sides = (1.0, -1.0) if last == 0.0 else (-last,)
         best, best_h = math.inf, h_plan
         for alpha in np.linspace(0.0, 0.5, 26):
-            for side in ((1.0,) if alpha == 0.0 else (1.0, -1.0)):
+            for side in ((1.0,) if alpha == 0.0 else sides):
                 xs, ys, vs, t_arr, s_prev, first, result, var_d = x, y, v, u.time, 0.0, None, None, 0.0
                 for j in range(horizon):
                     hb = h_plan if j == 0 else plan_heading(j - 1, xs, ys, vs)
@@ -848,6 +855,8 @@ class OraclePolicy:
                 score = t_a + (1.0 - p / len(_Z)) * u.max_time
                 if score < best:
                     best, best_h = score, first
+        dev = best_h - h_plan
+        self._zig_key, self._zig_side = (u.optimal(), u.time), (math.copysign(1.0, dev) if abs(dev) > 1e-12 else 0.0)
         return best_h
 
 

@@ -911,8 +911,36 @@ def test_the_bead_oracle_lands_under_heading_noise():
                 assert 0.07 < pol._noise_sd() < 0.13  # 0.1 in action units
                 if ep["is_success"]:
                     loss.append(ep["time"] / run_episode(env, OraclePolicy(env), seed=seed)["time"] - 1.0)
-    assert arrived["auto"] >= 38 and arrived["auto"] > arrived[0.0] + 1, arrived
+    assert arrived["auto"] >= 39 and arrived["auto"] > arrived[0.0] + 1, arrived
     assert np.mean(loss) < 0.03, np.mean(loss)
+
+
+def test_the_bead_zigzag_alternates_once_under_way():
+    """The landing zigzag is re-chosen every step; chosen freely, two steps could deviate to
+    the same side of the plan's heading, which steers off the line and loses next to no
+    progress.  On chapter seed 2024 that happened for ten steps, the last step started 0.96 of
+    a step from B, and it missed; each deviation now has the opposite sign of the one before."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    class Spy(OraclePolicy):
+        def _bead_landing(self, u, h_plan, sigma):
+            h = super()._bead_landing(u, h_plan, sigma)
+            self.devs.append((u.time, h - h_plan))
+            return h
+
+    for seed in (2024, 2062, 2075, 2089):
+        noisy = ActionNoise(gym.make("ftgym/Brachistochrone-v0", task_distribution="chapter"), 0.05)
+        pol = Spy(noisy)
+        pol.devs = []
+        ep = run_episode(noisy, pol, seed=seed)
+        assert ep["is_success"], seed
+        zig = [(t, d) for t, d in pol.devs if abs(d) > 1e-12]
+        assert len(zig) >= 2, (seed, pol.devs)
+        for (t0, d0), (t1, d1) in zip(zig, zig[1:]):
+            if abs(t1 - t0 - noisy.unwrapped.dt) < 1e-9:
+                assert d0 * d1 < 0, (seed, t0, d0, d1)
 
 
 def test_the_arm_observes_the_tip_in_the_line_frame():
