@@ -5,6 +5,9 @@
 # sees (tip error, line ends); here the env observes it (observe_line=True: the tip's along and
 # across errors and rates in the line's frame, the across ones over line_tol).  50 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws3.yaml --out runs/generalists_arm_ws3 --cpus 1
+# Result (2026-12-17): 4.8M steps, 0 of 100 held-out instances arrive (not shipped).  The agent
+# learned to stay on the line and not to move along it: at the 2 s limit the tip is 0.08-0.9 m
+# from the end (staying costs -2 in all, the same as failing at once).
 name: generalists_arm_ws3
 env: ftgym/TwoLinkLine-v0
 algo: ppo

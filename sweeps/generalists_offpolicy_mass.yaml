@@ -1,8 +1,8 @@
 # SAC and TD3 generalists of the mass's chapter preset with issue 10's per-agent budget (30 min
-# each, one after the other on one core), the parameters observed.  The leaderboard's 45 s runs
+# each, side by side on two cores), the parameters observed.  The leaderboard's 45 s runs
 # (20-30k env steps) reach 0 to 4 % of the held-out instances; this asks what the full budget
 # buys on the env where PPO's generalist arrives on 99 %:
-#   python -m baselines.sweep sweeps/generalists_offpolicy_mass.yaml --out runs/generalists_offpolicy_mass --cpus 1
+#   python -m baselines.sweep sweeps/generalists_offpolicy_mass.yaml --out runs/generalists_offpolicy_mass --cpus 2
 name: generalists_offpolicy_mass
 env: ftgym/SlidingMass-v0
 algo: [sac, td3]
