@@ -32,6 +32,7 @@ speed is met.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import warnings
@@ -274,7 +275,7 @@ class Result:
         P = int(points_per_segment)
         if P < 2:
             raise ValueError(f"points_per_segment={points_per_segment!r}: need at least 2 (both ends).")
-        th = np.linspace(0.0, 1.0, P)
+        th = _unit_grid(P)
         q, qs, qss = self.geometry.points(th)
         qd, qdd = np.empty(q.shape), np.empty(q.shape)
         _motion_at_points(self.s, self.sd, self.kappa, th, qs, qss,
@@ -325,6 +326,16 @@ class Result:
         from .plotting import plot_result
 
         return plot_result(self, path=path, title=title)
+
+
+@functools.lru_cache(maxsize=16)
+def _unit_grid_cached(n: int) -> np.ndarray:
+    return np.linspace(0.0, 1.0, n)
+
+
+def _unit_grid(n: int) -> np.ndarray:
+    """``np.linspace(0, 1, n)`` (a copy of a cached one: linspace costs 10 us, a copy 1)."""
+    return _unit_grid_cached(int(n)).copy()
 
 
 @njit(cache=True)
@@ -682,6 +693,38 @@ def _impulse(F, X, kappa, h, th, j0, j1, k):
     return total
 
 
+@njit(cache=True)
+def _pattern_rows(sat):
+    """The segments :func:`_switches` visits, in order: where some actuator holds a bound and
+    that pattern differs from the last segment that held one, and that last segment (where
+    the previous pattern was last seen)."""
+    m, n = sat.shape
+    out = np.empty(2 * m, np.int64)
+    k, prev = 0, -1
+    for i in range(m):
+        held = False
+        for j in range(n):
+            if sat[i, j] != 0:
+                held = True
+                break
+        if not held:
+            continue
+        change = prev < 0
+        if not change:
+            for j in range(n):
+                if sat[i, j] != sat[prev, j]:
+                    change = True
+                    break
+        if change:
+            if prev >= 0 and (k == 0 or out[k - 1] != prev):
+                out[k] = prev
+                k += 1
+            out[k] = i
+            k += 1
+        prev = i
+    return out[:k]
+
+
 def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
     """Where the set of (actuator, bound) saturations changes from segment to segment.
 
@@ -692,24 +735,18 @@ def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
     out = []
     m, n = sat.shape
     last, i_last = None, -1
-    rows = np.nonzero(np.any(sat != 0, axis=1))[0]  # the segments where some actuator holds a bound
-    change = np.ones(rows.size, bool)
-    change[1:] = np.any(sat[rows[1:]] != sat[rows[:-1]], axis=1)  # ... and where that pattern changes
-    before = np.zeros(rows.size, bool)
-    before[:-1] = change[1:]  # the segment before a change: where the previous pattern was last seen
-    for i in rows[change | before]:
-        i = int(i)
+    for i in _pattern_rows(np.ascontiguousarray(sat)).tolist():
         now = {(k, int(sat[i, k])) for k in range(n) if sat[i, k] != 0}
         if last is not None and now != last:
             for k, bnd in sorted(now - last):
-                time = t[i]
+                time = float(t[i])
                 if (k, -bnd) in last and i > i_last + 1:
-                    f_after = lim[k, 1] if bnd > 0 else lim[k, 0]
-                    f_before = lim[k, 0] if bnd > 0 else lim[k, 1]
-                    ta, tb = t[i_last + 1], t[i]
+                    f_after = float(lim[k, 1] if bnd > 0 else lim[k, 0])
+                    f_before = float(lim[k, 0] if bnd > 0 else lim[k, 1])
+                    ta, tb = float(t[i_last + 1]), float(t[i])
                     imp = impulse(i_last + 1, i, k)
                     ts = (imp - f_after * tb + f_before * ta) / (f_before - f_after)
-                    time = float(np.clip(ts, ta, tb))
+                    time = min(max(ts, ta), tb)
                 out.append(SwitchPoint(float(time), int(i), int(k), "high" if bnd > 0 else "low"))
         last, i_last = now, i
     out.sort(key=lambda sw: (sw.time, sw.node))
@@ -802,7 +839,7 @@ def solve(
     h = np.diff(path.s)
     # The bounds are imposed at the collocation points; the forces are also checked on a
     # grid REFINE times finer (where the certificate is checked too)
-    fine = np.linspace(0.0, 1.0, _REFINE * (collocation - 1) + 1)
+    fine = _unit_grid(_REFINE * (collocation - 1) + 1)
     th = fine[::_REFINE]
     terms_fine = _point_terms(system, *geometry.points(fine))
     terms = tuple(t.reshape(m, len(fine), -1)[:, ::_REFINE].reshape(m * collocation, -1)

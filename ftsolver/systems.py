@@ -794,7 +794,7 @@ class TwoLinkArm(MechanicalSystem):
         b = np.asarray(end, float)
         if a.shape != (2,) or b.shape != (2,) or not np.all(np.isfinite([a, b])):
             raise ValueError(f"start={start!r}, end={end!r}: pass finite (X, Y) pairs.")
-        if np.allclose(a, b):
+        if all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(a.tolist(), b.tolist())):  # np.allclose, 50 us
             raise ValueError("start and end coincide: a zero-length path.")
         line = _Line(a, b)
         return self._cartesian_path(line, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(line))

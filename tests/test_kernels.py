@@ -124,3 +124,23 @@ def test_compiled_unwrap_is_numpys():
         np.testing.assert_array_equal(_unwrap(p), np.unwrap(p))
     edge = np.array([0.0, np.pi, 0.0, -np.pi, 2 * np.pi, -3 * np.pi])
     np.testing.assert_array_equal(_unwrap(edge), np.unwrap(edge))
+
+
+def test_the_compiled_switch_scan_visits_the_rows_of_its_numpy_formulation():
+    """``_pattern_rows`` (compiled) against the numpy formulation it replaced, on random
+    saturation patterns: the segments where some actuator holds a bound and the pattern
+    changes, and the segment before each change."""
+    from ftsolver.solver import _pattern_rows
+
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        m, n = int(rng.integers(1, 30)), int(rng.integers(1, 4))
+        sat = rng.choice(np.array([-1, 0, 0, 1], np.int8), size=(m, n))
+        if rng.random() < 0.3:  # long runs of one pattern, as on a real path
+            sat = np.repeat(sat[:max(1, m // 5)], 5, axis=0)[:m]
+        rows = np.nonzero(np.any(sat != 0, axis=1))[0]
+        change = np.ones(rows.size, bool)
+        change[1:] = np.any(sat[rows[1:]] != sat[rows[:-1]], axis=1)
+        before = np.zeros(rows.size, bool)
+        before[:-1] = change[1:]
+        np.testing.assert_array_equal(_pattern_rows(np.ascontiguousarray(sat)), rows[change | before])
