@@ -3,6 +3,10 @@
 # (20-30k env steps) reach 0 to 4 % of the held-out instances; this asks what the full budget
 # buys on the env where PPO's generalist arrives on 100 %:
 #   python -m baselines.sweep sweeps/generalists_offpolicy_bead.yaml --out runs/generalists_offpolicy_bead --cpus 1
+# Result (2026-12-17), 100 held-out instances: SAC 186k steps, 60 % at 1.98 x t_opt; TD3 483k steps,
+# 92 % at 1.054 (both shipped: the leaderboard's 45 s runs reached 0 % and 2 %; the target is >= 95 %,
+# <= 1.10).  Shipped with benchmarks/leaderboard.py --out runs/generalists_offpolicy_bead
+# --spec sweeps/generalists_offpolicy_bead.yaml --stage ship.
 name: generalists_offpolicy_bead
 env: ftgym/Brachistochrone-v0
 algo: [sac, td3]
