@@ -3,6 +3,10 @@
 # (20-30k env steps) reach 0 to 4 % of the held-out instances; this asks what the full budget
 # buys on the env where PPO's generalist arrives on 99 %:
 #   python -m baselines.sweep sweeps/generalists_offpolicy_mass.yaml --out runs/generalists_offpolicy_mass --cpus 2
+# Result (2026-12-17), 100 held-out instances: SAC 285k steps, 98 % at 1.162 x t_opt; TD3 457k steps,
+# 78 % at 1.179 (both shipped: the leaderboard's 45 s runs reached 0 %; the target is >= 95 %,
+# <= 1.10).  Shipped with benchmarks/leaderboard.py --out runs/generalists_offpolicy_mass
+# --spec sweeps/generalists_offpolicy_mass.yaml --stage ship.
 name: generalists_offpolicy_mass
 env: ftgym/SlidingMass-v0
 algo: [sac, td3]
