@@ -22,5 +22,19 @@ def machine() -> dict:
     import numpy
 
     return {"python": platform.python_version(), "numpy": numpy.__version__,
-            "machine": platform.machine(), "cpus": os.cpu_count(),
+            "machine": platform.machine(), "cpu": cpu_model(), "cpus": os.cpu_count(),
             "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+
+
+def cpu_model() -> str:
+    """The CPU's model name (/proc/cpuinfo; else platform.processor()): timings and their
+    ratios to a peer move between CPUs (toppra ran 1.6x slower on an AMD EPYC than on the
+    machine before it, ftsolver 1.1x)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"

@@ -86,7 +86,8 @@ def main(argv=None):
     write_json_atomic(os.path.join(args.out, "speed.json"),
                       {"command": command(), "machine": machine(), "reference_t_f": ref, "rows": rows})
     lines = ["# ftsolver vs toppra's fastest configuration: speed and accuracy (2R arm, Example 385)", "",
-             f"Command: `{command()}`", "",
+             f"Command: `{command()}`  ", f"Machine: {machine()['cpu']}, {machine()['cpus']} CPUs (the ratios to toppra "
+             "move with the CPU)", "",
              f"Converged t_f = {ref:.10g} s (toppra at 10000 and 20000 gridpoints, Richardson; uncertain at the "
              "2e-6 level: beyond 40000 gridpoints toppra's own estimate drifts up).  toppra: "
              "vectorized `LinearConstraint` (all gridpoints at once in numpy), seidel, interpolation scheme.  "
