@@ -29,7 +29,7 @@ def machine() -> dict:
 def cpu_model() -> str:
     """The CPU's model name (/proc/cpuinfo; else platform.processor()): timings and their
     ratios to a peer move between CPUs (toppra ran 1.6x slower on an AMD EPYC than on the
-    machine before it, ftsolver 1.1x)."""
+    machine before it)."""
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
