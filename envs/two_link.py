@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from ftsolver import TwoLinkArm, solve
-from ftsolver.systems import two_link_terms, two_link_tip
+from ftsolver.systems import two_link_terms, two_link_tip, two_link_tip_velocity
 
 from ftsolver.problems import random_two_link
 
@@ -19,6 +19,7 @@ RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
 _terms = njit(cache=True)(two_link_terms)  # the model's own functions, compiled
 _tip = njit(cache=True)(two_link_tip)
+_tip_velocity = njit(cache=True)(two_link_tip_velocity)
 
 
 @njit(cache=True)
@@ -141,10 +142,8 @@ def arm_evaluate(S, P, O, R, failed, use_line):
         O[i, 4], O[i, 5] = thd / 20.0, phd / 20.0
         if O.shape[1] >= 10:  # observe_line: the tip in the line's frame (see TwoLinkLineEnv)
             ux, uy = (bx - P[i, _AX]) / L, (by - P[i, _AY]) / L
-            l1, l2, tol = P[i, _L1], P[i, _L2], P[i, _LINE_TOL]
-            s1, c1, s12, c12 = math.sin(th), math.cos(th), math.sin(th + ph), math.cos(th + ph)
-            vx = -(l1 * s1 + l2 * s12) * thd - l2 * s12 * phd
-            vy = (l1 * c1 + l2 * c12) * thd + l2 * c12 * phd
+            tol = P[i, _LINE_TOL]
+            vx, vy = _tip_velocity(th, ph, thd, phd, P[i, _L1], P[i, _L2])
             O[i, 6] = ((x - bx) * ux + (y - by) * uy) / L
             O[i, 7] = (-(x - bx) * uy + (y - by) * ux) / tol
             O[i, 8] = (vx * ux + vy * uy) / (5.0 * L)

@@ -471,6 +471,14 @@ def two_link_tip(th, ph, l1, l2):
     return l1 * np.cos(th) + l2 * np.cos(th + ph), l1 * np.sin(th) + l2 * np.sin(th + ph)
 
 
+def two_link_tip_velocity(th, ph, thd, phd, l1, l2):
+    """Tip velocity (dX/dt, dY/dt) of the 2R at joint rates ``(thd, phd)``: ``J(q) qd``;
+    floats, arrays, or compiled by numba alike."""
+    s1, s12 = np.sin(th), np.sin(th + ph)
+    c1, c12 = np.cos(th), np.cos(th + ph)
+    return -(l1 * s1 + l2 * s12) * thd - l2 * s12 * phd, (l1 * c1 + l2 * c12) * thd + l2 * c12 * phd
+
+
 _MIN_SIN_PHI = 1e-3  # |sin phi| below this on a Cartesian path: a singular pose, rejected
 
 # compiled twins of the model's functions above (the same source), and the loops over the
