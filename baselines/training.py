@@ -155,6 +155,7 @@ class Setup:
     curriculum_success: float
     noise_type: str | None = None  # the zoo's exploration noise of off-policy algorithms
     noise_std: float = 0.1
+    curriculum_kwargs: tuple = ()  # env arguments the curriculum scales with the goal (e.g. line_tol)
 
 
 def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
@@ -178,7 +179,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         log_features=bool(hp.pop("log_features", False)), action_repeat=int(hp.pop("action_repeat", 1)),
         action_levels=int(levels) if levels else None,
         curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
-        curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std)
+        curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
+        curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -193,6 +195,49 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
         hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     return setup, hp
+
+
+def _names(key: str, v) -> tuple:
+    """A list of env argument names from the YAML or ``--hp`` (a list, or one name)."""
+    if v is None or v == []:
+        return ()
+    names = [v] if isinstance(v, str) else v
+    if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) and n.isidentifier() for n in names):
+        raise ValueError(f"{key}={v!r}: give a list of env argument names, e.g. [line_tol].")
+    return tuple(names)
+
+
+def curriculum_bases(env_id: str, env_kwargs: dict, names) -> dict:
+    """The task's values of the env arguments ``names`` that the curriculum scales with the
+    goal scale (``curriculum_kwargs``): from ``env_kwargs``, else the env's default (its
+    attribute of that name).  A ``ValueError`` names an argument the env does not have or
+    that is not a positive number."""
+    if not names:
+        return {}
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    u = gym.make(env_id, **env_kwargs).unwrapped
+    out = {}
+    for n in names:
+        v = env_kwargs.get(n, getattr(u, n, None))
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (v > 0) or not np.isfinite(v):
+            raise ValueError(f"curriculum_kwargs names {n!r}, which {env_id} has not as a positive number "
+                             f"(found {v!r}): name a tolerance of the env, e.g. line_tol for ftgym/TwoLinkLine-v0.")
+        out[n] = float(v)
+    return out
+
+
+def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
+    """The env arguments of a curriculum stage of goal scale ``scale``: the goal tolerances
+    multiplied (``goal_scale``), and so each argument of ``bases`` (its task value, see
+    :func:`curriculum_bases`).  Scale 1 is the task itself."""
+    kw = dict(env_kwargs)
+    if scale != 1.0:
+        kw["goal_scale"] = scale * float(kw.get("goal_scale", 1.0))
+        kw.update({k: scale * v for k, v in bases.items()})
+    return kw
 
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
@@ -496,10 +541,11 @@ def main(args: Args) -> dict:
     spec = {"env": args.env, "log_features": log_spec, "action_levels": levels,
             "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
 
+    # env arguments scaled with the goal (curriculum_kwargs): their values in the task itself
+    bases = curriculum_bases(args.env, {**args.env_kwargs, **args.train_env_kwargs}, setup.curriculum_kwargs)
+
     def build(scale, n, seed, training=True):
-        kw = {**args.env_kwargs, **args.train_env_kwargs}
-        if scale != 1.0:
-            kw["goal_scale"] = scale * float(kw.get("goal_scale", 1.0))
+        kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
                         action_levels=levels)
@@ -678,10 +724,12 @@ def main(args: Args) -> dict:
         "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
         "summary": ev["summary"], "episodes": ev["episodes"],
         "candidates": {k: r["summary"] for k, r in results.items()},
-        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log},
+        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,
+                       "also_scaled": bases},
         "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
                             "log_features": use_log_features, "normalize": normalize, "policy": policy,
                             "action_repeat": repeat, "action_levels": levels,
+                            "curriculum_kwargs": list(setup.curriculum_kwargs),
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against

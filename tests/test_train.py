@@ -462,3 +462,29 @@ def test_init_starts_from_an_agent_and_refuses_one_that_does_not_fit(tmp_path):
                               str(tmp_path / f"bad_{algo}"), "--init", os.path.join(ROOT, "baselines", "trained", other)],
                              cwd=ROOT, capture_output=True, text=True, timeout=600)
         assert bad.returncode == 2 and words in bad.stderr, bad.stderr[-2000:]
+
+
+def test_curriculum_kwargs_loosen_the_arms_tube_with_the_goal_and_not_in_the_task():
+    """curriculum_kwargs=[line_tol]: a stage of goal scale 10 trains in a tube ten times the
+    task's (from env_kwargs, else the env's default), scale 1 is the task unchanged, and
+    the vector env the training runs on gets the same tube; a name the env has not as a
+    positive number is refused with the name."""
+    from baselines.training import curriculum_bases, make_env, split_hyperparams, stage_env_kwargs
+
+    setup, _ = split_hyperparams({"curriculum": [10, 1], "curriculum_kwargs": ["line_tol"]})
+    assert setup.curriculum_kwargs == ("line_tol",)
+    bases = curriculum_bases("ftgym/TwoLinkLine-v0", {}, setup.curriculum_kwargs)
+    assert bases == {"line_tol": 0.05}
+    assert curriculum_bases("ftgym/TwoLinkLine-v0", {"line_tol": 0.02}, ["line_tol"]) == {"line_tol": 0.02}
+    kw = stage_env_kwargs({"task_distribution": "chapter"}, 10.0, bases)
+    assert kw == {"task_distribution": "chapter", "goal_scale": 10.0, "line_tol": 0.5}
+    assert stage_env_kwargs({"task_distribution": "chapter"}, 1.0, bases) == {"task_distribution": "chapter"}
+    venv = make_env("ftgym/TwoLinkLine-v0", 2, 0, kw, 1.0, 0.98, None)
+    native = venv
+    while hasattr(native, "venv"):  # down the SB3 wrappers to the batched env
+        native = native.venv
+    assert {e.line_tol for e in native.envs} == {0.5}  # each sub-env's parameter row, the batch's physics
+    with pytest.raises(ValueError, match="'elbow'"):
+        curriculum_bases("ftgym/TwoLinkLine-v0", {}, ["elbow"])
+    with pytest.raises(ValueError, match="curriculum_kwargs"):
+        split_hyperparams({"curriculum_kwargs": [3]})

@@ -7,6 +7,8 @@
 #   curriculum    goal scales (tolerance multipliers, 1 = the task) trained in turn, each until the
 #                 deterministic policy reaches its goal set or its share of the budget is spent
 #   curriculum_success  success rate that ends a stage (0.8)
+#   curriculum_kwargs   env arguments scaled with the goal scale in each stage (e.g. [line_tol]: the
+#                 arm's tube around the line, loose while the goal is; the task's value in the last)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
