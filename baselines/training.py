@@ -201,7 +201,9 @@ def _names(key: str, v) -> tuple:
     """A list of env argument names from the YAML or ``--hp`` (a list, or one name)."""
     if v is None or v == []:
         return ()
-    names = [v] if isinstance(v, str) else v
+    if isinstance(v, str):  # --hp curriculum_kwargs=line_tol or =[line_tol,other]
+        v = [n.strip().strip("\"'") for n in v.strip().removeprefix("[").removesuffix("]").split(",") if n.strip()]
+    names = v
     if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) and n.isidentifier() for n in names):
         raise ValueError(f"{key}={v!r}: give a list of env argument names, e.g. [line_tol].")
     return tuple(names)

@@ -486,5 +486,8 @@ def test_curriculum_kwargs_loosen_the_arms_tube_with_the_goal_and_not_in_the_tas
     assert {e.line_tol for e in native.envs} == {0.5}  # each sub-env's parameter row, the batch's physics
     with pytest.raises(ValueError, match="'elbow'"):
         curriculum_bases("ftgym/TwoLinkLine-v0", {}, ["elbow"])
-    with pytest.raises(ValueError, match="curriculum_kwargs"):
-        split_hyperparams({"curriculum_kwargs": [3]})
+    for given in ("line_tol", "[line_tol]", "['line_tol']"):  # as --hp writes them
+        assert split_hyperparams({"curriculum_kwargs": given})[0].curriculum_kwargs == ("line_tol",)
+    for bad in ([3], "[line tol]"):
+        with pytest.raises(ValueError, match="curriculum_kwargs"):
+            split_hyperparams({"curriculum_kwargs": bad})
