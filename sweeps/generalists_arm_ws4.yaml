@@ -5,6 +5,11 @@
 # starts at 0.14 of the range (log_std_init -2) and the networks are 128 wide (the torques that
 # hold the tip on a line now depend on the arm's masses, lengths, limits and elbow).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws4.yaml --out runs/generalists_arm_ws4 --cpus 1
+# Result (2026-12-17): 4.6M steps; 1 of 100 held-out instances arrives (the first on this preset;
+# mean time / t_opt 5.67 counting failures at the time limit).  The policy now moves along the
+# line (ws3's did not): at 2M and 3.6M steps it brings the tip within 5 cm of the end on a third
+# of the instances, then overshoots out of the tube or creeps until the time limit; no curriculum
+# stage reached its goal set, each ended on its share of the time.  Not shipped (see ws5).
 name: generalists_arm_ws4
 env: ftgym/TwoLinkLine-v0
 algo: ppo

@@ -3,6 +3,10 @@
 # instances at 1.162 x t_opt (sweeps/generalists_offpolicy_mass.yaml); PPO's best workspace agent
 # arrives on 82 % at 1.275 (the target is >= 90 %, <= 1.15):
 #   python -m baselines.sweep sweeps/generalists_offpolicy_mass_ws.yaml --out runs/generalists_offpolicy_mass_ws --cpus 1
+# Result (2026-12-17): 451k steps, best model at 400k; 51 of 100 held-out instances at 1.499 x
+# t_opt (worst 11.4): below PPO's 82 % at 1.275.  Shipped as the workspace SAC agent (it was the
+# leaderboard's 45 s run, 0 %) with benchmarks/leaderboard.py --out runs/generalists_offpolicy_mass_ws
+# --spec sweeps/generalists_offpolicy_mass_ws.yaml --stage ship.
 name: generalists_offpolicy_mass_ws
 env: ftgym/SlidingMass-v0
 algo: sac
