@@ -5,6 +5,10 @@
 # own exploration noise, as the oracle's is under action noise (results/oracle_noise.md).
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch3.yaml --out runs/generalists_arm_ch3 --cpus 1
+# Result (2026-12-17): stopped after 6 min (1.0M steps): the deterministic policy had not reached
+# the first stage's goal set (scale 10) once, where the shipped recipe (log_std_init -1) reaches
+# it within 100k steps.  Less initial exploration is not how to get the arm's chapter generalist
+# faster: it does not find the goal.
 name: generalists_arm_ch3
 env: ftgym/TwoLinkLine-v0
 algo: ppo
