@@ -1,8 +1,8 @@
 # The mass's workspace generalist, fourth round: the shipped recipe (sweeps/generalists_mass_ws2.yaml,
 # seed 1 at gamma 0.98: no gSDE, the finer curriculum; 82 of 100 held-out instances at 1.275 x t_opt,
-# the target is >= 90 %, <= 1.15) with PPO's initial exploration at 0.14 of the force range
-# (log_std_init -2, was -1: 0.37), as for the arm (sweeps/generalists_arm_ch3.yaml), on the same
-# seed, 30 min (ws2 had 25), one core:
+# the target is >= 90 %, <= 1.15) with networks of 128 units (was 64): the chapter preset's three
+# observed parameters reach 1.0995, the workspace's seven 1.275, and the failures spread over every
+# parameter (the short moves fail most: 6 of 10 arrive).  Same seed, 30 min (ws2 had 25), one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws4.yaml --out runs/generalists_mass_ws4 --cpus 1
 name: generalists_mass_ws4
 env: ftgym/SlidingMass-v0
@@ -17,6 +17,6 @@ hp:
   use_sde: false
   curriculum: [10, 5, 3, 2, 1.5, 1]
   gamma: 0.98
-  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-2.0)"
+  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-1.0)"
 evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1
