@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .systems import MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_limits, _check_segments
+from .systems import (MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_grid, _check_limits, _check_segments,
+                      joint_graded_s)
 
 __all__ = ["ArticulatedArm", "from_urdf", "URDF_PATH", "PinocchioSystem"]
 
@@ -111,11 +112,14 @@ class ArticulatedArm(MechanicalSystem):
     def _planar(self):
         return TwoLinkArm(l1=self.l2, l2=self.l3)
 
-    def line(self, p1, p2, elbow: str = "up", segments: int = 200, min_sin: float = 1e-3) -> Path:
-        """Straight line from ``p1`` to ``p2`` (each (X, Y, Z)), nodes equally spaced, with
-        its exact geometry.  ``elbow="up"``: the elbow above the line from the shoulder to
-        the tip.  The line must stay off the Z axis (where q1 is undefined) and inside the
-        reach ``|l2 - l3| < distance from the shoulder < l2 + l3``."""
+    def line(self, p1, p2, elbow: str = "up", segments: int = 200, min_sin: float = 1e-3,
+             grid: str = "graded") -> Path:
+        """Straight line from ``p1`` to ``p2`` (each (X, Y, Z)), with its exact geometry;
+        ``grid="graded"`` spaces the nodes denser where the joints move fast
+        (:func:`~ftsolver.systems.joint_graded_s`), ``"uniform"`` equally along the line.
+        ``elbow="up"``: the elbow above the line from the shoulder to the tip.  The line must
+        stay off the Z axis (where q1 is undefined) and inside the reach
+        ``|l2 - l3| < distance from the shoulder < l2 + l3``."""
         a, b = np.asarray(p1, float), np.asarray(p2, float)
         if a.shape != (3,) or b.shape != (3,) or not np.all(np.isfinite([a, b])):
             raise ValueError(f"p1={p1!r}, p2={p2!r}: pass finite (X, Y, Z) triples.")
@@ -127,13 +131,21 @@ class ArticulatedArm(MechanicalSystem):
         rho = np.hypot(*(a[:2] + (b - a)[:2] * s[:, None]).T)
         if rho.min() < 1e-3 * (self.l2 + self.l3):
             raise ValueError("the line passes over the base axis (X = Y = 0), where joint 1 is undefined.")
+        _check_grid(grid)
         q = geo.nodes(s, min_sin)
         geo.s, geo.q = s, q
+        if grid == "graded":
+            s_g = joint_graded_s(s, geo(s)[1])
+            if s_g is not s:
+                geo = _ArticulatedLine(self, a, b, elbow)
+                q = geo.nodes(s_g, min_sin)
+                geo.s, geo.q, s = s_g, q, s_g
         return Path.from_nodes(q, s, cartesian=self.forward_kinematics(q), geometry=geo)
 
     def default_path(self, segments: int, grid: str = "graded") -> Path:
-        """Exercise 14's line P1 = (1.1, 0.8, 0.5) -> P2 = (-1, 1, 0.35), elbow up."""
-        return self.line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments)
+        """Exercise 14's line P1 = (1.1, 0.8, 0.5) -> P2 = (-1, 1, 0.35), elbow up
+        (``grid="uniform"``: equally spaced nodes)."""
+        return self.line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments, grid=grid)
 
 
 class _ArticulatedLine:

@@ -481,6 +481,68 @@ def two_link_tip_velocity(th, ph, thd, phd, l1, l2):
 
 _MIN_SIN_PHI = 1e-3  # |sin phi| below this on a Cartesian path: a singular pose, rejected
 
+
+def _check_grid(grid: str) -> str:
+    if grid not in ("graded", "uniform"):
+        raise ValueError(f'grid={grid!r}: use "graded" (nodes denser where the joints move fast) or '
+                         '"uniform" (equally spaced in s, as in the chapter).')
+    return grid
+
+
+def joint_graded_s(s, qs) -> np.ndarray:
+    """Node parameters for a path whose joint-space speed ``|dq/ds|`` at the nodes ``s``
+    (increasing) is ``qs`` (shape (len(s), n)): the same count from ``s[0]`` to ``s[-1]``,
+    spaced so that every segment holds an equal share of ``int (1/2 + |q'| / (2 mean|q'|)) ds``
+    (the trapezoidal rule on the given nodes, linear between them): half equal spacing in ``s``,
+    half equal spacing in joint-space arc length.  Where a Cartesian path nears a singular
+    pose the joint rates and curvatures grow many times their mean over a short stretch; equal
+    spacing in ``s`` leaves that stretch to a few segments, and the discretization error there
+    dominates (at 400 segments 1.5e-3 of the time on an RRR line whose start is near the arm
+    stretched out; 5e-5 graded).  The half of equal spacing keeps at least half the uniform
+    density everywhere: pure joint arc length under-resolves stretches where the joints
+    nearly stop and the forces still change (on random lines it made some worse)."""
+    s = np.ascontiguousarray(s, dtype=float)
+    qs = np.ascontiguousarray(qs, dtype=float)
+    if s.ndim != 1 or qs.shape[0] != s.size or s.size < 2:
+        raise ValueError(f"s (shape {s.shape}) and qs (shape {qs.shape}): one row of qs per node.")
+    out = np.empty_like(s)
+    if not _graded_kernel(s, qs.reshape(s.size, -1), out):
+        return s  # no joint motion, or not finite: equal spacing
+    return out
+
+
+@njit(cache=True)
+def _graded_kernel(s, qs, out):
+    m = s.size
+    v = np.empty(m)
+    for i in range(m):
+        acc = 0.0
+        for k in range(qs.shape[1]):
+            acc += qs[i, k] * qs[i, k]
+        v[i] = math.sqrt(acc)
+    total = 0.0
+    for i in range(m - 1):
+        total += 0.5 * (v[i] + v[i + 1]) * (s[i + 1] - s[i])
+    mean = total / (s[m - 1] - s[0])
+    if not (mean > 0.0 and mean < math.inf):
+        return False
+    W = np.empty(m)  # the cumulative weight, w = 1/2 + v / (2 mean), trapezoidal
+    W[0] = 0.0
+    for i in range(m - 1):
+        W[i + 1] = W[i] + (0.5 + 0.25 * (v[i] + v[i + 1]) / mean) * (s[i + 1] - s[i])
+    j = 0
+    out[0] = s[0]
+    for k in range(1, m - 1):  # invert W at equal shares
+        target = W[m - 1] * k / (m - 1)
+        while W[j + 1] < target:
+            j += 1
+        out[k] = s[j] + (s[j + 1] - s[j]) * (target - W[j]) / (W[j + 1] - W[j])
+    out[m - 1] = s[m - 1]
+    for k in range(m - 1):
+        if not out[k + 1] > out[k]:
+            return False
+    return True
+
 # compiled twins of the model's functions above (the same source), and the loops over the
 # points of a path that the solver runs on them
 _terms_c = njit(cache=True)(two_link_terms)
@@ -738,7 +800,7 @@ class TwoLinkArm(MechanicalSystem):
 
     def cartesian_path(
         self, fn: Callable[[np.ndarray], tuple], elbow: str = "up", segments: int = 200,
-        min_sin_phi: float = _MIN_SIN_PHI, derivatives: Callable | None = None,
+        min_sin_phi: float = _MIN_SIN_PHI, derivatives: Callable | None = None, grid: str = "graded",
     ) -> Path:
         """Joint-space path of ``fn(s) -> (X, Y)``, ``s`` in [0, 1], by inverse kinematics.
 
@@ -748,22 +810,48 @@ class TwoLinkArm(MechanicalSystem):
             Cartesian curve between the nodes is the cubic spline through them.  Either
             way the joint-space derivatives follow exactly from the Jacobian.
 
-        Nodes are equally spaced in ``s``.  A path that passes through a singular pose
-        (``|sin phi| < min_sin_phi``: arm stretched out or folded) is rejected: there the
-        joint rates of a Cartesian path are unbounded.
+        ``grid="graded"`` (default) spaces the nodes by :func:`joint_graded_s`: denser where
+        the joints move fast (near a singular pose), ``"uniform"`` equally in ``s`` (the
+        chapter's).  A path that passes through a singular pose (``|sin phi| < min_sin_phi``:
+        arm stretched out or folded) is rejected: there the joint rates of a Cartesian path
+        are unbounded.
         """
         if derivatives is None:
             curve = None
         else:
             curve = _GivenCurve(fn, derivatives)
-        return self._cartesian_path(fn, elbow, segments, min_sin_phi, curve)
+        return self._cartesian_path(fn, elbow, segments, min_sin_phi, curve, grid)
 
-    def _cartesian_path(self, fn, elbow, segments, min_sin_phi, curve) -> Path:
+    def _cartesian_path(self, fn, elbow, segments, min_sin_phi, curve, grid="graded") -> Path:
         """:meth:`cartesian_path` with the curve between the nodes given (None: the spline)."""
         segments = _check_segments(segments)
+        _check_grid(grid)
         s = np.linspace(0.0, 1.0, segments + 1)
         xy = self._cartesian_points(fn, s, "fn")
+        q = self._nodes_off_singular(xy, s, elbow, min_sin_phi)
+        if curve is None:
+            from scipy.interpolate import CubicSpline
+
+            curve = _SplineCurve(CubicSpline(s, xy, axis=0))
+        if grid == "graded":
+            X, dX, ddX = curve(s)
+            qs = self._geometry(np.atleast_2d(X), dX, ddX, elbow, q[:, 0])[1]
+            s_g = joint_graded_s(s, qs)
+            if s_g is not s:  # the nodes' angles on the branch of the equally spaced ones
+                X, dX, ddX = curve(s_g)
+                q_g = self._geometry(np.atleast_2d(X), dX, ddX, elbow, np.interp(s_g, s, q[:, 0]))[0]
+                self._check_off_singular(q_g, X, s_g, min_sin_phi)
+                s, q, xy = s_g, q_g, np.atleast_2d(X)
+        return Path.from_nodes(q, s, cartesian=xy, geometry=_ArmGeometry(self, elbow, s, q, curve))
+
+    def _nodes_off_singular(self, xy, s, elbow, min_sin_phi):
+        """The nodes' joint angles by IK; a ``ValueError`` where one is a singular pose."""
         q = self.inverse_kinematics(xy, elbow)
+        self._check_off_singular(q, xy, s, min_sin_phi)
+        return q
+
+    @staticmethod
+    def _check_off_singular(q, xy, s, min_sin_phi):
         sp = np.abs(np.sin(q[:, 1]))
         if np.any(sp < min_sin_phi):
             i = int(np.argmin(sp))
@@ -772,11 +860,6 @@ class TwoLinkArm(MechanicalSystem):
                 f"(X, Y)=({xy[i, 0]:.6g}, {xy[i, 1]:.6g}), |sin phi|={sp[i]:.2e}: "
                 "keep the path away from r = |l1-l2| and r = l1+l2."
             )
-        if curve is None:
-            from scipy.interpolate import CubicSpline
-
-            curve = _SplineCurve(CubicSpline(s, xy, axis=0))
-        return Path.from_nodes(q, s, cartesian=xy, geometry=_ArmGeometry(self, elbow, s, q, curve))
 
     @staticmethod
     def _cartesian_points(fn, s, name) -> np.ndarray:
@@ -796,8 +879,9 @@ class TwoLinkArm(MechanicalSystem):
                              f"for s of shape {s.shape}; return finite X, Y arrays like s.")
         return xy
 
-    def line(self, start, end, elbow: str = "up", segments: int = 200) -> Path:
-        """Straight line from ``start`` to ``end`` (each (X, Y)), nodes equally spaced."""
+    def line(self, start, end, elbow: str = "up", segments: int = 200, grid: str = "graded") -> Path:
+        """Straight line from ``start`` to ``end`` (each (X, Y)); ``grid`` as for
+        :meth:`cartesian_path` (``"uniform"``: nodes equally spaced along the line)."""
         a = np.asarray(start, float)
         b = np.asarray(end, float)
         if a.shape != (2,) or b.shape != (2,) or not np.all(np.isfinite([a, b])):
@@ -805,12 +889,13 @@ class TwoLinkArm(MechanicalSystem):
         if all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(a.tolist(), b.tolist())):  # np.allclose, 50 us
             raise ValueError("start and end coincide: a zero-length path.")
         line = _Line(a, b)
-        return self._cartesian_path(line, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(line))
+        return self._cartesian_path(line, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(line), grid)
 
     def arc(self, center, radius: float, angle0: float, angle1: float, elbow: str = "up",
-            segments: int = 200) -> Path:
+            segments: int = 200, grid: str = "graded") -> Path:
         """Circular arc ``center + radius (cos a, sin a)`` for ``a`` from ``angle0`` to
-        ``angle1`` [rad] (either direction), nodes equally spaced in angle."""
+        ``angle1`` [rad] (either direction); ``grid`` as for :meth:`cartesian_path`
+        (``"uniform"``: nodes equally spaced in angle)."""
         c = np.asarray(center, float)
         r = float(radius)
         if c.shape != (2,) or not np.all(np.isfinite(c)) or not (math.isfinite(r) and r > 0):
@@ -819,11 +904,11 @@ class TwoLinkArm(MechanicalSystem):
         if not (math.isfinite(a0) and math.isfinite(a1)) or a0 == a1:
             raise ValueError(f"angle0={angle0!r}, angle1={angle1!r}: two different finite angles.")
         arc = _Arc(c, r, a0, a1)
-        return self._cartesian_path(arc, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(arc))
+        return self._cartesian_path(arc, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(arc), grid)
 
     def default_path(self, segments: int, grid: str = "graded") -> Path:
-        """Example 385's line (equally spaced nodes on either ``grid``)."""
-        return self.line((1.0, 1.5), (-1.0, 1.5), "up", segments)
+        """Example 385's line (``grid="uniform"``: equally spaced nodes, the chapter's)."""
+        return self.line((1.0, 1.5), (-1.0, 1.5), "up", segments, grid)
 
 
 class _Line:

@@ -202,3 +202,77 @@ def test_random_2r_problems_from_a_moving_start_match_toppra(seed):
         else:
             assert "too fast" in res.message, res.message
             assert not math.isfinite(toppra_ref.toppra_fast_time(system, tpath, 2000, sd_start=v0)), (spec, v0)
+
+
+# the RRR line that oracle_truth --seed 4242 drew: its start is near the arm stretched out
+# (|q''| there 28 times its median along the line); equally spaced nodes were 1.5e-3 slow at
+# 400 segments, with success=True
+_NEAR_STRETCHED_RRR = {
+    "system": "articulated", "l2": 1.2681826392047595, "l3": 1.096035722099486, "m2": 7.715990591708993,
+    "m3": 6.1607797107344675, "elbow": "up",
+    "torque_limits": [[-248.72269559825853, 387.3379303630452], [-263.8532688009881, 276.92966035276913],
+                      [-165.67865153713146, 261.53462073517267]],
+    "path": {"kind": "line", "start": [-1.6655968848972964, -1.5072855555057232, 1.536096291897343],
+             "end": [0.6284438249549422, 1.4479708702710175, 1.205944254425315]}}
+
+
+def test_graded_nodes_keep_a_line_near_a_singular_pose_within_1e_3_of_toppra():
+    """The default grid puts the nodes densest where the joints move fastest: on the RRR
+    line above, 400 segments are within 1e-3 of toppra's converged time (at 4000 and 8000
+    gridpoints), where equally spaced nodes are not."""
+    system, path = build(_NEAR_STRETCHED_RRR, 400)
+    t_ref = toppra_ref.converged_time(system, toppra_ref.geometry_path(path.geometry, 3), (4000, 8000))
+    res = solve(system, path)
+    assert res.success, res.message
+    assert abs(res.t_f / t_ref - 1) < 1e-4, (res.t_f, t_ref)
+    p = _NEAR_STRETCHED_RRR["path"]
+    uniform = solve(system, system.line(p["start"], p["end"], "up", 400, grid="uniform"))
+    assert uniform.t_f / t_ref - 1 > 1e-3, uniform.t_f  # what the grading mends
+    h = np.diff(path.s)
+    # densest at the start, next to the stretched pose, where |q'| is 3.5 times its mean:
+    # the weight 1/2 + 3.5/2 there packs the first segment at about 1/2.25 of the mean spacing
+    assert h[0] < 0.6 * h.mean() and h[:20].mean() < 0.7 * h.mean(), (h[0], h[:20].mean(), h.mean())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_2r_lines_starting_near_stretched_out_match_toppra_graded(seed):
+    """2R lines drawn from a start at 97-98.5 % of the reach, inwards: both grids succeed and
+    the graded one is within 1e-4 of toppra's converged time at 400 segments (equal spacing
+    was up to 1.8e-4 off on such lines; toppra's extrapolation itself is uncertain at ~1e-5,
+    so which grid is nearer on a good draw is not asked)."""
+    rng = np.random.default_rng(500 + seed)
+    arm = TwoLinkArm(1.0, 1.0, 1.0, 0.8, ((-150.0, 150.0), (-80.0, 80.0)))
+    while True:
+        a0 = rng.uniform(-np.pi, np.pi)
+        start = rng.uniform(0.97, 0.985) * 1.8 * np.array([np.cos(a0), np.sin(a0)])
+        ang = a0 + np.pi + rng.uniform(-0.6, 0.6)
+        end = start + rng.uniform(0.8, 1.5) * np.array([np.cos(ang), np.sin(ang)])
+        if 0.3 < np.linalg.norm(end) < 0.97 * 1.8:
+            break
+    graded, uniform = arm.line(start, end, "up", 400), arm.line(start, end, "up", 400, grid="uniform")
+    t_ref = toppra_ref.converged_time(arm, toppra_ref.geometry_path(graded.geometry, 2), (4000, 8000))
+    rg, ru = solve(arm, graded), solve(arm, uniform)
+    assert rg.success and ru.success, (rg.message, ru.message)
+    assert abs(rg.t_f / t_ref - 1) < 1e-4, (rg.t_f, ru.t_f, t_ref)
+
+
+def test_joint_graded_s_gives_each_segment_an_equal_share_and_falls_back_to_equal_spacing():
+    """Each segment holds the same share of the integral of 1/2 + |q'| / (2 mean |q'|) (the
+    trapezoidal rule on the given nodes, linear between them), the ends stay, the nodes increase; no joint motion (or NaN) keeps ``s``;
+    ``grid`` other than "graded" or "uniform" is refused with the value."""
+    from ftsolver.systems import joint_graded_s
+
+    s = np.linspace(0.0, 2.0, 401)
+    qs = np.stack([1.0 + 9.0 * np.exp(-((s - 0.3) / 0.1) ** 2), np.zeros_like(s)], -1)
+    g = joint_graded_s(s, qs)
+    assert g[0] == 0.0 and g[-1] == 2.0 and np.all(np.diff(g) > 0)
+    v = qs[:, 0]  # the weight's integral by the trapezoidal rule on the given nodes, linear between
+    w = 0.5 + 0.5 * v / (np.trapezoid(v, s) / 2.0)
+    W = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(s))])
+    shares = np.diff(np.interp(g, s, W))
+    assert np.ptp(shares) < 1e-9 * shares.mean(), np.ptp(shares) / shares.mean()
+    assert np.diff(g)[np.argmin(np.abs(g[:-1] - 0.3))] < 0.5 * np.diff(g).mean()  # dense at the bump
+    assert joint_graded_s(s, np.zeros_like(qs)) is not None and np.array_equal(joint_graded_s(s, np.zeros_like(qs)), s)
+    assert np.array_equal(joint_graded_s(s, np.full_like(qs, np.nan)), s)
+    with pytest.raises(ValueError, match="grid='even'"):
+        TwoLinkArm().line((1.0, 1.5), (-1.0, 1.5), grid="even")

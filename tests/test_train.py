@@ -272,9 +272,10 @@ def test_shipped_agents_reach_the_goal():
                 assert ep["is_success"], a
             if c["success_rate"] == 1.0:
                 # the same episode: its time is a whole number of steps (another episode
-                # differs by dt / t_opt ~ 1e-2); t_opt is the solver's, whose rounding moves
-                # at 1e-9 when its kernels change (the compiled 2R geometry did)
-                claimed_time = c["mean_ratio"] * ep["t_opt"]
+                # differs by dt / t_opt ~ 1e-2), read as recorded, not through the ratio to
+                # t_opt: the solver's t_opt moves at its discretization error (1e-5) when its
+                # grid does (the graded nodes did)
+                claimed_time = next(e["time"] for e in claimed["episodes"] if e.get("instance") == "default")
                 assert _replays_or_is_chaotic(run, pol, claimed_time, 1e-7), (a, ep["time"], claimed_time)
             else:
                 assert not ep["is_success"] or _replays_or_is_chaotic(run, pol, math.inf, 1e-7), a
