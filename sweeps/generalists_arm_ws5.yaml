@@ -5,6 +5,11 @@
 # 5 cm of the end on several instances and overshoots out of the tube there: the loose stages let
 # it learn the braking before the tube is tight.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws5.yaml --out runs/generalists_arm_ws5 --cpus 1
+# Result (2026-12-17): 3.3M steps (the test suite shared the cores for 15 of the 30 minutes), no
+# curriculum stage reached its goal set; 1 of 100 held-out instances arrives (at 3.02 x t_opt; ws4's
+# one at 5.67).  Shipped as the workspace PPO agent (the best found; the leaderboard's 45 s run
+# arrived on none) with benchmarks/leaderboard.py --out runs/generalists_arm_ws5
+# --spec sweeps/generalists_arm_ws5.yaml --stage ship.
 name: generalists_arm_ws5
 env: ftgym/TwoLinkLine-v0
 algo: ppo
