@@ -6,7 +6,8 @@ shooting solution (damping, spring), or toppra converged (2R arm: its fastest
 configuration at 10000 and 20000 gridpoints, Richardson; also the Richardson
 extrapolation of ftsolver's two finest grids is shown).  The mass runs on its default
 path (graded towards the rests) with the default formulation, on the chapter's uniform
-grid with ``stencil="chapter"``.  The observed order
+grid with ``stencil="chapter"``; so do the arm's lines (graded nodes: denser where the
+joints move fast).  The observed order
 is log2(e_N / e_2N).
 
     .venv/bin/python benchmarks/solver_convergence.py [--quick]
@@ -58,6 +59,11 @@ def mass_shooting(m):
     return run(ts)[1]
 
 
+def _grid(stencil):
+    """The arm's nodes: graded by the default formulation, equally spaced for the chapter's."""
+    return "uniform" if stencil == "chapter" else "graded"
+
+
 def order(errs):
     out = [None]
     for a, b in zip(errs[:-1], errs[1:]):
@@ -91,7 +97,7 @@ def main(argv=None):
         ref = converged_time(arm, geometry_path(arm.line(a, b, "up", 10).geometry, 2), G)
         cases[name] = dict(reference=ref, reference_kind=f"toppra converged ({G[0]} and {G[1]} gridpoints, "
                            "Richardson)",
-                           run=lambda N, st, a=a, b=b: solve(arm, arm.line(a, b, "up", N), stencil=st).t_f)
+                           run=lambda N, st, a=a, b=b: solve(arm, arm.line(a, b, "up", N, grid=_grid(st)), stencil=st).t_f)
     rows = {}
     for name, c in cases.items():
         rows[name] = {"reference": c["reference"], "reference_kind": c["reference_kind"], "stencils": {}}

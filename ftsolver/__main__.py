@@ -169,8 +169,8 @@ def main(argv=None) -> int:
         if args.cmd == "arm":
             t = args.torque
             arm = TwoLinkArm(*args.masses, *args.lengths, ((t[0], t[1]), (t[2], t[3])), args.g)
-            res = solve(arm, arm.line(args.start, args.end, args.elbow, args.segments),
-                        stencil=args.stencil)
+            grid = "uniform" if args.stencil == "chapter" else "graded"  # the chapter's equal spacing
+            res = solve(arm, arm.line(args.start, args.end, args.elbow, args.segments, grid), stencil=args.stencil)
             return _report(res, args, labels=["P (base)", "Q (elbow)"])
         if args.cmd == "polar":
             res = solve(polar_manipulator(), polar_line(args.start, args.end, args.segments),
