@@ -3,6 +3,11 @@
 # the arm's chapter generalist reached no curriculum stage in 1M steps (sweeps/generalists_arm_ch3.yaml)
 # where -1 reaches the first in 100k.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws6.yaml --out runs/generalists_arm_ws6 --cpus 1
+# Result (2026-12-17): 3.2M steps (tests and benchmarks shared the cores), the goal scale 2 stage
+# reached (the first stage reached on this preset), best model at 2.1M steps: 9 of 100 held-out
+# instances at 2.54 x t_opt (ws5, the same with log_std_init -2: 1).  Shipped as the workspace PPO
+# agent with benchmarks/leaderboard.py --out runs/generalists_arm_ws6
+# --spec sweeps/generalists_arm_ws6.yaml --stage ship.  The target (>= 90 %, <= 1.15) stays far.
 name: generalists_arm_ws6
 env: ftgym/TwoLinkLine-v0
 algo: ppo
