@@ -1,0 +1,21 @@
+# The arm's workspace generalist, seventh round: sweeps/generalists_arm_ws6.yaml's recipe (the tube in
+# the curriculum; 9 of 100 held-out instances, the best on this preset) on another seed, on cores
+# that no test shares (ws6 made 3.2M steps while the test suite ran).  30 min, one core:
+#   python -m baselines.sweep sweeps/generalists_arm_ws7.yaml --out runs/generalists_arm_ws7 --cpus 1
+name: generalists_arm_ws7
+env: ftgym/TwoLinkLine-v0
+algo: ppo
+seeds: [1]
+timesteps: 100000000          # never reached: the time budget ends each run
+time_budget: 1800
+env_kwargs:
+  task_distribution: workspace
+  observe_params: true
+  observe_line: true
+hp:
+  gamma: 0.98
+  log_features: true
+  policy_kwargs: "dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-1.0)"
+  curriculum_kwargs: [line_tol]
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+cpus_per_trial: 1
