@@ -1,6 +1,6 @@
 # The arm's workspace generalist, seventh round: sweeps/generalists_arm_ws6.yaml's recipe (the tube in
-# the curriculum; 9 of 100 held-out instances, the best on this preset) on another seed, on cores
-# that no test shares (ws6 made 3.2M steps while the test suite ran).  30 min, one core:
+# the curriculum; 9 of 100 held-out instances, the best on this preset) on another seed (ws6 made
+# 3.2M steps while the test suite shared the cores).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws7.yaml --out runs/generalists_arm_ws7 --cpus 1
 name: generalists_arm_ws7
 env: ftgym/TwoLinkLine-v0
