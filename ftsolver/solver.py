@@ -168,6 +168,10 @@ class Result:
     :param limits: actuator bounds, shape (n, 2).
     :param stencil: the formulation used.
     :param verification: the certificate (None when no motion was found).
+    :param start_speeds: where the start speed was outside what can still reach the end
+        (``message`` says "too fast to stop" or "too slow"), the ``(lowest, highest)`` start
+        speed that can, as the passes that failed found it (before the bulge tightening that
+        a feasible start gets: the highest can be ~1e-5 of itself too high); None otherwise.
     """
 
     t_f: float
@@ -190,6 +194,7 @@ class Result:
     path: Path = field(repr=False)
     system: MechanicalSystem = field(repr=False)
     geometry: PathGeometry = field(repr=False)
+    start_speeds: tuple[float, float] | None = None
 
     @property
     def segments(self) -> int:
@@ -767,12 +772,12 @@ def _static_reason(terms, lim, path, th) -> str:
             f"outside [{lim[k, 0]:.6g}, {lim[k, 1]:.6g}]")
 
 
-def _failed(status, message, path, system, geometry, stencil, lim) -> Result:
+def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=None) -> Result:
     N, n = path.nodes.shape
     nan = np.full(N, np.nan)
     return Result(math.inf, nan, nan[:-1], path.s, nan, nan[:-1], path.nodes, np.full((N, n), np.nan),
                   np.full((N, n), np.nan), np.zeros((N, n), np.int8), (), False, int(status),
-                  message, lim, stencil, None, path, system, geometry)
+                  message, lim, stencil, None, path, system, geometry, start_speeds)
 
 
 def solve(
@@ -885,10 +890,11 @@ def solve(
                            bool(np.any(T[2] != 0.0)), _MAX_PASSES, 0.1 * VERIFY_TOL,
                            Kmin, Kmax, X, kappa, margin, np.empty((m, 2 * J * system.n_dof + J - 2, 4)))
         if st != _reach.OK:
-            msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0,
-                                       vmax=math.sqrt(max(Kmax[0], 0.0)), vmin=math.sqrt(max(Kmin[0], 0.0)))
+            vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
+            msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
+            bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
             return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
-                           stencil, lim)
+                           stencil, lim, bounds)
         status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
 
     sd = np.sqrt(np.maximum(X, 0.0))

@@ -107,6 +107,9 @@ def test_a_start_too_fast_to_stop_is_infeasible_with_the_reason():
     res = solve(m, segments=200, start_speed=math.sqrt(200) * 1.01)
     assert not res.success and res.t_f == math.inf
     assert "too fast to stop" in res.message and "14.14" in res.message
+    lo, hi = res.start_speeds  # the same bound as data: the closed form's sqrt(2 a d)
+    assert lo == 0.0 and hi == pytest.approx(math.sqrt(200), rel=1e-4)
+    assert ok.start_speeds is None and solve(m, segments=200, start_speed=hi * (1 - 1e-3)).success
 
 
 def test_the_certificate_reports_a_violation_where_it_is():
