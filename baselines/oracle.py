@@ -738,7 +738,10 @@ class OraclePolicy:
         # the state is too fast for the reserve: it left the line more often)
         arm = pulled_in(u.arm, self.margin)
         try:
-            path = arm.line(u.start + s * d, u.end, u.elbow, n)
+            # equally spaced at the full line's density: successive plans keep their nodes where
+            # the last ones were, so their discretization errors agree step to step (graded
+            # nodes move with the sub-line's end: workspace seed 1023 arrived 2.3 steps late)
+            path = arm.line(u.start + s * d, u.end, u.elbow, n, grid="uniform")
         except ValueError:
             return None
         res = solve(arm, path, start_speed=sd / (1.0 - s))  # path units of the sub-line
