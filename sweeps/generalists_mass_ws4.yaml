@@ -4,6 +4,9 @@
 # observed parameters reach 1.0995, the workspace's seven 1.275, and the failures spread over every
 # parameter (the short moves fail most: 6 of 10 arrive).  Same seed, 30 min (ws2 had 25), one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws4.yaml --out runs/generalists_mass_ws4 --cpus 1
+# Result (2026-12-17): 3.6M steps; 49 of 100 held-out instances at 1.617 x t_opt, against
+# 82 at 1.275 with 64 units on the same seed: capacity is not what the mass's workspace generalist
+# lacks in this budget (not shipped).
 name: generalists_mass_ws4
 env: ftgym/SlidingMass-v0
 algo: ppo
