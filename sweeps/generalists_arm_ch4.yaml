@@ -5,6 +5,10 @@
 # potential is the goal errors, 1.5 at the start), so the time carries little weight in what the
 # critic fits.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch4.yaml --out runs/generalists_arm_ch4 --cpus 1
+# Result (2026-12-17): every curriculum stage reached by 700k steps; 100 of 100 held-out instances
+# at 1.177 x t_opt (worst 1.352; 5.3M steps, best model at 2.7M), against the shipped 98 at 1.166: shipped (the ship
+# stage ranks success first) with benchmarks/leaderboard.py --out runs/generalists_arm_ch4
+# --spec sweeps/generalists_arm_ch4.yaml --stage ship.  The ratio target (<= 1.10) is still missed.
 name: generalists_arm_ch4
 env: ftgym/TwoLinkLine-v0
 algo: ppo
