@@ -807,8 +807,9 @@ class TwoLinkArm(MechanicalSystem):
         :param fn: receives the array of path parameters (shape (segments+1,)) and returns
             the arrays X and Y (use numpy functions: ``np.cos``, not ``math.cos``).
         :param derivatives: optional ``s -> ((X', Y'), (X'', Y''))``; without it the
-            Cartesian curve between the nodes is the cubic spline through them.  Either
-            way the joint-space derivatives follow exactly from the Jacobian.
+            Cartesian curve is the cubic spline through ``fn`` at equally spaced ``s`` (graded
+            nodes lie on that spline).  Either way the joint-space derivatives follow exactly
+            from the Jacobian.
 
         ``grid="graded"`` (default) spaces the nodes by :func:`joint_graded_s`: denser where
         the joints move fast (near a singular pose), ``"uniform"`` equally in ``s`` (the
