@@ -2,6 +2,9 @@
 # the curriculum; 9 of 100 held-out instances, the best on this preset) on another seed (ws6 made
 # 3.2M steps while the test suite shared the cores).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws7.yaml --out runs/generalists_arm_ws7 --cpus 1
+# Result (2026-12-17): 4.8M steps; the stages of goal scale 10 and 5 reached (ws6: only 2);
+# 2 of 100 held-out instances at 1.762 x t_opt (ws6's seed 0: 9 at 2.54): the seed spread is as
+# large as the recipe's effect (not shipped).
 name: generalists_arm_ws7
 env: ftgym/TwoLinkLine-v0
 algo: ppo
