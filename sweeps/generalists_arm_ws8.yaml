@@ -3,6 +3,8 @@
 # (sweeps/generalists_arm_ch4.yaml: 100 of 100 at 1.177, against 98 at 1.166 with shaping 1).
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws8.yaml --out runs/generalists_arm_ws8 --cpus 1
+# Result (2026-12-17): 4.8M steps, the first curriculum stage never reached; 0 of 100
+# held-out instances (not shipped): on this preset the shaping at 1 is needed to learn to move.
 name: generalists_arm_ws8
 env: ftgym/TwoLinkLine-v0
 algo: ppo
