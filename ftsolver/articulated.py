@@ -136,8 +136,7 @@ class ArticulatedArm(MechanicalSystem):
         geo.s, geo.q = s, q
         if grid == "graded":
             s_g = joint_graded_s(s, geo(s)[1])
-            if s_g is not s:
-                geo = _ArticulatedLine(self, a, b, elbow)
+            if s_g is not s:  # the same line's nodes at the graded parameters
                 q = geo.nodes(s_g, min_sin)
                 geo.s, geo.q, s = s_g, q, s_g
         return Path.from_nodes(q, s, cartesian=self.forward_kinematics(q), geometry=geo)

@@ -275,7 +275,7 @@ def test_joint_graded_s_gives_each_segment_an_equal_share_and_falls_back_to_equa
     shares = np.diff(np.interp(g, s, W))
     assert np.ptp(shares) < 1e-9 * shares.mean(), np.ptp(shares) / shares.mean()
     assert np.diff(g)[np.argmin(np.abs(g[:-1] - 0.3))] < 0.5 * np.diff(g).mean()  # dense at the bump
-    assert joint_graded_s(s, np.zeros_like(qs)) is not None and np.array_equal(joint_graded_s(s, np.zeros_like(qs)), s)
+    assert np.array_equal(joint_graded_s(s, np.zeros_like(qs)), s)
     assert np.array_equal(joint_graded_s(s, np.full_like(qs, np.nan)), s)
     with pytest.raises(ValueError, match="grid='even'"):
         TwoLinkArm().line((1.0, 1.5), (-1.0, 1.5), grid="even")
