@@ -12,7 +12,15 @@ native batched version (:mod:`envs.vector`), ``baselines.vec_env.SB3VecEnv`` ada
 knows its optimum: ``env.unwrapped.optimal()`` (ftsolver).
 """
 
+import os as _os
+
 from gymnasium.envs.registration import register, registry
+
+import ftsolver as _ftsolver
+
+# the envs' compiled steps call ftsolver's model kernels: their numba caches go stale with either
+_ftsolver.drop_stale_kernel_caches(_os.path.dirname(_os.path.abspath(__file__)),
+                                   _os.path.dirname(_os.path.abspath(_ftsolver.__file__)))
 
 ENV_IDS = ("ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0")
 

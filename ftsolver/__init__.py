@@ -17,10 +17,11 @@ from .systems import (
 )
 from .solver import STENCILS, Result, SwitchPoint, Verification, solve
 from .articulated import ArticulatedArm, from_urdf
+from ._chapter_kernel import drop_stale_kernel_caches
 
 __all__ = [
     "solve", "Result", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",
     "SlidingMass", "TwoLinkArm", "InverseDynamicsSystem", "polar_manipulator", "polar_line",
-    "ArticulatedArm", "from_urdf", "Verification",
+    "ArticulatedArm", "from_urdf", "Verification", "drop_stale_kernel_caches",
 ]
 __version__ = "0.1.0"

@@ -42,6 +42,7 @@ FAIL_UNBOUNDED = 5  # nothing bounds the speed: the path acceleration is not lim
 
 _TOL = 1e-9  # rows are normalized by the actuator range: a fraction of it
 _ZERO = 1e-11  # a coefficient below this fraction of the largest in its column is rounding
+_CANCEL = 1e-13  # a difference below this fraction of its terms is rounding (it cancelled)
 
 
 @njit(cache=True)
@@ -68,9 +69,11 @@ def _eliminate(rows, out, up, dn):
     for r in range(R):
         d = rows[r, 2]
         if abs(d) <= zero:
-            out[n, 0] = rows[r, 0]
-            out[n, 1] = rows[r, 1]
-            out[n, 2] = rows[r, 3]
+            big = max(abs(rows[r, 0]), abs(rows[r, 1]))
+            big = big if big > 0.0 else 1.0
+            out[n, 0] = rows[r, 0] / big
+            out[n, 1] = rows[r, 1] / big
+            out[n, 2] = rows[r, 3] / big
             n += 1
         elif d > 0.0:  # k <= (gamma - alpha x - beta y) / delta: divided once
             up[nu, 0] = rows[r, 0] / d
@@ -85,9 +88,29 @@ def _eliminate(rows, out, up, dn):
     for u in range(nu):
         for l in range(nd):
             # row_u / du + row_l / |dl|: the kappa terms cancel
-            out[n, 0] = up[u, 0] - dn[l, 0]
-            out[n, 1] = up[u, 1] - dn[l, 1]
-            out[n, 2] = up[u, 2] - dn[l, 2]
+            al = up[u, 0] - dn[l, 0]
+            be = up[u, 1] - dn[l, 1]
+            ga = up[u, 2] - dn[l, 2]
+            # what cancels to rounding is zero ...
+            if abs(al) <= _CANCEL * (abs(up[u, 0]) + abs(dn[l, 0])):
+                al = 0.0
+            if abs(be) <= _CANCEL * (abs(up[u, 1]) + abs(dn[l, 1])):
+                be = 0.0
+            # ... and the row is scaled to unit size: a row divided by a tiny delta (an
+            # actuator whose speed term crosses zero inside the segment) is ~1/delta times
+            # the others, and the zero tests of _project, relative to the largest
+            # coefficient of a column, would then take the O(1) coefficients of the other
+            # rows for rounding (at 6400 segments a 2R line was 19 % slow that way)
+            big = max(abs(al), abs(be))
+            if big == 0.0:
+                big = abs(up[u, 2]) + abs(dn[l, 2])  # 0 <= gamma: relative to its terms
+            if big > 0.0:
+                al /= big
+                be /= big
+                ga /= big
+            out[n, 0] = al
+            out[n, 1] = be
+            out[n, 2] = ga
             n += 1
     return n
 

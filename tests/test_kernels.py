@@ -83,6 +83,86 @@ def test_projection_with_any_hint_equals_the_lp():
     assert checked > 400  # most draws were feasible: the test compared intervals
 
 
+# a 2R line where joint 1's speed term crosses zero at s = 0.532 (found by
+# benchmarks/node_grading.py: at 6400 segments ftsolver was 19 % slow there, success=True)
+ZERO_CROSSING_ARM = dict(m1=2.599250141652701, m2=0.3179433941903363, l1=1.3662510391123304,
+                         l2=1.257967606982284, torque_limits=((-171.557679007062, 93.15062068378107),
+                                                              (-62.38163204817708, 188.13379662720672)))
+ZERO_CROSSING_LINE = ((0.07010277071197546, 0.989707018136722), (0.3917618773796221, 0.8565179071141324), "down")
+
+
+def test_elimination_where_a_speed_term_crosses_zero_equals_the_polytope():
+    """Where an actuator's speed term crosses zero inside a segment, the kappa coefficient of
+    its middle collocation row is ~1e-9 of the other rows': divided by it, the eliminated rows were
+    1e9 times the rest, and the projection, whose zero tests are relative to a column's largest
+    coefficient, took the other actuator's O(1e-2) coefficients for rounding.  On every segment
+    of that stretch of the line at 6400 segments, the backward pass's set is the polytope's
+    projection (vertex enumeration, which shares nothing with the elimination)."""
+    from ftsolver import solver as S
+    from ftsolver.systems import PathGeometry
+
+    arm = TwoLinkArm(**ZERO_CROSSING_ARM)
+    path = arm.line(*ZERO_CROSSING_LINE, 6400, grid="uniform")
+    m, J = path.segments, 3
+    th = np.linspace(0.0, 1.0, J)
+    T = tuple(np.ascontiguousarray(t.reshape(m, J, -1)) for t in S._point_terms(arm, *PathGeometry(path).points(th)))
+    lim, h = np.ascontiguousarray(arm.limits), np.diff(path.s)
+    rows = np.empty((m, 2 * J * 2 + J - 2, 4))
+    x_s = S._speed_scale(T[0], T[1], lim, h, th)  # the rows as the solver builds them
+    S._rows_kernel(*T, lim, h, th, np.zeros((m, J)), False, np.zeros((m, 2, 2)), x_s, rows)
+    lo, hi = np.zeros(m + 1), np.full(m + 1, np.inf)
+    hi[m] = 0.0
+    Kmin, Kmax = np.empty(m + 1), np.empty(m + 1)
+    assert _reach.backward(rows, lo, hi, Kmin, Kmax)[0] == _reach.OK
+    # the middle point's row of joint 1 (row 2): its kappa coefficient is b / 4 against a / h in
+    # the rows at the ends; where b crosses zero it is ~1e-9 of them
+    ratio = np.abs(rows[:, 2, 2]) / np.abs(rows[:, :, 2]).max(axis=1)
+    cross = int(np.argmin(ratio))
+    assert ratio[cross] < 1e-8 and abs(path.s[cross] - 0.532) < 0.01  # the case
+    for i in range(cross - 3, cross + 4):
+        ref = _vertex_interval(rows[i], Kmin[i + 1], Kmax[i + 1], 0.0, 1e6)
+        assert ref is not None
+        assert Kmax[i] == pytest.approx(ref[1], rel=1e-7), i
+        assert Kmin[i] == pytest.approx(ref[0], abs=1e-7 * ref[1]), i
+
+
+def test_fine_grids_converge_where_a_speed_term_crosses_zero():
+    """The same line end to end: 400 and 6400 segments within 1e-6 of one another, and
+    of toppra's converged time (before: 0.292 s up to 5000 segments, 0.347 at 6400, 0.363 at
+    12800, every one success=True)."""
+    from ftsolver import solve
+    from ftsolver.toppra_ref import converged_time, geometry_path
+
+    arm = TwoLinkArm(**ZERO_CROSSING_ARM)
+    times = [solve(arm, arm.line(*ZERO_CROSSING_LINE, N, grid=g)).t_f
+             for N, g in ((400, "graded"), (6400, "uniform"), (6400, "graded"))]
+    ref = converged_time(arm, geometry_path(arm.line(*ZERO_CROSSING_LINE, 50).geometry, 2))
+    assert np.ptp(times) < 1e-6 * ref
+    assert abs(times[0] / ref - 1.0) < 1e-5  # 400 segments' discretization, 1.3e-6
+
+
+def _vertex_interval(rows, ylo, yhi, xlo, xhi):
+    """The range of x over {rows . (x, y, k) <= gamma, y in [ylo, yhi], x in [xlo, xhi]} by
+    enumerating the vertices (every triple of active constraints), in plain numpy: scipy's
+    HiGHS drops matrix entries below 1e-9, the very coefficients tested here.  None if the
+    set is empty or has no vertex (kappa unbounded)."""
+    from itertools import combinations
+
+    A = np.vstack([rows[:, :3], [[0, 1, 0], [0, -1, 0], [1, 0, 0], [-1, 0, 0]]])
+    g = np.r_[rows[:, 3], yhi, -ylo, xhi, -xlo]
+    idx = np.array(list(combinations(range(len(g)), 3)))
+    M, b = A[idx], g[idx]
+    ok = np.abs(np.linalg.det(M)) > 1e-300
+    v = np.linalg.solve(M[ok], b[ok][..., None])[..., 0]
+    slack = v @ A.T - g
+    tol = 1e-9 * (np.abs(A).sum(1) * (1.0 + np.abs(v).max(1, keepdims=True)) + np.abs(g))
+    feas = np.all(slack <= tol, axis=1)
+    if not feas.any():
+        return None
+    x = v[feas, 0]
+    return float(x.min()), float(x.max())
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_backward_sets_are_the_lp_projections_on_random_problems(seed):
     """Every controllable set of the backward pass (hints and all) against scipy's LP:
@@ -144,3 +224,34 @@ def test_the_compiled_switch_scan_visits_the_rows_of_its_numpy_formulation():
         before = np.zeros(rows.size, bool)
         before[:-1] = change[1:]
         np.testing.assert_array_equal(_pattern_rows(np.ascontiguousarray(sat)), rows[change | before])
+
+
+def test_stale_kernel_caches_are_dropped_when_any_source_changes(tmp_path):
+    """numba keys a cache on the function's own file: the caches of a package go when any
+    of its sources (or of the packages its kernels call) change, and only then."""
+    from ftsolver import drop_stale_kernel_caches
+
+    pkg, dep = tmp_path / "pkg", tmp_path / "dep"
+    (pkg / "__pycache__").mkdir(parents=True)
+    dep.mkdir()
+    (pkg / "a.py").write_text("x = 1\n")
+    (dep / "b.py").write_text("y = 1\n")
+    cached = [pkg / "__pycache__" / n for n in ("a.f-1.py311.nbi", "a.f-1.py311.1.nbc")]
+
+    def plant():
+        for f in cached:
+            f.write_bytes(b"compiled")
+
+    plant()
+    assert drop_stale_kernel_caches(str(pkg), str(dep))  # no record of the sources: dropped
+    assert not any(f.exists() for f in cached)
+    plant()
+    assert not drop_stale_kernel_caches(str(pkg), str(dep))  # unchanged: kept
+    assert all(f.exists() for f in cached)
+    (dep / "b.py").write_text("y = 2\n")  # a callee's module changed
+    assert drop_stale_kernel_caches(str(pkg), str(dep))
+    assert not any(f.exists() for f in cached)
+    plant()
+    (pkg / "a.py").write_text("x = 2\n")
+    assert drop_stale_kernel_caches(str(pkg), str(dep))
+    assert not any(f.exists() for f in cached)
