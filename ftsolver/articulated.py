@@ -135,7 +135,7 @@ class ArticulatedArm(MechanicalSystem):
         q = geo.nodes(s, min_sin)
         geo.s, geo.q = s, q
         if grid == "graded":
-            s_g = joint_graded_s(s, geo(s)[1])
+            s_g = joint_graded_s(s, *geo(s)[1:])
             if s_g is not s:  # the same line's nodes at the graded parameters
                 q = geo.nodes(s_g, min_sin)
                 geo.s, geo.q, s = s_g, q, s_g

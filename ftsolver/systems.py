@@ -489,47 +489,89 @@ def _check_grid(grid: str) -> str:
     return grid
 
 
-def joint_graded_s(s, qs) -> np.ndarray:
-    """Node parameters for a path whose joint-space speed ``|dq/ds|`` at the nodes ``s``
-    (increasing) is ``qs`` (shape (len(s), n)): the same count from ``s[0]`` to ``s[-1]``,
-    spaced so that every segment holds an equal share of ``int (1/2 + |q'| / (2 mean|q'|)) ds``
-    (the trapezoidal rule on the given nodes, linear between them): half equal spacing in ``s``,
-    half equal spacing in joint-space arc length.  Where a Cartesian path nears a singular
-    pose the joint rates and curvatures grow many times their mean over a short stretch; equal
-    spacing in ``s`` leaves that stretch to a few segments, and the discretization error there
-    dominates (at 400 segments 1.5e-3 of the time on an RRR line whose start is near the arm
-    stretched out; 5e-5 graded).  The half of equal spacing keeps at least half the uniform
-    density everywhere: pure joint arc length under-resolves stretches where the joints
-    nearly stop and the forces still change (on random lines it made some worse)."""
+def joint_graded_s(s, qs, qss=None) -> np.ndarray:
+    """Node parameters for a path whose joint-space derivatives at the nodes ``s``
+    (increasing) are ``qs = dq/ds`` and ``qss = d2q/ds2`` (each shape (len(s), n)): the same
+    count from ``s[0]`` to ``s[-1]``, spaced so that every segment holds an equal share of
+    ``int w ds`` (the trapezoidal rule on the given nodes, linear between them), with
+
+        w = 1/3 + |q'| / (3 mean|q'|) + sqrt|q''| / (3 mean sqrt|q''|)
+
+    a third equal spacing in ``s``, a third equal spacing in joint-space arc length, a third
+    the node density that is optimal for piecewise-linear interpolation of ``q(s)``
+    (proportional to ``sqrt|q''|``).  Without ``qss``: ``w = 1/2 + |q'| / (2 mean|q'|)``.
+
+    Where a Cartesian path nears a singular pose the joint rates and curvatures grow many
+    times their mean over a short stretch; equal spacing in ``s`` leaves that stretch to a few
+    segments, and the discretization error there dominates.  On 40 random 2R lines and arcs
+    passing within 0.04-0.2 % of the reach of the stretched-out or folded pose, against
+    ftsolver at 6400 segments, at 400 segments (``results/node_grading.md``): equal spacing
+    median 2.2e-4, worst 8.6e-3; without the curvature term median 7.0e-5, worst 7.9e-4; ``w``
+    median 3.0e-5, worst 2.8e-4 (at 200 segments 1 of 40 above 1e-3, was 4; equally spaced 18).
+    The equal-spacing third keeps a third
+    of the uniform density everywhere: pure joint arc length under-resolves stretches where the
+    joints nearly stop and the forces still change."""
     s = np.ascontiguousarray(s, dtype=float)
     qs = np.ascontiguousarray(qs, dtype=float)
     if s.ndim != 1 or qs.shape[0] != s.size or s.size < 2:
         raise ValueError(f"s (shape {s.shape}) and qs (shape {qs.shape}): one row of qs per node.")
+    qs = qs.reshape(s.size, -1)
+    if qss is None:
+        qss = np.zeros_like(qs)
+        curv = False
+    else:
+        qss = np.ascontiguousarray(qss, dtype=float)
+        if qss.shape[0] != s.size:
+            raise ValueError(f"qss (shape {qss.shape}): one row per node, like qs (shape {qs.shape}).")
+        qss = qss.reshape(s.size, -1)
+        curv = True
     out = np.empty_like(s)
-    if not _graded_kernel(s, qs.reshape(s.size, -1), out):
+    if not _graded_kernel(s, qs, qss, curv, out):
         return s  # no joint motion, or not finite: equal spacing
     return out
 
 
 @njit(cache=True)
-def _graded_kernel(s, qs, out):
-    m = s.size
-    v = np.empty(m)
-    for i in range(m):
+def _norms(x):
+    v = np.empty(x.shape[0])
+    for i in range(x.shape[0]):
         acc = 0.0
-        for k in range(qs.shape[1]):
-            acc += qs[i, k] * qs[i, k]
+        for k in range(x.shape[1]):
+            acc += x[i, k] * x[i, k]
         v[i] = math.sqrt(acc)
+    return v
+
+
+@njit(cache=True)
+def _trap_mean(v, s):
     total = 0.0
-    for i in range(m - 1):
+    for i in range(s.size - 1):
         total += 0.5 * (v[i] + v[i + 1]) * (s[i + 1] - s[i])
-    mean = total / (s[m - 1] - s[0])
+    return total / (s[s.size - 1] - s[0])
+
+
+@njit(cache=True)
+def _graded_kernel(s, qs, qss, curv, out):
+    m = s.size
+    v = _norms(qs)
+    mean = _trap_mean(v, s)
     if not (mean > 0.0 and mean < math.inf):
         return False
-    W = np.empty(m)  # the cumulative weight, w = 1/2 + v / (2 mean), trapezoidal
+    w = np.empty(m)
+    if curv:
+        r = np.sqrt(_norms(qss))
+        mr = _trap_mean(r, s)
+        if not (mr < math.inf):
+            return False
+        for i in range(m):
+            w[i] = (1.0 + v[i] / mean + (r[i] / mr if mr > 0.0 else 1.0)) / 3.0
+    else:
+        for i in range(m):
+            w[i] = 0.5 + 0.5 * v[i] / mean
+    W = np.empty(m)  # the cumulative weight, trapezoidal
     W[0] = 0.0
     for i in range(m - 1):
-        W[i + 1] = W[i] + (0.5 + 0.25 * (v[i] + v[i + 1]) / mean) * (s[i + 1] - s[i])
+        W[i + 1] = W[i] + 0.5 * (w[i] + w[i + 1]) * (s[i + 1] - s[i])
     j = 0
     out[0] = s[0]
     for k in range(1, m - 1):  # invert W at equal shares
@@ -836,8 +878,8 @@ class TwoLinkArm(MechanicalSystem):
             curve = _SplineCurve(CubicSpline(s, xy, axis=0))
         if grid == "graded":
             X, dX, ddX = curve(s)
-            qs = self._geometry(np.atleast_2d(X), dX, ddX, elbow, q[:, 0])[1]
-            s_g = joint_graded_s(s, qs)
+            _, qs, qss = self._geometry(np.atleast_2d(X), dX, ddX, elbow, q[:, 0])
+            s_g = joint_graded_s(s, qs, qss)
             if s_g is not s:  # the nodes' angles on the branch of the equally spaced ones
                 X, dX, ddX = curve(s_g)
                 q_g = self._geometry(np.atleast_2d(X), dX, ddX, elbow, np.interp(s_g, s, q[:, 0]))[0]

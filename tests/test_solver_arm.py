@@ -82,14 +82,25 @@ def test_generic_entry_reproduces_the_arm():
     arm = TwoLinkArm()
     generic = InverseDynamicsSystem(arm.inverse_dynamics, arm.torque_limits)
     path = arm.line(*LINES["Y=0"], "up", 200)
-    assert solve(generic, path).t_f == pytest.approx(solve(arm, path).t_f, rel=1e-10)
+    # the probed terms equal the closed form's to rounding ...
+    from ftsolver.solver import PathGeometry, _point_terms, _unit_grid
+
+    pts = PathGeometry(path).points(_unit_grid(9))
+    for x, y in zip(_point_terms(generic, *pts), _point_terms(arm, *pts)):
+        assert np.abs(x - y).max() <= 1e-13 * (np.abs(y).max() + 1.0)
+    # ... and the times to what rounding can flip: a bound is tightened where the forces bulge
+    # past it by more than 1e-7 of the range between the collocation points (by twice the bulge),
+    # so a bulge at that threshold moves t_f by ~1e-8 either way (1.5e-8 on this graded line)
+    assert solve(generic, path).t_f == pytest.approx(solve(arm, path).t_f, rel=1e-7)
+    uniform = arm.line(*LINES["Y=0"], "up", 200, grid="uniform")  # no bulge near the threshold
+    assert solve(generic, uniform).t_f == pytest.approx(solve(arm, uniform).t_f, rel=1e-12)
 
     def scalar_only(q, qd, qdd):  # not vectorized: called node by node
         assert np.ndim(q) == 1
         return arm.inverse_dynamics(q, qd, qdd)
 
     slow = InverseDynamicsSystem(scalar_only, arm.torque_limits)
-    assert solve(slow, path).t_f == pytest.approx(solve(arm, path).t_f, rel=1e-10)
+    assert solve(slow, uniform).t_f == pytest.approx(solve(arm, uniform).t_f, rel=1e-12)
 
 
 def test_polar_manipulator_exercise_13(unsat):
