@@ -12,8 +12,6 @@ import math
 import sys
 import time
 
-import numpy as np
-
 
 def _add_common(p):
     p.add_argument("--segments", type=int, default=200, help="number of intervals s+1")

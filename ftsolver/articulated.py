@@ -23,7 +23,6 @@ any URDF) through Pinocchio's RNEA and CRBA, and the tests check that the two ag
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 

@@ -7,8 +7,6 @@ from __future__ import annotations
 import os
 import tempfile
 
-import numpy as np
-
 
 def _plt():
     try:
