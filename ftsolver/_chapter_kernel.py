@@ -41,7 +41,6 @@ import os
 import numpy as np
 
 
-
 def drop_stale_kernel_caches(package_dir: str, *source_dirs: str) -> bool:
     """Delete numba's on-disk caches of ``package_dir`` (its ``__pycache__/*.nbi, *.nbc``)
     when any ``.py`` file of ``package_dir`` or ``source_dirs`` changed since they were

@@ -508,9 +508,8 @@ def joint_graded_s(s, qs, qss=None) -> np.ndarray:
     ftsolver at 6400 segments, at 400 segments (``results/node_grading.md``): equal spacing
     median 2.2e-4, worst 8.6e-3; without the curvature term median 7.0e-5, worst 7.9e-4; ``w``
     median 3.0e-5, worst 2.8e-4 (at 200 segments 1 of 40 above 1e-3, was 4; equally spaced 18).
-    The equal-spacing third keeps a third
-    of the uniform density everywhere: pure joint arc length under-resolves stretches where the
-    joints nearly stop and the forces still change."""
+    The equal-spacing third keeps a third of the uniform density everywhere: pure joint arc
+    length under-resolves stretches where the joints nearly stop and the forces still change."""
     s = np.ascontiguousarray(s, dtype=float)
     qs = np.ascontiguousarray(qs, dtype=float)
     if s.ndim != 1 or qs.shape[0] != s.size or s.size < 2:
