@@ -48,7 +48,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/oracle_noise.py
 	$(BIN)/python benchmarks/update_readme.py
 
-# PPO, SAC and TD3 generalists, 5 seeds x 6 cells, on a local Ray (about 1.6 h on 2 cores)
+# PPO, SAC and TD3 generalists, 5 seeds x 6 cells, on a local Ray (about 1.7 h on 2 cores)
 leaderboard: $(STAMP)
 	$(BIN)/python benchmarks/leaderboard.py
 	$(BIN)/python benchmarks/update_readme.py

@@ -4,7 +4,7 @@
 # curriculum's stages sharing it), not equal env steps: PPO makes several times more env
 # steps per second than SAC and TD3 on this machine, and the question a user has is which
 # algorithm gets furthest on a fixed machine budget.  90 runs of 90 s, 2 at a time, plus their
-# evaluation: about 1.6 h on 2 cores.
+# evaluation: about 1.7 h on 2 cores (102 min measured).
 name: leaderboard
 env: [ftgym/SlidingMass-v0, ftgym/TwoLinkLine-v0, ftgym/Brachistochrone-v0]
 algo: [ppo, sac, td3]
