@@ -44,6 +44,8 @@ def slow_runs(cfg, fraction):
         if os.path.exists(rp):
             with open(rp) as fh:
                 sps = json.load(fh)["steps_per_s"]
+            if sps is None:  # the report has no rate (no steps trained): nothing to compare
+                continue
             groups.setdefault((c["env"], c["env_kwargs"].get("task_distribution"), c["algo"]), []).append((run, sps))
     out = []
     for _, runs in sorted(groups.items()):
