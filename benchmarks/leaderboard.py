@@ -27,6 +27,7 @@ The performance profiles count a failure as never within x.
 
 from __future__ import annotations
 
+import contextlib
 import argparse
 import glob
 import json
@@ -38,7 +39,7 @@ from multiprocessing import get_context
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command, machine  # noqa: E402
+from _common import RESULTS, ROOT, command, log_command, machine, read_history  # noqa: E402
 
 SPEC = os.path.join(ROOT, "sweeps", "leaderboard.yaml")
 ALGOS = ("ppo", "sac", "td3")
@@ -145,10 +146,24 @@ def _scores(episodes):
     return ratio, np.array([bool(e["is_success"]) for e in eps], float)
 
 
+@contextlib.contextmanager
+def _seeded(seed=0):
+    """numpy's global generator seeded for the block, then put back: rliable's
+    ``StratifiedBootstrap.update_indices`` draws from it and ignores ``random_state``, so
+    without this the intervals change from one run of the statistics to the next."""
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
+
+
 def _interval(score_dict, func):
     from rliable import library as rly
 
-    point, ci = rly.get_interval_estimates(score_dict, func, reps=REPS, random_state=np.random.RandomState(0))
+    with _seeded():
+        point, ci = rly.get_interval_estimates(score_dict, func, reps=REPS, random_state=np.random.RandomState(0))
     return {k: (float(point[k][0]), float(ci[k][0][0]), float(ci[k][1][0])) for k in score_dict}
 
 
@@ -227,8 +242,10 @@ def statistics(out, spec):
     for i, x in enumerate(algos):
         for y in algos[i + 1:]:
             key = f"{x},{y}"
-            p, ci = rly.get_interval_estimates({key: (per_run[x], per_run[y])}, metrics.probability_of_improvement,
-                                               reps=REPS, random_state=np.random.RandomState(0))
+            with _seeded():
+                p, ci = rly.get_interval_estimates({key: (per_run[x], per_run[y])},
+                                                   metrics.probability_of_improvement, reps=REPS,
+                                                   random_state=np.random.RandomState(0))
             lo, hi = np.ravel(ci[key])
             poi[key] = (float(np.ravel(p[key])[0]), float(lo), float(hi))
     taus = np.linspace(1.0, 2.0, 101)
@@ -236,7 +253,8 @@ def statistics(out, spec):
     for algo in overall:  # the fraction of episodes within x of the optimum: failures never are
         R, S = profiles_in[algo]
         sd = {algo: np.where(S > 0, -R, -np.inf)}
-        p, ci = rly.create_performance_profile(sd, -taus, reps=REPS)
+        with _seeded():
+            p, ci = rly.create_performance_profile(sd, -taus, reps=REPS)
         profiles[algo] = {"x": taus.tolist(), "fraction": p[algo].tolist(),
                           "lo": ci[algo][0].tolist(), "hi": ci[algo][1].tolist()}
     return {"rows": rows, "oracle": oracle_rows, "overall": overall, "probability_of_improvement": poi,
@@ -349,16 +367,38 @@ def _fmt(t, digits=3):
     return "-" if t is None else f"{t[0]:.{digits}f} [{t[1]:.{digits}f}, {t[2]:.{digits}f}]"
 
 
-def write_results(stats, spec, cmd, wall_s, results=RESULTS):
+def _commands_line(cmd, history):
+    """The header's account of the commands that made the runs (``DIR/history.json``) and of
+    this statistics command."""
+    if not history:
+        return f"Command: `{cmd}`  "
+    parts = []
+    for h in history:
+        p = f"`{h['command']}` ({h['wall_time_s'] / 60:.0f} min"
+        if h.get("retrained") is not None:
+            p += (f"; {len(h['retrained'])} of the {h['runs_total']} runs trained again: their training had "
+                  f"bought under {h['fraction']:g} of their cell's median env steps per second, slowed by "
+                  "other work on the cores")
+        parts.append(p + ")")
+    return "Commands: " + ", then ".join(parts) + f", then `{cmd}`.  "
+
+
+def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
+    """``leaderboard.md``, ``.json`` and the figures; ``history``: the entries of the runs'
+    ``history.json`` (every command that trained, scored or retrained them, in order)."""
     from ftsolver._io import write_json_atomic
 
+    history = list(history)
     os.makedirs(results, exist_ok=True)
+    retrained = sorted({r["run"] for h in history for r in h.get("retrained", [])})
     write_json_atomic(os.path.join(results, "leaderboard.json"),
                       {"command": cmd, "machine": machine(), "wall_time_s": wall_s,
-                       "time_budget_s": stats.get("time_budget"), **stats})
+                       "time_budget_s": stats.get("time_budget"), **stats,
+                       "commands": [h["command"] for h in history] + [cmd], "history": history,
+                       "retrained": retrained})
     L = ["# Leaderboard: generalists against the optimum", "",
-         f"Command: `{cmd}`  ",
-         f"Machine: {machine()['cpus']} CPUs, no GPU; the whole command took {wall_s / 60:.0f} min.  ",
+         _commands_line(cmd, history),
+         f"Machine: {machine()['cpus']} CPUs, no GPU; training and scoring took {wall_s / 60:.0f} min.  ",
          f"Each run: {stats.get('time_budget'):g} s of training (equal wall time per algorithm; the median env "
          "steps this bought is in the table), the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
          "`ftgym.yml`, the instance's parameters observed.  Scores on "
@@ -470,11 +510,13 @@ def main(argv=None):
 
         prior[args.stage] = prior.get(args.stage, 0.0) + time.time() - t0
         write_json_atomic(timing, prior)
+        log_command(args.out, args.stage, time.time() - t0)
     if args.stage in ("all", "stats"):
         stats = statistics(args.out, spec)
         stats["time_budget"] = args.time_budget or spec["time_budget"]
-        wall = sum(v for k, v in prior.items())
-        write_results(stats, spec, command(), wall, args.results)
+        history = read_history(args.out)
+        wall = sum(prior.values()) + sum(h["wall_time_s"] for h in history if h["stage"] == "rerun_slow")
+        write_results(stats, spec, command(), wall, args.results, history=history)
         with open(os.path.join(args.results, "leaderboard.md")) as fh:
             print(fh.read())
     if args.stage == "ship":

@@ -5,7 +5,8 @@ other work bought fewer env steps than its peers.  This finds, in every (env, pr
 algorithm) cell, the runs whose env steps per second fell below ``--fraction`` of the cell's
 median, moves them to ``DIR/compromised/``, trains each again from its trial's own
 configuration (``baselines.sweep.run_trial``, two at a time) and sets ``DIR/summary.json``
-aside, so that ``benchmarks/leaderboard.py --stage stats`` reads the runs' folders afresh.
+aside, so that ``benchmarks/leaderboard.py --stage stats`` reads the runs' folders afresh, and
+records what it did in ``DIR/history.json``, which the statistics cite.
 
     .venv/bin/python benchmarks/leaderboard_rerun_slow.py [--out runs/leaderboard] [--fraction 0.75] [--dry]
 """
@@ -18,12 +19,13 @@ import json
 import os
 import shutil
 import sys
+import time
 from multiprocessing import get_context
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import ROOT  # noqa: E402
+from _common import ROOT, log_command  # noqa: E402
 
 
 def trial_configs(out):
@@ -73,6 +75,7 @@ def main(argv=None):
     print(f"{len(slow)} to train again")
     if args.dry or not slow:
         return 0
+    t0 = time.time()
     os.makedirs(os.path.join(args.out, "compromised"), exist_ok=True)
     for run, _, _ in slow:
         shutil.move(run, os.path.join(args.out, "compromised", os.path.basename(run)))
@@ -82,6 +85,8 @@ def main(argv=None):
     summary = os.path.join(args.out, "summary.json")
     if os.path.exists(summary):
         os.replace(summary, os.path.join(args.out, "summary.before_rerun.json"))
+    log_command(args.out, "rerun_slow", time.time() - t0, fraction=args.fraction, runs_total=len(cfg),
+                retrained=[{"run": os.path.basename(r), "steps_per_s": s, "cell_median": med} for r, s, med in slow])
     return 0
 
 

@@ -273,3 +273,49 @@ def test_ship_specialists_writes_a_fine_tunings_recipe_in_two_steps(tmp_path, mo
     second = sh.index("--init runs/ftgym__SlidingMass-v0__init/best")  # the starting run's best model
     assert sh.startswith("#!/usr/bin/env bash\nset -euo pipefail\n") and first < second
     assert str(start) not in sh.split("# 2. The fine-tuning:")[1]
+
+
+def test_the_header_cites_every_command_of_the_runs_history(board, tmp_path, monkeypatch):
+    """``history.json`` (appended by the leaderboard's stages and by
+    ``leaderboard_rerun_slow.py``) becomes the header's list of commands and the json's
+    ``retrained`` runs: nothing of it is written by hand."""
+    import _common
+    import leaderboard
+
+    out, spec, _ = board
+    monkeypatch.setattr(sys, "argv", [os.path.join(ROOT, "benchmarks", "leaderboard.py"), "--time-budget", "10"])
+    _common.log_command(str(out), "all", 600.0)
+    monkeypatch.setattr(sys, "argv", [os.path.join(ROOT, "benchmarks", "leaderboard_rerun_slow.py")])
+    _common.log_command(str(out), "rerun_slow", 120.0, fraction=0.75, runs_total=10,
+                        retrained=[{"run": "b", "steps_per_s": 1.0, "cell_median": 2.0},
+                                   {"run": "a", "steps_per_s": 1.0, "cell_median": 2.0}])
+    hist = _common.read_history(str(out))
+    assert [h["stage"] for h in hist] == ["all", "rerun_slow"]
+    assert hist[0]["command"] == ".venv/bin/python benchmarks/leaderboard.py --time-budget 10"
+    st = leaderboard.statistics(str(out), spec)
+    st["time_budget"] = 10
+    res = tmp_path / "results"
+    leaderboard.write_results(st, spec, "the stats", 720.0, str(res), history=hist)
+    head = (res / "leaderboard.md").read_text().splitlines()[2]
+    assert head.startswith("Commands: `.venv/bin/python benchmarks/leaderboard.py --time-budget 10` (10 min), "
+                           "then `.venv/bin/python benchmarks/leaderboard_rerun_slow.py` (2 min; 2 of the 10 runs")
+    assert head.endswith("then `the stats`.  ")
+    js = json.loads((res / "leaderboard.json").read_text())
+    assert js["retrained"] == ["a", "b"] and js["commands"][-1] == "the stats" and len(js["commands"]) == 3
+    assert _common.read_history(str(tmp_path / "nowhere")) == []
+
+
+def test_the_statistics_repeat_exactly(board):
+    """The bootstrap is seeded, numpy's global generator included (rliable's stratified
+    bootstrap draws from it whatever random_state says), and that generator is left as found."""
+    import leaderboard
+
+    out, spec, _ = board
+    np.random.seed(123)
+    a = leaderboard.statistics(str(out), spec)
+    after = np.random.random()
+    np.random.seed(7)
+    b = leaderboard.statistics(str(out), spec)
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+    np.random.seed(123)
+    assert np.random.random() == after  # the caller's stream is untouched
