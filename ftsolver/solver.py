@@ -32,7 +32,6 @@ speed is met.
 
 from __future__ import annotations
 
-import functools
 import logging
 import math
 import warnings
@@ -44,7 +43,7 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import MechanicalSystem, Path, PathGeometry, _check_segments
+from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, unit_grid
 
 log = logging.getLogger(__name__)
 
@@ -217,7 +216,7 @@ class Result:
         return np.stack([(d + self.kappa) / (2 * h), (d - self.kappa) / (2 * h)], -1)
 
     def _require_motion(self):
-        if not np.all(np.isfinite(self.t)):
+        if not np.isfinite(self.t).all():
             raise RuntimeError(f"no motion to evaluate: {self.message}")
 
     # ---- the motion at any time: constant path acceleration over each segment
@@ -284,7 +283,7 @@ class Result:
         q, qs, qss = self.geometry.points(th)
         qd, qdd = np.empty(q.shape), np.empty(q.shape)
         _motion_at_points(self.s, self.sd, self.kappa, th, qs, qss,
-                          1e-12 * max(float(np.max(self.sd)), 1e-300), qd, qdd)  # see _joint_state
+                          1e-12 * max(float(self.sd.max()), 1e-300), qd, qdd)  # see _joint_state
         with np.errstate(all="ignore"):
             f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
         if f.shape != q.shape:
@@ -333,14 +332,7 @@ class Result:
         return plot_result(self, path=path, title=title)
 
 
-@functools.lru_cache(maxsize=16)
-def _unit_grid_cached(n: int) -> np.ndarray:
-    return np.linspace(0.0, 1.0, n)
-
-
-def _unit_grid(n: int) -> np.ndarray:
-    """``np.linspace(0, 1, n)`` (a copy of a cached one: linspace costs 10 us, a copy 1)."""
-    return _unit_grid_cached(int(n)).copy()
+_unit_grid = unit_grid
 
 
 @njit(cache=True)
@@ -596,17 +588,10 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, 
     return _reach.OK, -1
 
 
-def _point_forces(terms, h, th, X, kappa):
-    """Forces at the collocation points for node speeds ``x = sd^2``: shape (m, J, n)."""
-    a, b, e, c = (np.ascontiguousarray(t.reshape(len(h), len(th), -1)) for t in terms)
-    F = np.empty(a.shape)
-    _point_forces_kernel(a, b, e, c, h, np.ascontiguousarray(th, float), X, kappa, F)
-    return F
-
-
 @njit(cache=True)
 def _point_forces_kernel(a, b, e, c, h, th, X, kappa, F):
-    """:func:`_point_forces`, compiled: ``f = a sdd + b x + e sqrt(x) + c`` with
+    """Forces at the points ``th`` of every segment for node speeds ``X = sd^2`` into ``F``
+    (shape (m, J, n), as the terms ``a .. e``): ``f = a sdd + b x + e sqrt(x) + c`` with
     ``x(theta)`` and ``sdd = x'(s) / 2`` of the segment's quadratic."""
     m, J, n = a.shape
     for i in range(m):
@@ -841,14 +826,16 @@ def solve(
     geometry = PathGeometry(path, end_speed=v1)
     lim = np.asarray(system.limits, float)
     m = path.segments
-    h = np.diff(path.s)
+    h = path.s[1:] - path.s[:-1]
     # The bounds are imposed at the collocation points; the forces are also checked on a
     # grid REFINE times finer (where the certificate is checked too)
     fine = _unit_grid(_REFINE * (collocation - 1) + 1)
     th = fine[::_REFINE]
     terms_fine = _point_terms(system, *geometry.points(fine))
-    terms = tuple(t.reshape(m, len(fine), -1)[:, ::_REFINE].reshape(m * collocation, -1)
-                  for t in terms_fine)
+    # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
+    TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
+    T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
+    terms = tuple(t.reshape(m * collocation, -1) for t in T)
 
     if stencil == "chapter":
         if v0 or v1:
@@ -880,14 +867,12 @@ def solve(
         kappa = np.empty(m)
         margin = np.zeros((m, system.n_dof, 2))
         J = len(th)
-        T = tuple(np.ascontiguousarray(t.reshape(m, J, -1)) for t in terms)
-        TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
         lim_c = np.ascontiguousarray(lim)
         # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
         # a whole range: their tolerances are then relative at any scale
         x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
         st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
-                           bool(np.any(T[2] != 0.0)), _MAX_PASSES, 0.1 * VERIFY_TOL,
+                           bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL,
                            Kmin, Kmax, X, kappa, margin, np.empty((m, 2 * J * system.n_dof + J - 2, 4)))
         if st != _reach.OK:
             vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
@@ -900,12 +885,15 @@ def solve(
     sd = np.sqrt(np.maximum(X, 0.0))
     tau = np.empty(m)
     _reach.floating_times(h, X, kappa, tau)
-    if not np.all(np.isfinite(tau)):
+    if not np.isfinite(tau).all():
         i = int(np.argmax(~np.isfinite(tau)))
         return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {i} (s = {path.s[i]:.6g}): "
                        "no admissible speed moves it there", path, system, geometry, stencil, lim)
-    t = np.concatenate([[0.0], np.cumsum(tau)])
-    F = _point_forces(terms, h, th, X, kappa)
+    t = np.empty(m + 1)
+    t[0] = 0.0
+    np.cumsum(tau, out=t[1:])
+    F = np.empty(T[0].shape)
+    _point_forces_kernel(*T, h, th, X, kappa, F)
     forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
     seg_sat = _segment_saturation(F, lim, margin)
     saturation = np.concatenate([seg_sat, seg_sat[-1:]])
@@ -919,7 +907,11 @@ def solve(
         msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
                if stencil == "chapter" else "certificate failed: ")
         return _replace(res, success=False, status=10, message=msg + ver.describe(), verification=ver)
-    return _replace(res, verification=ver, message=f"{message}; {ver.describe()}")
+    # the Result is this function's own so far: fill in its certificate in place
+    # (dataclasses.replace would copy every field for 8 us)
+    object.__setattr__(res, "verification", ver)
+    object.__setattr__(res, "message", f"{message}; {ver.describe()}")
+    return res
 
 
 def _replace(res: Result, **kw) -> Result:

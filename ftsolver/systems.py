@@ -17,6 +17,7 @@ mass matrices ``(..., n, n)``.  All units are SI.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -128,6 +129,27 @@ class MechanicalSystem:
         return None
 
 
+@functools.lru_cache(maxsize=16)
+def _unit_grid_cached(n: int) -> np.ndarray:
+    return np.linspace(0.0, 1.0, n)
+
+
+def unit_grid(n: int) -> np.ndarray:
+    """``np.linspace(0, 1, n)`` (a copy of a cached one: linspace costs 10 us, a copy 1)."""
+    return _unit_grid_cached(int(n)).copy()
+
+
+def _rows_like(a, shape) -> np.ndarray:
+    """``a`` (one row, or rows of ``shape``) as a C-contiguous float array of ``shape``:
+    ``np.broadcast_to`` without its 5 us of Python."""
+    a = np.asarray(a, float)
+    if a.shape == shape:
+        return a
+    out = np.empty(shape)
+    out[...] = a
+    return out
+
+
 @dataclass(frozen=True)
 class Path:
     """A joint-space path given by its nodes.
@@ -165,15 +187,15 @@ class Path:
             raise ValueError(
                 f"path nodes have shape {np.shape(self.nodes)}; need (s+2, n) with s+2 >= 3 nodes."
             )
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             i = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
             raise ValueError(f"path node {i} is {q[i].tolist()} (NaN or inf): nodes must be finite coordinates.")
-        s = np.linspace(0.0, 1.0, q.shape[0]) if self.s is None else np.array(self.s, dtype=float)
-        if s.shape != (q.shape[0],) or not np.all(np.isfinite(s)) or np.any(np.diff(s) <= 0):
+        s = unit_grid(q.shape[0]) if self.s is None else np.array(self.s, dtype=float)
+        if s.shape != (q.shape[0],) or not np.isfinite(s).all() or not (s[1:] > s[:-1]).all():
             raise ValueError("path parameter s must be finite and strictly increasing, one value "
                              f"per node ({q.shape[0]} values).")
-        step = np.abs(np.diff(q, axis=0)).max(axis=1)  # no squares: no underflow at tiny scales
-        if np.any(step == 0.0):
+        step = np.abs(q[1:] - q[:-1]).max(axis=1)  # no squares: no underflow at tiny scales
+        if not step.all():
             i = int(np.nonzero(step == 0.0)[0][0])
             raise ValueError(
                 f"path nodes {i} and {i + 1} coincide (zero-length segment); "
@@ -217,8 +239,6 @@ class PathGeometry:
     """
 
     def __init__(self, path: Path, end_speed: float = 0.0):
-        from scipy.interpolate import CubicSpline
-
         self.path = path
         self.end_speed = float(end_speed)
         m = path.segments
@@ -226,11 +246,13 @@ class PathGeometry:
         self.exact = path.geometry
         # splines in sigma = (s - s_0) / L: no overflow at extreme scales of s
         self.s0, self.L = float(path.s[0]), float(path.s[-1] - path.s[0])
-        sig = (path.s - self.s0) / self.L
-        self.splines = [] if self.exact is not None else [
-            CubicSpline(sig[a:b + 1], path.nodes[a:b + 1], axis=0, bc_type="not-a-knot")
-            for a, b in zip(self.cuts[:-1], self.cuts[1:])
-        ]
+        self.splines = []
+        if self.exact is None:
+            from scipy.interpolate import CubicSpline
+
+            sig = (path.s - self.s0) / self.L
+            self.splines = [CubicSpline(sig[a:b + 1], path.nodes[a:b + 1], axis=0, bc_type="not-a-knot")
+                            for a, b in zip(self.cuts[:-1], self.cuts[1:])]
 
     def _piece(self, seg):
         return np.searchsorted(self.cuts, seg, side="right") - 1
@@ -270,12 +292,12 @@ class PathGeometry:
         return self._cache
 
     def _points(self, theta):
-        path = self.path
-        m = path.segments
-        h = np.diff(path.s)
-        seg = np.repeat(np.arange(m), len(theta))
-        s = path.s[seg] + np.tile(theta, m) * h[seg]
-        return self.at(seg, s)
+        ps = self.path.s
+        theta = np.asarray(theta, float)
+        s = (ps[:-1, None] + (ps[1:] - ps[:-1])[:, None] * theta[None, :]).ravel()
+        if self.exact is not None:  # no segment indices needed
+            return self.at(None, s)
+        return self.at(np.repeat(np.arange(self.path.segments), theta.size), s)
 
 
 # --------------------------------------------------------------------------- mass
@@ -762,8 +784,8 @@ class TwoLinkArm(MechanicalSystem):
 
     def _geometry(self, xy, dxy, ddxy, elbow, th_near):
         """:meth:`cartesian_geometry` with ``th_near`` (shape (P,) or None) for the branch."""
-        dxy = np.broadcast_to(np.asarray(dxy, float), xy.shape)
-        ddxy = np.broadcast_to(np.asarray(ddxy, float), xy.shape)
+        dxy = _rows_like(dxy, xy.shape)
+        ddxy = _rows_like(ddxy, xy.shape)
         if th_near is not None and HAVE_NUMBA and xy.ndim == 2 and elbow in ("up", "down"):
             # compiled: the same two functions, one pass over the points (the solver
             # evaluates the geometry at every check point of every segment)
@@ -828,7 +850,7 @@ class TwoLinkArm(MechanicalSystem):
         X, Y = xy[..., 0], xy[..., 1]
         r2 = X**2 + Y**2
         c2 = (r2 - self.l1**2 - self.l2**2) / (2 * self.l1 * self.l2)
-        if np.any(np.abs(c2) > 1.0) or not np.all(np.isfinite(c2)):
+        if not np.abs(c2).max(initial=0.0) <= 1.0:  # NaN fails too
             bad = np.argmax(np.abs(np.nan_to_num(c2, nan=np.inf)))
             p = xy.reshape(-1, 2)[int(bad)]
             raise ValueError(
@@ -868,7 +890,7 @@ class TwoLinkArm(MechanicalSystem):
         """:meth:`cartesian_path` with the curve between the nodes given (None: the spline)."""
         segments = _check_segments(segments)
         _check_grid(grid)
-        s = np.linspace(0.0, 1.0, segments + 1)
+        s = unit_grid(segments + 1)
         xy = self._cartesian_points(fn, s, "fn")
         q = self._nodes_off_singular(xy, s, elbow, min_sin_phi)
         if curve is None:
@@ -895,7 +917,7 @@ class TwoLinkArm(MechanicalSystem):
     @staticmethod
     def _check_off_singular(q, xy, s, min_sin_phi):
         sp = np.abs(np.sin(q[:, 1]))
-        if np.any(sp < min_sin_phi):
+        if not sp.min() >= min_sin_phi:
             i = int(np.argmin(sp))
             raise ValueError(
                 f"the path passes through a singular pose at s={s[i]:.4g} "
@@ -908,7 +930,12 @@ class TwoLinkArm(MechanicalSystem):
         try:
             out = fn(s)
             X, Y = out
-            xy = np.stack(np.broadcast_arrays(np.asarray(X, float), np.asarray(Y, float)), -1)
+            X, Y = np.asarray(X, float), np.asarray(Y, float)
+            if X.shape == Y.shape:  # the usual case, without broadcast_arrays' 8 us
+                xy = np.empty(X.shape + (2,))
+                xy[..., 0], xy[..., 1] = X, Y
+            else:
+                xy = np.stack(np.broadcast_arrays(X, Y), -1)
         except (TypeError, ValueError) as exc:
             raise ValueError(
                 f"{name}(s) must accept the array s of shape {s.shape} and return two arrays "
