@@ -128,7 +128,8 @@ def load_trained(env_id: str, folder: str | None = None, variant: str | None = N
     instance's parameters: play them with ``task_distribution=...`` and
     ``observe_params=True``); ``"random"`` (= the chapter preset, ftgym 0.1's name);
     ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path control), trained on
-    the instance in their ``env_kwargs``.  :func:`shipped_agents` lists what there is.
+    the instance in their ``env_kwargs``; ``"chapter_path"`` and ``"workspace_path"``, the
+    arm's generalists in path control.  :func:`shipped_agents` lists what there is.
 
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP

@@ -272,9 +272,16 @@ def _budget_words(st) -> str:
     return f"{st['timesteps']:g} env steps" if st.get("timesteps") is not None else "the YAML's env steps"
 
 
+def ship_variant(preset, settings) -> str:
+    """The shipped variant of a run on ``preset``: the preset's name, with ``_path`` for the
+    arm's path control (another action space: it must not replace the torque agent)."""
+    return preset + ("_path" if settings["env_kwargs"].get("control") == "path" else "")
+
+
 def ship(out, spec, trained_dir=None):
     """Each cell's chosen run, shipped as the generalist ``baselines/trained/<env>__<preset>[__<algo>]``
-    (``load_trained(env, variant=preset, algo=algo)``): of the cell's seeds, the run that did best
+    (``load_trained(env, variant=preset, algo=algo)``; ``<preset>_path`` for path control,
+    :func:`ship_variant`): of the cell's seeds, the run that did best
     on its own model-selection instances (the report's random instances, seeds 1000 and up; not the
     held-out ones, which stay a test set), with its held-out episodes as ``evaluation.json``.
 
@@ -309,7 +316,8 @@ def ship(out, spec, trained_dir=None):
                 continue
             _, e = max(cands, key=lambda c: c[0])
             st = e["settings"]
-            dest = os.path.join(trained_dir, os.path.basename(trained_folder(env_id, preset, algo)))
+            dest = os.path.join(trained_dir, os.path.basename(trained_folder(env_id, ship_variant(preset, st),
+                                                                             algo)))
             tmp = dest + ".tmp"
             shutil.rmtree(tmp, ignore_errors=True)
             os.makedirs(tmp)

@@ -319,3 +319,13 @@ def test_the_statistics_repeat_exactly(board):
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
     np.random.seed(123)
     assert np.random.random() == after  # the caller's stream is untouched
+
+
+def test_a_path_control_run_ships_under_its_own_variant():
+    """The arm's path-control generalists have another action space: they ship next to the
+    torque agents of the same preset, never over them."""
+    import leaderboard
+
+    assert leaderboard.ship_variant("chapter", {"env_kwargs": {"task_distribution": "chapter"}}) == "chapter"
+    assert leaderboard.ship_variant("workspace", {"env_kwargs": {"control": "path"}}) == "workspace_path"
+    assert leaderboard.ship_variant("workspace", {"env_kwargs": {"control": "torque"}}) == "workspace"
