@@ -279,7 +279,7 @@ class OraclePolicy:
         ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
         (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
         99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode, losing
-        13/14 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 93/96 % against
+        13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 98/97 % against
         87/90 % (the bead, its landing).
     """
 
