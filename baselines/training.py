@@ -636,6 +636,7 @@ def main(args: Args) -> dict:
         best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
     stage_log = list(state.get("log", []))
     out_of_time = False
+    diverged = None  # {"env_steps", "error"} where the policy's parameters became NaN or inf
     # --time-budget counts from here: building the envs, the model and the evaluation env can
     # take seconds on a loaded machine, and a short budget must still buy training
     t_start = time.time()
@@ -662,8 +663,16 @@ def main(args: Args) -> dict:
                                     deterministic=True, verbose=0, callback_after_eval=stop))
         if len(stages) > 1:
             print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {scale:g}, up to {cap * repeat} env steps")
-        model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
-                    tb_log_name=algo)
+        try:
+            model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
+                        tb_log_name=algo)
+        except ValueError as exc:  # torch's distributions refuse NaN parameters: the run diverged
+            if policy_is_finite(model.policy):
+                raise
+            diverged = {"env_steps": int(model.num_timesteps) * repeat, "error": str(exc).splitlines()[0]}
+            print(f"training diverged at {diverged['env_steps']} env steps: the policy's parameters are NaN or "
+                  "inf; the run ends with its best model so far (try a lower learning_rate)", file=sys.stderr)
+            break
         if args.time_budget is not None and prior_s + time.time() - t_start >= args.time_budget:
             out_of_time = True
         if last or out_of_time:
@@ -687,12 +696,17 @@ def main(args: Args) -> dict:
     total_wall = prior_s + wall
     from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
 
-    save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
-
-    n_random = args.random_instances if randomized else 0
-    candidates = {"last": TrainedPolicy.load(out)}
     best_info = json.load(open(best_json)) if os.path.exists(best_json) else None
-    if os.path.exists(os.path.join(best_dir, META)) and best_info is not None:
+    have_best = os.path.exists(os.path.join(best_dir, META)) and best_info is not None
+    candidates = {}
+    if diverged is None:
+        save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
+        candidates["last"] = TrainedPolicy.load(out)
+    elif not have_best:
+        raise RuntimeError(f"training diverged at {diverged['env_steps']} env steps (the policy's parameters are "
+                           "NaN or inf) before any model was kept: nothing to ship; try a lower learning_rate.")
+    n_random = args.random_instances if randomized else 0
+    if have_best:
         candidates["best"] = TrainedPolicy.load(best_dir)
     results = {k: evaluate(lambda env, p=p: p, args.env, args.env_kwargs, args.eval_episodes, n_random)
                for k, p in candidates.items()}
@@ -719,7 +733,7 @@ def main(args: Args) -> dict:
     report = {
         "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
         "algo": algo, "training_steps": env_steps, "time_budget_s": args.time_budget,
-        "stopped_by_time_budget": out_of_time, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "stopped_by_time_budget": out_of_time, "diverged": diverged, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
         "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
         "t_opt": first["t_opt"], "success_rate": (ev["summary"].get("default") or ev["summary"]["random"])["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
@@ -749,6 +763,13 @@ def main(args: Args) -> dict:
         print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
     print(f"{env_steps} env steps in {total_wall:.0f} s ({report['model']} model); report and figures in {out}/")
     return report
+
+
+def policy_is_finite(policy) -> bool:
+    """Are all of a torch policy's parameters finite (not a diverged run)?"""
+    import torch
+
+    return all(bool(torch.isfinite(p).all()) for p in policy.parameters())
 
 
 def cli(argv=None) -> int:

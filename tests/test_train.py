@@ -492,3 +492,43 @@ def test_curriculum_kwargs_loosen_the_arms_tube_with_the_goal_and_not_in_the_tas
     for bad in ([3], "[line tol]"):
         with pytest.raises(ValueError, match="curriculum_kwargs"):
             split_hyperparams({"curriculum_kwargs": bad})
+
+
+def _nan_after(monkeypatch, n_updates):
+    """PPO whose parameters turn NaN after its n-th update: a diverged run."""
+    import torch
+    from stable_baselines3 import PPO
+
+    orig, calls = PPO.train, {"n": 0}
+
+    def train(self):
+        orig(self)
+        calls["n"] += 1
+        if calls["n"] == n_updates:
+            with torch.no_grad():
+                for p in self.policy.parameters():
+                    p.fill_(float("nan"))
+
+    monkeypatch.setattr(PPO, "train", train)
+
+
+def test_a_diverged_run_ends_with_its_best_model(tmp_path, monkeypatch):
+    """NaN parameters make torch refuse the policy's distribution: the run stops there, says
+    so in its report and ships the best model it kept, finite; with none kept, a clear error."""
+    import torch
+
+    from baselines.policies import TrainedPolicy
+    from baselines.training import Args, main
+
+    _nan_after(monkeypatch, 3)
+    kw = dict(env="ftgym/SlidingMass-v0", timesteps=50_000, hp={"n_steps": 16, "curriculum": [1]},
+              eval_episodes=1, random_instances=0, checkpoint_freq=100_000, progress=False, tensorboard=False)
+    out = tmp_path / "run"
+    rep = main(Args(out=str(out), eval_freq=256, **kw))
+    assert rep["diverged"]["env_steps"] == 3 * 16 * 16 and "distribution" in rep["diverged"]["error"]
+    assert rep["model"].startswith("best at") and rep["training_steps"] < 50_000
+    pol = TrainedPolicy.load(str(out))
+    assert all(bool(torch.isfinite(p).all()) for p in pol.model.parameters())
+    _nan_after(monkeypatch, 1)
+    with pytest.raises(RuntimeError, match="diverged at 256 env steps .* before any model was kept"):
+        main(Args(out=str(tmp_path / "early"), eval_freq=100_000, **kw))
