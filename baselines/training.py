@@ -733,7 +733,8 @@ def main(args: Args) -> dict:
     report = {
         "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
         "algo": algo, "training_steps": env_steps, "time_budget_s": args.time_budget,
-        "stopped_by_time_budget": out_of_time, "diverged": diverged, "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "stopped_by_time_budget": out_of_time, "diverged": diverged,
+        "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
         "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
         "t_opt": first["t_opt"], "success_rate": (ev["summary"].get("default") or ev["summary"]["random"])["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",

@@ -27,8 +27,8 @@ The performance profiles count a failure as never within x.
 
 from __future__ import annotations
 
-import contextlib
 import argparse
+import contextlib
 import glob
 import json
 import os

@@ -140,8 +140,9 @@ def unit_grid(n: int) -> np.ndarray:
 
 
 def _rows_like(a, shape) -> np.ndarray:
-    """``a`` (one row, or rows of ``shape``) as a C-contiguous float array of ``shape``:
-    ``np.broadcast_to`` without its 5 us of Python."""
+    """``a`` (one row, or rows of ``shape``) as a float array of ``shape``: returned as it is
+    when it has that shape, else a new array holding its rows (``np.broadcast_to`` and a copy,
+    without their 5 us of Python)."""
     a = np.asarray(a, float)
     if a.shape == shape:
         return a
