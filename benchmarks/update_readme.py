@@ -27,7 +27,10 @@ def _section(name: str, title: str) -> list:
     if not os.path.exists(path):
         return []
     with open(path) as fh:
-        return ["", f"### {title}", "", fh.read().split("\n", 2)[2].strip()]
+        body = fh.read().split("\n", 2)[2].strip()
+    # the file's own sub-headings ("## ...") sit under this "###" in the README
+    body = re.sub(r"^(#+) ", lambda m: "#" * (len(m.group(1)) + 2) + " ", body, flags=re.M)
+    return ["", f"### {title}", "", body]
 
 
 TARGETS = {"ftgym/SlidingMass-v0": 1.03, "ftgym/TwoLinkLine-v0": 1.03, "ftgym/Brachistochrone-v0": 1.03}
@@ -123,6 +126,7 @@ def main():
             ("oracle_truth", "Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)"),
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
+            ("failure_modes", "How the shipped generalists fail (from `results/failure_modes.md`)"),
             ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
             ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)"),
             ("noise_floor", "What the last step allows under action noise (from `results/noise_floor.md`)")):
