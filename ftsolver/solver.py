@@ -67,6 +67,7 @@ _REFINE = 4  # the check grid of the passes is this many times finer than the co
 _MAX_PASSES = 40  # reruns for tightened bounds and for the linearization of damping
 
 VERIFY_TOL = 1e-6
+SWITCH_DENSITY = 4  # the certificate's (and the passes') check points on a segment next to a switch, times
 """Largest bound violation, as a fraction of the actuator's range, that :func:`solve`
 accepts from :meth:`Result.verify` (rounding plus the curvature of the force between
 collocation points; measured below 1e-7 at 50 segments and more, see the tests)."""
@@ -119,6 +120,8 @@ class Verification:
     :param points_per_segment: points checked in every segment (both ends included).
     :param passed: ``max_violation <= tol`` and the end speed met to ``tol`` relative.
     :param tol: the tolerance used.
+    :param switch_segments: segments next to a change of the saturated bounds, checked at
+        ``SWITCH_DENSITY`` times as many points.
     """
 
     max_violation: float
@@ -130,11 +133,14 @@ class Verification:
     points_per_segment: int
     passed: bool
     tol: float
+    switch_segments: int = 0
 
     def describe(self) -> str:
         if self.passed:
+            dense = (f", {SWITCH_DENSITY * (self.points_per_segment - 1) + 1} on the {self.switch_segments} "
+                     "next to a switch" if self.switch_segments else "")
             return (f"verified: largest bound excess {self.max_violation:.2e} of the range "
-                    f"({self.points_per_segment} points per segment)")
+                    f"({self.points_per_segment} points per segment{dense})")
         return (f"actuator {self.actuator} exceeds its bound by {self.max_violation:.3g} of its "
                 f"range at t = {self.time:.6g} s (s = {self.s:.6g}, segment {self.segment}); "
                 f"end speed error {self.end_speed_error:.3g}")
@@ -266,14 +272,15 @@ class Result:
         outside = (tt < 0.0) | (tt > self.t_f)
         return np.where(outside[..., None], 0.0, f)
 
-    def verify(self, points_per_segment: int = 5, tol: float = VERIFY_TOL) -> Verification:
+    def verify(self, points_per_segment: int = 5, tol: float = VERIFY_TOL, *, _switch_forces=None) -> Verification:
         """Certificate: play the motion through the system's inverse dynamics.
 
         At ``points_per_segment`` points of every segment (equally spaced in ``s``, both
         ends included; at a node each side of the jump of the path acceleration counts)
-        the forces of the motion are compared with the bounds.  Independent of how the
-        solver built its constraints: it calls only ``system.inverse_dynamics`` and the
-        path geometry.
+        the forces of the motion are compared with the bounds; on the segments next to a
+        change of the saturated bounds (a switch, where the forces can bend sharply between
+        points) at ``SWITCH_DENSITY`` times as many.  Independent of how the solver built its
+        constraints: it calls only ``system.inverse_dynamics`` and the path geometry.
         """
         self._require_motion()
         P = int(points_per_segment)
@@ -288,10 +295,25 @@ class Result:
             f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
         if f.shape != q.shape:
             raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
-        r, k, worst = _worst_excess(np.ascontiguousarray(f), np.ascontiguousarray(self.limits))
-        # time of that point: inside segment i, s - s_i = sd_i dt + sdd dt^2 / 2
+        lim = np.ascontiguousarray(self.limits)
+        r, k, worst = _worst_excess(np.ascontiguousarray(f), lim)
         i, jj = divmod(int(r), P)
         tt = th[jj]
+        if _switch_forces is not None:  # solve() computed them on this very motion already
+            segs, fd = _switch_forces
+        else:
+            segs = _switch_segments(self.saturation[:-1])
+            fd = None
+        if segs.size:
+            th_d = _unit_grid(SWITCH_DENSITY * (P - 1) + 1)
+            if fd is None:
+                fd = _motion_forces(self.system, self.geometry, self.s, self.sd, self.kappa, segs, th_d)
+            rd, kd, wd = _worst_excess(np.ascontiguousarray(fd.reshape(-1, fd.shape[-1])), lim)
+            if wd > worst:
+                worst, k = wd, kd
+                i, jj = int(segs[int(rd) // th_d.size]), int(rd) % th_d.size
+                tt = th_d[jj]
+        # time of that point: inside segment i, s - s_i = sd_i dt + sdd dt^2 / 2
         hi_ = self.s[i + 1] - self.s[i]
         x0, x1, kap = self.sd[i] ** 2, self.sd[i + 1] ** 2, self.kappa[i]
         x = max(x0 + tt * (x1 - x0) + kap * tt * (1.0 - tt), 0.0)
@@ -299,7 +321,7 @@ class Result:
         end_err = abs(float(self.sd[-1]) - self._end_speed)
         passed = worst <= tol and end_err <= tol * max(1.0, self._end_speed)
         return Verification(worst, int(k), float(self.t[i] + dt), float(self.s[i] + tt * hi_), i, end_err, P,
-                            bool(passed), float(tol))
+                            bool(passed), float(tol), int(segs.size))
 
     @property
     def _end_speed(self) -> float:
@@ -357,10 +379,16 @@ def _motion_at_points(s, sd, kappa, th, qs, qss, v_min, qd, qdd):
     segment (rows segment by segment, as :meth:`PathGeometry.points`): ``x = sd^2``
     quadratic over the segment, ``sdd = x'(s) / 2``; at zero path speed ``v_min`` stands for
     ``sd`` in ``qd`` (so that Coulomb friction takes the sign of the motion)."""
-    m = s.shape[0] - 1
+    _motion_rows(s, sd, kappa, np.arange(s.shape[0] - 1), th, qs, qss, v_min, qd, qdd)
+
+
+@njit(cache=True)
+def _motion_rows(s, sd, kappa, segs, th, qs, qss, v_min, qd, qdd):
+    """:func:`_motion_at_points` on the segments ``segs`` only (rows segment by segment)."""
     P = th.shape[0]
     n = qs.shape[1]
-    for i in range(m):
+    for row in range(segs.shape[0]):
+        i = segs[row]
         h = s[i + 1] - s[i]
         x0 = sd[i] * sd[i]
         x1 = sd[i + 1] * sd[i + 1]
@@ -372,10 +400,46 @@ def _motion_at_points(s, sd, kappa, th, qs, qss, v_min, qd, qdd):
             if not v > 0.0:
                 v = v_min
             sdd = (x1 - x0 + kap * (1.0 - 2.0 * t)) / (2.0 * h)
-            r = i * P + j
+            r = row * P + j
             for k in range(n):
                 qd[r, k] = qs[r, k] * v
                 qdd[r, k] = qss[r, k] * x + qs[r, k] * sdd
+
+
+def _switch_segments(sat) -> np.ndarray:
+    """Segments whose pattern of saturated bounds (``sat``, shape (m, n): +1, -1, 0 per
+    actuator) differs from a neighbour's: both sides of every switch."""
+    return _switch_segments_kernel(np.ascontiguousarray(sat))
+
+
+@njit(cache=True)
+def _switch_segments_kernel(sat):
+    m, n = sat.shape
+    near = np.zeros(m, np.bool_)
+    for i in range(m - 1):
+        for k in range(n):
+            if sat[i, k] != sat[i + 1, k]:
+                near[i] = True
+                near[i + 1] = True
+                break
+    return np.nonzero(near)[0].astype(np.int64)
+
+
+def _motion_forces(system, geometry, s, sd, kappa, segs, th):
+    """The forces of the motion (node speeds ``sd``, ``kappa``) at the fractions ``th`` of the
+    segments ``segs``, through ``system.inverse_dynamics``: shape (len(segs), len(th), n)."""
+    h = s[segs + 1] - s[segs]
+    pts = (s[segs][:, None] + h[:, None] * th[None, :]).ravel()
+    q, qs, qss = geometry.at(None if geometry.exact is not None else np.repeat(segs, th.size), pts)
+    q, qs, qss = (np.ascontiguousarray(a) for a in (q, qs, qss))
+    qd, qdd = np.empty(q.shape), np.empty(q.shape)
+    _motion_rows(s, sd, kappa, np.ascontiguousarray(segs, np.int64), th, qs, qss,
+                 1e-12 * max(float(sd.max()), 1e-300), qd, qdd)
+    with np.errstate(all="ignore"):
+        f = np.asarray(system.inverse_dynamics(q, qd, qdd), float)
+    if f.shape != q.shape:
+        raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
+    return f.reshape(segs.size, th.size, -1)
 
 
 # --------------------------------------------------------------------------- set-up
@@ -837,6 +901,7 @@ def solve(
     T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
     terms = tuple(t.reshape(m * collocation, -1) for t in T)
 
+    F = seg_sat = switch_forces = None  # the collocation forces and the switches' check, once known
     if stencil == "chapter":
         if v0 or v1:
             raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
@@ -871,9 +936,36 @@ def solve(
         # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
         # a whole range: their tolerances are then relative at any scale
         x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
+        rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
         st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
-                           bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL,
-                           Kmin, Kmax, X, kappa, margin, np.empty((m, 2 * J * system.n_dof + J - 2, 4)))
+                           bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+        # Next to a switch the forces can bend sharply between the check points (a bump of
+        # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
+        # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
+        # tightened there in the same way
+        th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
+        for _ in range(_MAX_PASSES):
+            if st != _reach.OK:
+                break
+            F = np.empty(T[0].shape)
+            _point_forces_kernel(*T, h, th, X, kappa, F)
+            seg_sat = _segment_saturation(F, lim, margin)
+            segs = _switch_segments(seg_sat)
+            fd = None
+            if not segs.size:
+                break
+            fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
+            w = lim[:, 1] - lim[:, 0]
+            exc = np.stack([(fd - lim[:, 1]).max(axis=1) / w, (lim[:, 0] - fd).max(axis=1) / w], -1)
+            bump = exc > 0.1 * VERIFY_TOL  # (len(segs), n, 2), as the passes' bulges
+            if not bump.any():
+                break
+            margin[segs] += np.where(bump, 2.0 * exc, 0.0)
+            F = None  # the motion changes: checked again
+            st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
+                               bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+        if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
+            switch_forces = (segs, fd)
         if st != _reach.OK:
             vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
             msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
@@ -892,17 +984,18 @@ def solve(
     t = np.empty(m + 1)
     t[0] = 0.0
     np.cumsum(tau, out=t[1:])
-    F = np.empty(T[0].shape)
-    _point_forces_kernel(*T, h, th, X, kappa, F)
+    if F is None:
+        F = np.empty(T[0].shape)
+        _point_forces_kernel(*T, h, th, X, kappa, F)
+        seg_sat = _segment_saturation(F, lim, margin)
     forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
-    seg_sat = _segment_saturation(F, lim, margin)
     saturation = np.concatenate([seg_sat, seg_sat[-1:]])
     switches = _switches(t, F, _staying(F, lim), lim, lambda j0, j1, k: _impulse(F, X, kappa, h, th, j0, j1, k))
     qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
     qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
                  True, status, message, lim, stencil, None, path, system, geometry)
-    ver = res.verify(len(fine))
+    ver = res.verify(len(fine), _switch_forces=switch_forces)
     if not ver.passed:
         msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
                if stencil == "chapter" else "certificate failed: ")

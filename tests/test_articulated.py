@@ -74,3 +74,21 @@ def test_random_lines_match_toppra(seed):
     t_ref = toppra_ref.converged_time(arm, toppra_ref.geometry_path(path.geometry, 3))
     assert res.success, res.message
     assert abs(res.t_f - t_ref) / t_ref < 1e-3, (res.t_f, t_ref)
+
+
+def test_no_bump_between_the_check_points_at_a_switch():
+    """A random RRR line (drawn by ftsolver.problems, seed 4242) whose motion, with the bounds
+    checked at 9 points per segment only, exceeded actuator 2's bound by 2.9e-6 of its range
+    inside the first eighth of the segment after a switch (3.2e-6 at 65 points), every check
+    point inside.  The segments next to a switch are now checked 4x as densely, in the passes
+    and in the certificate: checked here at 129 points per segment, independently."""
+    arm = ArticulatedArm(l2=0.8371237734727046, l3=1.1159353537738164, m2=6.953151018040007,
+                         m3=12.554081594812727,
+                         torque_limits=((-215.58652910762953, 240.9680749492984),
+                                        (-437.4233522661526, 552.8851220890449),
+                                        (-211.0841666254265, 241.00066543137893)))
+    res = solve(arm, arm.line((1.2500696423060313, 0.4499407332219931, 0.20532880056570857),
+                              (0.3150845495443091, 0.6494783147488277, 0.8819796003175426), "down", 100))
+    assert res.success and res.verification.switch_segments > 0
+    assert res.verify(129).max_violation <= 1e-6
+    assert "next to a switch" in res.message
