@@ -425,6 +425,30 @@ def _switch_segments_kernel(sat):
     return np.nonzero(near)[0].astype(np.int64)
 
 
+@njit(cache=True)
+def _tighten_bumps(fd, lim, segs, tol, margin):
+    """Where the forces ``fd`` (shape (len(segs), P, n)) of the segments ``segs`` exceed a
+    bound by more than ``tol`` of its range, that segment's ``margin`` grows by twice the
+    excess (as :func:`_passes` does for its bulges); returns whether any did."""
+    K, P, n = fd.shape
+    any_ = False
+    for r in range(K):
+        for k in range(n):
+            hi, lo = -np.inf, np.inf
+            for j in range(P):
+                hi = max(hi, fd[r, j, k])
+                lo = min(lo, fd[r, j, k])
+            w = lim[k, 1] - lim[k, 0]
+            up, dn = (hi - lim[k, 1]) / w, (lim[k, 0] - lo) / w
+            if up > tol:
+                margin[segs[r], k, 0] += 2.0 * up
+                any_ = True
+            if dn > tol:
+                margin[segs[r], k, 1] += 2.0 * dn
+                any_ = True
+    return any_
+
+
 def _motion_forces(system, geometry, s, sd, kappa, segs, th):
     """The forces of the motion (node speeds ``sd``, ``kappa``) at the fractions ``th`` of the
     segments ``segs``, through ``system.inverse_dynamics``: shape (len(segs), len(th), n)."""
@@ -955,12 +979,9 @@ def solve(
             if not segs.size:
                 break
             fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
-            w = lim[:, 1] - lim[:, 0]
-            exc = np.stack([(fd - lim[:, 1]).max(axis=1) / w, (lim[:, 0] - fd).max(axis=1) / w], -1)
-            bump = exc > 0.1 * VERIFY_TOL  # (len(segs), n, 2), as the passes' bulges
-            if not bump.any():
+            # (len(segs), n, 2), tightened as the passes tighten their bulges
+            if not _tighten_bumps(np.ascontiguousarray(fd), lim_c, segs, 0.1 * VERIFY_TOL, margin):
                 break
-            margin[segs] += np.where(bump, 2.0 * exc, 0.0)
             F = None  # the motion changes: checked again
             st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
                                bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
