@@ -13,7 +13,8 @@
 # (this file: less noise; generalists_mass_ws7.yaml: gSDE per rollout)
 # Result (2026-12-17, seed 1, 30 min each): less noise (this file) 5 of 100 held-out instances at
 # 1.78 x t_opt, 7.7M steps; gSDE per rollout (generalists_mass_ws7.yaml) 2 of 100 at 1.81, 7.5M
-# steps; both stopped in the fifth of the six curriculum stages (the shipped run: 82 of 100).
+# steps; neither reached the goal set of any curriculum stage (each ended by its share of the
+# time), where the shipped run (82 of 100) reached four of them within 2.2M steps.
 # With less exploration the agent no longer learns to arrive; neither shipped.
 name: generalists_mass_ws6
 env: ftgym/SlidingMass-v0

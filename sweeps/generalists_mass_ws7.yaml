@@ -13,7 +13,8 @@
 # (generalists_mass_ws6.yaml: less noise; this file: gSDE per rollout)
 # Result (2026-12-17, seed 1, 30 min each): gSDE per rollout (this file) 2 of 100 held-out
 # instances at 1.81 x t_opt, 7.5M steps; less noise (generalists_mass_ws6.yaml) 5 of 100 at 1.78,
-# 7.7M steps; both stopped in the fifth of the six curriculum stages (the shipped run: 82 of 100).
+# 7.7M steps; neither reached the goal set of any curriculum stage (each ended by its share of
+# the time), where the shipped run (82 of 100) reached four of them within 2.2M steps.
 # With less exploration the agent no longer learns to arrive; neither shipped.
 name: generalists_mass_ws7
 env: ftgym/SlidingMass-v0
