@@ -67,10 +67,12 @@ _REFINE = 4  # the check grid of the passes is this many times finer than the co
 _MAX_PASSES = 40  # reruns for tightened bounds and for the linearization of damping
 
 VERIFY_TOL = 1e-6
-SWITCH_DENSITY = 4  # the certificate's (and the passes') check points on a segment next to a switch, times
 """Largest bound violation, as a fraction of the actuator's range, that :func:`solve`
 accepts from :meth:`Result.verify` (rounding plus the curvature of the force between
 collocation points; measured below 1e-7 at 50 segments and more, see the tests)."""
+SWITCH_DENSITY = 4
+"""How many times as many check points a segment next to a switch gets, in the passes and in
+the certificate (the forces can bend sharply there between two points)."""
 
 _MESSAGES = {
     _reach.FAIL_EMPTY: "no path speed at node {node} (s = {s:.6g}) can still be brought to the "
