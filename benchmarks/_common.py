@@ -44,18 +44,12 @@ def log_command(out: str, stage: str, wall_s: float, **extra) -> None:
     """Append this invocation to ``out/history.json`` (atomically): the command, its stage,
     its wall time, its date and ``extra``.  The leaderboard's statistics read it back to say
     which commands made the runs they score."""
-    import json
-
     from ftsolver._io import write_json_atomic
 
-    path = os.path.join(out, "history.json")
-    hist = []
-    if os.path.exists(path):
-        with open(path) as fh:
-            hist = json.load(fh)
+    hist = read_history(out)
     hist.append({"command": command(), "stage": stage, "wall_time_s": round(float(wall_s), 1),
                  "date": time.strftime("%Y-%m-%d %H:%M:%S"), **extra})
-    write_json_atomic(path, hist)
+    write_json_atomic(os.path.join(out, "history.json"), hist)
 
 
 def read_history(out: str) -> list:

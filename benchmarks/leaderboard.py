@@ -523,7 +523,9 @@ def main(argv=None):
         stats = statistics(args.out, spec)
         stats["time_budget"] = args.time_budget or spec["time_budget"]
         history = read_history(args.out)
-        wall = sum(prior.values()) + sum(h["wall_time_s"] for h in history if h["stage"] == "rerun_slow")
+        # every command that made the runs, from their history; runs made before it existed
+        # have only wall_time.json
+        wall = sum(h["wall_time_s"] for h in history) if history else sum(prior.values())
         write_results(stats, spec, command(), wall, args.results, history=history)
         with open(os.path.join(args.results, "leaderboard.md")) as fh:
             print(fh.read())

@@ -43,7 +43,8 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, unit_grid
+from .systems import MechanicalSystem, Path, PathGeometry, _check_segments
+from .systems import unit_grid as _unit_grid
 
 log = logging.getLogger(__name__)
 
@@ -293,10 +294,7 @@ class Result:
         qd, qdd = np.empty(q.shape), np.empty(q.shape)
         _motion_at_points(self.s, self.sd, self.kappa, th, qs, qss,
                           1e-12 * max(float(self.sd.max()), 1e-300), qd, qdd)  # see _joint_state
-        with np.errstate(all="ignore"):
-            f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
-        if f.shape != q.shape:
-            raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
+        f = _checked_inverse_dynamics(self.system, q, qd, qdd)
         lim = np.ascontiguousarray(self.limits)
         r, k, worst = _worst_excess(np.ascontiguousarray(f), lim)
         i, jj = divmod(int(r), P)
@@ -354,9 +352,6 @@ class Result:
         from .plotting import plot_result
 
         return plot_result(self, path=path, title=title)
-
-
-_unit_grid = unit_grid
 
 
 @njit(cache=True)
@@ -427,30 +422,6 @@ def _switch_segments_kernel(sat):
     return np.nonzero(near)[0].astype(np.int64)
 
 
-@njit(cache=True)
-def _tighten_bumps(fd, lim, segs, tol, margin):
-    """Where the forces ``fd`` (shape (len(segs), P, n)) of the segments ``segs`` exceed a
-    bound by more than ``tol`` of its range, that segment's ``margin`` grows by twice the
-    excess (as :func:`_passes` does for its bulges); returns whether any did."""
-    K, P, n = fd.shape
-    any_ = False
-    for r in range(K):
-        for k in range(n):
-            hi, lo = -np.inf, np.inf
-            for j in range(P):
-                hi = max(hi, fd[r, j, k])
-                lo = min(lo, fd[r, j, k])
-            w = lim[k, 1] - lim[k, 0]
-            up, dn = (hi - lim[k, 1]) / w, (lim[k, 0] - lo) / w
-            if up > tol:
-                margin[segs[r], k, 0] += 2.0 * up
-                any_ = True
-            if dn > tol:
-                margin[segs[r], k, 1] += 2.0 * dn
-                any_ = True
-    return any_
-
-
 def _motion_forces(system, geometry, s, sd, kappa, segs, th):
     """The forces of the motion (node speeds ``sd``, ``kappa``) at the fractions ``th`` of the
     segments ``segs``, through ``system.inverse_dynamics``: shape (len(segs), len(th), n)."""
@@ -461,11 +432,17 @@ def _motion_forces(system, geometry, s, sd, kappa, segs, th):
     qd, qdd = np.empty(q.shape), np.empty(q.shape)
     _motion_rows(s, sd, kappa, np.ascontiguousarray(segs, np.int64), th, qs, qss,
                  1e-12 * max(float(sd.max()), 1e-300), qd, qdd)
+    return _checked_inverse_dynamics(system, q, qd, qdd).reshape(segs.size, th.size, -1)
+
+
+def _checked_inverse_dynamics(system, q, qd, qdd) -> np.ndarray:
+    """``system.inverse_dynamics`` at the rows of ``q, qd, qdd``, its shape checked (NaN and
+    inf pass through silently: the certificate counts them as an infinite excess)."""
     with np.errstate(all="ignore"):
         f = np.asarray(system.inverse_dynamics(q, qd, qdd), float)
     if f.shape != q.shape:
         raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
-    return f.reshape(segs.size, th.size, -1)
+    return f
 
 
 # --------------------------------------------------------------------------- set-up
@@ -665,17 +642,24 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, 
             if not settled:
                 continue  # tighten only once the linearization has settled
         _point_forces_kernel(af, bf, ef, cf, h, fine, X, kappa, F)
-        exc = _excess(F, lim)
-        bulged = False
-        for i in range(m):
-            for k in range(n):
-                for side in range(2):
-                    if exc[i, k, side] > bulge_tol:
-                        margin[i, k, side] += 2.0 * exc[i, k, side]
-                        bulged = True
-        if not bulged:
+        if not _tighten(_excess(F, lim), np.arange(m), bulge_tol, margin):
             break
     return _reach.OK, -1
+
+
+@njit(cache=True)
+def _tighten(exc, segs, tol, margin):
+    """Where the excess ``exc`` (shape (len(segs), n, 2), :func:`_excess`) of segment
+    ``segs[r]`` over a bound is above ``tol`` of its range, that bound's ``margin`` grows by
+    twice the excess; returns whether any did."""
+    any_ = False
+    for r in range(exc.shape[0]):
+        for k in range(exc.shape[1]):
+            for side in range(2):
+                if exc[r, k, side] > tol:
+                    margin[segs[r], k, side] += 2.0 * exc[r, k, side]
+                    any_ = True
+    return any_
 
 
 @njit(cache=True)
@@ -963,8 +947,12 @@ def solve(
         # a whole range: their tolerances are then relative at any scale
         x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
         rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
-        st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
-                           bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+
+        def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
+            return _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
+                           _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+
+        st, node = passes()
         # Next to a switch the forces can bend sharply between the check points (a bump of
         # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
         # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
@@ -982,11 +970,10 @@ def solve(
                 break
             fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
             # (len(segs), n, 2), tightened as the passes tighten their bulges
-            if not _tighten_bumps(np.ascontiguousarray(fd), lim_c, segs, 0.1 * VERIFY_TOL, margin):
+            if not _tighten(_excess(np.ascontiguousarray(fd), lim_c), segs, 0.1 * VERIFY_TOL, margin):
                 break
             F = None  # the motion changes: checked again
-            st, node = _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s,
-                               bool(T[2].any()), _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+            st, node = passes()
         if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
             switch_forces = (segs, fd)
         if st != _reach.OK:
