@@ -25,6 +25,7 @@ import ast
 import dataclasses
 import glob
 import json
+import math
 import os
 import re
 import sys
@@ -156,6 +157,8 @@ class Setup:
     noise_type: str | None = None  # the zoo's exploration noise of off-policy algorithms
     noise_std: float = 0.1
     curriculum_kwargs: tuple = ()  # env arguments the curriculum scales with the goal (e.g. line_tol)
+    explore_anneal: tuple | None = None  # (start fraction of the run, final exploration): see _anneal
+    log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
 
 
 def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
@@ -180,13 +183,16 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         action_levels=int(levels) if levels else None,
         curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
-        curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)))
+        curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
+        explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
         from baselines.agent_io import parse_policy_kwargs
 
         hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
+    if isinstance(hp.get("policy_kwargs"), dict):
+        setup.log_std_init = float(hp["policy_kwargs"].get("log_std_init", 0.0))
     if setup.action_levels and algo != "ppo":
         raise ValueError(f"action_levels={setup.action_levels} needs discrete actions, which {algo.upper()} "
                          "does not take: drop action_levels or use --algo ppo.")
@@ -195,6 +201,76 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
         hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     return setup, hp
+
+
+def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
+    """``explore_anneal=[start, final]`` validated: ``start`` in [0, 1), for PPO ``final`` a log std,
+    for TD3 and SAC with ``noise_type`` the final standard deviation of the action noise."""
+    if v is None or v is False:
+        return None
+    try:
+        start, final = (float(x) for x in (ast.literal_eval(v) if isinstance(v, str) else v))
+    except (TypeError, ValueError, SyntaxError):
+        raise ValueError(f"explore_anneal={v!r}: give [start, final], e.g. [0.5, -3.0] (from half the run, "
+                         "PPO's log std down to -3).") from None
+    if not 0.0 <= start < 1.0 or not math.isfinite(final):
+        raise ValueError(f"explore_anneal={v!r}: start must lie in [0, 1) (a fraction of the run) and final "
+                         "be finite.")
+    if algo == "ppo":
+        return start, final
+    if not noise_type:
+        raise ValueError(f"explore_anneal with --algo {algo} anneals the action noise: set noise_type "
+                         "(normal or ornstein-uhlenbeck) and noise_std, or drop explore_anneal (SAC's own "
+                         "exploration is its entropy target).")
+    if final < 0:
+        raise ValueError(f"explore_anneal={v!r}: for {algo.upper()} final is the noise's standard deviation, "
+                         ">= 0.")
+    return start, final
+
+
+def anneal_value(progress: float, start: float, initial: float, final: float) -> float:
+    """The exploration at ``progress`` (the fraction of the run done): ``initial`` until
+    ``start``, then linearly to ``final`` at the end of the run."""
+    if progress <= start:
+        return initial
+    f = min(1.0, (progress - start) / (1.0 - start))
+    return initial + (final - initial) * f
+
+
+def _anneal(algo: str, setup: Setup, progress):
+    """A callback that anneals exploration late in the run (``explore_anneal=[start, final]``).
+
+    Why: a policy evaluated deterministically can sit at a fixed point that the stochastic policy
+    of training always leaves by its noise (the mass at rest inside its friction band short of
+    the goal, ``results/failure_modes.md``), so training never pays for it.  With less noise late
+    in the run, training plays what evaluation plays.  PPO: the learned log std is capped at
+    ``anneal_value(progress, start, log_std_init, final)`` before every rollout (with gSDE it caps
+    the log std of the noise weights); TD3 and SAC: the action noise's standard deviation follows
+    ``anneal_value(progress, start, noise_std, final)``.  ``progress()`` is the fraction of the
+    run done (wall time over ``--time-budget``, else steps over ``--timesteps``), so a resumed run
+    continues the same schedule."""
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    start, final = setup.explore_anneal
+
+    class Anneal(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            p = progress(self.model)
+            if algo == "ppo":
+                cap = anneal_value(p, start, setup.log_std_init, final)
+                with torch.no_grad():
+                    self.model.policy.log_std.clamp_(max=cap)
+            else:
+                sigma = anneal_value(p, start, setup.noise_std, final)
+                noise = self.model.action_noise
+                for n in getattr(noise, "noises", None) or [noise]:  # SB3 vectorizes it for n_envs > 1
+                    n._sigma = sigma * np.ones_like(n._sigma)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return Anneal()
 
 
 def _names(key: str, v) -> tuple:
@@ -640,6 +716,12 @@ def main(args: Args) -> dict:
     # --time-budget counts from here: building the envs, the model and the evaluation env can
     # take seconds on a loaded machine, and a short budget must still buy training
     t_start = time.time()
+
+    def run_progress(m) -> float:
+        if args.time_budget is not None:
+            return (prior_s + time.time() - t_start) / args.time_budget
+        return m.num_timesteps / total_decisions
+
     while True:
         scale = stages[stage]
         last = stage == len(stages) - 1
@@ -649,6 +731,8 @@ def main(args: Args) -> dict:
             break
         cap = budget if last else max(1, budget // left_stages)
         cbs = [ckpt_cb, best_cb]
+        if setup.explore_anneal:
+            cbs.append(_anneal(algo, setup, run_progress))
         if args.time_budget is not None:  # each stage: at most its share of the time left
             left_s = args.time_budget - (prior_s + time.time() - t_start)
             if left_s <= 0:
@@ -747,6 +831,7 @@ def main(args: Args) -> dict:
                             "log_features": use_log_features, "normalize": normalize, "policy": policy,
                             "action_repeat": repeat, "action_levels": levels,
                             "curriculum_kwargs": list(setup.curriculum_kwargs),
+                            "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against

@@ -532,3 +532,46 @@ def test_a_diverged_run_ends_with_its_best_model(tmp_path, monkeypatch):
     _nan_after(monkeypatch, 1)
     with pytest.raises(RuntimeError, match="diverged at 256 env steps .* before any model was kept"):
         main(Args(out=str(tmp_path / "early"), eval_freq=100_000, **kw))
+
+
+def test_exploration_anneals_late_in_the_run(tmp_path):
+    """``explore_anneal=[start, final]``: PPO's log std is capped on a line from its initial
+    value at ``start`` to ``final`` at the end of the run (with gSDE too: the mass's default);
+    TD3's action noise follows the same line from ``noise_std``."""
+    from safetensors.numpy import load_file
+    from stable_baselines3.common.noise import NormalActionNoise, VectorizedActionNoise
+
+    from baselines.training import Args, Setup, _anneal, anneal_value, main, split_hyperparams
+
+    assert anneal_value(0.3, 0.5, -1.0, -4.0) == -1.0
+    assert anneal_value(0.75, 0.5, -1.0, -4.0) == pytest.approx(-2.5)
+    assert anneal_value(1.2, 0.5, -1.0, -4.0) == -4.0
+    kw = dict(env="ftgym/SlidingMass-v0", timesteps=4 * 16 * 16, eval_freq=100_000, eval_episodes=1,
+              random_instances=0, checkpoint_freq=100_000, progress=False, tensorboard=False)
+    stds = {}
+    for name, extra in (("plain", {}), ("annealed", {"explore_anneal": [0.0, -4.0]})):
+        rep = main(Args(out=str(tmp_path / name), hp={"n_steps": 16, "curriculum": [1], **extra}, **kw))
+        assert rep["model"] == "last"
+        stds[name] = load_file(str(tmp_path / name / "policy.safetensors"))["log_std"]
+    # 4 rollouts, at progress 0, 1/4, 1/2, 3/4: the last one capped at -1 + (-4 + 1) * 3/4 = -3.25;
+    # one update after it moves a parameter by about 10 Adam steps of 3e-4
+    assert stds["annealed"].max() < -3.2
+    assert np.all(np.abs(stds["plain"] + 1.0) < 0.1)
+
+    setup, _ = split_hyperparams({"noise_type": "normal", "noise_std": 0.2, "explore_anneal": "[0.5, 0.02]"}, "td3")
+    assert setup.explore_anneal == (0.5, 0.02) and isinstance(setup, Setup)
+    noise = VectorizedActionNoise(NormalActionNoise(np.zeros(2), 0.2 * np.ones(2)), 3)
+    progress = {"p": 0.4}
+    cb = _anneal("td3", setup, lambda m: progress["p"])
+    cb.model = type("M", (), {"action_noise": noise})()
+    for p, want in ((0.4, 0.2), (0.75, 0.11), (1.0, 0.02)):
+        progress["p"] = p
+        cb.on_rollout_start()
+        assert all(np.allclose(n._sigma, want) for n in noise.noises), (p, want)
+    for bad, message in (([1.0, -3.0], "start must lie in"), ("abc", "give \\[start, final\\]")):
+        with pytest.raises(ValueError, match=message):
+            split_hyperparams({"explore_anneal": bad}, "ppo")
+    with pytest.raises(ValueError, match="anneals the action noise"):
+        split_hyperparams({"explore_anneal": [0.5, 0.01]}, "sac")
+    with pytest.raises(ValueError, match="standard deviation, >= 0"):
+        split_hyperparams({"noise_type": "normal", "explore_anneal": [0.5, -1.0]}, "td3")

@@ -9,6 +9,10 @@
 #   curriculum_success  success rate that ends a stage (0.8)
 #   curriculum_kwargs   env arguments scaled with the goal scale in each stage (e.g. [line_tol]: the
 #                 arm's tube around the line, loose while the goal is; the task's value in the last)
+#   explore_anneal      [start, final]: from that fraction of the run on, exploration goes down
+#                 linearly to final at its end (PPO: a cap on the log std; TD3/SAC with noise_type:
+#                 the action noise's standard deviation), so that training meets what the
+#                 deterministic evaluation does (off by default)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
