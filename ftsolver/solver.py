@@ -839,6 +839,9 @@ def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=
                   message, lim, stencil, None, path, system, geometry, start_speeds)
 
 
+_MAX_COLLOCATION = 64  # points per segment: the passes' elimination grows with the square
+
+
 def solve(
     system: MechanicalSystem,
     path: Path | np.ndarray | None = None,
@@ -890,6 +893,10 @@ def solve(
     v1 = _speed("end_speed", end_speed)
     if isinstance(collocation, bool) or not isinstance(collocation, (int, np.integer)) or collocation < 2:
         raise ValueError(f"collocation={collocation!r}: need an integer >= 2 (both segment ends).")
+    if collocation > _MAX_COLLOCATION:
+        raise ValueError(f"collocation={collocation}: at most {_MAX_COLLOCATION} points per segment (the exact "
+                         "passes grow with its square: 1000 takes minutes); for a finer motion pass a path "
+                         "with more segments.")
     q = path.nodes
     if q.shape[1] != system.n_dof:
         raise ValueError(

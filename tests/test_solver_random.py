@@ -171,6 +171,9 @@ def test_bad_input_raises_with_the_value():
             solve(SlidingMass(), start_speed=bad)
     with pytest.raises(ValueError, match="no default path"):
         solve(InverseDynamicsSystem(lambda q, qd, qdd: qdd, ((-1, 1),)))
+    for bad, match in ((1, "need an integer >= 2"), (2.5, "need an integer"), (1000, "at most 64 points")):
+        with pytest.raises(ValueError, match=f"collocation={bad}: {match}"):
+            solve(SlidingMass(), _line(), collocation=bad)
 
 
 @pytest.mark.parametrize("kw", [dict(mass=1e300), dict(mass=1e-300), dict(distance=1e-200),
