@@ -270,6 +270,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             try:
                 self.arm.inverse_kinematics([[c.get("x_start", start[0]), y], [c.get("x_end", end[0]), y]], elbow)
             except ValueError as exc:
+                if not c:  # no ranges: the fixed line itself
+                    raise ValueError(f"start={tuple(start)}, end={tuple(end)}: {exc}") from None
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
                                  f"{exc}") from None
         self.observe_params = self.randomize or bool(observe_params)

@@ -502,6 +502,7 @@ def test_path_mode_reports_the_commanded_torques():
     ("ftgym/Brachistochrone-v0", {"pos_tol": float("nan")}, "pos_tol=nan must be"),
     ("ftgym/SlidingMass-v0", {"task_distribution": {"mass": (-1, 1)}}, "draws invalid instances"),
     ("ftgym/TwoLinkLine-v0", {"task_distribution": {"y": (0.0, 3.0)}}, "draws invalid lines"),
+    ("ftgym/TwoLinkLine-v0", {"start": (3, 0)}, "start=\\(3, 0\\), end=.*outside the workspace"),
     ("ftgym/Brachistochrone-v0", {"task_distribution": {"by": (-1.0, 2.0)}}, "draws invalid instances"),
 ])
 def test_bad_settings_raise_when_the_env_is_made(env_id, kw, match):
