@@ -287,6 +287,16 @@ class OraclePolicy:
         if not (margin == "auto" or (isinstance(margin, (int, float)) and not isinstance(margin, bool)
                                      and math.isfinite(margin) and 0.0 <= margin < 0.5)):
             raise ValueError(f"margin={margin!r}: 'auto' or a fraction of each actuator's range in [0, 0.5).")
+        if not isinstance(replan, (bool, np.bool_)):
+            raise ValueError(f"replan={replan!r}: True (re-plan from the state at every step) or False (play "
+                             "the optimum open loop).")
+        from envs.brachistochrone import BrachistochroneEnv
+        from envs.sliding_mass import SlidingMassEnv
+        from envs.two_link import TwoLinkLineEnv
+
+        if not isinstance(getattr(env, "unwrapped", None), (SlidingMassEnv, TwoLinkLineEnv, BrachistochroneEnv)):
+            raise ValueError(f"OraclePolicy(env={env!r}): the oracle knows the optimum of ftgym's envs only "
+                             "(SlidingMass, TwoLinkLine, Brachistochrone), not this one.")
         self.env = env
         self.replan = bool(replan)
         self.auto = margin == "auto"

@@ -120,8 +120,8 @@ def shipped_agents() -> list[dict]:
     return out
 
 
-def load_trained(env_id: str, folder: str | None = None, variant: str | None = None,
-                 algo: str = "ppo") -> TrainedPolicy:
+def load_trained(env_id: str, variant: str | None = None, algo: str = "ppo", *,
+                 folder: str | None = None) -> TrainedPolicy:
     """The shipped agent of ``algo`` (``"ppo"``, ``"sac"``, ``"td3"``) for ``env_id``
     (``baselines/trained/<env>[__<variant>][__<algo>]/``).  Variants: ``"chapter"`` and
     ``"workspace"``, the generalists trained on the task presets of that name (they see the
@@ -130,6 +130,8 @@ def load_trained(env_id: str, folder: str | None = None, variant: str | None = N
     ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path control), trained on
     the instance in their ``env_kwargs``; ``"chapter_path"`` and ``"workspace_path"``, the
     arm's generalists in path control.  :func:`shipped_agents` lists what there is.
+
+    ``folder=`` loads an agent folder of your own (a ``train.py --out``) in the same safe way.
 
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP

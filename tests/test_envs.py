@@ -757,6 +757,10 @@ def test_the_oracle_with_a_torque_reserve_survives_action_noise():
     assert wins[0.05] >= 5 and wins[0.05] > wins[0.0]
     with pytest.raises(ValueError, match="margin=0.6"):
         OraclePolicy(env, margin=0.6)
+    with pytest.raises(ValueError, match="replan='yes': True"):
+        OraclePolicy(env, replan="yes")
+    with pytest.raises(ValueError, match="ftgym's envs only"):
+        OraclePolicy(gym.make("Pendulum-v1"))
 
 
 def test_the_torque_oracle_tracks_the_phase_curve_under_noise():

@@ -298,6 +298,11 @@ def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
 
     with pytest.raises(FileNotFoundError, match="train one with `python train.py --env ftgym/Brachistochrone-v0"):
         load_trained("ftgym/Brachistochrone-v0", folder=str(tmp_path))
+    # the signature: load_trained(env_id, variant=None, algo="ppo"), the folder by keyword
+    with pytest.raises(FileNotFoundError, match="variant='nope', algo='sac'"):
+        load_trained("ftgym/Brachistochrone-v0", "nope", "sac")
+    with pytest.raises(ValueError, match="algo='a2c': one of"):
+        load_trained("ftgym/Brachistochrone-v0", None, "a2c")
 
 
 def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
