@@ -232,7 +232,10 @@ class Result:
     def path_state(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(s, sd, sdd, segment)`` at time(s) ``t`` [s]; held at the ends outside [0, t_f]."""
         self._require_motion()
-        tt = np.clip(np.asarray(t, float), 0.0, self.t_f)
+        tt = np.asarray(t, float)
+        if np.isnan(tt).any():
+            raise ValueError(f"t={t!r}: a time is NaN; pass times in seconds (held at the ends outside [0, t_f]).")
+        tt = np.clip(tt, 0.0, self.t_f)
         i = np.clip(np.searchsorted(self.t, tt, side="right") - 1, 0, self.segments - 1)
         dt = (tt - self.t[i]).ravel()
         h = np.diff(self.s)[i].ravel()
@@ -286,9 +289,10 @@ class Result:
         constraints: it calls only ``system.inverse_dynamics`` and the path geometry.
         """
         self._require_motion()
+        if (isinstance(points_per_segment, bool) or not isinstance(points_per_segment, (int, np.integer))
+                or points_per_segment < 2):
+            raise ValueError(f"points_per_segment={points_per_segment!r}: need an integer, at least 2 (both ends).")
         P = int(points_per_segment)
-        if P < 2:
-            raise ValueError(f"points_per_segment={points_per_segment!r}: need at least 2 (both ends).")
         th = _unit_grid(P)
         q, qs, qss = self.geometry.points(th)
         qd, qdd = np.empty(q.shape), np.empty(q.shape)

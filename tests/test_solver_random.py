@@ -171,6 +171,13 @@ def test_bad_input_raises_with_the_value():
             solve(SlidingMass(), start_speed=bad)
     with pytest.raises(ValueError, match="no default path"):
         solve(InverseDynamicsSystem(lambda q, qd, qdd: qdd, ((-1, 1),)))
+    res = solve(SlidingMass(), _line())
+    for bad in (1, 2.5, True):
+        with pytest.raises(ValueError, match=f"points_per_segment={bad}: need an integer, at least 2"):
+            res.verify(bad)
+    for f in (res.state, res.control, res.path_state):
+        with pytest.raises(ValueError, match="a time is NaN"):
+            f([0.1, float("nan")])
     for bad, match in ((1, "need an integer >= 2"), (2.5, "need an integer"), (1000, "at most 64 points")):
         with pytest.raises(ValueError, match=f"collocation={bad}: {match}"):
             solve(SlidingMass(), _line(), collocation=bad)
