@@ -7,6 +7,11 @@
 # (ws6, log_std_init=-2) never learned to arrive; here the noise goes only once it has.
 # 30 min each, one core each:
 #   python -m baselines.sweep sweeps/generalists_mass_ws8.yaml --out runs/generalists_mass_ws8 --cpus 2
+# Result (2026-12-18, 8.2M and 8.0M steps): worse, not better.  [0.5, -5]: 60 of 100 held-out
+# instances at 1.57 x t_opt (best model at 5.2M steps, 1.1M into the annealing); [0.6, -7]: 52 at
+# 1.28 (best model at 3.7M, before the annealing began).  The evaluation reward fell as the noise
+# went (-3.8 to -8.4 and -2.1 to -10 over the last 3M steps): with little noise PPO's updates lost
+# the approach instead of learning to leave the stall.  Not shipped (the shipped run: 82 at 1.275).
 name: generalists_mass_ws8
 env: ftgym/SlidingMass-v0
 algo: ppo
