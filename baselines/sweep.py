@@ -55,6 +55,13 @@ def _as_list(v):
 
 
 def _check_sampler(where: str, v):
+    if isinstance(v, dict) and len(v) == 1 and next(iter(v)) not in SAMPLERS:
+        import difflib
+
+        near = difflib.get_close_matches(str(next(iter(v))), SAMPLERS, n=1, cutoff=0.6)
+        if near:
+            raise ValueError(f"{where}: {v!r}: no sampler {next(iter(v))!r}; did you mean {near[0]!r}? "
+                             f"The samplers are {list(SAMPLERS)}.")
     if isinstance(v, dict) and len(v) == 1 and next(iter(v)) in SAMPLERS:
         kind, arg = next(iter(v.items()))
         if not isinstance(arg, list) or not arg:
@@ -90,6 +97,9 @@ def load_spec(path: str) -> dict:
            "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
            "hp": dict(spec.get("hp") or {}), "samples": int(spec.get("samples", 1)),
            "cpus_per_trial": float(spec.get("cpus_per_trial", 1))}
+    for k in ("env", "algo", "seeds"):
+        if not out[k]:
+            raise ValueError(f"{path}: {k} is empty; give at least one (see sweeps/smoke.yaml).")
     for e in out["env"]:
         if e not in gym.registry:
             raise ValueError(f"{path}: env {e!r} is not registered; ftgym has "
@@ -119,7 +129,57 @@ def load_spec(path: str) -> dict:
     for section in ("env_kwargs", "train_env_kwargs", "hp"):
         for k, v in out[section].items():
             _check_sampler(f"{path}: {section}.{k}", v)
+    _check_settings(path, out)
     return out
+
+
+def _values(v) -> list:
+    """The values a spec entry can take that are worth checking up front: every grid and
+    choice value, the ends of a range."""
+    if isinstance(v, dict) and len(v) == 1 and next(iter(v)) in SAMPLERS:
+        kind, arg = next(iter(v.items()))
+        if kind in ("grid", "choice"):
+            return list(arg)
+        return [arg[0], arg[1] - 1] if kind == "randint" else [arg[0], arg[1]]
+    return [v]
+
+
+def _combos(section: dict, limit: int = 64) -> list[dict]:
+    """Settings of a section, one per combination of its entries' values (at most ``limit``:
+    beyond that each value is checked once, with the others at their first)."""
+    import itertools
+
+    keys = list(section)
+    vals = [_values(section[k]) for k in keys]
+    n = 1
+    for v in vals:
+        n *= len(v)
+    if n <= limit:
+        return [dict(zip(keys, c)) for c in itertools.product(*vals)]
+    first = {k: v[0] for k, v in zip(keys, vals)}
+    return [first] + [{**first, k: x} for k, v in zip(keys, vals) for x in v[1:]]
+
+
+def _check_settings(path: str, spec: dict) -> None:
+    """What each trial would refuse, refused here, before Ray starts: the hyperparameters
+    through the training library's own parser, the env arguments through ``gym.make``."""
+    import gymnasium as gym
+
+    from baselines.training import HYPERPARAMS_DIR, load_hyperparams, split_hyperparams
+
+    for env_id in spec["env"]:
+        for kw in _combos({**spec["env_kwargs"], **spec["train_env_kwargs"]}):
+            try:
+                gym.make(env_id, **kw).close()
+            except (ValueError, TypeError) as exc:
+                raise ValueError(f"{path}: {env_id} with env_kwargs {kw}: {exc}") from None
+        for algo in spec["algo"]:
+            base = load_hyperparams(os.path.join(HYPERPARAMS_DIR, f"{algo}.yml"), env_id, algo)
+            for hp in _combos(spec["hp"]):
+                try:
+                    split_hyperparams({**base, **hp}, algo)
+                except ValueError as exc:
+                    raise ValueError(f"{path}: {env_id} {algo} with hp {hp}: {exc}") from None
 
 
 def _tune_value(v):

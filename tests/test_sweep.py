@@ -29,6 +29,16 @@ def write(tmp_path, text):
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nevaluation: {episodes: 3}\n", "unknown evaluation keys"),
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ntimesteps: 0\n", "timesteps 0 must be >= 1"),
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ninit: no/such/agent\n", "is not an agent folder"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: []\n", "seeds is empty"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nhp: {gamma: {grdi: [0.9]}}\n", "did you mean 'grid'"),
+    # what a trial would refuse, refused before Ray starts: the hyperparameters and the env arguments
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nhp: {explore_anneal: {grid: [[0.5, -3], [2, -3]]}}\n",
+     "with hp {'explore_anneal': [2, -3]}: explore_anneal=[2, -3]: start must lie in [0, 1)"),
+    ("env: ftgym/SlidingMass-v0\nalgo: [td3, ppo]\nseeds: [0]\nhp: {noise_type: normal}\n",
+     "ppo with hp {'noise_type': 'normal'}: noise_type is an off-policy setting"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nenv_kwargs: {mu: {uniform: [-0.1, 0.2]}}\n",
+     "with env_kwargs {'mu': -0.1}: mu=-0.1 must be >= 0"),
+    ("env: ftgym/TwoLinkLine-v0\nalgo: ppo\nseeds: [0]\nenv_kwargs: {contrl: path}\n", "unexpected keyword argument 'contrl'"),
 ])
 def test_sweep_files_are_validated(tmp_path, text, message):
     from baselines.sweep import load_spec
