@@ -161,11 +161,46 @@ class Setup:
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
 
 
+# numeric settings checked where they enter: (low, high, low inclusive, integer)
+_NUMERIC = {
+    "gamma": (0.0, 1.0, False, False), "gae_lambda": (0.0, 1.0, True, False), "clip_range": (0.0, math.inf, False, False),
+    "ent_coef": (0.0, math.inf, True, False), "vf_coef": (0.0, math.inf, True, False),
+    "max_grad_norm": (0.0, math.inf, False, False), "tau": (0.0, 1.0, False, False),
+    "n_steps": (2, math.inf, True, True), "batch_size": (1, math.inf, True, True), "n_epochs": (1, math.inf, True, True),
+    "buffer_size": (1, math.inf, True, True), "learning_starts": (0, math.inf, True, True),
+    "n_envs": (1, math.inf, True, True), "n_timesteps": (1, math.inf, True, False),
+    "shaping": (0.0, math.inf, True, False), "action_repeat": (1, math.inf, True, True),
+    "curriculum_success": (0.0, 1.0, False, False), "noise_std": (0.0, math.inf, True, False),
+}
+
+
+def _check_numbers(hp: dict) -> None:
+    """Each numeric setting a number in its range, else a ``ValueError`` naming it (a typo in
+    ``--hp gamma=0.99x`` said "could not convert string to float"; gamma=1.5 trained)."""
+    for k, (lo, hi, lo_in, integer) in _NUMERIC.items():
+        if k not in hp:
+            continue
+        v = hp[k]
+        if k == "ent_coef" and isinstance(v, str) and v.startswith("auto"):  # SAC's learned entropy weight
+            continue
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
+        if ok and integer:
+            ok = float(v).is_integer()
+        if ok:
+            ok = (v >= lo if lo_in else v > lo) and v <= hi
+        if not ok:
+            want = (f"{'an integer' if integer else 'a number'} "
+                    + (f"in {'[' if lo_in else '('}{lo:g}, {hi:g}]" if hi < math.inf
+                       else f"{'>=' if lo_in else '>'} {lo:g}"))
+            raise ValueError(f"{k}={v!r}: need {want}.")
+
+
 def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
     the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
     strings, ``noise_type``/``noise_std`` for the exploration noise of SAC and TD3)."""
     hp = dict(hp)
+    _check_numbers(hp)
     noise_type = hp.pop("noise_type", None)
     noise_std = float(hp.pop("noise_std", 0.1))
     if noise_type not in (None, "normal", "ornstein-uhlenbeck"):
@@ -566,6 +601,8 @@ def _algorithm(algo, policy, venv, seed, tb, hp, setup):
         return cls(policy, venv, seed=seed, device="cpu", verbose=0, tensorboard_log=tb, **kw)
     except TypeError as exc:  # a hyperparameter of another algorithm
         raise ValueError(f"{algo.upper()} does not take these settings: {exc}") from None
+    except AssertionError as exc:  # SB3 checks some settings by assert (n_steps * n_envs > 1, ...)
+        raise ValueError(f"{algo.upper()} refuses these settings: {exc}") from None
 
 
 def main(args: Args) -> dict:
@@ -582,6 +619,23 @@ def main(args: Args) -> dict:
     if args.env_kwargs.get("task_distribution") == "workspace" and args.random_instances < 1:
         raise ValueError("--random-instances 0 with task_distribution=workspace leaves nothing to evaluate: "
                          "a workspace agent is measured on random instances only.")
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    try:  # the env arguments, checked by the env before anything is written
+        gym.make(args.env, **{**args.env_kwargs, **args.train_env_kwargs}).close()
+    except TypeError as exc:
+        import inspect
+
+        from gymnasium.envs.registration import load_env_creator
+
+        names = [p for p in inspect.signature(load_env_creator(gym.spec(args.env).entry_point)).parameters
+                 if p not in ("self", "kwargs")]
+        raise ValueError(f"--env-kwargs / --train-env-kwargs: {str(exc).split(' was raised from')[0]}; "
+                         f"{args.env} takes {names}.") from None
+    except gym.error.Error as exc:
+        raise ValueError(f"--env {args.env}: {exc}") from None
     hp = load_hyperparams(config_path(args), args.env, algo)
     hp.update(args.hp)
     setup, hp = split_hyperparams(hp, algo)

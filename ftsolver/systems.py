@@ -41,7 +41,12 @@ __all__ = [
 
 
 def _finite(name: str, value: float) -> float:
-    value = float(value)
+    if isinstance(value, (str, bytes, bool)) or value is None:
+        raise ValueError(f"{name}={value!r} is not a number; pass a finite number.")
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={value!r} is not a number; pass a finite number.") from None
     if not math.isfinite(value):
         raise ValueError(f"{name}={value!r} is not finite; pass a finite number.")
     return value

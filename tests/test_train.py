@@ -173,6 +173,12 @@ def test_time_budget_stops_training_and_still_ships(tmp_path):
     (["--algo", "td3", "--hp", "n_epochs=3"], "TD3 does not take these settings"),
     (["--algo", "a2c"], "invalid choice"),
     (["--time-budget", "0"], "--time-budget 0.0: must be > 0"),
+    (["--hp", "gamma=0.99x"], "gamma='0.99x': need a number in (0, 1]"),
+    (["--hp", "gamma=1.5"], "gamma=1.5: need a number in (0, 1]"),
+    (["--hp", "batch_size=0.5"], "batch_size=0.5: need an integer >= 1"),
+    (["--hp", "n_steps=1"], "n_steps=1: need an integer >= 2"),
+    (["--env-kwargs", "mu=abc"], "mu='abc' is not a number"),
+    (["--env-kwargs", "nokey=1"], "unexpected keyword argument 'nokey'; ftgym/SlidingMass-v0 takes ['mass',"),
 ])
 def test_algorithm_settings_are_checked(tmp_path, extra, message):
     p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--out", str(tmp_path / "r"), *extra],
