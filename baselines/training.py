@@ -663,10 +663,6 @@ def main(args: Args) -> dict:
 
     # log features: the goal dims and tolerances of the task itself (goal scale 1)
     if use_log_features:
-        import gymnasium as gym
-
-        import envs  # noqa: F401
-
         log_spec = goal_spec(gym.make(args.env, **args.env_kwargs))
     else:
         log_spec = False
