@@ -36,8 +36,8 @@ class BatchedEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs):
-        if int(num_envs) < 1:
-            raise ValueError(f"num_envs={num_envs} must be >= 1.")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} must be an integer >= 1.")
         self.num_envs = int(num_envs)
         kwargs.pop("render_mode", None)
         self.envs = [self.single_cls(**kwargs) for _ in range(self.num_envs)]
@@ -64,6 +64,8 @@ class BatchedEnv(VectorEnv):
     def reset(self, *, seed=None, options=None):
         if seed is not None:
             seeds = [seed + i for i in range(self.num_envs)] if np.isscalar(seed) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed={seed!r}: one integer, or a list of num_envs={self.num_envs} seeds.")
         else:
             seeds = [None] * self.num_envs
         obs = []

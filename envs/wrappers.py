@@ -22,6 +22,9 @@ class ActionNoise(gym.ActionWrapper):
 
     def __init__(self, env, sigma: float = 0.05):
         super().__init__(env)
+        space = env.action_space
+        if not (isinstance(space, gym.spaces.Box) and np.all(space.low == -1.0) and np.all(space.high == 1.0)):
+            raise ValueError(f"ActionNoise needs Box(-1, 1) actions (ftgym's envs); {env} has {space}.")
         self.sigma = positive("sigma", sigma, "(a fraction of the action range)")
         self._rng = np.random.default_rng()
 

@@ -673,6 +673,8 @@ def test_action_noise_is_seeded_clipped_and_validated():
     assert 0.05 < np.std(arr[:, 1]) < 0.15  # 5 % of the range [-1, 1]: a standard deviation of 0.1
     with pytest.raises(ValueError, match="sigma=-0.1"):
         ActionNoise(gym.make("ftgym/SlidingMass-v0"), sigma=-0.1)
+    with pytest.raises(ValueError, match="needs Box\\(-1, 1\\) actions"):
+        ActionNoise(gym.make("CartPole-v1"))
 
 
 @pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", range(8))])

@@ -62,6 +62,11 @@ def test_vector_env_rejects_bad_input():
         ve.step(np.array([[np.nan], [0.0]]))
     with pytest.raises(ValueError, match='control="torque"'):
         gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point", control="path")
+    with pytest.raises(ValueError, match="seed=\\[1, 2, 3\\]: one integer, or a list of num_envs=2 seeds"):
+        ve.reset(seed=[1, 2, 3])
+    for bad in (0, 2.5, True):
+        with pytest.raises(ValueError, match=f"num_envs={bad} must be an integer >= 1"):
+            gym.make_vec("ftgym/SlidingMass-v0", num_envs=bad, vectorization_mode="vector_entry_point")
 
 
 def test_sb3_adapter_trains_ppo_for_a_few_steps():
