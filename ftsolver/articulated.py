@@ -23,6 +23,7 @@ any URDF) through Pinocchio's RNEA and CRBA, and the tests check that the two ag
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -130,6 +131,13 @@ class ArticulatedArm(MechanicalSystem):
         rho = np.hypot(*(a[:2] + (b - a)[:2] * s[:, None]).T)
         if rho.min() < 1e-3 * (self.l2 + self.l3):
             raise ValueError("the line passes over the base axis (X = Y = 0), where joint 1 is undefined.")
+        # the reach, in the arm's own terms: the distance from the shoulder (0, 0, d1)
+        for name, p in (("p1", a), ("p2", b)):
+            r = math.hypot(math.hypot(p[0], p[1]), p[2] - self.d1)
+            if not abs(self.l2 - self.l3) < r < self.l2 + self.l3:
+                raise ValueError(f"{name}={tuple(float(c) for c in p)} is {r:.4g} m from the shoulder (0, 0, "
+                                 f"{self.d1:g}); the arm reaches from {abs(self.l2 - self.l3):g} to "
+                                 f"{self.l2 + self.l3:g} m: move it inside.")
         _check_grid(grid)
         q = geo.nodes(s, min_sin)
         geo.s, geo.q = s, q

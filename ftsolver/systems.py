@@ -53,7 +53,11 @@ def _finite(name: str, value: float) -> float:
 
 
 def _check_limits(name: str, limits) -> np.ndarray:
-    arr = np.asarray(limits, dtype=float)
+    try:
+        arr = np.asarray(limits, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={limits!r} must be a (low, high) pair of numbers per actuator, "
+                         "e.g. ((-10, 10), (-5, 5)).") from None
     if arr.ndim == 1:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 2:

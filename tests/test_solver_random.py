@@ -171,6 +171,12 @@ def test_bad_input_raises_with_the_value():
             solve(SlidingMass(), start_speed=bad)
     with pytest.raises(ValueError, match="no default path"):
         solve(InverseDynamicsSystem(lambda q, qd, qdd: qdd, ((-1, 1),)))
+    from ftsolver import ArticulatedArm
+
+    with pytest.raises(ValueError, match="p1=\\(5.0, 0.0, 0.0\\) is 5.099 m from the shoulder .* reaches from 0 to 2 m"):
+        ArticulatedArm().line((5, 0, 0), (0.1, 0.1, 0.1))
+    with pytest.raises(ValueError, match="force_limits='x' must be a \\(low, high\\) pair of numbers"):
+        SlidingMass(force_limits="x")
     res = solve(SlidingMass(), _line())
     for bad in (1, 2.5, True):
         with pytest.raises(ValueError, match=f"points_per_segment={bad}: need an integer, at least 2"):
