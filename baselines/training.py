@@ -159,6 +159,7 @@ class Setup:
     curriculum_kwargs: tuple = ()  # env arguments the curriculum scales with the goal (e.g. line_tol)
     explore_anneal: tuple | None = None  # (start fraction of the run, final exploration): see _anneal
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
+    stall_end: int = 0  # training episodes end as failures after this many decisions at an unchanged state
 
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
@@ -219,7 +220,11 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum=[float(x) for x in (hp.pop("curriculum", None) or [1.0])],
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
-        explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type))
+        explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
+        stall_end=hp.pop("stall_end", 0))
+    if isinstance(setup.stall_end, bool) or not isinstance(setup.stall_end, int) or setup.stall_end < 0:
+        raise ValueError(f"stall_end={setup.stall_end!r}: the decisions at an unchanged state that end a training "
+                         "episode as a failure, an integer >= 1 (0: off).")
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -355,11 +360,11 @@ def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
              normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
-             action_repeat: int = 1, action_levels: int | None = None):
+             action_repeat: int = 1, action_levels: int | None = None, stall_end: int = 0):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
     VecDiscreteActions?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
     control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
-    there."""
+    there.  ``stall_end`` (training envs only): see :class:`baselines.vec_env.SB3VecEnv`."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
@@ -374,8 +379,12 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     except ValueError:
         native = None
     if native is not None:
-        venv = VecMonitor(SB3VecEnv(native, action_repeat), info_keywords=("is_success",))
+        venv = VecMonitor(SB3VecEnv(native, action_repeat, stall_end if training else 0),
+                          info_keywords=("is_success",))
     else:
+        if stall_end and training:
+            raise ValueError(f"stall_end={stall_end} needs a native vector env, which {env_id} with {env_kwargs} "
+                             "has not (the arm's path control): drop stall_end.")
         def single(i):
             e = gym.make(env_id, **env_kwargs)
             return Monitor(ActionRepeat(e, action_repeat) if action_repeat > 1 else e, info_keywords=("is_success",))
@@ -674,7 +683,7 @@ def main(args: Args) -> dict:
 
     def build(scale, n, seed, training=True):
         kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
-        return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training,
+        return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
                         action_levels=levels)
 
@@ -882,6 +891,7 @@ def main(args: Args) -> dict:
                             "action_repeat": repeat, "action_levels": levels,
                             "curriculum_kwargs": list(setup.curriculum_kwargs),
                             "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
+                            "stall_end": setup.stall_end,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against

@@ -14,13 +14,25 @@ class SB3VecEnv(VecEnv):
     ``action_repeat=K`` holds each action for ``K`` env steps (rewards summed; an episode
     that ends inside the ``K`` steps ends there, and the sub-env is reset again after the
     last of them, so that no step of the next episode is taken with a stale action).
+
+    ``stall_end=K`` (a training option, 0 = off): a sub-env whose observation has stayed
+    exactly the same for ``K`` decisions (the mass at rest, held by static friction) ends
+    there as a failure, with the reward ``-(max_time - time)``: what waiting for the time
+    limit would cost, paid now instead of over a discounted tail.  Its info says
+    ``"stalled": True``.
     """
 
-    def __init__(self, venv, action_repeat: int = 1):
+    def __init__(self, venv, action_repeat: int = 1, stall_end: int = 0):
         if int(action_repeat) < 1:
             raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
+        if isinstance(stall_end, bool) or not isinstance(stall_end, (int, np.integer)) or stall_end < 0:
+            raise ValueError(f"stall_end={stall_end!r}: the decisions at an unchanged observation that end an "
+                             "episode, an integer >= 1 (0: off).")
         self.venv = venv
         self.action_repeat = int(action_repeat)
+        self.stall_end = int(stall_end)
+        self._still = np.zeros(venv.num_envs, dtype=np.int64)
+        self._last = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self._actions = None
         self._seed = None
@@ -28,6 +40,8 @@ class SB3VecEnv(VecEnv):
     def reset(self):
         obs, _ = self.venv.reset(seed=self._seed)
         self._seed = None
+        self._still[:] = 0
+        self._last = obs.copy()
         return obs
 
     def step_async(self, actions):
@@ -58,7 +72,27 @@ class SB3VecEnv(VecEnv):
         if self.action_repeat > 1:
             for i in np.nonzero(ended)[0]:  # drop the steps taken into the next episode
                 obs[i] = v.reset_at(i)
+        if self.stall_end:
+            self._stalls(obs, total, ended, infos)
         return obs, total.astype(np.float32), ended, infos
+
+    def _stalls(self, obs, total, ended, infos):
+        """End the episodes whose observation has not changed for ``stall_end`` decisions."""
+        v = self.venv
+        if self._last is None:  # stepped before any reset: nothing to compare with yet
+            self._last = obs.copy()
+            return
+        same = np.all(obs == self._last, axis=1) & ~ended
+        self._still = np.where(same, self._still + 1, 0)
+        for i in np.nonzero(self._still >= self.stall_end)[0]:
+            e = v.envs[i]
+            total[i] -= max(float(e.max_time) - float(infos[i]["time"]), 0.0)
+            infos[i].update(terminal_observation=obs[i].copy(), stalled=True, is_success=False)
+            infos[i]["TimeLimit.truncated"] = False
+            ended[i] = True
+            obs[i] = v.reset_at(i)
+            self._still[i] = 0
+        self._last = obs.copy()
 
     def seed(self, seed=None):
         self._seed = seed

@@ -129,3 +129,22 @@ def test_action_repeat_holds_the_action_and_ends_episodes_cleanly(env_id):
     assert ends > 0
     with pytest.raises(ValueError, match="action_repeat"):
         SB3VecEnv(gym.make_vec(env_id, num_envs=1, vectorization_mode="vector_entry_point"), action_repeat=0)
+
+
+def test_stall_end_ends_a_training_episode_held_at_rest():
+    """``SB3VecEnv(stall_end=K)``: a sub-env whose observation has not changed for K decisions
+    ends as a failure with what waiting for the time limit would cost; a moving one does not."""
+    ve = gym.make_vec("ftgym/SlidingMass-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    venv = SB3VecEnv(ve, stall_end=5)
+    venv.reset()
+    e = ve.envs[0]
+    act = np.array([[0.0], [1.0]], np.float32)  # the first stays at rest, the second moves
+    for _ in range(4):
+        obs, rew, done, infos = venv.step(act)
+        assert not done.any() and rew[0] == pytest.approx(-e.dt)
+    obs, rew, done, infos = venv.step(act)
+    assert done.tolist() == [True, False] and infos[0]["stalled"] and not infos[0]["is_success"]
+    assert rew[0] == pytest.approx(-e.dt - (e.max_time - 5 * e.dt))
+    assert "stalled" not in infos[1]
+    with pytest.raises(ValueError, match="stall_end=-1"):
+        SB3VecEnv(ve, stall_end=-1)

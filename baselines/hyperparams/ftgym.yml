@@ -13,6 +13,9 @@
 #                 linearly to final at its end (PPO: a cap on the log std; TD3/SAC with noise_type:
 #                 the action noise's standard deviation), so that training meets what the
 #                 deterministic evaluation does (off by default)
+#   stall_end     K: a training episode whose observation stays exactly the same for K decisions
+#                 (the mass held at rest by static friction) ends as a failure with the cost of
+#                 waiting for the time limit, -(max_time - time) (native vector envs; 0 = off)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
