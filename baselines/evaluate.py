@@ -199,7 +199,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.instances < 0:
         ap.error(f"--episodes {args.episodes} must be >= 1 and --instances {args.instances} >= 0")
-    pol = load_trained(args.env, variant=args.variant, algo=args.algo)
+    try:
+        pol = load_trained(args.env, variant=args.variant, algo=args.algo)
+    except (FileNotFoundError, ValueError) as exc:  # no such agent: the message, not a traceback
+        ap.exit(2, f"error: {exc}\n")
     name_ = args.algo.upper()
     randomized = is_randomized(pol.env_kwargs)
     own = pol.env_kwargs

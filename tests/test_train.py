@@ -312,6 +312,9 @@ def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
         load_trained("ftgym/Brachistochrone-v0", "nope", "sac")
     with pytest.raises(ValueError, match="algo='a2c': one of"):
         load_trained("ftgym/Brachistochrone-v0", None, "a2c")
+    p = subprocess.run([sys.executable, "-m", "baselines.evaluate", "--env", "ftgym/SlidingMass-v0", "--variant", "nope"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stderr.startswith("error: no trained agent") and "Traceback" not in p.stderr
 
 
 def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
