@@ -38,6 +38,42 @@ TARGETS = {"ftgym/SlidingMass-v0": 1.03, "ftgym/TwoLinkLine-v0": 1.03, "ftgym/Br
 PRESET_TARGETS = {"chapter": ">= 0.95, <= 1.10", "workspace": ">= 0.90, <= 1.15"}
 
 
+def meets(preset: str | None, summary: dict) -> bool:
+    """Issue 10's target for a shipped agent's summary: a generalist's on its preset's held-out
+    instances, a specialist's (``preset=None``) on its default instance."""
+    mr, sr = summary.get("mean_ratio"), summary.get("success_rate", 0.0)
+    if mr is None:
+        return False
+    if preset is None:
+        return sr >= 1.0 and mr <= 1.03
+    lo, hi = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15)}[preset]
+    return sr >= lo and mr <= hi
+
+
+def _targets_table(cells: dict) -> list:
+    """One row per target of issue 10: the best shipped agent for it and whether it is met."""
+    rows = []
+    order = [("specialist", None), ("chapter", "chapter"), ("workspace", "workspace")]
+    for env_id in sorted({k[0] for k in cells}):
+        for name, preset in order:
+            cands = cells.get((env_id, name), [])
+            if not cands:
+                continue
+            best = max(cands, key=lambda c: (meets(preset, c["summary"]), c["summary"]["success_rate"],
+                                             -(c["summary"]["mean_ratio"] or 1e9)))
+            sm = best["summary"]
+            target = "<= 1.03 on the default instance" if preset is None else \
+                f"{PRESET_TARGETS[preset]} on 100 held-out instances"
+            mr = "-" if sm["mean_ratio"] is None else f"{sm['mean_ratio']:.4f}"
+            rows.append(f"| {env_id} | {name} | {target} | {best['label']} | {sm['success_rate']:.2f} | {mr} | "
+                        f"{'met' if meets(preset, sm) else '**missed**'} |")
+    return ["", "### Issue 10's targets at a glance (from the shipped agents below)", "",
+            "| env | agent | target (success, mean time/t_opt) | best shipped | success | mean time/t_opt | |",
+            "|---|---|---|---|---:|---:|---|", *rows, "",
+            "Best shipped: over every algorithm and action space (the arm's path control counts), trained "
+            "in at most 30 minutes each."]
+
+
 def _ppo_sections():
     """The shipped agents (their evaluation.json and report.json), the study, the profile."""
     from baselines.evaluate import instance_kwargs
@@ -45,6 +81,7 @@ def _ppo_sections():
 
     out = []
     rows = []
+    cells = {}  # (env, specialist | chapter | workspace) -> candidates for the targets table
     for ag in shipped_agents():
         ev_path = os.path.join(ag["folder"], "evaluation.json")
         if not os.path.exists(ev_path):
@@ -75,11 +112,18 @@ def _ppo_sections():
                     target = PRESET_TARGETS.get(preset, "-")
                 else:
                     target = f"<= {TARGETS[env_id]}" if own_case and env_id in TARGETS else "-"
+                within = wall is None or wall <= 30.5 * 60
+                if within and ((preset and case == "default" and kind == "random") or own_case) and \
+                        (preset or not own) and preset in (None, "chapter", "workspace"):
+                    ctl = f", {own_label}" if own and preset else ""
+                    cells.setdefault((env_id, preset or "specialist"), []).append(
+                        {"summary": s, "label": f"{algo}{ctl}"})
                 rows.append(f"| {env_id} | {algo} | {label} | {own_label if case == 'default' else case} | {played} | "
                             f"{s['episodes']} | {s['success_rate']:.2f} | {mr} | {wr} | {target} | "
                             f"{'-' if steps is None else f'{steps / 1e6:.2f}M'} | "
                             f"{'-' if wall is None else f'{wall / 60:.1f} min'} | {rep.get('model', '-')} |")
     if rows:
+        out += _targets_table(cells)
         out += ["", "### Shipped agents (from `baselines/trained/*/evaluation.json`)", "",
                 "| env | algorithm | trained on | played on | instances | episodes | success | mean time/t_opt | worst | target | steps | wall | shipped model |",
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,

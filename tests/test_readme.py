@@ -1,0 +1,35 @@
+"""The README's generated tables against what generates them."""
+
+import importlib.util
+import os
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _update_readme():
+    spec = importlib.util.spec_from_file_location("update_readme", os.path.join(ROOT, "benchmarks", "update_readme.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_targets_are_judged_as_issue_10_states_them():
+    meets = _update_readme().meets
+    assert meets("chapter", {"success_rate": 0.95, "mean_ratio": 1.10})
+    assert not meets("chapter", {"success_rate": 0.94, "mean_ratio": 1.00})
+    assert not meets("chapter", {"success_rate": 1.00, "mean_ratio": 1.1001})
+    assert meets("workspace", {"success_rate": 0.90, "mean_ratio": 1.15})
+    assert not meets("workspace", {"success_rate": 0.89, "mean_ratio": 1.0})
+    assert meets(None, {"success_rate": 1.0, "mean_ratio": 1.03})
+    assert not meets(None, {"success_rate": 0.8, "mean_ratio": 1.0})
+    assert not meets("chapter", {"success_rate": 0.0, "mean_ratio": None})
+
+
+def test_the_readmes_agent_tables_are_those_of_the_shipped_agents():
+    """A shipped agent changed without ``benchmarks/update_readme.py`` leaves the README stale."""
+    lines = _update_readme()._ppo_sections()
+    readme = open(os.path.join(ROOT, "README.md")).read()
+    table = [ln for ln in lines if ln.startswith("| ftgym/")]
+    assert len(table) > 20
+    missing = [ln for ln in table if ln not in readme]
+    assert not missing, missing[:3]
