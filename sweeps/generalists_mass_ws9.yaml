@@ -7,6 +7,11 @@
 # sweeps/generalists_mass_ws8.yaml, which made training stall as evaluation does, lost success).
 # K = 10 and 25 decisions (0.2 and 0.5 s), 25 min each, one core each:
 #   python -m baselines.sweep sweeps/generalists_mass_ws9.yaml --out runs/generalists_mass_ws9 --cpus 2
+# Result (2026-12-18): no better.  K = 25: 74 of 100 held-out instances at 1.33 x t_opt (6.8M steps,
+# best model at 5.1M; every curriculum stage after the first reached by 2.1M steps), against the
+# shipped run's 82 at 1.275 on the same seed and budget.  K = 10: 0 of 100, no curriculum stage
+# reached and no evaluation episode arriving in 6.6M steps: with a stall that short ending the
+# episode, the policy learned never to be at rest, and arriving means coming to rest.  Not shipped.
 name: generalists_mass_ws9
 env: ftgym/SlidingMass-v0
 algo: ppo
