@@ -56,6 +56,22 @@ def run_episode(env, policy, seed=None, record=False, t_opt=None, params=None) -
 RANDOMIZATION_KEYS = ("randomize", "task_distribution")
 
 
+# issue 10's targets: (least success rate, largest mean time / t_opt) per task preset on 100
+# held-out instances; None: a specialist on its own default instance
+TARGETS = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15), None: (1.0, 1.03)}
+
+
+def meets_target(preset: str | None, summary: dict) -> bool:
+    """Whether an evaluation ``summary`` (``success_rate``, ``mean_ratio``) meets the target of
+    ``preset`` (``"chapter"``, ``"workspace"``; ``None`` for a specialist); a preset without a
+    target (a dict of ranges) meets none."""
+    if not (preset is None or isinstance(preset, str)) or preset not in TARGETS:
+        return False
+    lo, hi = TARGETS[preset]
+    mr = summary.get("mean_ratio")
+    return mr is not None and summary.get("success_rate", 0.0) >= lo and mr <= hi
+
+
 def is_randomized(env_kwargs: dict) -> bool:
     """Do these env arguments draw a new instance at every reset?"""
     return bool(env_kwargs.get("randomize") or env_kwargs.get("task_distribution"))

@@ -261,9 +261,18 @@ def statistics(out, spec):
             "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}}
 
 
-def _heldout_key(summary):
-    r = summary["random"]
-    return r["success_rate"], -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf"))
+def _rank(preset, r):
+    """How shipping ranks agents of a preset: meeting its target first (issue 10's), then the
+    success rate, then the mean time / t_opt (99 of 100 at 1.07 meets the chapter target, 100 at
+    1.15 does not)."""
+    from baselines.evaluate import meets_target
+
+    return (meets_target(preset, r), r["success_rate"],
+            -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf")))
+
+
+def _heldout_key(summary, preset=None):
+    return _rank(preset, summary["random"])
 
 
 def _budget_words(st) -> str:
@@ -287,7 +296,8 @@ def ship(out, spec, trained_dir=None):
 
     Any sweep over the same held-out instances can ship (the leaderboard's, or the longer runs of
     ``sweeps/generalists.yaml``): a shipped agent is replaced only by one at least as good on them
-    (success rate, then mean time / t_opt), so the folder keeps the best agent found."""
+    (meeting the preset's target, then success rate, then mean time / t_opt: :func:`_rank`), so the
+    folder keeps the best agent found."""
     import shlex
     import shutil
 
@@ -311,7 +321,7 @@ def ship(out, spec, trained_dir=None):
                     continue
                 with open(rep_path) as fh:
                     r = json.load(fh)["summary"]["random"]
-                cands.append(((r["success_rate"], -(r["mean_ratio"] or float("inf"))), e))
+                cands.append((_rank(preset, r), e))
             if not cands:
                 continue
             _, e = max(cands, key=lambda c: c[0])
@@ -330,7 +340,8 @@ def ship(out, spec, trained_dir=None):
             if os.path.exists(old_eval):
                 with open(old_eval) as fh:
                     old_summary = json.load(fh).get("summary", {})
-                if "random" in old_summary and _heldout_key(old_summary) > _heldout_key(held["summary"]):
+                if "random" in old_summary and \
+                        _heldout_key(old_summary, preset) > _heldout_key(held["summary"], preset):
                     shutil.rmtree(tmp, ignore_errors=True)
                     print(f"kept {os.path.relpath(dest, ROOT)}: better on the held-out instances than "
                           f"{os.path.basename(e['run'])}")

@@ -39,15 +39,10 @@ PRESET_TARGETS = {"chapter": ">= 0.95, <= 1.10", "workspace": ">= 0.90, <= 1.15"
 
 
 def meets(preset: str | None, summary: dict) -> bool:
-    """Issue 10's target for a shipped agent's summary: a generalist's on its preset's held-out
-    instances, a specialist's (``preset=None``) on its default instance."""
-    mr, sr = summary.get("mean_ratio"), summary.get("success_rate", 0.0)
-    if mr is None:
-        return False
-    if preset is None:
-        return sr >= 1.0 and mr <= 1.03
-    lo, hi = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15)}[preset]
-    return sr >= lo and mr <= hi
+    """Issue 10's target for a shipped agent's summary (:func:`baselines.evaluate.meets_target`)."""
+    from baselines.evaluate import meets_target
+
+    return meets_target(preset, summary)
 
 
 def _targets_table(cells: dict) -> list:

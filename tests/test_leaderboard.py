@@ -329,3 +329,21 @@ def test_a_path_control_run_ships_under_its_own_variant():
     assert leaderboard.ship_variant("chapter", {"env_kwargs": {"task_distribution": "chapter"}}) == "chapter"
     assert leaderboard.ship_variant("workspace", {"env_kwargs": {"control": "path"}}) == "workspace_path"
     assert leaderboard.ship_variant("workspace", {"env_kwargs": {"control": "torque"}}) == "workspace"
+
+
+def test_ship_ranks_meeting_the_target_first():
+    """99 of 100 at 1.07 meets the chapter target (>= 0.95, <= 1.10) and 100 at 1.15 does not:
+    shipping prefers the first (it ranked by success alone and kept the second)."""
+    import leaderboard
+
+    from baselines.evaluate import meets_target
+
+    near = {"success_rate": 0.99, "mean_ratio": 1.07}
+    slow = {"success_rate": 1.00, "mean_ratio": 1.15}
+    assert leaderboard._rank("chapter", near) > leaderboard._rank("chapter", slow)
+    # where both meet it (the workspace target allows 1.15), the success rate decides
+    assert leaderboard._rank("workspace", slow) > leaderboard._rank("workspace", near)
+    far = {"success_rate": 0.5, "mean_ratio": 1.0}
+    assert leaderboard._rank("chapter", {"success_rate": 0.6, "mean_ratio": 2.0}) > leaderboard._rank("chapter", far)
+    assert not meets_target({"mu": (0, 1)}, near) and not meets_target("chapter", {"success_rate": 1.0,
+                                                                                    "mean_ratio": None})

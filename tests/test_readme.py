@@ -14,7 +14,7 @@ def _update_readme():
 
 
 def test_targets_are_judged_as_issue_10_states_them():
-    meets = _update_readme().meets
+    from baselines.evaluate import meets_target as meets
     assert meets("chapter", {"success_rate": 0.95, "mean_ratio": 1.10})
     assert not meets("chapter", {"success_rate": 0.94, "mean_ratio": 1.00})
     assert not meets("chapter", {"success_rate": 1.00, "mean_ratio": 1.1001})
@@ -23,6 +23,7 @@ def test_targets_are_judged_as_issue_10_states_them():
     assert meets(None, {"success_rate": 1.0, "mean_ratio": 1.03})
     assert not meets(None, {"success_rate": 0.8, "mean_ratio": 1.0})
     assert not meets("chapter", {"success_rate": 0.0, "mean_ratio": None})
+    assert _update_readme().meets("workspace", {"success_rate": 0.9, "mean_ratio": 1.15})
 
 
 def test_the_readmes_agent_tables_are_those_of_the_shipped_agents():
