@@ -3,6 +3,10 @@
 # seed 1 (sweeps/generalists_td3_bead2.yaml) on 100 at 1.145 (shipped); the target is >= 95 %,
 # <= 1.10.  Seeds 2 and 3 of the same recipe, 30 min each, one core each:
 #   python -m baselines.sweep sweeps/generalists_td3_bead3.yaml --out runs/generalists_td3_bead3 --cpus 2
+# Result (2026-12-18, about 1.0M steps each): seed 3 arrives on 99 of 100 held-out instances at
+# 1.071 x t_opt (best model at 320k steps): the chapter target met for TD3; shipped in place of
+# seed 1 (100 at 1.145) by the ship stage, which now ranks meeting the target first.  Seed 2: 7 at
+# 2.06 (its evaluation never arrived after the first stage).  Four seeds: 92, 100, 7, 99 %.
 name: generalists_td3_bead3
 env: ftgym/Brachistochrone-v0
 algo: td3
