@@ -142,6 +142,7 @@ def _line(n=101):
     (lambda q, qd, qdd: qdd + qd**3, "not of the mechanical form"),
     (lambda q, qd, qdd: np.concatenate([qdd, qdd], -1), "shape"),
 ])
+@pytest.mark.filterwarnings("ignore:invalid value encountered in multiply:RuntimeWarning")  # 0 * inf, the model's
 def test_bad_model_output_is_caught_where_it_enters(fn, match):
     with pytest.raises(ValueError, match=match):
         solve(InverseDynamicsSystem(fn, ((-10, 10),)), _line())
