@@ -236,6 +236,9 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and algo != "ppo":
         raise ValueError(f"action_levels={setup.action_levels} needs discrete actions, which {algo.upper()} "
                          "does not take: drop action_levels or use --algo ppo.")
+    if setup.action_levels and setup.explore_anneal:
+        raise ValueError("explore_anneal caps a Gaussian's log std; with action_levels the actions are discrete: "
+                         "drop one of them.")
     if setup.action_levels and hp.get("use_sde"):
         raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):

@@ -590,5 +590,7 @@ def test_exploration_anneals_late_in_the_run(tmp_path):
             split_hyperparams({"explore_anneal": bad}, "ppo")
     with pytest.raises(ValueError, match="anneals the action noise"):
         split_hyperparams({"explore_anneal": [0.5, 0.01]}, "sac")
+    with pytest.raises(ValueError, match="the actions are discrete"):
+        split_hyperparams({"explore_anneal": [0.5, -3.0], "action_levels": 2}, "ppo")
     with pytest.raises(ValueError, match="standard deviation, >= 0"):
         split_hyperparams({"noise_type": "normal", "explore_anneal": [0.5, -1.0]}, "td3")
