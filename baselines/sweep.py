@@ -165,7 +165,7 @@ def _check_settings(path: str, spec: dict) -> None:
     through the training library's own parser, the env arguments through ``gym.make``."""
     import gymnasium as gym
 
-    from baselines.training import HYPERPARAMS_DIR, load_hyperparams, split_hyperparams
+    from baselines.training import Args, config_path, load_hyperparams, split_hyperparams
 
     for env_id in spec["env"]:
         for kw in _combos({**spec["env_kwargs"], **spec["train_env_kwargs"]}):
@@ -174,7 +174,7 @@ def _check_settings(path: str, spec: dict) -> None:
             except (ValueError, TypeError) as exc:
                 raise ValueError(f"{path}: {env_id} with env_kwargs {kw}: {exc}") from None
         for algo in spec["algo"]:
-            base = load_hyperparams(os.path.join(HYPERPARAMS_DIR, f"{algo}.yml"), env_id, algo)
+            base = load_hyperparams(config_path(Args(algo=algo)), env_id, algo)
             for hp in _combos(spec["hp"]):
                 try:
                     split_hyperparams({**base, **hp}, algo)

@@ -200,6 +200,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
     the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
     strings, ``noise_type``/``noise_std`` for the exploration noise of SAC and TD3)."""
+    from baselines.vec_env import check_stall_end
+
     hp = dict(hp)
     _check_numbers(hp)
     noise_type = hp.pop("noise_type", None)
@@ -221,10 +223,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
-        stall_end=hp.pop("stall_end", 0))
-    if isinstance(setup.stall_end, bool) or not isinstance(setup.stall_end, int) or setup.stall_end < 0:
-        raise ValueError(f"stall_end={setup.stall_end!r}: the decisions at an unchanged state that end a training "
-                         "episode as a failure, an integer >= 1 (0: off).")
+        stall_end=check_stall_end(hp.pop("stall_end", 0)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval

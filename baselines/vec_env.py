@@ -7,6 +7,14 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 
+def check_stall_end(value) -> int:
+    """``stall_end`` (see :class:`SB3VecEnv`): an integer >= 0, else a ``ValueError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"stall_end={value!r}: the decisions at an unchanged state that end a training "
+                         "episode as a failure, an integer >= 1 (0: off).")
+    return int(value)
+
+
 class SB3VecEnv(VecEnv):
     """stable-baselines3 view of a native vector env (SB3 resets in the same step and
     passes the last observation as ``info["terminal_observation"]``).
@@ -25,12 +33,9 @@ class SB3VecEnv(VecEnv):
     def __init__(self, venv, action_repeat: int = 1, stall_end: int = 0):
         if int(action_repeat) < 1:
             raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
-        if isinstance(stall_end, bool) or not isinstance(stall_end, (int, np.integer)) or stall_end < 0:
-            raise ValueError(f"stall_end={stall_end!r}: the decisions at an unchanged observation that end an "
-                             "episode, an integer >= 1 (0: off).")
         self.venv = venv
         self.action_repeat = int(action_repeat)
-        self.stall_end = int(stall_end)
+        self.stall_end = check_stall_end(stall_end)
         self._still = np.zeros(venv.num_envs, dtype=np.int64)
         self._last = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)

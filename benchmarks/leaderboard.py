@@ -43,7 +43,6 @@ from _common import RESULTS, ROOT, command, log_command, machine, read_history  
 
 SPEC = os.path.join(ROOT, "sweeps", "leaderboard.yaml")
 ALGOS = ("ppo", "sac", "td3")
-TARGETS = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15)}  # success >=, mean time/t_opt <= (issue 10)
 REPS = 2000  # bootstrap replications
 
 
@@ -173,6 +172,8 @@ def statistics(out, spec):
     from rliable import library as rly
     from rliable import metrics
 
+    from baselines.evaluate import TARGETS
+
     warnings.filterwarnings("ignore", category=FutureWarning, module="arch")  # rliable's RandomState to arch
     if not os.path.exists(os.path.join(out, "summary.json")):  # an interrupted sweep: its finished runs
         from baselines.sweep import summarize
@@ -216,7 +217,7 @@ def statistics(out, spec):
             name = f"{env_id}|{preset}|{algo}"
             r_iqm, r_mean, succ = _interval({name: R}, iqm)[name], _interval({name: R}, mean)[name], \
                 _interval({name: S}, mean)[name]
-            t_succ, t_ratio = TARGETS[preset]
+            t_succ, t_ratio = TARGETS[preset]  # issue 10's: success >=, mean time/t_opt <=
             steps = [r["training_steps"] for r in runs[(env_id, preset, algo)] if r["training_steps"]]
             rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": len(got), "episodes": int(R.size),
                          "iqm": r_iqm, "mean": r_mean, "success": succ,
@@ -271,7 +272,7 @@ def _rank(preset, r):
             -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf")))
 
 
-def _heldout_key(summary, preset=None):
+def _heldout_key(summary, preset):
     return _rank(preset, summary["random"])
 
 

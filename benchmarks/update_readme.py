@@ -33,9 +33,13 @@ def _section(name: str, title: str) -> list:
     return ["", f"### {title}", "", body]
 
 
-TARGETS = {"ftgym/SlidingMass-v0": 1.03, "ftgym/TwoLinkLine-v0": 1.03, "ftgym/Brachistochrone-v0": 1.03}
-# issue 10: specialists <= 1.03 x t_opt on the default instance; generalists per task preset
-PRESET_TARGETS = {"chapter": ">= 0.95, <= 1.10", "workspace": ">= 0.90, <= 1.15"}
+def _target_words(preset) -> str:
+    """Issue 10's target of a task preset (``None``: a specialist), from
+    :data:`baselines.evaluate.TARGETS`: ``">= 0.95, <= 1.10"``, ``"<= 1.03"``."""
+    from baselines.evaluate import TARGETS
+
+    lo, hi = TARGETS[preset]
+    return f"<= {hi:g}" if preset is None else f">= {lo:.2f}, <= {hi:.2f}"
 
 
 def meets(preset: str | None, summary: dict) -> bool:
@@ -57,8 +61,8 @@ def _targets_table(cells: dict) -> list:
             best = max(cands, key=lambda c: (meets(preset, c["summary"]), c["summary"]["success_rate"],
                                              -(c["summary"]["mean_ratio"] or 1e9)))
             sm = best["summary"]
-            target = "<= 1.03 on the default instance" if preset is None else \
-                f"{PRESET_TARGETS[preset]} on 100 held-out instances"
+            target = _target_words(preset) + (" on the default instance" if preset is None
+                                              else " on 100 held-out instances")
             mr = "-" if sm["mean_ratio"] is None else f"{sm['mean_ratio']:.4f}"
             rows.append(f"| {env_id} | {name} | {target} | {best['label']} | {sm['success_rate']:.2f} | {mr} | "
                         f"{'met' if meets(preset, sm) else '**missed**'} |")
@@ -104,9 +108,9 @@ def _ppo_sections():
                 played = ("held-out" if preset else kind) if kind == "random" else kind
                 own_case = case == "default" and kind == "default" and not generalist
                 if preset:
-                    target = PRESET_TARGETS.get(preset, "-")
+                    target = _target_words(preset) if preset in ("chapter", "workspace") else "-"
                 else:
-                    target = f"<= {TARGETS[env_id]}" if own_case and env_id in TARGETS else "-"
+                    target = _target_words(None) if own_case else "-"
                 within = wall is None or wall <= 30.5 * 60
                 if within and ((preset and case == "default" and kind == "random") or own_case) and \
                         (preset or not own) and preset in (None, "chapter", "workspace"):
