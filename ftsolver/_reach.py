@@ -227,15 +227,29 @@ def backward(rows, node_lo, node_hi, Kmin, Kmax):
     at node m).  Returns ``(status, node)``.
     """
     m = rows.shape[0]
+    Kmin[m] = node_lo[m]
+    Kmax[m] = node_hi[m]
+    st, node, _ = backward_update(rows, node_lo, node_hi, Kmin, Kmax, m - 1, -1)
+    return st, node
+
+
+@njit(cache=True)
+def backward_update(rows, node_lo, node_hi, Kmin, Kmax, top, below):
+    """:func:`backward` from segment ``top`` down, the sets of the nodes above it kept.
+
+    For a rerun after the rows of segments ``below .. top`` changed: under ``below`` the
+    rows are as before, so where a node's set comes out as it was, every set under it is
+    too, and the pass stops there (``below = -1``: never).  Returns ``(status, node,
+    lowest)``, ``lowest`` the lowest node whose set changed (``top + 2`` if none did).
+    """
     R = rows.shape[1]
     work = np.empty((R + (R // 2 + 1) ** 2, 3))
     bounds = np.empty((4, work.shape[0] + 1))
     up = np.empty((R, 3))
     dn = np.empty((R, 3))
     hint = np.full(4, bounds.shape[1], np.int64)
-    Kmin[m] = node_lo[m]
-    Kmax[m] = node_hi[m]
-    for i in range(m - 1, -1, -1):
+    lowest = top + 2
+    for i in range(top, -1, -1):
         n = _eliminate(rows[i], work, up, dn)
         lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i], bounds, hint)
         scale = max(1.0, abs(hi)) if hi < np.inf else max(1.0, abs(lo))
@@ -243,12 +257,17 @@ def backward(rows, node_lo, node_hi, Kmin, Kmax):
             if lo - hi <= 1e-9 * scale:
                 lo = hi = 0.5 * (lo + hi)
             else:
-                return FAIL_EMPTY, i
+                return FAIL_EMPTY, i, i
         if hi == np.inf:
-            return FAIL_UNBOUNDED, i
+            return FAIL_UNBOUNDED, i, i
+        if lo == Kmin[i] and hi == Kmax[i]:
+            if i < below:
+                return OK, -1, lowest
+        else:
+            lowest = i
         Kmin[i] = lo
         Kmax[i] = hi
-    return OK, -1
+    return OK, -1, lowest
 
 
 @njit(cache=True)
@@ -278,18 +297,30 @@ def forward(rows, Kmin, Kmax, x0, X, kappa):
     largest ``kappa``.  Fills ``X`` (shape (m+1,)) and ``kappa`` (shape (m,)).
     Returns ``(status, node)``.
     """
+    return forward_update(rows, Kmin, Kmax, x0, X, kappa, 0, rows.shape[0])
+
+
+@njit(cache=True)
+def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet):
+    """:func:`forward` from segment ``start`` on (``X[start]`` as it stands), for a rerun
+    after the rows of segments ``start ..`` or the sets of nodes ``start + 1 ..`` changed,
+    none of either past segment / node ``quiet - 1``: from there on, where a node's speed
+    comes out as it was, every later speed and ``kappa`` does too, and the pass stops.
+    Returns ``(status, node)``.
+    """
     m = rows.shape[0]
     R = rows.shape[1]
-    tol0 = 1e-9 * max(1.0, Kmax[0])
-    if x0 > Kmax[0] + tol0:
-        return FAIL_START_FAST, 0
-    if x0 < Kmin[0] - tol0:
-        return FAIL_START_SLOW, 0
-    X[0] = min(max(x0, Kmin[0]), Kmax[0])
+    if start == 0:
+        tol0 = 1e-9 * max(1.0, Kmax[0])
+        if x0 > Kmax[0] + tol0:
+            return FAIL_START_FAST, 0
+        if x0 < Kmin[0] - tol0:
+            return FAIL_START_SLOW, 0
+        X[0] = min(max(x0, Kmin[0]), Kmax[0])
     sub = np.empty((R, 3))
     bounds = np.empty((4, R + 1))
     hint = np.full(4, R + 1, np.int64)
-    for i in range(m):
+    for i in range(start, m):
         x = X[i]
         for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
             sub[r, 0] = rows[i, r, 1]
@@ -303,8 +334,10 @@ def forward(rows, Kmin, Kmax, x0, X, kappa):
                 return FAIL_FORWARD, i
             yhi = ylo
         y = min(max(yhi, Kmin[i + 1]), Kmax[i + 1])  # exactly a rest where one is due
-        X[i + 1] = y
         kappa[i] = _kappa_max(rows[i], x, y)
+        if i >= quiet and y == X[i + 1]:
+            return OK, -1
+        X[i + 1] = y
     return OK, -1
 
 

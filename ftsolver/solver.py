@@ -32,6 +32,7 @@ speed is met.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import warnings
@@ -64,7 +65,7 @@ HOLD_TOL = 1e-3
 segment, for locating the switches (a linear path acceleration cannot follow the bound
 exactly over a segment where damping bends it)."""
 
-_REFINE = 4  # the check grid of the passes is this many times finer than the collocation
+_REFINE = 2  # the check grid of the passes is this many times finer than the collocation
 _MAX_PASSES = 40  # reruns for tightened bounds and for the linearization of damping
 
 VERIFY_TOL = 1e-6
@@ -539,6 +540,12 @@ def _model_output(value, shape, what) -> np.ndarray:
 
 @njit(cache=True)
 def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out):
+    """:func:`_rows_segments` of every segment."""
+    _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, 0, a.shape[0])
+
+
+@njit(cache=True)
+def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0, i1):
     """The half-spaces ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma`` of every
     segment into ``out``, shape (m, 2 J n + J - 2, 4): the bounds in fractions of each
     actuator's range, then ``x >= 0`` at the interior collocation points.  ``a .. c``: the
@@ -548,9 +555,9 @@ def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out):
     the rows ``x >= 0`` are the same in any unit).  With ``linear``: ``sd = sqrt(x) ~ x / sqrt(x_lin)``, the
     secant through 0 and ``x_lin``, exact at both (at a rest point x_lin = 0 and x = 0: the
     term vanishes).  ``x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta)``,
-    ``sdd = x'(s) / 2``."""
+    ``sdd = x'(s) / 2``.  Segments ``i0 .. i1 - 1``."""
     m, J, n = a.shape
-    for i in range(m):
+    for i in range(i0, i1):
         for j in range(J):
             t = th[j]
             r0 = math.sqrt(max(x_lin[i, j], 0.0)) if linear else 0.0
@@ -602,14 +609,15 @@ def _speed_scale(a, b, lim, h, th):
 
 
 @njit(cache=True)
-def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, x_s, has_linear,
+def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, node_hi, x0, x_s, has_linear,
             max_passes, bulge_tol, Kmin, Kmax, X, kappa, margin, rows):
     """The backward and forward passes, rerun until nothing bulges.
 
     ``a .. c`` (shape (m, J, n)): the force terms at the collocation points ``th``;
     ``af .. cf``: at the check points ``fine``.  Where the forces bulge past a bound between
-    the collocation points by more than ``bulge_tol`` of the range, that segment's bound
-    is tightened (``margin``, in place) by twice the bulge and the passes rerun (the bulge
+    the collocation points (at the check points, or between them by the local polynomials
+    ``w_start``, ``W``: :func:`_excess_between`) by more than ``bulge_tol`` of the range,
+    that segment's bound is tightened (``margin``, in place) by twice the bulge and the passes rerun (the bulge
     is O(h^2): the time stays second-order accurate).  With ``has_linear`` (damping) the
     velocity-linear terms are linearized at the previous pass's speeds, and the bounds are
     tightened only once that has settled.  Fills ``Kmin``, ``Kmax`` (the controllable
@@ -621,17 +629,41 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, 
     F = np.empty(af.shape)
     lo_s = node_lo / x_s
     hi_s = node_hi / x_s
+    # the passes' own sets and motion, in x / x_s (Kmin .. kappa get them in x at the end)
+    Ks_min = np.empty(m + 1)
+    Ks_max = np.empty(m + 1)
+    Xs = np.empty(m + 1)
+    ks = np.empty(m)
+    old_margin = margin.copy()
+    full = True
+    seg_lo, seg_hi = 0, m - 1
+    st, node = _reach.OK, -1
     for _ in range(max_passes):
-        _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows)
-        st, node = _reach.backward(rows, lo_s, hi_s, Kmin, Kmax)
-        if st == _reach.OK:
-            st, node = _reach.forward(rows, Kmin, Kmax, x0 / x_s, X, kappa)
-        Kmin *= x_s
-        Kmax *= x_s
+        if full:  # every segment's rows and both whole passes
+            _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows)
+            Ks_min[m] = lo_s[m]
+            Ks_max[m] = hi_s[m]
+            st, node, _low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, m - 1, -1)
+            if st == _reach.OK:
+                st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, 0, m)
+        else:
+            # only some segments' bounds were tightened (seg_lo .. seg_hi): their rows anew,
+            # and both passes rerun only as far as something changes (the same motion as
+            # whole passes, to rounding: each pass stops where a node comes out as before)
+            _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows, seg_lo, seg_hi + 1)
+            st, node, low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, seg_hi, seg_lo)
+            if st == _reach.OK:
+                start = max(min(seg_lo, low - 1), 0)
+                st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, start, seg_hi + 1)
+        for i in range(m + 1):
+            Kmin[i] = Ks_min[i] * x_s
+            Kmax[i] = Ks_max[i] * x_s
         if st != _reach.OK:
             return st, node
-        X *= x_s
-        kappa *= x_s
+        for i in range(m + 1):
+            X[i] = Xs[i] * x_s
+        for i in range(m):
+            kappa[i] = ks[i] * x_s
         if has_linear:
             settled = linear
             tol = 1e-12 * max(1.0, X.max())
@@ -646,8 +678,18 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, node_lo, node_hi, x0, 
             if not settled:
                 continue  # tighten only once the linearization has settled
         _point_forces_kernel(af, bf, ef, cf, h, fine, X, kappa, F)
-        if not _tighten(_excess(F, lim), np.arange(m), bulge_tol, margin):
+        if not _tighten(_excess_between(F, w_start, W, lim), np.arange(m), bulge_tol, margin):
             break
+        # the segments whose bounds moved; with damping the linearization moves every row
+        seg_lo, seg_hi = m, -1
+        for i in range(m):
+            for k in range(n):
+                if margin[i, k, 0] != old_margin[i, k, 0] or margin[i, k, 1] != old_margin[i, k, 1]:
+                    seg_lo = min(seg_lo, i)
+                    seg_hi = max(seg_hi, i)
+                old_margin[i, k, 0] = margin[i, k, 0]
+                old_margin[i, k, 1] = margin[i, k, 1]
+        full = has_linear
     return _reach.OK, -1
 
 
@@ -705,6 +747,97 @@ def _excess(F, lim):
             out[i, k, 0] = (hi - lim[k, 1]) / w
             out[i, k, 1] = (lim[k, 0] - lo) / w
     return out
+
+
+@njit(cache=True)
+def _peak(f0, f1, f2, lo, hi):
+    """Largest value of the parabola through ``f0, f1, f2`` (at -1, 0, 1) over
+    ``[lo, hi]`` (inside [-1, 1]), its ends included."""
+    d = f0 - 2.0 * f1 + f2
+    b = 0.5 * (f2 - f0)
+    best = max(f1 + lo * (b + 0.5 * d * lo), f1 + hi * (b + 0.5 * d * hi))
+    if d < 0.0:
+        t = -b / d
+        if lo < t < hi:
+            best = max(best, f1 - 0.5 * b * b / d)
+    return best
+
+
+@njit(cache=True)
+def _excess_between(F, start, W, lim):
+    """:func:`_excess` between the check points as well.  Within a segment the forces are
+    smooth (the geometry is, and ``x`` is quadratic), but next to a bound they can curve
+    fast enough for their peak to lie between two checks (a random 2R arc at 100 segments:
+    5e-6 of a range, 0.1 check spacings wide, between checks at +2e-8 and below).  So each
+    segment's forces are interpolated onto a grid ``W.shape[0]`` strong (the local polynomial
+    through ``W.shape[1]`` consecutive checks from ``start[e]``: :func:`_between_weights`),
+    and the peak of the parabola through every three consecutive grid values counts too."""
+    m, J, n = F.shape
+    E, w = W.shape
+    step = (E - 1) // (J - 1)  # the checks are every step-th grid point
+    g = np.empty(E)
+    out = np.empty((m, n, 2))
+    for i in range(m):
+        for k in range(n):
+            # in units of the range (the parabolas square their slopes: no overflow at 1e300)
+            wk = lim[k, 1] - lim[k, 0]
+            hi, lo = _segment_range(F, i, k)
+            hi, lo = hi / wk, lo / wk
+            top, bottom = lim[k, 1] / wk, lim[k, 0] / wk
+            # the interpolant and its parabolas stay within twice the checks' spread of them
+            # (the quartic's Lebesgue constant on 5 equally spaced points is 2.2): a side
+            # whose bound is farther away than that is settled by the checks
+            reach = 2.0 * (hi - lo) + 1e-9
+            up = hi + reach >= top
+            down = lo - reach <= bottom
+            if up or down:
+                for e in range(E):
+                    if e % step == 0:
+                        g[e] = F[i, e // step, k] / wk
+                    else:
+                        f = 0.0
+                        s0 = start[e]
+                        for r in range(w):
+                            f += W[e, r] * (F[i, s0 + r, k] / wk)
+                        g[e] = f
+                for e in range(E):
+                    hi = max(hi, g[e])
+                    lo = min(lo, g[e])
+                # a parabola's peak over the middle half-intervals lies there only where the
+                # middle value is a local extreme; the end intervals always count
+                for e in range(1, E - 1):
+                    end = e == 1 or e == E - 2
+                    a0 = -1.0 if e == 1 else -0.5
+                    b1 = 1.0 if e == E - 2 else 0.5
+                    if up and (end or (g[e] >= g[e - 1] and g[e] >= g[e + 1])):
+                        hi = max(hi, _peak(g[e - 1], g[e], g[e + 1], a0, b1))
+                    if down and (end or (g[e] <= g[e - 1] and g[e] <= g[e + 1])):
+                        lo = min(lo, -_peak(-g[e - 1], -g[e], -g[e + 1], a0, b1))
+            out[i, k, 0] = hi - top
+            out[i, k, 1] = bottom - lo
+    return out
+
+
+_BETWEEN = 4  # points of the interpolated grid per interval between check points
+_WINDOW = 5  # check points per local polynomial (a quartic)
+
+
+@functools.lru_cache(maxsize=16)
+def _between_weights(P: int):
+    """``(start, W)`` for :func:`_excess_between` on ``P`` equally spaced check points: the
+    grid of ``_BETWEEN (P - 1) + 1`` points (the check points among them), each from the
+    Lagrange polynomial through the ``min(_WINDOW, P)`` check points centred nearest it."""
+    x = np.linspace(0.0, 1.0, P)
+    e = np.linspace(0.0, 1.0, _BETWEEN * (P - 1) + 1)
+    w = min(_WINDOW, P)
+    start = np.clip(np.round(e * (P - 1) - 0.5 * (w - 1)).astype(np.int64), 0, P - w)
+    W = np.empty((e.size, w))
+    for r, (t, s0) in enumerate(zip(e, start)):
+        nodes = x[s0:s0 + w]
+        for c in range(w):
+            others = np.delete(nodes, c)
+            W[r, c] = np.prod((t - others) / (nodes[c] - others))
+    return start, W
 
 
 def _segment_saturation(F, lim, margin):
@@ -958,9 +1091,10 @@ def solve(
         # a whole range: their tolerances are then relative at any scale
         x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
         rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
+        between = _between_weights(len(fine))
 
         def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
-            return _passes(*T, *TF, lim_c, h, th, fine, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
+            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
                            _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
 
         st, node = passes()
@@ -981,7 +1115,9 @@ def solve(
                 break
             fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
             # (len(segs), n, 2), tightened as the passes tighten their bulges
-            if not _tighten(_excess(np.ascontiguousarray(fd), lim_c), segs, 0.1 * VERIFY_TOL, margin):
+            fd = np.ascontiguousarray(fd)
+            if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
+                            margin):
                 break
             F = None  # the motion changes: checked again
             st, node = passes()

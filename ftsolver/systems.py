@@ -160,6 +160,30 @@ def _rows_like(a, shape) -> np.ndarray:
     return out
 
 
+@njit(cache=True)
+def _path_defect(q, s):
+    """What :class:`Path` rejects, in one pass: ``(1, i)`` node i not finite, ``(2, 0)`` s not
+    finite or not strictly increasing, ``(3, i)`` nodes i and i + 1 equal; ``(0, 0)`` if none
+    (in that order of precedence)."""
+    N, n = q.shape
+    for i in range(N):
+        for k in range(n):
+            if not math.isfinite(q[i, k]):
+                return 1, i
+    for i in range(N):
+        if not math.isfinite(s[i]) or (i > 0 and not s[i] > s[i - 1]):
+            return 2, 0
+    for i in range(N - 1):
+        same = True
+        for k in range(n):
+            if q[i + 1, k] != q[i, k]:
+                same = False
+                break
+        if same:
+            return 3, i
+    return 0, 0
+
+
 @dataclass(frozen=True)
 class Path:
     """A joint-space path given by its nodes.
@@ -197,16 +221,14 @@ class Path:
             raise ValueError(
                 f"path nodes have shape {np.shape(self.nodes)}; need (s+2, n) with s+2 >= 3 nodes."
             )
-        if not np.isfinite(q).all():
-            i = int(np.argmax(~np.all(np.isfinite(q), axis=1)))
-            raise ValueError(f"path node {i} is {q[i].tolist()} (NaN or inf): nodes must be finite coordinates.")
         s = unit_grid(q.shape[0]) if self.s is None else np.array(self.s, dtype=float)
-        if s.shape != (q.shape[0],) or not np.isfinite(s).all() or not (s[1:] > s[:-1]).all():
+        what, i = (_path_defect(q, s) if s.shape == (q.shape[0],) else (2, 0))
+        if what == 1:
+            raise ValueError(f"path node {i} is {q[i].tolist()} (NaN or inf): nodes must be finite coordinates.")
+        if what == 2:
             raise ValueError("path parameter s must be finite and strictly increasing, one value "
                              f"per node ({q.shape[0]} values).")
-        step = np.abs(q[1:] - q[:-1]).max(axis=1)  # no squares: no underflow at tiny scales
-        if not step.all():
-            i = int(np.nonzero(step == 0.0)[0][0])
+        if what == 3:
             raise ValueError(
                 f"path nodes {i} and {i + 1} coincide (zero-length segment); "
                 "remove repeated nodes or use fewer segments."
@@ -643,12 +665,17 @@ def _unwrap(p):
 
 
 @njit(cache=True)
-def _arm_geometry_kernel(xy, dxy, ddxy, th_near, l1, l2, sgn, q, qs, qss):
+def _arm_geometry_kernel(xy, dxy, ddxy, th_near, chain, l1, l2, sgn, q, qs, qss):
     """:meth:`TwoLinkArm.cartesian_geometry` point by point, theta on the branch nearest
-    ``th_near``; returns -1, or the first point outside the workspace."""
+    ``th_near`` (with ``chain``: the first point's ``th_near[0]``, then the previous point's
+    theta, as ``np.unwrap`` from the first).  ``dxy``, ``ddxy``: one row per point, or one
+    row for all.  Returns -1, or the first point outside the workspace."""
     two_pi = 2.0 * math.pi
+    one_d, one_dd = dxy.shape[0] == 1, ddxy.shape[0] == 1
     for p in range(xy.shape[0]):
         X, Y = xy[p, 0], xy[p, 1]
+        pd = 0 if one_d else p
+        pdd = 0 if one_dd else p
         c2 = (X * X + Y * Y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
         if not abs(c2) <= 1.0:
             return p
@@ -661,9 +688,10 @@ def _arm_geometry_kernel(xy, dxy, ddxy, th_near, l1, l2, sgn, q, qs, qss):
         r2 = k1 * k1 + k2 * k2
         c1, s1 = (X * k1 + Y * k2) / r2, (Y * k1 - X * k2) / r2
         th, ph = math.atan2(s1, c1), math.atan2(s2, c2)
-        th += two_pi * math.floor((th_near[p] - th) / two_pi + 0.5)
-        w0, w1, a0, a1 = _rates_c(c1, s1, c1 * c2 - s1 * s2, s1 * c2 + c1 * s2, dxy[p, 0], dxy[p, 1],
-                                  ddxy[p, 0], ddxy[p, 1], l1, l2)
+        near = q[p - 1, 0] if chain and p > 0 else th_near[p]
+        th += two_pi * math.floor((near - th) / two_pi + 0.5)
+        w0, w1, a0, a1 = _rates_c(c1, s1, c1 * c2 - s1 * s2, s1 * c2 + c1 * s2, dxy[pd, 0], dxy[pd, 1],
+                                  ddxy[pdd, 0], ddxy[pdd, 1], l1, l2)
         q[p, 0], q[p, 1] = th, ph
         qs[p, 0], qs[p, 1] = w0, w1
         qss[p, 0], qss[p, 1] = a0, a1
@@ -793,25 +821,42 @@ class TwoLinkArm(MechanicalSystem):
         return self._geometry(xy, dxy, ddxy, elbow, None if q_near is None else np.asarray(q_near, float)[:, 0])
 
     def _geometry(self, xy, dxy, ddxy, elbow, th_near):
-        """:meth:`cartesian_geometry` with ``th_near`` (shape (P,) or None) for the branch."""
-        dxy = _rows_like(dxy, xy.shape)
-        ddxy = _rows_like(ddxy, xy.shape)
-        if th_near is not None and HAVE_NUMBA and xy.ndim == 2 and elbow in ("up", "down"):
+        """:meth:`cartesian_geometry` with ``th_near`` (shape (P,)) for the branch; None:
+        :meth:`inverse_kinematics`' (two_link_ik's at the first point, then unwrapped)."""
+        if HAVE_NUMBA and xy.ndim == 2 and xy.shape[0] > 0 and elbow in ("up", "down"):
             # compiled: the same two functions, one pass over the points (the solver
             # evaluates the geometry at every check point of every segment)
-            q, qs, qss = np.empty(xy.shape), np.empty(xy.shape), np.empty(xy.shape)
-            bad = _arm_geometry_kernel(np.ascontiguousarray(xy), np.ascontiguousarray(dxy),
-                                       np.ascontiguousarray(ddxy), np.ascontiguousarray(th_near, dtype=float),
-                                       self.l1, self.l2, -1.0 if elbow == "up" else 1.0, q, qs, qss)
-            if bad < 0:
-                return q, qs, qss
+            chain = th_near is None
+            if chain:  # the first point's branch as inverse_kinematics gives it
+                X, Y = float(xy[0, 0]), float(xy[0, 1])
+                c2 = (X * X + Y * Y - self.l1 ** 2 - self.l2 ** 2) / (2.0 * self.l1 * self.l2)
+                sgn = -1.0 if elbow == "up" else 1.0
+                th_near = np.array([float(two_link_ik(X, Y, min(max(c2, -1.0), 1.0), self.l1, self.l2, sgn)[0])])
+            d1, d2 = np.asarray(dxy, float), np.asarray(ddxy, float)
+            d1 = d1.reshape(1, 2) if d1.shape == (2,) else d1
+            d2 = d2.reshape(1, 2) if d2.shape == (2,) else d2
+            if d1.shape in ((1, 2), xy.shape) and d2.shape in ((1, 2), xy.shape):
+                q, qs, qss = np.empty(xy.shape), np.empty(xy.shape), np.empty(xy.shape)
+                try:
+                    bad = _arm_geometry_kernel(np.ascontiguousarray(xy), np.ascontiguousarray(d1),
+                                               np.ascontiguousarray(d2), np.ascontiguousarray(th_near, dtype=float),
+                                               chain, self.l1, self.l2, -1.0 if elbow == "up" else 1.0, q, qs, qss)
+                except ZeroDivisionError:  # exactly singular (or the base): the numpy route gives inf
+                    bad = 0
+                if bad < 0:
+                    return q, qs, qss
+            if chain:
+                th_near = None
             # outside the workspace: the numpy route below says where
+        dxy = _rows_like(dxy, xy.shape)
+        ddxy = _rows_like(ddxy, xy.shape)
         q = self.inverse_kinematics(xy, elbow)
         if th_near is not None:
             q[:, 0] += 2 * np.pi * np.round((th_near - q[:, 0]) / (2 * np.pi))
         th, ph = q[:, 0], q[:, 1]
-        r = two_link_path_rates(np.cos(th), np.sin(th), np.cos(th + ph), np.sin(th + ph), dxy[:, 0], dxy[:, 1],
-                                ddxy[:, 0], ddxy[:, 1], self.l1, self.l2)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a singular pose: inf, rejected by the callers
+            r = two_link_path_rates(np.cos(th), np.sin(th), np.cos(th + ph), np.sin(th + ph), dxy[:, 0],
+                                    dxy[:, 1], ddxy[:, 0], ddxy[:, 1], self.l1, self.l2)
         return q, np.stack(r[:2], -1), np.stack(r[2:], -1)
 
     def line_geometry(self, start, end, s, elbow: str = "up"):
@@ -902,20 +947,23 @@ class TwoLinkArm(MechanicalSystem):
         _check_grid(grid)
         s = unit_grid(segments + 1)
         xy = self._cartesian_points(fn, s, "fn")
-        q = self._nodes_off_singular(xy, s, elbow, min_sin_phi)
         if curve is None:
             from scipy.interpolate import CubicSpline
 
             curve = _SplineCurve(CubicSpline(s, xy, axis=0))
         if grid == "graded":
+            # the nodes' angles (inverse_kinematics': unwrapped) and rates in one pass
             X, dX, ddX = curve(s)
-            _, qs, qss = self._geometry(np.atleast_2d(X), dX, ddX, elbow, q[:, 0])
+            q, qs, qss = self._geometry(xy, dX, ddX, elbow, None)
+            self._check_off_singular(q, xy, s, min_sin_phi)
             s_g = joint_graded_s(s, qs, qss)
             if s_g is not s:  # the nodes' angles on the branch of the equally spaced ones
                 X, dX, ddX = curve(s_g)
                 q_g = self._geometry(np.atleast_2d(X), dX, ddX, elbow, np.interp(s_g, s, q[:, 0]))[0]
                 self._check_off_singular(q_g, X, s_g, min_sin_phi)
                 s, q, xy = s_g, q_g, np.atleast_2d(X)
+        else:
+            q = self._nodes_off_singular(xy, s, elbow, min_sin_phi)
         return Path.from_nodes(q, s, cartesian=xy, geometry=_ArmGeometry(self, elbow, s, q, curve))
 
     def _nodes_off_singular(self, xy, s, elbow, min_sin_phi):

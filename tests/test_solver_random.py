@@ -112,6 +112,42 @@ def test_a_start_too_fast_to_stop_is_infeasible_with_the_reason():
     assert ok.start_speeds is None and solve(m, segments=200, start_speed=hi * (1 - 1e-3)).success
 
 
+def test_no_peak_between_the_check_points():
+    """A random 2R arc at 100 segments whose actuator 1 curved so fast next to its bound that
+    its peak, 4.7e-6 of the range over it and a tenth of a check spacing wide, lay between two
+    check points (the nearest at +2e-8) of the segment after a switch, sampled 4x as densely
+    there: the passes now also bound the forces between the checks (the local quartic
+    through them and the parabola through its values).  Played here at 65 points per
+    segment (257 next to a switch), independently of that estimate."""
+    spec = random_two_link(np.random.default_rng(11295), "arc")
+    arm, path = build(spec, 100)
+    res = solve(arm, path)
+    assert res.success, res.message
+    fine = res.verify(65)
+    assert fine.max_violation <= VERIFY_TOL, fine
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_coarse_random_problems_keep_their_bounds_between_the_check_points(seed):
+    """At 50 segments, where the forces bend most between two check points: every motion of
+    random 2R lines and arcs, polar and RRR problems keeps its bounds to the certificate's
+    tolerance when played at 65 points per segment (the certificate itself plays 5)."""
+    rng = np.random.default_rng(12000 + seed)
+    for k in range(4):
+        spec = (random_polar(rng), random_articulated(rng), random_two_link(rng, "line"),
+                random_two_link(rng, "arc"))[k]
+        try:
+            system, path = build(spec, 50)
+        except ValueError:  # an RRR line through a singular pose
+            continue
+        res = solve(system, path)
+        if not res.success:  # infeasible (the limits cannot hold it): never a failed certificate
+            assert res.status != 10, res.message
+            continue
+        fine = res.verify(65)
+        assert fine.max_violation <= VERIFY_TOL, (spec, fine)
+
+
 def test_the_certificate_reports_a_violation_where_it_is():
     """A motion played faster than solved violates the bounds: verify says which actuator,
     where and by how much."""
