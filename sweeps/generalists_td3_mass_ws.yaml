@@ -6,6 +6,9 @@
 # its noise off-policy may hold still less.  The PPO recipe's horizon and curriculum (gamma 0.98,
 # the finer stages), seed 1, 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_td3_mass_ws.yaml --out runs/generalists_td3_mass_ws --cpus 1
+# Result (2026-12-18): 9 of 100 held-out instances at 2.11 x t_opt; no curriculum stage's goal set reached
+# (each stage ended by its share of the time, about 0.95M steps in all).  TD3 does not learn the mass's
+# workspace in this budget; not shipped.
 name: generalists_td3_mass_ws
 env: ftgym/SlidingMass-v0
 algo: td3
