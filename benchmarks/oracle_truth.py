@@ -11,9 +11,12 @@ see the same exact path geometry and the same limits.  The error is
 ``t_ftsolver / t_toppra - 1``: positive = ftsolver slower.
 
 Then every feasible random problem once more from a moving start (a start path speed drawn up
-to 1.3 x its optimum's peak, toppra with ``sd_start``; ``--no-moving`` skips it).
+to 1.3 x its optimum's peak, toppra with ``sd_start``; ``--no-moving`` skips it).  And ``--wide``
+2R problems over far wider ranges (:func:`ftsolver.problems.random_two_link_wide`: tiny to heavy
+masses, no or strong gravity, short moves, long arcs, closer to the singular poses), the same
+way, reported apart.
 
-    .venv/bin/python benchmarks/oracle_truth.py [--n 300] [--segments 400] [--seed 0]
+    .venv/bin/python benchmarks/oracle_truth.py [--n 300] [--wide 100] [--segments 400] [--seed 0]
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import TwoLinkArm, solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import build, random_articulated, random_polar, random_two_link  # noqa: E402
+from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,  # noqa: E402
+                               random_two_link_wide)
 from ftsolver.toppra_ref import converged_time, geometry_path  # noqa: E402
 
 REPRODUCERS = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77))),
@@ -39,7 +43,7 @@ REPRODUCERS = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77)
                ((1.5, 0.5), (0.0, 0.5), "down", ((-100, 100), (-80, 80)))]
 
 
-def problems(n, seed, segments):
+def problems(n, seed, segments, wide=0):
     for a, b, elbow, lim in REPRODUCERS:
         arm = TwoLinkArm(torque_limits=lim)
         yield {"system": "two_link (issue reproducer)", "path": {"kind": "line", "start": a, "end": b}}, \
@@ -48,6 +52,26 @@ def problems(n, seed, segments):
     for k in range(n):
         spec = random_polar(rng) if k % 5 == 4 else random_articulated(rng) if k % 5 == 2 else random_two_link(rng)
         yield (spec, *build(spec, segments))
+    wrng = np.random.default_rng([seed, 2])
+    for _ in range(wide):
+        spec = {**random_two_link_wide(wrng), "family": "wide"}
+        yield (spec, *build(spec, segments))
+
+
+def _family_summary(rows, moving):
+    """Counts and errors of one family of problems (and of its moving starts)."""
+    def one(rs):
+        e = np.array([r["rel_error"] for r in rs if r["rel_error"] is not None])
+        return {"problems": len(rs), "compared": int(e.size),
+                "both_infeasible": sum(1 for r in rs if not r["success"] and r["toppra"] is None),
+                "disagree_on_feasibility": sum(1 for r in rs if r["success"] != (r["toppra"] is not None)),
+                "within_1e-3": int(np.sum(np.abs(e) < 1e-3)),
+                "median_abs": float(np.median(np.abs(e))) if e.size else None,
+                "worst": float(e[np.argmax(np.abs(e))]) if e.size else None}
+    out = one(rows)
+    if moving:
+        out["moving"] = one(moving)
+    return out
 
 
 def main(argv=None):
@@ -55,6 +79,8 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=300)
     ap.add_argument("--segments", type=int, default=400)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--wide", type=int, default=100,
+                    help="problems of ftsolver.problems.random_two_link_wide (far wider ranges), reported apart")
     ap.add_argument("--out", default=RESULTS)
     ap.add_argument("--no-moving", dest="moving", action="store_false",
                     help="skip the moving-start solve of every problem")
@@ -62,7 +88,7 @@ def main(argv=None):
     rows, moving = [], []
     mrng = np.random.default_rng([args.seed, 1])
     t0 = time.time()
-    for k, (spec, system, path) in enumerate(problems(args.n, args.seed, args.segments)):
+    for k, (spec, system, path) in enumerate(problems(args.n, args.seed, args.segments, args.wide)):
         t1 = time.perf_counter()
         res = solve(system, path)
         dt = time.perf_counter() - t1
@@ -93,6 +119,10 @@ def main(argv=None):
             fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000))
             r["toppra_4000_8000"] = fine
             r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+    wide_rows = [r for r in rows if r["spec"].get("family") == "wide"]
+    wide_moving = [r for r in moving if r["spec"].get("family") == "wide"]
+    rows = [r for r in rows if r["spec"].get("family") != "wide"]
+    moving = [r for r in moving if r["spec"].get("family") != "wide"]
     errs = np.array([r["rel_error"] for r in rows if r["rel_error"] is not None])
     both_infeasible = sum(1 for r in rows if not r["success"] and r["toppra"] is None)
     disagree = [r for r in rows if r["success"] != (r["toppra"] is not None)]
@@ -115,7 +145,10 @@ def main(argv=None):
             "within_1e-3": int(np.sum(np.abs(merr) < 1e-3)),
             "median_abs": float(np.median(np.abs(merr))) if merr.size else None,
             "worst": float(merr[np.argmax(np.abs(merr))]) if merr.size else None}
-    out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows, "moving": moving}
+    if wide_rows:
+        summary["wide"] = _family_summary(wide_rows, wide_moving)
+    out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows, "moving": moving,
+           "wide_rows": wide_rows, "wide_moving": wide_moving}
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "oracle_truth.json"), out)
     s = summary
@@ -164,6 +197,22 @@ def main(argv=None):
             lines += ["", "Moving-start disagreements on feasibility:", ""] + [
                 f"- {r['spec']} from {r['start_speed']:.4g}: ftsolver {'ok' if r['success'] else r['message']}, "
                 f"toppra {r['toppra']}" for r in bad]
+    if wide_rows:
+        w = summary["wide"]
+        lines += ["", f"Wider ranges ({w['problems']} 2R problems of `ftsolver.problems.random_two_link_wide`: "
+                  "masses 0.05-20 kg, lengths 0.2-3 m, gravity 0-20 m/s^2, limits 0.1-60 times the arm's "
+                  "weight-times-reach, three in ten lines short (1e-3 to 1e-1 of the reach), arcs over up to 6 rad, "
+                  "within 2-10 % of the reach of the singular poses; the same comparison, and from a moving start):",
+                  "", "| start | problems | compared | both infeasible | disagree on feasibility | within 1e-3 | "
+                  "median abs error | worst error |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for name, f in (("rest", w), ("moving", w.get("moving"))):
+            if f:
+                lines.append(f"| {name} | {f['problems']} | {f['compared']} | {f['both_infeasible']} | "
+                             f"{f['disagree_on_feasibility']} | {f['within_1e-3']} | "
+                             + (f"{f['median_abs']:.1e} | {f['worst']:+.1e} |" if f["compared"] else "- | - |"))
+        bad = [r for r in wide_rows + wide_moving if r["success"] != (r["toppra"] is not None)]
+        lines += [f"- disagreement: {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, "
+                  f"toppra {r['toppra']}" for r in bad]
     if disagree:
         lines += ["", "Disagreements on feasibility:", ""] + [
             f"- {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, toppra {r['toppra']}"

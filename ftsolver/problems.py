@@ -16,6 +16,19 @@ path                   a straight line or a circular arc inside the annulus
 
 A draw whose limits cannot hold the arm against gravity somewhere on the path is a valid
 infeasible problem: :func:`ftsolver.solve` must say so (``success=False``).
+
+:func:`random_two_link_wide` draws far wider (for fuzzing the oracle beyond those ranges):
+
+=====================  ==========================================================
+masses ``m1, m2``      [0.05, 20] kg, log-uniform
+lengths ``l1, l2``     [0.2, 3] m
+gravity ``g``          0, 9.81 or uniform in [0, 20] m/s^2 (a third each)
+torque limits          ``S u`` with ``u`` in [0.2, 2] per side and joint, ``S`` the
+                       scale ``(m1 + m2)(l1 + l2) max(g, 1)`` times [0.5, 30] (log-uniform)
+path                   a line (three in ten short: 1e-3 to 1e-1 of the reach) or an
+                       arc of radius 0.02-0.8 of the reach over 0.1-6 rad, inside the
+                       annulus with a margin of 0.02-0.1 of the reach
+=====================  ==========================================================
 """
 
 from __future__ import annotations
@@ -26,7 +39,7 @@ import numpy as np
 
 from .systems import TwoLinkArm, polar_line, polar_manipulator
 
-__all__ = ["random_two_link", "random_polar", "random_articulated", "random_sliding_mass", "random_bead", "build"]
+__all__ = ["random_two_link", "random_two_link_wide", "random_polar", "random_articulated", "random_sliding_mass", "random_bead", "build"]
 
 
 def _inside(arm_l, xy, margin=0.1):
@@ -66,6 +79,43 @@ def random_two_link(rng: np.random.Generator, kind: str | None = None, max_tries
         if not _inside((l1, l2), xy):
             continue
         return {"system": "two_link", "m1": float(m1), "m2": float(m2), "l1": float(l1), "l2": float(l2),
+                "torque_limits": lim, "elbow": elbow, "path": path}
+    raise RuntimeError("no admissible random path found")  # pragma: no cover
+
+
+def random_two_link_wide(rng: np.random.Generator, kind: str | None = None, max_tries: int = 10000) -> dict:
+    """A random 2R problem over the wide ranges of the module docstring (the same ``spec``
+    as :func:`random_two_link`, plus ``g``)."""
+    s = np.linspace(0.0, 1.0, 301)
+    for _ in range(max_tries):
+        m1, m2 = (float(v) for v in np.exp(rng.uniform(math.log(0.05), math.log(20.0), 2)))
+        l1, l2 = (float(v) for v in rng.uniform(0.2, 3.0, 2))
+        g = float((0.0, 9.81, rng.uniform(0.0, 20.0))[int(rng.integers(3))])
+        scale = (m1 + m2) * (l1 + l2) * max(g, 1.0) * math.exp(rng.uniform(math.log(0.5), math.log(30.0)))
+        lim = [[-float(scale * rng.uniform(0.2, 2.0)), float(scale * rng.uniform(0.2, 2.0))] for _ in range(2)]
+        R = l1 + l2
+        margin = float(rng.uniform(0.02, 0.1))
+        elbow = "up" if rng.random() < 0.5 else "down"
+        k = kind or ("line" if rng.random() < 0.5 else "arc")
+        if k == "line":
+            a, b = rng.uniform(-R, R, (2, 2))
+            if rng.random() < 0.3:  # a short move
+                b = a + rng.normal(size=2) * R * 10.0 ** rng.uniform(-3.0, -1.0)
+            xy = a + (b - a) * s[:, None]
+            path = {"kind": "line", "start": a.tolist(), "end": b.tolist()}
+        else:
+            c = rng.uniform(-0.6 * R, 0.6 * R, 2)
+            rad = float(rng.uniform(0.02, 0.8) * R)
+            a0 = float(rng.uniform(-math.pi, math.pi))
+            da = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 6.0))
+            ang = a0 + da * s
+            xy = c + rad * np.stack([np.cos(ang), np.sin(ang)], -1)
+            path = {"kind": "arc", "center": c.tolist(), "radius": rad, "angle0": a0, "angle1": a0 + da}
+        if not _inside((l1, l2), xy, margin):
+            continue
+        # the margin keeps |sin phi| >= 0.04 on the path, far above the 1e-3 that the arm's
+        # paths reject as singular
+        return {"system": "two_link", "m1": m1, "m2": m2, "l1": l1, "l2": l2, "g": g,
                 "torque_limits": lim, "elbow": elbow, "path": path}
     raise RuntimeError("no admissible random path found")  # pragma: no cover
 
@@ -120,7 +170,8 @@ def build(spec: dict, segments: int = 400):
     :func:`random_articulated`."""
     p = spec["path"]
     if spec["system"] == "two_link":
-        arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"], tuple(map(tuple, spec["torque_limits"])))
+        arm = TwoLinkArm(spec["m1"], spec["m2"], spec["l1"], spec["l2"], tuple(map(tuple, spec["torque_limits"])),
+                         spec.get("g", 9.81))
         if p["kind"] == "line":
             return arm, arm.line(p["start"], p["end"], spec["elbow"], segments)
         return arm, arm.arc(p["center"], p["radius"], p["angle0"], p["angle1"], spec["elbow"], segments)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ftsolver import InverseDynamicsSystem, Path, SlidingMass, TwoLinkArm, polar_manipulator, solve
-from ftsolver.problems import build, random_articulated, random_polar, random_two_link
+from ftsolver.problems import build, random_articulated, random_polar, random_two_link, random_two_link_wide
 from ftsolver.solver import VERIFY_TOL
 
 toppra_ref = pytest.importorskip("ftsolver.toppra_ref")
@@ -30,6 +30,30 @@ def test_random_2r_and_polar_problems_match_toppra(seed):
     assert abs(res.t_f - t_ref) / t_ref < 1e-3, (spec, res.t_f, t_ref)
     fine = res.verify(21)
     assert fine.passed and fine.max_violation <= VERIFY_TOL, fine
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_wide_random_2r_problems_match_toppra(seed):
+    """Far beyond the usual ranges (``random_two_link_wide``: masses 0.05-20 kg, lengths
+    0.2-3 m, no or strong gravity, short moves, arcs over up to 6 rad, closer to the singular
+    poses), at rest and from a moving start: feasible for both or for neither, and within
+    1e-3 of toppra's converged time at 400 segments."""
+    rng = np.random.default_rng(4000 + seed)
+    system, path = build(random_two_link_wide(rng), 400)
+    tpath = toppra_ref.geometry_path(path.geometry, 2)
+    res = solve(system, path)
+    t_ref = toppra_ref.converged_time(system, tpath)
+    assert res.success == math.isfinite(t_ref), (res.message, t_ref)
+    if not res.success:
+        return
+    assert abs(res.t_f - t_ref) / t_ref < 1e-3, (res.t_f, t_ref)
+    assert res.verify(21).max_violation <= VERIFY_TOL
+    v0 = float(rng.uniform(0.1, 1.3) * res.sd.max())
+    moving = solve(system, path, start_speed=v0)
+    t_mov = toppra_ref.converged_time(system, tpath, sd_start=v0)
+    assert moving.success == math.isfinite(t_mov), (v0, moving.message, t_mov)
+    if moving.success:
+        assert abs(moving.t_f - t_mov) / t_mov < 1e-3, (v0, moving.t_f, t_mov)
 
 
 @pytest.mark.parametrize("seed", range(4))
