@@ -4,6 +4,9 @@
 # observed parameters make every rollout a small sample of the task family; here 32 envs x 128 steps
 # (4096 per update, the minibatch 512: the same 8 minibatches per epoch).  Seed 1, 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws10.yaml --out runs/generalists_mass_ws10 --cpus 1
+# Result (2026-12-18): 83 of 100 held-out instances at 1.207 x t_opt (every curriculum stage after the
+# first reached by 2.9M steps, best model at 6.7M), against 82 at 1.275 for the 16-env recipe on the
+# same seed: shipped (the workspace target, >= 90 % and <= 1.15, still missed).
 name: generalists_mass_ws10
 env: ftgym/SlidingMass-v0
 algo: ppo

@@ -3,6 +3,8 @@
 # gamma 0.98 on 82 (sweeps/generalists_mass_ws2.yaml, shipped).  Here gamma 0.97 (a horizon of
 # about 33 decisions, 0.67 s), the same seed, 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws11.yaml --out runs/generalists_mass_ws11 --cpus 1
+# Result (2026-12-18): 0 of 100 held-out instances; no curriculum stage's goal set reached.  A horizon
+# shorter than gamma 0.98's is too short to learn the approach; not shipped.
 name: generalists_mass_ws11
 env: ftgym/SlidingMass-v0
 algo: ppo
