@@ -329,6 +329,28 @@ def _tridiagonal_hessian(fun_grad, y, eps):
     return d0, d1
 
 
+def _newton_decrement(fun, fun_free, y):
+    """``g^T H^-1 g / 2`` at ``y``: what a Newton step would still take off the time, ``g`` its
+    gradient and ``H`` the drag-free Hessian (tridiagonal; the preconditioner's); None where
+    that Hessian is not positive definite."""
+    from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+
+    n = y.size
+    T, grad = fun(y)
+    if grad is None or n < 1 or not np.all(np.isfinite(grad)):
+        return None
+    d0, d1 = _tridiagonal_hessian(fun_free, y, 1e-6 * max(1.0, float(np.abs(y).max())))
+    ab = np.zeros((2, n))
+    ab[0, 1:], ab[1] = d1, d0
+    try:
+        U = cholesky_banded(ab)
+    except LinAlgError:
+        return None
+    if not np.all(np.isfinite(U)):
+        return None
+    return 0.5 * float(grad @ cho_solve_banded((U, False), grad))
+
+
 def _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol, rounds=30, per_round=40):
     """L-BFGS on ``fun`` in the variables ``z = U (y - y0)``, ``U^T U`` the drag-free Hessian
     at ``y0`` (tridiagonal, banded Cholesky): the time's Hessian has a condition number that
@@ -492,6 +514,22 @@ def solve_brachistochrone(
             return 1e6, np.zeros(yi.size)
         return T, grad
 
+    def converged(r, T):
+        """Whether ``r`` is optimal: L-BFGS-B says so, or its line search gave up where a Newton
+        step would take less than ``tol`` of the time off (at the rounding level: on a workspace
+        instance of the bead, 4.7e-17 of it, where the runs that converge end near 1e-14)."""
+        if r.success or "REL_REDUCTION" in str(r.message):
+            return True
+        if not np.all(r.x <= ceiling[1:-1] - margin):  # on a bound: the decrement does not apply
+            return False
+        dec = _newton_decrement(fun, fun_free, r.x)
+        if dec is not None and 0.0 <= dec <= tol * T:
+            r.success = True
+            r.message = (f"CONVERGENCE: NEWTON DECREMENT {dec / T:.1e} OF THE TIME <= TOL (the line search "
+                         f"ended at the rounding level: {r.message})")
+            return True
+        return False
+
     def run(y_start, warm=False):
         # from a warm start the preconditioner at the start serves to the end; from the chord it
         # does not (the Hessian changes along the way): plain L-BFGS-B there
@@ -499,14 +537,17 @@ def solve_brachistochrone(
         if r is not None:
             out = (r,) + tuple(total(r.x))
             if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1] - margin):
-                if r.success or "REL_REDUCTION" in str(r.message):
+                if converged(r, out[1]):
                     return out
                 y_start = r.x  # admissible but not converged (its line search gave up): go on plainly
         # no preconditioner (its Hessian not positive definite at the start), no admissible
         # result from it, or not converged: plain L-BFGS-B, with the ceiling as bounds
         r = minimize(fun, y_start, jac=True, method="L-BFGS-B", bounds=bounds,
                      options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
-        return (r,) + tuple(total(r.x))
+        out = (r,) + tuple(total(r.x))
+        if np.isfinite(out[1]) and out[1] < 1e5:
+            converged(r, out[1])
+        return out
 
     res, T, E = run(y0, warm)
     chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * scale)

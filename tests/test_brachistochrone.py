@@ -191,6 +191,21 @@ def test_bad_optimizer_settings_and_an_early_stop_say_so():
     assert "upper bound of the optimum" in res.message
 
 
+def test_a_line_search_ending_at_the_rounding_level_is_convergence():
+    """The bead's workspace instance of reset seed 30136 (found by playing the oracle on 150
+    unseen instances): L-BFGS-B's line search gave up at the optimum ("ABNORMAL", a Newton
+    step would take 4.7e-17 of the time off), and the result said "stopped before converging"
+    with the right time, so the env had no optimum.  Such an end now counts as converged;
+    the time agrees with a run at a looser tolerance that converges, and an early stop far
+    from the optimum still says so (above)."""
+    args = ((0.0, 1.0), (1.0952872937753144, -0.8041302469981241), 10.0, 100, 0.14582820764118232,
+            0.03090320556790549, 0.014292655977229285)
+    res = solve_brachistochrone(*args)
+    assert res.success, res.message
+    ref = solve_brachistochrone(*args, tol=1e-12)
+    assert ref.success and abs(res.t_f - ref.t_f) <= 1e-12 * ref.t_f
+
+
 def test_random_drag_problems_are_paths_the_bead_finishes_in_the_time_solve_ivp_gives():
     """Instances drawn here from the workspace family (end, mu, c1, c2 at random): every one
     is solved, its path is one the bead really finishes (solve_ivp with a stop event, no
