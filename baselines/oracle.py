@@ -197,6 +197,14 @@ def _mass_feedback(u, curve, noise=0.0):
 # the action-noise draws the automatic reserve waits for (the braking comes later; an
 # estimate from 8 draws is within about 25 %, and half of it is the reserve)
 _NOISE_DRAWS = 8
+_DEADBEAT_SCALE = np.array([1e-3, 1e-3, 0.05, 0.05])  # the arm's terminal deadbeat: angles, rates
+
+
+def _target_of(u):
+    """The arm's terminal state: the goal's joint angles at rest."""
+    return np.concatenate([u.q_goal, [0.0, 0.0]])
+
+
 _LANDING_STEPS = 12  # the bead's noise-aware approach to B starts this many steps out
 
 
@@ -529,8 +537,7 @@ class OraclePolicy:
         sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)  # noqa: E731
         lo_s, _ = u.sdd_interval(s, max(sd, 0.0))
         if 1.0 - s < 0.05 and sd <= 2 * u.dt * max(-lo_s, 1e-9):  # the end: into the goal set
-            target = np.concatenate([u.q_goal, [0.0, 0.0]])
-            scale = np.array([1e-3, 1e-3, 0.05, 0.05])
+            target, scale = _target_of(u), _DEADBEAT_SCALE
             guess = np.asarray(self._sent[1] if self._sent is not None else np.zeros(2), float)
             for h in range(1, 6):
                 acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, max(h, 2))[:2 * h] if h > 1
@@ -645,6 +652,12 @@ class OraclePolicy:
         left = k_goal - step_now
         H = max(left, 2)
         terminal = left <= 3 or self._arrive is not None
+        # one step before that, the terminal phase is tried as well, and taken where it lands
+        # earlier than it would from the next step after the plan's step (a one-step lookahead:
+        # workspace seed 30060 slipped by one step from 3 steps out and lands on time from 4;
+        # entered at 4 regardless, others slipped instead)
+        early = not terminal and left == 4
+        terminal = terminal or early
         # the step-averaged optimal torques: of the terminal horizon once it has begun (two
         # steps beyond it, should the commitment slip), else of the next step only (that is
         # all that is played)
@@ -658,34 +671,52 @@ class OraclePolicy:
         # inside the goal set (the tip within pos_tol of the end, every joint rate within
         # vel_tol, with a margin); if none lands within the commitment, the exact deadbeat onto
         # it (at least 2 steps: 4 torques for the 4 joint states).
-        if self._arrive is None:
+        arrive = self._arrive
+        if arrive is None:
             # on the braking arc the continuous stop cannot be held to the next step boundary
             # without overshoot when that boundary comes right after it: then one step later
             slack = k_goal * u.dt - (u.time + ref.t_f - t0)
-            self._arrive = step_now + H + (1 if slack < 0.5 * u.dt else 0)
-        committed = max(self._arrive - step_now, 1)
+            arrive = step_now + H + (1 if slack < 0.5 * u.dt else 0)
+        committed = max(arrive - step_now, 1)
         sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)  # noqa: E731
-        target = np.concatenate([u.q_goal, [0.0, 0.0]])
-        scale = np.array([1e-3, 1e-3, 0.05, 0.05])
+        y_now = u.state.copy()
+        h, acts = self._landing(u, sim_q, y_now, ff, committed)
+        if early:
+            # the plan's step first, then the terminal phase one step later: where that lands no
+            # later, the plan's step now (the terminal phase starts from the next step as usual)
+            y_next = sim_q(y_now, np.float32(np.clip(ff[0], -1.0, 1.0)).astype(float))
+            h_next, _ = self._landing(u, sim_q, y_next, ff[1:], max(committed - 1, 1))
+            if h is None or (h_next is not None and 1 + h_next <= h):
+                return ff[0] if not self.margin else self._line_feedback(u, ff[0])
+        if h is not None:
+            self._arrive = step_now + h
+            return acts[:2]
+        # none lands: the exact deadbeat over the commitment
+        h = max(committed, 2)
+        self._arrive = step_now + h
+        return _deadbeat(sim_q, y_now, _target_of(u), _DEADBEAT_SCALE, np.concatenate((ff + [ff[-1]] * h)[:h]), steps=h)
+
+    def _landing(self, u, sim_q, y0, ff, committed):
+        """``(h, actions)``: the shortest horizon from state ``y0`` whose deadbeat (from the
+        step-averaged torques ``ff``) lands inside the goal set (the tip within pos_tol of
+        the end, every joint rate within vel_tol, with a margin), first within the
+        commitment, then (it slipped: a disturbance, such as action noise) up to 6 steps
+        beyond it (a short horizon can ask for more than the limits, and clipped it
+        overshoots); ``(None, None)`` if none does."""
+        target = _target_of(u)
         for h in range(1, committed + 1):
-            acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate(ff[:h]), steps=h, full=True)
-            if h == 1 and not self._arm_arrives(u, sim_q, acts, 1):
-                acts = self._into_goal_set(u, sim_q, acts)  # 2 torques, 4 states: aim for the box itself
-            if self._arm_arrives(u, sim_q, acts, h):
-                self._arrive = step_now + h
-                return acts[:2]
-        # None lands within the commitment (it slipped: a disturbance, such as action noise): the
-        # shortest longer horizon whose deadbeat lands (a short one can ask for more than the
-        # limits, and clipped it overshoots), else the exact deadbeat over the commitment
+            acts = _deadbeat(sim_q, y0.copy(), target, _DEADBEAT_SCALE, np.concatenate(ff[:h]), steps=h, full=True)
+            if h == 1 and not self._arm_arrives(u, sim_q, acts, 1, y0=y0):
+                acts = self._into_goal_set(u, sim_q, acts, y0=y0)  # 2 torques, 4 states: aim for the box itself
+            if self._arm_arrives(u, sim_q, acts, h, y0=y0):
+                return h, acts
         h = max(committed, 2)
         for h_long in range(h + 1, h + 7):
             guess = np.concatenate((ff + [ff[-1]] * h_long)[:h_long])
-            acts = _deadbeat(sim_q, u.state.copy(), target, scale, guess, steps=h_long, full=True)
-            if self._arm_arrives(u, sim_q, acts, h_long):
-                self._arrive = step_now + h_long
-                return acts[:2]
-        self._arrive = step_now + h
-        return _deadbeat(sim_q, u.state.copy(), target, scale, np.concatenate((ff + [ff[-1]] * h)[:h]), steps=h)
+            acts = _deadbeat(sim_q, y0.copy(), target, _DEADBEAT_SCALE, guess, steps=h_long, full=True)
+            if self._arm_arrives(u, sim_q, acts, h_long, y0=y0):
+                return h_long, acts
+        return None, None
 
     @staticmethod
     def _goal_measure(u, y):
@@ -694,23 +725,24 @@ class OraclePolicy:
         return max(float(np.hypot(*(tip - u.end))) / u.pos_tol, float(np.max(np.abs(y[2:]))) / u.vel_tol)
 
     @classmethod
-    def _into_goal_set(cls, u, sim_q, a0):
-        """One step's torques that bring the state deepest into the goal set (Nelder-Mead on
-        :meth:`_goal_measure`, from the least-squares deadbeat ``a0``): the set is a box in
-        (tip error, rates), which least squares on the exact rest does not exploit."""
+    def _into_goal_set(cls, u, sim_q, a0, y0=None):
+        """One step's torques that bring the state (``y0``, default the env's) deepest into
+        the goal set (Nelder-Mead on :meth:`_goal_measure`, from the least-squares deadbeat
+        ``a0``): the set is a box in (tip error, rates), which least squares on the exact rest
+        does not exploit."""
         from scipy.optimize import minimize
 
-        y0 = u.state.copy()
+        y0 = u.state.copy() if y0 is None else y0.copy()
         f = lambda a: cls._goal_measure(u, sim_q(y0, np.clip(a, -1.0, 1.0)))  # noqa: E731
         r = minimize(f, np.asarray(a0, float), method="Nelder-Mead",
                      options={"xatol": 1e-7, "fatol": 1e-4, "maxiter": 200})
         return np.clip(r.x, -1.0, 1.0) if r.fun < f(a0) else np.asarray(a0, float)
 
     @classmethod
-    def _arm_arrives(cls, u, sim_q, acts, steps, margin=0.99):
+    def _arm_arrives(cls, u, sim_q, acts, steps, margin=0.99, y0=None):
         """Does playing ``acts`` (flattened, ``steps`` steps, as the env sees them: float32)
-        end inside the goal set by ``margin``?"""
-        y = u.state.copy()
+        from ``y0`` (default the env's state) end inside the goal set by ``margin``?"""
+        y = u.state.copy() if y0 is None else y0.copy()
         n = acts.size // steps
         for k in range(steps):
             y = sim_q(y, np.float32(acts[k * n:(k + 1) * n]).astype(float))

@@ -677,11 +677,14 @@ def test_action_noise_is_seeded_clipped_and_validated():
         ActionNoise(gym.make("CartPole-v1"))
 
 
-@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", range(8))])
+@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", (*range(8), 30060))])
 def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, seeds):
     """Torque control: the terminal phase commits to an arrival step (one later where the
     continuous stop falls just before a boundary), and takes the shortest horizon that lands in
-    the goal set.  Seeds 13 and 15 of the chapter preset were 2.3 and 2.8 steps late before."""
+    the goal set.  Seeds 13 and 15 of the chapter preset were 2.3 and 2.8 steps late before.
+    Workspace seed 30060 (found on 150 unseen instances) was 2.6 steps late: from 3 steps out
+    no deadbeat landed within the limits; one step earlier one does, which the terminal phase
+    now looks for (taken where it lands before what the next step would reach)."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
 
