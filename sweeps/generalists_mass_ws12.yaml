@@ -3,6 +3,8 @@
 # shipped 16-env recipe's 82 at 1.275 on that seed).  Here 64 envs x 128 steps (8192 per update,
 # the minibatch 1024), seed 1; 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws12.yaml --out runs/generalists_mass_ws12 --cpus 1
+# Result (2026-12-18): 84 of 100 held-out instances at 1.262 x t_opt (32 envs: 83 at 1.207): shipped by the
+# ship rule (success first, then time).
 name: generalists_mass_ws12
 env: ftgym/SlidingMass-v0
 algo: ppo

@@ -3,6 +3,8 @@
 # shipped 16-env recipe's 82 at 1.275 on that seed).  Here 32 envs x 128 steps (4096 per update,
 # the minibatch 512) on seed 0 (the seed spread; the 16-env recipe: 59 % there); 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws13.yaml --out runs/generalists_mass_ws13 --cpus 1
+# Result (2026-12-18): 74 of 100 held-out instances at 1.406 x t_opt (the 16-env recipe on this seed: 59 at
+# 1.247): the larger batch lifts this seed too; not shipped (ws12 has 84).
 name: generalists_mass_ws13
 env: ftgym/SlidingMass-v0
 algo: ppo
