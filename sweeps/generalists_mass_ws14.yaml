@@ -4,6 +4,9 @@
 # (ws13).  Here 128 envs x 128 steps (16384 per update, the minibatch 2048), seed 1;
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws14.yaml --out runs/generalists_mass_ws14 --cpus 1
+# Result (2026-12-18): 95 of 100 held-out instances at 1.202 x t_opt (best model at its
+# last evaluations; every curriculum stage after the first reached by 3.2M steps): the success target
+# (>= 90 %) met, the time (<= 1.15) not; shipped.
 name: generalists_mass_ws14
 env: ftgym/SlidingMass-v0
 algo: ppo

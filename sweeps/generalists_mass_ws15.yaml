@@ -4,6 +4,8 @@
 # (ws13).  Here 64 envs x 128 steps (8192 per update, the minibatch 1024) on seed 2 (the 16-env recipe: 70 % there);
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws15.yaml --out runs/generalists_mass_ws15 --cpus 1
+# Result (2026-12-18): 84 of 100 held-out instances at 1.402 x t_opt (the 16-env recipe on this seed: 70 at
+# 1.508); not shipped (ws14 has 95).
 name: generalists_mass_ws15
 env: ftgym/SlidingMass-v0
 algo: ppo
