@@ -72,6 +72,14 @@ def meets_target(preset: str | None, summary: dict) -> bool:
     return mr is not None and summary.get("success_rate", 0.0) >= lo and mr <= hi
 
 
+def rank_key(preset: str | None, summary: dict) -> tuple:
+    """How agents of a preset rank (shipping, the README's table): meeting its target first,
+    then the success rate, then the mean time / t_opt (99 of 100 at 1.07 meets the chapter
+    target, 100 at 1.15 does not)."""
+    mr = summary.get("mean_ratio")
+    return meets_target(preset, summary), summary["success_rate"], -(mr if mr is not None else float("inf"))
+
+
 def is_randomized(env_kwargs: dict) -> bool:
     """Do these env arguments draw a new instance at every reset?"""
     return bool(env_kwargs.get("randomize") or env_kwargs.get("task_distribution"))

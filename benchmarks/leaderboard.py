@@ -263,13 +263,10 @@ def statistics(out, spec):
 
 
 def _rank(preset, r):
-    """How shipping ranks agents of a preset: meeting its target first (issue 10's), then the
-    success rate, then the mean time / t_opt (99 of 100 at 1.07 meets the chapter target, 100 at
-    1.15 does not)."""
-    from baselines.evaluate import meets_target
+    """How shipping ranks agents of a preset (:func:`baselines.evaluate.rank_key`)."""
+    from baselines.evaluate import rank_key
 
-    return (meets_target(preset, r), r["success_rate"],
-            -(r["mean_ratio"] if r["mean_ratio"] is not None else float("inf")))
+    return rank_key(preset, r)
 
 
 def _heldout_key(summary, preset):

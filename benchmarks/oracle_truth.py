@@ -137,14 +137,7 @@ def main(argv=None):
                "segments": args.segments, "median_solve_ms": float(np.median([r["solve_ms"] for r in rows])),
                "wall_s": time.time() - t0}
     if moving:
-        merr = np.array([r["rel_error"] for r in moving if r["rel_error"] is not None])
-        summary["moving"] = {
-            "problems": len(moving), "compared": int(merr.size),
-            "both_infeasible": sum(1 for r in moving if not r["success"] and r["toppra"] is None),
-            "disagree_on_feasibility": sum(1 for r in moving if r["success"] != (r["toppra"] is not None)),
-            "within_1e-3": int(np.sum(np.abs(merr) < 1e-3)),
-            "median_abs": float(np.median(np.abs(merr))) if merr.size else None,
-            "worst": float(merr[np.argmax(np.abs(merr))]) if merr.size else None}
+        summary["moving"] = _family_summary(moving, [])
     if wide_rows:
         summary["wide"] = _family_summary(wide_rows, wide_moving)
     out = {"command": command(), "machine": machine(), "summary": summary, "rows": rows, "moving": moving,

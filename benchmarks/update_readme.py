@@ -51,6 +51,8 @@ def meets(preset: str | None, summary: dict) -> bool:
 
 def _targets_table(cells: dict) -> list:
     """One row per target of issue 10: the best shipped agent for it and whether it is met."""
+    from baselines.evaluate import rank_key
+
     rows = []
     order = [("specialist", None), ("chapter", "chapter"), ("workspace", "workspace")]
     for env_id in sorted({k[0] for k in cells}):
@@ -58,8 +60,7 @@ def _targets_table(cells: dict) -> list:
             cands = cells.get((env_id, name), [])
             if not cands:
                 continue
-            best = max(cands, key=lambda c: (meets(preset, c["summary"]), c["summary"]["success_rate"],
-                                             -(c["summary"]["mean_ratio"] or 1e9)))
+            best = max(cands, key=lambda c: rank_key(preset, c["summary"]))
             sm = best["summary"]
             target = _target_words(preset) + (" on the default instance" if preset is None
                                               else " on 100 held-out instances")

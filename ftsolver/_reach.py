@@ -292,21 +292,15 @@ def _kappa_max(rows, x, y):
 
 
 @njit(cache=True)
-def forward(rows, Kmin, Kmax, x0, X, kappa):
-    """Greedy forward pass from ``x_0 = x0``: the largest admissible next speed, then the
-    largest ``kappa``.  Fills ``X`` (shape (m+1,)) and ``kappa`` (shape (m,)).
-    Returns ``(status, node)``.
-    """
-    return forward_update(rows, Kmin, Kmax, x0, X, kappa, 0, rows.shape[0])
-
-
-@njit(cache=True)
 def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet):
-    """:func:`forward` from segment ``start`` on (``X[start]`` as it stands), for a rerun
-    after the rows of segments ``start ..`` or the sets of nodes ``start + 1 ..`` changed,
-    none of either past segment / node ``quiet - 1``: from there on, where a node's speed
-    comes out as it was, every later speed and ``kappa`` does too, and the pass stops.
-    Returns ``(status, node)``.
+    """Greedy forward pass from ``x_0 = x0``: the largest admissible next speed, then the
+    largest ``kappa``.  Fills ``X`` (shape (m+1,)) and ``kappa`` (shape (m,)); returns
+    ``(status, node)``.  The whole pass with ``start = 0, quiet = m``.
+
+    A rerun from segment ``start`` on (``X[start]`` as it stands), after the rows of segments
+    ``start ..`` or the sets of nodes ``start + 1 ..`` changed, none of either past segment /
+    node ``quiet - 1``: from there on, where a node's speed comes out as it was, every later
+    speed and ``kappa`` does too, and the pass stops.
     """
     m = rows.shape[0]
     R = rows.shape[1]

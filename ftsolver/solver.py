@@ -695,7 +695,7 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
 
 @njit(cache=True)
 def _tighten(exc, segs, tol, margin):
-    """Where the excess ``exc`` (shape (len(segs), n, 2), :func:`_excess`) of segment
+    """Where the excess ``exc`` (shape (len(segs), n, 2), :func:`_excess_between`) of segment
     ``segs[r]`` over a bound is above ``tol`` of its range, that bound's ``margin`` grows by
     twice the excess; returns whether any did."""
     any_ = False
@@ -735,21 +735,6 @@ def _segment_range(F, i, k):
 
 
 @njit(cache=True)
-def _excess(F, lim):
-    """Largest excess over the high and the low bound on every segment, in fractions of
-    the range: shape (m, n, 2) (<= 0 inside)."""
-    m, J, n = F.shape
-    out = np.empty((m, n, 2))
-    for i in range(m):
-        for k in range(n):
-            hi, lo = _segment_range(F, i, k)
-            w = lim[k, 1] - lim[k, 0]
-            out[i, k, 0] = (hi - lim[k, 1]) / w
-            out[i, k, 1] = (lim[k, 0] - lo) / w
-    return out
-
-
-@njit(cache=True)
 def _peak(f0, f1, f2, lo, hi):
     """Largest value of the parabola through ``f0, f1, f2`` (at -1, 0, 1) over
     ``[lo, hi]`` (inside [-1, 1]), its ends included."""
@@ -765,7 +750,9 @@ def _peak(f0, f1, f2, lo, hi):
 
 @njit(cache=True)
 def _excess_between(F, start, W, lim):
-    """:func:`_excess` between the check points as well.  Within a segment the forces are
+    """Largest excess over the high and the low bound on every segment, in fractions of the
+    range: shape (m, n, 2) (<= 0 inside); at the check points and between them.  Within a
+    segment the forces are
     smooth (the geometry is, and ``x`` is quadratic), but next to a bound they can curve
     fast enough for their peak to lie between two checks (a random 2R arc at 100 segments:
     5e-6 of a range, 0.1 check spacings wide, between checks at +2e-8 and below).  So each
