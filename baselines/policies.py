@@ -24,13 +24,15 @@ class TrainedPolicy:
     """
 
     def __init__(self, model, obs_mean=None, obs_var=None, clip_obs=10.0, epsilon=1e-8, env_kwargs=None,
-                 log_features: dict | None = None, action_levels: int | None = None, action_repeat: int = 1):
-        from .actions import level_values
+                 log_features: dict | None = None, action_levels: int | None = None, action_repeat: int = 1,
+                 action_gain: float = 1.0):
+        from .actions import check_gain, level_values
 
         self.model = model
         self.action_levels = int(action_levels) if action_levels else None
         self._values = None if self.action_levels is None else level_values(self.action_levels)
         self.action_repeat = int(action_repeat or 1)
+        self.action_gain = check_gain(action_gain if action_gain is not None else 1.0)
         self._held = None
         self._age = 0
         self.log_features = log_features or None  # {"goal_dims", "tol"} of the task trained on
@@ -56,7 +58,7 @@ class TrainedPolicy:
         self._held, self._age = None, 0
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        """The action in the env's own Box(-1, 1) (discrete levels mapped, repeats held)."""
+        """The action in the env's own Box(-1, 1) (discrete levels mapped, the gain applied, repeats held)."""
         if self.action_repeat > 1 and self._held is not None and self._age < self.action_repeat:
             self._age += 1
             return self._held.copy(), state
@@ -64,6 +66,10 @@ class TrainedPolicy:
                                       deterministic=deterministic)
         if self._values is not None:
             a = self._values[np.asarray(a, np.int64)].astype(np.float32)
+        elif self.action_gain != 1.0:
+            from .actions import apply_gain
+
+            a = apply_gain(a, self.action_gain)
         self._held, self._age = np.asarray(a), 1
         return a, state
 
@@ -88,7 +94,7 @@ class TrainedPolicy:
             with open(kw_path) as fh:
                 kwargs = json.load(fh)
         return cls(policy, mean, var, clip, eps, kwargs, spec.get("log_features") or None, spec.get("action_levels"),
-                   spec.get("action_repeat", 1))
+                   spec.get("action_repeat", 1), spec.get("action_gain", 1.0))
 
 
 def trained_folder(env_id: str, variant: str | None = None, algo: str = "ppo") -> str:

@@ -66,7 +66,7 @@ class Args:
                 "curriculum); evaluation and the report use --env-kwargs alone"})
     hp: dict = field(default_factory=dict, metadata={
         "help": "override hyperparameters of the YAML, as key=value (e.g. shaping=0 use_sde=True "
-                "action_repeat=2 action_levels=3 curriculum=[10,3,1])"})
+                "action_repeat=2 action_levels=3 action_gain=4 curriculum=[10,3,1])"})
     eval_freq: int = field(default=20_000, metadata={"help": "env steps between periodic evaluations"})
     eval_episodes: int = field(default=5, metadata={"help": "episodes per evaluation and in the final report"})
     random_instances: int = field(default=20, metadata={"help": "seeded random instances in the final report (randomized envs)"})
@@ -160,6 +160,7 @@ class Setup:
     explore_anneal: tuple | None = None  # (start fraction of the run, final exploration): see _anneal
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
     stall_end: int = 0  # training episodes end as failures after this many decisions at an unchanged state
+    action_gain: float = 1.0  # the env gets clip(gain * action): sharper switches (baselines.actions)
 
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
@@ -200,6 +201,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
     the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
     strings, ``noise_type``/``noise_std`` for the exploration noise of SAC and TD3)."""
+    from baselines.actions import check_gain
     from baselines.vec_env import check_stall_end
 
     hp = dict(hp)
@@ -223,7 +225,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
-        stall_end=check_stall_end(hp.pop("stall_end", 0)))
+        stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=check_gain(hp.pop("action_gain", 1.0)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -238,6 +240,9 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and setup.explore_anneal:
         raise ValueError("explore_anneal caps a Gaussian's log std; with action_levels the actions are discrete: "
                          "drop one of them.")
+    if setup.action_levels and setup.action_gain != 1.0:
+        raise ValueError(f"action_gain={setup.action_gain:g} scales a Box action; with action_levels the actions are "
+                         "discrete levels: drop one of them.")
     if setup.action_levels and hp.get("use_sde"):
         raise ValueError("use_sde=True needs Box actions: drop action_levels or use_sde.")
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
@@ -362,9 +367,10 @@ def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
              normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
-             action_repeat: int = 1, action_levels: int | None = None, stall_end: int = 0):
+             action_repeat: int = 1, action_levels: int | None = None, stall_end: int = 0,
+             action_gain: float = 1.0):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
-    VecDiscreteActions?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
+    VecDiscreteActions? or VecActionGain?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
     control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
     there.  ``stall_end`` (training envs only): see :class:`baselines.vec_env.SB3VecEnv`."""
     import gymnasium as gym
@@ -372,7 +378,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
 
     import envs  # noqa: F401
-    from baselines.actions import ActionRepeat, VecDiscreteActions
+    from baselines.actions import ActionRepeat, VecActionGain, VecDiscreteActions
     from baselines.shaping import VecLogFeatures, VecPotentialShaping, goal_spec
     from baselines.vec_env import SB3VecEnv
 
@@ -394,6 +400,8 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     venv.seed(seed)
     if action_levels:
         venv = VecDiscreteActions(venv, action_levels)
+    elif action_gain != 1.0:
+        venv = VecActionGain(venv, action_gain)
     goal = goal_spec(gym.make(env_id, **env_kwargs)) if (shaping or log_feats) else None
     if shaping:
         if shaping_kind == "position":
@@ -540,8 +548,8 @@ def _init_from(model, venv, folder, algo, spec):
         raise ValueError(f"--init {folder}: a {meta['algo']} agent, and this run trains {algo}; "
                          f"pass --algo {meta['algo']} or another agent.")
     theirs = meta.get("spec", {})
-    for key in ("log_features", "action_levels", "action_repeat", "normalized"):
-        if theirs.get(key) != spec.get(key):
+    for key in ("log_features", "action_levels", "action_repeat", "action_gain", "normalized"):
+        if theirs.get(key, 1.0 if key == "action_gain" else None) != spec.get(key):
             raise ValueError(f"--init {folder}: its {key} is {theirs.get(key)!r}, this run's {spec.get(key)!r}; "
                              "the policy would see other observations or play other actions.")
     mine, new = model.policy.state_dict(), policy.state_dict()
@@ -678,7 +686,7 @@ def main(args: Args) -> dict:
     else:
         log_spec = False
     spec = {"env": args.env, "log_features": log_spec, "action_levels": levels,
-            "action_repeat": repeat, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
+            "action_repeat": repeat, "action_gain": setup.action_gain, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
 
     # env arguments scaled with the goal (curriculum_kwargs): their values in the task itself
     bases = curriculum_bases(args.env, {**args.env_kwargs, **args.train_env_kwargs}, setup.curriculum_kwargs)
@@ -687,7 +695,7 @@ def main(args: Args) -> dict:
         kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
-                        action_levels=levels)
+                        action_levels=levels, action_gain=setup.action_gain)
 
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
@@ -729,7 +737,7 @@ def main(args: Args) -> dict:
     # the best model on the task itself (goal scale 1), with its normalization statistics
     task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
                          gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
-                         action_repeat=repeat, action_levels=levels)
+                         action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain)
     best_dir = os.path.join(out, "best")
 
     class SaveBest(BaseCallback):
@@ -890,7 +898,7 @@ def main(args: Args) -> dict:
                        "also_scaled": bases},
         "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
                             "log_features": use_log_features, "normalize": normalize, "policy": policy,
-                            "action_repeat": repeat, "action_levels": levels,
+                            "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
                             "curriculum_kwargs": list(setup.curriculum_kwargs),
                             "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
                             "stall_end": setup.stall_end,

@@ -366,6 +366,47 @@ def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     assert len(calls) == 3
 
 
+def test_action_gain_is_played_as_trained(tmp_path):
+    """A policy trained with action_gain=4 is played with the same gain: its action on the
+    unmodified env is clip(4 m, -1, 1) of the network's mean m, in training (the VecEnv
+    layer) and in ``TrainedPolicy.predict`` alike; the gain is validated and refused with
+    discrete levels."""
+    import numpy as np
+
+    import envs  # noqa: F401
+    from baselines.actions import VecActionGain
+    from baselines.policies import TrainedPolicy
+    from baselines.training import make_env, split_hyperparams
+
+    out = tmp_path / "run"
+    run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "2048", "--out", str(out), "--eval-freq", "100000",
+              "--eval-episodes", "1", "--hp", "action_gain=4", "use_sde=False")
+    assert json.loads((out / "agent.json").read_text())["spec"]["action_gain"] == 4.0
+    pol = TrainedPolicy.load(str(out))
+    env = gym.make("ftgym/SlidingMass-v0")
+    obs, _ = env.reset(seed=0)
+    raw, _ = pol.model.predict(pol.normalize(obs), deterministic=True)
+    np.testing.assert_allclose(pol.predict(obs)[0], np.clip(4.0 * np.asarray(raw), -1, 1), rtol=1e-6)
+    pol.model.predict = lambda o, **kw: (np.array([0.1]), None)
+    np.testing.assert_allclose(pol.predict(obs)[0], [0.4], rtol=1e-6)
+    pol.model.predict = lambda o, **kw: (np.array([-0.3]), None)
+    assert pol.predict(obs)[0].tolist() == [-1.0]
+
+    venv = make_env("ftgym/SlidingMass-v0", 1, 0, {}, 0.0, 0.99, None, action_gain=4.0)
+    assert isinstance(venv, VecActionGain)
+    sent = []
+    inner_step = venv.venv.step_async
+    venv.venv.step_async = lambda a: (sent.append(np.array(a)), inner_step(a))
+    venv.reset()
+    venv.step(np.array([[0.2]], np.float32))
+    np.testing.assert_allclose(sent[0], [[0.8]], rtol=1e-6)
+    for bad in (0.5, float("nan"), True, "x"):
+        with pytest.raises(ValueError, match="action_gain="):
+            split_hyperparams({"action_gain": bad}, "ppo")
+    with pytest.raises(ValueError, match="drop one of them"):
+        split_hyperparams({"action_gain": 4, "action_levels": 3}, "ppo")
+
+
 def test_position_only_shaping_ignores_the_rates():
     """shaping_kind="position": the potential is the l1 norm of the position errors alone,
     so a step that only changes the velocity is not shaped."""

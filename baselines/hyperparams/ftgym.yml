@@ -3,6 +3,8 @@
 #   shaping_kind  l1 | log
 #   log_features  append sign(o) log(1 + |o| / tol) of the goal-relative observations
 #   action_repeat decide every K env steps, hold the action
+#   action_gain   G >= 1: the env gets clip(G a, -1, 1) of the policy's action a (sharper bang-bang
+#                 switches from a smooth Gaussian mean; lower log_std_init by log G to keep the noise)
 #   action_levels discrete actions: n evenly spaced levels per actuator (2 = bang-bang)
 #   curriculum    goal scales (tolerance multipliers, 1 = the task) trained in turn, each until the
 #                 deterministic policy reaches its goal set or its share of the budget is spent
