@@ -217,7 +217,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--env", required=True)
     ap.add_argument("--episodes", type=int, default=5)
-    ap.add_argument("--instances", type=int, default=100, help="seeded random instances (randomized agents)")
+    ap.add_argument("--instances", type=int, default=100,
+                    help=f"seeded random instances (randomized agents): the held-out ones, reset seeds "
+                         f"{HELDOUT_SEED} and up, as the leaderboard ships them")
     ap.add_argument("--variant", default=None, help='"random": the agent trained on randomized instances')
     ap.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"), help="the shipped agent's algorithm")
     args = ap.parse_args(argv)
@@ -232,9 +234,12 @@ def main(argv=None):
     own = pol.env_kwargs
     cases = {"default": {}, **{name: kw for name, kw in EVAL_CASES.get(args.env, {}).items()
                                if any(own.get(k) != v for k, v in kw.items())}}  # not the agent's own instance
-    results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw}, episodes=args.episodes,
+    if randomized:  # a generalist: its held-out instances alone, as the leaderboard ships it
+        cases = {"default": {}}
+    results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw},
+                              episodes=0 if randomized else args.episodes,
                               randomized=args.instances if randomized and name == "default" else 0,
-                              record_first=name == "default")
+                              record_first=name == "default", random_seed=HELDOUT_SEED)
                for name, kw in cases.items()}
     ev = results["default"]
     folder = trained_folder(args.env, args.variant, args.algo)
@@ -242,18 +247,21 @@ def main(argv=None):
     plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
                  title=f"{name_} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
-    cmd = f".venv/bin/python -m baselines.evaluate --env {args.env} --episodes {args.episodes}"
+    cmd = f".venv/bin/python -m baselines.evaluate --env {args.env}"
     if args.variant:
         cmd += f" --variant {args.variant}"
     if args.algo != "ppo":
         cmd += f" --algo {args.algo}"
     if randomized:
         cmd += f" --instances {args.instances}"
+    else:
+        cmd += f" --episodes {args.episodes}"
     write_json_atomic(os.path.join(folder, "evaluation.json"), {
         "command": cmd, "summary": ev["summary"], "episodes": ev["episodes"],
         "cases": {name: r["summary"] for name, r in results.items()},
         "case_kwargs": cases,
-        "case_episodes": {name: r["episodes"] for name, r in results.items() if name != "default"}})
+        "case_episodes": {name: r["episodes"] for name, r in results.items() if name != "default"},
+        **({"note": f"held-out instances: reset seeds {HELDOUT_SEED} and up"} if randomized else {})})
     for name, r in results.items():
         print(table(r["summary"], f"{name_} {name}" if name != "default" else name_))
 

@@ -68,19 +68,20 @@ def _tip_and_line_distance(th, ph, l1, l2, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def _interp(table, s):
-    """Linear interpolation of the rows of ``table`` (uniform in s over [0, 1])."""
+def _interp(table, s, s0, s1):
+    """Linear interpolation of the rows of ``table`` (uniform in s over [s0, s1], clamped)."""
     n = table.shape[0] - 1
-    x = min(max(s, 0.0), 1.0) * n
+    x = (min(max(s, s0), s1) - s0) / (s1 - s0) * n
     i = min(int(x), n - 1)
     w = x - i
     return (1.0 - w) * table[i] + w * table[i + 1]
 
 
 @njit(cache=True)
-def _sdd_interval(tab, s, sd, lo, hi):
-    """Admissible path accelerations at (s, sd): torque_k = a_k sdd + b_k sd^2 + c_k."""
-    r = _interp(tab, s)
+def _sdd_interval(tab, s, sd, lo, hi, s0, s1):
+    """Admissible path accelerations at (s, sd): torque_k = a_k sdd + b_k sd^2 + c_k, the
+    coefficients tabulated over [s0, s1]."""
+    r = _interp(tab, s, s0, s1)
     lo_s, hi_s = -1e300, 1e300
     for k in range(2):
         a, b, c = r[k], r[2 + k], r[4 + k]
@@ -95,21 +96,22 @@ def _sdd_interval(tab, s, sd, lo, hi):
 
 
 @njit(cache=True)
-def path_step(s, sd, frac, dt, nsub, tab, lo, hi):
-    """RK4 on (s, sd) with sdd = lo(s, sd) + frac (hi - lo) re-evaluated at every stage.
+def path_step(s, sd, frac, dt, nsub, tab, lo, hi, s0, s1):
+    """RK4 on (s, sd) with sdd = lo(s, sd) + frac (hi - lo) re-evaluated at every stage
+    (``tab`` the path's coefficients over [s0, s1]).
 
     Returns (s, sd, ok); ok is False when the interval is empty (the speed is above the
     maximum-velocity curve: no admissible torque keeps the tip on the line)."""
     h = dt / nsub
     ok = True
     for _ in range(nsub):
-        l1, h1 = _sdd_interval(tab, s, sd, lo, hi)
+        l1, h1 = _sdd_interval(tab, s, sd, lo, hi, s0, s1)
         k1v = l1 + frac * (h1 - l1)
-        l2, h2 = _sdd_interval(tab, s + 0.5 * h * sd, sd + 0.5 * h * k1v, lo, hi)
+        l2, h2 = _sdd_interval(tab, s + 0.5 * h * sd, sd + 0.5 * h * k1v, lo, hi, s0, s1)
         k2v = l2 + frac * (h2 - l2)
-        l3, h3 = _sdd_interval(tab, s + 0.5 * h * (sd + 0.5 * h * k1v), sd + 0.5 * h * k2v, lo, hi)
+        l3, h3 = _sdd_interval(tab, s + 0.5 * h * (sd + 0.5 * h * k1v), sd + 0.5 * h * k2v, lo, hi, s0, s1)
         k3v = l3 + frac * (h3 - l3)
-        l4, h4 = _sdd_interval(tab, s + h * (sd + 0.5 * h * k2v), sd + h * k3v, lo, hi)
+        l4, h4 = _sdd_interval(tab, s + h * (sd + 0.5 * h * k2v), sd + h * k3v, lo, hi, s0, s1)
         k4v = l4 + frac * (h4 - l4)
         if l1 > h1 or l2 > h2 or l3 > h3 or l4 > h4:
             ok = False
@@ -195,7 +197,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
     ## Rewards
     ``-dt`` per step; leaving the line (torque mode, tip further than ``line_tol``
-    from the segment) or running above the velocity limit (path mode) ends the
+    from the segment) or, in path mode, running above the velocity limit or past either
+    end of the line by more than ``line_tol`` (``path_range``: the same tube) ends the
     episode as a failure with the penalty ``-(max_time - time)``.
 
     ## Starting State
@@ -298,7 +301,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.length = float(np.linalg.norm(self.end - self.start))
         self._lo = np.ascontiguousarray(self.actuator_limits[:, 0])
         self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
-        self._tab_cache = None
+        self._tab_cache = self._range_cache = None
         self._optimal = None
         self._param_obs = np.array(self.param_observation(), float)
         self._instance_key = object()
@@ -321,12 +324,27 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return res.t_f if res.success else math.inf
 
     @property
+    def path_range(self) -> tuple[float, float]:
+        """``(s0, s1)``: the path parameters the tip may take in path control, the line
+        extended by ``line_tol`` past either end (torque mode's tube around the segment
+        allows as much) where the extension is reachable; leaving it fails the episode."""
+        if self._range_cache is None or self._range_cache[0] != self.line_tol:
+            e = self.line_tol / self.length
+            q, _, _ = self.arm.line_geometry(self.start, self.end, [-e, 1.0 + e], self.elbow)
+            ok = np.all(np.isfinite(q), axis=1)
+            self._range_cache = (self.line_tol, (-e if ok[0] else 0.0, 1.0 + e if ok[1] else 1.0))
+            self._tab_cache = None
+        return self._range_cache[1]
+
+    @property
     def _tab(self) -> np.ndarray:
-        """The path's TOPP coefficients at 4001 points: ``torque_k = a_k sdd + b_k sd^2 +
-        c_k``, columns (a0, a1, b0, b1, c0, c1); from the model's mass matrix and bias
-        forces on the exact line geometry.  Built on first use (path mode, oracle)."""
+        """The path's TOPP coefficients at 4001 points over :attr:`path_range`: ``torque_k =
+        a_k sdd + b_k sd^2 + c_k``, columns (a0, a1, b0, b1, c0, c1); from the model's mass
+        matrix and bias forces on the exact line geometry.  Built on first use (path mode,
+        oracle)."""
+        s0, s1 = self.path_range
         if self._tab_cache is None:
-            s = np.linspace(0.0, 1.0, 4001)
+            s = np.linspace(s0, s1, 4001)
             q, qs, qss = self.arm.line_geometry(self.start, self.end, s, self.elbow)
             M = self.arm.mass_matrix(q)
             a = np.einsum("nij,nj->ni", M, qs)
@@ -431,10 +449,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 a = self._unit_action(action, 1)
                 frac = 0.5 * (a[0] + 1.0)
                 tau = self._path_torques(frac)  # the joint torques of the commanded path acceleration, at the step's start
+                s0, s1 = self.path_range
                 self.s, self.sd, ok = path_step(self.s, self.sd, frac, self.dt, self.substeps, self._tab,
-                                                self._lo, self._hi)
-                failed = not ok or self.s < -0.05
-                s_c = min(max(self.s, 0.0), 1.0)
+                                                self._lo, self._hi, s0, s1)
+                # off the line's ends by more than line_tol: a failure, as in torque mode (the
+                # geometry and dynamics end there; before, the tip was shown at the goal past it)
+                failed = not ok or not (s0 <= self.s <= s1)
+                s_c = min(max(self.s, s0), s1)
                 q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
                 self.state = np.concatenate([q[0], qs[0] * self.sd])
             self.time = t_before + self.dt
@@ -448,8 +469,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def _path_torques(self, frac):
         """Joint torques of the path acceleration a fraction ``frac`` of the way from the
         smallest to the largest admissible one at the current (s, sd)."""
-        r = _interp(self._tab, min(max(self.s, 0.0), 1.0))
-        lo_s, hi_s = _sdd_interval(self._tab, min(max(self.s, 0.0), 1.0), self.sd, self._lo, self._hi)
+        s0, s1 = self.path_range
+        r = _interp(self._tab, self.s, s0, s1)
+        lo_s, hi_s = _sdd_interval(self._tab, self.s, self.sd, self._lo, self._hi, s0, s1)
         sdd = lo_s + frac * (hi_s - lo_s)
         return r[:2] * sdd + r[2:4] * self.sd**2 + r[4:]
 
@@ -496,19 +518,22 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     # ---- the path's own state and model (path control, the oracle)
     @property
     def path_state(self) -> tuple[float, float]:
-        """``(s, sd)``: the path parameter in [0, 1] and its rate (path control)."""
+        """``(s, sd)``: the path parameter (0 at the start, 1 at the end, within
+        :attr:`path_range`) and its rate (path control)."""
         return float(self.s), float(self.sd)
 
     def sdd_interval(self, s: float, sd: float) -> tuple[float, float]:
         """The admissible path accelerations at ``(s, sd)`` (the action range of path control)."""
-        return _sdd_interval(self._tab, min(max(s, 0.0), 1.0), sd, self._lo, self._hi)
+        s0, s1 = self.path_range
+        return _sdd_interval(self._tab, float(s), float(sd), self._lo, self._hi, s0, s1)
 
     def simulate_path(self, s: float, sd: float, action: float, dt: float) -> tuple[float, float, bool]:
         """Path control's integrator from ``(s, sd)`` with ``action`` in [-1, 1] over ``dt``:
         ``(s, sd, admissible)`` (False where the held acceleration left the admissible set:
         a failure in the env)."""
+        lo_end, hi_end = self.path_range
         s1, sd1, ok = path_step(float(s), float(sd), 0.5 * (float(action) + 1.0), dt, self.substeps, self._tab,
-                                self._lo, self._hi)
+                                self._lo, self._hi, lo_end, hi_end)
         return s1, sd1, bool(ok)
 
     def _solve_optimal(self):

@@ -487,6 +487,37 @@ def test_path_mode_reports_the_commanded_torques():
             assert np.max(np.abs(tau)) < 100.0 - 1e-3
 
 
+def test_path_mode_cannot_arrive_past_the_end_of_the_line():
+    """Path control models the line and the tube of torque mode past its ends (line_tol):
+    a tip that runs past the end is shown where it is, and further than line_tol fails.
+    Before, the geometry was clamped to s = 1: an agent that overshot by 0.67 m and crept
+    back was shown at the goal and scored a success (35 of the 43 shipped workspace_path
+    arrivals, 97 of 99 chapter_path ones)."""
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path")
+    u = env.unwrapped
+    env.reset(seed=0)
+    s0, s1 = u.path_range
+    assert s0 == pytest.approx(-u.line_tol / u.length) and s1 == pytest.approx(1 + u.line_tol / u.length)
+    u.s, u.sd = 0.98, 0.5  # near the end, then through it at a constant path speed
+    while True:
+        lo, hi = u.sdd_interval(*u.path_state)
+        _, _, te, tr, info = env.step(np.array([2.0 * (-lo / (hi - lo)) - 1.0]))  # sdd = 0
+        s = u.path_state[0]
+        assert u.path_state[1] == pytest.approx(0.5, rel=0.02)  # held (float32 action, sdd varies in a step)
+        if s > 1.0 and not te:  # past the end, inside the tube: the tip is really there
+            tip = u.arm.forward_kinematics(u.state[:2])
+            np.testing.assert_allclose(tip, u.start + s * (u.end - u.start), atol=1e-9)
+        if te or tr:
+            break
+    assert info["failed"] and not info["is_success"] and u.path_state[0] > s1
+    # coming to rest past the end inside the tube is not an arrival either
+    env.reset(seed=0)
+    u.s, u.sd = 1.0 + 0.5 * u.line_tol / u.length, 0.0
+    _, _, te, _, info = env.step(np.array([0.5]))
+    tip = u.arm.forward_kinematics(u.state[:2])
+    assert np.linalg.norm(tip - u.end) > 10 * u.pos_tol and not info["is_success"]
+
+
 # ------------------------------------------------------------------ settings that make no sense
 @pytest.mark.parametrize("env_id,kw,match", [
     ("ftgym/SlidingMass-v0", {"max_time": -1}, "max_time=-1 must be a finite number > 0"),
