@@ -518,6 +518,35 @@ def test_path_mode_cannot_arrive_past_the_end_of_the_line():
     assert np.linalg.norm(tip - u.end) > 10 * u.pos_tol and not info["is_success"]
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_path_mode_state_is_the_path_state_on_random_instances(seed):
+    """On random workspace instances, under random actions that also brake to rest and run
+    through the end: after every step the joint state is the path state's, the tip at
+    start + s (end - start) and its velocity (end - start) sd, the commanded torques inside
+    the limits, and an arrival is at the end."""
+    rng = np.random.default_rng(seed)
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace")
+    u = env.unwrapped
+    env.reset(seed=900 + seed)
+    d = u.end - u.start
+    lim = u.actuator_limits
+    plan = rng.uniform(-1, 1, 400) * (rng.uniform(size=400) < 0.7) + (rng.uniform(size=400) >= 0.7)
+    for a in plan:
+        _, _, te, tr, info = env.step(np.array([a]))
+        s, sd = u.path_state
+        q, qd = u.state[:2], u.state[2:]
+        if not info["failed"]:
+            np.testing.assert_allclose(u.arm.forward_kinematics(q), u.start + s * d, atol=1e-9)
+            np.testing.assert_allclose(u.arm.jacobian(q) @ qd, d * sd, atol=1e-8 * (1 + abs(sd)))
+        tau = np.asarray(info["torques"])
+        assert np.all(tau >= lim[:, 0] - 1e-6 * np.ptp(lim, 1)) and np.all(tau <= lim[:, 1] + 1e-6 * np.ptp(lim, 1))
+        if info["is_success"]:
+            assert np.linalg.norm(u.arm.forward_kinematics(q) - u.end) <= u.pos_tol
+            assert abs(s - 1.0) * u.length <= u.pos_tol + 1e-12
+        if te or tr:
+            break
+
+
 # ------------------------------------------------------------------ settings that make no sense
 @pytest.mark.parametrize("env_id,kw,match", [
     ("ftgym/SlidingMass-v0", {"max_time": -1}, "max_time=-1 must be a finite number > 0"),
