@@ -161,6 +161,7 @@ class Setup:
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
     stall_end: int = 0  # training episodes end as failures after this many decisions at an unchanged state
     action_gain: float = 1.0  # the env gets clip(gain * action): sharper switches (baselines.actions)
+    shaping_gamma: float | str = 1.0  # the shaping's discount: a number, or "matched" (the algorithm's gamma)
 
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
@@ -225,7 +226,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
-        stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=check_gain(hp.pop("action_gain", 1.0)))
+        stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=check_gain(hp.pop("action_gain", 1.0)),
+        shaping_gamma=_shaping_gamma(hp.pop("shaping_gamma", 1.0)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -248,6 +250,24 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
         hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     return setup, hp
+
+
+def _shaping_gamma(v) -> float | str:
+    """``shaping_gamma`` validated: ``"matched"`` or a number in (0, 1].
+
+    The shaping adds ``gamma_s Phi(s') - Phi(s)``.  Only with ``gamma_s`` equal to the
+    algorithm's discount does it telescope in the discounted return and leave the optimal
+    policy alone (Ng, Harada and Russell 1999).  With ``gamma_s = 1`` (ftgym's historical
+    default) and a discount ``gamma < 1`` it adds ``(1 / gamma - 1) sum gamma^t Phi_t``, a cost
+    on the goal errors, the rates among them, per step: at gamma 0.98 and shaping 1 on the
+    mass about as large as the time cost itself, a premium on moving slowly."""
+    if isinstance(v, str) and v == "matched":
+        return v
+    ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
+    if not ok or not 0.0 < v <= 1.0:
+        raise ValueError(f"shaping_gamma={v!r}: need \"matched\" (the algorithm's gamma: the shaping leaves the "
+                         "optimal policy alone) or a number in (0, 1].")
+    return float(v)
 
 
 def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
@@ -368,7 +388,7 @@ def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
              normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
              action_repeat: int = 1, action_levels: int | None = None, stall_end: int = 0,
-             action_gain: float = 1.0):
+             action_gain: float = 1.0, shaping_gamma: float = 1.0):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
     VecDiscreteActions? or VecActionGain?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
     control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
@@ -405,9 +425,9 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     goal = goal_spec(gym.make(env_id, **env_kwargs)) if (shaping or log_feats) else None
     if shaping:
         if shaping_kind == "position":
-            venv = VecPotentialShaping(venv, goal["position_dims"], shaping, gamma=1.0, kind="l1")
+            venv = VecPotentialShaping(venv, goal["position_dims"], shaping, gamma=shaping_gamma, kind="l1")
         else:
-            venv = VecPotentialShaping(venv, goal["goal_dims"], shaping, gamma=1.0, kind=shaping_kind,
+            venv = VecPotentialShaping(venv, goal["goal_dims"], shaping, gamma=shaping_gamma, kind=shaping_kind,
                                        tol=goal["tol"])
     if log_feats:
         venv = VecLogFeatures(venv, goal["goal_dims"], goal["tol"])
@@ -664,6 +684,7 @@ def main(args: Args) -> dict:
     repeat, levels, normalize, policy = setup.action_repeat, setup.action_levels, setup.normalize, setup.policy
     stages, stage_success = setup.curriculum, setup.curriculum_success
     gamma = float(hp.get("gamma", 0.99))
+    shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
     out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__{algo}__{args.seed}__{int(time.time())}")
     earlier = [n for n in ("report.json", "agent.json", "checkpoints") if os.path.exists(os.path.join(out, n))]
     if not args.resume and earlier and not args.force:
@@ -695,7 +716,7 @@ def main(args: Args) -> dict:
         kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
-                        action_levels=levels, action_gain=setup.action_gain)
+                        action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma)
 
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
@@ -737,7 +758,8 @@ def main(args: Args) -> dict:
     # the best model on the task itself (goal scale 1), with its normalization statistics
     task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
                          gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
-                         action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain)
+                         action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain,
+                         shaping_gamma=shaping_gamma)
     best_dir = os.path.join(out, "best")
 
     class SaveBest(BaseCallback):
@@ -897,6 +919,7 @@ def main(args: Args) -> dict:
         "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,
                        "also_scaled": bases},
         "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
+                            "shaping_gamma": shaping_gamma,
                             "log_features": use_log_features, "normalize": normalize, "policy": policy,
                             "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
                             "curriculum_kwargs": list(setup.curriculum_kwargs),

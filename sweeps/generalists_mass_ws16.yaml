@@ -7,6 +7,10 @@
 # -1 - log 4 = -2.39) and with it four times larger (-1).  ws14's recipe and seed otherwise;
 # 30 min per trial, the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_mass_ws16.yaml --out runs/generalists_mass_ws16 --cpus 2
+# Result (2026-12-18, 23.4M and 20.8M steps): log_std_init -2.39 88 of 100 held-out instances at
+# 1.204 x t_opt, -1.0 72 at 2.28; neither shipped.  Played, the gain's agent ramps its force as the
+# shipped one does (from +1 through 0 to -0.4 over 20 steps, then -1): the ramp is what the policy
+# learned, not a limit of its smoothness (see ws17).
 name: generalists_mass_ws16
 env: ftgym/SlidingMass-v0
 algo: ppo

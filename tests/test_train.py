@@ -192,8 +192,11 @@ def test_algorithm_settings_are_checked(tmp_path, extra, message):
 @pytest.mark.parametrize("kind", ["l1", "log"])
 def test_potential_shaping_telescopes(kind):
     """With gamma = 1 the shaped return of every episode is the plain one plus
-    Phi(s_T) - Phi(s_0): the optimal policy is unchanged."""
+    Phi(s_T) - Phi(s_0): the optimal policy of the undiscounted return is unchanged (of the
+    discounted one only with shaping_gamma matched, the next test)."""
     import numpy as np
+
+    import envs  # noqa: F401
 
     from baselines.shaping import VecPotentialShaping, goal_spec
     from baselines.vec_env import SB3VecEnv
@@ -405,6 +408,48 @@ def test_action_gain_is_played_as_trained(tmp_path):
             split_hyperparams({"action_gain": bad}, "ppo")
     with pytest.raises(ValueError, match="drop one of them"):
         split_hyperparams({"action_gain": 4, "action_levels": 3}, "ppo")
+
+
+def test_matched_shaping_telescopes_in_the_discounted_return():
+    """shaping_gamma = the algorithm's gamma: over an episode the discounted shaped return is
+    the env's own minus Phi(s_0) plus gamma^T Phi(s_T), whatever the actions (Ng et al.'s
+    invariance); with the historical shaping_gamma = 1 it is not (the difference is a
+    per-step cost on the goal errors)."""
+    import numpy as np
+
+    import envs  # noqa: F401
+    from baselines import training as train
+    from baselines.training import split_hyperparams
+
+    env_id, g = "ftgym/SlidingMass-v0", 0.98
+    rng = np.random.default_rng(0)
+    acts = rng.uniform(-1, 1, (600, 1, 1)).astype(np.float32)  # the time limit: 500 steps
+    acts[:60] = 1.0  # move, then dither: the episode runs to the time limit or arrives
+
+    def returns(shaping, sg):
+        venv = train.make_env(env_id, 1, 0, {}, shaping, g, None, shaping_gamma=sg)
+        obs = venv.reset()
+        phi0 = venv._potential(obs)[0] if shaping else 0.0
+        total, t = 0.0, 0
+        for a in acts:
+            obs, r, done, infos = venv.step(a)
+            total += g**t * float(r[0])
+            t += 1
+            if done[0]:
+                last = infos[0]["terminal_observation"][None]
+                return total, phi0, (venv._potential(last)[0] if shaping else 0.0), t
+        raise AssertionError("the episode did not end")
+
+    raw, _, _, T = returns(0.0, 1.0)
+    shaped, phi0, phiT, T2 = returns(1.0, g)
+    assert T2 == T
+    assert shaped == pytest.approx(raw - phi0 + g**T * phiT, rel=1e-5, abs=1e-6)
+    historical, phi0, phiT, _ = returns(1.0, 1.0)
+    assert abs(historical - (raw - phi0 + g**T * phiT)) > 1e-3
+    assert split_hyperparams({"shaping_gamma": "matched"}, "ppo")[0].shaping_gamma == "matched"
+    for bad in (0.0, 1.5, "0.9", True, float("nan")):
+        with pytest.raises(ValueError, match="shaping_gamma="):
+            split_hyperparams({"shaping_gamma": bad}, "ppo")
 
 
 def test_position_only_shaping_ignores_the_rates():
