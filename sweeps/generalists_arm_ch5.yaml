@@ -5,6 +5,12 @@
 # dt = 0.005: larger than the time cost wherever the errors (rates included) exceed ~0.8.
 # Here shaping_gamma: matched; ch4's recipe and seed otherwise.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch5.yaml --out runs/generalists_arm_ch5 --cpus 1
+# Result (2026-12-18): stopped by hand at 4.7M steps (18 min): the curriculum's third stage (goal
+# scale 3) never reached, in 1.8M steps at it, where ch4 had reached every stage by 0.7M; its
+# periodic evaluations on the task timed out throughout.  Matched, the shaping telescopes, and
+# what is left to pull the arm to the goal is the discounted time cost: at gamma 0.98 never
+# arriving costs dt / (1 - gamma) = 0.25, arriving after 90 steps 0.21.  The historical gamma_s = 1
+# is a distortion, but it is what pulls.
 name: generalists_arm_ch5
 env: ftgym/TwoLinkLine-v0
 algo: ppo
