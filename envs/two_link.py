@@ -327,12 +327,22 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def path_range(self) -> tuple[float, float]:
         """``(s0, s1)``: the path parameters the tip may take in path control, the line
         extended by ``line_tol`` past either end (torque mode's tube around the segment
-        allows as much) where the extension is reachable; leaving it fails the episode."""
+        allows as much) where the extension is reachable and off the singular poses (else the
+        line ends at that end); leaving it fails the episode."""
         if self._range_cache is None or self._range_cache[0] != self.line_tol:
             e = self.line_tol / self.length
-            q, _, _ = self.arm.line_geometry(self.start, self.end, [-e, 1.0 + e], self.elbow)
-            ok = np.all(np.isfinite(q), axis=1)
-            self._range_cache = (self.line_tol, (-e if ok[0] else 0.0, 1.0 + e if ok[1] else 1.0))
+            d = self.end - self.start
+
+            def reachable(p, q):  # the extension inside the workspace and off the singular poses
+                try:
+                    self.arm.line(p, q, self.elbow, 8)
+                    return True
+                except ValueError:
+                    return False
+
+            s0 = -e if reachable(self.start, self.start - e * d) else 0.0
+            s1 = 1.0 + e if reachable(self.end, self.end + e * d) else 1.0
+            self._range_cache = (self.line_tol, (s0, s1))
             self._tab_cache = None
         return self._range_cache[1]
 

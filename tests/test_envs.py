@@ -510,6 +510,15 @@ def test_path_mode_cannot_arrive_past_the_end_of_the_line():
         if te or tr:
             break
     assert info["failed"] and not info["is_success"] and u.path_state[0] > s1
+    # an end at the rim of the workspace: the line is not extended past it (the chapter preset
+    # draws such ends; extending them raised "outside the workspace" on reset)
+    rim = gym.make("ftgym/TwoLinkLine-v0", control="path", start=(1.99, 0.0), end=(0.5, 0.0)).unwrapped
+    rim.reset(seed=0)
+    assert rim.path_range[0] == 0.0 and rim.path_range[1] > 1.0
+    for seed in range(40):
+        ch = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="chapter").unwrapped
+        ch.reset(seed=seed)
+        assert ch.path_range[0] <= 0.0 < 1.0 <= ch.path_range[1] and np.all(np.isfinite(ch._tab))
     # coming to rest past the end inside the tube is not an arrival either
     env.reset(seed=0)
     u.s, u.sd = 1.0 + 0.5 * u.line_tol / u.length, 0.0
