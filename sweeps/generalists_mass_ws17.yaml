@@ -8,6 +8,10 @@
 # telescopes and leaves the optimal policy alone); ws14's recipe and seed otherwise.
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws17.yaml --out runs/generalists_mass_ws17 --cpus 1
+# Result (2026-12-18): 72 of 100 held-out instances at 2.04 x t_opt: worse on both counts.  Matched,
+# the shaping telescopes and what pulls the mass to the goal is the discounted time cost alone
+# (as on the arm, sweeps/generalists_arm_ch5.yaml); the historical gamma_s = 1 distorts the
+# objective towards slowness, and it is also what makes the task learnable at gamma 0.98.
 name: generalists_mass_ws17
 env: ftgym/SlidingMass-v0
 algo: ppo
