@@ -188,7 +188,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     ## Observation Space
     ``Box(-50, 50, float32)`` (values clipped to it): tip minus goal over the line length (2), joint angles
     minus their goal values over pi (2), joint rates over 20 rad/s (2); in path mode
-    also the path parameter minus 1 and its rate over 5 /s; with ``observe_line``
+    also the path parameter minus 1 and its rate over 5 /s, and with ``observe_bounds`` the
+    interval of admissible path accelerations at the current state (the action's range, lowest
+    and highest, each as ``sign(x) log(1 + |x|)`` of its value in 1/s^2); with ``observe_line``
     (torque mode) the tip in the line's frame (4): along the line, the signed distance
     to the end over the length (-1 at the start), across it the signed distance over
     ``line_tol`` (+-1: the failure), the along rate over 5 lengths/s and the across rate
@@ -224,7 +226,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     with it the observed parameters add the elbow, masses, lengths and limits; or a dict
     of ranges), ``observe_line`` (the tip's along and across errors and rates in the
     line's frame, torque mode: on lines of any direction an agent need not work out the
-    frame itself), ``observe_params`` (the line's
+    frame itself), ``observe_bounds`` (path control: the admissible path accelerations, see
+    the observation), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``render_mode``.
 
@@ -241,7 +244,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def __init__(self, start=(1.0, 1.5), end=(-1.0, 1.5), elbow="up", torque_limits=((-100.0, 100.0), (-100.0, 100.0)),
                  m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
                  line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None, observe_params=False,
-                 max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None, observe_line=False):
+                 max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None, observe_line=False,
+                 observe_bounds=False):
         super().__init__(dt, max_time, render_mode)
         self.goal_scale = self._check_goal_scale(goal_scale)
         if physics not in ("analytic", "pymunk"):
@@ -284,8 +288,15 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             raise ValueError('observe_line=True is for control="torque": path control observes the '
                              "path parameter and its rate already.")
         self.observe_line = bool(observe_line)
+        if not isinstance(observe_bounds, (bool, np.bool_)):
+            raise ValueError(f"observe_bounds={observe_bounds!r}: True or False.")
+        if observe_bounds and control != "path":
+            raise ValueError('observe_bounds=True is for control="path": the admissible path accelerations are '
+                             "its action range.")
+        self.observe_bounds = bool(observe_bounds)
         self._n_base = 10 if self.observe_line else 6
-        n_obs = self._n_base + (2 if control == "path" else 0) + (len(self._param_layout()) if self.observe_params else 0)
+        n_obs = (self._n_base + (2 if control == "path" else 0) + (2 if self.observe_bounds else 0)
+                 + (len(self._param_layout()) if self.observe_params else 0))
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
         self._set_instance(*self._base)
@@ -489,7 +500,11 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         if base is None:
             base = self._evaluate()[0]
         if self.control == "path":
-            base = np.concatenate([base, [self.s - 1.0, self.sd / 5.0]])
+            extra = [self.s - 1.0, self.sd / 5.0]
+            if self.observe_bounds:
+                lo, hi = self.sdd_interval(self.s, self.sd)
+                extra += [math.copysign(math.log1p(abs(lo)), lo), math.copysign(math.log1p(abs(hi)), hi)]
+            base = np.concatenate([base, extra])
         return self._obs_from(base)
 
     def _param_layout(self):

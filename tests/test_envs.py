@@ -527,6 +527,32 @@ def test_path_mode_cannot_arrive_past_the_end_of_the_line():
     assert np.linalg.norm(tip - u.end) > 10 * u.pos_tol and not info["is_success"]
 
 
+def test_path_mode_observes_its_action_range():
+    """observe_bounds=True (path control): two more entries, sign(x) log(1 + |x|) of the lowest
+    and highest admissible path acceleration at the state the observation is of, before the
+    observed parameters; refused in torque mode; the env passes Gymnasium's checker."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace", observe_bounds=True)
+    plain = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace")
+    u = env.unwrapped
+    assert env.observation_space.shape[0] == plain.observation_space.shape[0] + 2
+    obs, _ = env.reset(seed=3)
+    ref, _ = plain.reset(seed=3)
+    for a in (1.0, 1.0, 0.3, -0.5):
+        lo, hi = u.sdd_interval(*u.path_state)
+        want = np.float32([np.sign(lo) * np.log1p(abs(lo)), np.sign(hi) * np.log1p(abs(hi))])
+        np.testing.assert_allclose(obs[8:10], want, rtol=1e-6)
+        np.testing.assert_array_equal(np.delete(obs, [8, 9]), ref)
+        obs, *_ = env.step(np.array([a]))
+        ref, *_ = plain.step(np.array([a]))
+    with pytest.raises(ValueError, match="observe_bounds=True is for control=\"path\""):
+        gym.make("ftgym/TwoLinkLine-v0", observe_bounds=True)
+    with pytest.raises(ValueError, match="observe_bounds=1"):
+        gym.make("ftgym/TwoLinkLine-v0", control="path", observe_bounds=1)
+    check_env(gym.make("ftgym/TwoLinkLine-v0", control="path", observe_bounds=True).unwrapped)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_path_mode_state_is_the_path_state_on_random_instances(seed):
     """On random workspace instances, under random actions that also brake to rest and run
