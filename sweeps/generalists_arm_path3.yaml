@@ -6,6 +6,9 @@
 # mass generalist's lesson, larger batches (64 envs x 128 steps, the minibatch 1024), on both
 # presets; 30 min per trial, the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_path3.yaml --out runs/generalists_arm_path3 --cpus 2
+# Result (2026-12-18): the chapter preset 93 of 100 held-out instances at 1.226 x t_opt (every
+# curriculum stage by 0.7M steps), shipped as chapter_path; the workspace preset 1 of 100 at 5.07
+# (the first curriculum stage, goal scale 10, never reached), not shipped.
 name: generalists_arm_path3
 env: ftgym/TwoLinkLine-v0
 algo: ppo
