@@ -247,15 +247,13 @@ def main(argv=None):
     plot_episode(ev["default_env"], first, os.path.join(folder, "episode.png"),
                  title=f"{name_} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
     first.pop("trace", None)
-    cmd = f".venv/bin/python -m baselines.evaluate --env {args.env}"
+    cmd = f".venv/bin/python -m baselines.evaluate --env {args.env}" + ("" if randomized else f" --episodes {args.episodes}")
     if args.variant:
         cmd += f" --variant {args.variant}"
     if args.algo != "ppo":
         cmd += f" --algo {args.algo}"
     if randomized:
         cmd += f" --instances {args.instances}"
-    else:
-        cmd += f" --episodes {args.episodes}"
     write_json_atomic(os.path.join(folder, "evaluation.json"), {
         "command": cmd, "summary": ev["summary"], "episodes": ev["episodes"],
         "cases": {name: r["summary"] for name, r in results.items()},

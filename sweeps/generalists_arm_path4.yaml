@@ -7,6 +7,9 @@
 # admissible path acceleration at the current state, log-scaled: the action's own range);
 # path3's recipe otherwise.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_path4.yaml --out runs/generalists_arm_path4 --cpus 1
+# Result (2026-12-18): 14 of 100 held-out instances at 3.79 x t_opt (path3's workspace trial: 1 at
+# 5.07); still no curriculum stage reached (the first, goal scale 10, given up at 0.7M steps);
+# shipped as workspace_path (the earlier one: 8 at 6.61).  Far from the target (>= 90 %, <= 1.15).
 name: generalists_arm_path4
 env: ftgym/TwoLinkLine-v0
 algo: ppo

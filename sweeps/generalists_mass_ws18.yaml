@@ -5,6 +5,8 @@
 # cost itself.  Matched (ws17) the pull to the goal went with it (72 at 2.04); at 0.99 the charge
 # halves and the pull stays.  ws14's recipe and seed otherwise; 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws18.yaml --out runs/generalists_mass_ws18 --cpus 1
+# Result (2026-12-18): 94 of 100 held-out instances at 1.239 x t_opt (every curriculum stage by 2.6M
+# steps): not better than ws14's 95 at 1.202; not shipped.
 name: generalists_mass_ws18
 env: ftgym/SlidingMass-v0
 algo: ppo
