@@ -1,3 +1,7 @@
+# VOID (2026-12-18): these results were scored on path control before its fix, where a tip that
+# ran past the end of the line was shown at the goal; the agents had learned to overshoot and
+# stop.  On the fixed env the shipped ones arrived on 7 (chapter) and 8 (workspace) of 100.  See
+# sweeps/generalists_arm_path3.yaml and _path4.yaml for runs on the fixed env.
 # The arm's generalists in path-control mode (the action is the path acceleration along the line,
 # between the admissible bounds at the current path state), on both task presets, the parameters
 # observed; the path specialist's recipe (baselines/trained/ftgym__TwoLinkLine-v0__path: 1.007 x

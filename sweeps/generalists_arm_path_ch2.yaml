@@ -1,3 +1,7 @@
+# VOID (2026-12-18): these results were scored on path control before its fix, where a tip that
+# ran past the end of the line was shown at the goal; the agents had learned to overshoot and
+# stop.  On the fixed env the shipped ones arrived on 7 (chapter) and 8 (workspace) of 100.  See
+# sweeps/generalists_arm_path3.yaml and _path4.yaml for runs on the fixed env.
 # The arm's chapter-preset generalist in path control on a second seed: sweeps/generalists_arm_path.yaml
 # (seed 0) arrived on 98 of 100 held-out instances at 1.063 x t_opt, meeting the chapter target in
 # that action space; is that the recipe or the seed?  30 min, one core:

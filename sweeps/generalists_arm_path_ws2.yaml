@@ -1,3 +1,7 @@
+# VOID (2026-12-18): these results were scored on path control before its fix, where a tip that
+# ran past the end of the line was shown at the goal; the agents had learned to overshoot and
+# stop.  On the fixed env the shipped ones arrived on 7 (chapter) and 8 (workspace) of 100.  See
+# sweeps/generalists_arm_path3.yaml and _path4.yaml for runs on the fixed env.
 # The arm's workspace generalist in path control, second round.  sweeps/generalists_arm_path.yaml
 # (the path specialist's recipe) arrived on 43 of 100 held-out instances at 4.29 x t_opt, its
 # best model at 1.2M of 3.1M steps; here with the two changes that made the torque-mode arm
