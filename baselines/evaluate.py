@@ -216,7 +216,8 @@ def main(argv=None):
 
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--env", required=True)
-    ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--episodes", type=int, default=5,
+                    help="episodes on the default instance (specialists; a generalist plays --instances)")
     ap.add_argument("--instances", type=int, default=100,
                     help=f"seeded random instances (randomized agents): the held-out ones, reset seeds "
                          f"{HELDOUT_SEED} and up, as the leaderboard ships them")
