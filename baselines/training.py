@@ -161,7 +161,13 @@ class Setup:
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
     stall_end: int = 0  # training episodes end as failures after this many decisions at an unchanged state
     action_gain: float = 1.0  # the env gets clip(gain * action): sharper switches (baselines.actions)
-    shaping_gamma: float | str = 1.0  # the shaping's discount: a number, or "matched" (the algorithm's gamma)
+    # the shaping's discount: a number in (0, 1] or "matched" (the algorithm's gamma).  The shaping
+    # adds gamma_s Phi(s') - Phi(s); only with gamma_s the algorithm's discount does it telescope in
+    # the discounted return and leave the optimal policy alone (Ng, Harada and Russell 1999).  With
+    # gamma_s = 1 (the historical default) and gamma < 1 it adds (1/gamma - 1) sum gamma^t Phi_t, a
+    # per-step cost on the goal errors, the rates among them: at gamma 0.98 and shaping 1 on the mass
+    # about as large as the time cost itself, a premium on moving slowly.
+    shaping_gamma: float | str = 1.0
 
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
@@ -174,7 +180,11 @@ _NUMERIC = {
     "n_envs": (1, math.inf, True, True), "n_timesteps": (1, math.inf, True, False),
     "shaping": (0.0, math.inf, True, False), "action_repeat": (1, math.inf, True, True),
     "curriculum_success": (0.0, 1.0, False, False), "noise_std": (0.0, math.inf, True, False),
+    "action_gain": (1.0, math.inf, True, False), "shaping_gamma": (0.0, 1.0, False, False),
 }
+# words a numeric setting may take instead of a number: shaping_gamma "matched" (the algorithm's
+# gamma, under which the shaping telescopes in the discounted return; see Setup.shaping_gamma)
+_WORDS = {"shaping_gamma": ("matched",)}
 
 
 def _check_numbers(hp: dict) -> None:
@@ -186,6 +196,8 @@ def _check_numbers(hp: dict) -> None:
         v = hp[k]
         if k == "ent_coef" and isinstance(v, str) and v.startswith("auto"):  # SAC's learned entropy weight
             continue
+        if isinstance(v, str) and v in _WORDS.get(k, ()):
+            continue
         ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
         if ok and integer:
             ok = float(v).is_integer()
@@ -195,14 +207,14 @@ def _check_numbers(hp: dict) -> None:
             want = (f"{'an integer' if integer else 'a number'} "
                     + (f"in {'[' if lo_in else '('}{lo:g}, {hi:g}]" if hi < math.inf
                        else f"{'>=' if lo_in else '>'} {lo:g}"))
-            raise ValueError(f"{k}={v!r}: need {want}.")
+            words = "".join(f' or "{w}"' for w in _WORDS.get(k, ()))
+            raise ValueError(f"{k}={v!r}: need {want}{words}.")
 
 
 def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
     the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
     strings, ``noise_type``/``noise_std`` for the exploration noise of SAC and TD3)."""
-    from baselines.actions import check_gain
     from baselines.vec_env import check_stall_end
 
     hp = dict(hp)
@@ -214,6 +226,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if noise_type and algo == "ppo":
         raise ValueError("noise_type is an off-policy setting (sac, td3); PPO explores with its own Gaussian.")
     levels = hp.pop("action_levels", None)
+    shaping_gamma = hp.pop("shaping_gamma", 1.0)  # "matched" or a number (checked above)
     normalize = hp.pop("normalize", False)
     setup = Setup(
         n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
@@ -226,8 +239,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
-        stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=check_gain(hp.pop("action_gain", 1.0)),
-        shaping_gamma=_shaping_gamma(hp.pop("shaping_gamma", 1.0)))
+        stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=float(hp.pop("action_gain", 1.0)),
+        shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -250,24 +263,6 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and isinstance(hp.get("policy_kwargs"), dict):
         hp["policy_kwargs"].pop("log_std_init", None)  # a Gaussian's parameter
     return setup, hp
-
-
-def _shaping_gamma(v) -> float | str:
-    """``shaping_gamma`` validated: ``"matched"`` or a number in (0, 1].
-
-    The shaping adds ``gamma_s Phi(s') - Phi(s)``.  Only with ``gamma_s`` equal to the
-    algorithm's discount does it telescope in the discounted return and leave the optimal
-    policy alone (Ng, Harada and Russell 1999).  With ``gamma_s = 1`` (ftgym's historical
-    default) and a discount ``gamma < 1`` it adds ``(1 / gamma - 1) sum gamma^t Phi_t``, a cost
-    on the goal errors, the rates among them, per step: at gamma 0.98 and shaping 1 on the
-    mass about as large as the time cost itself, a premium on moving slowly."""
-    if isinstance(v, str) and v == "matched":
-        return v
-    ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or not 0.0 < v <= 1.0:
-        raise ValueError(f"shaping_gamma={v!r}: need \"matched\" (the algorithm's gamma: the shaping leaves the "
-                         "optimal policy alone) or a number in (0, 1].")
-    return float(v)
 
 
 def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
