@@ -11,7 +11,10 @@ Unknowns: the node path speeds ``sd_i`` and, per segment, the curvature ``kappa_
 chapter's floating times ``tau_i`` are read off the result, and with ``kappa = 0`` they are
 ``2 h_i / (sd_i + sd_{i+1})``).  The force of every actuator at every point of a
 segment is affine in ``(x_i, x_{i+1}, kappa_i)`` (damping enters through ``sd = sqrt(x)``
-and is handled by successive linearization, exact at its fixed point), so the bounds at
+and is handled by successive linearization, exact at its fixed point; a failure of the
+passes under it counts only when they fail under a relaxation of the damped bounds too,
+and next to a rest, where the speed grows like sqrt(distance), nodes are added to a path
+that is not graded there: :func:`ftsolver.systems.refine_near_rest`), so the bounds at
 the ``collocation`` points of each segment are half-spaces, and
 
 1. the backward pass computes, segment by segment, the exact interval of speeds from
@@ -44,7 +47,7 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import MechanicalSystem, Path, PathGeometry, _check_segments
+from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, refine_near_rest
 from .systems import unit_grid as _unit_grid
 
 log = logging.getLogger(__name__)
@@ -181,6 +184,13 @@ class Result:
         (``message`` says "too fast to stop" or "too slow"), the ``(lowest, highest)`` start
         speed that can, as the passes that failed found it (before the bulge tightening that
         a feasible start gets: the highest can be ~1e-5 of itself too high); None otherwise.
+    :param node_index: None when the motion is on the nodes of the path given to
+        :func:`solve`.  With forces linear in the velocity (damping) on a path not graded
+        towards its rests, :func:`solve` adds nodes there (:func:`ftsolver.systems.refine_near_rest`:
+        the same curve, every given node kept; else the time is only first-order accurate);
+        then the arrays above are on the refined nodes, ``path`` is the refined path, and
+        ``node_index`` holds the indices of the given nodes among them (``t[node_index]``:
+        the times at the given nodes).
     """
 
     t_f: float
@@ -204,6 +214,7 @@ class Result:
     system: MechanicalSystem = field(repr=False)
     geometry: PathGeometry = field(repr=False)
     start_speeds: tuple[float, float] | None = None
+    node_index: np.ndarray | None = None
 
     @property
     def segments(self) -> int:
@@ -350,6 +361,7 @@ class Result:
             "t": self.t.tolist(), "s": self.s.tolist(), "sd": self.sd.tolist(),
             "q": self.q.tolist(), "forces": self.forces.tolist(),
             "max_violation": None if self.verification is None else self.verification.max_violation,
+            "node_index": None if self.node_index is None else self.node_index.tolist(),
         }
 
     def plot(self, path=None, title: str | None = None):
@@ -544,6 +556,10 @@ def _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out):
     _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, 0, a.shape[0])
 
 
+# how the rows hold a force linear in the velocity, e sd = e sqrt(x) (_rows_segments' `linear`)
+LIN_NONE, LIN_SECANT, LIN_RELAXED = 0, 1, 2
+
+
 @njit(cache=True)
 def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0, i1):
     """The half-spaces ``alpha x_i + beta x_{i+1} + delta kappa_i <= gamma`` of every
@@ -552,32 +568,53 @@ def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0
     force terms at the collocation points ``th`` (shape (m, J, n)).  ``margin`` (shape
     (m, n, 2), fractions of the range) tightens the high and low bounds of every segment;
     ``scale`` multiplies the coefficients of the bound rows (the rows in ``x / scale``;
-    the rows ``x >= 0`` are the same in any unit).  With ``linear``: ``sd = sqrt(x) ~ x / sqrt(x_lin)``, the
-    secant through 0 and ``x_lin``, exact at both (at a rest point x_lin = 0 and x = 0: the
-    term vanishes).  ``x(theta) = (1-theta) x_i + theta x_{i+1} + kappa theta (1-theta)``,
-    ``sdd = x'(s) / 2``.  Segments ``i0 .. i1 - 1``."""
+    the rows ``x >= 0`` are the same in any unit).  ``x(theta) = (1-theta) x_i + theta x_{i+1}
+    + kappa theta (1-theta)``, ``sdd = x'(s) / 2``.  Segments ``i0 .. i1 - 1``.
+
+    The velocity-linear term ``e sqrt(x)`` (``linear``): ``LIN_NONE`` leaves it out;
+    ``LIN_SECANT``: ``sqrt(x) ~ x / sqrt(x_lin)``, the secant through 0 and ``x_lin``, exact at
+    both (at a rest point x_lin = 0 and x = 0: the term vanishes); ``LIN_RELAXED``: a
+    relaxation (every motion the true bounds admit, the rows admit), for certifying that
+    there is none: on a bound the term pushes towards it is left out (it is >= 0 there), on
+    a bound it pushes away from it is the tangent at ``x_lin`` (sqrt is concave: the tangent
+    is above it everywhere; at ``x_lin = 0`` the tangent at ``x = scale``)."""
     m, J, n = a.shape
     for i in range(i0, i1):
         for j in range(J):
             t = th[j]
-            r0 = math.sqrt(max(x_lin[i, j], 0.0)) if linear else 0.0
+            xl = max(x_lin[i, j], 0.0)
+            r0 = math.sqrt(xl) if linear != LIN_NONE else 0.0
+            if linear == LIN_RELAXED and r0 <= 0.0:
+                r0 = math.sqrt(scale)
             for k in range(n):
-                bb = b[i, j, k] + (e[i, j, k] / r0 if r0 > 0.0 else 0.0)
+                ek = e[i, j, k]
                 aa = a[i, j, k] / (2.0 * h[i])
-                fx = -aa + bb * (1.0 - t)
-                fy = aa + bb * t
-                fk = aa * (1.0 - 2.0 * t) + bb * t * (1.0 - t)
                 w = lim[k, 1] - lim[k, 0]
-                up = j * n + k
-                dn = (J + j) * n + k
-                out[i, up, 0] = fx / w * scale
-                out[i, up, 1] = fy / w * scale
-                out[i, up, 2] = fk / w * scale
-                out[i, up, 3] = (lim[k, 1] - c[i, j, k]) / w - margin[i, k, 0]
-                out[i, dn, 0] = -fx / w * scale
-                out[i, dn, 1] = -fy / w * scale
-                out[i, dn, 2] = -fk / w * scale
-                out[i, dn, 3] = (c[i, j, k] - lim[k, 0]) / w - margin[i, k, 1]
+                # (sign, bound row, the term's x coefficient and constant on this row)
+                for side in range(2):
+                    bx, cx = 0.0, 0.0
+                    if ek != 0.0 and r0 > 0.0:
+                        if linear == LIN_SECANT:
+                            bx = ek / r0
+                        elif linear == LIN_RELAXED and (ek < 0.0) == (side == 0):
+                            bx, cx = 0.5 * ek / r0, 0.5 * ek * r0
+                    bb = b[i, j, k] + bx
+                    cc = c[i, j, k] + cx
+                    fx = -aa + bb * (1.0 - t)
+                    fy = aa + bb * t
+                    fk = aa * (1.0 - 2.0 * t) + bb * t * (1.0 - t)
+                    if side == 0:  # the high bound: f <= hi
+                        up = j * n + k
+                        out[i, up, 0] = fx / w * scale
+                        out[i, up, 1] = fy / w * scale
+                        out[i, up, 2] = fk / w * scale
+                        out[i, up, 3] = (lim[k, 1] - cc) / w - margin[i, k, 0]
+                    else:  # the low bound: f >= lo
+                        dn = (J + j) * n + k
+                        out[i, dn, 0] = -fx / w * scale
+                        out[i, dn, 1] = -fy / w * scale
+                        out[i, dn, 2] = -fk / w * scale
+                        out[i, dn, 3] = (cc - lim[k, 0]) / w - margin[i, k, 1]
         for j in range(1, J - 1):
             t = th[j]
             r = 2 * J * n + j - 1
@@ -625,7 +662,7 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
     """
     m, J, n = a.shape
     x_lin = np.zeros((m, J))
-    linear = False
+    linear = LIN_NONE
     F = np.empty(af.shape)
     lo_s = node_lo / x_s
     hi_s = node_hi / x_s
@@ -655,6 +692,20 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
             if st == _reach.OK:
                 start = max(min(seg_lo, low - 1), 0)
                 st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, start, seg_hi + 1)
+        if st != _reach.OK and has_linear:
+            # the rows hold the velocity-linear forces only as linearized, and a linearization
+            # may have no motion where the true bounds do (a feasible system was reported
+            # infeasible where damping helped it brake): the passes again under a relaxation
+            # of them (_rows_segments), whose failure proves that there is none
+            _rows_kernel(a, b, e, c, lim, h, th, x_lin, LIN_RELAXED, margin, x_s, rows)
+            Ks_min[m] = lo_s[m]
+            Ks_max[m] = hi_s[m]
+            st, node, _low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, m - 1, -1)
+            if st == _reach.OK:
+                st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, 0, m)
+            if st == _reach.OK:  # a motion of the relaxation: linearize the true bounds there
+                linear = LIN_NONE  # (so that the linearization below counts as not settled)
+                full = True
         for i in range(m + 1):
             Kmin[i] = Ks_min[i] * x_s
             Kmax[i] = Ks_max[i] * x_s
@@ -665,16 +716,24 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
         for i in range(m):
             kappa[i] = ks[i] * x_s
         if has_linear:
-            settled = linear
-            tol = 1e-12 * max(1.0, X.max())
+            # settled when the linearization's force error at the new motion is below a
+            # hundredth of the bulge tolerance (a tolerance on x itself never settled where
+            # the passes' vertices chatter at 1e-9 of x, 5e-11 of the range in the forces)
+            settled = linear == LIN_SECANT
             for i in range(m):
                 for j in range(J):
                     t = th[j]
                     x = X[i] * (1.0 - t) + X[i + 1] * t + kappa[i] * t * (1.0 - t)
-                    if abs(x - x_lin[i, j]) > tol:
-                        settled = False
+                    if settled:
+                        xp = max(x, 0.0)
+                        r0 = math.sqrt(max(x_lin[i, j], 0.0))
+                        d = abs(xp / r0 - math.sqrt(xp)) if r0 > 0.0 else math.sqrt(xp)
+                        for k in range(n):
+                            if abs(e[i, j, k]) * d > 0.01 * bulge_tol * (lim[k, 1] - lim[k, 0]):
+                                settled = False
+                                break
                     x_lin[i, j] = x
-            linear = True
+            linear = LIN_SECANT
             if not settled:
                 continue  # tighten only once the linearization has settled
         _point_forces_kernel(af, bf, ef, cf, h, fine, X, kappa, F)
@@ -957,12 +1016,12 @@ def _static_reason(terms, lim, path, th) -> str:
             f"outside [{lim[k, 0]:.6g}, {lim[k, 1]:.6g}]")
 
 
-def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=None) -> Result:
+def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=None, node_index=None) -> Result:
     N, n = path.nodes.shape
     nan = np.full(N, np.nan)
     return Result(math.inf, nan, nan[:-1], path.s, nan, nan[:-1], path.nodes, np.full((N, n), np.nan),
                   np.full((N, n), np.nan), np.zeros((N, n), np.int8), (), False, int(status),
-                  message, lim, stencil, None, path, system, geometry, start_speeds)
+                  message, lim, stencil, None, path, system, geometry, start_speeds, node_index)
 
 
 _MAX_COLLOCATION = 64  # points per segment: the passes' elimination grows with the square
@@ -1032,13 +1091,22 @@ def solve(
         raise ValueError("start_speed > 0 with a rest at node 0 contradict each other.")
     geometry = PathGeometry(path, end_speed=v1)
     lim = np.asarray(system.limits, float)
-    m = path.segments
-    h = path.s[1:] - path.s[:-1]
     # The bounds are imposed at the collocation points; the forces are also checked on a
     # grid REFINE times finer (where the certificate is checked too)
     fine = _unit_grid(_REFINE * (collocation - 1) + 1)
     th = fine[::_REFINE]
     terms_fine = _point_terms(system, *geometry.points(fine))
+    node_index = None
+    if stencil != "chapter" and terms_fine[2].any():
+        # forces linear in the velocity (damping): next to a rest the nodes must be graded
+        # for second-order accuracy (see refine_near_rest); a path that is not gets nodes added
+        refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
+        if refined is not None:
+            path, geometry, node_index = refined
+            terms_fine = _point_terms(system, *geometry.points(fine))
+    q = path.nodes
+    m = path.segments
+    h = path.s[1:] - path.s[:-1]
     # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
     TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
     T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
@@ -1117,7 +1185,7 @@ def solve(
             msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
             bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
             return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
-                           stencil, lim, bounds)
+                           stencil, lim, bounds, node_index)
         status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
 
     sd = np.sqrt(np.maximum(X, 0.0))
@@ -1126,7 +1194,8 @@ def solve(
     if not np.isfinite(tau).all():
         i = int(np.argmax(~np.isfinite(tau)))
         return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {i} (s = {path.s[i]:.6g}): "
-                       "no admissible speed moves it there", path, system, geometry, stencil, lim)
+                       "no admissible speed moves it there", path, system, geometry, stencil, lim,
+                       node_index=node_index)
     t = np.empty(m + 1)
     t[0] = 0.0
     np.cumsum(tau, out=t[1:])
@@ -1140,7 +1209,7 @@ def solve(
     qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
     qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
-                 True, status, message, lim, stencil, None, path, system, geometry)
+                 True, status, message, lim, stencil, None, path, system, geometry, None, node_index)
     ver = res.verify(len(fine), _switch_forces=switch_forces)
     if not ver.passed:
         msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "

@@ -34,6 +34,7 @@ __all__ = [
     "polar_manipulator",
     "Path",
     "PathGeometry",
+    "refine_near_rest",
     "two_link_terms",
     "two_link_ik",
     "two_link_path_rates",
@@ -330,6 +331,81 @@ class PathGeometry:
         if self.exact is not None:  # no segment indices needed
             return self.at(None, s)
         return self.at(np.repeat(np.arange(self.path.segments), theta.size), s)
+
+
+class _RefinedGeometry(PathGeometry):
+    """The geometry of a path whose nodes were refined (:func:`refine_near_rest`): the same
+    curve as the original path's, evaluated through its geometry (so no re-spline moves it)."""
+
+    def __init__(self, path: Path, base: PathGeometry, parent_segment: np.ndarray):
+        self.path = path
+        self.end_speed = base.end_speed
+        self.base = base
+        self.parent = np.asarray(parent_segment, np.intp)
+        self.exact = base.exact
+        self.cuts = np.array([0, *path.rest, path.segments])
+        self.splines = base.splines
+        self.s0, self.L = base.s0, base.L
+
+    def at(self, seg, s):
+        if self.exact is not None:
+            return self.base.at(None, s)
+        return self.base.at(self.parent[np.asarray(seg, np.intp)], s)
+
+
+def refine_near_rest(path: Path, geometry: PathGeometry, start_rest: bool = True, end_rest: bool = True):
+    """Nodes added next to the rest nodes of ``path`` where they are coarser than a grading
+    towards the rest; ``None`` if none are needed, else ``(path, geometry, node_index)``: the
+    refined path (the same curve, every original node kept), its geometry, and the indices
+    of the original nodes among the new ones.
+
+    Why: next to a rest the speed grows like the square root of the distance, and a force
+    linear in the velocity (damping) then puts a ``d^{3/2}`` term into ``x = sd^2``, which the
+    segments' quadratics do not hold: on equally spaced nodes the time is then only
+    first-order accurate (1.6e-3 slow at 200 segments on a damped 1-DOF system).  The
+    profile is the one of ``SlidingMass.waypoint_path``'s smoothstep grading: on a
+    rest-to-rest piece of length ``L`` with ``N`` segments, the points ``d_j = 3 L (j / N)^2``
+    from each rest, spaced ``6 L j / N^2``, where that is finer than ``L / N``; a point is added
+    only where the segment holding it is over 1.5 times that spacing (a graded path gets
+    none).  About N / 12 nodes per rest end on an equally spaced path."""
+    s = np.asarray(path.s, float)
+    m = path.segments
+    cuts = [0, *path.rest, m]
+    add = []
+    for p, (a, b) in enumerate(zip(cuts[:-1], cuts[1:])):
+        ends = []
+        if a > 0 or start_rest:
+            ends.append((s[a], 1.0))
+        if b < m or end_rest:
+            ends.append((s[b], -1.0))
+        L, N = s[b] - s[a], b - a
+        j = np.arange(1, max(int(N // 6), 0) + 1)
+        d = 3.0 * L * (j / N) ** 2
+        w = 6.0 * L * j / (N * N)
+        keep = (w < L / N) & (d < 0.5 * L)
+        d, w = d[keep], w[keep]
+        for s_end, sign in ends:
+            pts = s_end + sign * d
+            k = np.clip(np.searchsorted(s, pts, side="right") - 1, a, b - 1)
+            seg_len = s[k + 1] - s[k]
+            gap = np.minimum(pts - s[k], s[k + 1] - pts)
+            ok = (seg_len > 1.5 * w) & (gap > 0.25 * w)
+            add.append(pts[ok])
+    new = np.concatenate(add) if add else np.empty(0)
+    if not new.size:
+        return None
+    s_new = np.unique(np.concatenate([s, new]))
+    node_index = np.searchsorted(s_new, s)
+    parent = np.searchsorted(s, s_new[:-1], side="right") - 1  # the original segment of each new one
+    q = geometry.at(np.concatenate([parent, [m - 1]]), s_new)[0]
+    q[node_index] = path.nodes  # the original nodes to the bit
+    rest = tuple(int(node_index[r]) for r in path.rest)
+    cart = None
+    if path.cartesian is not None:  # for plots: linear between the given nodes
+        c = np.asarray(path.cartesian, float)
+        cart = np.stack([np.interp(s_new, s, c[:, k]) for k in range(c.shape[1])], -1)
+    refined = Path(q, s_new, rest, cart)
+    return refined, _RefinedGeometry(refined, geometry, parent), node_index
 
 
 # --------------------------------------------------------------------------- mass
