@@ -36,6 +36,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/solver_convergence.py
 	$(BIN)/python benchmarks/solver_speed.py
 	$(BIN)/python benchmarks/oracle_truth.py
+	$(BIN)/python benchmarks/phase_plane_truth.py
 	$(BIN)/python benchmarks/certificate_density.py
 	$(BIN)/python benchmarks/brachistochrone_cost.py
 	$(BIN)/python benchmarks/env_speed.py
