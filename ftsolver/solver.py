@@ -47,7 +47,7 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, refine_near_rest
+from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest
 from .systems import unit_grid as _unit_grid
 
 log = logging.getLogger(__name__)
@@ -415,8 +415,16 @@ def _motion_rows(s, sd, kappa, segs, th, qs, qss, v_min, qd, qdd):
                 v = v_min
             sdd = (x1 - x0 + kap * (1.0 - 2.0 * t)) / (2.0 * h)
             r = row * P + j
+            # at a segment's end, a joint that reverses there (q' zero, or of the other sign
+            # than inside by rounding) moves with a vanishing velocity of the inside's sign:
+            # Coulomb friction as the limit from inside the segment
+            inner = r + 1 if j == 0 else (r - 1 if j == P - 1 else r)
             for k in range(n):
-                qd[r, k] = qs[r, k] * v
+                if (inner != r and qs[r, k] * qs[inner, k] <= 0.0
+                        and abs(qs[r, k]) <= 1e-6 * abs(qs[inner, k])):
+                    qd[r, k] = qs[inner, k] * v * 1e-12
+                else:
+                    qd[r, k] = qs[r, k] * v
                 qdd[r, k] = qss[r, k] * x + qs[r, k] * sdd
 
 
@@ -518,6 +526,32 @@ def _point_terms(system: MechanicalSystem, q, qs, qss):
     b = np.einsum("pij,pj->pi", M, qss) + quad
     c = h0 + cf * np.sign(qs)
     return a, b, lin, c
+
+
+def _friction_from_inside(system, pts, terms, P):
+    """The terms with Coulomb friction at the ends of every segment taken from inside the
+    segment: where a joint's ``q'`` at a segment's end is zero or, of the other sign than at
+    the next point inside, a millionth of it or less (a reversal on that node, as
+    :func:`~ftsolver.systems.refine_at_reversals` places them, to rounding), ``sign(q')``
+    there is the inside one's.  At the
+    reversal itself the velocity is zero and friction can be anything within its magnitude;
+    the limit from each side is what each segment's smooth forces need."""
+    q, qs = pts[0], pts[1]
+    n = qs.shape[1]
+    v = qs.reshape(-1, P, n)
+    sg = np.sign(v)
+    inside = sg.copy()
+    inside[:, 0] = sg[:, 1]
+    inside[:, -1] = sg[:, -2]
+    fix = np.zeros(sg.shape, bool)  # (a reversal between the end and the next point is not at the end)
+    fix[:, 0] = (sg[:, 0] * sg[:, 1] <= 0) & (np.abs(v[:, 0]) <= 1e-6 * np.abs(v[:, 1]))
+    fix[:, -1] = (sg[:, -1] * sg[:, -2] <= 0) & (np.abs(v[:, -1]) <= 1e-6 * np.abs(v[:, -2]))
+    if not fix.any():
+        return terms
+    cf = np.asarray(system.coulomb(q), float).reshape(sg.shape)
+    a, b, e, c = terms
+    c = c + (np.where(fix, cf * (inside - sg), 0.0)).reshape(c.shape)
+    return a, b, e, c
 
 
 def _extreme_eigenvalues(M):
@@ -1095,15 +1129,29 @@ def solve(
     # grid REFINE times finer (where the certificate is checked too)
     fine = _unit_grid(_REFINE * (collocation - 1) + 1)
     th = fine[::_REFINE]
-    terms_fine = _point_terms(system, *geometry.points(fine))
+    pts = geometry.points(fine)
+    terms_fine = _point_terms(system, *pts)
     node_index = None
-    if stencil != "chapter" and terms_fine[2].any():
-        # forces linear in the velocity (damping): next to a rest the nodes must be graded
-        # for second-order accuracy (see refine_near_rest); a path that is not gets nodes added
-        refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
-        if refined is not None:
-            path, geometry, node_index = refined
-            terms_fine = _point_terms(system, *geometry.points(fine))
+    friction = np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0]
+    if stencil != "chapter":
+        refined = None
+        if terms_fine[2].any():
+            # forces linear in the velocity (damping): next to a rest the nodes must be graded
+            # for second-order accuracy (see refine_near_rest); a path that is not gets nodes added
+            refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
+            if refined is not None:
+                path, geometry, node_index = refined
+        # Coulomb friction jumps where a joint reverses: a node there (refine_at_reversals)
+        at_reversals = (refine_at_reversals(path, geometry, friction, fine, None if refined else pts[1])
+                        if friction.size else None)
+        if at_reversals is not None:
+            path, geometry, idx = at_reversals
+            node_index = idx if node_index is None else idx[node_index]
+        if refined is not None or at_reversals is not None:
+            pts = geometry.points(fine)
+            terms_fine = _point_terms(system, *pts)
+    if friction.size:
+        terms_fine = _friction_from_inside(system, pts, terms_fine, len(fine))
     q = path.nodes
     m = path.segments
     h = path.s[1:] - path.s[:-1]

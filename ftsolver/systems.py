@@ -35,6 +35,8 @@ __all__ = [
     "Path",
     "PathGeometry",
     "refine_near_rest",
+    "refine_at_reversals",
+    "with_nodes",
     "two_link_terms",
     "two_link_ik",
     "two_link_path_rates",
@@ -392,9 +394,56 @@ def refine_near_rest(path: Path, geometry: PathGeometry, start_rest: bool = True
             ok = (seg_len > 1.5 * w) & (gap > 0.25 * w)
             add.append(pts[ok])
     new = np.concatenate(add) if add else np.empty(0)
-    if not new.size:
+    return with_nodes(path, geometry, new) if new.size else None
+
+
+def refine_at_reversals(path: Path, geometry: PathGeometry, joints, theta, qs=None):
+    """Nodes added where a joint of ``joints`` reverses inside a segment (its ``q'(s)``
+    changes sign between two of the points ``theta`` of the segment, located by ``brentq``);
+    ``None`` if there is none, else as :func:`refine_near_rest`.
+
+    Why: Coulomb friction ``c sign(qd)`` jumps by ``2 c`` where a joint reverses, and a jump
+    inside a segment is what its smooth force model does not hold: on a random 2R line with
+    friction up to 0.3 of the torque range the time was 3.2e-3 slow at 200 segments and
+    erratic in N (5.1e-4 at 400, 1.4e-3 at 800).  With a node there the forces are smooth on
+    every segment, and each segment takes its friction from inside itself.  ``qs``: ``q'``
+    at the points ``theta`` of every segment, shape (m len(theta), n), if known already."""
+    from scipy.optimize import brentq
+
+    joints = np.asarray(joints, np.intp)
+    if not joints.size:
         return None
-    s_new = np.unique(np.concatenate([s, new]))
+    s = np.asarray(path.s, float)
+    m = path.segments
+    th = np.asarray(theta, float)
+    pts = (s[:-1, None] + (s[1:] - s[:-1])[:, None] * th[None, :])
+    if qs is None:
+        qs = geometry.at(np.repeat(np.arange(m)[:, None], th.size, 1), pts)[1]
+    qs = np.asarray(qs, float).reshape(m, th.size, -1)[..., joints]  # (m, P, k)
+    if not np.any(qs[:, :-1] * qs[:, 1:] <= 0.0):
+        return None
+    new = []
+    # a zero exactly at an interior point with a change of sign across it (a symmetric path
+    # at its middle): the node goes there
+    for i, j, k in zip(*np.nonzero((qs[:, 1:-1] == 0.0) & (qs[:, :-2] * qs[:, 2:] < 0.0))):
+        new.append(pts[i, j + 1])
+    for i, j, k in zip(*np.nonzero(qs[:, :-1] * qs[:, 1:] < 0.0)):
+        a, b = pts[i, j], pts[i, j + 1]
+        f = lambda x, i=i, k=k: float(geometry.at(np.array([i]), np.array([x]))[1][0, joints[k]])  # noqa: E731
+        r = brentq(f, a, b, xtol=1e-15 * max(1.0, abs(b)), rtol=4 * np.finfo(float).eps)
+        h = s[i + 1] - s[i]
+        if min(r - s[i], s[i + 1] - r) > 1e-9 * h:  # else the node is there already
+            new.append(r)
+    return with_nodes(path, geometry, np.array(new)) if new else None
+
+
+def with_nodes(path: Path, geometry: PathGeometry, new_s):
+    """``path`` with nodes added at the path parameters ``new_s`` (inside its range, off its
+    nodes): ``(path, geometry, node_index)``, the same curve (evaluated through ``geometry``),
+    every original node kept to the bit, ``node_index`` their indices among the new ones."""
+    s = np.asarray(path.s, float)
+    m = path.segments
+    s_new = np.unique(np.concatenate([s, np.asarray(new_s, float)]))
     node_index = np.searchsorted(s_new, s)
     parent = np.searchsorted(s, s_new[:-1], side="right") - 1  # the original segment of each new one
     q = geometry.at(np.concatenate([parent, [m - 1]]), s_new)[0]

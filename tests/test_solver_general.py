@@ -116,3 +116,70 @@ def test_damping_that_helps_braking_does_not_make_a_feasible_system_infeasible()
     r = solve(system(p), path(p, 400))
     assert r.success, r.message
     assert abs(r.t_f - t_true) / t_true <= 1e-4
+
+
+def _coulomb_arms(n):
+    """Random 2R problems with Coulomb friction up to 0.3 of the torque range on both
+    joints, on lines and arcs where both joints reverse (q' changes sign along the path)."""
+    from ftsolver import InverseDynamicsSystem
+    from ftsolver.problems import build, random_two_link
+
+    rng = np.random.default_rng(0)
+    out = []
+    while len(out) < n:
+        spec = random_two_link(rng)
+        arm, p = build(spec, 10)
+        lim = np.asarray(arm.limits)
+        cf = rng.uniform(0, 0.3, 2) * np.minimum(-lim[:, 0], lim[:, 1])
+        qs = p.geometry(np.linspace(0.0, 1.0, 2001))[1]
+        if all(np.any(np.diff(np.sign(qs[:, k])) != 0) for k in range(2)):
+            out.append((spec, InverseDynamicsSystem(arm.inverse_dynamics, arm.torque_limits,
+                                                    coulomb_friction=tuple(cf))))
+    return out
+
+
+def test_coulomb_friction_where_joints_reverse():
+    """Coulomb friction jumps by twice its magnitude where a joint reverses; inside a
+    segment that made the time erratic in N and first order (one of these was 3.2e-3 slow at
+    200 segments, 5.1e-4 at 400 and 1.4e-3 at 800).  The solver puts a node at every
+    reversal and takes each segment's friction from inside it: second order, and toppra at
+    16000 gridpoints (first order, so slower by its own 1e-5-ish error) agrees with the
+    3200-segment time."""
+    pytest.importorskip("toppra")
+    from ftsolver.problems import build
+    from ftsolver.toppra_ref import geometry_path, toppra_fast_time
+
+    for spec, system in _coulomb_arms(5):
+        r = {N: solve(system, build(spec, N)[1]) for N in (200, 400, 3200)}
+        assert all(x.success for x in r.values()), [x.message for x in r.values()]
+        assert all(x.node_index is not None for x in r.values())  # the reversals got nodes
+        ref = r[3200].t_f
+        e200, e400 = ((r[N].t_f - ref) / ref for N in (200, 400))
+        assert abs(e200) <= 5e-4 and abs(e400) <= 1e-4, (spec, e200, e400)
+        assert abs(e400) <= abs(e200) / 3.0 + 1e-7, (spec, e200, e400)
+        tp = toppra_fast_time(system, geometry_path(build(spec, 10)[1].geometry, 2), 16001)
+        assert -1e-6 <= (tp - ref) / ref <= 1e-4, (spec, tp, ref)
+
+
+def test_a_reversal_gets_a_node_and_friction_from_inside():
+    """q(s) = sin(pi (s + 0.05)) reverses at s = 0.45, inside a segment of a 7-segment
+    path: a node is added there, and the motion is certified on both sides of it."""
+    from ftsolver import InverseDynamicsSystem
+
+    s = np.linspace(0.0, 1.0, 8)
+    geo = lambda s: (np.sin(np.pi * (s + 0.05))[:, None], np.pi * np.cos(np.pi * (s + 0.05))[:, None],  # noqa: E731
+                     -np.pi ** 2 * np.sin(np.pi * (s + 0.05))[:, None])
+    p = Path(geo(s)[0], s, geometry=geo)
+    system = InverseDynamicsSystem(lambda q, qd, qdd: 2.0 * np.asarray(qdd), ((-10.0, 10.0),),
+                                   coulomb_friction=(3.0,))
+    r = solve(system, p)
+    assert r.success, r.message
+    (k,) = np.nonzero(np.abs(r.s - 0.45) < 1e-14)[0]
+    assert list(r.node_index) == [i for i in range(len(r.s)) if i != k]
+    assert abs(np.cos(np.pi * (r.s[k] + 0.05))) < 1e-14  # q' = 0 there
+    # at q' = 0 the force has no hold on sdd (a = I q' = 0): it is I q'' sd^2 + friction, set
+    # by the speed; the joint moves up before (friction +3) and down after (-3)
+    before = r.control(r.t[k] - 1e-9)[0]
+    after = r.control(r.t[k] + 1e-9)[0]
+    assert after - before == pytest.approx(-6.0, abs=1e-3), (before, after)
+    assert r.verification.passed
