@@ -73,11 +73,20 @@ def meets_target(preset: str | None, summary: dict) -> bool:
 
 
 def rank_key(preset: str | None, summary: dict) -> tuple:
-    """How agents of a preset rank (shipping, the README's table): meeting its target first,
-    then the success rate, then the mean time / t_opt (99 of 100 at 1.07 meets the chapter
-    target, 100 at 1.15 does not)."""
+    """How agents of a preset rank (shipping, the README's table): meeting its target first
+    (99 of 100 at 1.07 meets the chapter target, 100 at 1.15 does not), then the success rate,
+    then the mean time / t_opt; but where the target is missed and the success target met,
+    the time comes before the success rate (99 of 100 at 1.116 before 100 at 1.177: both
+    above the chapter's 95 %, the first nearer its 1.10)."""
     mr = summary.get("mean_ratio")
-    return meets_target(preset, summary), summary["success_rate"], -(mr if mr is not None else float("inf"))
+    time = -(mr if mr is not None else float("inf"))
+    success = summary["success_rate"]
+    if meets_target(preset, summary):
+        return 2, success, time
+    known = preset is None or (isinstance(preset, str) and preset in TARGETS)
+    if known and success >= TARGETS[preset][0]:
+        return 1, time, success
+    return 0, success, time
 
 
 def is_randomized(env_kwargs: dict) -> bool:

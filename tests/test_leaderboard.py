@@ -343,6 +343,12 @@ def test_ship_ranks_meeting_the_target_first():
     assert leaderboard._rank("chapter", near) > leaderboard._rank("chapter", slow)
     # where both meet it (the workspace target allows 1.15), the success rate decides
     assert leaderboard._rank("workspace", slow) > leaderboard._rank("workspace", near)
+    # where neither meets it but both meet its success rate, the time decides (99 at 1.116
+    # before 100 at 1.177 on the chapter preset); where neither meets that, the success rate
+    assert leaderboard._rank("chapter", {"success_rate": 0.99, "mean_ratio": 1.116}) > \
+        leaderboard._rank("chapter", {"success_rate": 1.0, "mean_ratio": 1.177})
+    assert leaderboard._rank("chapter", {"success_rate": 0.94, "mean_ratio": 1.05}) < \
+        leaderboard._rank("chapter", {"success_rate": 0.95, "mean_ratio": 1.5})
     far = {"success_rate": 0.5, "mean_ratio": 1.0}
     assert leaderboard._rank("chapter", {"success_rate": 0.6, "mean_ratio": 2.0}) > leaderboard._rank("chapter", far)
     assert not meets_target({"mu": (0, 1)}, near) and not meets_target("chapter", {"success_rate": 1.0,
