@@ -5,6 +5,10 @@
 # 100, and as in sweeps/generalists_arm_path3.yaml, where 64 envs trained the arm's chapter
 # preset in path control).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch6.yaml --out runs/generalists_arm_ch6 --cpus 1
+# Result (2026-12-18): 99 of 100 held-out instances at 1.116 x t_opt (13.7M steps; every
+# curriculum stage by 0.7M; the last model), against the shipped 100 at 1.177: shipped, as the
+# ship stage now ranks the time first where both meet the success target.  The ratio target
+# (<= 1.10) is still missed.
 name: generalists_arm_ch6
 env: ftgym/TwoLinkLine-v0
 algo: ppo

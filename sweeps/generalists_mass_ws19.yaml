@@ -8,6 +8,8 @@
 # the approach as the noise went; here the batches are 8x larger and the final noise 0.08, not
 # 0.007.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws19.yaml --out runs/generalists_mass_ws19 --cpus 1
+# Result (2026-12-18): 95 of 100 held-out instances at 1.272 x t_opt (14.6M steps, the last
+# model), against the shipped 95 at 1.202: the annealing made it slower, not faster.  Not shipped.
 name: generalists_mass_ws19
 env: ftgym/SlidingMass-v0
 algo: ppo
