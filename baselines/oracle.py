@@ -179,11 +179,13 @@ def _mass_feedback(u, curve, noise=0.0):
     goal at rest.  Returns the env's action (unmirrored)."""
     sgn = 1.0 if u.distance > 0 else -1.0
     goal = abs(u.distance)
-    s = u.system
-    b = (abs(u.actuator_limits[0, 0 if sgn > 0 else 1]) + s.mu * s.mass * s.g) / s.mass  # full braking
     sim = _mirrored_mass_step(u, sgn)
     y = np.array([sgn * u.state[0], sgn * u.state[1]])
-    if y[1] <= 2 * u.dt * b and goal - y[0] < 0.05 * goal:
+    # slow enough to stop within two steps of full braking, played through the env's own model
+    # (a bound from the brake and friction alone, without the spring and the damping that
+    # brake too, came two steps late on a stiff spring: 2.2 steps over t_opt, workspace seed 50080)
+    stops = sim(sim(y, -1.0), -1.0)[1] <= 0.0
+    if stops and goal - y[0] < 0.05 * goal:
         a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol), noise=noise)
         if a is None:  # not in one step: the shortest deadbeat onto the goal at rest that lands
             a = _mass_deadbeat(sim, y, goal, (u.pos_tol, u.vel_tol))

@@ -813,13 +813,17 @@ def test_clean_path_control_sees_no_noise_and_arrives_within_two_steps():
 @pytest.mark.parametrize("preset", ["chapter", "workspace"])
 def test_mass_oracle_arrives_within_two_steps_of_the_optimum(preset):
     """The mass's terminal phase first aims one step into the goal box (workspace seed 64
-    stopped 1.05 tolerances past the goal, stuck in static friction, and took 2 more steps)."""
+    stopped 1.05 tolerances past the goal, stuck in static friction, and took 2 more steps).
+    It begins where two steps of full braking stop the mass, played through the env's model:
+    a bound from the brake and friction alone, without the spring and the damping, began it
+    two steps late on a stiff spring (workspace seed 50080, found on 150 unseen instances:
+    2.2 steps late; from the step it now begins at, a two-step deadbeat lands)."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
 
     env = gym.make("ftgym/SlidingMass-v0", task_distribution=preset)
     pol = OraclePolicy(env)
-    for seed in [64, *range(24)]:
+    for seed in [64, 50080, *range(24)]:
         ep = run_episode(env, pol, seed=seed)
         assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
 
