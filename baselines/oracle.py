@@ -638,6 +638,7 @@ class OraclePolicy:
         if u.time == 0.0:  # a new episode
             self._last = None
             self._arrive = None
+        self._too_fast = False
         plan = self._replan(u) if self.replan else None
         if plan is not None:
             ref, t0 = plan, 0.0  # the plan starts now
@@ -667,6 +668,9 @@ class OraclePolicy:
         ff = [u.force_to_action(ref.control(t0 + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
               for k in range(n_ff)]
         if not terminal:
+            if self._too_fast and plan is None and ref.switches is not None and \
+                    all(sw.time <= t0 for sw in ref.switches) and float(ref.path_state(t0)[2]) < 0.0:
+                ff[0] = self._max_braking(u)  # on the last plan's final braking arc
             return ff[0] if not self.margin else self._line_feedback(u, ff[0])
         # Terminal phase: committed to an arrival step, which only moves earlier (a receding
         # horizon would never close).  Each step takes the shortest horizon whose deadbeat lands
@@ -789,7 +793,46 @@ class OraclePolicy:
         except ValueError:
             return None
         res = solve(arm, path, start_speed=sd / (1.0 - s))  # path units of the sub-line
+        # "too fast to stop": on a braking arc the state lies on the boundary of the stoppable
+        # set, which the solver's discretization (conservative by its own error) puts just
+        # inside; the step then brakes as hard as the line allows (_max_braking)
+        self._too_fast = (not res.success and res.start_speeds is not None
+                          and res.start_speeds[1] < sd / (1.0 - s))
         return res if res.success else None
+
+    def _max_braking(self, u):
+        """The torques of the largest deceleration along the line at the current state: the
+        lowest path acceleration that every actuator admits (within the plans' limits, less the
+        reserve) at the tip's projection onto the line and its path speed (where none does, the
+        middle of the two ends), played through the line's path terms, at the middle of the step.  The feedback of a braking arc where re-planning says "too
+        fast": playing the last plan by its clock there instead drifted ahead through the whole
+        arc (workspace seed 50149: no plan on 155 of 188 steps, 5.4 steps late)."""
+        d = u.end - u.start
+        L2 = float(d @ d)
+        tip = u.arm.forward_kinematics(u.state[:2])
+        s0 = float((tip - u.start) @ d) / L2
+        sd0 = max(float((u.arm.jacobian(u.state[:2]) @ u.state[2:]) @ d) / L2, 0.0)
+        geometry = u.optimal().path.geometry
+        lim = np.asarray(pulled_in(u.arm, self.margin).torque_limits, float)  # the plans' limits (a reserve)
+
+        def braking(s, sd):  # (sdd, torques) of the largest deceleration at (s, sd)
+            q, qs, qss = (np.asarray(g, float) for g in geometry(np.array([min(max(s, 0.0), 1.0)])))
+            a, b, e, c = (np.asarray(t, float)[0] for t in u.arm.path_terms(q, qs, qss))
+            rest = b * sd * sd + e * sd + c
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lo = np.where(a > 0, (lim[:, 0] - rest) / a, (lim[:, 1] - rest) / a)
+                hi = np.where(a > 0, (lim[:, 1] - rest) / a, (lim[:, 0] - rest) / a)
+            ok = a != 0.0
+            L, U = float(np.max(lo[ok])), float(np.min(hi[ok]))
+            sdd = L if L <= U else 0.5 * (L + U)
+            return sdd, a * sdd + rest
+
+        # held over the step: the torques at its middle, on the braking arc from the state
+        # (at the step's start they brake less than the arc does over the step)
+        sdd, _ = braking(s0, sd0)
+        h = 0.5 * u.dt
+        _, tau = braking(s0 + sd0 * h + 0.5 * sdd * h * h, max(sd0 + sdd * h, 0.0))
+        return u.force_to_action(tau, u.actuator_limits)
 
     # ---- the bead: pursuit of the optimal path one step ahead
     def _bead(self, u):

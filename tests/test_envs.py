@@ -772,14 +772,19 @@ def test_action_noise_is_seeded_clipped_and_validated():
         ActionNoise(gym.make("CartPole-v1"))
 
 
-@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", (*range(8), 30060))])
+@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", (*range(8), 30060, 50149, 70096))])
 def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, seeds):
     """Torque control: the terminal phase commits to an arrival step (one later where the
     continuous stop falls just before a boundary), and takes the shortest horizon that lands in
     the goal set.  Seeds 13 and 15 of the chapter preset were 2.3 and 2.8 steps late before.
     Workspace seed 30060 (found on 150 unseen instances) was 2.6 steps late: from 3 steps out
     no deadbeat landed within the limits; one step earlier one does, which the terminal phase
-    now looks for (taken where it lands before what the next step would reach)."""
+    now looks for (taken where it lands before what the next step would reach).  Workspace
+    seeds 50149 and 70096 (found on 350 unseen instances) were 5.4 and 2.3 steps late: on the
+    final braking arc the state lies on the boundary of the stoppable set, which re-planning
+    (conservative by its discretization) calls "too fast", and the oracle played the last plan
+    by its clock through the whole arc (on 155 of 188 steps) and drifted ahead; there it now
+    brakes as hard as the line allows from the state itself."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
 
