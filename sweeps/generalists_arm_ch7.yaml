@@ -2,6 +2,8 @@
 # 99 of 100 held-out instances at 1.116 x t_opt, shipped; the target is <= 1.10) with
 # 128 envs x 128 steps (16384 per update, the minibatch 2048), seed 0.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch7.yaml --out runs/generalists_arm_ch7 --cpus 1
+# Result (2026-12-18): 99 of 100 held-out instances at 1.0985 x t_opt: the chapter target
+# (>= 0.95, <= 1.10) met, by a hair; shipped.
 name: generalists_arm_ch7
 env: ftgym/TwoLinkLine-v0
 algo: ppo

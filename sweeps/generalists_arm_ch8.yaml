@@ -2,6 +2,7 @@
 # 99 of 100 held-out instances at 1.116 x t_opt, shipped; the target is <= 1.10) with
 # the same 64 envs on seed 1.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ch8.yaml --out runs/generalists_arm_ch8 --cpus 1
+# Result (2026-12-18): 0 of 100 held-out instances: seed 1 of this recipe does not learn to arrive.
 name: generalists_arm_ch8
 env: ftgym/TwoLinkLine-v0
 algo: ppo
