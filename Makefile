@@ -47,6 +47,7 @@ bench: $(STAMP)
 	for v in SlidingMass:random SlidingMass:mu0.3 TwoLinkLine:random TwoLinkLine:path Brachistochrone:random; do \
 	    $(BIN)/python -m baselines.evaluate --env ftgym/$${v%%:*}-v0 --variant $${v##*:}; done
 	$(BIN)/python -m baselines.benchmark
+	$(BIN)/python benchmarks/oracle_unseen.py
 	$(BIN)/python benchmarks/oracle_noise.py
 	$(BIN)/python benchmarks/update_readme.py
 
