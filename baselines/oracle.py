@@ -448,11 +448,25 @@ class OraclePolicy:
                 # (J^-1 (end - start) sd at the end) within vel_tol
                 d = u.end - u.start
                 rate = float(np.max(np.abs(np.linalg.solve(u.arm.jacobian(u.q_goal), d))))
-                a = _mass_deadbeat(sim, y, 1.0, (u.pos_tol / float(np.hypot(*d)), u.vel_tol / rate))
+                tol_s, goal = u.pos_tol / float(np.hypot(*d)), 1.0
+                if u.path_range[1] <= 1.0:
+                    # the line is not modelled past the end (the rim of the workspace there): a
+                    # step past s = 1 fails the episode, though the goal set reaches beyond it, so
+                    # the deadbeat aims at the near half of the goal set (chapter seeds 90171 and
+                    # 90190 landed 0.16 mm past the end, inside pos_tol, and failed)
+                    goal, tol_s = 1.0 - 0.5 * tol_s, 0.5 * tol_s
+                a = _mass_deadbeat(sim, y, goal, (tol_s, u.vel_tol / rate))
             else:
                 # aim a hair below the optimal curve: where it touches the maximum-velocity
                 # curve, landing on it with a held step can cross into the uncontrollable set
-                a = _land_on_curve(sim_safe, y, self._aim(u, curve, noise), 1.0)
+                aim = self._aim(u, curve, noise)
+                if u.path_range[1] <= 1.0:
+                    # no line past the end: the optimum's braking stops exactly at s = 1, and a held
+                    # step stops just past it (failed); the braking curve shifted to stop half the
+                    # goal tolerance short of the end (a fraction of a step; see the deadbeat below)
+                    shift, base = 0.5 * u.pos_tol / float(np.hypot(*(u.end - u.start))), aim
+                    aim = lambda p: base(min(p + shift, 1.0))  # noqa: E731
+                a = _land_on_curve(sim_safe, y, aim, 1.0)
                 # off the edge of admissibility that the root may have found, as the env will
                 # see the action (float32)
                 while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:

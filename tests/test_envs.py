@@ -815,6 +815,23 @@ def test_clean_path_control_sees_no_noise_and_arrives_within_two_steps():
         assert info["is_success"] and env.unwrapped.time <= t_opt + 2 * env.unwrapped.dt, (seed, env.unwrapped.time, t_opt)
 
 
+def test_path_control_oracle_stops_short_of_an_end_that_is_not_extended():
+    """Where the line cannot be extended past its end (the rim of the workspace), a step past
+    s = 1 fails the episode although the goal set reaches beyond it; the optimum's braking
+    stops exactly at s = 1, so a held step stopped just past it.  Chapter seeds 90171 and 90190
+    (found by benchmarks/oracle_unseen.py) failed 0.16 mm past the end; the oracle now brakes
+    onto a curve that stops half the goal tolerance short of the end and lands in the near
+    half of the goal set."""
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="chapter", control="path")
+    for seed in (90171, 90190):
+        ep = run_episode(env, OraclePolicy(env), seed=seed)
+        assert env.unwrapped.path_range[1] == 1.0, seed  # the end is not extended there
+        assert ep["is_success"] and ep["time"] <= ep["t_opt"] + 2 * ep["dt"], (seed, ep)
+
+
 @pytest.mark.parametrize("preset", ["chapter", "workspace"])
 def test_mass_oracle_arrives_within_two_steps_of_the_optimum(preset):
     """The mass's terminal phase first aims one step into the goal box (workspace seed 64
