@@ -4,6 +4,8 @@
 # chapter preset to its target (sweeps/generalists_arm_ch7.yaml: 128 envs x 128 steps, the
 # minibatch 2048; 99 of 100 at 1.0985).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws9.yaml --out runs/generalists_arm_ws9 --cpus 1
+# Result (2026-12-18): 52 of 100 held-out instances at 1.92 x t_opt (the shipped ws6: 9 at 2.54;
+# path control's best: 14 at 3.79): shipped; the workspace target (>= 0.90, <= 1.15) still far.
 name: generalists_arm_ws9
 env: ftgym/TwoLinkLine-v0
 algo: ppo

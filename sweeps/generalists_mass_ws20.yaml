@@ -5,6 +5,8 @@
 # much as the time itself (baselines.training.Setup.shaping_gamma); at 0.3 that premium on
 # slowness is a third, and the guidance towards the goal stays.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws20.yaml --out runs/generalists_mass_ws20 --cpus 1
+# Result (2026-12-18): 59 of 100 held-out instances at 1.43 x t_opt, against the shipped 95 at
+# 1.202: with the shaping at 0.3 the mass learns less, as with the matched discount (ws17).  Not shipped.
 name: generalists_mass_ws20
 env: ftgym/SlidingMass-v0
 algo: ppo
