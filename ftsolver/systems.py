@@ -374,7 +374,7 @@ def refine_near_rest(path: Path, geometry: PathGeometry, start_rest: bool = True
     m = path.segments
     cuts = [0, *path.rest, m]
     add = []
-    for p, (a, b) in enumerate(zip(cuts[:-1], cuts[1:])):
+    for a, b in zip(cuts[:-1], cuts[1:]):
         ends = []
         if a > 0 or start_rest:
             ends.append((s[a], 1.0))
