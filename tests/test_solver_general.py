@@ -149,15 +149,15 @@ def test_coulomb_friction_where_joints_reverse():
     from ftsolver.problems import build
     from ftsolver.toppra_ref import geometry_path, toppra_fast_time
 
-    for spec, system in _coulomb_arms(5):
-        r = {N: solve(system, build(spec, N)[1]) for N in (200, 400, 3200)}
+    for spec, arm_system in _coulomb_arms(5):
+        r = {N: solve(arm_system, build(spec, N)[1]) for N in (200, 400, 3200)}
         assert all(x.success for x in r.values()), [x.message for x in r.values()]
         assert all(x.node_index is not None for x in r.values())  # the reversals got nodes
         ref = r[3200].t_f
         e200, e400 = ((r[N].t_f - ref) / ref for N in (200, 400))
         assert abs(e200) <= 5e-4 and abs(e400) <= 1e-4, (spec, e200, e400)
         assert abs(e400) <= abs(e200) / 3.0 + 1e-7, (spec, e200, e400)
-        tp = toppra_fast_time(system, geometry_path(build(spec, 10)[1].geometry, 2), 16001)
+        tp = toppra_fast_time(arm_system, geometry_path(build(spec, 10)[1].geometry, 2), 16001)
         assert -1e-6 <= (tp - ref) / ref <= 1e-4, (spec, tp, ref)
 
 
