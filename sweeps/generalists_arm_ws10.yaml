@@ -2,6 +2,8 @@
 # recipe with 128 envs: 52 of 100 held-out instances at 1.92 x t_opt, shipped; 16 envs gave 9)
 # with 256 envs x 128 steps (32768 per update, the minibatch 4096).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws10.yaml --out runs/generalists_arm_ws10 --cpus 1
+# Result (2026-12-18): 54 of 100 held-out instances at 1.74 x t_opt (ws9: 52 at 1.92); not shipped
+# (ws11 arrives more often).
 name: generalists_arm_ws10
 env: ftgym/TwoLinkLine-v0
 algo: ppo

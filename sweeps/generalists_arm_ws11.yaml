@@ -2,6 +2,8 @@
 # recipe with 128 envs: 52 of 100 held-out instances at 1.92 x t_opt, shipped; 16 envs gave 9)
 # with the same 128 envs on seed 1 (the seed spread).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws11.yaml --out runs/generalists_arm_ws11 --cpus 1
+# Result (2026-12-18): 57 of 100 held-out instances at 1.77 x t_opt (seed 0: 52 at 1.92): shipped;
+# the workspace target (>= 0.90, <= 1.15) still far.
 name: generalists_arm_ws11
 env: ftgym/TwoLinkLine-v0
 algo: ppo
