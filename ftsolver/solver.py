@@ -186,8 +186,10 @@ class Result:
         a feasible start gets: the highest can be ~1e-5 of itself too high); None otherwise.
     :param node_index: None when the motion is on the nodes of the path given to
         :func:`solve`.  With forces linear in the velocity (damping) on a path not graded
-        towards its rests, :func:`solve` adds nodes there (:func:`ftsolver.systems.refine_near_rest`:
-        the same curve, every given node kept; else the time is only first-order accurate);
+        towards its rests, and where a joint with Coulomb friction reverses inside a segment,
+        :func:`solve` adds nodes (:func:`ftsolver.systems.refine_near_rest`,
+        :func:`~ftsolver.systems.refine_at_reversals`: the same curve, every given node kept;
+        else the time is only first-order accurate);
         then the arrays above are on the refined nodes, ``path`` is the refined path, and
         ``node_index`` holds the indices of the given nodes among them (``t[node_index]``:
         the times at the given nodes).
