@@ -184,8 +184,7 @@ def _mass_feedback(u, curve, noise=0.0):
     # slow enough to stop within two steps of full braking, played through the env's own model
     # (a bound from the brake and friction alone, without the spring and the damping that
     # brake too, came two steps late on a stiff spring: 2.2 steps over t_opt, workspace seed 50080)
-    stops = sim(sim(y, -1.0), -1.0)[1] <= 0.0
-    if stops and goal - y[0] < 0.05 * goal:
+    if goal - y[0] < 0.05 * goal and sim(sim(y, -1.0), -1.0)[1] <= 0.0:
         a = _land_in_goal_set(sim, y, goal, (u.pos_tol, u.vel_tol), noise=noise)
         if a is None:  # not in one step: the shortest deadbeat onto the goal at rest that lands
             a = _mass_deadbeat(sim, y, goal, (u.pos_tol, u.vel_tol))

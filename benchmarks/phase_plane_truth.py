@@ -16,7 +16,6 @@ or the curves cross more than once are skipped and counted).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 
@@ -27,20 +26,15 @@ from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.phase_plane_ref import draw, path, phase_plane_time, sdd_range, system  # noqa: E402
+from ftsolver.phase_plane_ref import draw, path, phase_plane_time, stoppable_speed, system  # noqa: E402
 
 SEGMENTS = (100, 200, 400)
 
 
 def _start_speed(p, rng):
     """A moving start below the speed from which the end can still be reached at rest."""
-    from scipy.integrate import solve_ivp
-
-    brake = solve_ivp(lambda s, x: [2.0 * sdd_range(p, s, math.sqrt(max(x[0], 0.0)))[0]], (1.0, 0.0), [0.0],
-                      rtol=1e-10, atol=1e-12)
-    if brake.status != 0 or brake.y[0, -1] <= 0:
-        return 0.0
-    return float(rng.uniform(0.1, 0.9) * math.sqrt(brake.y[0, -1]))
+    fast = stoppable_speed(p)
+    return 0.0 if fast is None else float(rng.uniform(0.1, 0.9) * fast)
 
 
 def main(argv=None):

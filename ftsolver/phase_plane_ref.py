@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 
 from .systems import InverseDynamicsSystem, Path
 
-__all__ = ["draw", "geometry", "system", "path", "sdd_range", "phase_plane_time"]
+__all__ = ["draw", "geometry", "system", "path", "sdd_range", "phase_plane_time", "stoppable_speed"]
 
 
 def draw(rng, damped=None):
@@ -102,3 +102,14 @@ def phase_plane_time(p, v0=0.0):
     down = solve_ivp(lambda t, y: [-y[1], -sdd_range(p, y[0], max(y[1], 0.0))[0]], (0, 100), [1.0, 0.0],
                      events=at_switch, rtol=1e-12, atol=1e-14)  # backward in time from the end
     return float(up.t_events[0][0] + down.t_events[0][0])
+
+
+def stoppable_speed(p) -> float | None:
+    """The fastest path speed at s = 0 from which full deceleration still brings the motion
+    to rest at s = 1 (the max-deceleration curve integrated backward from the end), or None
+    where that curve does not reach s = 0 with a positive speed."""
+    brake = solve_ivp(lambda s, x: [2.0 * sdd_range(p, s, math.sqrt(max(x[0], 0.0)))[0]], (1.0, 0.0), [0.0],
+                      rtol=1e-10, atol=1e-12)
+    if brake.status != 0 or brake.y[0, -1] <= 0:
+        return None
+    return math.sqrt(brake.y[0, -1])

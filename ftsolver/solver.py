@@ -682,6 +682,20 @@ def _speed_scale(a, b, lim, h, th):
 
 
 @njit(cache=True)
+def _whole_passes(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows, lo_s, hi_s, x0_s, Ks_min, Ks_max, Xs, ks):
+    """Every segment's rows (:func:`_rows_segments`, the velocity-linear term as ``linear``
+    says) and both whole passes over them; returns their ``(status, node)``."""
+    m = a.shape[0]
+    _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows)
+    Ks_min[m] = lo_s[m]
+    Ks_max[m] = hi_s[m]
+    st, node, _low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, m - 1, -1)
+    if st == _reach.OK:
+        st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0_s, Xs, ks, 0, m)
+    return st, node
+
+
+@njit(cache=True)
 def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, node_hi, x0, x_s, has_linear,
             max_passes, bulge_tol, Kmin, Kmax, X, kappa, margin, rows):
     """The backward and forward passes, rerun until nothing bulges.
@@ -713,12 +727,8 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
     st, node = _reach.OK, -1
     for _ in range(max_passes):
         if full:  # every segment's rows and both whole passes
-            _rows_kernel(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows)
-            Ks_min[m] = lo_s[m]
-            Ks_max[m] = hi_s[m]
-            st, node, _low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, m - 1, -1)
-            if st == _reach.OK:
-                st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, 0, m)
+            st, node = _whole_passes(a, b, e, c, lim, h, th, x_lin, linear, margin, x_s, rows,
+                                     lo_s, hi_s, x0 / x_s, Ks_min, Ks_max, Xs, ks)
         else:
             # only some segments' bounds were tightened (seg_lo .. seg_hi): their rows anew,
             # and both passes rerun only as far as something changes (the same motion as
@@ -733,12 +743,8 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
             # may have no motion where the true bounds do (a feasible system was reported
             # infeasible where damping helped it brake): the passes again under a relaxation
             # of them (_rows_segments), whose failure proves that there is none
-            _rows_kernel(a, b, e, c, lim, h, th, x_lin, LIN_RELAXED, margin, x_s, rows)
-            Ks_min[m] = lo_s[m]
-            Ks_max[m] = hi_s[m]
-            st, node, _low = _reach.backward_update(rows, lo_s, hi_s, Ks_min, Ks_max, m - 1, -1)
-            if st == _reach.OK:
-                st, node = _reach.forward_update(rows, Ks_min, Ks_max, x0 / x_s, Xs, ks, 0, m)
+            st, node = _whole_passes(a, b, e, c, lim, h, th, x_lin, LIN_RELAXED, margin, x_s, rows,
+                                     lo_s, hi_s, x0 / x_s, Ks_min, Ks_max, Xs, ks)
             if st == _reach.OK:  # a motion of the relaxation: linearize the true bounds there
                 linear = LIN_NONE  # (so that the linearization below counts as not settled)
                 full = True

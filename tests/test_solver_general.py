@@ -12,14 +12,11 @@ systems are drawn at random by the tests.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from ftsolver import SlidingMass, TwoLinkArm, solve
-from ftsolver.phase_plane_ref import draw, geometry, path, phase_plane_time, sdd_range, system
+from ftsolver.phase_plane_ref import draw, geometry, path, phase_plane_time, stoppable_speed, system
 from ftsolver.systems import Path, PathGeometry
 
 
@@ -30,10 +27,9 @@ def _cases(seed, n, damped=None, moving=False):
         p = draw(rng, damped)
         v0 = 0.0
         if moving:
-            fast = solve_ivp(lambda s, x: [2.0 * sdd_range(p, s, math.sqrt(max(x[0], 0.0)))[0]],
-                             (1.0, 0.0), [0.0], rtol=1e-10, atol=1e-12)
-            if fast.status == 0 and fast.y[0, -1] > 0:
-                v0 = float(rng.uniform(0.1, 0.9) * math.sqrt(fast.y[0, -1]))  # below stopping in time
+            fast = stoppable_speed(p)
+            if fast is not None:
+                v0 = float(rng.uniform(0.1, 0.9) * fast)  # below stopping in time
         t = phase_plane_time(p, v0)
         if t is not None:
             out.append((p, v0, t))
