@@ -209,6 +209,27 @@ def _target_of(u):
 _LANDING_STEPS = 12  # the bead's noise-aware approach to B starts this many steps out
 
 
+# the torque mode's step lands this fraction of the path speed below the plan's phase curve
+# (about the plans' own discretization error: the next plan, on its own nodes, then still
+# finds the state stoppable; 1e-4 lost a step on workspace seed 110239)
+_LAND_BELOW = 1e-5
+
+
+def _plan_speed(res, p):
+    """The path speed of the solver's motion ``res`` at path coordinate ``p`` (held at the
+    ends): the segment's own quadratic in sd^2.  Linear interpolation of sd between the nodes
+    lies below the curve where it is concave (sd ~ sqrt(s) from a rest), and a step aimed at
+    it braked for nothing (workspace seed 110239 lost 2 steps in the first ten)."""
+    s = res.s
+    if p >= s[-1]:
+        return float(res.sd[-1])
+    p = max(p, float(s[0]))
+    i = min(int(np.searchsorted(s, p, side="right")) - 1, len(s) - 2)
+    th = (p - s[i]) / (s[i + 1] - s[i])
+    x = (1.0 - th) * res.sd[i] ** 2 + th * res.sd[i + 1] ** 2 + res.kappa[i] * th * (1.0 - th)
+    return math.sqrt(max(x, 0.0))
+
+
 def pulled_in(arm, margin):
     """The arm with every torque limit pulled in by ``margin`` of its range (itself if 0): the
     plans of a reserve for noisy actuators (and the noise benchmark's clipped-mean floor)."""
@@ -252,7 +273,8 @@ class OraclePolicy:
     With ``replan=True`` (default) the arm's torque mode re-plans at every step: the tip
     is projected onto the line, the solver's moving-start solve gives the optimum from
     there at the current path speed (``solve(..., start_speed=...)``), and the policy plays
-    its first step's averaged torques; the terminal deadbeat aims at the re-planned
+    its first step's averaged torques, braked just enough that the step does not end above
+    the plan's phase curve (:meth:`_onto_plan`); the terminal deadbeat aims at the re-planned
     arrival.  (A PD correction of the distance to the line on top, through the mass
     matrix, was tried and made it leave the line: the torques are saturated.)  The
     phase-plane feedback of the mass and of path control already is that re-planning: from a state on the optimal curve the optimum is the
@@ -681,6 +703,8 @@ class OraclePolicy:
         ff = [u.force_to_action(ref.control(t0 + (k + (np.arange(32) + 0.5) / 32) * u.dt).mean(axis=0), lim)
               for k in range(n_ff)]
         if not terminal:
+            if plan is not None and not self.margin:
+                ff[0] = self._onto_plan(u, plan, ff[0])
             if self._too_fast and plan is None and ref.switches is not None and \
                     all(sw.time <= t0 for sw in ref.switches) and float(ref.path_state(t0)[2]) < 0.0:
                 ff[0] = self._max_braking(u)  # on the last plan's final braking arc
@@ -714,6 +738,46 @@ class OraclePolicy:
         h = max(committed, 2)
         self._arrive = step_now + h
         return _deadbeat(sim_q, y_now, _target_of(u), _DEADBEAT_SCALE, np.concatenate((ff + [ff[-1]] * h)[:h]), steps=h)
+
+    def _onto_plan(self, u, plan, a):
+        """The step-averaged torques ``a`` of the fresh ``plan``, unless the env's own step with
+        them ends above the plan's phase curve (the path speed at the new tip projection above
+        the plan's there, by more than ``_LAND_BELOW``): then the blend of ``a`` and the largest
+        braking (:meth:`_max_braking`) that lands on it (bisection on the share).
+
+        The average is second order in dt, but over the step that holds a switch onto a braking
+        arc it can end a little above the braking curve (workspace seed 110184, 10 steps of the
+        line per 100 ms: 1.4e-3 of the speed); every later plan then calls the state too fast
+        to stop, the braking starts from there and the arm overshoots the end (2.1 steps late;
+        70124: 3.6, where re-planning failed on a middle arc as well).  Never faster than the
+        plan's curve, the state stays stoppable and the next plan exists."""
+        lim = u.actuator_limits
+        d = u.end - u.start
+        L2 = float(d @ d)
+        y0 = u.state.copy()
+
+        def along(y):  # (s, sd) of the tip projected onto the line
+            return (float((u.arm.forward_kinematics(y[:2]) - u.start) @ d) / L2,
+                    float((u.arm.jacobian(y[:2]) @ y[2:]) @ d) / L2)
+
+        s0 = along(y0)[0]
+        a = np.asarray(a, float)
+
+        def gap(act):  # the step's end speed above the plan's curve (the plan in sub-line units)
+            y1 = u.simulate(y0, u.action_to_force(np.float32(np.clip(act, -1.0, 1.0)).astype(float), lim), u.dt)
+            s1, sd1 = along(y1)
+            return sd1 - (1.0 - _LAND_BELOW) * _plan_speed(plan, (s1 - s0) / (1.0 - s0)) * (1.0 - s0)
+
+        if gap(a) <= 0.0:
+            return a
+        brake = np.asarray(self._max_braking(u), float)
+        if gap(brake) > 0.0:
+            return brake
+        lo, hi = 0.0, 1.0  # the braking's share: lo lands above the curve, hi on or below it
+        for _ in range(20):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if gap((1.0 - mid) * a + mid * brake) > 0.0 else (lo, mid)
+        return (1.0 - hi) * a + hi * brake
 
     def _landing(self, u, sim_q, y0, ff, committed):
         """``(h, actions)``: the shortest horizon from state ``y0`` whose deadbeat (from the
@@ -817,9 +881,11 @@ class OraclePolicy:
         """The torques of the largest deceleration along the line at the current state: the
         lowest path acceleration that every actuator admits (within the plans' limits, less the
         reserve) at the tip's projection onto the line and its path speed (where none does, the
-        middle of the two ends), played through the line's path terms, at the middle of the step.  The feedback of a braking arc where re-planning says "too
-        fast": playing the last plan by its clock there instead drifted ahead through the whole
-        arc (workspace seed 50149: no plan on 155 of 188 steps, 5.4 steps late)."""
+        middle of the two ends), played through the line's path terms, at the middle of the
+        step.  The feedback of a braking arc where re-planning says "too fast": playing the last
+        plan by its clock there instead drifted ahead through the whole arc (workspace seed
+        50149: no plan on 155 of 188 steps, 5.4 steps late); and the braking end of
+        :meth:`_onto_plan`'s blend."""
         d = u.end - u.start
         L2 = float(d @ d)
         tip = u.arm.forward_kinematics(u.state[:2])

@@ -772,7 +772,8 @@ def test_action_noise_is_seeded_clipped_and_validated():
         ActionNoise(gym.make("CartPole-v1"))
 
 
-@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)), ("workspace", (*range(8), 30060, 50149, 70096))])
+@pytest.mark.parametrize("preset,seeds", [("chapter", range(16)),
+                                           ("workspace", (*range(8), 30060, 50149, 70096, 70017, 70124, 110184, 110239))])
 def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, seeds):
     """Torque control: the terminal phase commits to an arrival step (one later where the
     continuous stop falls just before a boundary), and takes the shortest horizon that lands in
@@ -784,7 +785,11 @@ def test_replanning_arm_oracle_arrives_within_two_steps_of_the_optimum(preset, s
     final braking arc the state lies on the boundary of the stoppable set, which re-planning
     (conservative by its discretization) calls "too fast", and the oracle played the last plan
     by its clock through the whole arc (on 155 of 188 steps) and drifted ahead; there it now
-    brakes as hard as the line allows from the state itself."""
+    brakes as hard as the line allows from the state itself.  Workspace seeds 70017, 70124,
+    110184 and 110239 (found on 500 more) were 2.1, 3.6, 2.1 and 2.5 steps late: the step's
+    averaged torques ended a little above the plan's phase curve (over a switch onto a braking
+    arc, 1.4e-3 of the speed), every later plan called the state too fast to stop and the arm
+    overshot the end; each step is now braked just enough to end on or below the curve."""
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
 
