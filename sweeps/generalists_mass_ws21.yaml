@@ -6,6 +6,8 @@
 # the position-only potential keeps the pull to the goal and drops that charge on the speed.
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws21.yaml --out runs/generalists_mass_ws21 --cpus 1
+# Result (2026-12-18): 89 of 100 held-out instances at 1.240 x t_opt, against the shipped 95 at
+# 1.202: without the speed in the potential the mass is no faster and arrives less often.  Not shipped.
 name: generalists_mass_ws21
 env: ftgym/SlidingMass-v0
 algo: ppo
