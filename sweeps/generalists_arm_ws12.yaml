@@ -5,6 +5,9 @@
 # 1.7 s in the env (random actions) and 1.4 s in the 10 epochs of updates, so 5 epochs buy about a quarter more env
 # steps in the same 30 min, each sample used half as often.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws12.yaml --out runs/generalists_arm_ws12 --cpus 1
+# Result (2026-12-18): 76 of 100 held-out instances at 1.62 x t_opt (ws11: 57 at 1.77): 16.3M env
+# steps in the 30 min (ws11: 6.9M), every curriculum stage reached by 3.6M; shipped.  The workspace
+# target (>= 0.90, <= 1.15) still missed.
 name: generalists_arm_ws12
 env: ftgym/TwoLinkLine-v0
 algo: ppo
