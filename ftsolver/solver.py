@@ -1078,6 +1078,7 @@ def solve(
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     collocation: int = 3,
+    _confirm_bound: bool = True,
 ) -> Result:
     """Minimum-time motion of ``system`` along ``path``, rest to rest by default.
 
@@ -1116,6 +1117,7 @@ def solve(
         if segments is not None and _check_segments(segments) != path.segments:
             raise ValueError(f"segments={segments} disagrees with the path, which has "
                              f"{path.segments}; pass one or the other.")
+    given_path = path
     v0 = _speed("start_speed", start_speed)
     v1 = _speed("end_speed", end_speed)
     if isinstance(collocation, bool) or not isinstance(collocation, (int, np.integer)) or collocation < 2:
@@ -1206,38 +1208,52 @@ def solve(
         rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
         between = _between_weights(len(fine))
 
-        def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
-            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
+        def passes(x0):  # with the margins as they stand; fills Kmin, Kmax, X and kappa
+            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, x0, x_s, bool(T[2].any()),
                            _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
 
-        st, node = passes()
         # Next to a switch the forces can bend sharply between the check points (a bump of
         # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
         # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
         # tightened there in the same way
         th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
-        for _ in range(_MAX_PASSES):
-            if st != _reach.OK:
-                break
-            F = np.empty(T[0].shape)
-            _point_forces_kernel(*T, h, th, X, kappa, F)
-            seg_sat = _segment_saturation(F, lim, margin)
-            segs = _switch_segments(seg_sat)
-            fd = None
-            if not segs.size:
-                break
-            fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
-            # (len(segs), n, 2), tightened as the passes tighten their bulges
-            fd = np.ascontiguousarray(fd)
-            if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
-                            margin):
-                break
-            F = None  # the motion changes: checked again
-            st, node = passes()
-        if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
-            switch_forces = (segs, fd)
+
+        def tightened(x0):
+            """The passes from x_0 = x0, rerun until no check bulges past a bound: ``(status,
+            node, F, seg_sat, switch_forces)`` (the last three None unless the final motion's
+            checks are at hand)."""
+            st, node = passes(x0)
+            F = seg_sat = switch_forces = None
+            for _ in range(_MAX_PASSES):
+                if st != _reach.OK:
+                    break
+                F = np.empty(T[0].shape)
+                _point_forces_kernel(*T, h, th, X, kappa, F)
+                seg_sat = _segment_saturation(F, lim, margin)
+                segs = _switch_segments(seg_sat)
+                if not segs.size:
+                    switch_forces = (segs, None)  # no switch to check densely
+                    break
+                fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
+                # (len(segs), n, 2), tightened as the passes tighten their bulges
+                fd = np.ascontiguousarray(fd)
+                if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
+                                margin):
+                    switch_forces = (segs, fd)  # the final motion's check: the certificate reuses it
+                    break
+                F = seg_sat = None  # the motion changes: checked again
+                st, node = passes(x0)
+            return st, node, F, seg_sat, switch_forces
+
+        st, node, F, seg_sat, switch_forces = tightened(v0 * v0)
         if st != _reach.OK:
             vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
+            if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and _confirm_bound:
+                # The start's bound as the failing passes found it is the untightened one (no
+                # motion, nothing to check between the collocation points): on random arms up to
+                # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
+                # The bound reported is one that a solve from it certifies
+                vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation)
             msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
             bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
             return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
@@ -1276,6 +1292,24 @@ def solve(
     object.__setattr__(res, "verification", ver)
     object.__setattr__(res, "message", f"{message}; {ver.describe()}")
     return res
+
+
+def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed, collocation, tries=8):
+    """``(vmin, vmax)`` of a start too fast (``status`` FAIL_START_FAST) or too slow, the
+    violated one replaced by a speed from which :func:`solve` succeeds: each try solves from
+    the bound the last one reported, until one succeeds (within ``tries``; else the last bound,
+    as good as the passes know it)."""
+    fast = status == _reach.FAIL_START_FAST
+    for _ in range(tries):
+        b = vmax if fast else vmin
+        r = solve(system, path, stencil=stencil, start_speed=b, end_speed=end_speed, collocation=collocation,
+                  _confirm_bound=False)
+        if r.success:
+            break
+        if r.status != status or r.start_speeds is None:
+            break
+        vmin, vmax = (vmin, r.start_speeds[1]) if fast else (r.start_speeds[0], vmax)
+    return vmin, vmax
 
 
 def _replace(res: Result, **kw) -> Result:

@@ -136,6 +136,33 @@ def test_a_start_too_fast_to_stop_is_infeasible_with_the_reason():
     assert ok.start_speeds is None and solve(m, segments=200, start_speed=hi * (1 - 1e-3)).success
 
 
+def test_the_reported_start_bound_is_one_a_solve_certifies():
+    """A start too fast (or too slow) reports the speed from which the end can still be
+    reached (``start_speeds``, and the message): a solve from exactly that speed succeeds.
+    The passes' own bound on node 0 is the untightened one (without a motion nothing is checked
+    between the collocation points): on random 2R and RRR arms from three times the rest-to-rest
+    peak speed it lay up to 1.1e-4 above what a certified motion allows, and 45 of 60 solves
+    from it failed in turn."""
+    rng = np.random.default_rng(5)
+    checked = 0
+    while checked < 8:
+        spec = random_two_link(rng) if checked % 3 else random_articulated(rng)
+        system, path = build(spec, 200)
+        rest = solve(system, path)
+        if not rest.success:
+            continue
+        res = solve(system, path, start_speed=3.0 * float(rest.sd.max()))
+        assert not res.success and res.status == 2 and res.start_speeds is not None, (spec, res.message)
+        vmax = res.start_speeds[1]
+        assert f"at most {vmax:.6g}" in res.message
+        assert solve(system, path, start_speed=vmax).success, (spec, vmax)
+        checked += 1
+    spring = SlidingMass(stiffness=15.0)  # 15 N/m x 10 m outweighs the 10 N: only a fast start arrives
+    slow = solve(spring, start_speed=2.0)
+    assert not slow.success and "too slow" in slow.message
+    assert solve(spring, start_speed=slow.start_speeds[0]).success
+
+
 def test_no_peak_between_the_check_points():
     """A random 2R arc at 100 segments whose actuator 1 curved so fast next to its bound that
     its peak, 4.7e-6 of the range over it and a tenth of a check spacing wide, lay between two
