@@ -4,6 +4,9 @@
 # 1.77 with 10 epochs and 6.9M steps) with 3 epochs per update: more env steps again, each sample
 # used less.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws13.yaml --out runs/generalists_arm_ws13 --cpus 1
+# Result (2026-12-18): 76 of 100 held-out instances at 1.56 x t_opt (30.6M env steps, the best
+# model at 27.0M), against ws12's 76 at 1.62 with 5 epochs and 16.3M steps: shipped (the same
+# success, faster).  The workspace target (>= 0.90, <= 1.15) still missed.
 name: generalists_arm_ws13
 env: ftgym/TwoLinkLine-v0
 algo: ppo

@@ -6,6 +6,9 @@
 # mid-motion as near the goal; the log potential's is small where the mass is far and fast.  The
 # position-only l1 potential (ws21) arrived less often (89 at 1.240).  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws22.yaml --out runs/generalists_mass_ws22 --cpus 1
+# Result (2026-12-18): 97 of 100 held-out instances at 1.153 x t_opt (25.4M env steps, every
+# curriculum stage reached; the last model), against ws14's 95 at 1.202: shipped.  The time target
+# (<= 1.15) missed by 0.003.
 name: generalists_mass_ws22
 env: ftgym/SlidingMass-v0
 algo: ppo
