@@ -172,6 +172,7 @@ def main():
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("failure_modes", "How the shipped generalists fail (from `results/failure_modes.md`)"),
             ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
+            ("oracle_unseen", "The closed-loop oracle on instances nobody tuned it on (from `results/oracle_unseen.md`)"),
             ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)"),
             ("noise_floor", "What the last step allows under action noise (from `results/noise_floor.md`)")):
         out += _section(name, title)
