@@ -182,8 +182,9 @@ class Result:
     :param verification: the certificate (None when no motion was found).
     :param start_speeds: where the start speed was outside what can still reach the end
         (``message`` says "too fast to stop" or "too slow"), the ``(lowest, highest)`` start
-        speed that can, as the passes that failed found it (before the bulge tightening that
-        a feasible start gets: the highest can be ~1e-5 of itself too high); None otherwise.
+        speed that can; the one that was violated is a speed from which :func:`solve` succeeds
+        (the passes' own bound, before the bulge tightening that a motion gets, was up to 1e-4
+        of itself too high: it is solved from until one succeeds); None otherwise.
     :param node_index: None when the motion is on the nodes of the path given to
         :func:`solve`.  With forces linear in the velocity (damping) on a path not graded
         towards its rests, and where a joint with Coulomb friction reverses inside a segment,
@@ -1078,7 +1079,6 @@ def solve(
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     collocation: int = 3,
-    _confirm_bound: bool = True,
 ) -> Result:
     """Minimum-time motion of ``system`` along ``path``, rest to rest by default.
 
@@ -1095,9 +1095,15 @@ def solve(
         motion exists (or it could not be certified).
     :raises ValueError: for input that makes no sense (see the message).
     """
+    return _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True)
+
+
+def _solve(system, path, segments, stencil, start_speed, end_speed, collocation, confirm_bound) -> Result:
+    """:func:`solve`; ``confirm_bound``: a start too fast or too slow reports a bound that a
+    solve from it certifies (:func:`_confirmed_start_bound`, whose own solves do not)."""
     if stencil == "consistent":
         warnings.warn('stencil="consistent" is now "segment" (exact reachability); the name '
-                      "will be removed in a later release", DeprecationWarning, stacklevel=2)
+                      "will be removed in a later release", DeprecationWarning, stacklevel=3)
         stencil = "segment"
     if stencil not in STENCILS:
         raise ValueError(f"stencil={stencil!r}: choose one of {list(STENCILS)}.")
@@ -1248,7 +1254,7 @@ def solve(
         st, node, F, seg_sat, switch_forces = tightened(v0 * v0)
         if st != _reach.OK:
             vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
-            if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and _confirm_bound:
+            if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and confirm_bound:
                 # The start's bound as the failing passes found it is the untightened one (no
                 # motion, nothing to check between the collocation points): on random arms up to
                 # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
@@ -1302,8 +1308,7 @@ def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed,
     fast = status == _reach.FAIL_START_FAST
     for _ in range(tries):
         b = vmax if fast else vmin
-        r = solve(system, path, stencil=stencil, start_speed=b, end_speed=end_speed, collocation=collocation,
-                  _confirm_bound=False)
+        r = _solve(system, path, None, stencil, b, end_speed, collocation, False)
         if r.success:
             break
         if r.status != status or r.start_speeds is None:
