@@ -4,6 +4,8 @@
 # 2.4x the env steps, sweeps/generalists_arm_ws12.yaml).  ws22's recipe and seed otherwise;
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_mass_ws24.yaml --out runs/generalists_mass_ws24 --cpus 1
+# Result (2026-12-18): 96 of 100 held-out instances at 1.133 x t_opt (31.6M env steps, every
+# curriculum stage reached; the last model): the workspace target (>= 0.90, <= 1.15) met; shipped.
 name: generalists_mass_ws24
 env: ftgym/SlidingMass-v0
 algo: ppo
