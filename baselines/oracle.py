@@ -746,8 +746,8 @@ class OraclePolicy:
         braking (:meth:`_max_braking`) that lands on it (bisection on the share).
 
         The average is second order in dt, but over the step that holds a switch onto a braking
-        arc it can end a little above the braking curve (workspace seed 110184, 10 steps of the
-        line per 100 ms: 1.4e-3 of the speed); every later plan then calls the state too fast
+        arc it can end a little above the braking curve (workspace seed 110184, where the tip
+        covers 5 % of the line per step at its fastest: 1.4e-3 of the speed); every later plan then calls the state too fast
         to stop, the braking starts from there and the arm overshoots the end (2.1 steps late;
         70124: 3.6, where re-planning failed on a middle arc as well).  Never faster than the
         plan's curve, the state stays stoppable and the next plan exists."""
