@@ -4,6 +4,9 @@
 # workspace generalist from 95 at 1.202 to 97 at 1.153 (sweeps/generalists_mass_ws22.yaml).
 # 30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws14.yaml --out runs/generalists_arm_ws14 --cpus 1
+# Result (2026-12-18): 53 of 100 held-out instances at 1.39 x t_opt (24.1M env steps, every
+# curriculum stage reached; the last model), against ws13's 76 at 1.56: faster where it arrives,
+# arriving less often; not shipped.
 name: generalists_arm_ws14
 env: ftgym/TwoLinkLine-v0
 algo: ppo
