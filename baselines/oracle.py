@@ -230,6 +230,15 @@ def _plan_speed(res, p):
     return math.sqrt(max(x, 0.0))
 
 
+def _along_line(u, y):
+    """``(s, sd)`` of the arm's tip at joint state ``y`` projected onto the env's line (``s``:
+    0 at the start, 1 at the end) and of its velocity along it."""
+    d = u.end - u.start
+    L2 = float(d @ d)
+    return (float((u.arm.forward_kinematics(y[:2]) - u.start) @ d) / L2,
+            float((u.arm.jacobian(y[:2]) @ y[2:]) @ d) / L2)
+
+
 def pulled_in(arm, margin):
     """The arm with every torque limit pulled in by ``margin`` of its range (itself if 0): the
     plans of a reserve for noisy actuators (and the noise benchmark's clipped-mean floor)."""
@@ -752,20 +761,13 @@ class OraclePolicy:
         70124: 3.6, where re-planning failed on a middle arc as well).  Never faster than the
         plan's curve, the state stays stoppable and the next plan exists."""
         lim = u.actuator_limits
-        d = u.end - u.start
-        L2 = float(d @ d)
         y0 = u.state.copy()
-
-        def along(y):  # (s, sd) of the tip projected onto the line
-            return (float((u.arm.forward_kinematics(y[:2]) - u.start) @ d) / L2,
-                    float((u.arm.jacobian(y[:2]) @ y[2:]) @ d) / L2)
-
-        s0 = along(y0)[0]
+        s0 = _along_line(u, y0)[0]
         a = np.asarray(a, float)
 
         def gap(act):  # the step's end speed above the plan's curve (the plan in sub-line units)
             y1 = u.simulate(y0, u.action_to_force(np.float32(np.clip(act, -1.0, 1.0)).astype(float), lim), u.dt)
-            s1, sd1 = along(y1)
+            s1, sd1 = _along_line(u, y1)
             return sd1 - (1.0 - _LAND_BELOW) * _plan_speed(plan, (s1 - s0) / (1.0 - s0)) * (1.0 - s0)
 
         if gap(a) <= 0.0:
@@ -852,10 +854,7 @@ class OraclePolicy:
         from ftsolver import solve
 
         d = u.end - u.start
-        L2 = float(d @ d)
-        tip = u.arm.forward_kinematics(u.state[:2])
-        s = float((tip - u.start) @ d) / L2
-        sd = float((u.arm.jacobian(u.state[:2]) @ u.state[2:]) @ d) / L2
+        s, sd = _along_line(u, u.state)
         if not (0.0 <= s < 1.0 - 1e-4) or sd < 0.0:
             return None
         n = max(40, int(round(400 * (1.0 - s))))
@@ -886,11 +885,8 @@ class OraclePolicy:
         plan by its clock there instead drifted ahead through the whole arc (workspace seed
         50149: no plan on 155 of 188 steps, 5.4 steps late); and the braking end of
         :meth:`_onto_plan`'s blend."""
-        d = u.end - u.start
-        L2 = float(d @ d)
-        tip = u.arm.forward_kinematics(u.state[:2])
-        s0 = float((tip - u.start) @ d) / L2
-        sd0 = max(float((u.arm.jacobian(u.state[:2]) @ u.state[2:]) @ d) / L2, 0.0)
+        s0, sd0 = _along_line(u, u.state)
+        sd0 = max(sd0, 0.0)
         geometry = u.optimal().path.geometry
         lim = np.asarray(pulled_in(u.arm, self.margin).torque_limits, float)  # the plans' limits (a reserve)
 

@@ -1214,44 +1214,36 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
         between = _between_weights(len(fine))
 
-        def passes(x0):  # with the margins as they stand; fills Kmin, Kmax, X and kappa
-            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, x0, x_s, bool(T[2].any()),
+        def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
+            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
                            _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
 
+        st, node = passes()
         # Next to a switch the forces can bend sharply between the check points (a bump of
         # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
         # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
         # tightened there in the same way
         th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
-
-        def tightened(x0):
-            """The passes from x_0 = x0, rerun until no check bulges past a bound: ``(status,
-            node, F, seg_sat, switch_forces)`` (the last three None unless the final motion's
-            checks are at hand)."""
-            st, node = passes(x0)
-            F = seg_sat = switch_forces = None
-            for _ in range(_MAX_PASSES):
-                if st != _reach.OK:
-                    break
-                F = np.empty(T[0].shape)
-                _point_forces_kernel(*T, h, th, X, kappa, F)
-                seg_sat = _segment_saturation(F, lim, margin)
-                segs = _switch_segments(seg_sat)
-                if not segs.size:
-                    switch_forces = (segs, None)  # no switch to check densely
-                    break
-                fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
-                # (len(segs), n, 2), tightened as the passes tighten their bulges
-                fd = np.ascontiguousarray(fd)
-                if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
-                                margin):
-                    switch_forces = (segs, fd)  # the final motion's check: the certificate reuses it
-                    break
-                F = seg_sat = None  # the motion changes: checked again
-                st, node = passes(x0)
-            return st, node, F, seg_sat, switch_forces
-
-        st, node, F, seg_sat, switch_forces = tightened(v0 * v0)
+        for _ in range(_MAX_PASSES):
+            if st != _reach.OK:
+                break
+            F = np.empty(T[0].shape)
+            _point_forces_kernel(*T, h, th, X, kappa, F)
+            seg_sat = _segment_saturation(F, lim, margin)
+            segs = _switch_segments(seg_sat)
+            fd = None
+            if not segs.size:
+                break
+            fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
+            # (len(segs), n, 2), tightened as the passes tighten their bulges
+            fd = np.ascontiguousarray(fd)
+            if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
+                            margin):
+                break
+            F = None  # the motion changes: checked again
+            st, node = passes()
+        if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
+            switch_forces = (segs, fd)
         if st != _reach.OK:
             vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
             if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and confirm_bound:
