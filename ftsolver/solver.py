@@ -1148,7 +1148,9 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     pts = geometry.points(fine)
     terms_fine = _point_terms(system, *pts)
     node_index = None
-    friction = np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0]
+    # the joints with Coulomb friction (none where the model keeps the base class's zero)
+    friction = (np.zeros(0, np.int64) if type(system).coulomb is MechanicalSystem.coulomb else
+                np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0])
     if stencil != "chapter":
         refined = None
         if terms_fine[2].any():

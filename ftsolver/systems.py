@@ -824,6 +824,64 @@ def _arm_geometry_kernel(xy, dxy, ddxy, th_near, chain, l1, l2, sgn, q, qs, qss)
 
 
 @njit(cache=True)
+def _line_nodes_kernel(a0, a1, d0, d1, s, l1, l2, sgn, min_sin_phi):
+    """:meth:`TwoLinkArm.line`'s graded nodes in one compiled pass: the Python route's kernels
+    in its order on the same arithmetic, so the same nodes to the bit (``tests/test_systems.py``).
+    Returns ``(ok, s, q, xy)``; ``ok`` False where the Python route must say what is wrong
+    (a point outside the workspace or a singular pose)."""
+    P = s.shape[0]
+    xy = np.empty((P, 2))
+    for i in range(P):
+        xy[i, 0] = a0 + d0 * s[i]
+        xy[i, 1] = a1 + d1 * s[i]
+    d = np.empty((1, 2))
+    d[0, 0], d[0, 1] = d0, d1
+    dd = np.zeros((1, 2))
+    c2 = (xy[0, 0] * xy[0, 0] + xy[0, 1] * xy[0, 1] - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    c2 = min(max(c2, -1.0), 1.0)
+    s2 = math.sqrt(max(1.0 - c2 * c2, 0.0)) * sgn
+    th_near = np.empty(1)  # the first node's branch as two_link_ik gives it (then chained)
+    th_near[0] = math.atan2(xy[0, 1], xy[0, 0]) - math.atan2(l2 * s2, l1 + l2 * c2)
+    q, qs, qss = np.empty((P, 2)), np.empty((P, 2)), np.empty((P, 2))
+    if _arm_geometry_kernel(xy, d, dd, th_near, True, l1, l2, sgn, q, qs, qss) >= 0:
+        return False, s, q, xy
+    for i in range(P):
+        if not abs(math.sin(q[i, 1])) >= min_sin_phi:
+            return False, s, q, xy
+    sg = np.empty(P)
+    if not _graded_kernel(s, qs, qss, True, sg):
+        return True, s, q, xy  # no joint motion to grade by: equal spacing
+    X = np.empty((P, 2))
+    for i in range(P):
+        X[i, 0] = a0 + d0 * sg[i]
+        X[i, 1] = a1 + d1 * sg[i]
+    th_g = np.interp(sg, s, q[:, 0])
+    qg = np.empty((P, 2))
+    if _arm_geometry_kernel(X, d, dd, th_g, False, l1, l2, sgn, qg, qs, qss) >= 0:
+        return False, s, q, xy
+    for i in range(P):
+        if not abs(math.sin(qg[i, 1])) >= min_sin_phi:
+            return False, s, q, xy
+    return True, sg, qg, X
+
+
+@njit(cache=True)
+def _line_points_kernel(a0, a1, d0, d1, s, node_s, node_th, l1, l2, sgn, q, qs, qss):
+    """:class:`_ArmGeometry` of a line at the parameters ``s`` in one compiled pass (its
+    Python route's arithmetic: the same geometry to the bit); returns -1, or the first point
+    outside the workspace."""
+    P = s.shape[0]
+    xy = np.empty((P, 2))
+    for i in range(P):
+        xy[i, 0] = a0 + d0 * s[i]
+        xy[i, 1] = a1 + d1 * s[i]
+    d = np.empty((1, 2))
+    d[0, 0], d[0, 1] = d0, d1
+    return _arm_geometry_kernel(xy, d, np.zeros((1, 2)), np.interp(s, node_s, node_th), False, l1, l2, sgn,
+                                q, qs, qss)
+
+
+@njit(cache=True)
 def _arm_path_terms_kernel(q, qs, qss, m1, m2, l1, l2, g, a, b, c):
     """:meth:`TwoLinkArm.path_terms` point by point."""
     for p in range(q.shape[0]):
@@ -1071,6 +1129,19 @@ class TwoLinkArm(MechanicalSystem):
         segments = _check_segments(segments)
         _check_grid(grid)
         s = unit_grid(segments + 1)
+        if (HAVE_NUMBA and grid == "graded" and elbow in ("up", "down") and isinstance(curve, _BuiltinCurve)
+                and isinstance(curve.shape, _Line)):
+            # a line: every step below in one compiled pass (100 us of Python at 100 segments);
+            # where it finds a fault, the Python route says what it is
+            ln = curve.shape
+            try:
+                ok, s_g, q, xy = _line_nodes_kernel(float(ln.a[0]), float(ln.a[1]), float(ln.d[0]), float(ln.d[1]),
+                                                    s, self.l1, self.l2, -1.0 if elbow == "up" else 1.0,
+                                                    float(min_sin_phi))
+            except ZeroDivisionError:  # exactly singular: the Python route rejects it
+                ok = False
+            if ok:
+                return Path.from_nodes(q, s_g, cartesian=xy, geometry=_ArmGeometry(self, elbow, s_g, q, curve))
         xy = self._cartesian_points(fn, s, "fn")
         if curve is None:
             from scipy.interpolate import CubicSpline
@@ -1136,7 +1207,7 @@ class TwoLinkArm(MechanicalSystem):
         :meth:`cartesian_path` (``"uniform"``: nodes equally spaced along the line)."""
         a = np.asarray(start, float)
         b = np.asarray(end, float)
-        if a.shape != (2,) or b.shape != (2,) or not np.all(np.isfinite([a, b])):
+        if a.shape != (2,) or b.shape != (2,) or not all(map(math.isfinite, (*a.tolist(), *b.tolist()))):
             raise ValueError(f"start={start!r}, end={end!r}: pass finite (X, Y) pairs.")
         if all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(a.tolist(), b.tolist())):  # np.allclose, 50 us
             raise ValueError("start and end coincide: a zero-length path.")
@@ -1243,6 +1314,18 @@ class _ArmGeometry:
 
     def __call__(self, s):
         s = np.asarray(s, float)
+        if (HAVE_NUMBA and s.ndim == 1 and s.size and isinstance(self.curve, _BuiltinCurve)
+                and isinstance(self.curve.shape, _Line)):
+            ln, P = self.curve.shape, s.shape[0]
+            q, qs, qss = np.empty((P, 2)), np.empty((P, 2)), np.empty((P, 2))
+            try:
+                bad = _line_points_kernel(float(ln.a[0]), float(ln.a[1]), float(ln.d[0]), float(ln.d[1]),
+                                          np.ascontiguousarray(s), self.s, np.ascontiguousarray(self.q[:, 0]),
+                                          self.arm.l1, self.arm.l2, -1.0 if self.elbow == "up" else 1.0, q, qs, qss)
+            except ZeroDivisionError:  # exactly singular: the Python route's inf
+                bad = 0
+            if bad < 0:
+                return q, qs, qss
         X, dX, ddX = self.curve(s)
         return self.arm._geometry(np.atleast_2d(X), dX, ddX, self.elbow, np.interp(s, self.s, self.q[:, 0]))
 

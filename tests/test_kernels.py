@@ -1,5 +1,6 @@
 """The compiled fast paths against the routes they replace: the arm's geometry, path terms
-and inverse dynamics against numpy on the same model functions, and the reachability
+and inverse dynamics against numpy on the same model functions, the arm's lines (nodes and
+geometry) against their Python route, and the reachability
 projection (with the previous segment's active pairs as a hint) against scipy's LP."""
 
 import math
@@ -53,6 +54,57 @@ def _lp_interval(rows, ylo, yhi, xlo0, xhi0):
         assert res.status == 0, res.message
         out.append(res.x[0])
     return out
+
+
+def _python_route_line(arm, a, b, elbow, segments):
+    """``arm.line`` through the Python route that its compiled pass replaces (a curve that
+    is not one of the module's builtins takes it)."""
+    from ftsolver import systems
+
+    line = systems._Line(np.asarray(a, float), np.asarray(b, float))
+    return arm._cartesian_path(line, elbow, segments, systems._MIN_SIN_PHI,
+                               lambda s: line.curve(np.atleast_1d(np.asarray(s, float))), "graded")
+
+
+def _outcome(fn):
+    try:
+        return fn(), None
+    except ValueError as exc:
+        return None, str(exc)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_compiled_lines_equal_their_python_route_to_the_bit(seed):
+    """Random arms and end points anywhere in (and beyond) the reach, both elbows, 2-400
+    segments: the same nodes, parameters and tip points bit for bit, the same rejections
+    with the same message (outside the workspace, through a singular pose), and the same
+    geometry between the nodes and past the ends."""
+    rng = np.random.default_rng(seed)
+    accepted = rejected = 0
+    for k in range(300):
+        arm = _random_arm(rng)
+        reach = arm.l1 + arm.l2
+        a, b = rng.uniform(-reach, reach, (2, 2))
+        elbow, segments = ("up", "down")[k % 2], int(rng.integers(2, 401))
+        fast, err_fast = _outcome(lambda: arm.line(a, b, elbow, segments))
+        slow, err_slow = _outcome(lambda: _python_route_line(arm, a, b, elbow, segments))
+        assert err_fast == err_slow
+        if fast is None:
+            rejected += 1
+            continue
+        accepted += 1
+        for x, y in ((fast.nodes, slow.nodes), (fast.s, slow.s), (fast.cartesian, slow.cartesian)):
+            np.testing.assert_array_equal(x, y)
+        s = np.sort(rng.uniform(-0.05, 1.05, int(rng.integers(1, 1000))))
+        g = fast.geometry
+        X, dX, ddX = g.curve(s)
+        got, err_got = _outcome(lambda: g(s))
+        want, err_want = _outcome(lambda: arm._geometry(np.atleast_2d(X), dX, ddX, elbow,
+                                                        np.interp(s, g.s, g.q[:, 0])))
+        assert err_got == err_want
+        for x, y in zip(got or (), want or ()):
+            np.testing.assert_array_equal(x, y)
+    assert accepted > 50 and rejected > 50  # both kinds drawn
 
 
 def test_projection_with_any_hint_equals_the_lp():
