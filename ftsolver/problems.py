@@ -51,6 +51,7 @@ def _inside(arm_l, xy, margin=0.1):
 def random_two_link(rng: np.random.Generator, kind: str | None = None, max_tries: int = 1000) -> dict:
     """A random 2R problem: ``spec`` with the arm's parameters and the path (see the module
     docstring for the ranges).  ``kind``: ``"line"``, ``"arc"`` or None (either)."""
+    s = np.linspace(0.0, 1.0, 201)
     for _ in range(max_tries):
         m1, m2 = rng.uniform(0.5, 2.0, 2)
         l1, l2 = rng.uniform(0.5, 1.5, 2)
@@ -58,7 +59,6 @@ def random_two_link(rng: np.random.Generator, kind: str | None = None, max_tries
         elbow = "up" if rng.random() < 0.5 else "down"
         k = kind or ("line" if rng.random() < 0.5 else "arc")
         R = l1 + l2
-        s = np.linspace(0.0, 1.0, 201)
         if k == "line":
             a, b = rng.uniform(-R, R, (2, 2))
             if np.linalg.norm(b - a) < 0.2 * R:
