@@ -158,6 +158,7 @@ class Setup:
     noise_std: float = 0.1
     curriculum_kwargs: tuple = ()  # env arguments the curriculum scales with the goal (e.g. line_tol)
     explore_anneal: tuple | None = None  # (start fraction of the run, final exploration): see _anneal
+    lr_anneal: tuple | None = None  # (start fraction of the run, final share of the learning rate): see _lr_anneal
     log_std_init: float = 0.0  # PPO's initial log std (policy_kwargs), where the annealing starts from
     stall_end: int = 0  # training episodes end as failures after this many decisions at an unchanged state
     action_gain: float = 1.0  # the env gets clip(gain * action): sharper switches (baselines.actions)
@@ -239,6 +240,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         curriculum_success=float(hp.pop("curriculum_success", 0.8)), noise_type=noise_type, noise_std=noise_std,
         curriculum_kwargs=_names("curriculum_kwargs", hp.pop("curriculum_kwargs", None)),
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
+        lr_anneal=_lr_anneal_setting(hp.pop("lr_anneal", None)),
         stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=float(hp.pop("action_gain", 1.0)),
         shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma))
     if any(not (x > 0) for x in setup.curriculum):
@@ -252,6 +254,9 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     if setup.action_levels and algo != "ppo":
         raise ValueError(f"action_levels={setup.action_levels} needs discrete actions, which {algo.upper()} "
                          "does not take: drop action_levels or use --algo ppo.")
+    if setup.lr_anneal and not isinstance(hp.get("learning_rate", 0.0), (int, float)):
+        raise ValueError(f"lr_anneal={list(setup.lr_anneal)} with learning_rate={hp['learning_rate']!r}: lr_anneal "
+                         "scales a constant learning rate; give a number.")
     if setup.action_levels and setup.explore_anneal:
         raise ValueError("explore_anneal caps a Gaussian's log std; with action_levels the actions are discrete: "
                          "drop one of them.")
@@ -287,6 +292,22 @@ def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
     if final < 0:
         raise ValueError(f"explore_anneal={v!r}: for {algo.upper()} final is the noise's standard deviation, "
                          ">= 0.")
+    return start, final
+
+
+def _lr_anneal_setting(v) -> tuple | None:
+    """``lr_anneal=[start, final]`` validated: ``start`` in [0, 1) (a fraction of the run),
+    ``final`` in [0, 1] (the share of the learning rate left at the end)."""
+    if v is None or v is False:
+        return None
+    try:
+        start, final = (float(x) for x in (ast.literal_eval(v) if isinstance(v, str) else v))
+    except (TypeError, ValueError, SyntaxError):
+        raise ValueError(f"lr_anneal={v!r}: give [start, final], e.g. [0.0, 0.1] (from the start of the run, "
+                         "the learning rate down to a tenth at its end).") from None
+    if not 0.0 <= start < 1.0 or not 0.0 <= final <= 1.0:
+        raise ValueError(f"lr_anneal={v!r}: start must lie in [0, 1) (a fraction of the run) and final in [0, 1] "
+                         "(a share of the learning rate).")
     return start, final
 
 
@@ -333,6 +354,31 @@ def _anneal(algo: str, setup: Setup, progress):
             return True
 
     return Anneal()
+
+
+def _lr_anneal(setup: Setup, learning_rate: float, progress):
+    """A callback that anneals the learning rate (``lr_anneal=[start, final]``): before every
+    rollout the rate of the next update is ``anneal_value(progress, start, learning_rate,
+    final * learning_rate)``, ``progress()`` the fraction of the run done (wall time over
+    ``--time-budget``, else steps over ``--timesteps``; SB3's own schedules count steps over
+    ``total_timesteps``, which a time budget never reaches).  Why: a constant rate keeps
+    moving a policy that has converged (the periodic evaluations of the arm's workspace
+    generalist swung between 0.4 and 1.0 success over its last 15M steps); a rate that
+    falls to a share of itself lets the last model settle, as CleanRL's PPO does by
+    default (to zero)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    start, final = setup.lr_anneal
+
+    class LrAnneal(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            lr = anneal_value(progress(self.model), start, learning_rate, final * learning_rate)
+            self.model.lr_schedule = lambda _: lr
+
+        def _on_step(self) -> bool:
+            return True
+
+    return LrAnneal()
 
 
 def _names(key: str, v) -> tuple:
@@ -819,6 +865,8 @@ def main(args: Args) -> dict:
         cbs = [ckpt_cb, best_cb]
         if setup.explore_anneal:
             cbs.append(_anneal(algo, setup, run_progress))
+        if setup.lr_anneal:
+            cbs.append(_lr_anneal(setup, float(hp.get("learning_rate", model.learning_rate)), run_progress))
         if args.time_budget is not None:  # each stage: at most its share of the time left
             left_s = args.time_budget - (prior_s + time.time() - t_start)
             if left_s <= 0:
@@ -919,6 +967,7 @@ def main(args: Args) -> dict:
                             "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
                             "curriculum_kwargs": list(setup.curriculum_kwargs),
                             "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
+                            "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
                             "stall_end": setup.stall_end,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }

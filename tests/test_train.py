@@ -637,6 +637,40 @@ def test_a_diverged_run_ends_with_its_best_model(tmp_path, monkeypatch):
         main(Args(out=str(tmp_path / "early"), eval_freq=100_000, **kw))
 
 
+def test_the_learning_rate_anneals_with_the_runs_progress(tmp_path):
+    """``lr_anneal=[start, final]``: the learning rate of SB3's next update is the YAML's
+    until ``start`` of the run, then falls on a line to ``final`` of it at the end; the
+    optimizer receives it; bad settings are errors naming the fix; a run records it."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    import envs  # noqa: F401
+    from baselines.training import Args, _lr_anneal, main, split_hyperparams
+
+    setup, hp = split_hyperparams({"lr_anneal": "[0.5, 0.1]", "learning_rate": 1e-3}, "ppo")
+    assert setup.lr_anneal == (0.5, 0.1) and "lr_anneal" not in hp
+    progress = {"p": 0.0}
+    model = PPO("MlpPolicy", gym.make("ftgym/SlidingMass-v0"), n_steps=32, batch_size=32, n_epochs=1,
+                learning_rate=1e-3, device="cpu", seed=0)
+    cb = _lr_anneal(setup, 1e-3, lambda m: progress["p"])
+    for p, want in ((0.2, 1e-3), (0.75, 1e-3 * (1 - 0.45)), (1.0, 1e-4)):
+        progress["p"] = p
+        model.learn(32, callback=cb, reset_num_timesteps=False)
+        lrs = {g["lr"] for g in model.policy.optimizer.param_groups}
+        assert len(lrs) == 1 and lrs.pop() == pytest.approx(want), (p, lrs)
+    for bad, message in (([1.0, 0.1], "start must lie in"), ([0.0, 2.0], "final in \\[0, 1\\]"),
+                         ("abc", "give \\[start, final\\]")):
+        with pytest.raises(ValueError, match=message):
+            split_hyperparams({"lr_anneal": bad}, "ppo")
+    with pytest.raises(ValueError, match="scales a constant learning rate"):
+        split_hyperparams({"lr_anneal": [0.0, 0.1], "learning_rate": "lin_3e-4"}, "ppo")
+    rep = main(Args(env="ftgym/SlidingMass-v0", out=str(tmp_path / "run"), timesteps=2 * 16 * 16,
+                    hp={"n_steps": 16, "curriculum": [1], "lr_anneal": [0.0, 0.0]}, eval_freq=100_000,
+                    eval_episodes=1, random_instances=0, checkpoint_freq=100_000, progress=False,
+                    tensorboard=False))
+    assert rep["hyperparameters"]["lr_anneal"] == [0.0, 0.0]
+
+
 def test_exploration_anneals_late_in_the_run(tmp_path):
     """``explore_anneal=[start, final]``: PPO's log std is capped on a line from its initial
     value at ``start`` to ``final`` at the end of the run (with gSDE too: the mass's default);
