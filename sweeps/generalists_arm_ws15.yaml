@@ -6,6 +6,8 @@
 # half of the line (on reset seed 10002 it reaches 90 % of the line at step 97, the optimum at 60),
 # where the end is beyond what it discounts.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws15.yaml --out runs/generalists_arm_ws15 --cpus 1
+# Result (2026-12-18): 70 of 100 held-out instances at 1.69 x t_opt (24.1M env steps, a second sweep
+# and tests on the other core; the best model at 22.1M), against ws13's 76 at 1.56: not shipped.
 name: generalists_arm_ws15
 env: ftgym/TwoLinkLine-v0
 algo: ppo
