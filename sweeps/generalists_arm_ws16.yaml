@@ -6,7 +6,11 @@
 # (36 steps over the optimum at the median): the braking distance is a function of the state and
 # of seven instance parameters, which a wider network may fit more finely.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws16.yaml --out runs/generalists_arm_ws16 --cpus 1
+# Result (2026-12-18): 63 of 100 held-out instances at 1.64 x t_opt (14.4M env steps, a second
+# sweep and tests on the other core; last), against ws13's 76 at 1.56: not shipped.
 #   python -m baselines.sweep sweeps/generalists_arm_ws16.yaml --out runs/generalists_arm_ws16 --cpus 1
+# Result (2026-12-18): 63 of 100 held-out instances at 1.64 x t_opt (14.4M env steps, a second
+# sweep and tests on the other core; last), against ws13's 76 at 1.56: not shipped.
 name: generalists_arm_ws16
 env: ftgym/TwoLinkLine-v0
 algo: ppo
