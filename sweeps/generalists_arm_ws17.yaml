@@ -8,6 +8,8 @@
 # (it saturates an actuator on 0-49 % of its steps, the optimum on all of them).  On the position
 # errors alone the premium pays for closing the distance, not for creeping.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws17.yaml --out runs/generalists_arm_ws17 --cpus 1
+# Result (2026-12-18): 69 of 100 held-out instances at 1.61 x t_opt (28.9M env steps, the last model),
+# against ws13's 76 at 1.56: the premium on the rates is not what keeps it slow; not shipped.
 name: generalists_arm_ws17
 env: ftgym/TwoLinkLine-v0
 algo: ppo

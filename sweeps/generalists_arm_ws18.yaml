@@ -6,6 +6,9 @@
 # periodic evaluations (20 instances) swung between 0.4 and 1.0 success: the policy keeps moving
 # at a constant rate, and the model kept is the luckiest of those swings.  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws18.yaml --out runs/generalists_arm_ws18 --cpus 1
+# Result (2026-12-18): 78 of 100 held-out instances at 1.5515 x t_opt (29.6M env steps, the last
+# model, where ws13 kept its best at 27.0M), against ws13's 76 at 1.5646: shipped (better on both
+# counts on the same instances, by about a seed's spread).  The workspace target still missed.
 name: generalists_arm_ws18
 env: ftgym/TwoLinkLine-v0
 algo: ppo
