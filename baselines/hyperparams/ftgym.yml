@@ -18,6 +18,9 @@
 #                 linearly to final at its end (PPO: a cap on the log std; TD3/SAC with noise_type:
 #                 the action noise's standard deviation), so that training meets what the
 #                 deterministic evaluation does (off by default)
+#   lr_anneal     [start, final]: from that fraction of the run on, the learning rate goes down
+#                 linearly to final times itself at its end (wall time under --time-budget; off by
+#                 default), so that the last model settles
 #   stall_end     K: a training episode whose observation stays exactly the same for K decisions
 #                 (the mass held at rest by static friction) ends as a failure with the cost of
 #                 waiting for the time limit, -(max_time - time) (native vector envs; 0 = off)
