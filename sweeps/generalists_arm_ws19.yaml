@@ -2,6 +2,8 @@
 # tenth over the last 70 % of the run; seed 1: 78 of 100 held-out instances at 1.5515, shipped)
 # on seed 2: is its gain over ws13 (76 at 1.5646) the recipe or the seed?  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws19.yaml --out runs/generalists_arm_ws19 --cpus 1
+# Result (2026-12-18): 68 of 100 held-out instances at 1.60 x t_opt (27.4M env steps, the best model
+# at 23.9M): ws18's 78 on seed 1 is within the seeds' spread, not the recipe's gain; not shipped.
 name: generalists_arm_ws19
 env: ftgym/TwoLinkLine-v0
 algo: ppo

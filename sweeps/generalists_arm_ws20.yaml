@@ -4,6 +4,8 @@
 # arrivals on this preset (1.39 x t_opt) but fewer of them (53): does a settling rate keep its
 # speed and bring the arrivals back?  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws20.yaml --out runs/generalists_arm_ws20 --cpus 1
+# Result (2026-12-18): 45 of 100 held-out instances at 1.41 x t_opt (24.0M env steps, the best model
+# at 14.0M): faster where it arrives and arriving less, as ws14 did; not shipped.
 name: generalists_arm_ws20
 env: ftgym/TwoLinkLine-v0
 algo: ppo
