@@ -116,8 +116,8 @@ def main(argv=None):
     lines += ["", "No reset solves the optimum itself (`optimal()` solves when asked).  The workspace presets "
               "reject infeasible draws by a static test (can every pose be held at rest within the limits? "
               "then a slow motion exists) and the draws whose optimum would not fit in half the time limit, "
-              "judged by an upper bound: a 24-segment solve for the arm and the mass (the workspace reset's "
-              "2-3 ms), the straight chute for the bead.  The bead with drag is the slow optimum (its drag "
+              "judged by an upper bound: a 24-segment solve for the arm and the mass (for the arm about a third of its "
+              "workspace reset, timed apart), the straight chute for the bead.  The bead with drag is the slow optimum (its drag "
               "pass and optimizer)."]
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "env_speed.json"), {"command": command(), "machine": machine(), "rows": rows})
