@@ -312,8 +312,8 @@ def _lr_anneal_setting(v) -> tuple | None:
 
 
 def anneal_value(progress: float, start: float, initial: float, final: float) -> float:
-    """The exploration at ``progress`` (the fraction of the run done): ``initial`` until
-    ``start``, then linearly to ``final`` at the end of the run."""
+    """The annealed setting (exploration, learning rate) at ``progress`` (the fraction of the
+    run done): ``initial`` until ``start``, then linearly to ``final`` at the end of the run."""
     if progress <= start:
         return initial
     f = min(1.0, (progress - start) / (1.0 - start))
@@ -365,7 +365,9 @@ def _lr_anneal(setup: Setup, learning_rate: float, progress):
     moving a policy that has converged (the periodic evaluations of the arm's workspace
     generalist swung between 0.4 and 1.0 success over its last 15M steps); a rate that
     falls to a share of itself lets the last model settle, as CleanRL's PPO does by
-    default (to zero)."""
+    default (to zero).  Measured there: 78 of 100 held-out instances on seed 1 against 76
+    without, 68 on seed 2 (``sweeps/generalists_arm_ws18.yaml``, ``ws19``): within the
+    seeds' spread."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     start, final = setup.lr_anneal
