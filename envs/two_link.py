@@ -477,7 +477,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 # geometry and dynamics end there; before, the tip was shown at the goal past it)
                 failed = not ok or not (s0 <= self.s <= s1)
                 s_c = min(max(self.s, s0), s1)
-                q, qs, _ = self.arm.line_geometry(self.start, self.end, [s_c], self.elbow)
+                # the joint state on the path's own branch of theta (the nodes', which the start,
+                # the goal and torque mode's integration share); line_geometry picks the branch
+                # of each point alone, 2 pi off the goal's on lines that cross theta = +-pi
+                q, qs, _ = self.path.geometry(np.array([s_c]))
                 self.state = np.concatenate([q[0], qs[0] * self.sd])
             self.time = t_before + self.dt
             base, success, failed = self._evaluate(failed)

@@ -582,6 +582,33 @@ def test_path_mode_state_is_the_path_state_on_random_instances(seed):
             break
 
 
+@pytest.mark.parametrize("seed", [14, 19, 51])
+def test_path_mode_joint_state_stays_on_the_branch_of_its_goal(seed):
+    """Workspace reset seeds whose line takes theta across +-pi (the nodes' theta, unwrapped
+    from the start, leaves (-pi, pi]): the joint state of path control follows the nodes'
+    branch, so the observed joint errors (units of pi) shrink to zero at the goal as in torque
+    mode.  It was 2 pi off on 12 of 200 workspace instances: the tip arrived while the
+    observation said 2 pi away."""
+    env = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace")
+    u = env.unwrapped
+    env.reset(seed=seed)
+    th_nodes = u.path.nodes[:, 0]
+    assert np.abs(th_nodes).max() > np.pi  # the line crosses the branch cut of atan2
+    from baselines.oracle import OraclePolicy
+
+    oracle = OraclePolicy(env)
+    obs, _ = env.reset(seed=seed)
+    for _ in range(400):
+        a, _ = oracle.predict(obs)
+        obs, _, te, tr, info = env.step(a)
+        s, _ = u.path_state
+        assert abs(u.state[0] - np.interp(s, u.path.s, th_nodes)) < 0.05, (s, u.state[0])
+        if te or tr:
+            break
+    assert info["is_success"]
+    assert np.all(np.abs(obs[2:4]) < 1e-2)  # joint errors / pi at the goal
+
+
 # ------------------------------------------------------------------ settings that make no sense
 @pytest.mark.parametrize("env_id,kw,match", [
     ("ftgym/SlidingMass-v0", {"max_time": -1}, "max_time=-1 must be a finite number > 0"),
