@@ -4,6 +4,8 @@
 # ws11 -> ws12 -> ws13 from 6.9M to 16.3M to 30.6M env steps in the 30 min and from 57 to 76 of
 # 100); do fewer still buy more?  30 min, one core:
 #   python -m baselines.sweep sweeps/generalists_arm_ws21.yaml --out runs/generalists_arm_ws21 --cpus 1
+# Result (2026-12-18): 72 of 100 held-out instances at 1.63 x t_opt (31.4M env steps, the last model;
+# ws18 with 3 epochs: 29.6M, 78 at 1.5515): the steps no longer buy more; not shipped.
 name: generalists_arm_ws21
 env: ftgym/TwoLinkLine-v0
 algo: ppo
