@@ -270,16 +270,25 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     return setup, hp
 
 
-def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
-    """``explore_anneal=[start, final]`` validated: ``start`` in [0, 1), for PPO ``final`` a log std,
-    for TD3 and SAC with ``noise_type`` the final standard deviation of the action noise."""
+def _start_final(name: str, v, example: str) -> tuple | None:
+    """An anneal setting ``[start, final]`` (a list, or its text) as two floats; None where it
+    is off (None or False); a ``ValueError`` with ``example`` otherwise."""
     if v is None or v is False:
         return None
     try:
         start, final = (float(x) for x in (ast.literal_eval(v) if isinstance(v, str) else v))
     except (TypeError, ValueError, SyntaxError):
-        raise ValueError(f"explore_anneal={v!r}: give [start, final], e.g. [0.5, -3.0] (from half the run, "
-                         "PPO's log std down to -3).") from None
+        raise ValueError(f"{name}={v!r}: give [start, final], e.g. {example}.") from None
+    return start, final
+
+
+def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
+    """``explore_anneal=[start, final]`` validated: ``start`` in [0, 1), for PPO ``final`` a log std,
+    for TD3 and SAC with ``noise_type`` the final standard deviation of the action noise."""
+    pair = _start_final("explore_anneal", v, "[0.5, -3.0] (from half the run, PPO's log std down to -3)")
+    if pair is None:
+        return None
+    start, final = pair
     if not 0.0 <= start < 1.0 or not math.isfinite(final):
         raise ValueError(f"explore_anneal={v!r}: start must lie in [0, 1) (a fraction of the run) and final "
                          "be finite.")
@@ -298,13 +307,11 @@ def _anneal_setting(v, algo: str, noise_type) -> tuple | None:
 def _lr_anneal_setting(v) -> tuple | None:
     """``lr_anneal=[start, final]`` validated: ``start`` in [0, 1) (a fraction of the run),
     ``final`` in [0, 1] (the share of the learning rate left at the end)."""
-    if v is None or v is False:
+    pair = _start_final("lr_anneal", v, "[0.0, 0.1] (from the start of the run, the learning rate down to a "
+                        "tenth at its end)")
+    if pair is None:
         return None
-    try:
-        start, final = (float(x) for x in (ast.literal_eval(v) if isinstance(v, str) else v))
-    except (TypeError, ValueError, SyntaxError):
-        raise ValueError(f"lr_anneal={v!r}: give [start, final], e.g. [0.0, 0.1] (from the start of the run, "
-                         "the learning rate down to a tenth at its end).") from None
+    start, final = pair
     if not 0.0 <= start < 1.0 or not 0.0 <= final <= 1.0:
         raise ValueError(f"lr_anneal={v!r}: start must lie in [0, 1) (a fraction of the run) and final in [0, 1] "
                          "(a share of the learning rate).")

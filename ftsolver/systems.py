@@ -824,16 +824,24 @@ def _arm_geometry_kernel(xy, dxy, ddxy, th_near, chain, l1, l2, sgn, q, qs, qss)
 
 
 @njit(cache=True)
+def _line_xy(a0, a1, d0, d1, s):
+    """The points ``a + d s`` of a line at the parameters ``s``, shape (len(s), 2): ``_Line``'s
+    arithmetic (one multiply, one add), so the same points to the bit."""
+    xy = np.empty((s.shape[0], 2))
+    for i in range(s.shape[0]):
+        xy[i, 0] = a0 + d0 * s[i]
+        xy[i, 1] = a1 + d1 * s[i]
+    return xy
+
+
+@njit(cache=True)
 def _line_nodes_kernel(a0, a1, d0, d1, s, l1, l2, sgn, min_sin_phi):
     """:meth:`TwoLinkArm.line`'s graded nodes in one compiled pass: the Python route's kernels
     in its order on the same arithmetic, so the same nodes to the bit (``tests/test_kernels.py``).
     Returns ``(ok, s, q, xy)``; ``ok`` False where the Python route must say what is wrong
     (a point outside the workspace or a singular pose)."""
     P = s.shape[0]
-    xy = np.empty((P, 2))
-    for i in range(P):
-        xy[i, 0] = a0 + d0 * s[i]
-        xy[i, 1] = a1 + d1 * s[i]
+    xy = _line_xy(a0, a1, d0, d1, s)
     d = np.empty((1, 2))
     d[0, 0], d[0, 1] = d0, d1
     dd = np.zeros((1, 2))
@@ -851,10 +859,7 @@ def _line_nodes_kernel(a0, a1, d0, d1, s, l1, l2, sgn, min_sin_phi):
     sg = np.empty(P)
     if not _graded_kernel(s, qs, qss, True, sg):
         return True, s, q, xy  # no joint motion to grade by: equal spacing
-    X = np.empty((P, 2))
-    for i in range(P):
-        X[i, 0] = a0 + d0 * sg[i]
-        X[i, 1] = a1 + d1 * sg[i]
+    X = _line_xy(a0, a1, d0, d1, sg)
     th_g = np.interp(sg, s, q[:, 0])
     qg = np.empty((P, 2))
     if _arm_geometry_kernel(X, d, dd, th_g, False, l1, l2, sgn, qg, qs, qss) >= 0:
@@ -870,14 +875,9 @@ def _line_points_kernel(a0, a1, d0, d1, s, node_s, node_th, l1, l2, sgn, q, qs, 
     """:class:`_ArmGeometry` of a line at the parameters ``s`` in one compiled pass (its
     Python route's arithmetic: the same geometry to the bit); returns -1, or the first point
     outside the workspace."""
-    P = s.shape[0]
-    xy = np.empty((P, 2))
-    for i in range(P):
-        xy[i, 0] = a0 + d0 * s[i]
-        xy[i, 1] = a1 + d1 * s[i]
     d = np.empty((1, 2))
     d[0, 0], d[0, 1] = d0, d1
-    return _arm_geometry_kernel(xy, d, np.zeros((1, 2)), np.interp(s, node_s, node_th), False, l1, l2, sgn,
+    return _arm_geometry_kernel(_line_xy(a0, a1, d0, d1, s), d, np.zeros((1, 2)), np.interp(s, node_s, node_th), False, l1, l2, sgn,
                                 q, qs, qss)
 
 
