@@ -865,6 +865,7 @@ def _excess_between(F, start, W, lim):
     E, w = W.shape
     step = (E - 1) // (J - 1)  # the checks are every step-th grid point
     g = np.empty(E)
+    fk = np.empty(J)
     out = np.empty((m, n, 2))
     for i in range(m):
         for k in range(n):
@@ -880,14 +881,16 @@ def _excess_between(F, start, W, lim):
             up = hi + reach >= top
             down = lo - reach <= bottom
             if up or down:
+                for j in range(J):  # each check in units of the range, divided once
+                    fk[j] = F[i, j, k] / wk
                 for e in range(E):
                     if e % step == 0:
-                        g[e] = F[i, e // step, k] / wk
+                        g[e] = fk[e // step]
                     else:
                         f = 0.0
                         s0 = start[e]
                         for r in range(w):
-                            f += W[e, r] * (F[i, s0 + r, k] / wk)
+                            f += W[e, r] * fk[s0 + r]
                         g[e] = f
                 for e in range(E):
                     hi = max(hi, g[e])
