@@ -169,7 +169,14 @@ class Setup:
     # per-step cost on the goal errors, the rates among them: at gamma 0.98 and shaping 1 on the mass
     # about as large as the time cost itself, a premium on moving slowly.
     shaping_gamma: float | str = 1.0
+    # a failure's cost in training: "lump", the env's -(max_time - time), or "discounted", what
+    # waiting for the time limit costs under the algorithm's gamma (baselines.vec_env.SB3VecEnv's
+    # failure_gamma).  With the lump and gamma < 1 failing costs far more than never arriving
+    # (the arm at gamma 0.98: up to 2 against at most 0.25), a premium on crawling
+    failure_cost: str = "lump"
 
+
+FAILURE_COSTS = ("lump", "discounted")  # Setup.failure_cost
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
 _NUMERIC = {
@@ -228,6 +235,9 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         raise ValueError("noise_type is an off-policy setting (sac, td3); PPO explores with its own Gaussian.")
     levels = hp.pop("action_levels", None)
     shaping_gamma = hp.pop("shaping_gamma", 1.0)  # "matched" or a number (checked above)
+    failure_cost = hp.pop("failure_cost", "lump")
+    if failure_cost not in FAILURE_COSTS:
+        raise ValueError(f"failure_cost={failure_cost!r}: one of {list(FAILURE_COSTS)} (see ftgym.yml).")
     normalize = hp.pop("normalize", False)
     setup = Setup(
         n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
@@ -242,7 +252,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         explore_anneal=_anneal_setting(hp.pop("explore_anneal", None), algo, noise_type),
         lr_anneal=_lr_anneal_setting(hp.pop("lr_anneal", None)),
         stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=float(hp.pop("action_gain", 1.0)),
-        shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma))
+        shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma),
+        failure_cost=failure_cost)
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -438,11 +449,12 @@ def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
              normalize: dict | None, training: bool = True, shaping_kind: str = "l1", log_feats: bool = False,
              action_repeat: int = 1, action_levels: int | None = None, stall_end: int = 0,
-             action_gain: float = 1.0, shaping_gamma: float = 1.0):
+             action_gain: float = 1.0, shaping_gamma: float = 1.0, failure_gamma: float | None = None):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
     VecDiscreteActions? or VecActionGain?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
     control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
-    there.  ``stall_end`` (training envs only): see :class:`baselines.vec_env.SB3VecEnv`."""
+    there.  ``stall_end`` and ``failure_gamma`` (training envs only): see
+    :class:`baselines.vec_env.SB3VecEnv`."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormalize
@@ -457,12 +469,16 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     except ValueError:
         native = None
     if native is not None:
-        venv = VecMonitor(SB3VecEnv(native, action_repeat, stall_end if training else 0),
+        venv = VecMonitor(SB3VecEnv(native, action_repeat, stall_end if training else 0,
+                                    failure_gamma if training else None),
                           info_keywords=("is_success",))
     else:
         if stall_end and training:
             raise ValueError(f"stall_end={stall_end} needs a native vector env, which {env_id} with {env_kwargs} "
                              "has not (the arm's path control): drop stall_end.")
+        if failure_gamma is not None and training:
+            raise ValueError(f'failure_cost="discounted" needs a native vector env, which {env_id} with '
+                             f"{env_kwargs} has not (the arm's path control): drop failure_cost.")
         def single(i):
             e = gym.make(env_id, **env_kwargs)
             return Monitor(ActionRepeat(e, action_repeat) if action_repeat > 1 else e, info_keywords=("is_success",))
@@ -766,7 +782,8 @@ def main(args: Args) -> dict:
         kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
-                        action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma)
+                        action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma,
+                        failure_gamma=gamma if setup.failure_cost == "discounted" else None)
 
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
@@ -977,7 +994,7 @@ def main(args: Args) -> dict:
                             "curriculum_kwargs": list(setup.curriculum_kwargs),
                             "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
                             "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
-                            "stall_end": setup.stall_end,
+                            "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against

@@ -3,6 +3,8 @@ public API only (``step``, ``reset``, ``reset_at``, ``cancel_autoresets``)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
@@ -28,14 +30,24 @@ class SB3VecEnv(VecEnv):
     there as a failure, with the reward ``-(max_time - time)``: what waiting for the time
     limit would cost, paid now instead of over a discounted tail.  Its info says
     ``"stalled": True``.
+
+    ``failure_gamma=g`` (a training option, None = off): a failure's lump ``-(max_time - time)``
+    (the env's, and the stall's) becomes what waiting for the time limit costs under the
+    discount ``g``: ``-D (1 - g^n) / (1 - g)`` for the ``n = (max_time - time) / D`` decisions
+    of ``D = action_repeat dt`` left.  With the lump and ``g < 1`` a failure costs far more
+    than never arriving (at g = 0.98 and dt = 0.005: up to 2 against at most 0.25), and the
+    agent learns to crawl rather than risk one; at ``g = 1`` the two are equal.
     """
 
-    def __init__(self, venv, action_repeat: int = 1, stall_end: int = 0):
+    def __init__(self, venv, action_repeat: int = 1, stall_end: int = 0, failure_gamma: float | None = None):
         if int(action_repeat) < 1:
             raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
+        if failure_gamma is not None and not (0.0 < float(failure_gamma) <= 1.0):
+            raise ValueError(f"failure_gamma={failure_gamma!r}: the algorithm's discount, in (0, 1] (None: off).")
         self.venv = venv
         self.action_repeat = int(action_repeat)
         self.stall_end = check_stall_end(stall_end)
+        self.failure_gamma = None if failure_gamma is None else float(failure_gamma)
         self._still = np.zeros(venv.num_envs, dtype=np.int64)
         self._last = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
@@ -63,6 +75,10 @@ class SB3VecEnv(VecEnv):
             live = ~ended
             total[live] += rew[live]
             done = (term | trunc) & live
+            if self.failure_gamma is not None:
+                for i in np.nonzero(term & live & ~info["is_success"])[0]:  # failures: their lump
+                    t_i = float(info["time"][i])
+                    total[i] += self._lump(i, t_i) - self._failure_cost(i, t_i)
             for i in np.nonzero(live)[0]:
                 d = {"is_success": bool(info["is_success"][i]), "time": float(info["time"][i])}
                 if done[i]:
@@ -90,14 +106,27 @@ class SB3VecEnv(VecEnv):
         same = np.all(obs == self._last, axis=1) & ~ended
         self._still = np.where(same, self._still + 1, 0)
         for i in np.nonzero(self._still >= self.stall_end)[0]:
-            e = v.envs[i]
-            total[i] -= max(float(e.max_time) - float(infos[i]["time"]), 0.0)
+            total[i] -= self._failure_cost(i, float(infos[i]["time"]))
             infos[i].update(terminal_observation=obs[i].copy(), stalled=True, is_success=False)
             infos[i]["TimeLimit.truncated"] = False
             ended[i] = True
             obs[i] = v.reset_at(i)
             self._still[i] = 0
         self._last = obs.copy()
+
+    def _lump(self, i: int, time: float) -> float:
+        """Sub-env ``i``'s failure penalty at ``time``: waiting for the time limit, undiscounted."""
+        return max(float(self.venv.envs[i].max_time) - time, 0.0)
+
+    def _failure_cost(self, i: int, time: float) -> float:
+        """What a failure of sub-env ``i`` at ``time`` costs in training: the lump, or with
+        ``failure_gamma`` its discounted value (see the class docstring)."""
+        lump = self._lump(i, time)
+        g = self.failure_gamma
+        if g is None or g == 1.0:
+            return lump
+        d = self.action_repeat * float(self.venv.dt)
+        return d * -math.expm1(lump / d * math.log(g)) / (1.0 - g)
 
     def seed(self, seed=None):
         self._seed = seed

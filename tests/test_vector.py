@@ -148,3 +148,43 @@ def test_stall_end_ends_a_training_episode_held_at_rest():
     assert "stalled" not in infos[1]
     with pytest.raises(ValueError, match="stall_end=-1"):
         SB3VecEnv(ve, stall_end=-1)
+
+
+@pytest.mark.parametrize("repeat", [1, 3])
+def test_failure_gamma_charges_a_failure_what_waiting_costs_under_the_discount(repeat):
+    """``SB3VecEnv(failure_gamma=g)``: the arm leaving its tube costs, instead of the env's lump
+    ``max_time - time``, the discounted cost of the decisions left, sum_k D g^k over
+    ``n = (max_time - time) / D`` of them (D = repeat dt), summed here term by term; the
+    steps before the failure and a success are as without it; g = 1 gives the lump."""
+    import math
+
+    g = 0.98
+    plain = SB3VecEnv(gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point"),
+                      action_repeat=repeat)
+    disc = SB3VecEnv(gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point"),
+                     action_repeat=repeat, failure_gamma=g)
+    one = SB3VecEnv(gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point"),
+                    action_repeat=repeat, failure_gamma=1.0)
+    for v in (plain, disc, one):
+        v.seed(3)
+        v.reset()
+    e = plain.venv.envs[0]
+    act = np.array([[1.0, -1.0], [1.0, -1.0]], np.float32)  # full torques: off the line within a few steps
+    for _ in range(100):
+        (_, r0, d0, i0), (_, r1, d1, _), (_, r2, _, _) = (v.step(act) for v in (plain, disc, one))
+        if d0[0]:
+            break
+        np.testing.assert_array_equal(r0, r1)  # before the failure: the same rewards
+    assert d0[0] and d1[0] and not i0[0]["is_success"] and not i0[0]["TimeLimit.truncated"]
+    t = i0[0]["time"]
+    D = repeat * e.dt
+    steps_before = r0[0] + (e.max_time - t)  # the failing decision's own time cost
+    n = (e.max_time - t) / D
+    assert n > 100  # it failed early: the two costs differ a lot
+    whole = int(n)
+    tail = sum(D * g**k for k in range(whole)) + D * g**whole * (1.0 - g**(n - whole)) / (1.0 - g)
+    assert r1[0] == pytest.approx(steps_before - tail, rel=1e-5)
+    assert -r1[0] <= D / (1.0 - g) + D < 1.0 < -r0[0]  # at most D / (1 - g) plus the step, against > 1
+    assert r2[0] == pytest.approx(r0[0], rel=1e-6)
+    with pytest.raises(ValueError, match="failure_gamma=0"):
+        SB3VecEnv(plain.venv, failure_gamma=0)
