@@ -202,7 +202,10 @@ class _ArticulatedLine:
 # --------------------------------------------------------------------------- URDF
 class PinocchioSystem(MechanicalSystem):
     """A fully actuated robot from Pinocchio: ``M`` by CRBA, ``h(q, qd)`` by RNEA with zero
-    acceleration (gravity included).  Revolute and prismatic joints only (nq = nv).
+    acceleration (gravity included).  Joints of one degree of freedom: revolute, prismatic and
+    continuous (an unbounded revolute joint, which Pinocchio holds as ``(cos q, sin q)``: ``q``
+    here is its angle, mapped by ``pinocchio.integrate`` from the neutral pose).  Fixed joints
+    are merged into their links by Pinocchio.
 
     :param model: a ``pinocchio.Model``.
     :param force_limits: (low, high) per joint; default ``(-effort, effort)`` from the model.
@@ -211,12 +214,17 @@ class PinocchioSystem(MechanicalSystem):
     def __init__(self, model, force_limits=None, name: str = "urdf"):
         import pinocchio as pin
 
-        if model.nq != model.nv:
-            raise ValueError(f"the model has nq={model.nq} != nv={model.nv} (continuous or free joints); "
-                             "only revolute and prismatic joints are supported.")
+        multi = [(model.names[j], model.joints[j].shortname()) for j in range(1, model.njoints)
+                 if model.joints[j].nv != 1]
+        if multi:
+            raise ValueError(f"joints {multi} have more than one degree of freedom (free, planar or "
+                             "spherical joints); give the robot joints of one degree of freedom each "
+                             "(revolute, prismatic or continuous).")
         self._pin = pin
         self.model = model
         self.data = model.createData()
+        # continuous joints (nq 2, nv 1) take their angle through integrate from the neutral pose
+        self._neutral = pin.neutral(model) if model.nq != model.nv else None
         self.n_dof = int(model.nv)
         self.name = name
         if force_limits is None:
@@ -238,7 +246,7 @@ class PinocchioSystem(MechanicalSystem):
         flat = q.reshape(-1, self.n_dof)
         out = np.empty((flat.shape[0], self.n_dof, self.n_dof))
         for i, qi in enumerate(flat):
-            M = self._pin.crba(self.model, self.data, qi)
+            M = self._pin.crba(self.model, self.data, self._config(qi))
             out[i] = np.triu(M) + np.triu(M, 1).T
         return out.reshape(q.shape + (self.n_dof,))
 
@@ -247,8 +255,14 @@ class PinocchioSystem(MechanicalSystem):
         qd = np.broadcast_to(np.asarray(qd, float), q.shape)
         fq, fv = q.reshape(-1, self.n_dof), qd.reshape(-1, self.n_dof)
         z = np.zeros(self.n_dof)
-        out = np.array([self._pin.rnea(self.model, self.data, a, b, z) for a, b in zip(fq, fv)])
+        out = np.array([self._pin.rnea(self.model, self.data, self._config(a), b, z) for a, b in zip(fq, fv)])
         return out.reshape(q.shape)
+
+    def _config(self, q):
+        """Pinocchio's configuration of the joint coordinates ``q`` (one per degree of freedom)."""
+        if self._neutral is None:
+            return q
+        return self._pin.integrate(self.model, self._neutral, q)
 
     def default_path(self, segments: int, grid: str = "graded") -> Path:
         raise NotImplementedError

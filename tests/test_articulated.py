@@ -92,3 +92,64 @@ def test_no_bump_between_the_check_points_at_a_switch():
     assert res.success and res.verification.switch_segments > 0
     assert res.verify(129).max_violation <= 1e-6
     assert "next to a switch" in res.message
+
+
+def _planar_2r_urdf(m1, m2, l1, l2, effort, kind):
+    """A planar 2R arm with point masses at the link tips (TwoLinkArm's model) as a URDF, in the
+    X-Z plane (Pinocchio's gravity is -Z: the joint axes along -Y turn X towards +Z), with a
+    fixed tool flange at the tip."""
+    lim = (f'<limit effort="{effort}" velocity="10"/>' if kind == "continuous"
+           else f'<limit lower="-10" upper="10" effort="{effort}" velocity="10"/>')
+    zero = 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"'
+    return f'''<?xml version="1.0"?>
+<robot name="planar2r">
+  <link name="base"/>
+  <link name="link1"><inertial><origin xyz="{l1} 0 0"/><mass value="{m1}"/><inertia {zero}/></inertial></link>
+  <link name="link2"><inertial><origin xyz="{l2} 0 0"/><mass value="{m2}"/><inertia {zero}/></inertial></link>
+  <link name="tool"/>
+  <joint name="shoulder" type="{kind}"><parent link="base"/><child link="link1"/>
+    <origin xyz="0 0 0"/><axis xyz="0 -1 0"/>{lim}</joint>
+  <joint name="elbow" type="{kind}"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{l1} 0 0"/><axis xyz="0 -1 0"/>{lim}</joint>
+  <joint name="flange" type="fixed"><parent link="link2"/><child link="tool"/><origin xyz="{l2} 0 0"/></joint>
+</robot>'''
+
+
+@pytest.mark.parametrize("kind", ["continuous", "revolute"])
+def test_a_urdf_of_the_2r_arm_equals_the_hand_derived_model(tmp_path, kind):
+    """A user's URDF of Example 385's arm (random masses and lengths; continuous joints, which
+    Pinocchio holds as (cos q, sin q), or revolute ones; a fixed tool joint): Pinocchio's RNEA
+    equals TwoLinkArm's Lagrangian model to 1e-12 of the forces, and the two solves agree."""
+    from ftsolver import TwoLinkArm
+
+    rng = np.random.default_rng(11 if kind == "continuous" else 12)
+    m1, m2, l1, l2 = rng.uniform(0.5, 2.0, 4)
+    effort = float(rng.uniform(40, 120))
+    f = tmp_path / "planar2r.urdf"
+    f.write_text(_planar_2r_urdf(m1, m2, l1, l2, effort, kind))
+    robot = from_urdf(str(f))
+    arm = TwoLinkArm(m1, m2, l1, l2, ((-effort, effort), (-effort, effort)))
+    assert robot.n_dof == 2
+    np.testing.assert_allclose(robot.limits, arm.limits)
+    q, qd, qdd = (rng.uniform(-4, 4, (200, 2)) for _ in range(3))
+    f_arm = arm.inverse_dynamics(q, qd, qdd)
+    assert np.abs(robot.inverse_dynamics(q, qd, qdd) - f_arm).max() <= 1e-12 * np.abs(f_arm).max()
+    # a chord of the circle halfway between the inner and the outer reach, 50 degrees wide:
+    # it stays 0.9 of that radius from the base, clear of both singular circles
+    r = 0.5 * (abs(l1 - l2) + l1 + l2)
+    path = arm.line((r * math.cos(0.35), r * math.sin(0.35)), (r * math.cos(1.22), r * math.sin(1.22)), "up", 200)
+    a, b = solve(arm, path), solve(robot, path)
+    assert a.success and b.success, (a.message, b.message)
+    assert abs(a.t_f - b.t_f) <= 1e-6 * a.t_f  # as the RRR arm and its URDF (the passes round to ~1e-9)
+
+
+def test_a_urdf_joint_of_several_degrees_of_freedom_is_refused(tmp_path):
+    f = tmp_path / "floating.urdf"
+    f.write_text('''<?xml version="1.0"?>
+<robot name="floater">
+  <link name="world"/>
+  <link name="body"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="float" type="floating"><parent link="world"/><child link="body"/></joint>
+</robot>''')
+    with pytest.raises(ValueError, match="more than one degree of freedom"):
+        from_urdf(str(f))
