@@ -462,7 +462,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
     import envs  # noqa: F401
     from baselines.actions import ActionRepeat, VecActionGain, VecDiscreteActions
     from baselines.shaping import VecLogFeatures, VecPotentialShaping, goal_spec
-    from baselines.vec_env import SB3VecEnv
+    from baselines.vec_env import DiscountedFailure, SB3VecEnv
 
     try:
         native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
@@ -476,12 +476,12 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
         if stall_end and training:
             raise ValueError(f"stall_end={stall_end} needs a native vector env, which {env_id} with {env_kwargs} "
                              "has not (the arm's path control): drop stall_end.")
-        if failure_gamma is not None and training:
-            raise ValueError(f'failure_cost="discounted" needs a native vector env, which {env_id} with '
-                             f"{env_kwargs} has not (the arm's path control): drop failure_cost.")
         def single(i):
             e = gym.make(env_id, **env_kwargs)
-            return Monitor(ActionRepeat(e, action_repeat) if action_repeat > 1 else e, info_keywords=("is_success",))
+            e = ActionRepeat(e, action_repeat) if action_repeat > 1 else e
+            if failure_gamma is not None and training:
+                e = DiscountedFailure(e, failure_gamma, action_repeat * e.unwrapped.dt)
+            return Monitor(e, info_keywords=("is_success",))
         venv = DummyVecEnv([lambda i=i: single(i) for i in range(n_envs)])
     venv.seed(seed)
     if action_levels:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
@@ -15,6 +16,45 @@ def check_stall_end(value) -> int:
         raise ValueError(f"stall_end={value!r}: the decisions at an unchanged state that end a training "
                          "episode as a failure, an integer >= 1 (0: off).")
     return int(value)
+
+
+def discounted_failure_cost(lump: float, decision_time: float, gamma: float) -> float:
+    """What waiting ``lump`` seconds for the time limit costs in decisions of ``decision_time``
+    seconds under the discount ``gamma``: ``D (1 - gamma^n) / (1 - gamma)`` with ``n = lump / D``
+    (``lump`` itself at ``gamma = 1``)."""
+    if gamma == 1.0 or lump <= 0.0:
+        return max(lump, 0.0)
+    d = float(decision_time)
+    return d * -math.expm1(lump / d * math.log(gamma)) / (1.0 - gamma)
+
+
+def check_failure_gamma(value):
+    """``failure_gamma``: None (off) or a discount in (0, 1], else a ``ValueError`` naming it."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating))
+                              or not 0.0 < float(value) <= 1.0):
+        raise ValueError(f"failure_gamma={value!r}: the algorithm's discount, in (0, 1] (None: off).")
+    return None if value is None else float(value)
+
+
+class DiscountedFailure(gym.Wrapper):
+    """A single env's failure (terminated without success) charged
+    :func:`discounted_failure_cost` of its lump ``-(max_time - time)`` instead of the lump, one
+    step of this wrapper being one decision of ``decision_time`` seconds: the training option
+    ``failure_cost="discounted"`` for the envs without a native vector version (the arm's path
+    control), as :class:`SB3VecEnv`'s ``failure_gamma`` does for the others."""
+
+    def __init__(self, env, gamma: float, decision_time: float):
+        super().__init__(env)
+        self.gamma = check_failure_gamma(gamma)
+        self.decision_time = float(decision_time)
+
+    def step(self, action):
+        obs, r, te, tr, info = self.env.step(action)
+        if te and not info.get("is_success", False):
+            u = self.env.unwrapped
+            lump = max(float(u.max_time) - float(u.time), 0.0)
+            r = r + lump - discounted_failure_cost(lump, self.decision_time, self.gamma)
+        return obs, r, te, tr, info
 
 
 class SB3VecEnv(VecEnv):
@@ -42,12 +82,10 @@ class SB3VecEnv(VecEnv):
     def __init__(self, venv, action_repeat: int = 1, stall_end: int = 0, failure_gamma: float | None = None):
         if int(action_repeat) < 1:
             raise ValueError(f"action_repeat={action_repeat} must be an integer >= 1.")
-        if failure_gamma is not None and not (0.0 < float(failure_gamma) <= 1.0):
-            raise ValueError(f"failure_gamma={failure_gamma!r}: the algorithm's discount, in (0, 1] (None: off).")
         self.venv = venv
         self.action_repeat = int(action_repeat)
         self.stall_end = check_stall_end(stall_end)
-        self.failure_gamma = None if failure_gamma is None else float(failure_gamma)
+        self.failure_gamma = check_failure_gamma(failure_gamma)
         self._still = np.zeros(venv.num_envs, dtype=np.int64)
         self._last = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
@@ -122,11 +160,9 @@ class SB3VecEnv(VecEnv):
         """What a failure of sub-env ``i`` at ``time`` costs in training: the lump, or with
         ``failure_gamma`` its discounted value (see the class docstring)."""
         lump = self._lump(i, time)
-        g = self.failure_gamma
-        if g is None or g == 1.0:
+        if self.failure_gamma is None:
             return lump
-        d = self.action_repeat * float(self.venv.dt)
-        return d * -math.expm1(lump / d * math.log(g)) / (1.0 - g)
+        return discounted_failure_cost(lump, self.action_repeat * float(self.venv.dt), self.failure_gamma)
 
     def seed(self, seed=None):
         self._seed = seed

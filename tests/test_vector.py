@@ -188,3 +188,37 @@ def test_failure_gamma_charges_a_failure_what_waiting_costs_under_the_discount(r
     assert r2[0] == pytest.approx(r0[0], rel=1e-6)
     with pytest.raises(ValueError, match="failure_gamma=0"):
         SB3VecEnv(plain.venv, failure_gamma=0)
+
+
+def test_discounted_failure_wraps_a_single_env_the_same_way():
+    """``DiscountedFailure`` (path control has no native vector env): the arm's path pushed at
+    full acceleration overruns what it can brake from and fails; that step's reward is the
+    plain one with the lump replaced by discounted_failure_cost, each wrapper step one decision
+    (here with action repeat 2 inside); earlier steps unchanged."""
+    from baselines.actions import ActionRepeat
+    from baselines.vec_env import DiscountedFailure, discounted_failure_cost
+
+    g = 0.98
+    plain = ActionRepeat(gym.make("ftgym/TwoLinkLine-v0", control="path"), 2)
+    disc = DiscountedFailure(ActionRepeat(gym.make("ftgym/TwoLinkLine-v0", control="path"), 2), g,
+                             2 * plain.unwrapped.dt)
+    plain.reset(seed=0)
+    disc.reset(seed=0)
+    for _ in range(400):
+        _, r0, te, tr, info = plain.step(np.array([1.0], np.float32))
+        _, r1, te1, _, _ = disc.step(np.array([1.0], np.float32))
+        assert te1 == te
+        if te or tr:
+            break
+        assert r1 == r0
+    assert te and not info["is_success"]
+    u = plain.unwrapped
+    lump = u.max_time - u.time
+    D = 2 * u.dt
+    assert lump > 1.0
+    assert r1 == pytest.approx(r0 + lump - discounted_failure_cost(lump, D, g), rel=1e-12)
+    assert discounted_failure_cost(lump, D, g) == pytest.approx(
+        sum(D * g**k for k in range(int(lump / D))) + D * g**int(lump / D) * (1 - g**(lump / D % 1)) / (1 - g))
+    assert discounted_failure_cost(lump, D, 1.0) == lump
+    with pytest.raises(ValueError, match="failure_gamma=True"):
+        DiscountedFailure(plain, True, D)

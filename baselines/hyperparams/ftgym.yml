@@ -26,7 +26,7 @@
 #                 waiting for the time limit, -(max_time - time) (native vector envs; 0 = off)
 #   failure_cost  lump (default): a failure costs the env's -(max_time - time) | discounted: what waiting
 #                 for the time limit costs under the algorithm's gamma, -D (1 - gamma^n) / (1 - gamma)
-#                 for the n decisions of D s left (native vector envs).  With the lump and gamma < 1 a
+#                 for the n decisions of D s left.  With the lump and gamma < 1 a
 #                 failure costs far more than never arriving (the arm at 0.98: up to 2 against 0.25)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
