@@ -8,6 +8,9 @@
 # switch.  ws18's recipe and seed otherwise; 30 min per trial, the two side by side, one core
 # each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws22.yaml --out runs/generalists_arm_ws22 --cpus 2
+# Result (2026-12-18): action_repeat 2: 74 of 100 held-out instances at 1.86 x t_opt (32.4M env
+# steps); 4: 42 at 2.23 (49.3M); against ws18's 78 at 1.55: holding the action makes the agent
+# slower, not faster; not shipped.
 name: generalists_arm_ws22
 env: ftgym/TwoLinkLine-v0
 algo: ppo
