@@ -171,9 +171,10 @@ class Setup:
     shaping_gamma: float | str = 1.0
     # a failure's cost in training: "lump", the env's -(max_time - time), or "discounted", what
     # waiting for the time limit costs under the algorithm's gamma (baselines.vec_env.SB3VecEnv's
-    # failure_gamma).  With the lump and gamma < 1 failing costs far more than never arriving
+    # failure_gamma), or a number g in (0, 1]: that cost under the discount g (between the two:
+    # gamma <= g < 1).  With the lump and gamma < 1 failing costs far more than never arriving
     # (the arm at gamma 0.98: up to 2 against at most 0.25), a premium on crawling
-    failure_cost: str = "lump"
+    failure_cost: str | float = "lump"
 
 
 FAILURE_COSTS = ("lump", "discounted")  # Setup.failure_cost
@@ -189,10 +190,11 @@ _NUMERIC = {
     "shaping": (0.0, math.inf, True, False), "action_repeat": (1, math.inf, True, True),
     "curriculum_success": (0.0, 1.0, False, False), "noise_std": (0.0, math.inf, True, False),
     "action_gain": (1.0, math.inf, True, False), "shaping_gamma": (0.0, 1.0, False, False),
+    "failure_cost": (0.0, 1.0, False, False),
 }
 # words a numeric setting may take instead of a number: shaping_gamma "matched" (the algorithm's
 # gamma, under which the shaping telescopes in the discounted return; see Setup.shaping_gamma)
-_WORDS = {"shaping_gamma": ("matched",)}
+_WORDS = {"shaping_gamma": ("matched",), "failure_cost": FAILURE_COSTS}
 
 
 def _check_numbers(hp: dict) -> None:
@@ -219,6 +221,13 @@ def _check_numbers(hp: dict) -> None:
             raise ValueError(f"{k}={v!r}: need {want}{words}.")
 
 
+def _failure_gamma(failure_cost, gamma: float) -> float | None:
+    """The discount a failure's cost is taken under (Setup.failure_cost): None for the lump."""
+    if failure_cost == "lump":
+        return None
+    return float(gamma) if failure_cost == "discounted" else float(failure_cost)
+
+
 def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     """The merged <algo>.yml + ftgym.yml section of an env -> (Setup, the keyword arguments of
     the algorithm), with the zoo's conventions (``normalize`` and ``policy_kwargs`` as
@@ -235,9 +244,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         raise ValueError("noise_type is an off-policy setting (sac, td3); PPO explores with its own Gaussian.")
     levels = hp.pop("action_levels", None)
     shaping_gamma = hp.pop("shaping_gamma", 1.0)  # "matched" or a number (checked above)
-    failure_cost = hp.pop("failure_cost", "lump")
-    if failure_cost not in FAILURE_COSTS:
-        raise ValueError(f"failure_cost={failure_cost!r}: one of {list(FAILURE_COSTS)} (see ftgym.yml).")
+    failure_cost = hp.pop("failure_cost", "lump")  # a word of FAILURE_COSTS or a number (checked above)
     normalize = hp.pop("normalize", False)
     setup = Setup(
         n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
@@ -253,7 +260,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         lr_anneal=_lr_anneal_setting(hp.pop("lr_anneal", None)),
         stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=float(hp.pop("action_gain", 1.0)),
         shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma),
-        failure_cost=failure_cost)
+        failure_cost=failure_cost if isinstance(failure_cost, str) else float(failure_cost))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -783,7 +790,7 @@ def main(args: Args) -> dict:
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
                         action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma,
-                        failure_gamma=gamma if setup.failure_cost == "discounted" else None)
+                        failure_gamma=_failure_gamma(setup.failure_cost, gamma))
 
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)

@@ -182,7 +182,7 @@ def test_time_budget_stops_training_and_still_ships(tmp_path):
     (["--hp", "stall_end=-2"], "stall_end=-2: the decisions at an unchanged state"),
     (["--env", "ftgym/TwoLinkLine-v0", "--env-kwargs", "control=path", "--hp", "stall_end=10"],
      "stall_end=10 needs a native vector env"),
-    (["--hp", "failure_cost=cheap"], "failure_cost='cheap': one of ['lump', 'discounted']"),
+    (["--hp", "failure_cost=cheap"], 'failure_cost=\'cheap\': need a number in (0, 1] or "lump" or "discounted"'),
 ])
 def test_algorithm_settings_are_checked(tmp_path, extra, message):
     p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--out", str(tmp_path / "r"), *extra],

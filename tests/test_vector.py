@@ -222,3 +222,19 @@ def test_discounted_failure_wraps_a_single_env_the_same_way():
     assert discounted_failure_cost(lump, D, 1.0) == lump
     with pytest.raises(ValueError, match="failure_gamma=True"):
         DiscountedFailure(plain, True, D)
+
+
+def test_failure_cost_names_the_discount_a_failure_is_charged_under():
+    """``failure_cost``: "lump" (off), "discounted" (the algorithm's gamma) or a discount of its
+    own; the training env's SB3VecEnv gets it as failure_gamma, the evaluation env never."""
+    from baselines.training import _failure_gamma, make_env, split_hyperparams
+
+    for value, want in (("lump", None), ("discounted", 0.98), (0.995, 0.995)):
+        setup, _ = split_hyperparams({"failure_cost": value, "gamma": 0.98})
+        assert _failure_gamma(setup.failure_cost, 0.98) == want
+        for training in (True, False):
+            venv = make_env("ftgym/TwoLinkLine-v0", 2, 0, {}, 0.0, 0.98, None, training=training,
+                            failure_gamma=_failure_gamma(setup.failure_cost, 0.98))
+            while not isinstance(venv, SB3VecEnv):
+                venv = venv.venv
+            assert venv.failure_gamma == (want if training else None)

@@ -26,8 +26,9 @@
 #                 waiting for the time limit, -(max_time - time) (native vector envs; 0 = off)
 #   failure_cost  lump (default): a failure costs the env's -(max_time - time) | discounted: what waiting
 #                 for the time limit costs under the algorithm's gamma, -D (1 - gamma^n) / (1 - gamma)
-#                 for the n decisions of D s left.  With the lump and gamma < 1 a
-#                 failure costs far more than never arriving (the arm at 0.98: up to 2 against 0.25)
+#                 for the n decisions of D s left | a number g in (0, 1]: that cost under the discount g.
+#                 With the lump and gamma < 1 a failure costs far more than never arriving (the arm
+#                 at 0.98: up to 2 against 0.25)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
