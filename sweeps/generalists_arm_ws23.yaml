@@ -11,6 +11,11 @@
 # under the same discount (baselines.vec_env.SB3VecEnv, failure_gamma).  ws18's recipe, on its
 # seed and on seed 2 (ws19: 68 at 1.60); 30 min per trial, the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws23.yaml --out runs/generalists_arm_ws23 --cpus 2
+# Result (2026-12-18): seed 1 61 of 100 held-out instances at 1.456 x t_opt (28.0M env steps),
+# seed 2 50 at 1.52 (29.6M), against ws18's 78 at 1.55 and ws19's 68 at 1.60.  Faster (on the 57
+# instances that ws23 and ws18 both finish, 1.45 against 1.63 x t_opt) and arriving less: 35 of
+# seed 1's 39 misses leave the tube at 0.28-0.66 s, 4 hover.  The lump made the agent crawl, the
+# discounted cost makes it gamble; not shipped (sweeps/generalists_arm_ws24.yaml: in between).
 name: generalists_arm_ws23
 env: ftgym/TwoLinkLine-v0
 algo: ppo
