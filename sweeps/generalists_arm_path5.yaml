@@ -9,6 +9,11 @@
 # Here failure_cost: discounted (baselines.vec_env.DiscountedFailure), at the default gamma and
 # at 0.98; path4's recipe otherwise.  30 min per trial, the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_path5.yaml --out runs/generalists_arm_path5 --cpus 2
+# Result (2026-12-18): gamma 0.995: 7 of 100 held-out instances at 3.16 x t_opt (11.8M env steps);
+# gamma 0.98: diverged at 3.6M steps (the policy's mean NaN, as path_ws2 at that gamma), its best
+# model 13 of 100 at 2.32.  path4 (the lump, gamma 0.995): 14 at 3.79.  No curriculum stage
+# reached in either: the failure's cost is not what holds path control back on this preset; not
+# shipped.
 name: generalists_arm_path5
 env: ftgym/TwoLinkLine-v0
 algo: ppo
