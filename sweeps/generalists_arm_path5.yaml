@@ -12,8 +12,9 @@
 # Result (2026-12-18): gamma 0.995: 7 of 100 held-out instances at 3.16 x t_opt (11.8M env steps);
 # gamma 0.98: diverged at 3.6M steps (the policy's mean NaN, as path_ws2 at that gamma), its best
 # model 13 of 100 at 2.32.  path4 (the lump, gamma 0.995): 14 at 3.79.  No curriculum stage
-# reached in either: the failure's cost is not what holds path control back on this preset; not
-# shipped.
+# reached in either: the failure's cost is not what holds path control back on this preset.  The
+# gamma 0.98 model shipped as workspace_path (13 of 100 beats the 12 at 3.87 that path4's agent
+# reaches on the fixed env; benchmarks/leaderboard.py --stage ship).
 name: generalists_arm_path5
 env: ftgym/TwoLinkLine-v0
 algo: ppo
