@@ -5,6 +5,10 @@
 # (a failure up to 0.5) and 0.995 (up to 1.0); ws18's recipe and seed otherwise.  30 min per
 # trial, the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws24.yaml --out runs/generalists_arm_ws24 --cpus 2
+# Result (2026-12-18): failure_cost 0.995: 71 of 100 held-out instances at 1.546 x t_opt (33.4M env
+# steps); 0.99: 67 at 1.501 (32.7M); against ws18's 78 at 1.55 (the lump) and ws23's 61 at 1.46
+# (0.98): the failure's cost trades arrivals for speed along one curve, and none of the four
+# leaves it towards the target; not shipped.
 name: generalists_arm_ws24
 env: ftgym/TwoLinkLine-v0
 algo: ppo
