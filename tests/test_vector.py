@@ -155,9 +155,7 @@ def test_failure_gamma_charges_a_failure_what_waiting_costs_under_the_discount(r
     """``SB3VecEnv(failure_gamma=g)``: the arm leaving its tube costs, instead of the env's lump
     ``max_time - time``, the discounted cost of the decisions left, sum_k D g^k over
     ``n = (max_time - time) / D`` of them (D = repeat dt), summed here term by term; the
-    steps before the failure and a success are as without it; g = 1 gives the lump."""
-    import math
-
+    steps before the failure are as without it; g = 1 gives the lump."""
     g = 0.98
     plain = SB3VecEnv(gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point"),
                       action_repeat=repeat)
