@@ -175,6 +175,10 @@ class Setup:
     # gamma <= g < 1).  With the lump and gamma < 1 failing costs far more than never arriving
     # (the arm at gamma 0.98: up to 2 against at most 0.25), a premium on crawling
     failure_cost: str | float = "lump"
+    # the share of training resets that start at a random state of the instance's optimal motion
+    # (the env's exploring_starts; evaluation always starts at rest): states near the goal at speed,
+    # which a cautious policy never visits, so never learns to brake from
+    exploring_starts: float = 0.0
 
 
 FAILURE_COSTS = ("lump", "discounted")  # Setup.failure_cost
@@ -190,7 +194,7 @@ _NUMERIC = {
     "shaping": (0.0, math.inf, True, False), "action_repeat": (1, math.inf, True, True),
     "curriculum_success": (0.0, 1.0, False, False), "noise_std": (0.0, math.inf, True, False),
     "action_gain": (1.0, math.inf, True, False), "shaping_gamma": (0.0, 1.0, False, False),
-    "failure_cost": (0.0, 1.0, False, False),
+    "failure_cost": (0.0, 1.0, False, False), "exploring_starts": (0.0, 1.0, True, False),
 }
 # words a numeric setting may take instead of a number: shaping_gamma "matched" (the algorithm's
 # gamma, under which the shaping telescopes in the discounted return; see Setup.shaping_gamma)
@@ -260,7 +264,8 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         lr_anneal=_lr_anneal_setting(hp.pop("lr_anneal", None)),
         stall_end=check_stall_end(hp.pop("stall_end", 0)), action_gain=float(hp.pop("action_gain", 1.0)),
         shaping_gamma=shaping_gamma if isinstance(shaping_gamma, str) else float(shaping_gamma),
-        failure_cost=failure_cost if isinstance(failure_cost, str) else float(failure_cost))
+        failure_cost=failure_cost if isinstance(failure_cost, str) else float(failure_cost),
+        exploring_starts=float(hp.pop("exploring_starts", 0.0)))
     if any(not (x > 0) for x in setup.curriculum):
         raise ValueError(f"curriculum={setup.curriculum}: give positive goal scales, e.g. [10, 3, 1] (1 = the task).")
     if isinstance(hp.get("policy_kwargs"), str):  # the zoo's convention, parsed without eval
@@ -451,6 +456,14 @@ def stage_env_kwargs(env_kwargs: dict, scale: float, bases: dict) -> dict:
         kw["goal_scale"] = scale * float(kw.get("goal_scale", 1.0))
         kw.update({k: scale * v for k, v in bases.items()})
     return kw
+
+
+def training_env_kwargs(env_kwargs: dict, setup: Setup, training: bool) -> dict:
+    """The env arguments of a training env (``training``) or of an evaluation env: training
+    envs get ``setup.exploring_starts`` where it is on; evaluation always starts at rest."""
+    if training and setup.exploring_starts:
+        return {**env_kwargs, "exploring_starts": setup.exploring_starts}
+    return dict(env_kwargs)
 
 
 def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: float, gamma: float,
@@ -751,6 +764,13 @@ def main(args: Args) -> dict:
     hp = load_hyperparams(config_path(args), args.env, algo)
     hp.update(args.hp)
     setup, hp = split_hyperparams(hp, algo)
+    if setup.exploring_starts:
+        try:
+            gym.make(args.env, **{**args.env_kwargs, **args.train_env_kwargs},
+                     exploring_starts=setup.exploring_starts).close()
+        except TypeError:
+            raise ValueError(f"exploring_starts={setup.exploring_starts:g}: {args.env} does not take exploring starts "
+                             "(ftgym/TwoLinkLine-v0 does); drop the setting.") from None
     n_envs = args.n_envs or setup.n_envs
     total = int(args.timesteps or setup.n_timesteps)
     shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
@@ -786,7 +806,8 @@ def main(args: Args) -> dict:
     bases = curriculum_bases(args.env, {**args.env_kwargs, **args.train_env_kwargs}, setup.curriculum_kwargs)
 
     def build(scale, n, seed, training=True):
-        kw = stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases)
+        kw = training_env_kwargs(stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases),
+                                 setup, training)
         return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
                         shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
                         action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma,
@@ -1002,6 +1023,7 @@ def main(args: Args) -> dict:
                             "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
                             "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
                             "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
+                            "exploring_starts": setup.exploring_starts,
                             "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against

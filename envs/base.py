@@ -41,6 +41,7 @@ class MinimumTimeEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    exploring_starts = 0.0  # the share of resets at a random state of the optimal motion (the envs that take it)
 
     def __init__(self, dt: float, max_time: float, render_mode: str | None = None):
         max_time = positive("max_time", max_time, "seconds")
@@ -319,6 +320,14 @@ def positive(name: str, value, unit: str = "") -> float:
     """A finite number > 0 (numpy scalars welcome, booleans not), else ``ValueError``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
         raise ValueError(f"{name}={value!r} must be a finite number > 0{(' ' + unit) if unit else ''}.")
+    return float(value)
+
+
+def check_exploring_starts(value) -> float:
+    """``exploring_starts``: a share of the resets in [0, 1], else a ``ValueError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0.0 <= value <= 1.0:
+        raise ValueError(f"exploring_starts={value!r}: the share of resets that start at a random state of the "
+                         "optimal motion, a number in [0, 1] (0: every episode starts at rest).")
     return float(value)
 
 

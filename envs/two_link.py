@@ -12,8 +12,8 @@ from ftsolver.systems import two_link_terms, two_link_tip, two_link_tip_velocity
 
 from ftsolver.problems import random_two_link
 
-from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
-                   sample_uniform)
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_exploring_starts, draw_workspace_instance, box,
+                   check_ranges, corners, ghost_color, positive, resolve_preset, sample_uniform)
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
@@ -245,8 +245,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                  m1=1.0, m2=1.0, l1=1.0, l2=1.0, g=9.81, control="torque", dt=0.005, substeps=4,
                  line_tol=0.05, pos_tol=1e-3, vel_tol=0.05, randomize=False, task_distribution=None, observe_params=False,
                  max_time=2.0, physics="analytic", goal_scale=1.0, render_mode=None, observe_line=False,
-                 observe_bounds=False):
+                 observe_bounds=False, exploring_starts=0.0):
         super().__init__(dt, max_time, render_mode)
+        self.exploring_starts = check_exploring_starts(exploring_starts)
+        if self.exploring_starts and physics == "pymunk":
+            raise ValueError('exploring_starts starts the arm moving; physics="pymunk" starts it at rest: use '
+                             'physics="analytic" for training with exploring starts.')
         self.goal_scale = self._check_goal_scale(goal_scale)
         if physics not in ("analytic", "pymunk"):
             raise ValueError(f'physics={physics!r}: use "analytic" (RK4) or "pymunk" (independent engine).')
@@ -313,7 +317,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._lo = np.ascontiguousarray(self.actuator_limits[:, 0])
         self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
         self._tab_cache = self._range_cache = None
-        self._optimal = None
+        self._optimal = self._coarse = None
         self._param_obs = np.array(self.param_observation(), float)
         self._instance_key = object()
 
@@ -331,7 +335,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def _time_bound(self) -> float:
         """An upper bound of the optimal time [s]: the optimum on a coarse grid (24
         segments: 0.01-2 % above the optimum on random workspace lines, ~2 ms)."""
-        res = solve(self.arm, self.arm.line(self.start, self.end, self.elbow, COARSE_SEGMENTS))
+        self._coarse = res = solve(self.arm, self.arm.line(self.start, self.end, self.elbow, COARSE_SEGMENTS))
         return res.t_f if res.success else math.inf
 
     @property
@@ -423,7 +427,31 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
             self._pm = PymunkArm(self.arm, self.q_start)
         self.time = 0.0
-        return self._obs(), self._info(False, False)
+        explored = bool(self.exploring_starts) and self.np_random.random() < self.exploring_starts
+        if explored:
+            explored = self._exploring_start()
+        info = self._info(False, False)
+        if self.exploring_starts:
+            info["exploring_start"] = explored
+        return self._obs(), info
+
+    def _exploring_start(self) -> bool:
+        """Place the arm at a random state of the instance's optimal motion (the coarse solve the
+        workspace preset draws with, else made now): at a time uniform in [0, t_f], its path
+        speed scaled by a factor uniform in [0, 1], the tip on the line.  Any speed below the
+        optimum's at the same point can still be braked to rest at the end, so the start is
+        feasible.  False (the start at rest stays) where the instance has no optimum."""
+        if self._coarse is None:
+            self._time_bound()
+        ref = self._coarse
+        if not ref.success:
+            return False
+        s, sd, _, _ = ref.path_state(self.np_random.uniform(0.0, ref.t_f))
+        s, sd = float(s), float(sd) * self.np_random.uniform(0.0, 1.0)
+        q, qs, _ = self.path.geometry(np.array([s]))
+        self.state = np.concatenate([q[0], qs[0] * sd])
+        self.s, self.sd = s, sd
+        return True
 
     # ------------------------------------------------------------------ the transition (envs.base)
     transition = staticmethod(arm_transition)

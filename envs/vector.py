@@ -93,9 +93,10 @@ class BatchedEnv(VectorEnv):
         """Autoreset of sub-env i.  With a fixed instance the first observation is
         cached: nothing is resampled, so the sub-env's reset would return it again."""
         e = self.envs[i]
-        if e.randomize or self._first_obs is None:
+        fresh = e.randomize or e.exploring_starts  # a new instance or a new start at every reset
+        if fresh or self._first_obs is None:
             o, _ = e.reset()
-            if not e.randomize:
+            if not fresh:
                 self._first_obs = o
         else:
             o = self._first_obs
@@ -106,7 +107,7 @@ class BatchedEnv(VectorEnv):
 
     def _restart(self, i):
         """Back to the start: the instance is resampled only when the env randomizes."""
-        if self.envs[i].randomize:
+        if self.envs[i].randomize or self.envs[i].exploring_starts:
             self._gather(i)
         else:
             self._start_state(i)

@@ -29,6 +29,9 @@
 #                 for the n decisions of D s left | a number g in (0, 1]: that cost under the discount g.
 #                 With the lump and gamma < 1 a failure costs far more than never arriving (the arm
 #                 at 0.98: up to 2 against 0.25)
+#   exploring_starts  p in [0, 1]: that share of the training resets starts at a random state of the
+#                 instance's optimal motion (a uniform time, its speed scaled by a uniform factor in
+#                 [0, 1]; the arm only); evaluation starts at rest (0 = off)
 # The defaults are the winners of benchmarks/ppo_study.py (results/ppo_study.md).
 ftgym/SlidingMass-v0:
   shaping: 1.0
