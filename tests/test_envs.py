@@ -1135,3 +1135,73 @@ def test_the_arm_observes_the_tip_in_the_line_frame():
         gym.make("ftgym/TwoLinkLine-v0", control="path", observe_line=True)
     with pytest.raises(ValueError, match="observe_line='yes'"):
         gym.make("ftgym/TwoLinkLine-v0", observe_line="yes")
+
+
+@pytest.mark.parametrize("kw", [{}, {"task_distribution": "workspace"}, {"control": "path"},
+                                {"task_distribution": "workspace", "control": "path"}])
+def test_exploring_starts_are_states_of_a_feasible_motion_along_the_line(kw):
+    """``exploring_starts=1``: every reset puts the tip on the line, moving along it towards the
+    end, at a state from which the rest of the line can still be braked to rest: the solver's
+    moving-start solve on the remaining segment succeeds, in less time than the whole line
+    takes.  Two of them are played to the goal by the closed-loop oracle within that time."""
+    from ftsolver import solve
+
+    env = gym.make("ftgym/TwoLinkLine-v0", exploring_starts=1.0, **kw)
+    u = env.unwrapped
+    fast = 0
+    for seed in range(8):
+        obs, info = env.reset(seed=500 + seed)
+        assert info["exploring_start"]
+        q, qd = u.state[:2], u.state[2:]
+        d = (u.end - u.start) / u.length
+        tip = u.arm.forward_kinematics(q)
+        along = float((tip - u.start) @ d) / u.length
+        assert 0.0 <= along <= 1.0
+        assert abs(cross2(d, tip - u.start)) < 1e-9  # on the line
+        v = u.arm.jacobian(q) @ qd
+        assert abs(cross2(d, v)) <= 1e-9 * (1.0 + np.linalg.norm(v)) and float(v @ d) >= 0.0
+        speed = float(v @ d) / u.length  # the path speed of the line's s in [0, 1]
+        if kw.get("control") == "path":
+            assert u.path_state == pytest.approx((along, speed), abs=1e-9)
+        rest = solve(u.arm, u.arm.line(tip, u.end, u.elbow, 400), start_speed=speed / (1.0 - along))
+        assert rest.success, (seed, rest.message)
+        assert rest.t_f < u.optimal().t_f
+        fast += speed > 0.5
+        if seed < 2:
+            info = play_on(env, OraclePolicy(env), obs)
+            assert info["is_success"] and info["time"] <= rest.t_f + 2 * u.dt, seed
+    assert fast >= 3  # most starts are moving, not crawling
+
+
+def cross2(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def play_on(env, policy, obs):
+    """Play from the state the env is in."""
+    while True:
+        a, _ = policy.predict(obs)
+        obs, r, te, tr, info = env.step(a)
+        if te or tr:
+            return info
+
+
+def test_exploring_starts_share_and_their_absence():
+    """A share p of the resets explores (p = 0.5: 200 resets on a fixed instance, within 4.5
+    standard deviations); with p = 0 the resets are the plain env's, the same to the bit; bad
+    values are refused with the value named."""
+    env = gym.make("ftgym/TwoLinkLine-v0", exploring_starts=0.5)
+    n = sum(env.reset(seed=s)[1]["exploring_start"] for s in range(200))
+    assert abs(n - 100) <= 32
+    plain, zero = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace"), gym.make(
+        "ftgym/TwoLinkLine-v0", task_distribution="workspace", exploring_starts=0.0)
+    for s in range(3):
+        o1, i1 = plain.reset(seed=s)
+        o2, i2 = zero.reset(seed=s)
+        np.testing.assert_array_equal(o1, o2)
+        assert "exploring_start" not in i2
+    for bad in (-0.1, 1.5, float("nan"), True, "half"):
+        with pytest.raises(ValueError, match="exploring_starts="):
+            gym.make("ftgym/TwoLinkLine-v0", exploring_starts=bad)
+    with pytest.raises(ValueError, match='physics="pymunk" starts it at rest'):
+        gym.make("ftgym/TwoLinkLine-v0", exploring_starts=0.5, physics="pymunk")

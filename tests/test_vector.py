@@ -14,17 +14,21 @@ PHYSICS = {"ftgym/SlidingMass-v0": {"mu": 0.2, "damping": 0.3, "stiffness": 0.5}
 
 
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
-@pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics", "observe"])
+@pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics", "observe",
+                                "explore", "explore_ws"])
 def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
     """Step for step: a fixed instance, the chapter's random family, the whole workspace
-    (every sub-env its own parameters), friction, damping, spring and drag switched on, and
-    the arm's line-frame observation on the workspace."""
+    (every sub-env its own parameters), friction, damping, spring and drag switched on, the
+    arm's line-frame observation on the workspace, and the arm's exploring starts (every reset
+    a new start, on a fixed instance too: none is cached)."""
     if kw == "physics":
         kw = PHYSICS[env_id]
-    if kw == "observe":
+    if kw in ("observe", "explore", "explore_ws"):
         if env_id != "ftgym/TwoLinkLine-v0":
-            pytest.skip("observe_line is the arm's")
-        kw = {"task_distribution": "workspace", "observe_line": True}
+            pytest.skip("observe_line and exploring_starts are the arm's")
+        kw = {"observe": {"task_distribution": "workspace", "observe_line": True},
+              "explore": {"exploring_starts": 1.0},
+              "explore_ws": {"task_distribution": "workspace", "exploring_starts": 0.7}}[kw]
     n = 4
     ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=40, **kw)
     se = [gym.make(env_id, max_episode_steps=40, **kw) for _ in range(n)]
@@ -236,3 +240,29 @@ def test_failure_cost_names_the_discount_a_failure_is_charged_under():
             while not isinstance(venv, SB3VecEnv):
                 venv = venv.venv
             assert venv.failure_gamma == (want if training else None)
+
+
+def test_exploring_starts_go_to_the_training_envs_only(tmp_path, capsys):
+    """``exploring_starts`` (a training option): the training envs start a share of their
+    episodes on the optimal motion, the evaluation envs always at rest; an env that does not
+    take it, or a share outside [0, 1], is refused with the setting named."""
+    from baselines.training import make_env, split_hyperparams, training_env_kwargs
+
+    setup, _ = split_hyperparams({"exploring_starts": 1.0})
+    assert setup.exploring_starts == 1.0
+    assert split_hyperparams({})[0].exploring_starts == 0.0
+    for training in (True, False):
+        kw = training_env_kwargs({"task_distribution": "workspace"}, setup, training)
+        venv = make_env("ftgym/TwoLinkLine-v0", 2, 0, kw, 0.0, 0.98, None, training=training)
+        venv.reset()
+        moving = [np.abs(e.state[2:]).max() > 0 for e in venv.venv.venv.envs]
+        assert all(moving) == training and any(moving) == training
+    with pytest.raises(ValueError, match=r"exploring_starts=1\.5: need a number in \[0, 1\]"):
+        split_hyperparams({"exploring_starts": 1.5})
+    from baselines.training import cli
+
+    out = tmp_path / "run"
+    assert cli(["--env", "ftgym/SlidingMass-v0", "--timesteps", "100", "--hp", "exploring_starts=0.5",
+                "--out", str(out), "--no-tensorboard"]) == 2
+    assert "exploring_starts=0.5: ftgym/SlidingMass-v0 does not take exploring starts" in capsys.readouterr().err
+    assert not out.exists()
