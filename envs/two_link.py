@@ -53,6 +53,9 @@ def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
     return out
 
 
+# exploring starts (a training aid) on a random preset reuse a drawn instance at most this often
+EXPLORE_REUSES = 3
+
 # observe_line: the cross-track rate as the distance it covers in this time, over line_tol
 LINE_RATE_TIME = 0.05
 
@@ -229,7 +232,13 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     frame itself), ``observe_bounds`` (path control: the admissible path accelerations, see
     the observation), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
-    ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``render_mode``.
+    ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``exploring_starts`` (a
+    training aid, default 0: the share of resets that start at a random state of the instance's
+    optimal motion, at a uniform time with its speed scaled by a uniform factor in [0, 1], the
+    tip on the line; an unseeded one on a random preset keeps the last episode's instance, up to
+    3 times per drawn instance (no new draw and solve: a cheap reset); the reset's info says
+    ``exploring_start``; such an episode's optimum is not ``optimal()``, so evaluate without
+    it), ``render_mode``.
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/TwoLinkLine-v0")
@@ -285,6 +294,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                     raise ValueError(f"start={tuple(start)}, end={tuple(end)}: {exc}") from None
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
                                  f"{exc}") from None
+        self._reuses = -1  # exploring starts on the drawn instance so far (-1: none drawn yet)
         self.observe_params = self.randomize or bool(observe_params)
         if not isinstance(observe_line, (bool, np.bool_)):
             raise ValueError(f"observe_line={observe_line!r}: True or False.")
@@ -380,6 +390,12 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
     def reset(self, *, seed=None, options=None):
         options = self._start(seed, options, ("line", "params"))
+        explore = bool(self.exploring_starts) and self.np_random.random() < self.exploring_starts
+        if explore and seed is None and not options and (self.preset is None or 0 <= self._reuses < EXPLORE_REUSES):
+            # a new start on the instance of the last episode (no draw, no solve); a seeded reset
+            # draws, so that it stays a function of its seed
+            self._reuses += self.preset is not None
+            return self._begin(True)
         start, end = self._base
         custom = False
         arm = self._base_arm
@@ -393,7 +409,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 self._set_instance(spec["path"]["start"], spec["path"]["end"])
 
             draw_workspace_instance(self, draw, self._holds_statically, self._time_bound)
-            return self._begin()
+            self._reuses = 0
+            return self._begin(explore)
         if "params" in options:  # the arm's parameters for this episode (validated by TwoLinkArm)
             kw = {"m1": arm.m1, "m2": arm.m2, "l1": arm.l1, "l2": arm.l2, "torque_limits": arm.torque_limits,
                   "g": arm.g}
@@ -410,15 +427,15 @@ class TwoLinkLineEnv(MinimumTimeEnv):
             p = sample_uniform(self.np_random, self.task_distribution)
             y = p.get("y", start[1])
             start, end = (p.get("x_start", start[0]), y), (p.get("x_end", end[0]), y)
-            custom = True
+            custom, self._reuses = True, 0
         if "line" in options:
             start, end = options["line"]
             custom = True
         if custom or not (np.allclose(start, self.start) and np.allclose(end, self.end)):
             self._set_instance(start, end)
-        return self._begin()
+        return self._begin(explore)
 
-    def _begin(self):
+    def _begin(self, explore=False):
         self.state = np.concatenate([self.q_start, [0.0, 0.0]])
         self._tip = (self._ab[0], self._ab[1])
         self.s, self.sd = 0.0, 0.0
@@ -427,9 +444,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
             self._pm = PymunkArm(self.arm, self.q_start)
         self.time = 0.0
-        explored = bool(self.exploring_starts) and self.np_random.random() < self.exploring_starts
-        if explored:
-            explored = self._exploring_start()
+        explored = explore and self._exploring_start()
         info = self._info(False, False)
         if self.exploring_starts:
             info["exploring_start"] = explored

@@ -1205,3 +1205,25 @@ def test_exploring_starts_share_and_their_absence():
             gym.make("ftgym/TwoLinkLine-v0", exploring_starts=bad)
     with pytest.raises(ValueError, match='physics="pymunk" starts it at rest'):
         gym.make("ftgym/TwoLinkLine-v0", exploring_starts=0.5, physics="pymunk")
+
+
+def test_exploring_starts_reuse_a_drawn_instance_a_few_times():
+    """On a random preset an unseeded exploring reset keeps the last episode's instance (a cheap
+    reset: no draw, no solve), at most EXPLORE_REUSES times per drawn instance; a seeded reset
+    always draws, so that it stays a function of its seed."""
+    from envs.two_link import EXPLORE_REUSES
+
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", exploring_starts=1.0)
+    u = env.unwrapped
+    line = lambda: (*u.start, *u.end, u.arm.m1)  # noqa: E731
+    env.reset(seed=3)
+    lines = [line()]
+    for _ in range(2 * (EXPLORE_REUSES + 1)):
+        assert env.reset()[1]["exploring_start"]
+        lines.append(line())
+    k = EXPLORE_REUSES + 1
+    assert len({lines[i] for i in range(k)}) == 1 and lines[k] != lines[0]
+    assert len({lines[i] for i in range(k, 2 * k)}) == 1 and lines[2 * k] != lines[k]
+    again = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", exploring_starts=1.0)
+    for s in (3, 4):
+        np.testing.assert_array_equal(env.reset(seed=s)[0], again.reset(seed=s)[0])
