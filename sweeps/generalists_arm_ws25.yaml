@@ -7,6 +7,10 @@
 # exploring_starts 0.3 and 0.7; ws18's recipe and seed otherwise (the lump).  30 min per trial,
 # the two side by side, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws25.yaml --out runs/generalists_arm_ws25 --cpus 2
+# Result (2026-12-22): exploring_starts 0.3: 57 of 100 held-out instances at 1.639 x t_opt (15.5M env
+# steps); 0.7: 60 at 1.628 (16.2M); against ws18's 78 at 1.55 (29.6M steps, run alone in its
+# session).  Half ws18's steps in the same 30 min: sweeps/generalists_arm_ws26.yaml runs ws18's
+# recipe itself beside 0.7, to tell the method from the machine.  Not shipped.
 name: generalists_arm_ws25
 env: ftgym/TwoLinkLine-v0
 algo: ppo
