@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from ftsolver import TwoLinkArm, solve
-from ftsolver.systems import two_link_terms, two_link_tip, two_link_tip_velocity
+from ftsolver.systems import two_link_path_rates, two_link_terms, two_link_tip, two_link_tip_velocity
 
 from ftsolver.problems import random_two_link
 
@@ -20,6 +20,7 @@ RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 _terms = njit(cache=True)(two_link_terms)  # the model's own functions, compiled
 _tip = njit(cache=True)(two_link_tip)
 _tip_velocity = njit(cache=True)(two_link_tip_velocity)
+_path_rates = njit(cache=True)(two_link_path_rates)
 
 
 @njit(cache=True)
@@ -125,7 +126,40 @@ def path_step(s, sd, frac, dt, nsub, tab, lo, hi, s0, s1):
 
 # the transition's instance row (envs.base): the arm, its limits, the line, the goal, tolerances
 _M1, _M2, _L1, _L2, _G, _LO0, _HI0, _LO1, _HI1, _AX, _AY, _BX, _BY, _QG0, _QG1, _LEN, _LINE_TOL, _POS_TOL, \
-    _VEL_TOL, _NSUB = range(20)
+    _VEL_TOL, _NSUB, _BOUNDS = range(21)
+
+
+@njit(cache=True)
+def _signed_log(x):
+    return math.copysign(math.log1p(abs(x)), x)
+
+
+@njit(cache=True)
+def line_sdd_interval(th, ph, sd, dX, dY, lo0, hi0, lo1, hi1, m1, m2, l1, l2, g):
+    """The path accelerations that the torque limits admit at the pose ``(th, ph)`` moving
+    along the line's direction ``(dX, dY)`` (the line's end minus its start: s from 0 to 1)
+    at the path speed ``sd``: torque_k = a_k sdd + b_k sd^2 + c_k, with ``a = M q'``,
+    ``b = M q'' + h(q, q') - h(q, 0)`` and ``c = h(q, 0)`` (``q'``, ``q''`` along the line at
+    this pose, h the bias torques of the model).  On the line it is path control's
+    interval (``sdd_interval``), without its table."""
+    c1, s1, c12, s12 = math.cos(th), math.sin(th), math.cos(th + ph), math.sin(th + ph)
+    w0, w1, v0, v1 = _path_rates(c1, s1, c12, s12, dX, dY, 0.0, 0.0, l1, l2)
+    A, B, F, hP0, hQ0 = _terms(th, ph, 0.0, 0.0, m1, m2, l1, l2, g)
+    _, _, _, hP1, hQ1 = _terms(th, ph, w0, w1, m1, m2, l1, l2, g)
+    a = (A * w0 + B * w1, B * w0 + F * w1)
+    b = (A * v0 + B * v1 + hP1 - hP0, B * v0 + F * v1 + hQ1 - hQ0)
+    c = (hP0, hQ0)
+    lo, hi = (lo0, lo1), (hi0, hi1)
+    lo_s, hi_s = -1e300, 1e300
+    for k in range(2):
+        rest = b[k] * sd * sd + c[k]
+        if a[k] > 0:
+            lo_s = max(lo_s, (lo[k] - rest) / a[k])
+            hi_s = min(hi_s, (hi[k] - rest) / a[k])
+        elif a[k] < 0:
+            lo_s = max(lo_s, (hi[k] - rest) / a[k])
+            hi_s = min(hi_s, (lo[k] - rest) / a[k])
+    return lo_s, hi_s
 
 
 @njit(cache=True)
@@ -145,7 +179,15 @@ def arm_evaluate(S, P, O, R, failed, use_line):
         O[i, 0], O[i, 1] = (x - bx) / L, (y - by) / L
         O[i, 2], O[i, 3] = (th - P[i, _QG0]) / math.pi, (ph - P[i, _QG1]) / math.pi
         O[i, 4], O[i, 5] = thd / 20.0, phd / 20.0
-        if O.shape[1] >= 10:  # observe_line: the tip in the line's frame (see TwoLinkLineEnv)
+        if P[i, _BOUNDS] > 0.0:  # observe_bounds (torque mode): the last two columns
+            dX, dY = bx - P[i, _AX], by - P[i, _AY]
+            vx, vy = _tip_velocity(th, ph, thd, phd, P[i, _L1], P[i, _L2])
+            lo_s, hi_s = line_sdd_interval(th, ph, (vx * dX + vy * dY) / (L * L), dX, dY, P[i, _LO0], P[i, _HI0],
+                                           P[i, _LO1], P[i, _HI1], P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2],
+                                           P[i, _G])
+            n = O.shape[1]
+            O[i, n - 2], O[i, n - 1] = _signed_log(lo_s), _signed_log(hi_s)
+        if O.shape[1] >= 10 + (2 if P[i, _BOUNDS] > 0.0 else 0):  # observe_line: the tip in the line's frame
             ux, uy = (bx - P[i, _AX]) / L, (by - P[i, _AY]) / L
             tol = P[i, _LINE_TOL]
             vx, vy = _tip_velocity(th, ph, thd, phd, P[i, _L1], P[i, _L2])
@@ -197,7 +239,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     (torque mode) the tip in the line's frame (4): along the line, the signed distance
     to the end over the length (-1 at the start), across it the signed distance over
     ``line_tol`` (+-1: the failure), the along rate over 5 lengths/s and the across rate
-    as the distance covered in 0.05 s over ``line_tol``; with ``randomize`` the
+    as the distance covered in 0.05 s over ``line_tol``; with ``observe_bounds`` in torque
+    mode (after those) the interval of path accelerations along the line that the torque
+    limits admit at the current pose and along-line speed (2, in the same log form: how hard
+    the arm can brake and push now, :func:`line_sdd_interval`); with ``randomize`` the
     line's end points over 2 m (4).
 
     ## Rewards
@@ -229,8 +274,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     with it the observed parameters add the elbow, masses, lengths and limits; or a dict
     of ranges), ``observe_line`` (the tip's along and across errors and rates in the
     line's frame, torque mode: on lines of any direction an agent need not work out the
-    frame itself), ``observe_bounds`` (path control: the admissible path accelerations, see
-    the observation), ``observe_params`` (the line's
+    frame itself), ``observe_bounds`` (the admissible path accelerations, see the
+    observation), ``observe_params`` (the line's
     parameters in the observation without randomizing), ``goal_scale`` (multiplies
     ``pos_tol`` and ``vel_tol``: the stages of a training curriculum), ``exploring_starts`` (a
     training aid, default 0: the share of resets that start at a random state of the instance's
@@ -304,12 +349,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.observe_line = bool(observe_line)
         if not isinstance(observe_bounds, (bool, np.bool_)):
             raise ValueError(f"observe_bounds={observe_bounds!r}: True or False.")
-        if observe_bounds and control != "path":
-            raise ValueError('observe_bounds=True is for control="path": the admissible path accelerations are '
-                             "its action range.")
         self.observe_bounds = bool(observe_bounds)
-        self._n_base = 10 if self.observe_line else 6
-        n_obs = (self._n_base + (2 if control == "path" else 0) + (2 if self.observe_bounds else 0)
+        # torque mode computes the bounds in its transition (line_sdd_interval), path mode from its table
+        self._n_base = (10 if self.observe_line else 6) + (2 if self.observe_bounds and control == "torque" else 0)
+        n_obs = (self._n_base + (2 if control == "path" else 0) + (2 if self.observe_bounds and control == "path" else 0)
                  + (len(self._param_layout()) if self.observe_params else 0))
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
@@ -481,7 +524,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def param_row(self):
         a, lim = self.arm, self.actuator_limits
         return np.array([a.m1, a.m2, a.l1, a.l2, a.g, lim[0, 0], lim[0, 1], lim[1, 0], lim[1, 1], *self._ab,
-                         *self._qg, self.length, self.line_tol, self.pos_tol, self.vel_tol, self.substeps], float)
+                         *self._qg, self.length, self.line_tol, self.pos_tol, self.vel_tol, self.substeps,
+                         float(self.observe_bounds and self.control == "torque")], float)
 
     def _evaluate(self, failed=False):
         """:func:`arm_evaluate` on the current state: ``(base observation, success, failure)``

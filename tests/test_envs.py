@@ -530,7 +530,8 @@ def test_path_mode_cannot_arrive_past_the_end_of_the_line():
 def test_path_mode_observes_its_action_range():
     """observe_bounds=True (path control): two more entries, sign(x) log(1 + |x|) of the lowest
     and highest admissible path acceleration at the state the observation is of, before the
-    observed parameters; refused in torque mode; the env passes Gymnasium's checker."""
+    observed parameters; the env passes Gymnasium's checker (torque mode's bounds: see
+    test_torque_mode_observes_the_path_accelerations_its_limits_admit)."""
     from gymnasium.utils.env_checker import check_env
 
     env = gym.make("ftgym/TwoLinkLine-v0", control="path", task_distribution="workspace", observe_bounds=True)
@@ -546,8 +547,6 @@ def test_path_mode_observes_its_action_range():
         np.testing.assert_array_equal(np.delete(obs, [8, 9]), ref)
         obs, *_ = env.step(np.array([a]))
         ref, *_ = plain.step(np.array([a]))
-    with pytest.raises(ValueError, match="observe_bounds=True is for control=\"path\""):
-        gym.make("ftgym/TwoLinkLine-v0", observe_bounds=True)
     with pytest.raises(ValueError, match="observe_bounds=1"):
         gym.make("ftgym/TwoLinkLine-v0", control="path", observe_bounds=1)
     check_env(gym.make("ftgym/TwoLinkLine-v0", control="path", observe_bounds=True).unwrapped)
@@ -1227,3 +1226,48 @@ def test_exploring_starts_reuse_a_drawn_instance_a_few_times():
     again = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", exploring_starts=1.0)
     for s in (3, 4):
         np.testing.assert_array_equal(env.reset(seed=s)[0], again.reset(seed=s)[0])
+
+
+def test_torque_mode_observes_the_path_accelerations_its_limits_admit():
+    """``observe_bounds`` in torque mode: the last two base entries are the interval of path
+    accelerations along the line that the torque limits admit at the current pose and
+    along-line speed.  Off the line (after random torques), at either end of the interval the
+    inverse dynamics of the motion along the line's direction (q' = J^-1 d, q'' by finite
+    differences of that field) puts one torque on its bound and keeps both within; on the line
+    (exploring starts) it equals path control's table-based ``sdd_interval`` at (s, sd)."""
+    env = gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", observe_line=True, observe_bounds=True,
+                   exploring_starts=1.0)
+    u = env.unwrapped
+    rng = np.random.default_rng(4)
+    unlog = lambda y: math.copysign(math.expm1(abs(float(y))), float(y))  # noqa: E731
+    checked = 0
+    for seed in range(6):
+        obs, _ = env.reset(seed=900 + seed)
+        lo, hi = (unlog(y) for y in obs[u._n_base - 2:u._n_base])
+        want = u.sdd_interval(u.s, u.sd)
+        assert (lo, hi) == pytest.approx(want, rel=1e-5, abs=1e-5)
+        for _ in range(3):  # off the line a little
+            obs, _, te, tr, _ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+            if te or tr:
+                break
+            lo, hi = (unlog(y) for y in obs[u._n_base - 2:u._n_base])
+            q, qd = u.state[:2], u.state[2:]
+            d = u.end - u.start
+            field = lambda q_: np.linalg.solve(u.arm.jacobian(q_), d)  # noqa: E731
+            qs = field(q)
+            eps = 1e-6
+            qss = (field(q + eps * qs) - field(q - eps * qs)) / (2 * eps)
+            sd = float(u.arm.jacobian(q) @ qd @ d) / float(d @ d)
+            lim = u.actuator_limits
+            for sdd in (lo, hi):
+                tau = u.arm.inverse_dynamics(q, qs * sd, qs * sdd + qss * sd * sd)
+                span = lim[:, 1] - lim[:, 0]
+                slack = np.minimum(tau - lim[:, 0], lim[:, 1] - tau) / span
+                assert slack.min() == pytest.approx(0.0, abs=2e-4)  # one torque on its bound
+                assert np.all(slack > -2e-4)
+            checked += 1
+    assert checked >= 6
+    assert gym.make("ftgym/TwoLinkLine-v0", observe_bounds=True).observation_space.shape == (8,)
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make("ftgym/TwoLinkLine-v0", observe_bounds=True, observe_line=True).unwrapped)

@@ -15,20 +15,21 @@ PHYSICS = {"ftgym/SlidingMass-v0": {"mu": 0.2, "damping": 0.3, "stiffness": 0.5}
 
 @pytest.mark.parametrize("env_id", envs.ENV_IDS)
 @pytest.mark.parametrize("kw", [{}, {"randomize": True}, {"task_distribution": "workspace"}, "physics", "observe",
-                                "explore", "explore_ws"])
+                                "explore", "explore_ws", "bounds"])
 def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
     """Step for step: a fixed instance, the chapter's random family, the whole workspace
     (every sub-env its own parameters), friction, damping, spring and drag switched on, the
-    arm's line-frame observation on the workspace, and the arm's exploring starts (every reset
-    a new start, on a fixed instance too: none is cached)."""
+    arm's line-frame observation on the workspace, the arm's exploring starts (every reset
+    a new start, on a fixed instance too: none is cached) and its torque-mode observe_bounds."""
     if kw == "physics":
         kw = PHYSICS[env_id]
-    if kw in ("observe", "explore", "explore_ws"):
+    if kw in ("observe", "explore", "explore_ws", "bounds"):
         if env_id != "ftgym/TwoLinkLine-v0":
             pytest.skip("observe_line and exploring_starts are the arm's")
         kw = {"observe": {"task_distribution": "workspace", "observe_line": True},
               "explore": {"exploring_starts": 1.0},
-              "explore_ws": {"task_distribution": "workspace", "exploring_starts": 0.7}}[kw]
+              "explore_ws": {"task_distribution": "workspace", "exploring_starts": 0.7},
+              "bounds": {"task_distribution": "workspace", "observe_line": True, "observe_bounds": True}}[kw]
     n = 4
     ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=40, **kw)
     se = [gym.make(env_id, max_episode_steps=40, **kw) for _ in range(n)]
