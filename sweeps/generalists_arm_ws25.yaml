@@ -10,7 +10,8 @@
 # Result (2026-12-22): exploring_starts 0.3: 57 of 100 held-out instances at 1.639 x t_opt (15.5M env
 # steps); 0.7: 60 at 1.628 (16.2M); against ws18's 78 at 1.55 (29.6M steps, run alone in its
 # session).  Half ws18's steps in the same 30 min: sweeps/generalists_arm_ws26.yaml runs ws18's
-# recipe itself beside 0.7, to tell the method from the machine.  Not shipped.
+# recipe itself beside 0.7, to tell the method from the machine: 69 at 1.79 for ws18's recipe and
+# 60 at 1.71 for 0.7 there.  Not shipped.
 name: generalists_arm_ws25
 env: ftgym/TwoLinkLine-v0
 algo: ppo

@@ -3,6 +3,11 @@
 # its session) beside exploring_starts 0.7 (ws25: 60 at 1.63 with 16.2M steps), side by side on this
 # machine in the same run, seed 1 both.  30 min per trial, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws26.yaml --out runs/generalists_arm_ws26 --cpus 2
+# Result (2026-12-22): ws18's recipe 69 of 100 held-out instances at 1.786 x t_opt (14.5M env steps);
+# exploring_starts 0.7: 60 at 1.710 (15.4M).  This machine trains at half ws18's rate (7-8k env
+# steps/s per trial, where ws18 and ws24 had 16-18k), so the same recipe falls from 78 at 1.55 to
+# 69 at 1.79.  Against its control, exploring starts give fewer arrivals for a little speed, the
+# trade-off the failure's cost gave (ws23, ws24): not what limits the agent.  Not shipped.
 name: generalists_arm_ws26
 env: ftgym/TwoLinkLine-v0
 algo: ppo
