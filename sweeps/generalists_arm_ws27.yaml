@@ -7,6 +7,12 @@
 # it.  ws18's recipe otherwise, on seeds 1 and 2 (ws18 itself: seed 1; ws19, seed 2: 68 at 1.60;
 # its control in this session: sweeps/generalists_arm_ws26.yaml).  30 min per trial, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws27.yaml --out runs/generalists_arm_ws27 --cpus 2
+# Result (2026-12-22, on the machine that trained at half ws18's rate): seed 1: 62 of 100 held-out
+# instances at 1.590 x t_opt (14.9M env steps); seed 2: 67 at 1.678 (15.4M); against the control
+# of that machine (ws26, ws18's recipe, seed 1: 69 at 1.786).  Faster where both arrive (on the
+# 53 and 57 instances in common: 1.59 and 1.64 against the control's 1.77 and 1.74), arriving a
+# little less: closer to the target than the control on time, not on arrivals.  Not shipped (the
+# shipped ws18 agent had twice the steps: 78 at 1.55).
 name: generalists_arm_ws27
 env: ftgym/TwoLinkLine-v0
 algo: ppo
