@@ -25,7 +25,7 @@ def test_vector_env_equals_single_envs_step_for_step(env_id, kw):
         kw = PHYSICS[env_id]
     if kw in ("observe", "explore", "explore_ws", "bounds"):
         if env_id != "ftgym/TwoLinkLine-v0":
-            pytest.skip("observe_line and exploring_starts are the arm's")
+            pytest.skip("observe_line, exploring_starts and torque-mode observe_bounds are the arm's")
         kw = {"observe": {"task_distribution": "workspace", "observe_line": True},
               "explore": {"exploring_starts": 1.0},
               "explore_ws": {"task_distribution": "workspace", "exploring_starts": 0.7},
