@@ -119,6 +119,19 @@ def main(argv=None):
             fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000))
             r["toppra_4000_8000"] = fine
             r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+    # where ftsolver is more than 1e-3 above it (outside the target), check the reference before
+    # reporting: toppra at 4000/8000 gridpoints (on wide problems 1000 gridpoints can be short of
+    # toppra's first-order regime, and the extrapolation then lands low), and ftsolver at 4x segments
+    slow = [r for r in rows + moving if r["rel_error"] is not None and r["rel_error"] > 1e-3]
+    for r in slow:
+        system, path = build(r["spec"], args.segments)
+        v0 = r.get("start_speed", 0.0)
+        fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000), sd_start=v0)
+        r["toppra_4000_8000"] = fine
+        r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+        system4, path4 = build(r["spec"], 4 * args.segments)
+        res4 = solve(system4, path4, start_speed=v0)
+        r["rel_error_4x_segments"] = res4.t_f / fine - 1.0 if res4.success else None
     wide_rows = [r for r in rows if r["spec"].get("family") == "wide"]
     wide_moving = [r for r in moving if r["spec"].get("family") == "wide"]
     rows = [r for r in rows if r["spec"].get("family") != "wide"]
@@ -164,7 +177,8 @@ def main(argv=None):
         f"ftsolver faster than toppra's extrapolation by more than 1e-5: "
         f"{s['ftsolver_faster_than_toppra_by_more_than_1e-5']} problems; toppra refined to 4000 and 8000 "
         "gridpoints there gives: " + (", ".join(f"{r['rel_error']:+.1e} -> {r['rel_error_4000_8000']:+.1e}"
-                                               for r in rows if "rel_error_4000_8000" in r) or "-") +
+                                               for r in rows if "rel_error_4000_8000" in r and r["rel_error"] < -1e-5)
+                                     or "-") +
         " (the extrapolation from 1000/2000 keeps a remainder of that order).  Where ftsolver stays "
         "faster, its certificate plays its motion at 5 points per segment through the inverse dynamics: "
         "largest bound violation " + (", ".join(f"{r['max_violation']:.1e}" for r in rows if "rel_error_4000_8000" in r
@@ -206,6 +220,17 @@ def main(argv=None):
         bad = [r for r in wide_rows + wide_moving if r["success"] != (r["toppra"] is not None)]
         lines += [f"- disagreement: {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, "
                   f"toppra {r['toppra']}" for r in bad]
+    if slow:
+        lines += ["", f"More than 1e-3 above toppra's 1000/2000 extrapolation: {len(slow)} of all the comparisons "
+                  "above, checked again against toppra at 4000 and 8000 gridpoints (Richardson), with ftsolver "
+                  f"also at {4 * args.segments} segments:", "",
+                  "| family | start | error (1000/2000) | error (4000/8000) | "
+                  f"ftsolver at {4 * args.segments} segments (4000/8000) |", "|---|---|---:|---:|---:|"]
+        lines += [f"| {r['spec'].get('family', 'random')} {r['spec']['system']} {r['spec']['path'].get('kind', 'line')} | "
+                  f"{'moving' if 'start_speed' in r else 'rest'} | {r['rel_error']:+.1e} | "
+                  f"{r['rel_error_4000_8000']:+.1e} | "
+                  + (f"{r['rel_error_4x_segments']:+.1e} |" if r["rel_error_4x_segments"] is not None else "failed |")
+                  for r in slow]
     if disagree:
         lines += ["", "Disagreements on feasibility:", ""] + [
             f"- {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, toppra {r['toppra']}"

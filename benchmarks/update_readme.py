@@ -168,6 +168,8 @@ def main():
     for name, title in (
             ("speed", "Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)"),
             ("oracle_truth", "Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)"),
+            ("oracle_truth_seed20261222/oracle_truth", "The same on a fresh draw, seed 20261222 (from "
+             "`results/oracle_truth_seed20261222/oracle_truth.md`)"),
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("failure_modes", "How the shipped generalists fail (from `results/failure_modes.md`)"),
