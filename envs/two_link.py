@@ -82,21 +82,27 @@ def _interp(table, s, s0, s1):
 
 
 @njit(cache=True)
+def _admissible_sdd(a0, a1, b0, b1, c0, c1, sd, lo0, hi0, lo1, hi1):
+    """The path accelerations sdd at path speed ``sd`` for which both torques
+    ``a_k sdd + b_k sd^2 + c_k`` lie within ``[lo_k, hi_k]``: ``(lowest, highest)``."""
+    lo_s, hi_s = -1e300, 1e300
+    for a, b, c, lo, hi in ((a0, b0, c0, lo0, hi0), (a1, b1, c1, lo1, hi1)):
+        rest = b * sd * sd + c
+        if a > 0:
+            lo_s = max(lo_s, (lo - rest) / a)
+            hi_s = min(hi_s, (hi - rest) / a)
+        elif a < 0:
+            lo_s = max(lo_s, (hi - rest) / a)
+            hi_s = min(hi_s, (lo - rest) / a)
+    return lo_s, hi_s
+
+
+@njit(cache=True)
 def _sdd_interval(tab, s, sd, lo, hi, s0, s1):
     """Admissible path accelerations at (s, sd): torque_k = a_k sdd + b_k sd^2 + c_k, the
     coefficients tabulated over [s0, s1]."""
     r = _interp(tab, s, s0, s1)
-    lo_s, hi_s = -1e300, 1e300
-    for k in range(2):
-        a, b, c = r[k], r[2 + k], r[4 + k]
-        rest = b * sd * sd + c
-        if a > 0:
-            lo_s = max(lo_s, (lo[k] - rest) / a)
-            hi_s = min(hi_s, (hi[k] - rest) / a)
-        elif a < 0:
-            lo_s = max(lo_s, (hi[k] - rest) / a)
-            hi_s = min(hi_s, (lo[k] - rest) / a)
-    return lo_s, hi_s
+    return _admissible_sdd(r[0], r[1], r[2], r[3], r[4], r[5], sd, lo[0], hi[0], lo[1], hi[1])
 
 
 @njit(cache=True)
@@ -146,20 +152,8 @@ def line_sdd_interval(th, ph, sd, dX, dY, lo0, hi0, lo1, hi1, m1, m2, l1, l2, g)
     w0, w1, v0, v1 = _path_rates(c1, s1, c12, s12, dX, dY, 0.0, 0.0, l1, l2)
     A, B, F, hP0, hQ0 = _terms(th, ph, 0.0, 0.0, m1, m2, l1, l2, g)
     _, _, _, hP1, hQ1 = _terms(th, ph, w0, w1, m1, m2, l1, l2, g)
-    a = (A * w0 + B * w1, B * w0 + F * w1)
-    b = (A * v0 + B * v1 + hP1 - hP0, B * v0 + F * v1 + hQ1 - hQ0)
-    c = (hP0, hQ0)
-    lo, hi = (lo0, lo1), (hi0, hi1)
-    lo_s, hi_s = -1e300, 1e300
-    for k in range(2):
-        rest = b[k] * sd * sd + c[k]
-        if a[k] > 0:
-            lo_s = max(lo_s, (lo[k] - rest) / a[k])
-            hi_s = min(hi_s, (hi[k] - rest) / a[k])
-        elif a[k] < 0:
-            lo_s = max(lo_s, (hi[k] - rest) / a[k])
-            hi_s = min(hi_s, (lo[k] - rest) / a[k])
-    return lo_s, hi_s
+    return _admissible_sdd(A * w0 + B * w1, B * w0 + F * w1, A * v0 + B * v1 + hP1 - hP0, B * v0 + F * v1 + hQ1 - hQ0,
+                           hP0, hQ0, sd, lo0, hi0, lo1, hi1)
 
 
 @njit(cache=True)
@@ -179,18 +173,19 @@ def arm_evaluate(S, P, O, R, failed, use_line):
         O[i, 0], O[i, 1] = (x - bx) / L, (y - by) / L
         O[i, 2], O[i, 3] = (th - P[i, _QG0]) / math.pi, (ph - P[i, _QG1]) / math.pi
         O[i, 4], O[i, 5] = thd / 20.0, phd / 20.0
-        if P[i, _BOUNDS] > 0.0:  # observe_bounds (torque mode): the last two columns
-            dX, dY = bx - P[i, _AX], by - P[i, _AY]
+        bounds = P[i, _BOUNDS] > 0.0
+        if bounds or O.shape[1] >= 10:
             vx, vy = _tip_velocity(th, ph, thd, phd, P[i, _L1], P[i, _L2])
+        if bounds:  # observe_bounds (torque mode): the last two columns
+            dX, dY = bx - P[i, _AX], by - P[i, _AY]
             lo_s, hi_s = line_sdd_interval(th, ph, (vx * dX + vy * dY) / (L * L), dX, dY, P[i, _LO0], P[i, _HI0],
                                            P[i, _LO1], P[i, _HI1], P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2],
                                            P[i, _G])
             n = O.shape[1]
             O[i, n - 2], O[i, n - 1] = _signed_log(lo_s), _signed_log(hi_s)
-        if O.shape[1] >= 10 + (2 if P[i, _BOUNDS] > 0.0 else 0):  # observe_line: the tip in the line's frame
+        if O.shape[1] >= 10 + 2 * bounds:  # observe_line: the tip in the line's frame
             ux, uy = (bx - P[i, _AX]) / L, (by - P[i, _AY]) / L
             tol = P[i, _LINE_TOL]
-            vx, vy = _tip_velocity(th, ph, thd, phd, P[i, _L1], P[i, _L2])
             O[i, 6] = ((x - bx) * ux + (y - by) * uy) / L
             O[i, 7] = (-(x - bx) * uy + (y - by) * ux) / tol
             O[i, 8] = (vx * ux + vy * uy) / (5.0 * L)

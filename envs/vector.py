@@ -107,7 +107,7 @@ class BatchedEnv(VectorEnv):
 
     def _restart(self, i):
         """Back to the start: the instance is resampled only when the env randomizes."""
-        if self.envs[i].randomize or self.envs[i].exploring_starts:
+        if self.envs[i].randomize:
             self._gather(i)
         else:
             self._start_state(i)
