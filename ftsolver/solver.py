@@ -47,7 +47,8 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest
+from .systems import (MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
+                      with_nodes)
 from .systems import unit_grid as _unit_grid
 
 log = logging.getLogger(__name__)
@@ -78,6 +79,15 @@ collocation points; measured below 1e-7 at 50 segments and more, see the tests).
 SWITCH_DENSITY = 4
 """How many times as many check points a segment next to a switch gets, in the passes and in
 the certificate (the forces can bend sharply there between two points)."""
+BULGE_REFINE = 1e-3
+"""Where the passes have tightened a bound of a segment by more than this fraction of the
+actuator's range (twice a bulge of the forces between its collocation points), the segment is
+halved and the problem solved again, up to ``_MAX_BULGE_ROUNDS`` times.  The tightening keeps
+the time second-order accurate while the bulge is O(h^2) small (median 4e-6 of a range on
+random 2R lines); next to a zero-inertia point, where ``(M q')_k`` changes sign, the bulge is
+not, and the tightening held a whole segment 2-9 % of a range below its bound
+(``results/bulge_refine.md``)."""
+_MAX_BULGE_ROUNDS = 6
 
 _MESSAGES = {
     _reach.FAIL_EMPTY: "no path speed at node {node} (s = {s:.6g}) can still be brought to the "
@@ -1101,9 +1111,13 @@ def solve(
     return _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True)
 
 
-def _solve(system, path, segments, stencil, start_speed, end_speed, collocation, confirm_bound) -> Result:
+def _solve(system, path, segments, stencil, start_speed, end_speed, collocation, confirm_bound,
+           halve_bulges=True) -> Result:
     """:func:`solve`; ``confirm_bound``: a start too fast or too slow reports a bound that a
-    solve from it certifies (:func:`_confirmed_start_bound`, whose own solves do not)."""
+    solve from it certifies (:func:`_confirmed_start_bound`, whose own solves do not);
+    ``halve_bulges``: halve the segments of large bulges (:data:`BULGE_REFINE`).  Where a solve
+    on halved segments fails, the one without them is returned: the halving never turns a
+    result into a failure."""
     if stencil == "consistent":
         warnings.warn('stencil="consistent" is now "segment" (exact reachability); the name '
                       "will be removed in a later release", DeprecationWarning, stacklevel=3)
@@ -1171,102 +1185,128 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         if refined is not None or at_reversals is not None:
             pts = geometry.points(fine)
             terms_fine = _point_terms(system, *pts)
-    if friction.size:
-        terms_fine = _friction_from_inside(system, pts, terms_fine, len(fine))
-    q = path.nodes
-    m = path.segments
-    h = path.s[1:] - path.s[:-1]
-    # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
-    TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
-    T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
-    terms = tuple(t.reshape(m * collocation, -1) for t in T)
+    refine_round = added = 0  # nodes added where a bound bulged far between the collocation points
+    seg_prev = seg_strikes = None  # per segment: the margin of the segment it was halved from, strikes
+    unhalved = functools.partial(_solve, system, given_path, None, stencil, start_speed, end_speed, collocation,
+                                 confirm_bound, False)
+    while True:
+        if friction.size:
+            terms_fine = _friction_from_inside(system, pts, terms_fine, len(fine))
+        q = path.nodes
+        m = path.segments
+        h = path.s[1:] - path.s[:-1]
+        # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
+        TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
+        T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
+        terms = tuple(t.reshape(m * collocation, -1) for t in T)
 
-    F = seg_sat = switch_forces = None  # the collocation forces and the switches' check, once known
-    if stencil == "chapter":
-        if v0 or v1:
-            raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
-                             "for a moving start or end.")
-        st, msg, tau = chapter_floating_times(system, q, [0, *sorted(path.rest), m])
-        if st:
-            return _failed(20 + st, msg, path, system, geometry, stencil, lim)
-        # the same motion representation: constant path acceleration over each segment
-        sd = np.zeros(m + 1)
-        for i in range(m):
-            sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
-        X = sd**2
-        kappa = np.zeros(m)
-        margin = np.zeros((m, system.n_dof, 2))
-        status, message = 0, "chapter stencil (eq. 14.76-14.77)"
-    else:
-        # Where the forces bulge past a bound between the collocation points, that
-        # segment's bound is tightened by twice the bulge and the passes rerun (the bulge
-        # is O(h^2): the time stays second-order accurate).
-        node_lo = np.zeros(m + 1)
-        node_hi = np.full(m + 1, np.inf)
-        for r in path.rest:
-            node_hi[r] = 0.0
-        node_lo[m] = node_hi[m] = v1 * v1
-        Kmin = np.empty(m + 1)
-        Kmax = np.empty(m + 1)
-        X = np.empty(m + 1)
-        kappa = np.empty(m)
-        margin = np.zeros((m, system.n_dof, 2))
-        J = len(th)
-        lim_c = np.ascontiguousarray(lim)
-        # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
-        # a whole range: their tolerances are then relative at any scale
-        x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
-        rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
-        between = _between_weights(len(fine))
+        F = seg_sat = switch_forces = None  # the collocation forces and the switches' check, once known
+        if stencil == "chapter":
+            if v0 or v1:
+                raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
+                                 "for a moving start or end.")
+            st, msg, tau = chapter_floating_times(system, q, [0, *sorted(path.rest), m])
+            if st:
+                return _failed(20 + st, msg, path, system, geometry, stencil, lim)
+            # the same motion representation: constant path acceleration over each segment
+            sd = np.zeros(m + 1)
+            for i in range(m):
+                sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
+            X = sd**2
+            kappa = np.zeros(m)
+            margin = np.zeros((m, system.n_dof, 2))
+            status, message = 0, "chapter stencil (eq. 14.76-14.77)"
+        else:
+            # Where the forces bulge past a bound between the collocation points, that
+            # segment's bound is tightened by twice the bulge and the passes rerun (the bulge
+            # is O(h^2): the time stays second-order accurate).
+            node_lo = np.zeros(m + 1)
+            node_hi = np.full(m + 1, np.inf)
+            for r in path.rest:
+                node_hi[r] = 0.0
+            node_lo[m] = node_hi[m] = v1 * v1
+            Kmin = np.empty(m + 1)
+            Kmax = np.empty(m + 1)
+            X = np.empty(m + 1)
+            kappa = np.empty(m)
+            margin = np.zeros((m, system.n_dof, 2))
+            J = len(th)
+            lim_c = np.ascontiguousarray(lim)
+            # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
+            # a whole range: their tolerances are then relative at any scale
+            x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
+            rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
+            between = _between_weights(len(fine))
 
-        def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
-            return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
-                           _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+            def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
+                return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
+                               _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
 
-        st, node = passes()
-        # Next to a switch the forces can bend sharply between the check points (a bump of
-        # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
-        # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
-        # tightened there in the same way
-        th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
-        for _ in range(_MAX_PASSES):
-            if st != _reach.OK:
-                break
-            F = np.empty(T[0].shape)
-            _point_forces_kernel(*T, h, th, X, kappa, F)
-            seg_sat = _segment_saturation(F, lim, margin)
-            segs = _switch_segments(seg_sat)
-            fd = None
-            if not segs.size:
-                break
-            fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
-            # (len(segs), n, 2), tightened as the passes tighten their bulges
-            fd = np.ascontiguousarray(fd)
-            if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
-                            margin):
-                break
-            F = None  # the motion changes: checked again
             st, node = passes()
-        if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
-            switch_forces = (segs, fd)
-        if st != _reach.OK:
-            vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
-            if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and confirm_bound:
-                # The start's bound as the failing passes found it is the untightened one (no
-                # motion, nothing to check between the collocation points): on random arms up to
-                # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
-                # The bound reported is one that a solve from it certifies
-                vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation)
-            msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
-            bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
-            return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
-                           stencil, lim, bounds, node_index)
-        status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
+            # Next to a switch the forces can bend sharply between the check points (a bump of
+            # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
+            # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
+            # tightened there in the same way
+            th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
+            for _ in range(_MAX_PASSES):
+                if st != _reach.OK:
+                    break
+                F = np.empty(T[0].shape)
+                _point_forces_kernel(*T, h, th, X, kappa, F)
+                seg_sat = _segment_saturation(F, lim, margin)
+                segs = _switch_segments(seg_sat)
+                fd = None
+                if not segs.size:
+                    break
+                fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
+                # (len(segs), n, 2), tightened as the passes tighten their bulges
+                fd = np.ascontiguousarray(fd)
+                if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
+                                margin):
+                    break
+                F = None  # the motion changes: checked again
+                st, node = passes()
+            if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
+                switch_forces = (segs, fd)
+            under = (_under_resolved(margin, path.s, refine_round, seg_prev, seg_strikes)
+                     if halve_bulges and st == _reach.OK else None)
+            if under is not None:
+                # a bound bulged between the collocation points by more than the
+                # tightening is meant for: those segments halved, and solved again
+                under, seg_prev, seg_strikes = under
+                path, geometry, idx = with_nodes(path, geometry, under)
+                node_index = idx if node_index is None else idx[node_index]
+                pts = geometry.points(fine)
+                terms_fine = _point_terms(system, *pts)
+                refine_round += 1
+                added += under.size
+                continue
+            if st != _reach.OK and added:
+                return unhalved()
+            if st != _reach.OK:
+                vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
+                if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and confirm_bound:
+                    # The start's bound as the failing passes found it is the untightened one (no
+                    # motion, nothing to check between the collocation points): on random arms up to
+                    # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
+                    # The bound reported is one that a solve from it certifies
+                    vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation)
+                msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
+                bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
+                return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
+                               stencil, lim, bounds, node_index)
+            status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
+            if added:
+                message += (f" ({added} nodes added where a bound bulged by more than {BULGE_REFINE:g} of its "
+                            "range between the collocation points)")
+        break
 
     sd = np.sqrt(np.maximum(X, 0.0))
     tau = np.empty(m)
     _reach.floating_times(h, X, kappa, tau)
     if not np.isfinite(tau).all():
+        if added:
+            return unhalved()
         i = int(np.argmax(~np.isfinite(tau)))
         return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {i} (s = {path.s[i]:.6g}): "
                        "no admissible speed moves it there", path, system, geometry, stencil, lim,
@@ -1287,6 +1327,8 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                  True, status, message, lim, stencil, None, path, system, geometry, None, node_index)
     ver = res.verify(len(fine), _switch_forces=switch_forces)
     if not ver.passed:
+        if added:
+            return unhalved()
         msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
                if stencil == "chapter" else "certificate failed: ")
         return _replace(res, success=False, status=10, message=msg + ver.describe(), verification=ver)
@@ -1295,6 +1337,34 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     object.__setattr__(res, "verification", ver)
     object.__setattr__(res, "message", f"{message}; {ver.describe()}")
     return res
+
+
+def _under_resolved(margin, s, rounds, prev=None, strikes=None):
+    """Where to halve: the segments whose bound the passes tightened by more than
+    :data:`BULGE_REFINE` of its range (``margin``, shape (m, n, 2)).
+
+    A segment halved from one of margin ``M`` whose own margin is not below ``M / 2`` gets a
+    strike (``prev``, ``strikes``: per segment, that margin and the strikes so far; None before
+    the first round); one with two strikes is not halved again: next to a zero-inertia point at
+    a node the bulge does not shrink with the segment (the force's hold on the path
+    acceleration shrinks with the distance to it).  Returns ``(midpoints, prev, strikes)`` with
+    the last two for the segments after the halving, or None if nothing is to be halved or
+    ``rounds`` reached ``_MAX_BULGE_ROUNDS``."""
+    if rounds >= _MAX_BULGE_ROUNDS:
+        return None
+    peak = margin.max(axis=(1, 2))
+    m = peak.size
+    prev = np.full(m, np.inf) if prev is None else prev
+    strikes = np.zeros(m, np.int64) if strikes is None else strikes.copy()
+    big = peak > BULGE_REFINE
+    strikes[big & (peak >= 0.5 * prev)] += 1
+    halve = big & (strikes < 2)
+    if not halve.any():
+        return None
+    counts = np.where(halve, 2, 1)
+    new_prev = np.repeat(np.where(halve, peak, prev), counts)
+    segs = np.nonzero(halve)[0]
+    return 0.5 * (s[segs] + s[segs + 1]), new_prev, np.repeat(strikes, counts)
 
 
 def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed, collocation, tries=8):

@@ -159,7 +159,9 @@ def test_coulomb_friction_where_joints_reverse():
 
 def test_a_reversal_gets_a_node_and_friction_from_inside():
     """q(s) = sin(pi (s + 0.05)) reverses at s = 0.45, inside a segment of a 7-segment
-    path: a node is added there, and the motion is certified on both sides of it."""
+    path: a node is added there, and the motion is certified on both sides of it.  (The
+    reversal is a zero-inertia point too, ``a = I q' = 0``: the segments next to it, whose
+    bound bulges by 7.5 % of the range, are halved as well, see ``BULGE_REFINE``.)"""
     from ftsolver import InverseDynamicsSystem
 
     s = np.linspace(0.0, 1.0, 8)
@@ -171,7 +173,8 @@ def test_a_reversal_gets_a_node_and_friction_from_inside():
     r = solve(system, p)
     assert r.success, r.message
     (k,) = np.nonzero(np.abs(r.s - 0.45) < 1e-14)[0]
-    assert list(r.node_index) == [i for i in range(len(r.s)) if i != k]
+    assert k not in r.node_index
+    np.testing.assert_array_equal(r.s[r.node_index], s)  # the given nodes kept
     assert abs(np.cos(np.pi * (r.s[k] + 0.05))) < 1e-14  # q' = 0 there
     # at q' = 0 the force has no hold on sdd (a = I q' = 0): it is I q'' sd^2 + friction, set
     # by the speed; the joint moves up before (friction +3) and down after (-3)

@@ -323,18 +323,26 @@ _NEAR_STRETCHED_RRR = {
              "end": [0.6284438249549422, 1.4479708702710175, 1.205944254425315]}}
 
 
-def test_graded_nodes_keep_a_line_near_a_singular_pose_within_1e_3_of_toppra():
+def test_graded_nodes_keep_a_line_near_a_singular_pose_within_1e_3_of_toppra(monkeypatch):
     """The default grid puts the nodes densest where the joints move fastest: on the RRR
-    line above, 400 segments are within 1e-3 of toppra's converged time (at 4000 and 8000
-    gridpoints), where equally spaced nodes are not."""
+    line above, 400 segments are within 1e-4 of toppra's converged time (at 4000 and 8000
+    gridpoints), where equally spaced nodes are not within 1e-3.  Equally spaced nodes get
+    there too once the segments whose bound bulged are halved (``BULGE_REFINE``), with
+    nodes added; without the halving they stay above 1e-3."""
+    import ftsolver.solver as solver_module
+
     system, path = build(_NEAR_STRETCHED_RRR, 400)
     t_ref = toppra_ref.converged_time(system, toppra_ref.geometry_path(path.geometry, 3), (4000, 8000))
     res = solve(system, path)
     assert res.success, res.message
     assert abs(res.t_f / t_ref - 1) < 1e-4, (res.t_f, t_ref)
     p = _NEAR_STRETCHED_RRR["path"]
-    uniform = solve(system, system.line(p["start"], p["end"], "up", 400, grid="uniform"))
-    assert uniform.t_f / t_ref - 1 > 1e-3, uniform.t_f  # what the grading mends
+    uniform_path = system.line(p["start"], p["end"], "up", 400, grid="uniform")
+    uniform = solve(system, uniform_path)
+    assert uniform.node_index is not None and abs(uniform.t_f / t_ref - 1) < 1e-3, uniform.t_f
+    monkeypatch.setattr(solver_module, "BULGE_REFINE", math.inf)
+    unhalved = solve(system, uniform_path)
+    assert unhalved.t_f / t_ref - 1 > 1e-3, unhalved.t_f  # what the grading mends
     h = np.diff(path.s)
     # densest at the start, next to the stretched pose, where |q'| is 3.5 times its mean:
     # the weight 1/2 + 3.5/2 there packs the first segment at about 1/2.25 of the mean spacing
@@ -383,3 +391,40 @@ def test_joint_graded_s_gives_each_segment_an_equal_share_and_falls_back_to_equa
     assert np.array_equal(joint_graded_s(s, np.full_like(qs, np.nan)), s)
     with pytest.raises(ValueError, match="grid='even'"):
         TwoLinkArm().line((1.0, 1.5), (-1.0, 1.5), grid="even")
+
+
+# A wide 2R arc of the seed-20261222 draw of benchmarks/oracle_truth.py: joint 1 has a zero-inertia
+# point ((M q')_1 = 0) at s = 0.99939, inside the last of 400 segments
+_ZERO_INERTIA_ARC = {
+    "system": "two_link", "m1": 10.295723670331828, "m2": 0.060725327140991034, "l1": 2.5997312021419368,
+    "l2": 2.50363760846134, "g": 2.5717698472229866,
+    "torque_limits": [[-260.07351907109296, 306.3863005306223], [-286.8720641127285, 250.39855034603937]],
+    "elbow": "down", "path": {"kind": "arc", "center": [1.2136523709486928, 2.8796956198633348],
+                              "radius": 0.9880702234910144, "angle0": -1.673776151799521,
+                              "angle1": -7.454339589377806}}
+
+
+@pytest.mark.parametrize("start_speed", [0.0, 0.9733962908261766])
+def test_a_zero_inertia_point_next_to_the_end_is_resolved(start_speed, monkeypatch):
+    """Next to the zero-inertia point the forces bulge between the collocation points far more
+    than O(h^2), and tightening the whole last segment's bound by that bulge cost 2.1e-3 of the
+    time (2.5e-3 from the moving start).  The segments whose bound is tightened by more than
+    ``BULGE_REFINE`` of the range are halved instead: within 1e-3 of toppra at 4000/8000
+    gridpoints, the given nodes kept (``node_index``), the message saying so.  Without the
+    halving (``BULGE_REFINE = inf``) the same solve is more than 1e-3 slow."""
+    import ftsolver.solver as solver_module
+
+    system, path = build(_ZERO_INERTIA_ARC, 400)
+    t_ref = toppra_ref.converged_time(system, toppra_ref.geometry_path(path.geometry, 2), gridpoints=(4000, 8000),
+                                      sd_start=start_speed)
+    res = solve(system, path, start_speed=start_speed)
+    assert res.success, res.message
+    assert abs(res.t_f / t_ref - 1.0) < 1e-3, (res.t_f, t_ref)
+    assert res.node_index is not None and len(res.s) > len(path.s)
+    np.testing.assert_array_equal(res.s[res.node_index], path.s)
+    assert "nodes added where a bound bulged" in res.message
+    assert res.verify(21).max_violation <= VERIFY_TOL
+    monkeypatch.setattr(solver_module, "BULGE_REFINE", math.inf)
+    coarse = solve(system, path, start_speed=start_speed)
+    assert coarse.success and coarse.node_index is None
+    assert coarse.t_f / t_ref - 1.0 > 1e-3, (coarse.t_f, t_ref)
