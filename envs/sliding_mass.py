@@ -213,7 +213,7 @@ class SlidingMassEnv(MinimumTimeEnv):
 
     def _time_bound(self) -> float:
         """An upper bound of the optimal time [s]: the optimum on a coarse grid."""
-        res = solve(self.system, segments=COARSE_SEGMENTS)
+        res = solve(self.system, segments=COARSE_SEGMENTS, halve_bulges=False)  # as in TwoLinkLine._time_bound
         return res.t_f if res.success else math.inf
 
     # ------------------------------------------------------------------ the transition (envs.base)

@@ -383,7 +383,10 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     def _time_bound(self) -> float:
         """An upper bound of the optimal time [s]: the optimum on a coarse grid (24
         segments: 0.01-2 % above the optimum on random workspace lines, ~2 ms)."""
-        self._coarse = res = solve(self.arm, self.arm.line(self.start, self.end, self.elbow, COARSE_SEGMENTS))
+        # the nodes as given (halve_bulges=False): the bound, and with it which draws the workspace
+        # preset keeps, stays what it was before the solver halved segments of large bulges
+        self._coarse = res = solve(self.arm, self.arm.line(self.start, self.end, self.elbow, COARSE_SEGMENTS),
+                                   halve_bulges=False)
         return res.t_f if res.success else math.inf
 
     @property

@@ -1092,6 +1092,7 @@ def solve(
     start_speed: float = 0.0,
     end_speed: float = 0.0,
     collocation: int = 3,
+    halve_bulges: bool = True,
 ) -> Result:
     """Minimum-time motion of ``system`` along ``path``, rest to rest by default.
 
@@ -1104,11 +1105,17 @@ def solve(
     :param start_speed: path speed at the first node [units of ``path.s`` per second].
     :param end_speed: path speed at the last node (0 = rest).
     :param collocation: points per segment (both ends included) where the bounds are imposed.
+    :param halve_bulges: halve the segments where the forces bulge past a bound between the
+        collocation points by more than :data:`BULGE_REFINE` of its range, and solve again
+        (the given nodes are kept: ``Result.node_index``); False: the nodes as given (a
+        coarse solve that must stay what it was, as the environments' time bound).
     :returns: a :class:`Result`; ``success=False`` with the reason if no admissible
         motion exists (or it could not be certified).
     :raises ValueError: for input that makes no sense (see the message).
     """
-    return _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True)
+    if not isinstance(halve_bulges, (bool, np.bool_)):
+        raise ValueError(f"halve_bulges={halve_bulges!r}: pass True or False.")
+    return _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True, bool(halve_bulges))
 
 
 def _solve(system, path, segments, stencil, start_speed, end_speed, collocation, confirm_bound,
@@ -1290,7 +1297,8 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                     # motion, nothing to check between the collocation points): on random arms up to
                     # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
                     # The bound reported is one that a solve from it certifies
-                    vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation)
+                    vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation,
+                                                        halve_bulges=halve_bulges)
                 msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
                 bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
                 return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
@@ -1367,7 +1375,8 @@ def _under_resolved(margin, s, rounds, prev=None, strikes=None):
     return 0.5 * (s[segs] + s[segs + 1]), new_prev, np.repeat(strikes, counts)
 
 
-def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed, collocation, tries=8):
+def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed, collocation, tries=8,
+                           halve_bulges=True):
     """``(vmin, vmax)`` of a start too fast (``status`` FAIL_START_FAST) or too slow, the
     violated one replaced by a speed from which :func:`solve` succeeds: each try solves from
     the bound the last one reported, until one succeeds (within ``tries``; else the last bound,
@@ -1375,7 +1384,7 @@ def _confirmed_start_bound(status, vmin, vmax, system, path, stencil, end_speed,
     fast = status == _reach.FAIL_START_FAST
     for _ in range(tries):
         b = vmax if fast else vmin
-        r = _solve(system, path, None, stencil, b, end_speed, collocation, False)
+        r = _solve(system, path, None, stencil, b, end_speed, collocation, False, halve_bulges)
         if r.success:
             break
         if r.status != status or r.start_speeds is None:

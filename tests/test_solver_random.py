@@ -411,7 +411,8 @@ def test_a_zero_inertia_point_next_to_the_end_is_resolved(start_speed, monkeypat
     time (2.5e-3 from the moving start).  The segments whose bound is tightened by more than
     ``BULGE_REFINE`` of the range are halved instead: within 1e-3 of toppra at 4000/8000
     gridpoints, the given nodes kept (``node_index``), the message saying so.  Without the
-    halving (``BULGE_REFINE = inf``) the same solve is more than 1e-3 slow."""
+    halving (``halve_bulges=False``, or ``BULGE_REFINE = inf``) the same solve is more than
+    1e-3 slow."""
     import ftsolver.solver as solver_module
 
     system, path = build(_ZERO_INERTIA_ARC, 400)
@@ -424,7 +425,11 @@ def test_a_zero_inertia_point_next_to_the_end_is_resolved(start_speed, monkeypat
     np.testing.assert_array_equal(res.s[res.node_index], path.s)
     assert "nodes added where a bound bulged" in res.message
     assert res.verify(21).max_violation <= VERIFY_TOL
+    off = solve(system, path, start_speed=start_speed, halve_bulges=False)
+    assert off.success and off.node_index is None
+    assert off.t_f / t_ref - 1.0 > 1e-3, (off.t_f, t_ref)
+    with pytest.raises(ValueError, match="halve_bulges"):
+        solve(system, path, halve_bulges="no")
     monkeypatch.setattr(solver_module, "BULGE_REFINE", math.inf)
     coarse = solve(system, path, start_speed=start_speed)
-    assert coarse.success and coarse.node_index is None
-    assert coarse.t_f / t_ref - 1.0 > 1e-3, (coarse.t_f, t_ref)
+    assert coarse.success and coarse.node_index is None and coarse.t_f == off.t_f
