@@ -58,6 +58,11 @@ def problems(n, seed, segments, wide=0):
         yield (spec, *build(spec, segments))
 
 
+def _checked(r):
+    """The error against the best reference computed: toppra at 4000/8000 where rechecked."""
+    return r.get("rel_error_4000_8000", r["rel_error"])
+
+
 def _family_summary(rows, moving):
     """Counts and errors of one family of problems (and of its moving starts)."""
     def one(rs):
@@ -66,6 +71,7 @@ def _family_summary(rows, moving):
                 "both_infeasible": sum(1 for r in rs if not r["success"] and r["toppra"] is None),
                 "disagree_on_feasibility": sum(1 for r in rs if r["success"] != (r["toppra"] is not None)),
                 "within_1e-3": int(np.sum(np.abs(e) < 1e-3)),
+                "within_1e-3_rechecked": sum(1 for r in rs if r["rel_error"] is not None and abs(_checked(r)) < 1e-3),
                 "median_abs": float(np.median(np.abs(e))) if e.size else None,
                 "worst": float(e[np.argmax(np.abs(e))]) if e.size else None}
     out = one(rows)
@@ -147,6 +153,7 @@ def main(argv=None):
                "median_abs": float(np.median(a)), "max_abs": float(a.max()),
                "ftsolver_faster_than_toppra_by_more_than_1e-5": int(np.sum(errs < -1e-5)),
                "within_1e-3": int(np.sum(a < 1e-3)), "histogram_abs": hist,
+               "within_1e-3_rechecked": sum(1 for r in rows if r["rel_error"] is not None and abs(_checked(r)) < 1e-3),
                "segments": args.segments, "median_solve_ms": float(np.median([r["solve_ms"] for r in rows])),
                "wall_s": time.time() - t0}
     if moving:
@@ -167,11 +174,12 @@ def main(argv=None):
         "on a random line in space).  ftsolver at "
         f"{s['segments']} segments; toppra's fastest configuration at 1000 and 2000 gridpoints, "
         "Richardson-extrapolated (its scheme is first order).  Error = t_ftsolver / t_toppra - 1 "
-        "(positive: ftsolver slower).", "",
-        "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | median abs error | worst error | median solve |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "(positive: ftsolver slower).  `rechecked`: against toppra at 4000/8000 gridpoints where the "
+        "error against 1000/2000 was above 1e-3 or below -1e-5 (the rows at the end).", "",
+        "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | rechecked: within 1e-3 | median abs error | worst error | median solve |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
         f"| {s['problems']} | {s['compared']} | {s['both_infeasible']} | {s['disagree_on_feasibility']} | "
-        f"{s['within_1e-3']} | {s['median_abs']:.1e} | {s['worst']:+.1e} | {s['median_solve_ms']:.1f} ms |", "",
+        f"{s['within_1e-3']} | {s['within_1e-3_rechecked']} | {s['median_abs']:.1e} | {s['worst']:+.1e} | {s['median_solve_ms']:.1f} ms |", "",
         "Distribution of |error|:", "", "| from | to | problems |", "|---:|---:|---:|",
         *[f"| {h['from']:.0e} | {h['to']:.0e} | {h['count']} |" for h in hist], "",
         f"ftsolver faster than toppra's extrapolation by more than 1e-5: "
@@ -195,10 +203,11 @@ def main(argv=None):
         lines += ["", "From a moving start (every feasible random problem again, the start path speed drawn "
                   "uniformly in 0.1-1.3 x its rest-to-rest optimum's peak; toppra with `sd_start`; \"both "
                   "infeasible\": too fast to stop for both):", "",
-                  "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | median abs error | worst error |",
-                  "|---:|---:|---:|---:|---:|---:|---:|",
+                  "| problems | compared | both infeasible | disagree on feasibility | within 1e-3 | rechecked: within 1e-3 "
+                  "| median abs error | worst error |",
+                  "|---:|---:|---:|---:|---:|---:|---:|---:|",
                   f"| {m['problems']} | {m['compared']} | {m['both_infeasible']} | {m['disagree_on_feasibility']} | "
-                  f"{m['within_1e-3']} | " + (f"{m['median_abs']:.1e} | {m['worst']:+.1e} |" if m["compared"] else "- | - |")]
+                  f"{m['within_1e-3']} | {m['within_1e-3_rechecked']} | " + (f"{m['median_abs']:.1e} | {m['worst']:+.1e} |" if m["compared"] else "- | - |")]
         bad = [r for r in moving if r["success"] != (r["toppra"] is not None)]
         if bad:
             lines += ["", "Moving-start disagreements on feasibility:", ""] + [
@@ -211,11 +220,11 @@ def main(argv=None):
                   "weight-times-reach, three in ten lines short (1e-3 to 1e-1 of the reach), arcs over up to 6 rad, "
                   "within 2-10 % of the reach of the singular poses; the same comparison, and from a moving start):",
                   "", "| start | problems | compared | both infeasible | disagree on feasibility | within 1e-3 | "
-                  "median abs error | worst error |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+                  "rechecked: within 1e-3 | median abs error | worst error |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for name, f in (("rest", w), ("moving", w.get("moving"))):
             if f:
                 lines.append(f"| {name} | {f['problems']} | {f['compared']} | {f['both_infeasible']} | "
-                             f"{f['disagree_on_feasibility']} | {f['within_1e-3']} | "
+                             f"{f['disagree_on_feasibility']} | {f['within_1e-3']} | {f['within_1e-3_rechecked']} | "
                              + (f"{f['median_abs']:.1e} | {f['worst']:+.1e} |" if f["compared"] else "- | - |"))
         bad = [r for r in wide_rows + wide_moving if r["success"] != (r["toppra"] is not None)]
         lines += [f"- disagreement: {r['spec']}: ftsolver {'ok' if r['success'] else r['message']}, "

@@ -439,8 +439,9 @@ def refine_at_reversals(path: Path, geometry: PathGeometry, joints, theta, qs=No
 
 def with_nodes(path: Path, geometry: PathGeometry, new_s):
     """``path`` with nodes added at the path parameters ``new_s`` (inside its range, off its
-    nodes): ``(path, geometry, node_index)``, the same curve (evaluated through ``geometry``),
-    every original node kept to the bit, ``node_index`` their indices among the new ones."""
+    nodes): ``(path, geometry, node_index)``, the same curve (evaluated through ``geometry``;
+    the new path keeps ``path.geometry`` where it has one), every original node kept to the
+    bit, ``node_index`` their indices among the new ones."""
     s = np.asarray(path.s, float)
     m = path.segments
     s_new = np.unique(np.concatenate([s, np.asarray(new_s, float)]))
@@ -453,7 +454,8 @@ def with_nodes(path: Path, geometry: PathGeometry, new_s):
     if path.cartesian is not None:  # for plots: linear between the given nodes
         c = np.asarray(path.cartesian, float)
         cart = np.stack([np.interp(s_new, s, c[:, k]) for k in range(c.shape[1])], -1)
-    refined = Path(q, s_new, rest, cart)
+    # an exact geometry is the same curve on the new nodes (it takes s alone)
+    refined = Path(q, s_new, rest, cart, path.geometry)
     return refined, _RefinedGeometry(refined, geometry, parent), node_index
 
 

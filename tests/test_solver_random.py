@@ -424,6 +424,7 @@ def test_a_zero_inertia_point_next_to_the_end_is_resolved(start_speed, monkeypat
     assert res.node_index is not None and len(res.s) > len(path.s)
     np.testing.assert_array_equal(res.s[res.node_index], path.s)
     assert "nodes added where a bound bulged" in res.message
+    assert res.path.geometry is path.geometry  # the same exact curve on the new nodes
     assert res.verify(21).max_violation <= VERIFY_TOL
     off = solve(system, path, start_speed=start_speed, halve_bulges=False)
     assert off.success and off.node_index is None
