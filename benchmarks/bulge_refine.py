@@ -39,6 +39,29 @@ from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import build  # noqa: E402
 
 NS = (200, 400)
+COARSE = (5, 10, 20, 50, 100, 200)
+
+
+def coarse_line(repeat: int = 50):
+    """The 2R line Y = 1.5 of Example 385 (``solver_speed.py``'s) on coarse grids: nodes added,
+    the error against 6400 segments, and the best of ``repeat`` interleaved warm solves with the
+    halving off and on."""
+    from ftsolver import TwoLinkArm
+
+    arm, a, b = TwoLinkArm(), (1.0, 1.5), (-1.0, 1.5)
+    t_ref = solve(arm, arm.line(a, b, "up", 6400)).t_f
+    out = []
+    for n in COARSE:
+        solve(arm, arm.line(a, b, "up", n))
+        best, res = {True: math.inf, False: math.inf}, {}
+        for _ in range(repeat):
+            for on in (False, True):
+                t0 = time.perf_counter()
+                res[on] = solve(arm, arm.line(a, b, "up", n), halve_bulges=on)
+                best[on] = min(best[on], time.perf_counter() - t0)
+        out.append({"segments": n, "nodes_added": len(res[True].s) - n - 1, "error_off": res[False].t_f / t_ref - 1.0,
+                    "error_on": res[True].t_f / t_ref - 1.0, "ms_off": 1e3 * best[False], "ms_on": 1e3 * best[True]})
+    return t_ref, out
 
 
 def _solve(system, path, on: bool):
@@ -108,6 +131,7 @@ def main(argv=None):
     for name, draw in FAMILIES:
         rows[name] = [r for r in (one(draw(rng)) for _ in range(args.n)) if r is not None]
         print(name, len(rows[name]), flush=True)
+    t_line, coarse = coarse_line()
     wall = time.time() - t0
     lines = ["# Halving the segments where a bound bulged (`BULGE_REFINE`)", "", f"Command: `{command()}`  ",
              f"Machine: {machine()}", "", " ".join(__doc__.split("\n\n")[1:3]).replace("\n", " "), "",
@@ -135,10 +159,16 @@ def main(argv=None):
               for name, n, c in worse]
     if toppra_line:
         lines += ["", toppra_line]
+    lines += ["", f"Coarse grids, the 2R line Y = 1.5 (Example 385; error against 6400 segments, {t_line:.9f} s; "
+              "best of 50 interleaved warm solves):", "",
+              "| segments | nodes added | error off | error on | time off [ms] | time on [ms] |",
+              "|---:|---:|---:|---:|---:|---:|"]
+    lines += [f"| {c['segments']} | {c['nodes_added']} | {c['error_off']:+.2e} | {c['error_on']:+.2e} | "
+              f"{c['ms_off']:.3f} | {c['ms_on']:.3f} |" for c in coarse]
     lines += ["", f"Wall time: {wall:.0f} s."]
     os.makedirs(args.out, exist_ok=True)
     write_json_atomic(os.path.join(args.out, "bulge_refine.json"),
-                      {"command": command(), "machine": machine(), "rows": rows})
+                      {"command": command(), "machine": machine(), "rows": rows, "coarse_line": coarse})
     write_text_atomic(os.path.join(args.out, "bulge_refine.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -1,7 +1,7 @@
 """Nodes at zero-inertia points: does putting one where ``a_k = (M q')_k`` changes sign help?
 
-The one problem of the seed-20261222 draw of ``oracle_truth.py`` that stays more than 1e-3 slow
-at 400 segments (a wide 2R arc, ``results/oracle_truth_seed20261222``) has a zero-inertia point
+The one problem of the seed-20261222 draw of ``oracle_truth.py`` that was more than 1e-3 slow
+at 400 segments before the halving (a wide 2R arc, ``results/oracle_truth_seed20261222``) has a zero-inertia point
 of joint 1 at s = 0.99939, inside its last segment: there joint 1's torque does not depend on
 the path acceleration, its bound caps the speed (x <= (tau_max - c) / b), and just past it the
 arm can brake almost at once.  The exact motion rides that cap up to the point and brakes in

@@ -1358,7 +1358,7 @@ def _under_resolved(margin, s, rounds, prev=None, strikes=None):
     acceleration shrinks with the distance to it).  Returns ``(midpoints, prev, strikes)`` with
     the last two for the segments after the halving, or None if nothing is to be halved or
     ``rounds`` reached ``_MAX_BULGE_ROUNDS``."""
-    if rounds >= _MAX_BULGE_ROUNDS:
+    if rounds >= _MAX_BULGE_ROUNDS or not margin.max() > BULGE_REFINE:  # (the common case: one reduction)
         return None
     peak = margin.max(axis=(1, 2))
     m = peak.size
