@@ -200,7 +200,8 @@ class Result:
         towards its rests, and where a joint with Coulomb friction reverses inside a segment,
         :func:`solve` adds nodes (:func:`ftsolver.systems.refine_near_rest`,
         :func:`~ftsolver.systems.refine_at_reversals`: the same curve, every given node kept;
-        else the time is only first-order accurate);
+        else the time is only first-order accurate), and it halves the segments whose bound
+        bulged by more than :data:`BULGE_REFINE` (unless ``halve_bulges=False``);
         then the arrays above are on the refined nodes, ``path`` is the refined path, and
         ``node_index`` holds the indices of the given nodes among them (``t[node_index]``:
         the times at the given nodes).
