@@ -2,6 +2,11 @@
 # control (ws18's recipe) and observe_bounds side by side on seed 3, in one run on the same
 # machine, so that both see the same training rate.  30 min per trial, one core each:
 #   python -m baselines.sweep sweeps/generalists_arm_ws28.yaml --out runs/generalists_arm_ws28 --cpus 2
+# Result (2026-12-22, 7-8k env steps/s per trial): the control 57 of 100 held-out instances at
+# 1.661 x t_opt (14.8M env steps), observe_bounds 58 at 1.545 (14.1M).  On the 45 instances both
+# finish: 1.542 against 1.632, observe_bounds faster on 31.  With ws27 (seeds 1, 2) and ws26's
+# control: observe_bounds is faster where both arrive on all three seeds and arrives about as
+# often; far from the target (>= 90 at <= 1.15), not shipped (ws18: 78 at 1.55, twice the steps).
 name: generalists_arm_ws28
 env: ftgym/TwoLinkLine-v0
 algo: ppo
