@@ -8,7 +8,7 @@ was held 8.8 % of its range low.  Since this change, ``solve`` halves every segm
 by more than ``ftsolver.solver.BULGE_REFINE`` (1e-3 of the range) and solves again, up to 6 rounds.
 
 For every problem ftsolver's time at 200 and 400 segments with the halving off
-(``BULGE_REFINE = inf``, the solver before) and on (the default), against ftsolver's own converged
+(``halve_bulges=False``, the solver before) and on (the default), against ftsolver's own converged
 time (3200 segments, halving on; ``ref agreement``: the same with it off).  Also: how many
 problems get nodes, how many, and the solve time with and without (best of 3, same process,
 interleaved).  toppra is not the reference: on the wide problems its first-order scheme is
@@ -33,7 +33,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 from zero_inertia import FAMILIES, REPRO  # noqa: E402
 
-import ftsolver.solver as solver_module  # noqa: E402
 from ftsolver import solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import build  # noqa: E402
@@ -65,14 +64,9 @@ def coarse_line(repeat: int = 50):
 
 
 def _solve(system, path, on: bool):
-    old = solver_module.BULGE_REFINE
-    solver_module.BULGE_REFINE = old if on else math.inf
-    try:
-        t0 = time.perf_counter()
-        r = solve(system, path)
-        return r, time.perf_counter() - t0
-    finally:
-        solver_module.BULGE_REFINE = old
+    t0 = time.perf_counter()
+    r = solve(system, path, halve_bulges=on)
+    return r, time.perf_counter() - t0
 
 
 def one(spec):

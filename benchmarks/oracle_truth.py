@@ -63,6 +63,22 @@ def _checked(r):
     return r.get("rel_error_4000_8000", r["rel_error"])
 
 
+def _within_rechecked(rs) -> int:
+    """How many of the compared results are within 1e-3 of their best reference."""
+    return sum(1 for r in rs if r["rel_error"] is not None and abs(_checked(r)) < 1e-3)
+
+
+def _recheck(r, segments):
+    """``r`` against toppra at 4000/8000 gridpoints (from its start speed): fills
+    ``toppra_4000_8000`` and ``rel_error_4000_8000``; returns ``(system, path)``."""
+    system, path = build(r["spec"], segments)
+    fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000),
+                          sd_start=r.get("start_speed", 0.0))
+    r["toppra_4000_8000"] = fine
+    r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+    return system, path
+
+
 def _family_summary(rows, moving):
     """Counts and errors of one family of problems (and of its moving starts)."""
     def one(rs):
@@ -71,7 +87,7 @@ def _family_summary(rows, moving):
                 "both_infeasible": sum(1 for r in rs if not r["success"] and r["toppra"] is None),
                 "disagree_on_feasibility": sum(1 for r in rs if r["success"] != (r["toppra"] is not None)),
                 "within_1e-3": int(np.sum(np.abs(e) < 1e-3)),
-                "within_1e-3_rechecked": sum(1 for r in rs if r["rel_error"] is not None and abs(_checked(r)) < 1e-3),
+                "within_1e-3_rechecked": _within_rechecked(rs),
                 "median_abs": float(np.median(np.abs(e))) if e.size else None,
                 "worst": float(e[np.argmax(np.abs(e))]) if e.size else None}
     out = one(rows)
@@ -121,23 +137,16 @@ def main(argv=None):
     # the extrapolation from 1000/2000 keeps a second-order remainder of that size
     for r in rows:
         if r["rel_error"] is not None and r["rel_error"] < -1e-5:
-            system, path = build(r["spec"], args.segments)
-            fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000))
-            r["toppra_4000_8000"] = fine
-            r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+            _recheck(r, args.segments)
     # where ftsolver is more than 1e-3 above it (outside the target), check the reference before
     # reporting: toppra at 4000/8000 gridpoints (on wide problems 1000 gridpoints can be short of
     # toppra's first-order regime, and the extrapolation then lands low), and ftsolver at 4x segments
     slow = [r for r in rows + moving if r["rel_error"] is not None and r["rel_error"] > 1e-3]
     for r in slow:
-        system, path = build(r["spec"], args.segments)
-        v0 = r.get("start_speed", 0.0)
-        fine = converged_time(system, geometry_path(path.geometry, system.n_dof), (4000, 8000), sd_start=v0)
-        r["toppra_4000_8000"] = fine
-        r["rel_error_4000_8000"] = r["ftsolver"] / fine - 1.0
+        _recheck(r, args.segments)
         system4, path4 = build(r["spec"], 4 * args.segments)
-        res4 = solve(system4, path4, start_speed=v0)
-        r["rel_error_4x_segments"] = res4.t_f / fine - 1.0 if res4.success else None
+        res4 = solve(system4, path4, start_speed=r.get("start_speed", 0.0))
+        r["rel_error_4x_segments"] = res4.t_f / r["toppra_4000_8000"] - 1.0 if res4.success else None
     wide_rows = [r for r in rows if r["spec"].get("family") == "wide"]
     wide_moving = [r for r in moving if r["spec"].get("family") == "wide"]
     rows = [r for r in rows if r["spec"].get("family") != "wide"]
@@ -153,7 +162,7 @@ def main(argv=None):
                "median_abs": float(np.median(a)), "max_abs": float(a.max()),
                "ftsolver_faster_than_toppra_by_more_than_1e-5": int(np.sum(errs < -1e-5)),
                "within_1e-3": int(np.sum(a < 1e-3)), "histogram_abs": hist,
-               "within_1e-3_rechecked": sum(1 for r in rows if r["rel_error"] is not None and abs(_checked(r)) < 1e-3),
+               "within_1e-3_rechecked": _within_rechecked(rows),
                "segments": args.segments, "median_solve_ms": float(np.median([r["solve_ms"] for r in rows])),
                "wall_s": time.time() - t0}
     if moving:

@@ -13,7 +13,7 @@ For every problem ftsolver's time at ``--segments`` (default 400) with the plain
 the zero-inertia nodes, against ftsolver's own converged time (3200 segments, plain; the
 ``ref agreement`` column: the same with zero-inertia nodes).  toppra is not the reference:
 on the wide problems its first-order scheme is still 2e-3 off at 4000 gridpoints.  Only public
-API: ``system.mass_matrix``, ``path.geometry``, ``Path``, ``solve``, and ``BULGE_REFINE``: the
+API: ``system.mass_matrix``, ``path.geometry``, ``Path``, ``solve`` with ``halve_bulges=False``: the
 experiment predates the halving of the segments where a bound bulges (``bulge_refine.py``,
 which mends that arc) and runs with it off, to compare the node placement alone.
 
@@ -33,8 +33,8 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
-import ftsolver.solver as solver_module  # noqa: E402
-from ftsolver import Path, solve  # noqa: E402
+from ftsolver import Path  # noqa: E402
+from ftsolver import solve as _solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,  # noqa: E402
                                random_two_link_wide)
@@ -42,6 +42,11 @@ from ftsolver.problems import (build, random_articulated, random_polar, random_t
 FAMILIES = (("2R", random_two_link), ("2R wide", random_two_link_wide), ("polar RP", random_polar),
             ("RRR", random_articulated))
 REPRO = os.path.join(RESULTS, "oracle_truth_seed20261222", "oracle_truth.json")
+
+
+def solve(system, path):
+    """The solver before the halving (module docstring): ``halve_bulges=False``."""
+    return _solve(system, path, halve_bulges=False)
 
 
 def zero_inertia_points(system, path, per_segment: int = 9) -> np.ndarray:
@@ -106,7 +111,6 @@ def main(argv=None):
     p.add_argument("--segments", type=int, default=400)
     p.add_argument("--out", default=RESULTS)
     args = p.parse_args(argv)
-    solver_module.BULGE_REFINE = float("inf")  # the solver before the halving (module docstring)
     t0 = time.time()
     rows = {}
     if os.path.exists(REPRO):
