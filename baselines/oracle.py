@@ -10,6 +10,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.special import erfinv
 
+from ftsolver.systems import two_link_tip, two_link_tip_velocity
+
 
 def _land_on_curve(sim, y, curve, goal):
     """The largest action in [-1, 1] whose one-step prediction lands on the optimal
@@ -232,11 +234,18 @@ def _plan_speed(res, p):
 
 def _along_line(u, y):
     """``(s, sd)`` of the arm's tip at joint state ``y`` projected onto the env's line (``s``:
-    0 at the start, 1 at the end) and of its velocity along it."""
-    d = u.end - u.start
-    L2 = float(d @ d)
-    return (float((u.arm.forward_kinematics(y[:2]) - u.start) @ d) / L2,
-            float((u.arm.jacobian(y[:2]) @ y[2:]) @ d) / L2)
+    0 at the start, 1 at the end) and of its velocity along it.  On floats through the model's
+    :func:`~ftsolver.systems.two_link_tip` and :func:`~ftsolver.systems.two_link_tip_velocity`
+    (the torque mode's step calls it some twenty times: the arrays of ``forward_kinematics``
+    and ``jacobian`` took a third of the closed-loop oracle's time)."""
+    (x0, y0), (x1, y1) = u.start, u.end
+    dx, dy = float(x1 - x0), float(y1 - y0)
+    L2 = dx * dx + dy * dy
+    th, ph, thd, phd = (float(v) for v in y[:4])
+    l1, l2 = u.arm.l1, u.arm.l2
+    X, Y = two_link_tip(th, ph, l1, l2)
+    vx, vy = two_link_tip_velocity(th, ph, thd, phd, l1, l2)
+    return (float((X - x0) * dx + (Y - y0) * dy) / L2, float(vx * dx + vy * dy) / L2)
 
 
 def pulled_in(arm, margin):
