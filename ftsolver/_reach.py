@@ -287,8 +287,42 @@ def _kappa_max(rows, x, y):
         else:
             klo = max(klo, g / d)
     if khi < klo:
-        return 0.5 * (klo + khi)
+        return _kappa_least_violating(rows, x, y, zero, khi, klo)
     return khi
+
+
+@njit(cache=True)
+def _kappa_least_violating(rows, x, y, zero, khi, klo):
+    """Where rounding leaves no admissible ``kappa`` (``khi < klo``), the one whose largest
+    row violation ``delta kappa - g`` (in the rows' own units, fractions of a range) is least:
+    bisection on the convex max of the lines, between ``khi`` and ``klo``.  Not the midpoint
+    of the two: a row whose ``kappa`` coefficient is just above the rounding threshold (a
+    middle collocation point, where only the geometry's rounding leaves one, 1e-11 of the
+    others) bounds ``kappa`` by rounding over rounding, an arbitrary number; the midpoint then
+    swung the forces at the segment's ends by that much times their own, larger coefficient
+    (the frictionless mass at 10000 segments: 8.7e-5 of the range, tightened by the bulge
+    check as a real excess and the time 7.5e-8 slow; 1.5e-4 at 100000 segments)."""
+    lo, hi = khi, klo
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if not (lo < mid < hi):
+            break
+        up = -np.inf  # the largest violation of the rows that kappa pushes against from below
+        dn = -np.inf  # ... and from above
+        for r in range(rows.shape[0]):
+            d = rows[r, 2]
+            if abs(d) <= zero:
+                continue
+            v = d * mid - (rows[r, 3] - rows[r, 0] * x - rows[r, 1] * y)
+            if d > 0.0:
+                up = max(up, v)
+            else:
+                dn = max(dn, v)
+        if up > dn:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
 
 
 @njit(cache=True)

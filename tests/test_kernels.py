@@ -193,6 +193,41 @@ def test_fine_grids_converge_where_a_speed_term_crosses_zero():
     assert abs(times[0] / ref - 1.0) < 1e-5  # 400 segments' discretization, 1.3e-6
 
 
+def test_kappa_where_rounding_leaves_none_violates_no_row_beyond_rounding():
+    """A braking segment as the frictionless mass at 10^4 segments had it (fractions of the
+    range): the low bound's rows on their bound at both ends and the middle, the middle rows'
+    kappa coefficient rounding itself (1e-11 of the others, from the graded path's q'' ~
+    1e-12), and the middle row violated by rounding (1e-14).  That row alone bounds kappa by
+    rounding over rounding (-7e-5), the end rows put it at 0: no kappa is admissible.  The
+    least violating one keeps every row within 1e-12; the midpoint of the crossed bounds,
+    taken before, violated the end rows by 5e-4 of the range."""
+    from ftsolver._reach import _kappa_max
+
+    c, d = 14.629244, 1.493277e-10
+    a = np.array([[-c, c, c], [-c, c, -d], [-c, c, -c], [c, -c, -c], [c, -c, d], [c, -c, c], [-0.5, -0.5, -0.25]])
+    x, y = 1.1217, 1.1217 - 0.5 / c
+    res = np.array([0.5, 0.5, 0.5, 0.0, -1e-14, 0.0, 1.0])  # the slack of each row at (x, y), kappa = 0
+    rows = np.column_stack([a, a[:, 0] * x + a[:, 1] * y + res])
+    slack = lambda k: rows[:, 3] - rows[:, 0] * x - rows[:, 1] * y - rows[:, 2] * k  # noqa: E731
+    k = _kappa_max(rows, x, y)
+    assert slack(k).min() > -1e-12, slack(k)
+    # the crossed bounds: the middle low row caps kappa far below where the end rows hold it
+    assert slack(0.0)[4] < 0 and (rows[4, 3] - rows[4, 0] * x - rows[4, 1] * y) / d < -1e-5
+    assert slack(0.5 * (-1e-14 / d)).min() < -1e-4  # the old midpoint, at about half of that cap
+
+
+def test_an_arm_line_is_certified_and_converged_at_a_hundred_thousand_segments():
+    """Example 385's line at 3200 and 10^5 segments: both certified, within 1e-7 of one
+    another (before the least violating kappa: 10^5 segments failed its certificate)."""
+    from ftsolver import solve
+
+    arm = TwoLinkArm()
+    r1, r2 = (solve(arm, arm.line((1.0, 1.5), (-1.0, 1.5), "up", N)) for N in (3200, 100_000))
+    assert r1.success and r2.success, r2.message
+    assert abs(r2.t_f / r1.t_f - 1.0) < 1e-7
+    assert r2.verification.max_violation < 1e-8
+
+
 def _vertex_interval(rows, ylo, yhi, xlo, xhi):
     """The range of x over {rows . (x, y, k) <= gamma, y in [ylo, yhi], x in [xlo, xhi]} by
     enumerating the vertices (every triple of active constraints), in plain numpy: scipy's

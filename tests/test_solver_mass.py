@@ -115,6 +115,22 @@ def test_frictionless_is_exact_and_chapter_stencil_is_not():
     assert 0.03 < (2.0 - printed.t_f) / 2.0 < 0.07
 
 
+@pytest.mark.parametrize("segments", [10_000, 100_000, 1_000_000])
+def test_frictionless_stays_exact_on_fine_grids(segments):
+    """Fine grids converge, not drift: the closed form 2 s to 1e-9 up to a million segments.
+    Where rounding leaves no admissible kappa on a segment, the forward pass once took the
+    midpoint of the two crossed bounds; a middle collocation row whose kappa coefficient is
+    rounding (the graded path's q'' ~ 1e-12) bounds kappa by rounding over rounding, and the
+    midpoint swung the forces at the segment's ends (8.7e-5 of the range at 10^4 segments),
+    which the bulge check tightened as real: 7.5e-8 slow at 10^4 segments, 1.5e-4 at 10^5
+    (with 3426 nodes added), and at 3 10^5 and 10^6 success=False, "no path speed ... can
+    still be brought to the end", on a feasible problem."""
+    r = solve(SlidingMass(), segments=segments)
+    assert r.success, r.message
+    assert abs(r.t_f / 2.0 - 1.0) < 1e-9
+    assert "nodes added" not in r.message  # nothing bulges on the mass: its forces are linear in s
+
+
 def test_open_loop_replay_of_the_control_reaches_the_goal():
     """Play ``control(t)`` into solve_ivp (no code shared with the solver's stencil):
     the mass must end near rest at the goal."""
