@@ -47,7 +47,7 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
-from .systems import (MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
+from .systems import (MAX_SEGMENTS, MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
                       with_nodes)
 from .systems import unit_grid as _unit_grid
 
@@ -1145,6 +1145,10 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     else:
         if not isinstance(path, Path):
             path = Path.from_nodes(path)
+        if path.segments > MAX_SEGMENTS:
+            raise ValueError(f"the path has {path.segments} segments, more than {MAX_SEGMENTS:,} (a solve takes "
+                             "about 1 kB of memory per segment); pass fewer nodes: the time converges at second "
+                             "order, 10^3-10^5 segments give it to 1e-6-1e-10.")
         if segments is not None and _check_segments(segments) != path.segments:
             raise ValueError(f"segments={segments} disagrees with the path, which has "
                              f"{path.segments}; pass one or the other.")

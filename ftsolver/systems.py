@@ -594,11 +594,17 @@ def _check_arm(arm, positive) -> None:
     object.__setattr__(arm, "torque_limits", tuple(map(tuple, lim.tolist())))
 
 
+MAX_SEGMENTS = 10_000_000  # a solve takes about 1 kB of memory per segment (1 GB at 10^6)
+
+
 def _check_segments(segments, minimum: int = 2) -> int:
     if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)):
         raise ValueError(f"segments={segments!r} must be an integer >= {minimum}.")
     if segments < minimum:
         raise ValueError(f"segments={segments} is too few; use at least {minimum}.")
+    if segments > MAX_SEGMENTS:
+        raise ValueError(f"segments={segments} is more than {MAX_SEGMENTS:,} (a solve takes about 1 kB of memory "
+                         "per segment); the time converges at second order: 10^3-10^5 segments give it to 1e-6-1e-10.")
     return int(segments)
 
 

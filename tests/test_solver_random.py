@@ -246,6 +246,14 @@ def test_bad_input_raises_with_the_value():
         solve(SlidingMass(), _line(), segments=7)
     with pytest.raises(ValueError, match="segments='abc'"):
         solve(SlidingMass(), segments="abc")
+    # a grid no machine holds is refused at once, not allocated (10^9 segments took the
+    # machine's memory before any message)
+    with pytest.raises(ValueError, match="segments=1000000000 is more than 10,000,000"):
+        solve(SlidingMass(), segments=10**9)
+    with pytest.raises(ValueError, match="segments=100000000 is more than"):
+        TwoLinkArm().line((1.0, 1.5), (-1.0, 1.5), "up", 10**8)
+    with pytest.raises(ValueError, match="the path has 10000001 segments, more than 10,000,000"):
+        solve(SlidingMass(), np.linspace(0.0, 10.0, 10**7 + 2))
     assert SlidingMass().waypoint_path([0, 10, 5], 4).segments == 4
     arm = TwoLinkArm()
     with pytest.raises(ValueError, match="use numpy functions"):
