@@ -1409,15 +1409,17 @@ class InverseDynamicsSystem(MechanicalSystem):
         z = np.zeros_like(q)
         f0 = self._call(q, z, z)
         cols = [self._call(q, z, np.broadcast_to(np.eye(n)[j], q.shape)) - f0 for j in range(n)]
-        # affine in qdd: the response to 2 e_j is twice the response to e_j
+        # affine in qdd: the response to t e_j is t times the response to e_j, t = 2.75 (not
+        # an integer: a model that rounds its forces to integers is affine at the integers)
+        t = 2.75
         for j in range(n):
-            f2 = self._call(q, z, np.broadcast_to(2.0 * np.eye(n)[j], q.shape)) - f0
-            dev = np.abs(f2 - 2.0 * cols[j]).max()
+            f2 = self._call(q, z, np.broadcast_to(t * np.eye(n)[j], q.shape)) - f0
+            dev = np.abs(f2 - t * cols[j]).max()
             scale = np.abs(cols[j]).max() + np.abs(f0).max() + 1e-300
             if not dev <= 1e-7 * scale:
                 raise ValueError(
-                    f"inverse_dynamics is not affine in qdd (joint {j}: the force for qdd = 2 e_j "
-                    f"deviates from twice that for e_j by {dev:.3g}); the model must be "
+                    f"inverse_dynamics is not affine in qdd (joint {j}: the force for qdd = {t} e_j "
+                    f"deviates from {t} times that for e_j by {dev:.3g}); the model must be "
                     "M(q) qdd + h(q, qd)."
                 )
         return np.stack(cols, -1)

@@ -226,6 +226,9 @@ def _line(n=101):
     (lambda q, qd, qdd: None, "None"),
     (lambda q, qd, qdd: 0.0 * qdd, "not positive definite"),
     (lambda q, qd, qdd: qdd**3, "not affine in qdd"),
+    # forces rounded to integers: affine at the integer accelerations it was probed at before
+    # (success=True, t_f 2.83 s where the staircase allows qdd 5.5, 2.70 s)
+    (lambda q, qd, qdd: np.trunc(2.0 * qdd), "not affine in qdd"),
     (lambda q, qd, qdd: qdd + qd**3, "not of the mechanical form"),
     (lambda q, qd, qdd: np.concatenate([qdd, qdd], -1), "shape"),
 ])
