@@ -368,6 +368,30 @@ def draw_workspace_instance(env, draw, admissible, time_bound):
                      "task_distribution.")
 
 
+def check_fixed_instance(env) -> None:
+    """Refuse a fixed instance (no task distribution) that no episode can finish, when the env
+    is made: one with no admissible motion (where the limits cannot hold it at rest somewhere,
+    ``env._holds_statically()``, the solver confirms) or whose optimum takes longer than
+    ``max_time`` (the coarse upper bound ``env._time_bound()`` decides first, the optimum only
+    where the bound is over).  Before, such an env was made, and every episode failed."""
+    name = type(env).__name__
+    res = None
+    holds = getattr(env, "_holds_statically", None)  # (the bead: any reachable end has a motion)
+    if holds is not None and not holds():
+        res = env.optimal()
+    elif env._time_bound() > env.max_time:
+        res = env.optimal()
+    if res is None:
+        return
+    if not res.success:
+        raise ValueError(f"{name}: this instance has no admissible motion ({res.message}); widen the actuator "
+                         "limits or change the task.")
+    if res.t_f > env.max_time:
+        raise ValueError(f"{name}: the optimum of this instance takes {res.t_f:.4g} s, more than "
+                         f"max_time={env.max_time!r}, so no episode can arrive; raise max_time (the workspace presets "
+                         f"keep twice the optimum: {2.0 * res.t_f:.3g}) or change the task.")
+
+
 PRESETS = ("chapter", "workspace")
 """Named task distributions: ``"chapter"`` (ranges around the chapter's examples, what
 ``randomize=True`` draws) and ``"workspace"`` (everything the system can do, see each env's

@@ -11,7 +11,7 @@ from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401
 from ftsolver.brachistochrone import chute_time, solve_brachistochrone
 from ftsolver.problems import random_bead
 
-from .base import (OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (OBS_BOUND, MinimumTimeEnv, check_fixed_instance, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"bx": (0.6, 2.0), "by": (-0.3, 0.3)}
@@ -148,6 +148,8 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self.action_space = box([-1.0], [1.0])
         self._set_instance(self._base_b)
         self.state = np.array([0.0, 1.0, 0.0])
+        if self.preset is None:
+            check_fixed_instance(self)
         self._xyv = (0.0, 1.0, 0.0)
 
     def _check_b(self, b):

@@ -11,7 +11,7 @@ from ftsolver import SlidingMass, solve
 from ftsolver.mass import linear_model, step_mass  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
 
-from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_fixed_instance, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
                    sample_uniform)
 
 RANDOM_RANGES = {"distance": (2.0, 10.0), "mu": (0.0, 0.5), "damping": (0.0, 0.5)}
@@ -150,6 +150,8 @@ class SlidingMassEnv(MinimumTimeEnv):
         self._set_instance(self.system)
         self.state = np.zeros(2)
         self._xv = (0.0, 0.0)
+        if self.preset is None:
+            check_fixed_instance(self)
 
     # ------------------------------------------------------------------ instance
     def _set_instance(self, system: SlidingMass):

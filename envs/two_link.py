@@ -12,7 +12,7 @@ from ftsolver.systems import two_link_path_rates, two_link_terms, two_link_tip, 
 
 from ftsolver.problems import random_two_link
 
-from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_exploring_starts, draw_workspace_instance, box,
+from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_fixed_instance, check_exploring_starts, draw_workspace_instance, box,
                    check_ranges, corners, ghost_color, positive, resolve_preset, sample_uniform)
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
@@ -353,6 +353,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.action_space = box([-1.0] * (2 if control == "torque" else 1), [1.0] * (2 if control == "torque" else 1))
         self._set_instance(*self._base)
         self.state = np.zeros(4)
+        if self.preset is None:
+            check_fixed_instance(self)
 
     def _set_instance(self, start, end):
         self.start, self.end = np.asarray(start, float), np.asarray(end, float)

@@ -625,6 +625,13 @@ def test_path_mode_joint_state_stays_on_the_branch_of_its_goal(seed):
     ("ftgym/TwoLinkLine-v0", {"task_distribution": {"y": (0.0, 3.0)}}, "draws invalid lines"),
     ("ftgym/TwoLinkLine-v0", {"start": (3, 0)}, "start=\\(3, 0\\), end=.*outside the workspace"),
     ("ftgym/Brachistochrone-v0", {"task_distribution": {"by": (-1.0, 2.0)}}, "draws invalid instances"),
+    # fixed instances that no episode can finish (made silently before, every episode failed)
+    ("ftgym/TwoLinkLine-v0", {"torque_limits": ((-1, 1), (-1, 1))},
+     "no admissible motion .*holding the system at rest alone needs actuator 0 = 11.18"),
+    ("ftgym/TwoLinkLine-v0", {"torque_limits": ((-25, 25), (-25, 25)), "max_time": 1.0},
+     "optimum of this instance takes 1.204 s, more than max_time=1.0"),
+    ("ftgym/SlidingMass-v0", {"mass": 1e12}, "optimum of this instance takes 2e\\+06 s, more than max_time=10.0"),
+    ("ftgym/Brachistochrone-v0", {"b": (30.0, 0.0)}, "optimum of this instance takes 3.90. s, more than max_time=3.0"),
 ])
 def test_bad_settings_raise_when_the_env_is_made(env_id, kw, match):
     with pytest.raises(ValueError, match=match):
