@@ -287,6 +287,8 @@ def _kappa_max(rows, x, y):
         else:
             klo = max(klo, g / d)
     if khi < klo:
+        if 0.5 * (klo - khi) * _colmax(rows, rows.shape[0], 2) <= 1e-12:
+            return 0.5 * (klo + khi)  # crossed by rounding: the midpoint violates by 1e-12 at most
         return _kappa_least_violating(rows, x, y, zero, khi, klo)
     return khi
 
@@ -294,35 +296,52 @@ def _kappa_max(rows, x, y):
 @njit(cache=True)
 def _kappa_least_violating(rows, x, y, zero, khi, klo):
     """Where rounding leaves no admissible ``kappa`` (``khi < klo``), the one whose largest
-    row violation ``delta kappa - g`` (in the rows' own units, fractions of a range) is least:
-    bisection on the convex max of the lines, between ``khi`` and ``klo``.  Not the midpoint
-    of the two: a row whose ``kappa`` coefficient is just above the rounding threshold (a
-    middle collocation point, where only the geometry's rounding leaves one, 1e-11 of the
-    others) bounds ``kappa`` by rounding over rounding, an arbitrary number; the midpoint then
-    swung the forces at the segment's ends by that much times their own, larger coefficient
-    (the frictionless mass at 10000 segments: 8.7e-5 of the range, tightened by the bulge
-    check as a real excess and the time 7.5e-8 slow; 1.5e-4 at 100000 segments)."""
+    row violation ``delta kappa - g`` (in the rows' own units, fractions of a range) is least.
+    Not the midpoint of the two crossed bounds: a row whose ``kappa`` coefficient is just above
+    the rounding threshold (a middle collocation point, where only the geometry's rounding
+    leaves one, 1e-11 of the others) bounds ``kappa`` by rounding over rounding, an arbitrary
+    number; the midpoint then swung the forces at the segment's ends by that much times their
+    own, larger coefficient (the frictionless mass at 10000 segments: 8.7e-5 of the range,
+    tightened by the bulge check as a real excess and the time 7.5e-8 slow; 1.5e-4 at 100000
+    segments).  The largest violation is the max of the rows ``kappa`` pushes against from
+    below (rising lines) and of those from above (falling lines), least where the two cross:
+    Newton on the active pair (the crossing of the two lines on top), kept inside the bracket
+    ``[khi, klo]`` by bisection, the best point seen returned (a few steps).  Half the
+    segments of a 2R line at 200 segments have crossed bounds, nearly all by rounding alone:
+    :func:`_kappa_max` keeps their midpoint where it violates no row by more than 1e-12.)"""
     lo, hi = khi, klo
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi):
-            break
-        up = -np.inf  # the largest violation of the rows that kappa pushes against from below
-        dn = -np.inf  # ... and from above
+    k = khi
+    best_k, best_v = khi, np.inf
+    for _ in range(12):
+        up, du, gu = -np.inf, 0.0, 0.0  # the largest violation among the rising lines, and its line
+        dn, dd, gd = -np.inf, 0.0, 0.0  # ... among the falling ones
         for r in range(rows.shape[0]):
             d = rows[r, 2]
             if abs(d) <= zero:
                 continue
-            v = d * mid - (rows[r, 3] - rows[r, 0] * x - rows[r, 1] * y)
+            g = rows[r, 3] - rows[r, 0] * x - rows[r, 1] * y
+            v = d * k - g
             if d > 0.0:
-                up = max(up, v)
-            else:
-                dn = max(dn, v)
-        if up > dn:
-            hi = mid
+                if v > up:
+                    up, du, gu = v, d, g
+            elif v > dn:
+                dn, dd, gd = v, d, g
+        worst = max(up, dn)
+        if worst < best_v:
+            best_k, best_v = k, worst
+        if up == dn:
+            break
+        if up < dn:
+            lo = k
         else:
-            lo = mid
-    return 0.5 * (lo + hi)
+            hi = k
+        kn = (gu - gd) / (du - dd)  # where the two active lines cross (du > 0 > dd)
+        if not (lo < kn < hi):
+            kn = 0.5 * (lo + hi)
+            if not (lo < kn < hi):
+                break
+        k = kn
+    return best_k
 
 
 @njit(cache=True)
