@@ -307,8 +307,9 @@ def _kappa_least_violating(rows, x, y, zero, khi, klo):
     below (rising lines) and of those from above (falling lines), least where the two cross:
     Newton on the active pair (the crossing of the two lines on top), kept inside the bracket
     ``[khi, klo]`` by bisection, the best point seen returned (a few steps).  Half the
-    segments of a 2R line at 200 segments have crossed bounds, nearly all by rounding alone:
-    :func:`_kappa_max` keeps their midpoint where it violates no row by more than 1e-12.)"""
+    forward steps on Example 385's line at 200 segments meet crossed bounds (204 of 400), most
+    of them crossed by rounding alone: :func:`_kappa_max` keeps the midpoint where it violates no
+    row by more than 1e-12 (148 of them), and comes here for the other 56."""
     lo, hi = khi, klo
     k = khi
     best_k, best_v = khi, np.inf

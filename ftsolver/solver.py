@@ -1148,7 +1148,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         if path.segments > MAX_SEGMENTS:
             raise ValueError(f"the path has {path.segments} segments, more than {MAX_SEGMENTS:,} (a solve takes "
                              "about 1 kB of memory per segment); pass fewer nodes: the time converges at second "
-                             "order, 10^3-10^5 segments give it to 1e-6-1e-10.")
+                             "order, 10^4 segments give it to about 1e-7, 10^5 to 1e-8.")
         if segments is not None and _check_segments(segments) != path.segments:
             raise ValueError(f"segments={segments} disagrees with the path, which has "
                              f"{path.segments}; pass one or the other.")

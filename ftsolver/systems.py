@@ -604,7 +604,7 @@ def _check_segments(segments, minimum: int = 2) -> int:
         raise ValueError(f"segments={segments} is too few; use at least {minimum}.")
     if segments > MAX_SEGMENTS:
         raise ValueError(f"segments={segments} is more than {MAX_SEGMENTS:,} (a solve takes about 1 kB of memory "
-                         "per segment); the time converges at second order: 10^3-10^5 segments give it to 1e-6-1e-10.")
+                         "per segment); the time converges at second order: 10^4 segments give it to about 1e-7, 10^5 to 1e-8.")
     return int(segments)
 
 
