@@ -368,12 +368,20 @@ def draw_workspace_instance(env, draw, admissible, time_bound):
                      "task_distribution.")
 
 
+_FIXED_PASSED: set = set()  # the fixed instances check_fixed_instance has passed (type, param_row, max_time)
+
+
 def check_fixed_instance(env) -> None:
     """Refuse a fixed instance (no task distribution) that no episode can finish, when the env
     is made: one with no admissible motion (where the limits cannot hold it at rest somewhere,
     ``env._holds_statically()``, the solver confirms) or whose optimum takes longer than
     ``max_time`` (the coarse upper bound ``env._time_bound()`` decides first, the optimum only
-    where the bound is over).  Before, such an env was made, and every episode failed."""
+    where the bound is over).  Before, such an env was made, and every episode failed.  An
+    instance that passed is not checked again (a native vector env makes one env per row, all
+    alike: 1024 coarse solves made 1024 arms in 3.4 s instead of 1.2)."""
+    key = (type(env), env.param_row().tobytes(), env.max_time)
+    if key in _FIXED_PASSED:
+        return
     name = type(env).__name__
     res = None
     holds = getattr(env, "_holds_statically", None)  # (the bead: any reachable end has a motion)
@@ -381,15 +389,16 @@ def check_fixed_instance(env) -> None:
         res = env.optimal()
     elif env._time_bound() > env.max_time:
         res = env.optimal()
-    if res is None:
-        return
-    if not res.success:
+    if res is not None and not res.success:
         raise ValueError(f"{name}: this instance has no admissible motion ({res.message}); widen the actuator "
                          "limits or change the task.")
-    if res.t_f > env.max_time:
+    if res is not None and res.t_f > env.max_time:
         raise ValueError(f"{name}: the optimum of this instance takes {res.t_f:.4g} s, more than "
                          f"max_time={env.max_time!r}, so no episode can arrive; raise max_time (the workspace presets "
                          f"keep twice the optimum: {2.0 * res.t_f:.3g}) or change the task.")
+    if len(_FIXED_PASSED) > 1024:
+        _FIXED_PASSED.clear()
+    _FIXED_PASSED.add(key)
 
 
 PRESETS = ("chapter", "workspace")
