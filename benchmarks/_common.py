@@ -40,6 +40,19 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def mass_closed_form(m) -> float:
+    """The sliding mass's optimal time, rest to rest with one switch (no damping, no spring):
+    accelerate with (hi - mu m g) / m, brake with (|lo| + mu m g) / m.  The benchmarks'
+    reference, independent of the solver."""
+    import math
+
+    lo, hi = m.force_limits
+    a1 = (hi - m.mu * m.mass * m.g) / m.mass
+    a2 = (-lo + m.mu * m.mass * m.g) / m.mass
+    v = math.sqrt(2 * m.distance / (1 / a1 + 1 / a2))
+    return v / a1 + v / a2
+
+
 def log_command(out: str, stage: str, wall_s: float, **extra) -> None:
     """Append this invocation to ``out/history.json`` (atomically): the command, its stage,
     its wall time, its date and ``extra``.  The leaderboard's statistics read it back to say

@@ -17,7 +17,6 @@ where rounding leaves none, the mass was 1.5e-4 slow at 10^5 segments and report
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
@@ -25,20 +24,11 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from _common import RESULTS, command, machine, mass_closed_form  # noqa: E402
 
 from ftsolver import SlidingMass, TwoLinkArm, solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import build, random_articulated, random_polar, random_two_link  # noqa: E402
-
-
-def mass_closed_form(m):
-    """Rest to rest with one switch: accelerate with (hi - mu m g) / m, brake with (|lo| + mu m g) / m."""
-    lo, hi = m.force_limits
-    a1 = (hi - m.mu * m.mass * m.g) / m.mass
-    a2 = (-lo + m.mu * m.mass * m.g) / m.mass
-    v = math.sqrt(2 * m.distance / (1 / a1 + 1 / a2))
-    return v / a1 + v / a2
 
 
 def _timed(fn):

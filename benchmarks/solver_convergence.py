@@ -25,19 +25,11 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from _common import RESULTS, command, machine, mass_closed_form  # noqa: E402
 
 from ftsolver import SlidingMass, TwoLinkArm, solve  # noqa: E402
 from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.brachistochrone import cycloid, solve_brachistochrone  # noqa: E402
-
-
-def mass_closed_form(m):
-    lo, hi = m.force_limits
-    a1 = (hi - m.mu * m.mass * m.g) / m.mass
-    a2 = (-lo + m.mu * m.mass * m.g) / m.mass
-    v = math.sqrt(2 * m.distance / (1 / a1 + 1 / a2))
-    return v / a1 + v / a2
 
 
 def mass_shooting(m):
