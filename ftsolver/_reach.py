@@ -218,6 +218,209 @@ def _y_feasible(x, pu, qu, nu, pl, ql, nl):
     return L <= U + 1e-13 * max(1.0, abs(U), abs(L))
 
 
+# Warm-started vertices.  Neighbouring segments share their active constraints (the same
+# actuator on the same bound at the same collocation points), so each pass first tries the
+# previous segment's optimal vertex: it is the exact optimum of this segment's small linear
+# problem when it is primal feasible (every row holds at it) and dual feasible (the
+# objective is a nonnegative combination of its active normals), to rounding.  Where that
+# check fails (a switch, a rest, a bound of the sets becoming active) the exact elimination
+# decides, and the new optimal vertex, found among the constraints nearest to the point it
+# gives, is the next segment's hint.  On Example 385's line at 200 segments 196 of the 200
+# backward and 196 of the 200 forward steps take the vertex (3x and 2x faster passes).
+_VTOL = 1e-12  # a vertex's row may exceed its bound by this fraction of its terms (rounding)
+_VCOND = 1e-6  # a vertex whose normals are this close to dependent is left to the elimination
+_VCAND = 6  # the constraints nearest to the optimum among which a new vertex is looked for
+
+
+@njit(cache=True)
+def _con3(rows, c, ylo, yhi, xlo, xhi):
+    """Constraint ``c`` of a segment's problem in ``(x, y, kappa)`` as ``(a, b, d, g)``,
+    ``a x + b y + d kappa <= g``: the rows, then ``y <= yhi``, ``y >= ylo``, ``x <= xhi``,
+    ``x >= xlo`` (an infinite bound is no constraint: ``g`` infinite)."""
+    nr = rows.shape[0]
+    if c < nr:
+        return rows[c, 0], rows[c, 1], rows[c, 2], rows[c, 3]
+    if c == nr:
+        return 0.0, 1.0, 0.0, yhi
+    if c == nr + 1:
+        return 0.0, -1.0, 0.0, -ylo
+    if c == nr + 2:
+        return 1.0, 0.0, 0.0, xhi
+    return -1.0, 0.0, 0.0, -xlo
+
+
+@njit(cache=True)
+def _holds(rows, x, y, k):
+    """Whether every row holds at ``(x, y, kappa)`` to rounding (:data:`_VTOL` of its terms)."""
+    for r in range(rows.shape[0]):
+        ta = rows[r, 0] * x
+        tb = rows[r, 1] * y
+        tk = rows[r, 2] * k
+        g = rows[r, 3]
+        if ta + tb + tk - g > _VTOL * (abs(ta) + abs(tb) + abs(tk) + abs(g)):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _vertex3(rows, ylo, yhi, xlo, xhi, sgn, c0, c1, c2):
+    """``(ok, x)``: whether the vertex where constraints ``c0, c1, c2`` (:func:`_con3`) are
+    active is the optimum of ``max sgn x`` over the segment's polytope, and its ``x``."""
+    a0, b0, d0, g0 = _con3(rows, c0, ylo, yhi, xlo, xhi)
+    a1, b1, d1, g1 = _con3(rows, c1, ylo, yhi, xlo, xhi)
+    a2, b2, d2, g2 = _con3(rows, c2, ylo, yhi, xlo, xhi)
+    if not (abs(g0) < np.inf and abs(g1) < np.inf and abs(g2) < np.inf):
+        return False, 0.0
+    # the inverse of the matrix of normals, column by column: n1 x n2, n2 x n0, n0 x n1 over det
+    p0, p1, p2 = b1 * d2 - d1 * b2, d1 * a2 - a1 * d2, a1 * b2 - b1 * a2
+    q0, q1, q2 = b2 * d0 - d2 * b0, d2 * a0 - a2 * d0, a2 * b0 - b2 * a0
+    r0, r1, r2 = b0 * d1 - d0 * b1, d0 * a1 - a0 * d1, a0 * b1 - b0 * a1
+    det = a0 * p0 + b0 * p1 + d0 * p2
+    nn = math.sqrt((a0 * a0 + b0 * b0 + d0 * d0) * (a1 * a1 + b1 * b1 + d1 * d1) * (a2 * a2 + b2 * b2 + d2 * d2))
+    if not abs(det) > _VCOND * nn:
+        return False, 0.0
+    # dual feasibility: (sgn, 0, 0) = sum_j lam_j n_j with every lam_j >= 0 (lam = (sgn p0,
+    # sgn q0, sgn r0) / det)
+    lt = -_VTOL * (abs(p0) + abs(q0) + abs(r0)) * abs(det)
+    if sgn * p0 * det < lt or sgn * q0 * det < lt or sgn * r0 * det < lt:
+        return False, 0.0
+    x = (g0 * p0 + g1 * q0 + g2 * r0) / det
+    y = (g0 * p1 + g1 * q1 + g2 * r1) / det
+    k = (g0 * p2 + g1 * q2 + g2 * r2) / det
+    if not _holds(rows, x, y, k):
+        return False, 0.0
+    if y > yhi + _VTOL * max(1.0, abs(yhi)) or y < ylo - _VTOL * max(1.0, abs(ylo)):
+        return False, 0.0
+    if x > xhi + _VTOL * max(1.0, abs(xhi)) or x < xlo - _VTOL * max(1.0, abs(xlo)):
+        return False, 0.0
+    return True, min(max(x, xlo), xhi)
+
+
+@njit(cache=True)
+def _point_in(rows, work, n, x, ylo, yhi, zero):
+    """A point ``(y, kappa)`` of the segment's polytope at ``x`` (the middle of the ranges
+    that the projected rows ``work[:n]`` and the rows leave; their ends where one is open)."""
+    yl, yu = ylo, yhi
+    for r in range(n):
+        b = work[r, 1]
+        if b > 0.0:
+            yu = min(yu, (work[r, 2] - work[r, 0] * x) / b)
+        elif b < 0.0:
+            yl = max(yl, (work[r, 2] - work[r, 0] * x) / b)
+    y = _middle(yl, yu)
+    kl, ku = -np.inf, np.inf
+    for r in range(rows.shape[0]):
+        d = rows[r, 2]
+        if abs(d) <= zero:
+            continue
+        g = rows[r, 3] - rows[r, 0] * x - rows[r, 1] * y
+        if d > 0.0:
+            ku = min(ku, g / d)
+        else:
+            kl = max(kl, g / d)
+    return y, _middle(kl, ku)
+
+
+@njit(cache=True)
+def _middle(lo, hi):
+    if lo > -np.inf and hi < np.inf:
+        return 0.5 * (lo + hi)
+    if hi < np.inf:
+        return hi
+    if lo > -np.inf:
+        return lo
+    return 0.0
+
+
+@njit(cache=True)
+def _nearest(slack, nc, cand):
+    """The :data:`_VCAND` constraints of least ``slack`` into ``cand`` (-1 past the finite ones)."""
+    for j in range(_VCAND):
+        best = -1
+        for c in range(nc):
+            if slack[c] < np.inf and (best < 0 or slack[c] < slack[best]):
+                new = True
+                for jj in range(j):
+                    if cand[jj] == c:
+                        new = False
+                if new:
+                    best = c
+        cand[j] = best
+
+
+@njit(cache=True)
+def _new_vertex3(rows, ylo, yhi, xlo, xhi, sgn, x, y, k, hint, off, cand, slack):
+    """The optimal vertex of ``max sgn x`` at the optimum ``(x, y, kappa)`` the elimination
+    found, among the constraints nearest to it, into ``hint[off:off + 3]`` (``-1``: none)."""
+    nc = rows.shape[0] + 4
+    for c in range(nc):
+        a, b, d, g = _con3(rows, c, ylo, yhi, xlo, xhi)
+        slack[c] = (g - a * x - b * y - d * k) / math.sqrt(a * a + b * b + d * d + 1e-300) if abs(g) < np.inf else np.inf
+    _nearest(slack, nc, cand)
+    for i0 in range(_VCAND):
+        for i1 in range(i0 + 1, _VCAND):
+            for i2 in range(i1 + 1, _VCAND):
+                c0, c1, c2 = cand[i0], cand[i1], cand[i2]
+                if c0 >= 0 and c1 >= 0 and c2 >= 0 and _vertex3(rows, ylo, yhi, xlo, xhi, sgn, c0, c1, c2)[0]:
+                    hint[off], hint[off + 1], hint[off + 2] = c0, c1, c2
+                    return
+    hint[off] = -1
+
+
+@njit(cache=True)
+def _con2(rows, c, x, ylo, yhi):
+    """Constraint ``c`` of a forward step at ``x_i = x`` in ``(y, kappa)`` as ``(b, d, g)``,
+    ``b y + d kappa <= g``: the rows, then ``y <= yhi``, ``y >= ylo``."""
+    nr = rows.shape[0]
+    if c < nr:
+        return rows[c, 1], rows[c, 2], rows[c, 3] - rows[c, 0] * x
+    if c == nr:
+        return 1.0, 0.0, yhi
+    return -1.0, 0.0, -ylo
+
+
+@njit(cache=True)
+def _vertex2(rows, x, ylo, yhi, c0, c1):
+    """``(ok, y)``: whether the vertex of constraints ``c0, c1`` (:func:`_con2`) is the
+    optimum of ``max y`` of the forward step at ``x``, and its ``y``."""
+    b0, d0, g0 = _con2(rows, c0, x, ylo, yhi)
+    b1, d1, g1 = _con2(rows, c1, x, ylo, yhi)
+    if not (abs(g0) < np.inf and abs(g1) < np.inf):
+        return False, 0.0
+    det = b0 * d1 - d0 * b1
+    if not abs(det) > _VCOND * math.sqrt((b0 * b0 + d0 * d0) * (b1 * b1 + d1 * d1)):
+        return False, 0.0
+    # dual feasibility: (1, 0) = lam0 (b0, d0) + lam1 (b1, d1), lam = (d1, -d0) / det >= 0
+    lt = -_VTOL * (abs(d0) + abs(d1)) * abs(det)
+    if d1 * det < lt or -d0 * det < lt:
+        return False, 0.0
+    y = (g0 * d1 - d0 * g1) / det
+    k = (b0 * g1 - g0 * b1) / det
+    if not _holds(rows, x, y, k):
+        return False, 0.0
+    if y > yhi + _VTOL * max(1.0, abs(yhi)) or y < ylo - _VTOL * max(1.0, abs(ylo)):
+        return False, 0.0
+    return True, y
+
+
+@njit(cache=True)
+def _new_vertex2(rows, x, ylo, yhi, y, k, hint, cand, slack):
+    """:func:`_new_vertex3` of a forward step, into ``hint[:2]``."""
+    nc = rows.shape[0] + 2
+    for c in range(nc):
+        b, d, g = _con2(rows, c, x, ylo, yhi)
+        slack[c] = (g - b * y - d * k) / math.sqrt(b * b + d * d + 1e-300) if abs(g) < np.inf else np.inf
+    _nearest(slack, nc, cand)
+    for i0 in range(_VCAND):
+        for i1 in range(i0 + 1, _VCAND):
+            c0, c1 = cand[i0], cand[i1]
+            if c0 >= 0 and c1 >= 0 and _vertex2(rows, x, ylo, yhi, c0, c1)[0]:
+                hint[0], hint[1] = c0, c1
+                return
+    hint[0] = -1
+
+
+
 @njit(cache=True)
 def backward(rows, node_lo, node_hi, Kmin, Kmax):
     """Controllable sets ``[Kmin_i, Kmax_i]`` of every node (filled in place).
@@ -234,13 +437,15 @@ def backward(rows, node_lo, node_hi, Kmin, Kmax):
 
 
 @njit(cache=True)
-def backward_update(rows, node_lo, node_hi, Kmin, Kmax, top, below):
+def backward_update(rows, node_lo, node_hi, Kmin, Kmax, top, below, warm=True):
     """:func:`backward` from segment ``top`` down, the sets of the nodes above it kept.
 
     For a rerun after the rows of segments ``below .. top`` changed: under ``below`` the
     rows are as before, so where a node's set comes out as it was, every set under it is
     too, and the pass stops there (``below = -1``: never).  Returns ``(status, node,
     lowest)``, ``lowest`` the lowest node whose set changed (``top + 2`` if none did).
+    ``warm``: try the previous segment's optimal vertices first (see :data:`_VTOL`); False:
+    the elimination on every segment (the same sets to rounding, for tests).
     """
     R = rows.shape[1]
     work = np.empty((R + (R // 2 + 1) ** 2, 3))
@@ -248,10 +453,27 @@ def backward_update(rows, node_lo, node_hi, Kmin, Kmax, top, below):
     up = np.empty((R, 3))
     dn = np.empty((R, 3))
     hint = np.full(4, bounds.shape[1], np.int64)
+    vh = np.full(6, -1, np.int64)  # the vertices of max x and of min x (warm start)
+    cand = np.empty(_VCAND, np.int64)
+    slack = np.empty(R + 4)
     lowest = top + 2
     for i in range(top, -1, -1):
-        n = _eliminate(rows[i], work, up, dn)
-        lo, hi = _project(work, n, Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i], bounds, hint)
+        ylo, yhi, xlo, xhi = Kmin[i + 1], Kmax[i + 1], node_lo[i], node_hi[i]
+        ok = False
+        if warm and vh[0] >= 0 and vh[3] >= 0:
+            ok, hi = _vertex3(rows[i], ylo, yhi, xlo, xhi, 1.0, vh[0], vh[1], vh[2])
+            if ok:
+                ok, lo = _vertex3(rows[i], ylo, yhi, xlo, xhi, -1.0, vh[3], vh[4], vh[5])
+                ok = ok and lo <= hi
+        if not ok:
+            n = _eliminate(rows[i], work, up, dn)
+            lo, hi = _project(work, n, ylo, yhi, xlo, xhi, bounds, hint)
+            if lo <= hi < np.inf:  # the next segment's hint: this one's optimal vertices
+                zero = _ZERO * _colmax(rows[i], R, 2)
+                y, k = _point_in(rows[i], work, n, hi, ylo, yhi, zero)
+                _new_vertex3(rows[i], ylo, yhi, xlo, xhi, 1.0, hi, y, k, vh, 0, cand, slack)
+                y, k = _point_in(rows[i], work, n, lo, ylo, yhi, zero)
+                _new_vertex3(rows[i], ylo, yhi, xlo, xhi, -1.0, lo, y, k, vh, 3, cand, slack)
         scale = max(1.0, abs(hi)) if hi < np.inf else max(1.0, abs(lo))
         if lo > hi:
             if lo - hi <= 1e-9 * scale:
@@ -346,7 +568,7 @@ def _kappa_least_violating(rows, x, y, zero, khi, klo):
 
 
 @njit(cache=True)
-def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet):
+def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet, warm=True):
     """Greedy forward pass from ``x_0 = x0``: the largest admissible next speed, then the
     largest ``kappa``.  Fills ``X`` (shape (m+1,)) and ``kappa`` (shape (m,)); returns
     ``(status, node)``.  The whole pass with ``start = 0, quiet = m``.
@@ -354,7 +576,7 @@ def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet):
     A rerun from segment ``start`` on (``X[start]`` as it stands), after the rows of segments
     ``start ..`` or the sets of nodes ``start + 1 ..`` changed, none of either past segment /
     node ``quiet - 1``: from there on, where a node's speed comes out as it was, every later
-    speed and ``kappa`` does too, and the pass stops.
+    speed and ``kappa`` does too, and the pass stops.  ``warm``: as in :func:`backward_update`.
     """
     m = rows.shape[0]
     R = rows.shape[1]
@@ -368,21 +590,30 @@ def forward_update(rows, Kmin, Kmax, x0, X, kappa, start, quiet):
     sub = np.empty((R, 3))
     bounds = np.empty((4, R + 1))
     hint = np.full(4, R + 1, np.int64)
+    vh = np.full(2, -1, np.int64)  # the vertex of max x_{i+1} (warm start)
+    cand = np.empty(_VCAND, np.int64)
+    slack = np.empty(R + 2)
     for i in range(start, m):
         x = X[i]
-        for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
-            sub[r, 0] = rows[i, r, 1]
-            sub[r, 1] = rows[i, r, 2]
-            sub[r, 2] = rows[i, r, 3] - rows[i, r, 0] * x
-        hint[0] = R + 1  # few rows here: the hint rarely pays (measured), all pairs
-        ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1], bounds, hint)
-        if ylo > yhi:
-            # (x_i, K_{i+1}) is admissible up to rounding: tolerate 1e-9 of a range
-            if ylo - yhi > 1e-9 * max(1.0, abs(yhi), abs(ylo)):
-                return FAIL_FORWARD, i
-            yhi = ylo
+        ok = False
+        if warm and vh[0] >= 0:
+            ok, yhi = _vertex2(rows[i], x, Kmin[i + 1], Kmax[i + 1], vh[0], vh[1])
+        if not ok:
+            for r in range(R):  # rows in (x_{i+1}, kappa) at the fixed x_i
+                sub[r, 0] = rows[i, r, 1]
+                sub[r, 1] = rows[i, r, 2]
+                sub[r, 2] = rows[i, r, 3] - rows[i, r, 0] * x
+            hint[0] = R + 1  # few rows here: the pairs' hint rarely pays (measured), all pairs
+            ylo, yhi = _project(sub, R, -np.inf, np.inf, Kmin[i + 1], Kmax[i + 1], bounds, hint)
+            if ylo > yhi:
+                # (x_i, K_{i+1}) is admissible up to rounding: tolerate 1e-9 of a range
+                if ylo - yhi > 1e-9 * max(1.0, abs(yhi), abs(ylo)):
+                    return FAIL_FORWARD, i
+                yhi = ylo
         y = min(max(yhi, Kmin[i + 1]), Kmax[i + 1])  # exactly a rest where one is due
         kappa[i] = _kappa_max(rows[i], x, y)
+        if not ok:  # the next step's hint: this one's optimal vertex
+            _new_vertex2(rows[i], x, Kmin[i + 1], Kmax[i + 1], y, kappa[i], vh, cand, slack)
         if i >= quiet and y == X[i + 1]:
             return OK, -1
         X[i + 1] = y

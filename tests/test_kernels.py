@@ -342,3 +342,111 @@ def test_stale_kernel_caches_are_dropped_when_any_source_changes(tmp_path):
     (pkg / "a.py").write_text("x = 2\n")
     assert drop_stale_kernel_caches(str(pkg), str(dep))
     assert not any(f.exists() for f in cached)
+
+
+def test_a_vertex_is_taken_only_where_it_is_the_lp_optimum():
+    """The passes' warm start (:func:`ftsolver._reach._vertex3` and ``_vertex2``) accepts a
+    set of active constraints only where its vertex is the optimum: on random polytopes
+    in (x, y, kappa) with bounds on x and y, every triple of constraints it accepts gives
+    scipy's optimal x (max and min), every pair the forward step accepts scipy's largest y;
+    and the optimal vertices found from the LP's point are accepted (the search does not
+    come back empty-handed where a vertex is nondegenerate)."""
+    rng = np.random.default_rng(3)
+    accepted = found = lp_solved = 0
+    for trial in range(150):
+        n = int(rng.integers(5, 16))
+        z0 = rng.uniform(0, 3, 3)
+        rows = np.empty((n, 4))
+        rows[:, :3] = rng.normal(size=(n, 3))
+        rows[:, 3] = rows[:, :3] @ z0 + rng.uniform(0.05, 2.0, n)
+        ylo, yhi = z0[1] - rng.uniform(0, 2), z0[1] + rng.uniform(0, 2)
+        xlo, xhi = 0.0, (np.inf if trial % 2 else z0[0] + rng.uniform(0, 2))
+        box = [(xlo, None if xhi == np.inf else xhi), (ylo, yhi), (None, None)]
+        nc = n + 4
+        for sgn in (1.0, -1.0):
+            ref = linprog([-sgn, 0, 0], A_ub=rows[:, :3], b_ub=rows[:, 3], bounds=box, method="highs")
+            if ref.status != 0:
+                continue  # unbounded: no vertex may be taken either
+            lp_solved += 1
+            scale = max(1.0, abs(ref.x[0]))
+            for _ in range(60):
+                c = rng.choice(nc, 3, replace=False)
+                ok, x = _reach._vertex3(rows, ylo, yhi, xlo, xhi, sgn, *map(int, c))
+                if ok:
+                    accepted += 1
+                    assert x == pytest.approx(ref.x[0], abs=1e-9 * scale), (trial, sgn, c)
+            hint = np.full(3, -1, np.int64)
+            _reach._new_vertex3(rows, ylo, yhi, xlo, xhi, sgn, *ref.x, hint, 0, np.empty(_reach._VCAND, np.int64),
+                                np.empty(nc))
+            if hint[0] >= 0:
+                found += 1
+                ok, x = _reach._vertex3(rows, ylo, yhi, xlo, xhi, sgn, *map(int, hint))
+                assert ok and x == pytest.approx(ref.x[0], abs=1e-9 * scale)
+        # the forward step at a feasible x: the largest y over (y, kappa)
+        x = float(z0[0])
+        ref = linprog([0, -1, 0], A_ub=rows[:, :3], b_ub=rows[:, 3], bounds=[(x, x), (ylo, yhi), (None, None)],
+                      method="highs")
+        if ref.status == 0:
+            for _ in range(40):
+                c = rng.choice(n + 2, 2, replace=False)
+                ok, y = _reach._vertex2(rows, x, ylo, yhi, *map(int, c))
+                if ok:
+                    accepted += 1
+                    assert y == pytest.approx(ref.x[1], abs=1e-9 * max(1.0, abs(ref.x[1]))), (trial, c)
+    assert lp_solved > 150 and accepted > 100 and found > 0.9 * lp_solved  # the cases were met
+
+
+@pytest.mark.parametrize("kind", ["two_link", "wide", "polar", "articulated"])
+def test_warm_started_passes_equal_the_elimination_and_take_the_vertex_mostly(kind):
+    """The passes with the warm start (the previous segment's optimal vertex tried first)
+    against the elimination on every segment (``warm=False``), on the rows of random
+    problems at 200 segments as the solver builds them: the same controllable sets and
+    node speeds to rounding.  And the warm start is what runs: the vertex found on one
+    segment is confirmed on the next on most segments (else the speed-up is not there)."""
+    from ftsolver import problems as P
+    from ftsolver import solver as S
+    from ftsolver.systems import PathGeometry
+
+    draw = {"two_link": P.random_two_link, "wide": P.random_two_link_wide, "polar": P.random_polar,
+            "articulated": P.random_articulated}[kind]
+    rng = np.random.default_rng(17)
+    compared = kept = steps = 0
+    for _ in range(4):
+        system, path = P.build(draw(rng), segments=200)
+        m, J, n = path.segments, 3, system.n_dof
+        th = np.linspace(0.0, 1.0, J)
+        T = tuple(np.ascontiguousarray(t.reshape(m, J, -1)) for t in S._point_terms(system, *PathGeometry(path).points(th)))
+        lim, h = np.ascontiguousarray(system.limits), np.diff(path.s)
+        x_s = S._speed_scale(T[0], T[1], lim, h, th)
+        rows = np.empty((m, 2 * J * n + J - 2, 4))
+        S._rows_kernel(*T, lim, h, th, np.zeros((m, J)), False, np.zeros((m, n, 2)), x_s, rows)
+        lo, hi = np.zeros(m + 1), np.full(m + 1, np.inf)
+        hi[m] = lo[m] = 0.0
+        out = []
+        for warm in (True, False):
+            Kmin, Kmax, X, kap = np.empty(m + 1), np.empty(m + 1), np.empty(m + 1), np.empty(m)
+            Kmin[m], Kmax[m] = 0.0, 0.0
+            st = _reach.backward_update(rows, lo, hi, Kmin, Kmax, m - 1, -1, warm)[0]
+            if st == _reach.OK:
+                st = _reach.forward_update(rows, Kmin, Kmax, 0.0, X, kap, 0, m, warm)[0]
+            out.append((st, Kmin, Kmax, X))
+        (st_w, *warm_), (st_c, *cold) = out
+        assert st_w == st_c
+        if st_c != _reach.OK:
+            continue
+        compared += 1
+        for a, b in zip(warm_, cold):
+            np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
+        # the vertex of max x_i found on segment i + 1 holds on segment i
+        Kmin, Kmax = cold[0], cold[1]
+        hint = np.full(3, -1, np.int64)
+        for i in range(m - 1, -1, -1):
+            if hint[0] >= 0:
+                steps += 1
+                kept += _reach._vertex3(rows[i], Kmin[i + 1], Kmax[i + 1], lo[i], hi[i], 1.0, *map(int, hint))[0]
+            ref = linprog([-1, 0, 0], A_ub=rows[i, :, :3], b_ub=rows[i, :, 3],
+                          bounds=[(0, None), (Kmin[i + 1], Kmax[i + 1]), (None, None)], method="highs")
+            _reach._new_vertex3(rows[i], Kmin[i + 1], Kmax[i + 1], lo[i], hi[i], 1.0, *ref.x, hint, 0,
+                                np.empty(_reach._VCAND, np.int64), np.empty(rows.shape[1] + 4))
+    assert compared >= 2
+    assert kept > 0.8 * steps, (kept, steps)
