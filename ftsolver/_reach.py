@@ -666,14 +666,14 @@ def segment_time(h, x0, x1, k):
     # s(t) rises while sd > 0: the root of s(t) = h is the first time s reaches h, or the
     # turning point where the motion stops exactly at the end of the segment
     lo = 0.0
-    hi = 2.0 * h / (u0 + u1)
+    hi = 2.0 * h / (u0 + u1)  # the time at kappa = 0: the first guess
     for _ in range(200):  # an upper bracket: past h, or past the turning point
         s, v = _s_of_t(hi, u0, p, r)
         if s >= h or v <= 0.0:
             break
         lo = hi
         hi *= 2.0
-    t = 2.0 * h / (u0 + u1)
+    t = hi - (s - h) / v if v > 0.0 else -1.0  # Newton's first step from the last point evaluated
     if not (lo < t < hi):
         t = 0.5 * (lo + hi)
     for _ in range(200):

@@ -809,6 +809,14 @@ def _arm_geometry_kernel(xy, dxy, ddxy, th_near, chain, l1, l2, sgn, q, qs, qss)
         X, Y = xy[p, 0], xy[p, 1]
         pd = 0 if one_d else p
         pdd = 0 if one_dd else p
+        if (p > 0 and X == xy[p - 1, 0] and Y == xy[p - 1, 1] and (chain or th_near[p] == th_near[p - 1])
+                and (one_d or (dxy[p, 0] == dxy[p - 1, 0] and dxy[p, 1] == dxy[p - 1, 1]))
+                and (one_dd or (ddxy[p, 0] == ddxy[p - 1, 0] and ddxy[p, 1] == ddxy[p - 1, 1]))):
+            # the point before once more (a segment's end is the next one's start): the same
+            # arithmetic on the same numbers, so its result
+            for k in range(2):
+                q[p, k], qs[p, k], qss[p, k] = q[p - 1, k], qs[p - 1, k], qss[p - 1, k]
+            continue
         c2 = (X * X + Y * Y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
         if not abs(c2) <= 1.0:
             return p
@@ -885,14 +893,45 @@ def _line_points_kernel(a0, a1, d0, d1, s, node_s, node_th, l1, l2, sgn, q, qs, 
     outside the workspace."""
     d = np.empty((1, 2))
     d[0, 0], d[0, 1] = d0, d1
-    return _arm_geometry_kernel(_line_xy(a0, a1, d0, d1, s), d, np.zeros((1, 2)), np.interp(s, node_s, node_th), False, l1, l2, sgn,
-                                q, qs, qss)
+    return _arm_geometry_kernel(_line_xy(a0, a1, d0, d1, s), d, np.zeros((1, 2)), _interp_in_order(s, node_s, node_th), False,
+                                l1, l2, sgn, q, qs, qss)
+
+
+@njit(cache=True)
+def _interp_in_order(x, xp, fp):
+    """``np.interp(x, xp, fp)`` (``xp`` increasing, held at the ends) for points that mostly come
+    in order, as a segment's check points do: each point's interval found by walking on from the
+    previous point's, by bisection where a point steps back or far ahead (9.2 -> about 2 us for
+    the 1000 check points of 200 segments).  The nearest branch of theta is all it picks (the
+    rounding of a hint moves no angle)."""
+    n = xp.shape[0]
+    out = np.empty(x.shape[0])
+    j = 0
+    for i in range(x.shape[0]):
+        v = x[i]
+        if not v > xp[0]:
+            out[i] = fp[0]
+            continue
+        if not v < xp[n - 1]:
+            out[i] = fp[n - 1]
+            continue
+        if v < xp[j] or (j + 2 < n and v >= xp[j + 2]):
+            j = np.searchsorted(xp, v, side="right") - 1
+        while v >= xp[j + 1]:
+            j += 1
+        out[i] = fp[j] + (fp[j + 1] - fp[j]) * (v - xp[j]) / (xp[j + 1] - xp[j])
+    return out
 
 
 @njit(cache=True)
 def _arm_path_terms_kernel(q, qs, qss, m1, m2, l1, l2, g, a, b, c):
     """:meth:`TwoLinkArm.path_terms` point by point."""
     for p in range(q.shape[0]):
+        if (p > 0 and q[p, 0] == q[p - 1, 0] and q[p, 1] == q[p - 1, 1] and qs[p, 0] == qs[p - 1, 0]
+                and qs[p, 1] == qs[p - 1, 1] and qss[p, 0] == qss[p - 1, 0] and qss[p, 1] == qss[p - 1, 1]):
+            for k in range(2):  # the point before once more (a segment's end is the next one's start)
+                a[p, k], b[p, k], c[p, k] = a[p - 1, k], b[p - 1, k], c[p - 1, k]
+            continue
         A, B, F, hP, hQ = _terms_c(q[p, 0], q[p, 1], qs[p, 0], qs[p, 1], m1, m2, l1, l2, g)
         _, _, _, gP, gQ = _terms_c(q[p, 0], q[p, 1], 0.0, 0.0, m1, m2, l1, l2, g)
         a[p, 0] = A * qs[p, 0] + B * qs[p, 1]
@@ -905,8 +944,12 @@ def _arm_path_terms_kernel(q, qs, qss, m1, m2, l1, l2, g, a, b, c):
 @njit(cache=True)
 def _arm_inverse_dynamics_kernel(q, qd, qdd, m1, m2, l1, l2, g, out):
     """:meth:`TwoLinkArm.inverse_dynamics` point by point."""
+    A = B = F = hP = hQ = 0.0
     for p in range(q.shape[0]):
-        A, B, F, hP, hQ = _terms_c(q[p, 0], q[p, 1], qd[p, 0], qd[p, 1], m1, m2, l1, l2, g)
+        # at a node both sides' state is the same (only qdd jumps): its terms once
+        if not (p > 0 and q[p, 0] == q[p - 1, 0] and q[p, 1] == q[p - 1, 1] and qd[p, 0] == qd[p - 1, 0]
+                and qd[p, 1] == qd[p - 1, 1]):
+            A, B, F, hP, hQ = _terms_c(q[p, 0], q[p, 1], qd[p, 0], qd[p, 1], m1, m2, l1, l2, g)
         out[p, 0] = A * qdd[p, 0] + B * qdd[p, 1] + hP
         out[p, 1] = B * qdd[p, 0] + F * qdd[p, 1] + hQ
 

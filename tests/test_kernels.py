@@ -450,3 +450,48 @@ def test_warm_started_passes_equal_the_elimination_and_take_the_vertex_mostly(ki
                                 np.empty(_reach._VCAND, np.int64), np.empty(rows.shape[1] + 4))
     assert compared >= 2
     assert kept > 0.8 * steps, (kept, steps)
+
+
+def test_interpolation_in_order_is_numpys():
+    """The arm's check points take the branch hint of theta from :func:`_interp_in_order` (a
+    walk from the previous point's interval): numpy's interpolation for points in order, out
+    of order and outside the nodes."""
+    from ftsolver.systems import _interp_in_order
+
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        xp = np.unique(rng.uniform(-1.0, 2.0, int(rng.integers(2, 60))))
+        if xp.size < 2:
+            continue
+        fp = rng.normal(size=xp.size)
+        x = np.concatenate([np.sort(rng.uniform(-2.0, 3.0, 40)), rng.uniform(-2.0, 3.0, 20), xp, xp[::-1]])
+        np.testing.assert_allclose(_interp_in_order(x, xp, fp), np.interp(x, xp, fp), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_a_repeated_point_gives_the_same_numbers_as_its_first(seed):
+    """The arm's compiled geometry, path terms and inverse dynamics reuse a point's result where
+    it repeats the point before (a segment's end and the next one's start): to the bit what the
+    point gives on its own, on random arms with every point doubled."""
+    rng = np.random.default_rng(seed)
+    arm = _random_arm(rng)
+    r = 0.5 * (abs(arm.l1 - arm.l2) + arm.l1 + arm.l2)  # chords well inside the annulus
+    for a_, b_ in (((r * math.cos(0.3), r * math.sin(0.3)), (r * math.cos(1.2), r * math.sin(1.2))),
+                   ((0.95 * r, -0.3 * r), (0.95 * r, 0.3 * r))):  # ... and a vertical one: X repeats, Y not
+        path = arm.line(a_, b_, "up", 40)
+        s = np.sort(rng.uniform(path.s[0], path.s[-1], 50))
+        single = path.geometry(s)
+        double = path.geometry(np.repeat(s, 2))
+        for a, b in zip(single, double):
+            np.testing.assert_array_equal(np.repeat(a, 2, axis=0), b)
+        X, dX, ddX = path.geometry.curve(s)  # the Python route, point by point
+        for a, b in zip(single, arm._geometry(np.atleast_2d(X), dX, ddX, "up", np.interp(s, path.s, path.nodes[:, 0]))):
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+    terms = arm.path_terms(*single)
+    for a, b in zip(terms, arm.path_terms(*double)):
+        np.testing.assert_array_equal(np.repeat(a, 2, axis=0), b)
+    q, qd = single[0], rng.normal(size=single[0].shape)
+    qdd = rng.normal(size=(2 * len(s), 2))  # both sides of a node: the same state, another qdd
+    f = arm.inverse_dynamics(np.repeat(q, 2, axis=0), np.repeat(qd, 2, axis=0), qdd)
+    for half in (0, 1):
+        np.testing.assert_array_equal(f[half::2], arm.inverse_dynamics(q, qd, qdd[half::2]))
