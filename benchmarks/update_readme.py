@@ -172,6 +172,8 @@ def main():
              "`results/oracle_truth_seed20261222/oracle_truth.md`)"),
             ("oracle_truth_seed7022/oracle_truth", "A third draw, seed 7022, after the halving of large bulges (from "
              "`results/oracle_truth_seed7022/oracle_truth.md`)"),
+            ("oracle_truth_seed20261224/oracle_truth", "A fourth draw, seed 20261224, after the passes' warm start "
+             "(from `results/oracle_truth_seed20261224/oracle_truth.md`)"),
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("failure_modes", "How the shipped generalists fail (from `results/failure_modes.md`)"),
