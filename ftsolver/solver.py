@@ -467,7 +467,7 @@ def _motion_forces(system, geometry, s, sd, kappa, segs, th):
     h = s[segs + 1] - s[segs]
     pts = (s[segs][:, None] + h[:, None] * th[None, :]).ravel()
     q, qs, qss = geometry.at(None if geometry.exact is not None else np.repeat(segs, th.size), pts)
-    q, qs, qss = (np.ascontiguousarray(a) for a in (q, qs, qss))
+    q, qs, qss = np.ascontiguousarray(q), np.ascontiguousarray(qs), np.ascontiguousarray(qss)
     qd, qdd = np.empty(q.shape), np.empty(q.shape)
     _motion_rows(s, sd, kappa, np.ascontiguousarray(segs, np.int64), th, qs, qss,
                  1e-12 * max(float(sd.max()), 1e-300), qd, qdd)

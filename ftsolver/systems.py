@@ -297,9 +297,10 @@ class PathGeometry:
         three arrays of shape ``s.shape + (n,)``."""
         s = np.asarray(s, float)
         if self.exact is not None:
-            n = self.path.nodes.shape[1]
-            out = self.exact(s.ravel())
-            return tuple(np.asarray(o, float).reshape(s.shape + (n,)) for o in out)
+            shape = s.shape + (self.path.nodes.shape[1],)
+            q, qs, qss = self.exact(s.ravel())
+            return (np.asarray(q, float).reshape(shape), np.asarray(qs, float).reshape(shape),
+                    np.asarray(qss, float).reshape(shape))
         seg = np.broadcast_to(np.asarray(seg), s.shape)
         sig = (s - self.s0) / self.L
         L = self.L
@@ -1010,11 +1011,11 @@ class TwoLinkArm(MechanicalSystem):
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """Joint torques ``(P, Q)`` for ``qdd`` at ``(q, qd)``, shape (..., 2): one call of
         :func:`two_link_terms` (no friction)."""
-        q, qd, qdd = (np.asarray(v, float) for v in (q, qd, qdd))
+        q, qd, qdd = np.asarray(q, float), np.asarray(qd, float), np.asarray(qdd, float)
         if HAVE_NUMBA and q.ndim == 2 and q.shape[1] == 2 and q.shape == qd.shape == qdd.shape:
             out = np.empty(q.shape)
             _arm_inverse_dynamics_kernel(np.ascontiguousarray(q), np.ascontiguousarray(qd),
-                                         np.ascontiguousarray(qdd), *self.params, out)
+                                         np.ascontiguousarray(qdd), self.m1, self.m2, self.l1, self.l2, self.g, out)
             return out
         A, B, F, hP, hQ = two_link_terms(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self.params)
         out = np.empty(np.broadcast_shapes(q.shape, qd.shape, qdd.shape))
@@ -1362,17 +1363,21 @@ class _ArmGeometry:
 
     def __init__(self, arm, elbow, s, q, curve):
         self.arm, self.elbow, self.s, self.q, self.curve = arm, elbow, s, q, curve
+        # the compiled route's arguments, once (a line of the module's own)
+        self._line = None
+        if HAVE_NUMBA and isinstance(curve, _BuiltinCurve) and isinstance(curve.shape, _Line):
+            ln = curve.shape
+            self._line = (float(ln.a[0]), float(ln.a[1]), float(ln.d[0]), float(ln.d[1]))
+            self._kernel_args = (np.ascontiguousarray(s, dtype=float), np.ascontiguousarray(q[:, 0], dtype=float),
+                                 float(arm.l1), float(arm.l2), -1.0 if elbow == "up" else 1.0)
 
     def __call__(self, s):
         s = np.asarray(s, float)
-        if (HAVE_NUMBA and s.ndim == 1 and s.size and isinstance(self.curve, _BuiltinCurve)
-                and isinstance(self.curve.shape, _Line)):
-            ln, P = self.curve.shape, s.shape[0]
+        if self._line is not None and s.ndim == 1 and s.size:
+            P = s.shape[0]
             q, qs, qss = np.empty((P, 2)), np.empty((P, 2)), np.empty((P, 2))
             try:
-                bad = _line_points_kernel(float(ln.a[0]), float(ln.a[1]), float(ln.d[0]), float(ln.d[1]),
-                                          np.ascontiguousarray(s), self.s, np.ascontiguousarray(self.q[:, 0]),
-                                          self.arm.l1, self.arm.l2, -1.0 if self.elbow == "up" else 1.0, q, qs, qss)
+                bad = _line_points_kernel(*self._line, np.ascontiguousarray(s), *self._kernel_args, q, qs, qss)
             except ZeroDivisionError:  # exactly singular: the Python route's inf
                 bad = 0
             if bad < 0:
