@@ -251,13 +251,14 @@ def _con3(rows, c, ylo, yhi, xlo, xhi):
 
 @njit(cache=True)
 def _holds(rows, x, y, k):
-    """Whether every row holds at ``(x, y, kappa)`` to rounding (:data:`_VTOL` of its terms)."""
+    """Whether every row holds at ``(x, y, kappa)`` to rounding (:data:`_VTOL` of its terms);
+    a NaN anywhere does not (the elimination decides then)."""
     for r in range(rows.shape[0]):
         ta = rows[r, 0] * x
         tb = rows[r, 1] * y
         tk = rows[r, 2] * k
         g = rows[r, 3]
-        if ta + tb + tk - g > _VTOL * (abs(ta) + abs(tb) + abs(tk) + abs(g)):
+        if not ta + tb + tk - g <= _VTOL * (abs(ta) + abs(tb) + abs(tk) + abs(g)):
             return False
     return True
 

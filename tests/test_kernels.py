@@ -495,3 +495,16 @@ def test_a_repeated_point_gives_the_same_numbers_as_its_first(seed):
     f = arm.inverse_dynamics(np.repeat(q, 2, axis=0), np.repeat(qd, 2, axis=0), qdd)
     for half in (0, 1):
         np.testing.assert_array_equal(f[half::2], arm.inverse_dynamics(q, qd, qdd[half::2]))
+
+
+def test_a_vertex_is_refused_where_a_row_or_the_point_is_nan():
+    """A NaN in the rows (or a vertex at NaN) is never taken for an optimum: the elimination
+    decides there."""
+    rows = np.array([[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, -1.0, 1.0]])
+    ok, x = _reach._vertex3(rows, -1.0, 1.0, 0.0, np.inf, 1.0, 0, 4, 2)  # x <= 1, y <= 1, kappa <= 1
+    assert ok and x == 1.0
+    bad = rows.copy()
+    bad[3, 0] = np.nan  # an inactive row turned NaN
+    assert not _reach._vertex3(bad, -1.0, 1.0, 0.0, np.inf, 1.0, 0, 4, 2)[0]
+    assert not _reach._vertex2(bad, 0.5, -1.0, 1.0, 1, 2)[0]
+    assert _reach._vertex2(rows, 0.5, -1.0, 1.0, 1, 2) == (True, 1.0)
