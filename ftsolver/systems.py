@@ -902,7 +902,7 @@ def _line_points_kernel(a0, a1, d0, d1, s, node_s, node_th, l1, l2, sgn, q, qs, 
 def _interp_in_order(x, xp, fp):
     """``np.interp(x, xp, fp)`` (``xp`` increasing, held at the ends) for points that mostly come
     in order, as a segment's check points do: each point's interval found by walking on from the
-    previous point's, by bisection where a point steps back or far ahead (9.2 -> about 2 us for
+    previous point's, by bisection where a point steps back or far ahead (8.5 -> 3.4 us for
     the 1000 check points of 200 segments).  The nearest branch of theta is all it picks (the
     rounding of a hint moves no angle)."""
     n = xp.shape[0]
