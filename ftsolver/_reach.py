@@ -226,7 +226,8 @@ def _y_feasible(x, pu, qu, nu, pl, ql, nl):
 # check fails (a switch, a rest, a bound of the sets becoming active) the exact elimination
 # decides, and the new optimal vertex, found among the constraints nearest to the point it
 # gives, is the next segment's hint.  On Example 385's line at 200 segments 196 of the 200
-# backward and 196 of the 200 forward steps take the vertex (3x and 2x faster passes).
+# backward and 196 of the 200 forward steps take the vertex: the backward pass 60 -> 20 us, the
+# forward pass 35 -> 20 us against the elimination alone (best of 500, one process).
 _VTOL = 1e-12  # a vertex's row may exceed its bound by this fraction of its terms (rounding)
 _VCOND = 1e-6  # a vertex whose normals are this close to dependent is left to the elimination
 _VCAND = 6  # the constraints nearest to the optimum among which a new vertex is looked for
