@@ -217,7 +217,7 @@ class Result:
     qd: np.ndarray
     forces: np.ndarray
     saturation: np.ndarray
-    switches: tuple[SwitchPoint, ...]
+    _switches: object = field(repr=False)  # the switches, or what computes them on first use
     success: bool
     status: int
     message: str
@@ -233,6 +233,16 @@ class Result:
     @property
     def segments(self) -> int:
         return len(self.tau)
+
+    @property
+    def switches(self) -> tuple[SwitchPoint, ...]:
+        """The switching points, in time order (found on first use, then kept: a solve that
+        only needs the time skips them)."""
+        sw = self._switches
+        if callable(sw):
+            sw = sw()
+            object.__setattr__(self, "_switches", sw)
+        return sw
 
     @property
     def cartesian(self) -> np.ndarray | None:
@@ -1031,6 +1041,12 @@ def _pattern_rows(sat):
     return out[:k]
 
 
+def _switch_points(t, F, X, kappa, h, th, lim) -> tuple[SwitchPoint, ...]:
+    """:attr:`Result.switches` of the motion (node times ``t``, forces ``F`` at the collocation
+    points ``th``, ``X``, ``kappa``, segment lengths ``h``)."""
+    return _switches(t, F, _staying(F, lim), lim, lambda j0, j1, k: _impulse(F, X, kappa, h, th, j0, j1, k))
+
+
 def _switches(t, F, sat, lim, impulse) -> tuple[SwitchPoint, ...]:
     """Where the set of (actuator, bound) saturations changes from segment to segment.
 
@@ -1333,7 +1349,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         seg_sat = _segment_saturation(F, lim, margin)
     forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
     saturation = np.concatenate([seg_sat, seg_sat[-1:]])
-    switches = _switches(t, F, _staying(F, lim), lim, lambda j0, j1, k: _impulse(F, X, kappa, h, th, j0, j1, k))
+    switches = functools.partial(_switch_points, t, F, X, kappa, h, th, lim)  # on first use
     qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
     qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
