@@ -683,6 +683,53 @@ def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0
 
 
 @njit(cache=True)
+def _collocation_check(a, b, e, c, h, th, X, kappa, lim, margin, F, sat):
+    """The motion's forces at the collocation points into ``F`` (:func:`_point_forces_kernel`),
+    its saturations per segment into ``sat`` (:func:`_segment_saturation`), and the segments
+    next to a switch (:func:`_switch_segments`), in one call."""
+    _point_forces_kernel(a, b, e, c, h, th, X, kappa, F)
+    _saturation_kernel(F, lim, margin, SATURATION_TOL, False, sat)
+    return _switch_segments_kernel(sat)
+
+
+@njit(cache=True)
+def _motion_arrays(h, X, kappa, F, sat, qs, Jf):
+    """The node arrays of a solved motion in one pass: ``sd``, the floating times ``tau``
+    (:func:`_reach.segment_time`), the node times ``t`` (their running sum), the forces and the
+    saturations at the nodes as the motion leaves them (the last node: as it arrives; ``F`` at
+    the collocation points, ``sat`` per segment) and the node velocities ``q' sd`` (``qs``: the
+    geometry at the ``Jf`` check points of every segment, rows segment by segment); and the
+    first segment whose time is not finite (-1: none)."""
+    m, J, n = F.shape
+    sd = np.empty(m + 1)
+    tau = np.empty(m)
+    t = np.empty(m + 1)
+    forces = np.empty((m + 1, n))
+    saturation = np.empty((m + 1, n), np.int8)
+    qd = np.empty((m + 1, qs.shape[1]))
+    stop = -1
+    t[0] = 0.0
+    for i in range(m + 1):
+        sd[i] = math.sqrt(max(X[i], 0.0))
+    for i in range(m):
+        tau[i] = _reach.segment_time(h[i], X[i], X[i + 1], kappa[i])
+        if stop < 0 and not math.isfinite(tau[i]):
+            stop = i
+        t[i + 1] = t[i] + tau[i]
+        for k in range(n):
+            forces[i, k] = F[i, 0, k]
+            saturation[i, k] = sat[i, k]
+        for k in range(qs.shape[1]):
+            qd[i, k] = qs[i * Jf, k] * sd[i]
+    for k in range(n):
+        forces[m, k] = F[m - 1, J - 1, k]
+        saturation[m, k] = sat[m - 1, k]
+    for k in range(qs.shape[1]):
+        qd[m, k] = qs[m * Jf - 1, k] * sd[m]
+    return sd, tau, t, forces, saturation, qd, stop
+
+
+@njit(cache=True)
 def _speed_scale(a, b, lim, h, th):
     """``x_s``: the speed^2 over which a segment's forces change by a whole range, the
     inverse of the median of ``|alpha| + |beta|`` over the bound rows (without the
@@ -1279,10 +1326,8 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
             for _ in range(_MAX_PASSES):
                 if st != _reach.OK:
                     break
-                F = np.empty(T[0].shape)
-                _point_forces_kernel(*T, h, th, X, kappa, F)
-                seg_sat = _segment_saturation(F, lim, margin)
-                segs = _switch_segments(seg_sat)
+                F, seg_sat = np.empty(T[0].shape), np.empty((m, system.n_dof), np.int8)
+                segs = _collocation_check(*T, h, th, X, kappa, lim_c, margin, F, seg_sat)
                 fd = None
                 if not segs.size:
                     break
@@ -1330,28 +1375,19 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                             "range between the collocation points)")
         break
 
-    sd = np.sqrt(np.maximum(X, 0.0))
-    tau = np.empty(m)
-    _reach.floating_times(h, X, kappa, tau)
-    if not np.isfinite(tau).all():
-        if added:
-            return unhalved()
-        i = int(np.argmax(~np.isfinite(tau)))
-        return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {i} (s = {path.s[i]:.6g}): "
-                       "no admissible speed moves it there", path, system, geometry, stencil, lim,
-                       node_index=node_index)
-    t = np.empty(m + 1)
-    t[0] = 0.0
-    np.cumsum(tau, out=t[1:])
     if F is None:
         F = np.empty(T[0].shape)
         _point_forces_kernel(*T, h, th, X, kappa, F)
         seg_sat = _segment_saturation(F, lim, margin)
-    forces = np.concatenate([F[:, 0, :], F[-1:, -1, :]])
-    saturation = np.concatenate([seg_sat, seg_sat[-1:]])
+    sd, tau, t, forces, saturation, qd, stop = _motion_arrays(h, X, kappa, F, seg_sat, geometry.points(fine)[1],
+                                                              len(fine))
+    if stop >= 0:
+        if added:
+            return unhalved()
+        return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {stop} (s = {path.s[stop]:.6g}): "
+                       "no admissible speed moves it there", path, system, geometry, stencil, lim,
+                       node_index=node_index)
     switches = functools.partial(_switch_points, t, F, X, kappa, h, th, lim)  # on first use
-    qs_fine = geometry.points(fine)[1].reshape(m, len(fine), -1)
-    qd = np.concatenate([qs_fine[:, 0], qs_fine[-1:, -1]]) * sd[:, None]
     res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
                  True, status, message, lim, stencil, None, path, system, geometry, None, node_index)
     ver = res.verify(len(fine), _switch_forces=switch_forces)
