@@ -474,14 +474,26 @@ def _switch_segments_kernel(sat):
 def _motion_forces(system, geometry, s, sd, kappa, segs, th):
     """The forces of the motion (node speeds ``sd``, ``kappa``) at the fractions ``th`` of the
     segments ``segs``, through ``system.inverse_dynamics``: shape (len(segs), len(th), n)."""
-    h = s[segs + 1] - s[segs]
-    pts = (s[segs][:, None] + h[:, None] * th[None, :]).ravel()
+    segs = np.ascontiguousarray(segs, np.int64)
+    pts = _segment_points(s, segs, th)
     q, qs, qss = geometry.at(None if geometry.exact is not None else np.repeat(segs, th.size), pts)
     q, qs, qss = np.ascontiguousarray(q), np.ascontiguousarray(qs), np.ascontiguousarray(qss)
     qd, qdd = np.empty(q.shape), np.empty(q.shape)
-    _motion_rows(s, sd, kappa, np.ascontiguousarray(segs, np.int64), th, qs, qss,
-                 1e-12 * max(float(sd.max()), 1e-300), qd, qdd)
+    _motion_rows(s, sd, kappa, segs, th, qs, qss, 1e-12 * max(float(sd.max()), 1e-300), qd, qdd)
     return _checked_inverse_dynamics(system, q, qd, qdd).reshape(segs.size, th.size, -1)
+
+
+@njit(cache=True)
+def _segment_points(s, segs, th):
+    """The path parameters at the fractions ``th`` of the segments ``segs``, segment by segment
+    (``s_i + (s_{i+1} - s_i) th``, the arithmetic of :meth:`PathGeometry.points`)."""
+    out = np.empty(segs.shape[0] * th.shape[0])
+    for r in range(segs.shape[0]):
+        i = segs[r]
+        h = s[i + 1] - s[i]
+        for j in range(th.shape[0]):
+            out[r * th.shape[0] + j] = s[i] + h * th[j]
+    return out
 
 
 def _checked_inverse_dynamics(system, q, qd, qdd) -> np.ndarray:
@@ -680,6 +692,23 @@ def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0
             out[i, r, 1] = -t
             out[i, r, 2] = -t * (1.0 - t)
             out[i, r, 3] = 0.0
+
+
+@njit(cache=True)
+def _collocation_terms(a, b, e, c, step):
+    """The force terms (each shape (m, J_fine, n)) at every ``step``-th check point: those at
+    the collocation points, four contiguous arrays of shape (m, J, n), in one pass."""
+    m, Jf, n = a.shape
+    J = (Jf - 1) // step + 1
+    out = np.empty((4, m, J, n))
+    for i in range(m):
+        for j in range(J):
+            for k in range(n):
+                out[0, i, j, k] = a[i, j * step, k]
+                out[1, i, j, k] = b[i, j * step, k]
+                out[2, i, j, k] = e[i, j * step, k]
+                out[3, i, j, k] = c[i, j * step, k]
+    return out[0], out[1], out[2], out[3]
 
 
 @njit(cache=True)
@@ -1272,7 +1301,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         h = path.s[1:] - path.s[:-1]
         # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
         TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
-        T = tuple(np.ascontiguousarray(t[:, ::_REFINE]) for t in TF)
+        T = _collocation_terms(*TF, _REFINE)
         terms = tuple(t.reshape(m * collocation, -1) for t in T)
 
         F = seg_sat = switch_forces = None  # the collocation forces and the switches' check, once known
