@@ -646,11 +646,35 @@ def _s_of_t(t, u0, p, r):
 
 
 @njit(cache=True)
+def _time_into_rest(h, x0, k):
+    """:func:`segment_time` of a segment that ends at rest: ``int_0^1 h dtheta / sqrt((1 - theta)
+    (x0 + k theta))`` = ``2 h g(z) / sqrt(a)``, ``a = x0 + k``, ``z^2 = |k| / a``, ``g(z) = asin(z) / z``
+    for ``k > 0`` and ``asinh(z) / z`` for ``k < 0`` (their series where ``z`` is small); inf
+    where ``a <= 0`` (the speed vanishes before the end)."""
+    a = x0 + k
+    if not a > 0.0:
+        return np.inf
+    z2 = abs(k) / a
+    if z2 < 1e-6:  # g = 1 +- z^2 / 6 + 3 z^4 / 40 +- 5 z^6 / 112: the next term is below 1e-21
+        sg = 1.0 if k > 0.0 else -1.0
+        g = 1.0 + sg * z2 / 6.0 + 3.0 * z2 * z2 / 40.0 + sg * 5.0 * z2 * z2 * z2 / 112.0
+    else:
+        z = math.sqrt(z2)
+        g = (math.asin(min(z, 1.0)) if k > 0.0 else math.asinh(z)) / z
+    return 2.0 * h * g / math.sqrt(a)
+
+
+@njit(cache=True)
 def segment_time(h, x0, x1, k):
     """Time to run a segment of length ``h`` with ``x(theta)`` of the module docstring.
 
     Newton on ``s(t) = h`` (``s`` is increasing while ``sd > 0``), safeguarded by
-    bisection; inf if the speed vanishes inside the segment.
+    bisection; inf if the speed vanishes inside the segment.  Into a rest (``x1 = 0``) the
+    root is double (the speed vanishes there), where Newton converges slowly and its residual
+    test stops up to sqrt(1e-15) of the time short (2.4e-7 of a random arm's last segment):
+    there the closed form, ``x = (1 - theta)(x0 + kappa theta)`` integrating to
+    ``2 h asin(z) / (z sqrt(x0 + kappa))`` with ``z^2 = kappa / (x0 + kappa)`` (asinh for
+    ``kappa < 0``).
     """
     u0 = math.sqrt(max(x0, 0.0))
     u1 = math.sqrt(max(x1, 0.0))
@@ -665,17 +689,24 @@ def segment_time(h, x0, x1, k):
             return np.inf
     if u0 + u1 <= 0.0:
         return np.inf
+    if x1 == 0.0:
+        return _time_into_rest(h, x0, k)
     # s(t) rises while sd > 0: the root of s(t) = h is the first time s reaches h, or the
     # turning point where the motion stops exactly at the end of the segment
     lo = 0.0
-    hi = 2.0 * h / (u0 + u1)  # the time at kappa = 0: the first guess
-    for _ in range(200):  # an upper bracket: past h, or past the turning point
+    t0 = hi = 2.0 * h / (u0 + u1)  # the time at kappa = 0: the first guess
+    s0 = v0 = 0.0
+    for it in range(200):  # an upper bracket: past h, or past the turning point
         s, v = _s_of_t(hi, u0, p, r)
+        if it == 0:
+            s0, v0 = s, v
         if s >= h or v <= 0.0:
             break
         lo = hi
         hi *= 2.0
-    t = hi - (s - h) / v if v > 0.0 else -1.0  # Newton's first step from the last point evaluated
+    # Newton's first step from the first guess (close to the root, where the bracket's far end
+    # is not: from there the steps fell below the bracket and bisected, 5 times on a line)
+    t = t0 - (s0 - h) / v0 if v0 > 0.0 else -1.0
     if not (lo < t < hi):
         t = 0.5 * (lo + hi)
     for _ in range(200):
@@ -685,7 +716,9 @@ def segment_time(h, x0, x1, k):
             hi = t
         else:
             lo = t
-        if abs(f) <= 1e-15 * h and v > 0.0 or hi - lo <= 1e-15 * hi:
+        # converged: the residual at rounding, or the Newton step below 1e-15 of t (the
+        # residual's own rounding, some ulps of h, can stay above 1e-15 h)
+        if abs(f) <= 1e-15 * h and v > 0.0 or hi - lo <= 1e-15 * hi or v > 0.0 and abs(f) <= 1e-15 * t * v:
             break
         tn = t - f / v if v > 0.0 else -1.0
         if not (lo < tn < hi):

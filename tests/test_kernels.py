@@ -508,3 +508,22 @@ def test_a_vertex_is_refused_where_a_row_or_the_point_is_nan():
     assert not _reach._vertex3(bad, -1.0, 1.0, 0.0, np.inf, 1.0, 0, 4, 2)[0]
     assert not _reach._vertex2(bad, 0.5, -1.0, 1.0, 1, 2)[0]
     assert _reach._vertex2(rows, 0.5, -1.0, 1.0, 1, 2) == (True, 1.0)
+
+
+def test_the_time_into_a_rest_is_exact():
+    """A segment that ends at rest (``x1 = 0``): its speed vanishes at the end, the root of
+    ``s(t) = h`` is double, and Newton's residual test stopped up to sqrt(1e-15) of the time
+    short (2.4e-7 of a random arm's last segment).  Against the quadrature of ``h / sd`` with
+    ``theta = 1 - u^2`` (a smooth integrand, shared with nothing in the solver), on random
+    segments, with ``kappa`` from 1e-12 of ``x0`` (the series) to nearly ``-x0``."""
+    from scipy.integrate import quad
+
+    rng = np.random.default_rng(8)
+    worst = 0.0
+    for _ in range(400):
+        h, x0 = 10 ** rng.uniform(-5, 1), 10 ** rng.uniform(-4, 3)
+        k = x0 * rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-12, 0) * (0.999 if rng.random() < 0.5 else 0.5)
+        ref = quad(lambda u: 2.0 * h / math.sqrt(x0 + k * (1.0 - u * u)), 0.0, 1.0, epsabs=0.0, epsrel=2e-14)[0]
+        worst = max(worst, abs(_reach.segment_time(h, x0, 0.0, k) / ref - 1.0))
+    assert worst < 1e-13, worst
+    assert _reach.segment_time(1.0, 1.0, 0.0, -1.0) == math.inf  # x = x0 (1 - theta)^2: never arrives
