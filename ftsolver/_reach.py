@@ -674,7 +674,8 @@ def segment_time(h, x0, x1, k):
     test stops up to sqrt(1e-15) of the time short (2.4e-7 of a random arm's last segment):
     there the closed form, ``x = (1 - theta)(x0 + kappa theta)`` integrating to
     ``2 h asin(z) / (z sqrt(x0 + kappa))`` with ``z^2 = kappa / (x0 + kappa)`` (asinh for
-    ``kappa < 0``).
+    ``kappa < 0``).  Where the speed falls over the segment the root is sought on the segment
+    run backwards (the same time), at its faster end.
     """
     u0 = math.sqrt(max(x0, 0.0))
     u1 = math.sqrt(max(x1, 0.0))
@@ -691,6 +692,14 @@ def segment_time(h, x0, x1, k):
         return np.inf
     if x1 == 0.0:
         return _time_into_rest(h, x0, k)
+    if x1 < x0:
+        # the same time backwards (x(theta) mirrored: x1 to x0, the same kappa), so that the
+        # root of s(t) = h lies where the speed is the larger one: into a near rest the root is
+        # nearly double, Newton's residual test stops far from it (1e-6 of the time where
+        # x1 = 1e-12 x0), and the time is ill-conditioned as a root there, not as an integral
+        u0, u1 = u1, u0
+        B = x0 - x1 + k
+        p = B / (2.0 * h)
     # s(t) rises while sd > 0: the root of s(t) = h is the first time s reaches h, or the
     # turning point where the motion stops exactly at the end of the segment
     lo = 0.0

@@ -527,3 +527,31 @@ def test_the_time_into_a_rest_is_exact():
         worst = max(worst, abs(_reach.segment_time(h, x0, 0.0, k) / ref - 1.0))
     assert worst < 1e-13, worst
     assert _reach.segment_time(1.0, 1.0, 0.0, -1.0) == math.inf  # x = x0 (1 - theta)^2: never arrives
+
+
+def test_the_time_into_a_near_rest_is_exact():
+    """Into a near rest (``x1`` 1e-4 to 1e-8 of ``x0``) the root of ``s(t) = h`` is nearly
+    double and ill-conditioned (the old residual test stopped 3.7e-10 of the time off at
+    1e-8); the segment is solved backwards, its root at the faster end.  Against scipy's
+    quadrature of ``h / sd`` split at the middle, each half with the substitution that removes
+    its end's square root."""
+    from scipy.integrate import quad
+
+    rng = np.random.default_rng(9)
+    worst = 0.0
+    for ratio in (1e-4, 1e-6, 1e-8):
+        for _ in range(100):
+            h, x0 = 10 ** rng.uniform(-4, 0), 10 ** rng.uniform(-2, 2)
+            x1 = x0 * ratio * rng.uniform(0.5, 2.0)
+            k = (x0 + x1) * rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-6, -0.5)
+            t = _reach.segment_time(h, x0, x1, k)
+            if t == math.inf:
+                continue
+
+            def Q(th):
+                return x0 + (x1 - x0 + k) * th - k * th * th
+
+            ref = sum(quad(lambda u, e=e: 2.0 * u * h / math.sqrt(max(Q(e + (1 - 2 * e) * u * u), 1e-300)),
+                           0.0, math.sqrt(0.5), epsabs=0.0, epsrel=1e-13, limit=400)[0] for e in (0.0, 1.0))
+            worst = max(worst, abs(t / ref - 1.0))
+    assert worst < 1e-12, worst
