@@ -54,7 +54,10 @@ class BatchedEnv(VectorEnv):
         self._first_obs = None
         n = self.num_envs
         self.S = np.zeros((n, len(e0.state_row())))
+        self.S0 = np.zeros_like(self.S)  # each sub-env's start state (an autoreset of a fixed instance restores it)
         self.P = np.zeros((n, len(e0.param_row())))
+        # the sub-envs whose autoreset draws nothing (no random instance, no exploring start)
+        self._fixed = np.array([not (e.randomize or e.exploring_starts) for e in self.envs])
         self._obs_extra = np.zeros((n, len(e0._param_obs)))
         n_base = e0.observation_space.shape[0] - (len(e0._param_obs) if e0.observe_params else 0)
         self._O = np.empty((n, n_base))
@@ -119,7 +122,7 @@ class BatchedEnv(VectorEnv):
     def _gather(self, i):
         """Sub-env ``i``'s instance and state (after its reset) into the batch."""
         e = self.envs[i]
-        self.S[i] = e.state_row()
+        self.S[i] = self.S0[i] = e.state_row()
         self.P[i] = e.param_row()
         self._obs_extra[i] = e._param_obs
 
@@ -154,6 +157,18 @@ class BatchedEnv(VectorEnv):
         self.time = t
         truncated = self.steps >= self.max_episode_steps  # as TimeLimit: also when terminated
         done_before = np.nonzero(self._needs_reset)[0]
+        if self._first_obs is not None and done_before.size:
+            # NEXT_STEP autoreset of the fixed instances at once: their start state and first
+            # observation, as _reset_one gives them (about 2.5 us a sub-env in a loop)
+            fixed = done_before[self._fixed[done_before]]
+            if fixed.size:
+                obs[fixed] = self._first_obs
+                self.S[fixed] = self.S0[fixed]
+                self.steps[fixed] = 0
+                self.time[fixed] = 0.0
+                reward[fixed] = 0.0
+                terminated[fixed] = truncated[fixed] = success[fixed] = False
+                done_before = done_before[~self._fixed[done_before]]
         for i in done_before:  # NEXT_STEP autoreset
             obs[i] = self._reset_one(i)
             reward[i] = 0.0
