@@ -18,14 +18,54 @@ them to stable-baselines3.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numba import njit
 
 from .base import OBS_BOUND
 from .brachistochrone import BrachistochroneEnv
 from .sliding_mass import SlidingMassEnv
 from .two_link import TwoLinkLineEnv
+
+
+@njit(cache=True)
+def _clip_actions(a, out):
+    """``out = clip(a, -1, 1)``; False (``out`` unfinished) at the first NaN or inf."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            v = a[i, j]
+            if not math.isfinite(v):
+                return False
+            out[i, j] = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+    return True
+
+
+@njit(cache=True)
+def _step_outcome(R, O, extra, with_extra, time, max_time, bound, obs, reward, success, failed, t):
+    """A batched step's outcome from the transition's results ``R`` (elapsed time, success,
+    failure) and observation ``O``, in one pass: the time ``t``, the reward (``-elapsed``, and
+    a failure's penalty ``-(max_time - t)``), success, failure, and the observation (with the
+    parameters ``extra`` where ``with_extra``) clipped to ``+-bound``, as float32."""
+    n, k = O.shape
+    for i in range(n):
+        el = R[i, 0]
+        s = R[i, 1] > 0.0
+        f = R[i, 2] > 0.0
+        ti = time[i] + el
+        t[i] = ti
+        reward[i] = -el - (max_time - ti if f else 0.0)
+        success[i] = s
+        failed[i] = f
+        for j in range(k + (extra.shape[1] if with_extra else 0)):
+            v = O[i, j] if j < k else extra[i, j - k]
+            if v < -bound:  # (NaN stays NaN, as in np.clip)
+                v = -bound
+            elif v > bound:
+                v = bound
+            obs[i, j] = v
 
 
 class BatchedEnv(VectorEnv):
@@ -132,23 +172,23 @@ class BatchedEnv(VectorEnv):
     def _physics(self, a):
         e0 = self.envs[0]
         e0.transition(self.S, self.P, np.ascontiguousarray(a), self.dt, self._O, self._R)
-        elapsed = self._R[:, 0].copy()
-        success = self._R[:, 1] > 0.0
-        failed = self._R[:, 2] > 0.0
-        t = self.time + elapsed
-        reward = -elapsed - np.where(failed, e0.max_time - t, 0.0)
-        obs = np.concatenate([self._O, self._obs_extra], 1) if e0.observe_params else self._O.copy()
-        return np.clip(obs, -OBS_BOUND, OBS_BOUND).astype(np.float32), reward, success | failed, success, t
+        n = self.num_envs
+        obs = np.empty((n, self._O.shape[1] + (self._obs_extra.shape[1] if e0.observe_params else 0)), np.float32)
+        reward, t = np.empty(n), np.empty(n)
+        success, failed = np.empty(n, np.bool_), np.empty(n, np.bool_)
+        _step_outcome(self._R, self._O, self._obs_extra, bool(e0.observe_params), self.time, float(e0.max_time),
+                      float(OBS_BOUND), obs, reward, success, failed, t)
+        return obs, reward, success | failed, success, t
 
     def _check_actions(self, actions):
         a = np.asarray(actions, dtype=np.float64)
         want = (self.num_envs,) + tuple(self.single_action_space.shape)
         if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
             raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
-        a = a.reshape(self.num_envs, -1)
-        if not np.all(np.isfinite(a)):
+        out = np.empty((self.num_envs, a.size // self.num_envs))
+        if not _clip_actions(np.ascontiguousarray(a).reshape(self.num_envs, -1), out):
             raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
-        return np.clip(a, -1.0, 1.0)
+        return out
 
     def step(self, actions):
         a = self._check_actions(actions)
