@@ -34,8 +34,16 @@ def _accel(th, ph, thd, phd, P, Q, m1, m2, l1, l2, g):
 
 @njit(cache=True)
 def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
-    """RK4 with ``nsub`` sub-steps of the 2R under constant torques (P, Q)."""
-    th, ph, thd, phd = y[0], y[1], y[2], y[3]
+    """RK4 with ``nsub`` sub-steps of the 2R under constant torques (P, Q): the state
+    ``(theta, phi, theta', phi')`` after ``dt``, a new array."""
+    out = np.empty(4)
+    out[0], out[1], out[2], out[3] = _arm_step(y[0], y[1], y[2], y[3], P, Q, dt, nsub, m1, m2, l1, l2, g)
+    return out
+
+
+@njit(cache=True)
+def _arm_step(th, ph, thd, phd, P, Q, dt, nsub, m1, m2, l1, l2, g):
+    """:func:`arm_step` on floats, returning a tuple (no array per row of a batch)."""
     h = dt / nsub
     for _ in range(nsub):
         a1, b1 = _accel(th, ph, thd, phd, P, Q, m1, m2, l1, l2, g)
@@ -49,9 +57,7 @@ def arm_step(y, P, Q, dt, nsub, m1, m2, l1, l2, g):
         ph += h * (phd + h / 6.0 * (b1 + b2 + b3))
         thd += h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
         phd += h / 6.0 * (b1 + 2 * b2 + 2 * b3 + b4)
-    out = np.empty(4)
-    out[0], out[1], out[2], out[3] = th, ph, thd, phd
-    return out
+    return th, ph, thd, phd
 
 
 # exploring starts (a training aid) on a random preset reuse a drawn instance at most this often
@@ -201,8 +207,8 @@ def arm_transition(S, P, A, dt, O, R):
     for i in range(S.shape[0]):
         tP = P[i, _LO0] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI0] - P[i, _LO0])
         tQ = P[i, _LO1] + 0.5 * (A[i, 1] + 1.0) * (P[i, _HI1] - P[i, _LO1])
-        y = arm_step(S[i], tP, tQ, dt, int(P[i, _NSUB]), P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2], P[i, _G])
-        S[i, 0], S[i, 1], S[i, 2], S[i, 3] = y[0], y[1], y[2], y[3]
+        S[i, 0], S[i, 1], S[i, 2], S[i, 3] = _arm_step(S[i, 0], S[i, 1], S[i, 2], S[i, 3], tP, tQ, dt, int(P[i, _NSUB]),
+                                                       P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2], P[i, _G])
         R[i, 0] = dt
         R[i, 5], R[i, 6] = tP, tQ
     arm_evaluate(S, P, O, R, no, True)
