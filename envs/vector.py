@@ -98,6 +98,9 @@ class BatchedEnv(VectorEnv):
         self.P = np.zeros((n, len(e0.param_row())))
         # the sub-envs whose autoreset draws nothing (no random instance, no exploring start)
         self._fixed = np.array([not (e.randomize or e.exploring_starts) for e in self.envs])
+        # the sub-envs on an instance of reset(options=...): their autoreset, a plain reset as a
+        # single env's, goes back to the default instance (gathered anew, not restored)
+        self._optioned = np.zeros(self.num_envs, dtype=bool)
         self._obs_extra = np.zeros((n, len(e0._param_obs)))
         n_base = e0.observation_space.shape[0] - (len(e0._param_obs) if e0.observe_params else 0)
         self._O = np.empty((n, n_base))
@@ -119,6 +122,7 @@ class BatchedEnv(VectorEnv):
         self.steps[:] = 0
         self.time[:] = 0.0
         self._needs_reset[:] = False
+        self._optioned[:] = bool(options)
         return np.stack(obs), {}
 
     def reset_at(self, i: int):
@@ -137,20 +141,21 @@ class BatchedEnv(VectorEnv):
         cached: nothing is resampled, so the sub-env's reset would return it again."""
         e = self.envs[i]
         fresh = e.randomize or e.exploring_starts  # a new instance or a new start at every reset
-        if fresh or self._first_obs is None:
-            o, _ = e.reset()
+        if fresh or self._first_obs is None or self._optioned[i]:
+            o, _ = e.reset()  # (without options: a fixed env is back on its default instance)
             if not fresh:
                 self._first_obs = o
         else:
             o = self._first_obs
         self._restart(i)
+        self._optioned[i] = False
         self.steps[i] = 0
         self.time[i] = 0.0
         return o
 
     def _restart(self, i):
         """Back to the start: the instance is resampled only when the env randomizes."""
-        if self.envs[i].randomize:
+        if self.envs[i].randomize or self._optioned[i]:
             self._gather(i)
         else:
             self._start_state(i)
@@ -200,7 +205,8 @@ class BatchedEnv(VectorEnv):
         if self._first_obs is not None and done_before.size:
             # NEXT_STEP autoreset of the fixed instances at once: their start state and first
             # observation, as _reset_one gives them (about 2.5 us a sub-env in a loop)
-            fixed = done_before[self._fixed[done_before]]
+            batch = self._fixed[done_before] & ~self._optioned[done_before]
+            fixed = done_before[batch]
             if fixed.size:
                 obs[fixed] = self._first_obs
                 self.S[fixed] = self.S0[fixed]
@@ -208,7 +214,7 @@ class BatchedEnv(VectorEnv):
                 self.time[fixed] = 0.0
                 reward[fixed] = 0.0
                 terminated[fixed] = truncated[fixed] = success[fixed] = False
-                done_before = done_before[~self._fixed[done_before]]
+                done_before = done_before[~batch]
         for i in done_before:  # NEXT_STEP autoreset
             obs[i] = self._reset_one(i)
             reward[i] = 0.0

@@ -267,3 +267,31 @@ def test_exploring_starts_go_to_the_training_envs_only(tmp_path, capsys):
                 "--out", str(out), "--no-tensorboard"]) == 2
     assert "exploring_starts=0.5: ftgym/SlidingMass-v0 does not take exploring starts" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("env_id, options", [("ftgym/SlidingMass-v0", {"params": {"distance": 3.0}}),
+                                             ("ftgym/TwoLinkLine-v0", {"params": {"m2": 1.7}}),
+                                             ("ftgym/Brachistochrone-v0", {"b": (1.5, 0.2)})])
+def test_an_autoreset_after_reset_options_is_a_plain_reset(env_id, options):
+    """After ``reset(options=...)`` a sub-env's autoreset is a plain reset, as a single env's
+    (which goes back to the default instance): its observation and the steps after it those of
+    the default instance.  Before, a fixed instance's autoreset returned the cached default
+    observation but kept the optioned instance's parameters: the mass's next observation said
+    distance 3 after the reset's said 10."""
+    n, T = 2, 3
+    ve = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", max_episode_steps=T)
+    se = gym.make(env_id, max_episode_steps=T)
+    ve.reset(seed=0)  # the default instance's first observation is cached by a first autoreset
+    a = np.zeros((n,) + ve.single_action_space.shape, np.float32)
+    for _ in range(T + 1):
+        ve.step(a)
+    ve.reset(seed=0, options=options)
+    for _ in range(T):
+        ve.step(a)
+    obs, *_ = ve.step(a)  # the autoreset
+    o0, _ = se.reset(seed=0)
+    np.testing.assert_array_equal(obs[0], o0)
+    for _ in range(2):
+        obs, *_ = ve.step(a)
+        o, *_ = se.step(a[0])
+        np.testing.assert_allclose(obs[0], o, rtol=0, atol=1e-6)
