@@ -723,8 +723,8 @@ def _collocation_check(a, b, e, c, h, th, X, kappa, lim, margin, F, sat):
 
 @njit(cache=True)
 def _motion_arrays(h, X, kappa, F, sat, qs, Jf):
-    """The node arrays of a solved motion in one pass: ``sd``, the floating times ``tau``
-    (:func:`_reach.segment_time`), the node times ``t`` (their running sum), the forces and the
+    """The node arrays of a solved motion in one call: ``sd``, the floating times ``tau``
+    (:func:`_reach.floating_times`), the node times ``t`` (their running sum), the forces and the
     saturations at the nodes as the motion leaves them (the last node: as it arrives; ``F`` at
     the collocation points, ``sat`` per segment) and the node velocities ``q' sd`` (``qs``: the
     geometry at the ``Jf`` check points of every segment, rows segment by segment); and the
@@ -740,8 +740,8 @@ def _motion_arrays(h, X, kappa, F, sat, qs, Jf):
     t[0] = 0.0
     for i in range(m + 1):
         sd[i] = math.sqrt(max(X[i], 0.0))
+    _reach.floating_times(h, X, kappa, tau)
     for i in range(m):
-        tau[i] = _reach.segment_time(h[i], X[i], X[i + 1], kappa[i])
         if stop < 0 and not math.isfinite(tau[i]):
             stop = i
         t[i + 1] = t[i] + tau[i]
