@@ -9,8 +9,8 @@ from .base import positive
 
 
 class ActionNoise(gym.ActionWrapper):
-    """Gaussian noise on every action: ``a + N(0, (sigma * 2)^2)`` per component, then
-    clipped to [-1, 1] (``sigma`` is a fraction of the action range [-1, 1]; the default
+    """Gaussian noise on every action: ``clip(a) + N(0, (sigma * 2)^2)`` per component, then
+    clipped to [-1, 1] (the command is clipped into [-1, 1] first, as the env clips it) (``sigma`` is a fraction of the action range [-1, 1]; the default
     5 % is a standard deviation of 0.1).  Seeded by ``reset(seed=...)``, so an episode is
     reproducible.
 
@@ -34,6 +34,9 @@ class ActionNoise(gym.ActionWrapper):
         return self.env.reset(seed=seed, options=options)
 
     def action(self, action):
-        a = np.asarray(action, np.float64)
+        # the command is clipped into the actuator's range first, as the env would: an action
+        # sent beyond it must not drown the noise (an out-of-range 2.0 would have arrived as 1.0
+        # nearly always, a saturated actuator without its noise)
+        a = np.clip(np.asarray(action, np.float64), -1.0, 1.0)
         noisy = a + self._rng.normal(0.0, 2.0 * self.sigma, a.shape)
         return np.clip(noisy, -1.0, 1.0).astype(np.float32)

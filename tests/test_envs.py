@@ -799,6 +799,16 @@ def test_action_noise_is_seeded_clipped_and_validated():
     arr = np.array(a)
     assert arr.max() <= 1.0 and arr.min() >= -1.0
     assert 0.05 < np.std(arr[:, 1]) < 0.15  # 5 % of the range [-1, 1]: a standard deviation of 0.1
+    # a command beyond the range is clipped before the noise: 5.0 is noisy exactly as 1.0 is
+    # (before, 5.0 + noise arrived as 1.0 every time: a saturated actuator without its noise)
+    def run_mass(a):
+        env = ActionNoise(gym.make("ftgym/SlidingMass-v0"), sigma=0.05)
+        env.reset(seed=11)
+        return np.array([env.action(np.array([a], np.float32)) for _ in range(200)])
+
+    far, edge = run_mass(5.0), run_mass(1.0)
+    np.testing.assert_array_equal(far, edge)
+    assert 0.3 < np.mean(far < 1.0) < 0.7
     with pytest.raises(ValueError, match="sigma=-0.1"):
         ActionNoise(gym.make("ftgym/SlidingMass-v0"), sigma=-0.1)
     with pytest.raises(ValueError, match="needs Box\\(-1, 1\\) actions"):
