@@ -81,8 +81,14 @@ def main(argv=None):
     ap.add_argument("--instances", type=int, default=100)
     ap.add_argument("--sigma", type=float, default=0.05)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--only", default=None,
+                    help="run only the env ids containing this (e.g. SlidingMass); the other rows are kept "
+                         "from the previous results/oracle_noise.json, and the file says so")
     args = ap.parse_args(argv)
-    jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in CASES for p in ("chapter", "workspace")
+    cases = [c for c in CASES if args.only is None or args.only in c[0]]
+    if not cases:
+        raise ValueError(f"--only {args.only!r}: no env id contains it; use a part of one of {sorted({c[0] for c in CASES})}.")
+    jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in cases for p in ("chapter", "workspace")
             for i in range(args.instances)]
     from tqdm import tqdm
 
@@ -107,7 +113,16 @@ def main(argv=None):
              "| env | kwargs | oracle | preset | episodes | success clean | success noisy | mean time/t_opt clean | "
              "mean time/t_opt noisy | mean loss | median loss | worst loss | floor |",
              "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    summary = []
+    summary, kept = [], []
+    if args.only is not None:  # the other envs' rows as the previous run left them
+        import json
+
+        with open(os.path.join(RESULTS, "oracle_noise.json")) as f:
+            prev = json.load(f)
+        kept = [r for r in prev["rows"] if args.only not in r["env"]]
+        lines[2] = (f"Command: `{command()}` (the {args.only} rows; the others from `{prev['command']}` of "
+                    f"{prev['machine']['date']})  ")
+    order = [(e, repr(kw), repr(pk)) for e, kw, pk in CASES]
     for (env_id, kw, pk, preset), eps in rows.items():
         sc = np.mean([c["is_success"] for c, _, _ in eps])
         sn = np.mean([n["is_success"] for _, n, _ in eps])
@@ -125,8 +140,13 @@ def main(argv=None):
                         "success_clean": float(sc), "success_noisy": float(sn), "ratio_clean": float(rc),
                         "ratio_noisy": float(rn), "mean_loss": float(loss), "median_loss": med, "worst_loss": worst,
                         "worst_seed": worst_seed, "floor": floor})
-        lines.append(f"| {env_id} | {kw} | {pk} | {preset} | {len(eps)} | {sc:.2f} | {sn:.2f} | {rc:.4f} | {rn:.4f} | "
-                     f"{100 * loss:+.2f} % | {100 * med:+.2f} % | {100 * worst:+.1f} % ({worst_seed}) | "
+    summary = sorted(summary + kept, key=lambda r: (order.index((r["env"], r["kwargs"], r["oracle"])), r["preset"]))
+    for r in summary:
+        floor = r["floor"]
+        lines.append(f"| {r['env']} | {r['kwargs']} | {r['oracle']} | {r['preset']} | {r['episodes']} | "
+                     f"{r['success_clean']:.2f} | {r['success_noisy']:.2f} | {r['ratio_clean']:.4f} | "
+                     f"{r['ratio_noisy']:.4f} | {100 * r['mean_loss']:+.2f} % | {100 * r['median_loss']:+.2f} % | "
+                     f"{100 * r['worst_loss']:+.1f} % ({r['worst_seed']}) | "
                      + ("-" if floor is None else f"{100 * floor:+.2f} %") + " |")
         print(lines[-1], flush=True)
     write_json_atomic(os.path.join(RESULTS, "oracle_noise.json"),

@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit
 
 from ftsolver import SlidingMass, solve
-from ftsolver.mass import linear_model, step_mass  # the model, the solver's own
+from ftsolver.mass import linear_model, propagate, step_mass, step_mass_with  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
 
 from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_fixed_instance, draw_workspace_instance, box, check_ranges, corners, ghost_color, positive, resolve_preset,
@@ -37,10 +37,16 @@ def mass_evaluate(S, P, O, R):
 def mass_transition(S, P, A, dt, O, R):
     """The mass's step on every row (envs.base): the action mapped onto the row's force
     limits, the model's exact step with stick-slip (``ftsolver.mass.step_mass``), then
-    :func:`mass_evaluate`.  ``R[i] = (dt, success, 0, force)``."""
+    :func:`mass_evaluate`.  ``R[i] = (dt, success, 0, force)``.  The step's propagator is
+    computed once for a run of rows of the same mass, damping and stiffness."""
+    m, c, k = np.nan, np.nan, np.nan
+    prop = propagate(1.0, 0.0, 0.0, dt)
     for i in range(S.shape[0]):
+        if P[i, _M] != m or P[i, _C] != c or P[i, _K] != k:
+            m, c, k = P[i, _M], P[i, _C], P[i, _K]
+            prop = propagate(m, c, k, dt)
         f = P[i, _LO] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI] - P[i, _LO])
-        S[i, 0], S[i, 1] = step_mass(S[i, 0], S[i, 1], f, dt, P[i, _M], P[i, _FR], P[i, _K], P[i, _C])
+        S[i, 0], S[i, 1] = step_mass_with(S[i, 0], S[i, 1], f, dt, m, P[i, _FR], k, c, prop)
         R[i, 0] = dt
         R[i, 3] = f
     mass_evaluate(S, P, O, R)

@@ -555,3 +555,50 @@ def test_the_time_into_a_near_rest_is_exact():
                            0.0, math.sqrt(0.5), epsabs=0.0, epsrel=1e-13, limit=400)[0] for e in (0.0, 1.0))
             worst = max(worst, abs(t / ref - 1.0))
     assert worst < 1e-12, worst
+
+
+def test_mass_stop_event_with_a_spring_against_exact_arithmetic():
+    """``step_mass``'s zero-velocity event with a spring (Newton on the exact velocity, in
+    place of a bisection), on random steps that stop and move off again or stick, against
+    the same piecewise-linear motion in 40-digit arithmetic (mpmath's matrix exponential and
+    root finder).  The bisection it replaced stopped within 1e-12 dt of the root: its median
+    error was 2.4e-14; the Newton root's is at rounding."""
+    mp = pytest.importorskip("mpmath")
+    from ftsolver.mass import step_mass
+
+    mp.mp.dps = 40
+
+    def exact(x, v, f, dt, m, fr, k, c):
+        x, v, t_left = mp.mpf(x), mp.mpf(v), mp.mpf(dt)
+        A0 = mp.matrix([[0, 1, 0], [-k / m, -c / m, 1], [0, 0, 0]])
+        for _ in range(8):
+            if v == 0:
+                if abs(f - k * x) <= fr:
+                    return x, mp.mpf(0)
+                s = 1 if f - k * x > 0 else -1
+            else:
+                s = 1 if v > 0 else -1
+            y0 = mp.matrix([x, v, (f - s * fr) / m])
+            state = lambda t: mp.expm(A0 * t) * y0  # noqa: E731
+            end = state(t_left)
+            if end[1] * s > 0:
+                return end[0], end[1]
+            root = mp.findroot(lambda t: state(t)[1], (mp.mpf("1e-30"), t_left), solver="anderson")
+            x, v, t_left = state(root)[0], mp.mpf(0), t_left - root
+        return x, v
+
+    rng = np.random.default_rng(2026)
+    errors = []
+    while len(errors) < 40:
+        m, c, k, fr = rng.uniform(0.5, 5), rng.uniform(0, 3), rng.uniform(0.01, 6), rng.uniform(0.1, 20)
+        x, v, f = rng.normal() * 3, rng.normal() * 0.1, rng.normal() * 20
+        # only steps with an event: the velocity changes sign or stops
+        s = 1.0 if v > 0 else -1.0
+        x1, v1 = step_mass(x, v, f, 0.02, m, fr, k, c)
+        if v1 * s > 0:
+            continue
+        ex, ev = exact(x, v, f, 0.02, m, fr, k, c)
+        errors.append(max(abs(float(ex) - x1), abs(float(ev) - v1)))
+    errors = np.array(errors)
+    assert np.median(errors) < 5e-15, np.median(errors)
+    assert errors.max() < 2e-12, errors.max()
