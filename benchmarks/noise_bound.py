@@ -14,7 +14,10 @@ which is also the deterministic optimum of the discrete-time env); the bound's l
 over its clean run and over ``N0``; the oracle's steps over the bound on the same path; and
 the check that the oracle never beats the bound on its own path (``below``: must be 0).
 
-    .venv/bin/python benchmarks/noise_bound.py [--instances 100] [--paths 20] [--sigma 0.05]
+    .venv/bin/python benchmarks/noise_bound.py [--instances 100] [--paths 20] [--sigma 0.05] [--goal-scale 1]
+
+``--goal-scale 10``: the same with the env's goal tolerances ten times wider, to measure how much
+of the oracle's excess over the bound is the lottery of the default tolerances.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ TARGET = 0.03  # the issue's target for the mean loss under 5 % action noise
 
 
 def _job(spec):
-    preset, seed, paths, sigma = spec
+    preset, seed, paths, sigma, goal_scale = spec
     import gymnasium as gym
 
     import envs  # noqa: F401
@@ -43,7 +46,7 @@ def _job(spec):
     from baselines.noise_bound import ClairvoyantMass, noise_path
     from envs.wrappers import ActionNoise
 
-    env = gym.make(ENV, task_distribution=preset)
+    env = gym.make(ENV, task_distribution=preset, goal_scale=goal_scale)
     env.reset(seed=seed)
     u = env.unwrapped
     cv = ClairvoyantMass(env)
@@ -55,7 +58,7 @@ def _job(spec):
         rng = np.random.default_rng([seed, j, 0xB0])
         bounds.append(cv.steps(rng.normal(0.0, 2.0 * sigma, cv.max_steps), start=N0)[0])
     clean = run_episode(env, OraclePolicy(env), seed=seed)
-    noisy_env = ActionNoise(gym.make(ENV, task_distribution=preset), sigma)
+    noisy_env = ActionNoise(gym.make(ENV, task_distribution=preset, goal_scale=goal_scale), sigma)
     noisy = run_episode(noisy_env, OraclePolicy(noisy_env), seed=seed)
     steps = lambda ep: int(round(ep["time"] / u.dt))  # noqa: E731
     return {"preset": preset, "seed": seed, "t_opt_steps": float(u.optimal().t_f / u.dt), "N0": N0,
@@ -77,8 +80,12 @@ def main(argv=None):
     ap.add_argument("--paths", type=int, default=20)
     ap.add_argument("--sigma", type=float, default=0.05)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--goal-scale", type=float, default=1.0,
+                    help="the env's goal_scale (its tolerances times this); results go to noise_bound_goalK.md for K != 1")
     args = ap.parse_args(argv)
-    jobs = [(p, 2000 + i, args.paths, args.sigma) for p in ("chapter", "workspace") for i in range(args.instances)]
+    jobs = [(p, 2000 + i, args.paths, args.sigma, args.goal_scale) for p in ("chapter", "workspace")
+            for i in range(args.instances)]
+    name = "noise_bound" if args.goal_scale == 1.0 else f"noise_bound_goal{args.goal_scale:g}"
     from tqdm import tqdm
 
     with get_context("spawn").Pool(args.workers) as pool:
@@ -86,7 +93,8 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     lines = ["# The sliding mass under action noise: a lower bound for every policy, beside the oracle", "",
              f"Command: `{command()}`  ", f"Machine: {machine()}", "",
-             f"Gaussian action noise of {args.sigma:g} of the range (`envs.wrappers.ActionNoise`), seeded instances "
+             f"Gaussian action noise of {args.sigma:g} of the range (`envs.wrappers.ActionNoise`), goal tolerances "
+             f"{args.goal_scale:g} x the default (`goal_scale`), seeded instances "
              f"2000-{1999 + args.instances} of each preset (the seeds of `results/oracle_noise.md`).  The bound: "
              "the fewest steps of a policy that knows the whole noise path in advance "
              "(`baselines.noise_bound.ClairvoyantMass`, a linear programme per step count), its mean over "
@@ -124,7 +132,9 @@ def main(argv=None):
                      f"{gap.mean():.2f} / {int(gap.max())} | {np.mean(gap == 0):.2f} | {below} | "
                      f"{np.mean([r['oracle_noisy_success'] for r in rows]):.2f} |")
     lines += ["", "Reading: where the bound's interval lies above 3 %, the issue's target (a mean loss of at most "
-              "3 % under 5 % action noise) is out of reach of every policy on that preset, the oracle's included.  "
+              "3 % under 5 % action noise) is out of reach of every policy on that preset, the oracle's included "
+              "(of every policy whose motions move towards the goal between steps, the programme's premise; the "
+              "oracle's overshooting episodes never beat it either: 'below').  "
               "The bound carries what clipping takes off a saturated action; it knows the last steps' noise "
               "in advance, so the lottery of landing inside the goal tolerances (`results/noise_floor.md`) is "
               "the part of the oracle's excess that a real policy can only shrink, not remove."]
@@ -134,10 +144,11 @@ def main(argv=None):
         lines.append(f"- {preset}: bound {100 * s['bound_loss']:+.2f} % (95 % interval "
                      f"{100 * s['bound_ci'][0]:+.2f} to {100 * s['bound_ci'][1]:+.2f} %), the oracle "
                      f"{100 * s['oracle_loss']:+.2f} %: the 3 % target is {verdict}.")
-    write_json_atomic(os.path.join(RESULTS, "noise_bound.json"),
+    write_json_atomic(os.path.join(RESULTS, name + ".json"),
                       {"command": command(), "machine": machine(), "sigma": args.sigma, "paths": args.paths,
+                       "goal_scale": args.goal_scale,
                        "summary": summary, "instances": res})
-    write_text_atomic(os.path.join(RESULTS, "noise_bound.md"), "\n".join(lines) + "\n")
+    write_text_atomic(os.path.join(RESULTS, name + ".md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

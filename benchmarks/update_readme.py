@@ -180,7 +180,9 @@ def main():
             ("benchmark", "Policies against the optimum (from `results/benchmark.md`)"),
             ("oracle_unseen", "The closed-loop oracle on instances nobody tuned it on (from `results/oracle_unseen.md`)"),
             ("oracle_noise", "The oracle under action noise (from `results/oracle_noise.md`)"),
-            ("noise_floor", "What the last step allows under action noise (from `results/noise_floor.md`)")):
+            ("noise_floor", "What the last step allows under action noise (from `results/noise_floor.md`)"),
+            ("noise_bound", "The mass under action noise: a lower bound for every policy (from `results/noise_bound.md`)"),
+            ("noise_bound_goal10", "The same with goal tolerances ten times wider (from `results/noise_bound_goal10.md`)")):
         out += _section(name, title)
         if name == "leaderboard" and os.path.exists(os.path.join(RESULTS, "leaderboard_profiles.png")):
             out += ["", "![performance profiles](results/leaderboard_profiles.png)"]
