@@ -106,8 +106,13 @@ class ClairvoyantMass:
         """``(N, forces)``: the fewest steps to the goal set given the noise draws ``noise``
         (one per step, at least ``max_steps`` of them; zeros: the clean problem), and the
         applied forces of such a motion (goal-ahead frame).  ``(None, None)`` if none within
-        ``max_steps``.  ``start`` (a count known to be feasible or higher, or infeasible lower
-        bound): where the search begins; it goes down while feasible, then up."""
+        ``max_steps``.  ``start``: the count the search begins at (default 2).  From an infeasible
+        start it tries every count upwards until one is feasible: the result is then the
+        fewest, given that none below ``start`` is (for a noisy path start at the clean
+        count: noise only narrows the forces; for the clean path at ``0.985 t_opt / dt``,
+        which the continuous optimum rules out, stopping inside the tolerance saving at most
+        0.76 %).  From a feasible start it goes down while the next lower count is feasible
+        (a shortcut, not a proof: feasibility in the count need not be monotone)."""
         f_lo, f_hi = self.force_bounds(noise)
         if f_lo.size < self.max_steps:
             raise ValueError(f"noise: {f_lo.size} draws; give one per step, max_steps={self.max_steps}.")

@@ -50,8 +50,12 @@ def _job(spec):
     env.reset(seed=seed)
     u = env.unwrapped
     cv = ClairvoyantMass(env)
-    guess = max(2, int(u.optimal().t_f / u.dt) - 2)
-    N0, _ = cv.steps(np.zeros(cv.max_steps), start=guess)
+    # no count below 0.985 t_opt / dt is feasible (the continuous optimum; the tolerance saves
+    # at most 0.76 %): the upward search from there finds the fewest (checked: `start_feasible`)
+    lowest = max(2, int(0.985 * u.optimal().t_f / u.dt))
+    zero = np.zeros(cv.max_steps)
+    start_feasible = cv.feasible(lowest, *cv.force_bounds(zero)) is not None
+    N0, _ = cv.steps(zero, start=lowest)
     own = noise_path(seed, sigma, cv.max_steps)
     bounds = [cv.steps(own, start=N0)[0]]
     for j in range(1, paths):
@@ -62,6 +66,7 @@ def _job(spec):
     noisy = run_episode(noisy_env, OraclePolicy(noisy_env), seed=seed)
     steps = lambda ep: int(round(ep["time"] / u.dt))  # noqa: E731
     return {"preset": preset, "seed": seed, "t_opt_steps": float(u.optimal().t_f / u.dt), "N0": N0,
+            "start_feasible": start_feasible,
             "bounds": bounds, "oracle_clean": steps(clean), "oracle_clean_success": bool(clean["is_success"]),
             "oracle_noisy": steps(noisy), "oracle_noisy_success": bool(noisy["is_success"])}
 
@@ -124,7 +129,8 @@ def main(argv=None):
         summary[preset] = {"bound_loss": float(bl.mean()), "bound_ci": [lo, hi], "oracle_loss": float(ol.mean()),
                            "oracle_ci": [olo, ohi], "oracle_loss_over_N0": float(o0.mean()),
                            "gap_mean": float(gap.mean()), "gap_max": int(gap.max()), "below": below,
-                           "target_infeasible": bool(lo > TARGET)}
+                           "target_infeasible": bool(lo > TARGET),
+                           "clean_start_feasible": int(sum(r["start_feasible"] for r in rows))}
         lines.append(f"| {preset} | {len(rows)} | {same:.2f} | {np.mean(N0 - [r['t_opt_steps'] for r in rows]):.2f} | "
                      f"{100 * bl.mean():+.2f} % [{100 * lo:+.2f}, {100 * hi:+.2f}] | {int(np.sum(bl > TARGET))} | "
                      f"{100 * ol.mean():+.2f} % [{100 * olo:+.2f}, {100 * ohi:+.2f}] | "
@@ -143,7 +149,9 @@ def main(argv=None):
                    "not excluded by the bound")
         lines.append(f"- {preset}: bound {100 * s['bound_loss']:+.2f} % (95 % interval "
                      f"{100 * s['bound_ci'][0]:+.2f} to {100 * s['bound_ci'][1]:+.2f} %), the oracle "
-                     f"{100 * s['oracle_loss']:+.2f} %: the 3 % target is {verdict}.")
+                     f"{100 * s['oracle_loss']:+.2f} %: the 3 % target is {verdict}.  (The clean search's start, "
+                     f"0.985 t_opt / dt, feasible on {s['clean_start_feasible']} instances: must be 0, the continuous "
+                     "optimum rules it out.)")
     write_json_atomic(os.path.join(RESULTS, name + ".json"),
                       {"command": command(), "machine": machine(), "sigma": args.sigma, "paths": args.paths,
                        "goal_scale": args.goal_scale,

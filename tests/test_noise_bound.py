@@ -54,7 +54,10 @@ def test_clean_count_is_a_real_motion_and_brackets_the_continuous_optimum(preset
     env, cv = _instance(preset, int(seed))
     u = env.unwrapped
     t_opt = u.optimal().t_f
-    N0, forces = cv.steps(np.zeros(cv.max_steps), start=max(2, int(t_opt / u.dt) - 2))
+    lowest = max(2, int(0.985 * t_opt / u.dt))  # ruled out by the continuous optimum
+    f_lo, f_hi = cv.force_bounds(np.zeros(cv.max_steps))
+    assert cv.feasible(lowest, f_lo, f_hi) is None
+    N0, forces = cv.steps(np.zeros(cv.max_steps), start=lowest)
     # the programme's motion (with a little room in the goal set for the float32 actions), played
     # by the env's own step from the actions: it arrives at its step count, one of N0's or the next
     Ns, fs = cv.steps(np.zeros(cv.max_steps), start=N0, shrink=0.02)
@@ -62,8 +65,7 @@ def test_clean_count_is_a_real_motion_and_brackets_the_continuous_optimum(preset
     acts = _actions(cv, u, cv.env_forces(fs), np.zeros(cv.max_steps))
     assert acts is not None  # clean, every force is the actuator's
     assert _replay(ENV, preset, int(seed), acts, 0.0) == Ns
-    # no step count is shorter (the search went down while feasible)
-    f_lo, f_hi = cv.force_bounds(np.zeros(cv.max_steps))
+    # no step count is shorter (the search went up from an infeasible one)
     assert cv.feasible(N0 - 1, f_lo, f_hi) is None
     # the solver's continuous optimum: piecewise-constant forces do no better than any force,
     # except for what stopping at the tolerance saves (< 1 %, the env docstring), and the clean
@@ -78,7 +80,7 @@ def test_noisy_count_replays_through_the_wrapper_and_the_oracle_never_beats_it(p
     seed = int(seed)
     env, cv = _instance(preset, seed)
     u = env.unwrapped
-    N0, _ = cv.steps(np.zeros(cv.max_steps), start=max(2, int(u.optimal().t_f / u.dt) - 2))
+    N0, _ = cv.steps(np.zeros(cv.max_steps), start=max(2, int(0.985 * u.optimal().t_f / u.dt)))
     noise = noise_path(seed, SIGMA, cv.max_steps)
     N, forces = cv.steps(noise, start=N0)
     assert N >= N0  # noise only narrows the applied range
