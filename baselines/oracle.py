@@ -65,6 +65,13 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
 # mode 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace instances (mean time / t_opt
 # 1.125, 1.128, 1.139, 1.148)
 _BELOW = 0.4
+# under noise path control also keeps below the final braking curve with the lowest admissible
+# acceleration pulled in by this many times the noise, a share of the admissible interval
+# (OraclePolicy._noisy_braking): 0, 0.25, 0.4, 0.5, 0.6, 0.75, 1 lost 9.0, 8.8, -, 7.5, -, 8.2, 10.5 %
+# on workspace seeds 2000-2099 (success 97 % at 0, 99 % else); on the fresh seeds 3000-3099
+# 0 / 0.4 / 0.5 / 0.6 lost 8.1 / 6.5 / 5.9 / 6.1 % (workspace) and 7.6 / 6.5 / 6.1 / 6.1 % (chapter,
+# success 99 % at 0, 100 % else)
+_BRAKE_RESERVE = 0.5
 # standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
 # draws for the expected success of a landing (deterministic, so the policy is)
 _Z = math.sqrt(2.0) * erfinv(2.0 * (np.arange(32) + 0.5) / 32 - 1.0)
@@ -319,7 +326,10 @@ class OraclePolicy:
         state through the env's own step), fixed once 8 draws have shown it.  Path control
         keeps no reserve in its plan under ``"auto"`` and aims below the exact optimum's curve
         by ``_BELOW`` times the noise instead (:meth:`_aim`; with the plan's limits pulled in
-        as well it lost 6.5/8.2 % against 5.7/6.9 %).  The mass's final step also maximizes
+        as well it lost 6.5/8.2 % against 5.7/6.9 %), and below the final braking curve with
+        the braking pulled in by half the noise (:meth:`_noisy_braking`: a full brake loses 0.4
+        of the noise to clipping on average, and where the braking authority is a small share
+        of the interval the exact arc ran past the end).  The mass's final step also maximizes
         the chance of arriving under that noise, and the bead (its goal: to pass within
         ``pos_tol`` of B) zigzags off a little progress near B so that the step that passes B
         starts close to it (:meth:`_bead_landing`).  Without noise the draws are rounding, the
@@ -327,7 +337,7 @@ class OraclePolicy:
         the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise
         ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
         (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
-        99/94 % (path control), 100/100 % against 16/30 % (the arm's torque mode, losing
+        21/62 % (path control, losing 6.2/7.5 %), 100/100 % against 16/30 % (the arm's torque mode, losing
         13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 98/97 % against
         87/90 % (the bead, its landing).
     """
@@ -540,7 +550,56 @@ class OraclePolicy:
         if getattr(self, "_edge_key", None) is not key:
             self._edge_key, self._edge = key, _PhaseCurve(key.s, key.sd)
         edge = self._edge
+        if _BRAKE_RESERVE:
+            brake = self._noisy_braking(u, noise)
+            return lambda p: min((1.0 - 1e-3) * curve(p), f * edge(p), brake(p))
         return lambda p: min((1.0 - 1e-3) * curve(p), f * edge(p))
+
+    def _noisy_braking(self, u, noise):
+        """Path control's braking curve into the end with the braking pulled in by
+        ``_BRAKE_RESERVE`` times the noise (its share of the admissible interval, which the action
+        spans): ``sd(s)`` from rest at the near half of the goal set, integrated backwards
+        (RK2 in ``sd^2``) at the lowest admissible acceleration pulled in, through stretches
+        where even that accelerates (the line's maximum-velocity constraints), while it stays
+        admissible and above rest; +inf before that.  A
+        full brake loses ``0.4 noise`` of the interval on average to the clipped noise, and
+        where the braking authority is a small part of the interval (workspace seeds 2055,
+        2075: [-6, 27]) the exact optimum's braking then ran past the end of the line."""
+        key = (u.optimal(), round(noise, 3))
+        if getattr(self, "_brake_key", None) == key:
+            return self._brake
+        r = _BRAKE_RESERVE * noise
+        tol_s = u.pos_tol / float(np.hypot(*(u.end - u.start)))
+        s_end = 1.0 - 0.5 * tol_s if u.path_range[1] <= 1.0 else 1.0
+        n = 800
+        ss, xs = [s_end], [0.0]  # x = sd^2
+
+        def slope(s_, x_):  # d(sd^2)/ds at the pulled-in lowest acceleration (None: inadmissible)
+            lo, hi = u.sdd_interval(s_, math.sqrt(max(x_, 0.0)))
+            return 2.0 * (lo + r * (hi - lo)) if lo <= hi else None
+
+        h = s_end / n
+        s_, x_ = s_end, 0.0
+        while s_ > 0.0:
+            k1 = slope(s_, x_)
+            if k1 is None:
+                break
+            k2 = slope(s_ - h, x_ - h * k1)
+            if k2 is None:
+                break
+            s_, x_ = s_ - h, x_ - 0.5 * h * (k1 + k2)
+            if x_ < 0.0:  # through a stretch that must accelerate, down to rest: no such reserve
+                break
+            ss.append(s_)
+            xs.append(x_)
+        s_arr, sd_arr = np.array(ss[::-1]), np.sqrt(np.maximum(xs[::-1], 0.0))
+        first = s_arr[0]
+
+        def brake(p):
+            return math.inf if p < first else float(np.interp(p, s_arr, sd_arr))
+
+        self._brake_key, self._brake = key, brake
+        return brake
 
     @staticmethod
     def _likely_arrival(u, center, noise):

@@ -82,12 +82,15 @@ def main(argv=None):
     ap.add_argument("--sigma", type=float, default=0.05)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--only", default=None,
-                    help="run only the env ids containing this (e.g. SlidingMass); the other rows are kept "
-                         "from the previous results/oracle_noise.json, and the file says so")
+                    help="run only the cases whose 'env id kwargs' contains this (e.g. SlidingMass, or "
+                         "path for path control); the other rows are kept from the previous "
+                         "results/oracle_noise.json, and the file says so")
     args = ap.parse_args(argv)
-    cases = [c for c in CASES if args.only is None or args.only in c[0]]
+    label = lambda env_id, kw: f"{env_id} {kw}"  # noqa: E731 (kw: a dict or its repr)
+    cases = [c for c in CASES if args.only is None or args.only in label(c[0], repr(c[1]))]
     if not cases:
-        raise ValueError(f"--only {args.only!r}: no env id contains it; use a part of one of {sorted({c[0] for c in CASES})}.")
+        raise ValueError(f"--only {args.only!r}: no case's 'env id kwargs' contains it; use a part of one of "
+                         f"{sorted({label(c[0], repr(c[1])) for c in CASES})}.")
     jobs = [(e, kw, pk, p, 2000 + i, args.sigma) for e, kw, pk in cases for p in ("chapter", "workspace")
             for i in range(args.instances)]
     from tqdm import tqdm
@@ -119,9 +122,8 @@ def main(argv=None):
 
         with open(os.path.join(RESULTS, "oracle_noise.json")) as f:
             prev = json.load(f)
-        kept = [r for r in prev["rows"] if args.only not in r["env"]]
-        lines[2] = (f"Command: `{command()}` (the {args.only} rows; the others from `{prev['command']}` of "
-                    f"{prev['machine']['date']})  ")
+        kept = [{"command": prev["command"], "date": prev["machine"]["date"], **r}  # each row keeps its own
+                for r in prev["rows"] if args.only not in label(r["env"], r["kwargs"])]
     order = [(e, repr(kw), repr(pk)) for e, kw, pk in CASES]
     for (env_id, kw, pk, preset), eps in rows.items():
         sc = np.mean([c["is_success"] for c, _, _ in eps])
@@ -139,8 +141,14 @@ def main(argv=None):
         summary.append({"env": env_id, "kwargs": kw, "oracle": pk, "preset": preset, "episodes": len(eps),
                         "success_clean": float(sc), "success_noisy": float(sn), "ratio_clean": float(rc),
                         "ratio_noisy": float(rn), "mean_loss": float(loss), "median_loss": med, "worst_loss": worst,
-                        "worst_seed": worst_seed, "floor": floor})
+                        "worst_seed": worst_seed, "floor": floor, "command": command(), "date": machine()["date"]})
     summary = sorted(summary + kept, key=lambda r: (order.index((r["env"], r["kwargs"], r["oracle"])), r["preset"]))
+    made = {}  # which command made which rows
+    for r in summary:
+        made.setdefault((r["command"], r["date"]), []).append(f"{r['env'].split('/')[-1]} {r['kwargs']} {r['oracle']}")
+    if len(made) > 1:
+        lines[2] = "Commands, each with the rows it made:  \n" + "  \n".join(
+            f"- `{c}` ({d}): " + ", ".join(dict.fromkeys(rows)) for (c, d), rows in made.items()) + "  "
     for r in summary:
         floor = r["floor"]
         lines.append(f"| {r['env']} | {r['kwargs']} | {r['oracle']} | {r['preset']} | {r['episodes']} | "

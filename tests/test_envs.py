@@ -990,6 +990,47 @@ def test_path_control_under_noise_stays_below_the_edge_of_what_brakes():
     assert auto["time"] == exact["time"] and fixed["is_success"] and fixed["time"] > exact["time"] + 2 * env.unwrapped.dt
 
 
+@pytest.mark.parametrize("preset", ["chapter", "workspace"])
+def test_path_controls_noisy_braking_curve_is_the_optimums_arc_pulled_in(preset):
+    """The braking curve into the end that path control under noise keeps below
+    (``OraclePolicy._noisy_braking``): without a reserve it is the solver's own final braking
+    arc (the backward integration of the lowest admissible acceleration from rest at the end,
+    on the env's table, against the solver's 400-segment optimum: in sd^2 within 2e-3 of the
+    top speed's square); with one it lies below."""
+    from baselines import OraclePolicy
+    from baselines.oracle import _PhaseCurve
+
+    for seed in np.random.default_rng({"chapter": 51, "workspace": 52}[preset]).integers(0, 10**6, 3):
+        env = gym.make("ftgym/TwoLinkLine-v0", task_distribution=preset, control="path")
+        env.reset(seed=int(seed))
+        u, pol = env.unwrapped, OraclePolicy(env)
+        ref = u.optimal()
+        opt = _PhaseCurve(ref.s, ref.sd)
+        shift = 0.5 * u.pos_tol / float(np.hypot(*(u.end - u.start))) if u.path_range[1] <= 1.0 else 0.0
+        exact, pulled = pol._noisy_braking(u, 0.0), pol._noisy_braking(u, 0.1)
+        ss = np.linspace(0.9, 0.999, 60)
+        assert all(np.isfinite(exact(s)) for s in ss)
+        err = max(abs(exact(s) ** 2 - opt(min(s + shift, 1.0)) ** 2) for s in ss) / float(ref.sd.max()) ** 2
+        assert err < 2e-3, (seed, err)
+        assert all(pulled(s) < exact(s) for s in ss)
+
+
+def test_path_control_under_noise_brakes_with_a_reserve():
+    """Under 5 % noise path control keeps below the final braking curve with the braking
+    pulled in by half the noise (a full brake loses 0.4 of the noise to clipping on average):
+    workspace seeds 2055 and 2075, whose braking authority is a fifth of the admissible
+    interval, ran past the end of the line (failed) on the exact optimum's braking arc."""
+    import baselines.oracle as oracle
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+    from envs.wrappers import ActionNoise
+
+    for seed in (2055, 2075):
+        noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", control="path"), 0.05)
+        assert run_episode(noisy, OraclePolicy(noisy), seed=seed)["is_success"], seed
+    assert oracle._BRAKE_RESERVE == 0.5
+
+
 def test_the_mass_oracle_adapts_to_action_noise_it_sees():
     """The default OraclePolicy (margin="auto") recovers each step's applied action from the
     observed velocity: clean it sees no noise and plays the exact optimum (the same episode as
