@@ -49,6 +49,9 @@ class ClairvoyantMass:
         u = getattr(env, "unwrapped", None)
         if not isinstance(u, SlidingMassEnv):
             raise ValueError(f"ClairvoyantMass(env={env!r}): a SlidingMass env, not this one.")
+        if u.physics != "analytic":
+            raise ValueError(f"ClairvoyantMass: physics={u.physics!r}; the bound is of the analytic model's "
+                             "exact step, make the env with physics='analytic'.")
         if u.time != 0.0 or np.any(np.asarray(u.state) != 0.0):
             raise ValueError(f"ClairvoyantMass: the env is at time {u.time} in state {np.asarray(u.state).tolist()}; "
                              "reset it to its start at rest (exploring starts off) first.")
@@ -113,6 +116,10 @@ class ClairvoyantMass:
         which the continuous optimum rules out, stopping inside the tolerance saving at most
         0.76 %).  From a feasible start it goes down while the next lower count is feasible
         (a shortcut, not a proof: feasibility in the count need not be monotone)."""
+        if not (isinstance(shrink, (int, float)) and 0.0 <= shrink < 1.0):
+            raise ValueError(f"shrink={shrink!r}: a fraction of the tolerances in [0, 1).")
+        if not np.all(np.isfinite(np.asarray(noise, float))):
+            raise ValueError("noise: the draws hold NaN or inf; give finite draws (zeros for the clean problem).")
         f_lo, f_hi = self.force_bounds(noise)
         if f_lo.size < self.max_steps:
             raise ValueError(f"noise: {f_lo.size} draws; give one per step, max_steps={self.max_steps}.")

@@ -337,9 +337,9 @@ class OraclePolicy:
         the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise
         ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
         (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
-        21/62 % (path control, losing 6.2/7.5 %), 100/100 % against 16/30 % (the arm's torque mode, losing
-        13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean), 98/97 % against
-        87/90 % (the bead, its landing).
+        21/62 % (path control, losing 6.2/7.5 %), 100/100 % against 16/30 % (the arm's torque
+        mode, losing 13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean),
+        98/97 % against 87/90 % (the bead, its landing).
     """
 
     def __init__(self, env, replan: bool = True, margin="auto"):
@@ -561,10 +561,12 @@ class OraclePolicy:
         spans): ``sd(s)`` from rest at the near half of the goal set, integrated backwards
         (RK2 in ``sd^2``) at the lowest admissible acceleration pulled in, through stretches
         where even that accelerates (the line's maximum-velocity constraints), while it stays
-        admissible and above rest; +inf before that.  A
-        full brake loses ``0.4 noise`` of the interval on average to the clipped noise, and
-        where the braking authority is a small part of the interval (workspace seeds 2055,
-        2075: [-6, 27]) the exact optimum's braking then ran past the end of the line."""
+        admissible and above rest; +inf before that.  A full brake loses ``0.4 noise`` of the
+        interval on average to the clipped noise, and where the braking authority is a small
+        part of the interval (workspace seeds 2055, 2075: [-6, 27]) the exact optimum's
+        braking then ran past the end of the line.  (Clamping the curve to the
+        maximum-velocity curve where it crosses it, instead of stopping there, changed no
+        episode's outcome on seeds 2000-2099 and 3000-3099 and lost 0.01 points.)"""
         key = (u.optimal(), round(noise, 3))
         if getattr(self, "_brake_key", None) == key:
             return self._brake

@@ -9,10 +9,10 @@ from .base import positive
 
 
 class ActionNoise(gym.ActionWrapper):
-    """Gaussian noise on every action: ``clip(a) + N(0, (sigma * 2)^2)`` per component, then
-    clipped to [-1, 1] (the command is clipped into [-1, 1] first, as the env clips it) (``sigma`` is a fraction of the action range [-1, 1]; the default
-    5 % is a standard deviation of 0.1).  Seeded by ``reset(seed=...)``, so an episode is
-    reproducible.
+    """Gaussian noise on every action: the command clipped into [-1, 1] (as the env clips
+    it), plus ``N(0, (sigma * 2)^2)`` per component, clipped to [-1, 1] again (``sigma`` is a
+    fraction of the action range [-1, 1]; the default 5 % is a standard deviation of 0.1).
+    Seeded by ``reset(seed=...)``, so an episode is reproducible.
 
     >>> import gymnasium as gym, envs
     >>> from envs.wrappers import ActionNoise

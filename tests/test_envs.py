@@ -1020,7 +1020,6 @@ def test_path_control_under_noise_brakes_with_a_reserve():
     pulled in by half the noise (a full brake loses 0.4 of the noise to clipping on average):
     workspace seeds 2055 and 2075, whose braking authority is a fifth of the admissible
     interval, ran past the end of the line (failed) on the exact optimum's braking arc."""
-    import baselines.oracle as oracle
     from baselines import OraclePolicy
     from baselines.evaluate import run_episode
     from envs.wrappers import ActionNoise
@@ -1028,7 +1027,6 @@ def test_path_control_under_noise_brakes_with_a_reserve():
     for seed in (2055, 2075):
         noisy = ActionNoise(gym.make("ftgym/TwoLinkLine-v0", task_distribution="workspace", control="path"), 0.05)
         assert run_episode(noisy, OraclePolicy(noisy), seed=seed)["is_success"], seed
-    assert oracle._BRAKE_RESERVE == 0.5
 
 
 def test_the_mass_oracle_adapts_to_action_noise_it_sees():

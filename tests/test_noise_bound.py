@@ -112,3 +112,11 @@ def test_bad_input():
     cv = ClairvoyantMass(env)
     with pytest.raises(ValueError, match="one per step"):
         cv.steps(np.zeros(3))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        cv.steps(np.full(cv.max_steps, np.nan))
+    with pytest.raises(ValueError, match="shrink=1.5"):
+        cv.steps(np.zeros(cv.max_steps), shrink=1.5)
+    pm = gym.make(ENV, physics="pymunk")
+    pm.reset(seed=0)
+    with pytest.raises(ValueError, match="physics='analytic'"):
+        ClairvoyantMass(pm)
