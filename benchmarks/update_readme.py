@@ -74,6 +74,49 @@ def _targets_table(cells: dict) -> list:
             "in at most 30 minutes each."]
 
 
+def _issue9_glance() -> list:
+    """Issue 9's oracle and speed targets, each against the committed result that measures it
+    (benchmark, oracle_noise, noise_bound, env_speed); [] if one of those is missing."""
+    import json
+
+    def load(name):
+        path = os.path.join(RESULTS, name + ".json")
+        return json.load(open(path)) if os.path.exists(path) else None
+
+    bench, noise, bound, speed = (load(n) for n in ("benchmark", "oracle_noise", "noise_bound", "env_speed"))
+    if None in (bench, noise, bound, speed):
+        return []
+    verdict = lambda ok: "met" if ok else "**missed**"  # noqa: E731
+    short = lambda env, kw: env.split("/")[-1] + ("" if kw in ("{}", {}) else f" {kw}")  # noqa: E731
+    rows = []
+    for r in bench["rows"]:
+        if r["policy"] == "oracle" and r["instances"] in ("chapter", "workspace"):
+            rows.append(f"| clean: success 100 %, every episode <= t_opt + 2 dt | {short(r['env'], r['kwargs'])} | "
+                        f"{r['instances']} | success {r['success_rate']:.2f}, within {r['within_2dt']:.2f} | "
+                        f"{verdict(r['success_rate'] == 1.0 and r['within_2dt'] == 1.0)} |")
+    for r in noise["rows"]:
+        if r["oracle"] != "{}":
+            continue
+        extra, ok = "", r["success_noisy"] == 1.0 and r["mean_loss"] <= 0.03
+        if r["env"].endswith("SlidingMass-v0") and r["preset"] in bound["summary"]:
+            b = bound["summary"][r["preset"]]
+            extra = (f"; lower bound for every policy {100 * b['bound_loss']:+.2f} % "
+                     f"[{100 * b['bound_ci'][0]:+.2f}, {100 * b['bound_ci'][1]:+.2f}]"
+                     + (": out of reach" if b["target_infeasible"] else ""))
+        rows.append(f"| 5 % action noise: success 100 %, mean loss <= 3 % | {short(r['env'], r['kwargs'])} | "
+                    f"{r['preset']} | success {r['success_noisy']:.2f}, loss {100 * r['mean_loss']:+.2f} %{extra} | "
+                    f"{verdict(ok)} |")
+    for r in speed["rows"]:
+        if "ratio" in r:
+            rows.append(f"| single env at least its Gymnasium peer | {short(r['env'], '{}')} | - | "
+                        f"{r['ratio']:.2f}x {r['peer']} | {verdict(r['ratio'] >= 1.0)} |")
+        elif "speedup_1024" in r:
+            rows.append(f"| native vector env >= 20x per env at 1024 | {short(r['env'], '{}')} | - | "
+                        f"{r['speedup_1024']:.1f}x | {verdict(r['speedup_1024'] >= 20.0)} |")
+    return ["", "### Issue 9's targets at a glance (from `results/benchmark.md`, `oracle_noise.md`, `noise_bound.md`, "
+            "`env_speed.md`)", "", "| target | env | preset | measured | |", "|---|---|---|---|---|", *rows]
+
+
 def _ppo_sections():
     """The shipped agents (their evaluation.json and report.json), the study, the profile."""
     from baselines.evaluate import instance_kwargs
@@ -165,6 +208,7 @@ def main():
             k = g["N"].index(100)
             out.append(f"| {name}, 100 segments | {r['reference_kind'].split(' (')[0]} | {g['rel_error'][k]:+.1e} (graded grid) "
                        f"| {u['rel_error'][k]:+.1e} (uniform grid) |")
+    out += _issue9_glance()
     for name, title in (
             ("speed", "Speed and accuracy against toppra's fastest configuration (from `results/speed.md`)"),
             ("oracle_truth", "Is the oracle exact beyond the chapter? (from `results/oracle_truth.md`)"),

@@ -34,3 +34,17 @@ def test_the_readmes_agent_tables_are_those_of_the_shipped_agents():
     assert len(table) > 20
     missing = [ln for ln in table if ln not in readme]
     assert not missing, missing[:3]
+
+
+def test_the_readmes_issue_9_glance_is_that_of_the_results():
+    """Issue 9's targets at a glance, from the committed results: a result regenerated without
+    ``benchmarks/update_readme.py`` leaves the README stale; and each verdict is the target's."""
+    lines = _update_readme()._issue9_glance()
+    readme = open(os.path.join(ROOT, "README.md")).read()
+    table = [ln for ln in lines if ln.startswith("| ") and not ln.startswith("| target")]
+    assert len(table) >= 20
+    missing = [ln for ln in table if ln not in readme]
+    assert not missing, missing[:3]
+    for ln in table:  # a loss above 3 % or a success below 1.00 is never called met
+        if "mean loss <= 3 %" in ln and ln.endswith("| met |"):
+            assert "success 1.00" in ln and "loss +" in ln and float(ln.split("loss +")[1].split(" %")[0]) <= 3.0
