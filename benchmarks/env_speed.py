@@ -80,13 +80,26 @@ def main(argv=None):
     for _ in range(args.rounds):
         for k, v in vec.items():
             vbest[k] = max(vbest[k], vec_rate(v, 4 * args.steps))
+    import envs.vector as vector
+
+    serial = {}  # the arm's vector env at 1024 on its serial transition, alongside
+    keep, vector.PARALLEL_ROWS = vector.PARALLEL_ROWS, 10**9
+    v_serial = gym.make_vec(IDS[1], num_envs=1024, vectorization_mode="vector_entry_point")
+    serial[IDS[1]] = max(vec_rate(v_serial, 4 * args.steps) for _ in range(args.rounds))
+    vector.PARALLEL_ROWS = keep
     lines += ["", "Native vector envs (`gym.make_vec(..., vectorization_mode=\"vector_entry_point\")`), env-steps per second; "
-              "'x single' is the rate per env over the single env's (goal at 1024: >= 20).", "",
+              "'x single' is the rate per env over the single env's (goal at 1024: >= 20).  From "
+              f"`envs.vector.PARALLEL_ROWS` = {vector.PARALLEL_ROWS} sub-envs the arm's steps its rows' RK4 over the "
+              f"machine's {os.cpu_count()} cores (numba's `prange`, each row's numbers the same to the bit; serially "
+              f"in a forked child or without a thread-safe threading layer: here {vector.parallel_ok()}); its serial "
+              f"rate at 1024 alongside: {serial[IDS[1]]:,.0f} env-steps/s, "
+              f"{serial[IDS[1]] / best[IDS[1]]:.1f}x single.", "",
               "| env | 1 | 64 | 1024 | x single at 1024 | goal |", "|---|---|---|---|---|---|"]
     for i in IDS[:3]:
         r = vbest[i, 1024] / best[i]
         rows.append({"env": i, "vector_steps_per_s": {str(n): vbest[i, n] for n in (1, 64, 1024)},
-                     "speedup_1024": r})
+                     "speedup_1024": r, **({"serial_1024": serial[i], "serial_speedup_1024": serial[i] / best[i]}
+                                            if i in serial else {})})
         lines.append(f"| {i} | {vbest[i, 1]:,.0f} | {vbest[i, 64]:,.0f} | {vbest[i, 1024]:,.0f} | {r:.1f} | "
                      f"{'met' if r >= 20 else 'missed'} |")
         print(lines[-1], flush=True)

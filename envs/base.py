@@ -125,6 +125,9 @@ class MinimumTimeEnv(gym.Env):
     # (-elapsed, and the rest of the time limit on failure), the observed parameters appended
     # and the clipping are common: _advance here, BatchedEnv._physics for a batch.
     transition = None
+    # the same transition with its rows split over the cores (numba's prange; bit-identical
+    # rows), for large batches (envs.vector.parallel_ok says when): None where there is none
+    parallel_transition = None
     extra_size = 0
 
     def state_row(self) -> np.ndarray:  # pragma: no cover - abstract

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ftsolver import TwoLinkArm, solve
 from ftsolver.systems import two_link_path_rates, two_link_terms, two_link_tip, two_link_tip_velocity
@@ -199,19 +199,35 @@ def arm_evaluate(S, P, O, R, failed, use_line):
 
 
 @njit(cache=True)
+def _arm_row(S, P, A, dt, R, i):
+    """Row ``i`` of :func:`arm_transition`'s step: the actions mapped onto the row's torque
+    limits and :func:`arm_step` (RK4)."""
+    tP = P[i, _LO0] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI0] - P[i, _LO0])
+    tQ = P[i, _LO1] + 0.5 * (A[i, 1] + 1.0) * (P[i, _HI1] - P[i, _LO1])
+    S[i, 0], S[i, 1], S[i, 2], S[i, 3] = _arm_step(S[i, 0], S[i, 1], S[i, 2], S[i, 3], tP, tQ, dt, int(P[i, _NSUB]),
+                                                   P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2], P[i, _G])
+    R[i, 0] = dt
+    R[i, 5], R[i, 6] = tP, tQ
+
+
+@njit(cache=True)
 def arm_transition(S, P, A, dt, O, R):
     """The arm's step under torque control on every row (envs.base): the actions mapped onto
     each row's torque limits, :func:`arm_step` (RK4), then :func:`arm_evaluate`.
     ``R[i] = (dt, success, failure, tip x, tip y, P, Q)``."""
-    no = np.zeros(S.shape[0], dtype=np.bool_)
     for i in range(S.shape[0]):
-        tP = P[i, _LO0] + 0.5 * (A[i, 0] + 1.0) * (P[i, _HI0] - P[i, _LO0])
-        tQ = P[i, _LO1] + 0.5 * (A[i, 1] + 1.0) * (P[i, _HI1] - P[i, _LO1])
-        S[i, 0], S[i, 1], S[i, 2], S[i, 3] = _arm_step(S[i, 0], S[i, 1], S[i, 2], S[i, 3], tP, tQ, dt, int(P[i, _NSUB]),
-                                                       P[i, _M1], P[i, _M2], P[i, _L1], P[i, _L2], P[i, _G])
-        R[i, 0] = dt
-        R[i, 5], R[i, 6] = tP, tQ
-    arm_evaluate(S, P, O, R, no, True)
+        _arm_row(S, P, A, dt, R, i)
+    arm_evaluate(S, P, O, R, np.zeros(S.shape[0], dtype=np.bool_), True)
+
+
+@njit(cache=True, parallel=True)
+def arm_transition_parallel(S, P, A, dt, O, R):
+    """:func:`arm_transition` with its rows' RK4 split over the machine's cores (numba's
+    ``prange``): each row's arithmetic is the serial one's, so the numbers are the same to the
+    bit.  For large batches (``envs.vector`` decides when it is safe and worth it)."""
+    for i in prange(S.shape[0]):
+        _arm_row(S, P, A, dt, R, i)
+    arm_evaluate(S, P, O, R, np.zeros(S.shape[0], dtype=np.bool_), True)
 
 
 class TwoLinkLineEnv(MinimumTimeEnv):
@@ -519,6 +535,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
 
     # ------------------------------------------------------------------ the transition (envs.base)
     transition = staticmethod(arm_transition)
+    parallel_transition = staticmethod(arm_transition_parallel)
     extra_size = 4  # tip x, tip y, P, Q
 
     def state_row(self):

@@ -19,6 +19,7 @@ them to stable-baselines3.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -29,6 +30,39 @@ from .base import OBS_BOUND
 from .brachistochrone import BrachistochroneEnv
 from .sliding_mass import SlidingMassEnv
 from .two_link import TwoLinkLineEnv
+
+# from this many sub-envs a native vector env steps with its env's parallel transition, where it
+# has one and parallel_ok() (the arm's RK4 over the cores: 1.7x at 1024 on 2 cores; below, the
+# threads' start costs more than they save)
+PARALLEL_ROWS = 256
+_PARALLEL = {"ok": None}
+
+
+def _no_parallel_after_fork():
+    _PARALLEL["ok"] = False  # GNU OpenMP's threads do not survive a fork: a forked child steps serially
+
+
+os.register_at_fork(after_in_child=_no_parallel_after_fork)
+
+
+def parallel_ok() -> bool:
+    """Whether a parallel transition may run in this process: numba's threading layer must be
+    one that is safe from several Python threads (``omp`` or ``tbb``; ``workqueue`` aborts on
+    concurrent launches), and this process must not be a fork of one that has used OpenMP
+    (GNU OpenMP hangs there).  Decided once, on a two-row trial of the arm's kernel."""
+    if _PARALLEL["ok"] is None:
+        import numba
+
+        from .two_link import arm_transition_parallel
+
+        row = TwoLinkLineEnv().param_row()
+        S, A, P = np.zeros((2, 4)), np.zeros((2, 2)), np.tile(row, (2, 1))
+        try:
+            arm_transition_parallel(S, P, A, 0.01, np.empty((2, 64)), np.zeros((2, 16)))
+            _PARALLEL["ok"] = numba.threading_layer() in ("omp", "tbb")
+        except Exception:  # noqa: BLE001 - any failure of the threaded path: step serially
+            _PARALLEL["ok"] = False
+    return bool(_PARALLEL["ok"])
 
 
 @njit(cache=True)
@@ -176,7 +210,10 @@ class BatchedEnv(VectorEnv):
 
     def _physics(self, a):
         e0 = self.envs[0]
-        e0.transition(self.S, self.P, np.ascontiguousarray(a), self.dt, self._O, self._R)
+        step = e0.transition
+        if e0.parallel_transition is not None and self.num_envs >= PARALLEL_ROWS and parallel_ok():
+            step = e0.parallel_transition
+        step(self.S, self.P, np.ascontiguousarray(a), self.dt, self._O, self._R)
         n = self.num_envs
         obs = np.empty((n, self._O.shape[1] + (self._obs_extra.shape[1] if e0.observe_params else 0)), np.float32)
         reward, t = np.empty(n), np.empty(n)

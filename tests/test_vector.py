@@ -295,3 +295,60 @@ def test_an_autoreset_after_reset_options_is_a_plain_reset(env_id, options):
         obs, *_ = ve.step(a)
         o, *_ = se.step(a[0])
         np.testing.assert_allclose(obs[0], o, rtol=0, atol=1e-6)
+
+
+def test_the_arms_parallel_transition_is_the_serial_one_to_the_bit(monkeypatch):
+    """From ``PARALLEL_ROWS`` sub-envs the arm's native vector env steps its rows' RK4 over the
+    cores: the kernel on random rows of workspace instances (rates and actions drawn here), and
+    a 256-env rollout of 60 steps with autoresets, each against the serial one, exactly."""
+    import envs.vector as vector
+    from envs.two_link import arm_transition, arm_transition_parallel
+
+    assert vector.parallel_ok()  # this machine's numba has a thread-safe layer (omp or tbb)
+    ve = gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=vector.PARALLEL_ROWS, vectorization_mode="vector_entry_point",
+                      task_distribution="workspace", max_episode_steps=25)
+    ve.reset(seed=3)
+    u = ve.unwrapped
+    rng = np.random.default_rng(11)
+    S = u.S.copy()
+    S[:, 2:] += rng.normal(size=(S.shape[0], 2))
+    A = rng.uniform(-1, 1, (S.shape[0], 2))
+    out = []
+    for f in (arm_transition, arm_transition_parallel):
+        S_, O, R = S.copy(), np.empty_like(u._O), np.zeros_like(u._R)
+        f(S_, u.P, A, u.dt, O, R)
+        out.append((S_, O, R))
+    for x, y in zip(*out):
+        np.testing.assert_array_equal(x, y)
+
+    def rollout(rows):
+        monkeypatch.setattr(vector, "PARALLEL_ROWS", rows)
+        v = gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=256, vectorization_mode="vector_entry_point",
+                         task_distribution="workspace", max_episode_steps=25)
+        trace = [v.reset(seed=5)[0]]
+        r = np.random.default_rng(2)
+        for _ in range(60):
+            obs, rew, term, trunc, _ = v.step(r.uniform(-1, 1, (256, 2)).astype(np.float32))
+            trace += [obs, rew, term, trunc]
+        return trace
+
+    for x, y in zip(rollout(256), rollout(10**9)):
+        np.testing.assert_array_equal(x, y)
+
+
+def _parallel_ok_in_child(_):
+    import envs.vector as vector
+
+    return vector.parallel_ok()
+
+
+def test_a_forked_child_steps_serially():
+    """GNU OpenMP's threads do not survive a fork: a process forked after the parallel
+    transition ran never launches it (and so does not hang)."""
+    import multiprocessing
+
+    import envs.vector as vector
+
+    assert vector.parallel_ok()
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        assert pool.map(_parallel_ok_in_child, [0]) == [False]
