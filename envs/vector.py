@@ -42,14 +42,16 @@ def _no_parallel_after_fork():
     _PARALLEL["ok"] = False  # GNU OpenMP's threads do not survive a fork: a forked child steps serially
 
 
-os.register_at_fork(after_in_child=_no_parallel_after_fork)
+if hasattr(os, "register_at_fork"):  # no fork where there is none (Windows)
+    os.register_at_fork(after_in_child=_no_parallel_after_fork)
 
 
 def parallel_ok() -> bool:
     """Whether a parallel transition may run in this process: numba's threading layer must be
     one that is safe from several Python threads (``omp`` or ``tbb``; ``workqueue`` aborts on
-    concurrent launches), and this process must not be a fork of one that has used OpenMP
-    (GNU OpenMP hangs there).  Decided once, on a two-row trial of the arm's kernel."""
+    concurrent launches), and this process must not be a fork (GNU OpenMP hangs in a forked
+    child whose parent has used it; every forked child steps serially, spawned ones are free).
+    Decided once, on a two-row trial of the arm's kernel."""
     if _PARALLEL["ok"] is None:
         import numba
 
