@@ -74,14 +74,18 @@ class ClairvoyantMass:
 
     def _maps(self, N):
         """The affine maps from the accelerations u_0..u_{N-1} (u = (f - fr) / m) to the states
-        at the ends of steps 1..N, from rest at 0: ``state_t = M[t] @ u`` (no free term)."""
-        M = np.zeros((N, 2, N))
-        cur = np.zeros((2, N))
-        for t in range(N):
-            cur = self.Phi @ cur
-            cur[:, t] += self.Gam
-            M[t] = cur
-        return M
+        at the ends of steps 1..N, from rest at 0: ``state_t = M[t] @ u`` (no free term).  The
+        state after step t depends on u_0..u_t only, so every N's maps are the corner of those
+        of ``max_steps``, built once."""
+        if getattr(self, "_M", None) is None:
+            n = self.max_steps
+            self._M = np.zeros((n, 2, n))
+            cur = np.zeros((2, n))
+            for t in range(n):
+                cur = self.Phi @ cur
+                cur[:, t] += self.Gam
+                self._M[t] = cur
+        return self._M[:N, :, :N]
 
     def feasible(self, N, f_lo, f_hi, shrink=0.0):
         """The forces of a motion that ends inside the goal set at step ``N`` (moving towards it

@@ -46,21 +46,22 @@ if hasattr(os, "register_at_fork"):  # no fork where there is none (Windows)
     os.register_at_fork(after_in_child=_no_parallel_after_fork)
 
 
-def parallel_ok() -> bool:
+def parallel_ok(env=None) -> bool:
     """Whether a parallel transition may run in this process: numba's threading layer must be
     one that is safe from several Python threads (``omp`` or ``tbb``; ``workqueue`` aborts on
     concurrent launches), and this process must not be a fork (GNU OpenMP hangs in a forked
     child whose parent has used it; every forked child steps serially, spawned ones are free).
-    Decided once, on a two-row trial of the arm's kernel."""
+    Decided once per process, on a two-row trial of ``env``'s parallel transition on its own
+    rows (default: the arm's, the one env that has one)."""
     if _PARALLEL["ok"] is None:
         import numba
 
-        from .two_link import arm_transition_parallel
-
-        row = TwoLinkLineEnv().param_row()
-        S, A, P = np.zeros((2, 4)), np.zeros((2, 2)), np.tile(row, (2, 1))
+        e = TwoLinkLineEnv() if env is None else env
+        S, P = np.tile(e.state_row(), (2, 1)), np.tile(e.param_row(), (2, 1))
+        A = np.zeros((2,) + tuple(e.action_space.shape))
+        O, R = np.empty((2, e.observation_space.shape[0])), np.zeros((2, 3 + e.extra_size))
         try:
-            arm_transition_parallel(S, P, A, 0.01, np.empty((2, 64)), np.zeros((2, 16)))
+            e.parallel_transition(S, P, A, e.dt, O, R)
             _PARALLEL["ok"] = numba.threading_layer() in ("omp", "tbb")
         except Exception:  # noqa: BLE001 - any failure of the threaded path: step serially
             _PARALLEL["ok"] = False
@@ -213,7 +214,7 @@ class BatchedEnv(VectorEnv):
     def _physics(self, a):
         e0 = self.envs[0]
         step = e0.transition
-        if e0.parallel_transition is not None and self.num_envs >= PARALLEL_ROWS and parallel_ok():
+        if e0.parallel_transition is not None and self.num_envs >= PARALLEL_ROWS and parallel_ok(e0):
             step = e0.parallel_transition
         step(self.S, self.P, np.ascontiguousarray(a), self.dt, self._O, self._R)
         n = self.num_envs
