@@ -39,7 +39,7 @@ def play_oracle():
 
 def main(argv=None) -> int:
     from ftsolver.__main__ import demo
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join("results", "demo"))

@@ -119,7 +119,7 @@ def main(argv=None):
     ap.add_argument("--out", default=RESULTS)
     args = ap.parse_args(argv)
     from baselines.evaluate import instance_kwargs, plot_episode, run_episode
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     t0 = time.time()
     jobs = []

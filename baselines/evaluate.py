@@ -221,7 +221,7 @@ def main(argv=None):
     import os
 
     from baselines.policies import load_trained, trained_folder
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--env", required=True)

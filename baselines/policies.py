@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 
 import numpy as np
@@ -90,9 +89,12 @@ class TrainedPolicy:
             clip, eps = norm["clip_obs"], norm["epsilon"]
         kwargs = {}
         kw_path = os.path.join(folder, "env_kwargs.json")
-        if os.path.exists(kw_path):
-            with open(kw_path) as fh:
-                kwargs = json.load(fh)
+        if os.path.lexists(kw_path):
+            from ftsolver.io import read_json
+
+            kwargs = read_json(kw_path, 2**20, within=folder, what="env arguments file")
+            if not isinstance(kwargs, dict) or not all(isinstance(k, str) for k in kwargs):
+                raise ValueError(f"{kw_path}: an object of env arguments is expected.")
         return cls(policy, mean, var, clip, eps, kwargs, spec.get("log_features") or None, spec.get("action_levels"),
                    spec.get("action_repeat", 1), spec.get("action_gain", 1.0))
 
@@ -116,8 +118,9 @@ def shipped_agents() -> list[dict]:
         meta_path = os.path.join(TRAINED_DIR, name, "agent.json")
         if not os.path.exists(meta_path):
             continue
-        with open(meta_path) as fh:
-            meta = json.load(fh)
+        from .agent_io import read_meta
+
+        meta = read_meta(os.path.join(TRAINED_DIR, name))
         env_id, algo = meta["spec"].get("env"), meta.get("algo", "ppo")
         rest = name[len(slug(env_id)):].lstrip("_") if env_id and name.startswith(slug(env_id)) else ""
         if algo != "ppo" and rest.endswith(algo):

@@ -41,6 +41,7 @@ import glob
 import hashlib
 import json
 import os
+import re
 import sys
 
 TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp",
@@ -76,13 +77,13 @@ def load_spec(path: str) -> dict:
     """The sweep file, validated: unknown keys, envs and algorithms are errors here, before
     Ray starts."""
     import gymnasium as gym
-    import yaml
 
     import envs  # noqa: F401  (registers the ids)
     from baselines.training import ALGOS
 
-    with open(path) as fh:
-        spec = yaml.safe_load(fh) or {}
+    from ftsolver.io import read_yaml
+
+    spec = read_yaml(path, what="sweep file") or {}
     if not isinstance(spec, dict):
         raise ValueError(f"{path}: a mapping of settings, see sweeps/smoke.yaml.")
     unknown = sorted(set(spec) - TOP_KEYS)
@@ -91,7 +92,21 @@ def load_spec(path: str) -> dict:
     for k in ("env", "algo", "seeds"):
         if k not in spec:
             raise ValueError(f"{path}: {k!r} is required (see sweeps/smoke.yaml).")
-    out = {"name": str(spec.get("name") or os.path.splitext(os.path.basename(path))[0]),
+    for k in ("env_kwargs", "train_env_kwargs", "hp", "evaluation"):
+        if spec.get(k) is not None and not (isinstance(spec[k], dict) and all(isinstance(x, str) for x in spec[k])):
+            raise ValueError(f"{path}: {k} must be a mapping of names to values, got {spec[k]!r}.")
+    for k in ("env", "algo"):
+        if not all(isinstance(x, str) for x in _as_list(spec[k])):
+            raise ValueError(f"{path}: {k} {spec[k]!r}: a name or a list of names.")
+    for k, lo in (("samples", 1), ("cpus_per_trial", 0)):
+        v = spec.get(k, 1)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= lo or (k == "samples" and v != int(v)):
+            raise ValueError(f"{path}: {k} {v!r} must be {'an integer >= 1' if k == 'samples' else 'a number > 0'}.")
+    name = spec.get("name") or os.path.splitext(os.path.basename(path))[0]
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}", name):
+        raise ValueError(f"{path}: name {name!r}: letters, digits, '_', '.' and '-' (a folder's name under DIR/ray), "
+                         "not starting with '.' or '-'.")
+    out = {"name": name,
            "env": _as_list(spec["env"]), "algo": _as_list(spec["algo"]), "seeds": _as_list(spec["seeds"]),
            "timesteps": spec.get("timesteps"), "time_budget": spec.get("time_budget"),
            "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
@@ -109,7 +124,9 @@ def load_spec(path: str) -> dict:
             raise ValueError(f"{path}: algo {a!r}; one of {list(ALGOS)}.")
     if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in out["seeds"]):
         raise ValueError(f"{path}: seeds {out['seeds']!r} must be non-negative integers.")
-    if out["timesteps"] is not None and not (isinstance(out["timesteps"], (int, float)) and out["timesteps"] >= 1):
+    if out["timesteps"] is not None and not (isinstance(out["timesteps"], (int, float))
+                                             and not isinstance(out["timesteps"], bool)
+                                             and 1 <= out["timesteps"] <= 1e11):
         raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
     if out["time_budget"] is not None and not (isinstance(out["time_budget"], (int, float)) and out["time_budget"] > 0):
         raise ValueError(f"{path}: time_budget {out['time_budget']!r} must be > 0 seconds.")
@@ -125,12 +142,38 @@ def load_spec(path: str) -> dict:
     bad = sorted(set(ev) - set(EVAL_KEYS))
     if bad:
         raise ValueError(f"{path}: unknown evaluation keys {bad}; they are {sorted(EVAL_KEYS)}.")
+    for k, v in ev.items():
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 10**9:
+            raise ValueError(f"{path}: evaluation.{k} {v!r} must be an integer in [0, 1e9].")
     out["evaluation"] = {k: int(ev.get(k, d)) for k, d in EVAL_KEYS.items()}
     for section in ("env_kwargs", "train_env_kwargs", "hp"):
         for k, v in out[section].items():
             _check_sampler(f"{path}: {section}.{k}", v)
     _check_settings(path, out)
     return out
+
+
+#: the most trials a sweep starts unless ``--max-trials`` says otherwise
+MAX_TRIALS = 1000
+
+
+def trial_count(spec: dict) -> int:
+    """How many trials ``spec`` (:func:`load_spec`'s) asks for: the product of its grid axes
+    (env, algo, seeds and every ``{grid: [...]}``) times ``samples``."""
+    n = len(spec["env"]) * len(spec["algo"]) * len(spec["seeds"]) * spec["samples"]
+    for section in ("env_kwargs", "train_env_kwargs", "hp"):
+        for v in spec[section].values():
+            if isinstance(v, dict) and len(v) == 1 and next(iter(v)) == "grid":
+                n *= len(v["grid"])
+    return n
+
+
+def check_trial_count(path: str, spec: dict, max_trials: int = MAX_TRIALS) -> int:
+    n = trial_count(spec)
+    if n > max_trials:
+        raise ValueError(f"{path} asks for {n} trials, more than {max_trials}: pass --max-trials {n} if you mean it, "
+                         "or shrink its grid (env x algo x seeds x grid axes x samples).")
+    return n
 
 
 def _values(v) -> list:
@@ -236,8 +279,11 @@ def read_optima(out: str, env_id: str, env_kwargs: dict) -> tuple[dict, dict] | 
     path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
     if not os.path.exists(path):
         return None
-    with open(path) as fh:
-        d = json.load(fh)
+    from ftsolver.io import read_json
+
+    d = read_json(path, 256 * 2**20, within=os.path.join(out, "heldout"), what="optima file")
+    if not isinstance(d, dict) or not isinstance(d.get("t_opt"), dict):
+        raise ValueError(f"{path} is not an optima file (an object with t_opt): remove it.")
     if d.get("env") != env_id or d.get("env_kwargs") != env_kwargs:
         raise ValueError(f"{path} holds the optima of {d.get('env')} {d.get('env_kwargs')}, not of "
                          f"{env_id} {env_kwargs}: remove it.")
@@ -247,7 +293,7 @@ def read_optima(out: str, env_id: str, env_kwargs: dict) -> tuple[dict, dict] | 
 
 def write_optima(out: str, env_id: str, env_kwargs: dict, t_opt: dict, params: dict,
                  extra: dict | None = None) -> str:
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -280,12 +326,18 @@ def run_trial(config: dict) -> dict:
     """One trial: train (or resume, or reuse a finished run), evaluate on held-out instances;
     returns the metrics (:func:`_tune_trial` reports them to Tune)."""
     from baselines.training import Args, main
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
+
+    from baselines import run_folder
 
     run = os.path.join(config["out"], "runs", trial_key(config))
     ev = config["evaluation"]
-    if not os.path.exists(os.path.join(run, "report.json")):
-        main(Args(env=config["env"], algo=config["algo"], seed=int(config["seed"]), timesteps=config["timesteps"],
+    st = run_folder.state(run)
+    if not st.finished:
+        # the sweep owns its trials' folders: one interrupted before its first checkpoint
+        # (a best model at most) has nothing to resume from and trains again
+        restart = st.trained and not st.checkpointed
+        main(Args(force=restart, env=config["env"], algo=config["algo"], seed=int(config["seed"]), timesteps=config["timesteps"],
                   time_budget=config["time_budget"], out=run, resume=True, env_kwargs=dict(config["env_kwargs"]),
                   train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],
@@ -303,14 +355,14 @@ def run_metrics(run: str) -> dict:
     """A finished run's metrics: its training steps and time, and its success rate and mean
     time / t_opt on the held-out instances where it has them (``heldout.json``), else on the
     report's own instances (random where it has them)."""
-    with open(os.path.join(run, "report.json")) as fh:
-        report = json.load(fh)
+    from ftsolver.io import read_json
+
+    report = read_json(os.path.join(run, "report.json"), within=run, what="report")
     kind = "random" if "random" in report["summary"] else "default"
     s = report["summary"][kind]
     hpath = os.path.join(run, "heldout.json")
     if os.path.exists(hpath):
-        with open(hpath) as fh:
-            held = json.load(fh)["summary"]
+        held = read_json(hpath, within=run, what="held-out evaluation")["summary"]
         kind, s = ("heldout", held["random"]) if "random" in held else ("default", held["default"])
     return {"run": run, "training_steps": report["training_steps"], "wall_time_s": report["wall_time_s"],
             "success_rate": s["success_rate"], "mean_ratio": s["mean_ratio"], "instances": kind}
@@ -327,7 +379,7 @@ def _tune_trial(config: dict) -> None:
 def summarize(out: str, results=None) -> list:
     """``DIR/summary.json``: one entry per trial (its settings, status, success rate and
     time / t_opt), from Tune's results when given, else from the run folders alone."""
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import read_json, write_json_atomic
 
     entries = []
     if results is not None:
@@ -348,8 +400,7 @@ def summarize(out: str, results=None) -> list:
     else:  # from the run folders alone (an interrupted sweep: its finished runs count)
         for args_path in sorted(glob.glob(os.path.join(out, "runs", "*", "args.json"))):
             run = os.path.dirname(args_path)
-            with open(args_path) as fh:
-                a = json.load(fh)
+            a = read_json(args_path, within=run, what="run arguments")
             entry = {"trial": None, "status": "unfinished", "error": None, "run": run,
                      "settings": {k: a.get(k) for k in SETTINGS},
                      "success_rate": None, "mean_ratio": None, "instances": None, "training_steps": None,
@@ -362,14 +413,70 @@ def summarize(out: str, results=None) -> list:
     return entries
 
 
-def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None, verbose=1, time_budget=None) -> list:
+def _signer(exp: str):
+    """A Tune callback that signs the experiment folder (:mod:`baselines.signing`) after
+    each step of the Tune loop in which any of its files changed: an interrupted sweep,
+    even a killed one, leaves a folder this installation can restore."""
+    from ray.tune import Callback
+
+    from baselines import signing
+
+    class Sign(Callback):
+        seen = None
+
+        def _snapshot(self):
+            snap = []
+            for root, _, files in os.walk(exp):
+                for name in files:
+                    if name != signing.SIGNATURE:
+                        try:
+                            st = os.stat(os.path.join(root, name))
+                        except FileNotFoundError:
+                            continue
+                        snap.append((root, name, st.st_mtime_ns, st.st_size))
+            return sorted(snap)
+
+        def on_step_end(self, iteration, trials, **info):
+            snap = self._snapshot()
+            if snap != self.seen and os.path.isdir(exp):
+                signing.sign(exp)
+                self.seen = snap
+
+    return Sign()
+
+
+def _untrusted(exp: str, why: str) -> str:
+    return (f"{exp} holds Ray Tune state that this installation did not write, or that changed since "
+            f"({why}). Restoring it would unpickle it, which runs any code it holds, so it is not restored. "
+            "Pass --fresh to set it aside (renamed, not deleted) and start the sweep's Ray state anew: finished "
+            "trials in runs/ are reused and interrupted ones resume from their checkpoints.")
+
+
+def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None, verbose=1, time_budget=None,
+              max_trials: int = MAX_TRIALS, fresh: bool = False) -> list:
+    import time
+
     import ray
     from ray import tune
 
+    from baselines import signing
+
     spec = load_spec(spec_path)
+    n = check_trial_count(spec_path, spec, max_trials)
     out = os.path.abspath(out)
-    os.makedirs(out, exist_ok=True)
     exp = os.path.join(out, "ray", spec["name"])
+    restore = tune.Tuner.can_restore(exp) if os.path.isdir(exp) else False
+    if os.path.lexists(exp):
+        why = signing.verify(exp) if os.path.isdir(exp) and not os.path.islink(exp) else "not a folder"
+        if why is not None:
+            if not fresh:
+                raise ValueError(_untrusted(exp, why))
+            aside = f"{exp}.set-aside-{time.strftime('%Y%m%d-%H%M%S')}"
+            os.replace(exp, aside)
+            print(f"--fresh: {exp} set aside as {aside} ({why})", file=sys.stderr)
+            restore = False
+    os.makedirs(out, exist_ok=True)
+    print(f"sweep {spec['name']}: {n} trials" + (" (restoring)" if restore else ""), file=sys.stderr)
     os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
     if address:
         ray.init(address=address, log_to_driver=verbose > 1)
@@ -378,15 +485,19 @@ def run_sweep(spec_path: str, out: str, timesteps=None, address=None, cpus=None,
                  configure_logging=False)
     try:
         trainable = tune.with_resources(_tune_trial, {"cpu": spec["cpus_per_trial"]})
-        if tune.Tuner.can_restore(exp):
+        if restore:  # signed by this installation and unchanged since (checked above)
             print(f"restoring the interrupted sweep in {exp} (finished trials are kept)", file=sys.stderr)
             tuner = tune.Tuner.restore(exp, trainable, resume_errored=True)
         else:
             tuner = tune.Tuner(trainable, param_space=param_space(spec, out, timesteps, time_budget),
                                tune_config=tune.TuneConfig(num_samples=spec["samples"]),
                                run_config=tune.RunConfig(name=spec["name"], storage_path=os.path.join(out, "ray"),
-                                                         verbose=verbose))
-        results = tuner.fit()
+                                                         verbose=verbose, callbacks=[_signer(exp)]))
+        try:
+            results = tuner.fit()
+        finally:  # however fit ends, the state it leaves is this installation's
+            if os.path.isdir(exp):
+                signing.sign(exp)
         entries = summarize(out, results)
     finally:
         ray.shutdown()
@@ -404,6 +515,11 @@ def main(argv=None) -> int:
                                                     "instead of starting a local one")
     ap.add_argument("--cpus", type=int, default=None, help="CPUs of the local Ray (default: all cores)")
     ap.add_argument("--quiet", action="store_true", help="no trial table")
+    ap.add_argument("--max-trials", type=int, default=MAX_TRIALS,
+                    help=f"refuse a sweep of more trials than this (default {MAX_TRIALS})")
+    ap.add_argument("--fresh", action="store_true",
+                    help="set aside Ray state in --out that this installation cannot vouch for (renamed, not "
+                         "deleted) and start anew; finished trials in --out/runs are reused")
     args = ap.parse_args(argv)
     if args.timesteps is not None and args.timesteps < 1:
         ap.error(f"--timesteps {args.timesteps}: must be >= 1")
@@ -411,12 +527,14 @@ def main(argv=None) -> int:
         ap.error(f"--time-budget {args.time_budget}: must be > 0 seconds")
     if args.cpus is not None and args.cpus < 1:
         ap.error(f"--cpus {args.cpus}: must be >= 1")
+    if args.max_trials < 1:
+        ap.error(f"--max-trials {args.max_trials}: must be >= 1")
     if args.cpus is not None and args.address:
         ap.error(f"--cpus {args.cpus} sizes the local Ray; with --address {args.address} the cluster's own "
                  "CPUs are used (leave out one of the two)")
     try:
         entries = run_sweep(args.spec, args.out, args.timesteps, args.address, args.cpus, 0 if args.quiet else 1,
-                            args.time_budget)
+                            args.time_budget, max_trials=args.max_trials, fresh=args.fresh)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

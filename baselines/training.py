@@ -24,7 +24,6 @@ import argparse
 import ast
 import dataclasses
 import glob
-import json
 import math
 import os
 import re
@@ -122,17 +121,17 @@ def load_hyperparams(path: str, env_id: str, algo: str = "ppo") -> dict:
     """The env's section of the zoo-format file ``path`` plus, if present, the same
     section of ``ftgym.yml`` next to it (ftgym's extras: shaping, curriculum, ...), and
     that section's sub-section named ``algo`` on top."""
-    import yaml
+    from ftsolver.io import read_yaml
 
-    with open(path) as fh:
-        allh = yaml.safe_load(fh) or {}
+    allh = read_yaml(path, what="hyperparameter file") or {}
+    if not isinstance(allh, dict):
+        raise ValueError(f"{path}: a mapping of env ids to hyperparameters is expected.")
     if env_id not in allh:
         raise ValueError(f"{path} has no hyperparameters for {env_id!r}; add a section for it.")
     hp = dict(allh[env_id])
     extras = os.path.join(os.path.dirname(os.path.abspath(path)), "ftgym.yml")
     if os.path.exists(extras):
-        with open(extras) as fh:
-            ex = dict((yaml.safe_load(fh) or {}).get(env_id) or {})
+        ex = dict((read_yaml(extras, what="hyperparameter file") or {}).get(env_id) or {})
         per_algo = {a: ex.pop(a) for a in ALGOS if a in ex}
         hp.update(ex)
         hp.update(per_algo.get(algo) or {})
@@ -184,18 +183,26 @@ class Setup:
 FAILURE_COSTS = ("lump", "discounted")  # Setup.failure_cost
 
 # numeric settings checked where they enter: (low, high, low inclusive, integer)
+# the upper ends are caps against settings that would exhaust the machine (a typo's extra
+# zeros): far beyond any run of this benchmark, far below what a 24 GiB machine survives
 _NUMERIC = {
     "gamma": (0.0, 1.0, False, False), "gae_lambda": (0.0, 1.0, True, False), "clip_range": (0.0, math.inf, False, False),
     "ent_coef": (0.0, math.inf, True, False), "vf_coef": (0.0, math.inf, True, False),
     "max_grad_norm": (0.0, math.inf, False, False), "tau": (0.0, 1.0, False, False),
-    "n_steps": (2, math.inf, True, True), "batch_size": (1, math.inf, True, True), "n_epochs": (1, math.inf, True, True),
-    "buffer_size": (1, math.inf, True, True), "learning_starts": (0, math.inf, True, True),
-    "n_envs": (1, math.inf, True, True), "n_timesteps": (1, math.inf, True, False),
-    "shaping": (0.0, math.inf, True, False), "action_repeat": (1, math.inf, True, True),
+    "n_steps": (2, 2**20, True, True), "batch_size": (1, 2**20, True, True), "n_epochs": (1, 1000, True, True),
+    "buffer_size": (1, 10**7, True, True), "learning_starts": (0, 10**10, True, True),
+    "gradient_steps": (-1, 10**4, True, True), "train_freq": (1, 10**6, True, True),
+    "policy_delay": (1, 10**4, True, True), "target_update_interval": (1, 10**9, True, True),
+    "n_envs": (1, 1024, True, True), "n_timesteps": (1, 1e11, True, False),
+    "shaping": (0.0, math.inf, True, False), "action_repeat": (1, 10_000, True, True),
+    "action_levels": (2, 1025, True, True),
     "curriculum_success": (0.0, 1.0, False, False), "noise_std": (0.0, math.inf, True, False),
-    "action_gain": (1.0, math.inf, True, False), "shaping_gamma": (0.0, 1.0, False, False),
+    "action_gain": (1.0, 1e6, True, False), "shaping_gamma": (0.0, 1.0, False, False),
     "failure_cost": (0.0, 1.0, False, False), "exploring_starts": (0.0, 1.0, True, False),
 }
+#: caps on the network and the rollout: weights of the hidden layers, transitions held at once
+MAX_HIDDEN_WEIGHTS = 50_000_000
+MAX_ROLLOUT = 2**24
 # words a numeric setting may take instead of a number: shaping_gamma "matched" (the algorithm's
 # gamma, under which the shaping telescopes in the discounted return; see Setup.shaping_gamma)
 _WORDS = {"shaping_gamma": ("matched",), "failure_cost": FAILURE_COSTS}
@@ -212,17 +219,79 @@ def _check_numbers(hp: dict) -> None:
             continue
         if isinstance(v, str) and v in _WORDS.get(k, ()):
             continue
+        if k == "train_freq" and isinstance(v, (list, tuple)):  # SB3's (n, "step" | "episode")
+            v = v[0] if v else None
         ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
         if ok and integer:
             ok = float(v).is_integer()
         if ok:
             ok = (v >= lo if lo_in else v > lo) and v <= hi
         if not ok:
+            low = f"{'>=' if lo_in else '>'} {lo:g}"
             want = (f"{'an integer' if integer else 'a number'} "
-                    + (f"in {'[' if lo_in else '('}{lo:g}, {hi:g}]" if hi < math.inf
-                       else f"{'>=' if lo_in else '>'} {lo:g}"))
+                    + (low if hi == math.inf else f"{low} and at most {hi:g}" if integer or hi > 1
+                       else f"in {'[' if lo_in else '('}{lo:g}, {hi:g}]"))
             words = "".join(f' or "{w}"' for w in _WORDS.get(k, ()))
             raise ValueError(f"{k}={v!r}: need {want}{words}.")
+
+
+def _check_network(policy_kwargs: dict) -> None:
+    """``net_arch`` of ``policy_kwargs``: lists of layer widths in [1, 16384], at most 64
+    layers, and at most :data:`MAX_HIDDEN_WEIGHTS` weights between the hidden layers."""
+    from baselines.agent_io import check_net_arch
+
+    arch = policy_kwargs.get("net_arch")
+    if arch is None:
+        return
+    if isinstance(arch, tuple):
+        arch = list(arch)
+    try:
+        check_net_arch(arch, "policy_kwargs")
+    except ValueError as exc:
+        raise ValueError(f"{exc} (e.g. net_arch=[256, 256] or dict(pi=[64, 64], vf=[64, 64]))") from None
+    nets = list(arch.values()) if isinstance(arch, dict) else [arch]
+    weights = sum(x * y for net in nets for x, y in zip(net[:-1], net[1:]))
+    if weights > MAX_HIDDEN_WEIGHTS:
+        raise ValueError(f"net_arch={arch}: {weights} weights between the hidden layers, more than "
+                         f"{MAX_HIDDEN_WEIGHTS}; use narrower or fewer layers.")
+
+
+def _check_kinds(hp: dict) -> None:
+    """The non-numeric settings of the right kind, else a ``ValueError`` naming them."""
+    def need(key, ok, want):
+        if key in hp and not ok(hp[key]):
+            raise ValueError(f"{key}={hp[key]!r}: {want}.")
+
+    need("curriculum", lambda v: v is None or (isinstance(v, (list, tuple)) and v and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)),
+        "a list of goal scales, e.g. [10, 3, 1] (1 = the task)")
+    need("log_features", lambda v: isinstance(v, bool), "true or false")
+    need("shaping_kind", lambda v: v in ("l1", "log"), 'one of "l1", "log"')
+    need("policy", lambda v: v in ("MlpPolicy",), 'the policy class, "MlpPolicy"')
+    need("policy_kwargs", lambda v: v is None or isinstance(v, (str, dict)),
+         "a dict, or its text, e.g. dict(net_arch=[64, 64])")
+
+
+NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "epsilon")
+
+
+def _normalize_setting(v) -> dict | None:
+    """``normalize`` (the zoo's: false, true, or a dict or its text of VecNormalize's
+    arguments) as VecNormalize's keyword arguments, or None for no normalization."""
+    d = v
+    if isinstance(v, str):
+        try:
+            d = ast.literal_eval(v)
+        except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
+            d = None
+    if isinstance(d, bool):
+        return {} if d else None
+    if not isinstance(d, dict) or not all(k in NORMALIZE_KEYS for k in d) or not all(
+            isinstance(x, bool) if k.startswith("norm") else (isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                               and math.isfinite(x) and x > 0) for k, x in d.items()):
+        raise ValueError(f"normalize={v!r}: true, false or a dict of VecNormalize's arguments {list(NORMALIZE_KEYS)}, "
+                         "e.g. \"{'norm_obs': True, 'norm_reward': False}\".")
+    return d
 
 
 def _failure_gamma(failure_cost, gamma: float) -> float | None:
@@ -246,6 +315,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
         raise ValueError(f"noise_type={noise_type!r}: 'normal' or 'ornstein-uhlenbeck' (or none).")
     if noise_type and algo == "ppo":
         raise ValueError("noise_type is an off-policy setting (sac, td3); PPO explores with its own Gaussian.")
+    _check_kinds(hp)
     levels = hp.pop("action_levels", None)
     shaping_gamma = hp.pop("shaping_gamma", 1.0)  # "matched" or a number (checked above)
     failure_cost = hp.pop("failure_cost", "lump")  # a word of FAILURE_COSTS or a number (checked above)
@@ -253,7 +323,7 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
     setup = Setup(
         n_envs=int(hp.pop("n_envs", 8)), n_timesteps=float(hp.pop("n_timesteps", 1e5)),
         policy=hp.pop("policy", "MlpPolicy"),
-        normalize=ast.literal_eval(normalize) if isinstance(normalize, str) else ({} if normalize else None),
+        normalize=_normalize_setting(normalize),
         shaping=float(hp.pop("shaping", 0.0)), shaping_kind=str(hp.pop("shaping_kind", "l1")),
         log_features=bool(hp.pop("log_features", False)), action_repeat=int(hp.pop("action_repeat", 1)),
         action_levels=int(levels) if levels else None,
@@ -273,7 +343,11 @@ def split_hyperparams(hp: dict, algo: str = "ppo") -> tuple[Setup, dict]:
 
         hp["policy_kwargs"] = parse_policy_kwargs(hp["policy_kwargs"])
     if isinstance(hp.get("policy_kwargs"), dict):
+        _check_network(hp["policy_kwargs"])
         setup.log_std_init = float(hp["policy_kwargs"].get("log_std_init", 0.0))
+    if "n_steps" in hp and int(hp["n_steps"]) * setup.n_envs > MAX_ROLLOUT:
+        raise ValueError(f"n_steps={hp['n_steps']} x n_envs={setup.n_envs}: more than {MAX_ROLLOUT} transitions "
+                         "in one rollout; lower one of them.")
     if setup.action_levels and algo != "ppo":
         raise ValueError(f"action_levels={setup.action_levels} needs discrete actions, which {algo.upper()} "
                          "does not take: drop action_levels or use --algo ppo.")
@@ -594,7 +668,7 @@ def _save_checkpoint(model, venv, folder, spec, algo="ppo"):
     import torch
 
     from baselines.agent_io import normalization_to_json, save_agent
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     parent, name = os.path.split(folder)
     tmp = os.path.join(parent, ".tmp-" + name)
@@ -616,10 +690,14 @@ def _load_checkpoint(model, venv, folder):
     from stable_baselines3.common.vec_env import VecNormalize
 
     from baselines.agent_io import apply_normalization, load_agent
+    from ftsolver.io import read_bytes, read_json
 
     policy, meta = load_agent(folder)
-    with open(os.path.join(folder, "state.json")) as fh:
-        state = json.load(fh)
+    state = read_json(os.path.join(folder, "state.json"), 2**16, within=folder)
+    if not isinstance(state, dict) or not all(isinstance(state.get(k), int) and not isinstance(state.get(k), bool)
+                                              and 0 <= state[k] <= 10**12 for k in ("num_timesteps", "n_updates")):
+        raise ValueError(f"{folder}/state.json: num_timesteps and n_updates must be counts.")
+    read_bytes(os.path.join(folder, "optimizer.pt"), 2**30, within=folder, what="optimizer state")  # a regular file
     opt = torch.load(os.path.join(folder, "optimizer.pt"), weights_only=True)
     if set(opt) == {"state", "param_groups"}:
         opt = {"policy.optimizer": opt}  # a PPO checkpoint of ftgym 0.2: the policy's optimizer alone
@@ -671,16 +749,20 @@ def _init_from(model, venv, folder, algo, spec):
 
 def _record_elapsed(path, steps, seconds):
     """Training seconds at a checkpoint of ``steps`` steps (``checkpoints/elapsed.json``)."""
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
-    done = json.load(open(path)) if os.path.exists(path) else {}
+    from ftsolver.io import read_json
+
+    done = read_json(path) if os.path.exists(path) else {}
     done[str(steps)] = seconds
     write_json_atomic(path, done)
 
 
 def _stage_state(out):
     path = os.path.join(out, "checkpoints", "curriculum.json")
-    return json.load(open(path)) if os.path.exists(path) else {"stage": 0}
+    from ftsolver.io import read_json
+
+    return read_json(path) if os.path.exists(path) else {"stage": 0}
 
 
 def _stop_on_stage_success(threshold: float):
@@ -731,15 +813,15 @@ def _algorithm(algo, policy, venv, seed, tb, hp, setup):
 
 
 def main(args: Args) -> dict:
-    import torch
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
+    """Train, select and report one run into ``args.out`` (see the module's docstring).
 
-    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
-    from baselines.policies import TrainedPolicy
-    from ftsolver._io import write_json_atomic
+    Before anything is written the settings are checked and the run folder's state decides
+    what may happen to it (:func:`baselines.run_folder.plan`): a finished run is never
+    rewritten without ``force``, and ``resume`` on it returns its report untouched.  While
+    training, the folder is locked against a second run."""
+    from baselines import run_folder
+    from ftsolver.io import FolderLock, read_json
 
-    torch.set_num_threads(1)
     algo = args.algo
     if args.env_kwargs.get("task_distribution") == "workspace" and args.random_instances < 1:
         raise ValueError("--random-instances 0 with task_distribution=workspace leaves nothing to evaluate: "
@@ -771,6 +853,33 @@ def main(args: Args) -> dict:
         except TypeError:
             raise ValueError(f"exploring_starts={setup.exploring_starts:g}: {args.env} does not take exploring starts "
                              "(ftgym/TwoLinkLine-v0 does); drop the setting.") from None
+    out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__{algo}__{args.seed}__{int(time.time())}")
+    action = run_folder.plan(out, args.resume, args.force)  # refused here, before the lock's file is made
+    if action != "finished":
+        with FolderLock(out, "a training run"):
+            action = run_folder.plan(out, args.resume, args.force)  # again, now that no other run can write
+            if action != "finished":
+                if args.force:
+                    run_folder.clear(out)
+                return _train(args, out, hp, setup, resume=action == "resume")
+    print(f"{out} holds a finished run: nothing to do (its files are kept; --force trains it anew)")
+    return read_json(os.path.join(out, "report.json"))
+
+
+def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
+    """The training run of :func:`main`, into the checked and locked folder ``out``."""
+    import gymnasium as gym
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    import envs  # noqa: F401
+    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
+    from baselines.policies import TrainedPolicy
+    from ftsolver.io import read_json, write_json_atomic
+
+    torch.set_num_threads(1)
+    algo = args.algo
     n_envs = args.n_envs or setup.n_envs
     total = int(args.timesteps or setup.n_timesteps)
     shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
@@ -778,19 +887,22 @@ def main(args: Args) -> dict:
     stages, stage_success = setup.curriculum, setup.curriculum_success
     gamma = float(hp.get("gamma", 0.99))
     shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
-    out = args.out or os.path.join("runs", f"{args.env.replace('/', '_')}__{algo}__{args.seed}__{int(time.time())}")
-    earlier = [n for n in ("report.json", "agent.json", "checkpoints") if os.path.exists(os.path.join(out, n))]
-    if not args.resume and earlier and not args.force:
-        raise ValueError(f"--out {out} holds an earlier run ({', '.join(earlier)}): pass --resume to continue it, "
-                         "--force to replace it, or choose a new --out.")
-    if args.force and not args.resume:
-        import shutil
-
-        for n in ("checkpoints", "best"):
-            shutil.rmtree(os.path.join(out, n), ignore_errors=True)
     os.makedirs(out, exist_ok=True)
-    write_json_atomic(os.path.join(out, "args.json"), dataclasses.asdict(args))
-    write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+    args_path = os.path.join(out, "args.json")
+    if resume and os.path.exists(args_path):  # the run's own settings stay; a resume may only extend its budget
+        first = read_json(args_path, within=out, what="run arguments")
+        now = dataclasses.asdict(args)
+        differ = [k for k in ("env", "algo", "seed", "env_kwargs", "train_env_kwargs", "hp", "config", "init")
+                  if isinstance(first, dict) and k in first and first[k] != now[k]]
+        if differ:
+            raise ValueError(f"--resume: {out} was started with other settings ({', '.join(differ)}: "
+                             f"{', '.join(f'{first[k]!r} there, {now[k]!r} now' for k in differ[:2])}); "
+                             "resume with the run's own settings, or start a new --out.")
+
+    def write_args():
+        write_json_atomic(args_path, dataclasses.asdict(args))
+        write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+
     # what predict() must do to raw observations, stored with every saved agent
     from baselines.shaping import goal_spec
 
@@ -816,13 +928,7 @@ def main(args: Args) -> dict:
     # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
     total_decisions = -(-total // repeat)
     done_steps = 0
-    ckpts = _checkpoints(out) if args.resume else []
-    if args.resume and not ckpts:
-        print(f"--resume: no checkpoint in {out}/checkpoints, starting afresh", file=sys.stderr)
-    if not ckpts and os.path.isdir(os.path.join(out, "best")):  # a best model of an earlier, unresumable run
-        import shutil
-
-        shutil.rmtree(os.path.join(out, "best"))
+    ckpts = _checkpoints(out) if resume else []  # run_folder.plan: resume only where there are some
     state = _stage_state(out) if ckpts else {"stage": 0}
     prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
     el_path = os.path.join(out, "checkpoints", "elapsed.json")
@@ -841,11 +947,12 @@ def main(args: Args) -> dict:
     if ckpts and resumed is None:
         raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
                          "pass --force to start afresh.")
+
     if resumed is None and args.init:  # a resumed run has its own weights: the checkpoint's
         _init_from(model, venv, args.init, algo, spec)
         print(f"initialized from {args.init}")
     if resumed is not None:
-        prior_s = float(json.load(open(el_path)).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
+        prior_s = float(read_json(el_path).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
         print(f"resumed from {resumed} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
     else:
         done_steps = 0
@@ -895,10 +1002,12 @@ def main(args: Args) -> dict:
                            callback_on_new_best=SaveBest())
     best_json = os.path.join(best_dir, "best.json")
     if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
-        best_cb.best_mean_reward = float(json.load(open(best_json))["mean_reward"])
+        best_cb.best_mean_reward = float(read_json(best_json)["mean_reward"])
     stage_log = list(state.get("log", []))
     out_of_time = False
     diverged = None  # {"env_steps", "error"} where the policy's parameters became NaN or inf
+    if not resume or not os.path.exists(args_path):  # once the run is set up and known to go on
+        write_args()
     # --time-budget counts from here: building the envs, the model and the evaluation env can
     # take seconds on a loaded machine, and a short budget must still buy training
     t_start = time.time()
@@ -968,7 +1077,7 @@ def main(args: Args) -> dict:
     total_wall = prior_s + wall
     from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
 
-    best_info = json.load(open(best_json)) if os.path.exists(best_json) else None
+    best_info = read_json(best_json) if os.path.exists(best_json) else None
     have_best = os.path.exists(os.path.join(best_dir, META)) and best_info is not None
     candidates = {}
     if diverged is None:
@@ -996,9 +1105,7 @@ def main(args: Args) -> dict:
             shutil.copyfile(os.path.join(best_dir, name), os.path.join(out, ".tmp-" + name))
             os.replace(os.path.join(out, ".tmp-" + name), os.path.join(out, name))
     first = ev["episodes"][0]
-    plot_episode(ev["default_env"], first, os.path.join(out, "episode.png"),
-                 title=f"{algo.upper()} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
-    first.pop("trace", None)
+    trace = first.pop("trace", None)
     for r in results.values():
         r["episodes"][0].pop("trace", None)
     env_steps = int(model.num_timesteps) * repeat
@@ -1036,6 +1143,12 @@ def main(args: Args) -> dict:
         oracle = None
         report["oracle_summary"] = f"not evaluated: {exc!r}"
     write_json_atomic(os.path.join(out, "report.json"), report)
+    if trace is not None:  # the figure last: the agent and the report are on disk whatever happens here
+        try:
+            plot_episode(ev["default_env"], {**first, "trace": trace}, os.path.join(out, "episode.png"),
+                         title=f"{algo.upper()} on {args.env}: {first['time']:.4f} s vs optimal {first['t_opt']:.4f} s")
+        except ImportError as exc:
+            print(f"warning: no episode.png ({exc}); pip install 'ftgym[plot]' for the figure", file=sys.stderr)
     print(table(ev["summary"], algo.upper()))
     if oracle is not None:
         print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))

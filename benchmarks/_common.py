@@ -57,7 +57,7 @@ def log_command(out: str, stage: str, wall_s: float, **extra) -> None:
     """Append this invocation to ``out/history.json`` (atomically): the command, its stage,
     its wall time, its date and ``extra``.  The leaderboard's statistics read it back to say
     which commands made the runs they score."""
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     hist = read_history(out)
     hist.append({"command": command(), "stage": stage, "wall_time_s": round(float(wall_s), 1),

@@ -34,7 +34,7 @@ from _common import RESULTS, command, machine  # noqa: E402
 from zero_inertia import FAMILIES, REPRO  # noqa: E402
 
 from ftsolver import solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import build  # noqa: E402
 
 NS = (200, 400)

@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import SlidingMass, solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import (build, random_articulated, random_polar, random_sliding_mass,  # noqa: E402
                                random_two_link)
 from ftsolver.solver import VERIFY_TOL  # noqa: E402

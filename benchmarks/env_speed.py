@@ -21,7 +21,7 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import envs  # noqa: E402,F401
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 
 IDS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0", "Pendulum-v1", "Acrobot-v1"]
 

@@ -78,7 +78,7 @@ def main(argv=None):
     if args.rest_steps < 1:
         raise SystemExit(f"--rest-steps {args.rest_steps}: need at least 1.")
     from baselines.policies import shipped_agents
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     agents = [a for a in shipped_agents() if a["variant"] in PRESETS
               and os.path.exists(os.path.join(a["folder"], "evaluation.json"))]

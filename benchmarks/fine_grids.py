@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine, mass_closed_form  # noqa: E402
 
 from ftsolver import SlidingMass, TwoLinkArm, solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import build, random_articulated, random_polar, random_two_link  # noqa: E402
 
 

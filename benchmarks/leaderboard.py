@@ -40,6 +40,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, ROOT, command, log_command, machine, read_history  # noqa: E402
+from ftsolver.io import read_json  # noqa: E402
 
 SPEC = os.path.join(ROOT, "sweeps", "leaderboard.yaml")
 ALGOS = ("ppo", "sac", "td3")
@@ -97,8 +98,8 @@ def _stored_oracle(out, env_id, kw) -> dict:
     """The oracle's episodes stored with a task's held-out optima, by seed."""
     from baselines.sweep import heldout_name
 
-    with open(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")) as fh:
-        return {int(e["seed"]): e for e in json.load(fh).get("oracle", [])}
+    path = os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")
+    return {int(e["seed"]): e for e in read_json(path).get("oracle", [])}
 
 
 def stage_oracle(spec, out, cpus):
@@ -114,12 +115,11 @@ def stage_rescore(spec, out):
     them), so that no score is against a stale instance.  Runs whose instances are current
     are kept."""
     from baselines.sweep import heldout_evaluation, read_optima
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     optima = {}
     for path in sorted(glob.glob(os.path.join(out, "runs", "*", "heldout.json"))):
-        with open(path) as fh:
-            held = json.load(fh)
+        held = read_json(path)
         env_id, kw = held["env"], held["env_kwargs"]
         key = (env_id, json.dumps(kw, sort_keys=True))
         if key not in optima:
@@ -182,8 +182,7 @@ def statistics(out, spec):
 
     from baselines.sweep import heldout_name
 
-    with open(os.path.join(out, "summary.json")) as fh:
-        summary = json.load(fh)
+    summary = read_json(os.path.join(out, "summary.json"))
     by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}
     runs = {}
     for e in summary:
@@ -194,15 +193,13 @@ def statistics(out, spec):
         runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"], "run": e["run"],
                                          "training_steps": e.get("training_steps"), "wall_time_s": e.get("wall_time_s")})
         if e["status"] == "done" and os.path.exists(path):
-            with open(path) as fh:
-                by_cell.setdefault(key, {})[s["seed"]] = _scores(json.load(fh)["episodes"])
+            by_cell.setdefault(key, {})[s["seed"]] = _scores(read_json(path)["episodes"])
     iqm = lambda x: np.array([metrics.aggregate_iqm(x)])  # noqa: E731
     mean = lambda x: np.array([metrics.aggregate_mean(x)])  # noqa: E731
     rows, oracle_rows = [], []
     profiles_in = {}  # algo -> (time / t_opt, success) over all cells
     for env_id, kw, preset in cells(spec):
-        with open(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")) as fh:
-            ref = json.load(fh)
+        ref = read_json(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json"))
         o_ratio, o_succ = _scores(ref["oracle"])
         oracle_rows.append({"env": env_id, "preset": preset, "episodes": len(o_ratio),
                             "success": float(o_succ.mean()), "mean": float(o_ratio.mean()),
@@ -301,11 +298,10 @@ def ship(out, spec, trained_dir=None):
 
     from baselines.agent_io import META, WEIGHTS
     from baselines.policies import TRAINED_DIR, trained_folder
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     trained_dir = trained_dir or TRAINED_DIR
-    with open(os.path.join(out, "summary.json")) as fh:
-        summary = json.load(fh)
+    summary = read_json(os.path.join(out, "summary.json"))
     shipped = []
     for env_id, kw, preset in cells(spec):
         for algo in spec["algo"]:
@@ -317,8 +313,7 @@ def ship(out, spec, trained_dir=None):
                 rep_path, held_path = (os.path.join(e["run"] or "", n) for n in ("report.json", "heldout.json"))
                 if e["status"] != "done" or not (os.path.exists(rep_path) and os.path.exists(held_path)):
                     continue
-                with open(rep_path) as fh:
-                    r = json.load(fh)["summary"]["random"]
+                r = read_json(rep_path)["summary"]["random"]
                 cands.append((_rank(preset, r), e))
             if not cands:
                 continue
@@ -332,12 +327,10 @@ def ship(out, spec, trained_dir=None):
             for name in (META, WEIGHTS, "env_kwargs.json", "report.json", "episode.png"):
                 if os.path.exists(os.path.join(e["run"], name)):
                     shutil.copyfile(os.path.join(e["run"], name), os.path.join(tmp, name))
-            with open(os.path.join(e["run"], "heldout.json")) as fh:
-                held = json.load(fh)
+            held = read_json(os.path.join(e["run"], "heldout.json"))
             old_eval = os.path.join(dest, "evaluation.json")
             if os.path.exists(old_eval):
-                with open(old_eval) as fh:
-                    old_summary = json.load(fh).get("summary", {})
+                old_summary = read_json(old_eval).get("summary", {})
                 if "random" in old_summary and \
                         _heldout_key(old_summary, preset) > _heldout_key(held["summary"], preset):
                     shutil.rmtree(tmp, ignore_errors=True)
@@ -403,7 +396,7 @@ def _commands_line(cmd, history):
 def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
     """``leaderboard.md``, ``.json`` and the figures; ``history``: the entries of the runs'
     ``history.json`` (every command that trained, scored or retrained them, in order)."""
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     history = list(history)
     os.makedirs(results, exist_ok=True)
@@ -523,7 +516,7 @@ def main(argv=None):
     if args.stage in ("all", "rescore"):
         stage_rescore(spec, args.out)
     if args.stage in ("oracle", "sweep", "rescore", "all"):
-        from ftsolver._io import write_json_atomic
+        from ftsolver.io import write_json_atomic
 
         prior[args.stage] = prior.get(args.stage, 0.0) + time.time() - t0
         write_json_atomic(timing, prior)

@@ -36,7 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import ArticulatedArm, Path, TwoLinkArm, solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.systems import joint_graded_s  # noqa: E402
 
 RULES = ("uniform", "previous", "graded")

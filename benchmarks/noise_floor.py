@@ -64,7 +64,7 @@ def last_step(env_id, kw, preset, seed, draws, sigma):
 
 
 def main(argv=None):
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--instances", type=int, default=50)

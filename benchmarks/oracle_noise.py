@@ -75,7 +75,7 @@ def _job(spec):
 
 
 def main(argv=None):
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--instances", type=int, default=100)

@@ -25,7 +25,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.phase_plane_ref import draw, path, phase_plane_time, stoppable_speed, system  # noqa: E402
 
 SEGMENTS = (100, 200, 400)

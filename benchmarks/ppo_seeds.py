@@ -50,7 +50,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     jobs = [(e, s, os.path.join(args.runs, e.split("/")[1], str(s))) for e in args.envs for s in args.seeds]
     t0 = time.time()

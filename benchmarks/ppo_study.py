@@ -97,7 +97,7 @@ def main(argv=None):
         args.merge, args.variants = True, []
     from tqdm import tqdm
 
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     jobs = [(e, v, s, args.steps, args.curriculum,
              os.path.join(args.runs, e.split("/")[1], v.replace(" ", "_").replace("(", "").replace(")", ""), str(s)))

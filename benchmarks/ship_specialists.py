@@ -11,7 +11,6 @@ time / t_opt).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shlex
@@ -20,6 +19,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import ROOT  # noqa: E402
+from ftsolver.io import read_json  # noqa: E402
 
 
 def _key(summary):
@@ -35,8 +35,7 @@ def _prepend_init_recipe(script, init, name):
     one this agent replaces."""
     with open(os.path.join(init, "train.sh")) as fh:
         base = "\n".join(ln for ln in fh.read().splitlines() if not ln.startswith("#!") and ln != "set -euo pipefail")
-    with open(os.path.join(init, "report.json")) as fh:
-        chosen = str(json.load(fh).get("model", "last"))
+    chosen = str(read_json(os.path.join(init, "report.json")).get("model", "last"))
     first = f"runs/{name}__init"
     base, n = re.subn(r'--out "\$\{1:-[^}"]*\}"', f"--out {first}", base)
     if n != 1:
@@ -68,8 +67,7 @@ def main(argv=None):
         if not os.path.exists(rep_path):
             print(f"skipped {run}: not finished")
             continue
-        with open(rep_path) as fh:
-            rep = json.load(fh)
+        rep = read_json(rep_path)
         if rep.get("env_kwargs"):
             print(f"skipped {run}: not a specialist of the default instance")
             continue
@@ -77,17 +75,15 @@ def main(argv=None):
         dest = trained_folder(env_id, None, algo)
         old = os.path.join(dest, "evaluation.json")
         if os.path.exists(old):
-            with open(old) as fh:
-                if _key(json.load(fh)["summary"]) > _key(rep["summary"]):
-                    print(f"kept {os.path.relpath(dest, ROOT)}: better than {run}")
-                    continue
+            if _key(read_json(old)["summary"]) > _key(rep["summary"]):
+                print(f"kept {os.path.relpath(dest, ROOT)}: better than {run}")
+                continue
         tmp = dest + ".tmp"
         shutil.rmtree(tmp, ignore_errors=True)
         os.makedirs(tmp)
         for name in (WEIGHTS, META, "env_kwargs.json", "report.json"):
             shutil.copyfile(os.path.join(folder, name), os.path.join(tmp, name))
-        with open(os.path.join(folder, "args.json")) as fh:
-            targs = json.load(fh)  # the trial's own settings (a grid's point, not the grid)
+        targs = read_json(os.path.join(folder, "args.json"))  # the trial's own settings (a grid's point, not the grid)
         hp = " ".join(shlex.quote(f"{k}={v!r}" if isinstance(v, str) else f"{k}={v}") for k, v in targs["hp"].items())
         steps = targs.get("timesteps")
         budget = ((f"{steps} steps" if steps else "the YAML's steps")

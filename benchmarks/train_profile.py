@@ -99,7 +99,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
-    from ftsolver._io import write_json_atomic, write_text_atomic
+    from ftsolver.io import write_json_atomic, write_text_atomic
 
     for e in args.envs:  # warm-up: numba compilation and first imports stay out of the timings
         _timed_training(e, 2048)

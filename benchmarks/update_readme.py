@@ -16,7 +16,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, ROOT  # noqa: E402
 
-from ftsolver._io import write_text_atomic  # noqa: E402
+from ftsolver.io import write_text_atomic  # noqa: E402
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 

@@ -35,7 +35,7 @@ from _common import RESULTS, command, machine  # noqa: E402
 
 from ftsolver import Path  # noqa: E402
 from ftsolver import solve as _solve  # noqa: E402
-from ftsolver._io import write_json_atomic, write_text_atomic  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
 from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,  # noqa: E402
                                random_two_link_wide)
 

@@ -49,6 +49,9 @@ class MinimumTimeEnv(gym.Env):
         if dt > 0.5 * max_time:
             raise ValueError(f"dt={dt!r} leaves fewer than 2 steps in max_time={max_time!r}: pass a step "
                              "much shorter than the task (the defaults give 50-500 steps).")
+        if max_time / dt > MAX_EPISODE_STEPS:
+            raise ValueError(f"max_time={max_time!r} / dt={dt!r}: {max_time / dt:.3g} steps an episode, more than "
+                             f"{MAX_EPISODE_STEPS:g}; pass a longer step or a shorter time limit.")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: use one of {self.metadata['render_modes']}.")
         self.dt = float(dt)
@@ -195,6 +198,8 @@ class MinimumTimeEnv(gym.Env):
     # ------------------------------------------------------------------ actions
     @staticmethod
     def _unit_action(action, n: int):
+        if isinstance(action, (str, bytes, dict, set, bool)) or action is None:
+            raise ValueError(f"action={action!r} is not numbers: pass {n} value(s) in [-1, 1].")
         if n == 1:  # the common scalar case, without numpy overhead
             if type(action) is np.ndarray and action.shape == (1,):
                 a0 = float(action[0])
@@ -209,7 +214,10 @@ class MinimumTimeEnv(gym.Env):
                 if not math.isfinite(a0):
                     raise ValueError(f"action={np.asarray(action).tolist()} contains NaN or inf; pass finite values in [-1, 1].")
                 return (min(max(a0, -1.0), 1.0),)
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        try:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"action={action!r} is not numbers: pass {n} value(s) in [-1, 1].") from None
         if a.size != n:
             raise ValueError(f"action has {a.size} components, expected {n}.")
         if not np.all(np.isfinite(a)):
@@ -324,6 +332,21 @@ def positive(name: str, value, unit: str = "") -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
         raise ValueError(f"{name}={value!r} must be a finite number > 0{(' ' + unit) if unit else ''}.")
     return float(value)
+
+
+def count(name: str, value, lo: int, hi: int, unit: str = "") -> int:
+    """An integer in ``[lo, hi]`` (numpy integers and integral floats such as ``4.0`` welcome,
+    booleans not), else ``ValueError`` naming it: a count that reaches compiled code, where a
+    value past 2**63 wraps around instead of failing."""
+    ok = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(value) \
+        and float(value).is_integer() and lo <= value <= hi
+    if not ok:
+        raise ValueError(f"{name}={value!r} must be an integer in [{lo}, {hi}]{(' ' + unit) if unit else ''}.")
+    return int(value)
+
+
+#: the longest episode an env accepts (max_time / dt): beyond it a typo, not a task
+MAX_EPISODE_STEPS = 10**8
 
 
 def check_exploring_starts(value) -> float:

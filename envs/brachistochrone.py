@@ -7,6 +7,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ftsolver.checks import flag, floats, number
 from ftsolver.bead import bead_step  # the model, the solver's own  # noqa: F401 (re-exported)
 from ftsolver.brachistochrone import chute_time, solve_brachistochrone
 from ftsolver.problems import random_bead
@@ -123,11 +124,11 @@ class BrachistochroneEnv(MinimumTimeEnv):
                  pos_tol=5e-3, randomize=False, task_distribution=None, observe_params=False, max_time=3.0, goal_scale=1.0, render_mode=None):
         super().__init__(dt, max_time, render_mode)
         self.goal_scale = self._check_goal_scale(goal_scale)
-        for name, v in (("g", g), ("mu", mu), ("drag_linear", drag_linear), ("drag_quadratic", drag_quadratic)):
-            if not math.isfinite(v) or v < 0 or (name == "g" and v == 0):
-                raise ValueError(f"{name}={v!r} must be finite and {'> 0' if name == 'g' else '>= 0'}.")
+        number("g", g, 0.0, lo_open=True, unit="m/s^2")
+        for name, v in (("mu", mu), ("drag_linear", drag_linear), ("drag_quadratic", drag_quadratic)):
+            number(name, v, 0.0)
         self.a = np.array([0.0, 1.0])
-        self._base_b = tuple(map(float, b))
+        self._base_b = tuple(floats("b", b, (2,), "the end point (x, y)").tolist())
         self.g, self.mu, self.c1, self.c2 = float(g), float(mu), float(drag_linear), float(drag_quadratic)
         self.actuator_limits = np.array([[-math.pi / 2, math.pi / 2]])  # heading bounds [rad]
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
@@ -141,7 +142,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
             except ValueError as exc:
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid instances, e.g. {c}: "
                                  f"{exc}") from None
-        self.observe_params = self.randomize or bool(observe_params)
+        self.observe_params = self.randomize or flag("observe_params", observe_params)
         self.b = np.asarray(self._base_b, float)  # (the instance is set below; the layout needs only the preset)
         n_obs = 3 + (len(self.param_observation()) if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
@@ -153,9 +154,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
         self._xyv = (0.0, 1.0, 0.0)
 
     def _check_b(self, b):
-        b = np.asarray(b, float)
-        if b.shape != (2,) or not np.all(np.isfinite(b)):
-            raise ValueError(f"b={b.tolist()!r}: pass a finite (x, y) pair.")
+        b = floats("b", b, (2,), "pass a finite (x, y) pair")
         if not b[0] > self.a[0] or b[1] >= self.a[1] - self.mu * (b[0] - self.a[0]):
             raise ValueError(f"b={tuple(b)} is not reachable from A(0, 1) with mu={self.mu}: it must lie to the "
                              "right of A and below the friction-loss line.")

@@ -7,6 +7,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ftsolver.checks import flag, floats
 from ftsolver import SlidingMass, solve
 from ftsolver.mass import linear_model, propagate, step_mass, step_mass_with  # the model, the solver's own
 from ftsolver.problems import random_sliding_mass
@@ -128,7 +129,9 @@ class SlidingMassEnv(MinimumTimeEnv):
             raise ValueError(f'physics={physics!r}: use "analytic" (exact) or "pymunk" (independent engine).')
         self.physics = physics
         self._pm = None
-        self._base = dict(mass=mass, force_limits=tuple(force_limits), distance=distance, mu=mu,
+        self._base = dict(mass=mass, force_limits=tuple(floats("force_limits", force_limits, (2,),
+                                                              "the (low, high) force bounds [N]").tolist()),
+                          distance=distance, mu=mu,
                           damping=damping, stiffness=stiffness, g=g)
         self.system = SlidingMass(**self._base)  # validates the parameters
         self.preset, ranges = resolve_preset(randomize, task_distribution, RANDOM_RANGES)
@@ -148,7 +151,7 @@ class SlidingMassEnv(MinimumTimeEnv):
         else:
             self.L = max([abs(distance)] + [abs(v) for v in self.task_distribution.get("distance", ())])
             self.V = math.sqrt(self.L * self.system.force_limits[1] / self.system.mass)
-        self.observe_params = self.randomize or bool(observe_params)
+        self.observe_params = self.randomize or flag("observe_params", observe_params)
         n_obs = 2 + len(self.param_observation()) if self.observe_params else 2
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0], [1.0])

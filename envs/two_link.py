@@ -7,13 +7,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ftsolver.checks import flag, floats
 from ftsolver import TwoLinkArm, solve
 from ftsolver.systems import two_link_path_rates, two_link_terms, two_link_tip, two_link_tip_velocity
 
 from ftsolver.problems import random_two_link
 
 from .base import (COARSE_SEGMENTS, OBS_BOUND, MinimumTimeEnv, check_fixed_instance, check_exploring_starts, draw_workspace_instance, box,
-                   check_ranges, corners, ghost_color, positive, resolve_preset, sample_uniform)
+                   check_ranges, corners, count, ghost_color, positive, resolve_preset, sample_uniform)
 
 RANDOM_RANGES = {"y": (1.0, 1.6), "x_start": (0.6, 1.2), "x_end": (-1.2, -0.6)}
 
@@ -331,10 +332,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self._pm = None
         if control not in ("torque", "path"):
             raise ValueError(f'control={control!r}: use "torque" or "path".')
-        if int(substeps) < 1:
-            raise ValueError(f"substeps={substeps} must be >= 1.")
         self.control = control
-        self.substeps = int(substeps)
+        self.substeps = count("substeps", substeps, 1, 1000, "(RK4 sub-steps per step)")
         self.arm = TwoLinkArm(m1, m2, l1, l2, torque_limits, g)
         self.actuator_limits = self.arm.limits
         self.elbow = elbow
@@ -342,7 +341,8 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "m")
         self.vel_tol = self.goal_scale * positive("vel_tol", vel_tol, "rad/s")
         self._base_arm = self.arm
-        self._base = (tuple(map(float, start)), tuple(map(float, end)))
+        self._base = (tuple(floats("start", start, (2,), "the tip's start (X, Y) [m]").tolist()),
+                      tuple(floats("end", end, (2,), "the tip's end (X, Y) [m]").tolist()))
         self.preset, ranges = resolve_preset(randomize, task_distribution, RANDOM_RANGES)
         self.randomize = self.preset is not None
         self._base_elbow = elbow
@@ -357,7 +357,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
                 raise ValueError(f"task_distribution={task_distribution!r} draws invalid lines, e.g. {c}: "
                                  f"{exc}") from None
         self._reuses = -1  # exploring starts on the drawn instance so far (-1: none drawn yet)
-        self.observe_params = self.randomize or bool(observe_params)
+        self.observe_params = self.randomize or flag("observe_params", observe_params)
         if not isinstance(observe_line, (bool, np.bool_)):
             raise ValueError(f"observe_line={observe_line!r}: True or False.")
         if observe_line and control != "torque":

@@ -7,7 +7,7 @@ Prints ``t_f`` and the switching points; ``--json`` prints the whole result as J
 from __future__ import annotations
 
 import argparse
-import json
+from .io import dumps_strict
 import math
 import sys
 import time
@@ -69,7 +69,7 @@ def _parser():
 
 def _report(res, args, labels=None):
     if args.json:
-        print(json.dumps(res.to_dict()))
+        print(dumps_strict(res.to_dict()))  # null where a number is not finite (an infeasible t_f)
     else:
         print(res.summary())
     if args.plot:
@@ -87,7 +87,7 @@ def _report(res, args, labels=None):
 def demo(out: str) -> int:
     """The chapter's examples, with figures; prints a table."""
     from . import SlidingMass, TwoLinkArm, polar_line, polar_manipulator, solve
-    from ._io import write_json_atomic
+    from .io import write_json_atomic
     from .brachistochrone import cycloid, solve_brachistochrone
     from .plotting import plot_brachistochrone, plot_mass_family, plot_result
 

@@ -268,14 +268,92 @@ class PinocchioSystem(MechanicalSystem):
         raise NotImplementedError
 
 
+#: the largest URDF read (a robot's description is kB; its meshes are separate files)
+URDF_MAX_BYTES = 16 * 2**20
+
+
+def check_urdf(text: str, where: str = "URDF") -> None:
+    """What Pinocchio's URDF parser would drop with a line on stderr, refused here with the
+    link's name: every ``<inertial>``'s mass finite and >= 0 (a massless frame may say 0) and
+    its inertia finite and positive semi-definite (none where the mass is 0); no document
+    type or entity declarations (a URDF needs none; they are how XML bombs and unexpanded
+    values get in)."""
+    import xml.etree.ElementTree as ET
+
+    head = text[:4096].upper()
+    if "<!DOCTYPE" in head or "<!ENTITY" in text.upper():
+        raise ValueError(f"{where}: a document type or entity declaration: a URDF has none, and they are "
+                         "refused (XML entity expansion); write the values out.")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ValueError(f"{where} is not well-formed XML: {exc}") from None
+    if root.tag != "robot":
+        raise ValueError(f"{where}: its root element is <{root.tag}>, a URDF's is <robot>.")
+
+    def number(el, attr, link, what):
+        raw = el.get(attr)
+        try:
+            v = float(raw)
+        except (TypeError, ValueError):
+            raise ValueError(f"{where}: link {link!r}: {what} {attr}={raw!r} is not a number.") from None
+        if not math.isfinite(v):
+            raise ValueError(f"{where}: link {link!r}: {what} {attr}={raw!r} is not finite.")
+        return v
+
+    for link in root.iter("link"):
+        name = link.get("name", "?")
+        for inertial in link.findall("inertial"):
+            mass_el = inertial.find("mass")
+            if mass_el is None:
+                raise ValueError(f"{where}: link {name!r}: <inertial> without <mass value=...>.")
+            m = number(mass_el, "value", name, "mass")
+            if m < 0:
+                raise ValueError(f"{where}: link {name!r}: mass {m:g} is negative.")
+            inertia = inertial.find("inertia")
+            if inertia is None:
+                continue
+            c = {k: number(inertia, k, name, "inertia") if inertia.get(k) is not None else 0.0
+                 for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+            inertia_matrix = np.array([[c["ixx"], c["ixy"], c["ixz"]], [c["ixy"], c["iyy"], c["iyz"]],
+                                       [c["ixz"], c["iyz"], c["izz"]]])
+            eig = np.linalg.eigvalsh(inertia_matrix)
+            scale = max(1e-300, float(np.abs(inertia_matrix).max()))
+            if eig[0] < -1e-9 * scale:
+                raise ValueError(f"{where}: link {name!r}: its inertia has a negative eigenvalue ({eig[0]:.3g}): "
+                                 "not a physical body.")
+            if m == 0 and scale > 1e-300:
+                raise ValueError(f"{where}: link {name!r}: mass 0 with a non-zero inertia: not a physical body.")
+
+
 def from_urdf(path: str = URDF_PATH, force_limits=None) -> PinocchioSystem:
     """A :class:`PinocchioSystem` from a URDF file (Pinocchio, ``pip install pin``): its
     RNEA as the inverse dynamics, the limits from the URDF's ``effort`` by default.  The
-    default file is Exercise 14's arm."""
+    default file is Exercise 14's arm.
+
+    The file is read once, bounded (a regular file of at most :data:`URDF_MAX_BYTES`),
+    checked by :func:`check_urdf`, and the same text handed to Pinocchio."""
     try:
         import pinocchio as pin
     except ImportError as exc:  # pragma: no cover
         raise ImportError("from_urdf needs Pinocchio: pip install pin") from exc
+    from .io import read_bytes
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"path={path!r}: the URDF file's path, a string.")
     if not os.path.exists(path):
         raise ValueError(f"no URDF at {path!r}")
-    return PinocchioSystem(pin.buildModelFromUrdf(path), force_limits, name=os.path.basename(path))
+    # a link to a URDF is followed (the user named it), but what it points at must be a regular file
+    data = read_bytes(os.path.realpath(path), URDF_MAX_BYTES, what="URDF")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"URDF {path} is not UTF-8 text ({exc.reason} at byte {exc.start}).") from None
+    check_urdf(text, f"URDF {path}")
+    try:
+        model = pin.buildModelFromXML(text)
+    except (RuntimeError, ValueError) as exc:
+        raise ValueError(f"URDF {path}: Pinocchio cannot build it: {str(exc).strip()[:300]}") from None
+    if model.nv == 0:
+        raise ValueError(f"URDF {path}: the robot has no movable joint (only fixed ones): nothing to move.")
+    return PinocchioSystem(model, force_limits, name=os.path.basename(path))

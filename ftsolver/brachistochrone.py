@@ -41,6 +41,7 @@ from scipy.optimize import brentq, minimize
 from ._chapter_kernel import njit
 from .bead import forward_motion
 from .systems import _check_segments, _finite
+from .checks import floats
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid", "chute_time"]
 
@@ -428,8 +429,8 @@ def solve_brachistochrone(
     :returns: :class:`BrachistochroneResult`; ``success=False`` if the end cannot be
         reached (e.g. friction too strong) or the optimizer failed.
     """
-    xa, ya = (_finite("start", v) for v in start)
-    xb, yb = (_finite("end", v) for v in end)
+    xa, ya = floats("start", start, (2,), "the point A (x, y)").tolist()
+    xb, yb = floats("end", end, (2,), "the point B (x, y)").tolist()
     g = _finite("g", g)
     mu = _finite("mu", mu)
     c1 = _finite("drag_linear", drag_linear)
@@ -452,7 +453,7 @@ def solve_brachistochrone(
     for name, v, lo in (("maxiter", maxiter, 1),):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ValueError(f"{name}={v!r} must be an integer >= {lo}.")
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise ValueError(f"tol={tol!r} must be a positive number.")
     params = dict(start=(xa, ya), end=(xb, yb), grid=grid)
     x = _grid(xa, xb, n_seg, grid)

@@ -28,7 +28,7 @@ def save_figure(fig, path) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        from ._io import publish
+        from .io import publish
 
         publish(tmp, path)
     finally:

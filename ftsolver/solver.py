@@ -326,8 +326,13 @@ class Result:
         """
         self._require_motion()
         if (isinstance(points_per_segment, bool) or not isinstance(points_per_segment, (int, np.integer))
-                or points_per_segment < 2):
-            raise ValueError(f"points_per_segment={points_per_segment!r}: need an integer, at least 2 (both ends).")
+                or not 2 <= points_per_segment <= 10_000):
+            raise ValueError(f"points_per_segment={points_per_segment!r}: need an integer, at least 2 (both ends) "
+                             "and at most 10000.")
+        if (isinstance(tol, (bool, str, bytes)) or not isinstance(tol, (int, float, np.integer, np.floating))
+                or not math.isfinite(tol) or tol < 0):
+            raise ValueError(f"tol={tol!r}: the largest bound violation accepted, a finite fraction of the actuator "
+                             f"range >= 0 (solve uses {VERIFY_TOL:g}).")
         P = int(points_per_segment)
         th = _unit_grid(P)
         q, qs, qss = self.geometry.points(th)
@@ -508,7 +513,7 @@ def _checked_inverse_dynamics(system, q, qd, qdd) -> np.ndarray:
 
 # --------------------------------------------------------------------------- set-up
 def _speed(name, value) -> float:
-    if isinstance(value, bool):
+    if isinstance(value, (bool, str, bytes)):
         raise ValueError(f"{name}={value!r}: pass a speed >= 0 in path units per second.")
     try:
         v = float(value)
@@ -1176,6 +1181,20 @@ def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=
 _MAX_COLLOCATION = 64  # points per segment: the passes' elimination grows with the square
 
 
+def _undeclared_reversal(path: Path) -> int | None:
+    """The first interior node, not declared a rest, at which every coordinate of the path
+    reverses direction (or stands still while the others reverse): there ``dq/ds`` is zero
+    and the motion must stop, a rest the method must be told of.  None if there is none."""
+    d = np.diff(path.nodes, axis=0)
+    prod = d[:-1] * d[1:]
+    turns = np.nonzero(np.all(prod <= 0.0, axis=1) & np.any(prod < 0.0, axis=1))[0] + 1
+    rest = set(path.rest)
+    for i in turns:
+        if int(i) not in rest:
+            return int(i)
+    return None
+
+
 def solve(
     system: MechanicalSystem,
     path: Path | np.ndarray | None = None,
@@ -1208,7 +1227,18 @@ def solve(
     """
     if not isinstance(halve_bulges, (bool, np.bool_)):
         raise ValueError(f"halve_bulges={halve_bulges!r}: pass True or False.")
-    return _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True, bool(halve_bulges))
+    res = _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True, bool(halve_bulges))
+    if not res.success and path is not None:
+        p = path if isinstance(path, Path) else Path.from_nodes(path)  # the nodes as the user gave them
+        turn = _undeclared_reversal(p)
+        if turn is not None:  # the likelier reason than what the passes saw
+            res = _replace(res, message=(
+                f"the path turns back at node {turn} (s = {p.s[turn]:.6g}, q = {np.round(p.nodes[turn], 6).tolist()}) "
+                "without a declared rest: every coordinate reverses there, so the motion stops there, and no "
+                "admissible motion through that turn was found between the nodes; declare the rest, "
+                f"Path(nodes, s, rest=({turn},)) (for the mass: SlidingMass.waypoint_path with the turning point as "
+                f"a waypoint). The passes reported: {res.message}"))
+    return res
 
 
 def _solve(system, path, segments, stencil, start_speed, end_speed, collocation, confirm_bound,

@@ -25,6 +25,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ._chapter_kernel import HAVE_NUMBA, njit
+from .checks import floats
 
 __all__ = [
     "MechanicalSystem",
@@ -55,7 +56,18 @@ def _finite(name: str, value: float) -> float:
     return value
 
 
+_floats = floats  # the shared check, under the name this module uses
+
+
 def _check_limits(name: str, limits) -> np.ndarray:
+    try:
+        raw = np.asarray(limits, dtype=object)
+    except (TypeError, ValueError):
+        raw = None
+    if raw is not None and raw.dtype == object and any(
+            isinstance(x, (str, bytes, bool, np.bool_)) or x is None for x in raw.ravel()):
+        raise ValueError(f"{name}={limits!r} must be a (low, high) pair of numbers per actuator, e.g. "
+                         "((-10, 10), (-5, 5)); strings, booleans and None are not numbers.")
     try:
         arr = np.asarray(limits, dtype=float)
     except (TypeError, ValueError):
@@ -581,14 +593,19 @@ class SlidingMass(MechanicalSystem):
         return Path.from_nodes(np.concatenate(nodes), np.concatenate(s_par), rest)
 
 
+#: the largest length, mass and gravity an arm takes: beyond it the squares and products of
+#: the equations of motion leave floating point (a typo, not a robot)
+ARM_SCALE = 1e6
+
+
 def _check_arm(arm, positive) -> None:
     """The checks every arm dataclass needs: ``positive`` fields > 0, ``g >= 0``, one
     (low, high) pair per joint in ``torque_limits`` (stored as a tuple of tuples)."""
     for name in positive:
-        if not _finite(name, getattr(arm, name)) > 0:
-            raise ValueError(f"{name}={getattr(arm, name)} must be positive.")
-    if _finite("g", arm.g) < 0:
-        raise ValueError(f"g={arm.g} must be >= 0.")
+        if not 0 < _finite(name, getattr(arm, name)) <= ARM_SCALE:
+            raise ValueError(f"{name}={getattr(arm, name)} must be positive and at most {ARM_SCALE:g} (SI units).")
+    if not 0 <= _finite("g", arm.g) <= ARM_SCALE:
+        raise ValueError(f"g={arm.g} must be >= 0 and at most {ARM_SCALE:g} m/s^2.")
     lim = _check_limits("torque_limits", arm.torque_limits)
     if lim.shape[0] != arm.n_dof:
         raise ValueError(f"torque_limits={arm.torque_limits!r}: need {arm.n_dof} (low, high) pairs.")
@@ -1097,9 +1114,9 @@ class TwoLinkArm(MechanicalSystem):
     def line_geometry(self, start, end, s, elbow: str = "up"):
         """Exact path geometry of the line ``start -> end`` at parameters ``s`` in [0, 1]:
         ``(q, dq/ds, d2q/ds2)``, each shape (len(s), 2)."""
-        a = np.asarray(start, float)
-        b = np.asarray(end, float)
-        s = np.atleast_1d(np.asarray(s, float))
+        a = _floats("start", start, (2,), "a point (X, Y)")
+        b = _floats("end", end, (2,), "a point (X, Y)")
+        s = np.atleast_1d(_floats("s", s))
         return self.cartesian_geometry(a + (b - a) * s[:, None], b - a, np.zeros(2), elbow)
 
     # ---- kinematics
@@ -1257,10 +1274,8 @@ class TwoLinkArm(MechanicalSystem):
     def line(self, start, end, elbow: str = "up", segments: int = 200, grid: str = "graded") -> Path:
         """Straight line from ``start`` to ``end`` (each (X, Y)); ``grid`` as for
         :meth:`cartesian_path` (``"uniform"``: nodes equally spaced along the line)."""
-        a = np.asarray(start, float)
-        b = np.asarray(end, float)
-        if a.shape != (2,) or b.shape != (2,) or not all(map(math.isfinite, (*a.tolist(), *b.tolist()))):
-            raise ValueError(f"start={start!r}, end={end!r}: pass finite (X, Y) pairs.")
+        a = _floats("start", start, (2,), "a point (X, Y)")
+        b = _floats("end", end, (2,), "a point (X, Y)")
         if all(abs(x - y) <= 1e-8 + 1e-5 * abs(y) for x, y in zip(a.tolist(), b.tolist())):  # np.allclose, 50 us
             raise ValueError("start and end coincide: a zero-length path.")
         line = _Line(a, b)
@@ -1271,12 +1286,13 @@ class TwoLinkArm(MechanicalSystem):
         """Circular arc ``center + radius (cos a, sin a)`` for ``a`` from ``angle0`` to
         ``angle1`` [rad] (either direction); ``grid`` as for :meth:`cartesian_path`
         (``"uniform"``: nodes equally spaced in angle)."""
-        c = np.asarray(center, float)
-        r = float(radius)
-        if c.shape != (2,) or not np.all(np.isfinite(c)) or not (math.isfinite(r) and r > 0):
+        c = _floats("center", center, (2,), "a point (X, Y)")
+        r = float(_floats("radius", radius, (), "a radius > 0"))
+        if not r > 0:
             raise ValueError(f"center={center!r}, radius={radius!r}: a finite (X, Y) and a radius > 0.")
-        a0, a1 = float(angle0), float(angle1)
-        if not (math.isfinite(a0) and math.isfinite(a1)) or a0 == a1:
+        a0 = float(_floats("angle0", angle0, (), "an angle [rad]"))
+        a1 = float(_floats("angle1", angle1, (), "an angle [rad]"))
+        if a0 == a1:
             raise ValueError(f"angle0={angle0!r}, angle1={angle1!r}: two different finite angles.")
         arc = _Arc(c, r, a0, a1)
         return self._cartesian_path(arc, elbow, segments, _MIN_SIN_PHI, _BuiltinCurve(arc), grid)
@@ -1528,7 +1544,7 @@ def polar_manipulator(
 
 def polar_line(start=(1.5, 1.0), end=(-1.0, 0.5), segments: int = 200) -> Path:
     """Straight Cartesian line for the polar manipulator, as a (theta, r) path."""
-    a, b = np.asarray(start, float), np.asarray(end, float)
+    a, b = _floats("start", start, (2,), "a point (X, Y)"), _floats("end", end, (2,), "a point (X, Y)")
     s = np.linspace(0.0, 1.0, _check_segments(segments) + 1)
     xy = a + (b - a) * s[:, None]
     r = np.hypot(xy[:, 0], xy[:, 1])

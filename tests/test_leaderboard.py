@@ -106,6 +106,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     # two real (tiny) runs stand in for the PPO cell's seeds 0 and 1; seed 1 selects better
     for e in summary:
         if e["settings"]["algo"] == "ppo" and e["settings"]["seed"] in (0, 1):
+            held = (tmp_path / e["run"] / "heldout.json").read_text()  # --force clears the run's files
             main(Args(env="ftgym/SlidingMass-v0", timesteps=256, out=e["run"], hp={"n_steps": 16, "curriculum": [1]},
                       env_kwargs=dict(e["settings"]["env_kwargs"]), eval_freq=10_000, eval_episodes=1,
                       random_instances=1, checkpoint_freq=10_000, progress=False, tensorboard=False, force=True))
@@ -113,6 +114,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
             rep["summary"]["random"] = {"success_rate": 0.5 if e["settings"]["seed"] == 1 else 0.2,
                                         "mean_ratio": 1.3, "episodes": 1, "worst_ratio": 1.3}
             (tmp_path / e["run"] / "report.json").write_text(json.dumps(rep))
+            (tmp_path / e["run"] / "heldout.json").write_text(held)  # its held-out episodes, as the sweep's
             # the sweep's overrides (a list value has spaces: one shell word all the same)
             e["settings"]["hp"] = {"gamma": 0.99, "curriculum": [3, 1]} if e["settings"]["seed"] == 1 else {}
         elif e["settings"]["algo"] == "ppo":

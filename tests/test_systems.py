@@ -140,7 +140,7 @@ def test_atomic_writes_get_the_usual_permissions(tmp_path):
     import os
     import stat
 
-    from ftsolver._io import write_json_atomic
+    from ftsolver.io import write_json_atomic
 
     mask = os.umask(0o022)
     try:

@@ -21,6 +21,14 @@ def run_train(*args):
     return p
 
 
+def interrupt(out):
+    """Make a finished run folder look interrupted after its last checkpoint: what a run killed
+    before its final evaluation leaves (a finished run is never resumed: it is finished)."""
+    for name in ("report.json", "agent.json", "policy.safetensors", "episode.png"):
+        if (out / name).exists():
+            os.remove(out / name)
+
+
 def test_smoke_writes_report_and_plots(tmp_path):
     out = tmp_path / "run"
     p = run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "3000", "--out", str(out),
@@ -43,6 +51,7 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--checkpoint-freq", "2048",
               "--eval-freq", "100000", "--eval-episodes", "1"]
     run_train(*common, "--timesteps", "4096")
+    interrupt(out)
     ck = out / "checkpoints"
     for n in (2048, 4096):
         assert {p.name for p in (ck / f"step_{n}").iterdir()} == {
@@ -143,6 +152,7 @@ def test_off_policy_algorithms_train_resume_and_load_safely(tmp_path, algo):
         # SB3 calls the callbacks before it stores the step's transitions: 249 of the 250 vector steps
         obs_dim = gym.make("ftgym/TwoLinkLine-v0").observation_space.shape[0]
         assert z["observations"].shape == (249, 4, obs_dim) and int(z["pos"]) == 249
+    interrupt(out)
     p = run_train(*common, "--timesteps", "2000", "--resume")
     assert "resumed from" in p.stdout and "step_1000 (1000 steps" in p.stdout
     rep = json.loads((out / "report.json").read_text())
@@ -335,6 +345,7 @@ def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
     assert first["reached"] and first["end_step"] <= 4096
     assert rep["training_steps"] >= 8192
     assert rep["model"] == "last" or rep["model"].startswith("best at")
+    interrupt(out)
     p = run_train(*common, "--timesteps", "12288", "--resume")
     assert "curriculum stage 2/2" in p.stdout and "stage 1/2" not in p.stdout.split("resumed from")[1]
 
