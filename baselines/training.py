@@ -95,10 +95,14 @@ def parse_args(argv=None) -> Args:
             if "=" not in item:
                 ap.error(f"--{name.replace('_', '-')} {item!r}: use key=value")
             k, v = item.split("=", 1)
+            if len(v) > 10_000:
+                ap.error(f"--{name.replace('_', '-')} {k}=...: a value of {len(v)} characters; at most 10000")
             try:
                 kw[k] = ast.literal_eval(v)
-            except (ValueError, SyntaxError):
+            except (ValueError, SyntaxError, TypeError):
                 kw[k] = v
+            except (RecursionError, MemoryError):
+                ap.error(f"--{name.replace('_', '-')} {k}=...: nests too deeply")
         ns[name] = kw
     for name, lo in (("timesteps", 1), ("n_envs", 1), ("eval_freq", 1), ("eval_episodes", 1),
                      ("checkpoint_freq", 1), ("random_instances", 0)):

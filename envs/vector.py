@@ -105,6 +105,10 @@ def _step_outcome(R, O, extra, with_extra, time, max_time, bound, obs, reward, s
             obs[i, j] = v
 
 
+#: the most sub-envs one native vector env holds
+MAX_NUM_ENVS = 65536
+
+
 class BatchedEnv(VectorEnv):
     """Any ftgym env batched: ``single_cls`` names the env; its ``transition`` steps the rows
     ``S`` (states) of the instances ``P`` (``param_row()`` of every sub-env)."""
@@ -113,8 +117,9 @@ class BatchedEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs={num_envs!r} must be an integer >= 1.")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ValueError(f"num_envs={num_envs!r} must be an integer in [1, {MAX_NUM_ENVS}] (one env object "
+                             "each: beyond that, several processes).")
         self.num_envs = int(num_envs)
         kwargs.pop("render_mode", None)
         self.envs = [self.single_cls(**kwargs) for _ in range(self.num_envs)]

@@ -29,8 +29,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .checks import floats
 from .systems import (MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_grid, _check_limits, _check_segments,
-                      joint_graded_s)
+                      _min_sin, joint_graded_s)
 
 __all__ = ["ArticulatedArm", "from_urdf", "URDF_PATH", "PinocchioSystem"]
 
@@ -120,9 +121,9 @@ class ArticulatedArm(MechanicalSystem):
         ``elbow="up"``: the elbow above the line from the shoulder to the tip.  The line must
         stay off the Z axis (where q1 is undefined) and inside the reach
         ``|l2 - l3| < distance from the shoulder < l2 + l3``."""
-        a, b = np.asarray(p1, float), np.asarray(p2, float)
-        if a.shape != (3,) or b.shape != (3,) or not np.all(np.isfinite([a, b])):
-            raise ValueError(f"p1={p1!r}, p2={p2!r}: pass finite (X, Y, Z) triples.")
+        a = floats("p1", p1, (3,), "a point (X, Y, Z)")
+        b = floats("p2", p2, (3,), "a point (X, Y, Z)")
+        min_sin = _min_sin("min_sin", min_sin)
         if np.allclose(a, b):
             raise ValueError("p1 and p2 coincide: a zero-length path.")
         segments = _check_segments(segments)

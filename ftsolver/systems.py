@@ -59,6 +59,14 @@ def _finite(name: str, value: float) -> float:
 _floats = floats  # the shared check, under the name this module uses
 
 
+def _min_sin(name: str, value) -> float:
+    """A singularity threshold ``|sin|`` in [0, 1): 0 refuses only the singular pose itself."""
+    v = float(_floats(name, value, (), "a threshold on |sin| of the elbow angle"))
+    if not 0.0 <= v < 1.0:
+        raise ValueError(f"{name}={value!r} must lie in [0, 1) (a threshold on |sin| of the elbow angle).")
+    return v
+
+
 def _check_limits(name: str, limits) -> np.ndarray:
     try:
         raw = np.asarray(limits, dtype=object)
@@ -1196,6 +1204,7 @@ class TwoLinkArm(MechanicalSystem):
     def _cartesian_path(self, fn, elbow, segments, min_sin_phi, curve, grid="graded") -> Path:
         """:meth:`cartesian_path` with the curve between the nodes given (None: the spline)."""
         segments = _check_segments(segments)
+        min_sin_phi = _min_sin("min_sin_phi", min_sin_phi)
         _check_grid(grid)
         s = unit_grid(segments + 1)
         if (HAVE_NUMBA and grid == "graded" and elbow in ("up", "down") and isinstance(curve, _BuiltinCurve)

@@ -37,6 +37,7 @@ def test_bad_input_exits_2_with_the_message():
     assert "mass=-1.0 must be positive" in p.stderr
 
 
+@pytest.mark.slow
 def test_top_level_demo_writes_both_tables(tmp_path):
     import os
 

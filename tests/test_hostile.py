@@ -149,6 +149,7 @@ def test_hostile_agent_folders_are_refused_quickly(tmp_path):
         assert time.perf_counter() - t < 5.0, name
 
 
+@pytest.mark.slow
 def test_agent_folders_load_under_a_4_gb_memory_cap(tmp_path):
     """Every hostile folder refused, and a shipped one loaded, in a process whose address
     space is capped at 4 GB (ulimit -v): nothing is allocated before it is checked."""
@@ -313,6 +314,7 @@ def test_no_run_rewrites_an_existing_folder_without_force(tmp_path, kind, resume
     assert tree_digest(out) == before
 
 
+@pytest.mark.slow
 def test_resume_on_a_finished_run_exits_0_and_writes_nothing(tmp_path):
     out = _folder(tmp_path, "finished")
     before = tree_digest(out)
@@ -372,6 +374,7 @@ def test_a_second_run_on_a_locked_folder_is_refused(tmp_path):
         pass
 
 
+@pytest.mark.slow
 def test_a_run_without_matplotlib_writes_its_agent_and_report(tmp_path, monkeypatch, capsys):
     pytest.importorskip("stable_baselines3")
     import ftsolver.plotting as plotting
@@ -430,6 +433,7 @@ def test_a_sweep_states_its_trial_count_and_refuses_above_the_cap(tmp_path):
         check_trial_count("s.yaml", grid)
 
 
+@pytest.mark.slow
 def test_the_sweep_cli_refuses_an_oversized_grid_before_ray_starts(tmp_path):
     pytest.importorskip("yaml")
     path = _smoke_spec(tmp_path, "hp:\n  n_epochs: {grid: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]}\nsamples: 200\n")
@@ -504,6 +508,7 @@ def test_the_signature_covers_every_file(tmp_path, monkeypatch):
     assert signing.verify(str(exp)) == "its signature was not made with this installation's key"
 
 
+@pytest.mark.slow
 def test_fresh_sets_the_untrusted_state_aside_without_unpickling_it(tmp_path, monkeypatch):
     pytest.importorskip("ray")
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
@@ -631,7 +636,23 @@ def test_a_path_that_turns_back_without_a_declared_rest_says_so():
     (lambda: __import__("ftsolver").solve(__import__("ftsolver").SlidingMass()).verify(tol="a"), "tol='a'"),
     (lambda: __import__("ftsolver").solve(__import__("ftsolver").SlidingMass()).verify(10**9),
      "points_per_segment=1000000000"),
+    (lambda: __import__("ftsolver").TwoLinkArm().cartesian_path(lambda s: (1.5 - s, 0 * s + 0.2), min_sin_phi=-1),
+     "min_sin_phi=-1 must lie in \\[0, 1\\)"),
+    (lambda: __import__("ftsolver").ArticulatedArm().line((1.1, 0.8, 0.5), (-1, 1, 0.35), min_sin=-0.1),
+     "min_sin=-0.1 must lie in \\[0, 1\\)"),
 ])
 def test_arguments_accepted_silently_before_are_refused(make, match):
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_the_training_command_line_refuses_deep_and_huge_values():
+    from baselines.training import parse_args
+
+    for bad in ("x=" + "[" * 6000 + "]" * 6000, "x=" + "1" * 20_000):
+        with pytest.raises(SystemExit):
+            parse_args(["--hp", bad])
+    deep = "[" * 4000 + "]" * 4000  # within the cap: beyond the parser's nesting, kept as text
+    assert parse_args(["--hp", "x=" + deep]).hp == {"x": deep}
+    assert parse_args(["--hp", "net_arch=[64, 64]", "gamma=0.99", "name=abc"]).hp == {
+        "net_arch": [64, 64], "gamma": 0.99, "name": "abc"}

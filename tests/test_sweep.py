@@ -90,6 +90,7 @@ def test_a_sweeps_init_is_an_absolute_agent_folder(tmp_path, monkeypatch):
     assert spec["init"] == os.path.join(ROOT, "baselines", "trained", "ftgym__SlidingMass-v0")
 
 
+@pytest.mark.slow
 def test_two_trial_sweep_runs_on_a_local_ray_and_restores(tmp_path):
     pytest.importorskip("ray")
     out = tmp_path / "sweep"
@@ -115,6 +116,7 @@ def test_two_trial_sweep_runs_on_a_local_ray_and_restores(tmp_path):
     assert {r: os.path.getmtime(os.path.join(r, "report.json")) for r in before} == before
 
 
+@pytest.mark.slow
 def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path):
     """A trial that runs again (Ray restarts errored or unfinished trials) goes on from the
     training run's newest checkpoint in its folder."""

@@ -29,6 +29,7 @@ def interrupt(out):
             os.remove(out / name)
 
 
+@pytest.mark.slow
 def test_smoke_writes_report_and_plots(tmp_path):
     out = tmp_path / "run"
     p = run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "3000", "--out", str(out),
@@ -46,6 +47,7 @@ def test_smoke_writes_report_and_plots(tmp_path):
     assert "PPO default" in p.stdout
 
 
+@pytest.mark.slow
 def test_resume_continues_from_the_last_checkpoint(tmp_path):
     out = tmp_path / "run"
     common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--checkpoint-freq", "2048",
@@ -69,6 +71,7 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     assert rep["training_steps"] == 8192
 
 
+@pytest.mark.slow
 def test_a_finished_run_is_not_overwritten_without_force(tmp_path):
     out = tmp_path / "run"
     common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--eval-freq", "100000",
@@ -130,6 +133,7 @@ def test_zoo_file_holds_only_what_the_zoo_and_the_algorithm_accept(algo):
         assert not (set(h) & args), env_id
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", ["sac", "td3"])
 def test_off_policy_algorithms_train_resume_and_load_safely(tmp_path, algo):
     """SAC and TD3 through the same library: checkpoints hold the replay buffer as arrays
@@ -167,6 +171,7 @@ def test_off_policy_algorithms_train_resume_and_load_safely(tmp_path, algo):
     assert not list(out.rglob("*.pkl")) and not list(out.rglob("*.zip"))
 
 
+@pytest.mark.slow
 def test_time_budget_stops_training_and_still_ships(tmp_path):
     out = tmp_path / "run"
     run_train("--env", "ftgym/SlidingMass-v0", "--timesteps", "10000000", "--time-budget", "4", "--out", str(out),
@@ -194,6 +199,7 @@ def test_time_budget_stops_training_and_still_ships(tmp_path):
      "stall_end=10 needs a native vector env"),
     (["--hp", "failure_cost=cheap"], 'failure_cost=\'cheap\': need a number in (0, 1] or "lump" or "discounted"'),
 ])
+@pytest.mark.slow
 def test_algorithm_settings_are_checked(tmp_path, extra, message):
     p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--out", str(tmp_path / "r"), *extra],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
@@ -331,6 +337,7 @@ def test_load_trained_without_an_agent_says_how_to_train_one(tmp_path):
     assert p.returncode == 2 and p.stderr.startswith("error: no trained agent") and "Traceback" not in p.stderr
 
 
+@pytest.mark.slow
 def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
     """curriculum=[1000, 1] on the bead: a goal set 5 m wide is reached at once, so the
     first stage ends at its first evaluation and the rest of the budget trains on the
@@ -350,6 +357,7 @@ def test_curriculum_advances_on_success_and_resumes_in_its_stage(tmp_path):
     assert "curriculum stage 2/2" in p.stdout and "stage 1/2" not in p.stdout.split("resumed from")[1]
 
 
+@pytest.mark.slow
 def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     """A policy trained with action_levels=3, action_repeat=2 outputs Box actions in
     {-1, 0, 1} on the unmodified env and changes them only every second step."""
@@ -381,6 +389,7 @@ def test_discrete_levels_and_action_repeat_are_played_as_trained(tmp_path):
     assert len(calls) == 3
 
 
+@pytest.mark.slow
 def test_action_gain_is_played_as_trained(tmp_path):
     """A policy trained with action_gain=4 is played with the same gain: its action on the
     unmodified env is clip(4 m, -1, 1) of the network's mean m, in training (the VecEnv
@@ -556,6 +565,7 @@ def test_goal_tolerances_follow_the_env(env_id):
         assert (u.torque_limits == u.actuator_limits).all()
 
 
+@pytest.mark.slow
 def test_init_starts_from_an_agent_and_refuses_one_that_does_not_fit(tmp_path):
     """--init puts a shipped agent's policy into the new run (a warm start, read in the safe
     format): with learning_rate 0 the trained weights are the agent's, to the bit.  An agent of
@@ -627,6 +637,7 @@ def _nan_after(monkeypatch, n_updates):
     monkeypatch.setattr(PPO, "train", train)
 
 
+@pytest.mark.slow
 def test_a_diverged_run_ends_with_its_best_model(tmp_path, monkeypatch):
     """NaN parameters make torch refuse the policy's distribution: the run stops there, says
     so in its report and ships the best model it kept, finite; with none kept, a clear error."""
@@ -649,6 +660,7 @@ def test_a_diverged_run_ends_with_its_best_model(tmp_path, monkeypatch):
         main(Args(out=str(tmp_path / "early"), eval_freq=100_000, **kw))
 
 
+@pytest.mark.slow
 def test_the_learning_rate_anneals_with_the_runs_progress(tmp_path):
     """``lr_anneal=[start, final]``: the learning rate of SB3's next update is the YAML's
     until ``start`` of the run, then falls on a line to ``final`` of it at the end; the
@@ -683,6 +695,7 @@ def test_the_learning_rate_anneals_with_the_runs_progress(tmp_path):
     assert rep["hyperparameters"]["lr_anneal"] == [0.0, 0.0]
 
 
+@pytest.mark.slow
 def test_exploration_anneals_late_in_the_run(tmp_path):
     """``explore_anneal=[start, final]``: PPO's log std is capped on a line from its initial
     value at ``start`` to ``final`` at the end of the run (with gSDE too: the mass's default);

@@ -69,8 +69,8 @@ def test_vector_env_rejects_bad_input():
         gym.make_vec("ftgym/TwoLinkLine-v0", num_envs=2, vectorization_mode="vector_entry_point", control="path")
     with pytest.raises(ValueError, match="seed=\\[1, 2, 3\\]: one integer, or a list of num_envs=2 seeds"):
         ve.reset(seed=[1, 2, 3])
-    for bad in (0, 2.5, True):
-        with pytest.raises(ValueError, match=f"num_envs={bad} must be an integer >= 1"):
+    for bad in (0, 2.5, True, 10**20):
+        with pytest.raises(ValueError, match=f"num_envs={bad} must be an integer in \\[1, 65536\\]"):
             gym.make_vec("ftgym/SlidingMass-v0", num_envs=bad, vectorization_mode="vector_entry_point")
 
 
