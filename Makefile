@@ -48,7 +48,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/ppo_study.py
 	$(BIN)/python benchmarks/ppo_seeds.py --envs ftgym/TwoLinkLine-v0 ftgym/Brachistochrone-v0
 	for e in SlidingMass TwoLinkLine Brachistochrone; do $(BIN)/python -m baselines.evaluate --env ftgym/$$e-v0; done
-	for v in SlidingMass:random SlidingMass:mu0.3 TwoLinkLine:random TwoLinkLine:path Brachistochrone:random; do \
+	for v in SlidingMass:mu0.3 TwoLinkLine:path; do \
 	    $(BIN)/python -m baselines.evaluate --env ftgym/$${v%%:*}-v0 --variant $${v##*:}; done
 	$(BIN)/python -m baselines.benchmark
 	$(BIN)/python benchmarks/oracle_unseen.py

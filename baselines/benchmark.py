@@ -53,13 +53,13 @@ def _policy(name, env, env_id):
     return load_trained(env_id, variant=name[4:] if name.startswith("ppo-") else None)
 
 
-PRESET_VARIANTS = ("chapter", "workspace")  # the leaderboard's generalists: scored there, on held-out instances
+PRESET_VARIANTS = ("chapter", "workspace")  # the leaderboard's generalists: scored there, on test instances
 
 
 def _policies(env_id):
     """The oracles and the shipped PPO agents of ``env_id`` (``ppo``, ``ppo-<variant>``); the
-    task-preset generalists and the SAC/TD3 agents are the leaderboard's, scored on its held-out
-    instances (the instances here, seeds 1000 and up, are those training selected models on)."""
+    task-preset generalists and the SAC/TD3 agents are the leaderboard's, scored there; the random
+    instances here are the test split's (:mod:`baselines.protocol`)."""
     from baselines.policies import shipped_agents
 
     names = ["oracle"]
@@ -122,6 +122,9 @@ def main(argv=None):
     from ftsolver.io import write_json_atomic, write_text_atomic
 
     t0 = time.time()
+    from baselines.protocol import seeds
+
+    test_seeds = seeds("test", args.instances)  # a report: the test split (baselines.protocol)
     jobs = []
     for env_id, kw, rand in CASES:
         for p in _policies(env_id):
@@ -137,7 +140,7 @@ def main(argv=None):
                 continue  # an agent trained on the default instance sees no instance parameters
             if rand:
                 presets = ("chapter",) if p.startswith("ppo") or p == "switching-curve" else ("chapter", "workspace")
-                jobs += [(env_id, kw, p, 1000 + i, pr) for pr in presets for i in range(args.instances)]
+                jobs += [(env_id, kw, p, sd, pr) for pr in presets for sd in test_seeds]
     with get_context("spawn").Pool(args.workers) as pool:
         out = pool.map(_job, jobs, chunksize=8)
     rows = {}
@@ -147,8 +150,8 @@ def main(argv=None):
         rows.setdefault((env_id, kw, p, kind), []).append(ep)
     table = ["# Benchmark: time / t_opt of every policy in every env", "",
              f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",
-             "Each episode against the optimum of its own instance; `chapter` / `workspace`: seeded "
-             "instances of that task preset (`task_distribution=...`; `chapter` is `randomize=True`).  "
+             "Each episode against the optimum of its own instance; `chapter` / `workspace`: the first "
+             f"{args.instances} instances of the test split (baselines.protocol) of that task preset (`task_distribution=...`; `chapter` is `randomize=True`).  "
              "`<= t_opt + 2 dt`: the fraction of the episodes that arrive within two steps of the optimum "
              "(the oracle's target).  A ratio may dip below 1 by "
              "what the goal tolerance saves (< 1 %, see the env docstrings) and, for the bead, by the "

@@ -56,37 +56,7 @@ def run_episode(env, policy, seed=None, record=False, t_opt=None, params=None) -
 RANDOMIZATION_KEYS = ("randomize", "task_distribution")
 
 
-# issue 10's targets: (least success rate, largest mean time / t_opt) per task preset on 100
-# held-out instances; None: a specialist on its own default instance
-TARGETS = {"chapter": (0.95, 1.10), "workspace": (0.90, 1.15), None: (1.0, 1.03)}
-
-
-def meets_target(preset: str | None, summary: dict) -> bool:
-    """Whether an evaluation ``summary`` (``success_rate``, ``mean_ratio``) meets the target of
-    ``preset`` (``"chapter"``, ``"workspace"``; ``None`` for a specialist); a preset without a
-    target (a dict of ranges) meets none."""
-    if not (preset is None or isinstance(preset, str)) or preset not in TARGETS:
-        return False
-    lo, hi = TARGETS[preset]
-    mr = summary.get("mean_ratio")
-    return mr is not None and summary.get("success_rate", 0.0) >= lo and mr <= hi
-
-
-def rank_key(preset: str | None, summary: dict) -> tuple:
-    """How agents of a preset rank (shipping, the README's table): meeting its target first
-    (99 of 100 at 1.07 meets the chapter target, 100 at 1.15 does not), then the success rate,
-    then the mean time / t_opt; but where the target is missed and the success target met,
-    the time comes before the success rate (99 of 100 at 1.116 before 100 at 1.177: both
-    above the chapter's 95 %, the first nearer its 1.10)."""
-    mr = summary.get("mean_ratio")
-    time = -(mr if mr is not None else float("inf"))
-    success = summary["success_rate"]
-    if meets_target(preset, summary):
-        return 2, success, time
-    known = preset is None or (isinstance(preset, str) and preset in TARGETS)
-    if known and success >= TARGETS[preset][0]:
-        return 1, time, success
-    return 0, success, time
+from baselines.protocol import TARGETS, meets_target, rank_key  # noqa: E402,F401  (the protocol's, here too)
 
 
 def is_randomized(env_kwargs: dict) -> bool:
@@ -99,17 +69,18 @@ def instance_kwargs(env_kwargs: dict) -> dict:
     return {k: v for k, v in env_kwargs.items() if k not in RANDOMIZATION_KEYS}
 
 
-HELDOUT_SEED = 10_000  # random instances from here on are never seen in training or model selection
-
-
 def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, randomized: int = 0,
-             record_first=True, random_seed: int = 1000, optima: dict | None = None,
-             optima_params: dict | None = None) -> dict:
-    """``episodes`` on the default instance and ``randomized`` seeded random instances (reset
-    seeds ``random_seed``, ``random_seed + 1``, ...: 1000 and up select the model during
-    training, :data:`HELDOUT_SEED` and up are held out for the leaderboard).  ``optima``:
-    ``{seed: t_opt}`` of the random instances, where already solved, and ``optima_params``
-    ``{seed: param_observation()}`` of those instances (checked)."""
+             record_first=True, split: str = "validation", optima: dict | None = None,
+             optima_params: dict | None = None, first: int = 0) -> dict:
+    """``episodes`` on the default instance and the first ``randomized`` random instances of
+    ``split`` (:mod:`baselines.protocol`: ``"validation"`` for every choice, ``"test"`` for
+    reporting only; ``first``: start at that instance of the split).  ``optima``: ``{seed: t_opt}``
+    of the random instances, where already
+    solved, and ``optima_params`` ``{seed: param_observation()}`` of those instances
+    (checked).  The result says which split it read (``"split"``)."""
+    from baselines.protocol import seeds as split_seeds
+
+    random_seeds = split_seeds(split, randomized, first)
     base = instance_kwargs(env_kwargs)
     if is_randomized(env_kwargs):
         base["observe_params"] = True  # a randomized agent sees the instance's parameters
@@ -132,13 +103,14 @@ def evaluate(policy_factory, env_id: str, env_kwargs: dict, episodes: int = 5, r
         rpol = policy_factory(renv)
         optima = {int(k): v for k, v in (optima or {}).items()}
         oparams = {int(k): v for k, v in (optima_params or {}).items()}
-        res += [run_episode(renv, rpol, seed=random_seed + i, t_opt=optima.get(random_seed + i),
-                            params=oparams.get(random_seed + i), record=record_first and not episodes and i == 0)
-                | {"instance": "random", "seed": random_seed + i} for i in range(randomized)]
+        res += [run_episode(renv, rpol, seed=k, t_opt=optima.get(k), params=oparams.get(k),
+                            record=record_first and not episodes and i == 0)
+                | {"instance": "random", "seed": k} for i, k in enumerate(random_seeds)]
         if env is None:  # the figure's env: on the recorded (first) random instance
             env = renv
-            env.reset(seed=random_seed)
-    return {"episodes": res, "summary": summarize(res), "default_env": env}
+            env.reset(seed=random_seeds[0])
+    return {"episodes": res, "summary": summarize(res), "default_env": env,
+            "split": split if randomized else None}
 
 
 def summarize(episodes) -> dict:
@@ -228,8 +200,8 @@ def main(argv=None):
     ap.add_argument("--episodes", type=int, default=5,
                     help="episodes on the default instance (specialists; a generalist plays --instances)")
     ap.add_argument("--instances", type=int, default=100,
-                    help=f"seeded random instances (randomized agents): the held-out ones, reset seeds "
-                         f"{HELDOUT_SEED} and up, as the leaderboard ships them")
+                    help="random instances of the test split (randomized agents; baselines.protocol): read for "
+                         "reporting only")
     ap.add_argument("--variant", default=None, help='"random": the agent trained on randomized instances')
     ap.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"), help="the shipped agent's algorithm")
     args = ap.parse_args(argv)
@@ -244,12 +216,12 @@ def main(argv=None):
     own = pol.env_kwargs
     cases = {"default": {}, **{name: kw for name, kw in EVAL_CASES.get(args.env, {}).items()
                                if any(own.get(k) != v for k, v in kw.items())}}  # not the agent's own instance
-    if randomized:  # a generalist: its held-out instances alone, as the leaderboard ships it
+    if randomized:  # a generalist: its test instances alone, as the leaderboard ships it
         cases = {"default": {}}
     results = {name: evaluate(lambda env: pol, args.env, {**pol.env_kwargs, **kw},
                               episodes=0 if randomized else args.episodes,
                               randomized=args.instances if randomized and name == "default" else 0,
-                              record_first=name == "default", random_seed=HELDOUT_SEED)
+                              record_first=name == "default", split="test")
                for name, kw in cases.items()}
     ev = results["default"]
     folder = trained_folder(args.env, args.variant, args.algo)
@@ -269,7 +241,8 @@ def main(argv=None):
         "cases": {name: r["summary"] for name, r in results.items()},
         "case_kwargs": cases,
         "case_episodes": {name: r["episodes"] for name, r in results.items() if name != "default"},
-        **({"note": f"held-out instances: reset seeds {HELDOUT_SEED} and up"} if randomized else {})})
+        **({"split": "test", "note": f"the test split's first {args.instances} instances (baselines.protocol)"}
+           if randomized else {})})
     for name, r in results.items():
         print(table(r["summary"], f"{name_} {name}" if name != "default" else name_))
 

@@ -35,7 +35,8 @@ from ftsolver.io import FolderLock
 #: every name a training run writes into its folder
 RUN_ENTRIES = ("report.json", "agent.json", "policy.safetensors", "args.json", "env_kwargs.json", "checkpoints",
                "best", "eval", "tb", "episode.png",
-               "heldout.json", "evaluation.json", "train.sh")  # written beside a run by sweeps and shipping
+               "validation.json", "test.json", "heldout.json", "evaluation.json",
+               "train.sh")  # written beside a run by sweeps, the leaderboard and shipping
 #: of those, the ones that hold trained work
 TRAINED = ("report.json", "agent.json", "policy.safetensors", "checkpoints", "best")
 IGNORED = (FolderLock.NAME,)

@@ -15,7 +15,7 @@
       learning_rate: {loguniform: [1.0e-4, 1.0e-3]}
       n_steps: {grid: [64, 128]}
     samples: 1                         # random draws of the sampled entries per grid point
-    evaluation: {eval_freq: 2000, eval_episodes: 2, random_instances: 0, heldout: 100}
+    evaluation: {eval_freq: 2000, eval_episodes: 2, random_instances: 0, validation: 100}
     cpus_per_trial: 1
     init: null                         # or an agent folder to start every trial from (train.py --init)
 
@@ -23,8 +23,9 @@ Any value of ``env_kwargs`` or ``hp`` may be ``{grid: [...]}`` (a grid axis) or 
 ``{choice: [...]}``, ``{uniform: [lo, hi]}``, ``{loguniform: [lo, hi]}``, ``{randint: [lo, hi]}``
 (drawn ``samples`` times).  Each trial trains into ``DIR/runs/<trial key>/`` through
 :func:`baselines.training.main` (with checkpoints, resumed when the trial runs again), then
-plays its shipped agent on ``heldout`` random instances that neither training nor model
-selection saw (reset seeds 10000 and up; ``heldout.json``).  ``DIR/summary.json`` has one
+plays its shipped agent on ``validation`` random instances of the validation split
+(:mod:`baselines.protocol`; ``validation.json``): the trial's score, on which a sweep's
+choices are made.  No sweep reads the test split.  ``DIR/summary.json`` has one
 entry per trial: its settings, success rate and time / t_opt.
 
 By default a local Ray starts on this machine's cores (nothing to install or start by hand);
@@ -46,7 +47,8 @@ import sys
 
 TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp",
             "samples", "evaluation", "cpus_per_trial", "init"}
-EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "heldout": 0, "checkpoint_freq": 50_000}
+EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "validation": 0,
+             "checkpoint_freq": 50_000}
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
 SETTINGS = ("env", "algo", "seed", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp")  # of a trial
 
@@ -139,6 +141,12 @@ def load_spec(path: str) -> dict:
     if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
         raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
     ev = dict(spec.get("evaluation") or {})
+    if "heldout" in ev:  # the name before the protocol's splits: those instances are the validation split's
+        import warnings
+
+        warnings.warn(f"{path}: evaluation.heldout is now evaluation.validation (instances of the validation "
+                      "split, baselines.protocol); the old name will be removed", DeprecationWarning, stacklevel=2)
+        ev["validation"] = ev.pop("heldout")
     bad = sorted(set(ev) - set(EVAL_KEYS))
     if bad:
         raise ValueError(f"{path}: unknown evaluation keys {bad}; they are {sorted(EVAL_KEYS)}.")
@@ -267,63 +275,74 @@ def trial_key(config: dict) -> str:
     return "__".join(p for p in parts if p)
 
 
-def heldout_name(env_id: str, env_kwargs: dict) -> str:
-    """The file name of a task's held-out optima (``DIR/heldout/<name>.json``)."""
+def optima_name(env_id: str, env_kwargs: dict, split: str) -> str:
+    """The file name of a task's optima on ``split`` (``DIR/optima/<name>.json``)."""
+    from baselines.protocol import SPLITS
+
+    if split not in SPLITS:
+        raise ValueError(f"split={split!r}: one of {list(SPLITS)}.")
     digest = hashlib.sha1(json.dumps(env_kwargs, sort_keys=True, default=str).encode()).hexdigest()[:8]
-    return f"{env_id.split('/')[-1]}__{digest}"
+    return f"{env_id.split('/')[-1]}__{digest}__{split}"
 
 
-def read_optima(out: str, env_id: str, env_kwargs: dict) -> tuple[dict, dict] | None:
-    """``({seed: t_opt}, {seed: param_observation()})`` of a task's held-out instances if
+def optima_path(out: str, env_id: str, env_kwargs: dict, split: str) -> str:
+    return os.path.join(out, "optima", optima_name(env_id, env_kwargs, split) + ".json")
+
+
+def read_optima(out: str, env_id: str, env_kwargs: dict, split: str) -> tuple[dict, dict] | None:
+    """``({seed: t_opt}, {seed: param_observation()})`` of a task's instances of ``split`` if
     solved already (by the leaderboard's oracle stage, :func:`write_optima`), else None."""
-    path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
+    path = optima_path(out, env_id, env_kwargs, split)
     if not os.path.exists(path):
         return None
     from ftsolver.io import read_json
 
-    d = read_json(path, 256 * 2**20, within=os.path.join(out, "heldout"), what="optima file")
+    d = read_json(path, 256 * 2**20, within=os.path.join(out, "optima"), what="optima file")
     if not isinstance(d, dict) or not isinstance(d.get("t_opt"), dict):
         raise ValueError(f"{path} is not an optima file (an object with t_opt): remove it.")
-    if d.get("env") != env_id or d.get("env_kwargs") != env_kwargs:
-        raise ValueError(f"{path} holds the optima of {d.get('env')} {d.get('env_kwargs')}, not of "
-                         f"{env_id} {env_kwargs}: remove it.")
+    if d.get("env") != env_id or d.get("env_kwargs") != env_kwargs or d.get("split") != split:
+        raise ValueError(f"{path} holds the optima of {d.get('env')} {d.get('env_kwargs')} on {d.get('split')}, not "
+                         f"of {env_id} {env_kwargs} on {split}: remove it.")
     return ({int(k): float(v) for k, v in d["t_opt"].items()},
             {int(k): v for k, v in (d.get("params") or {}).items()})
 
 
-def write_optima(out: str, env_id: str, env_kwargs: dict, t_opt: dict, params: dict,
+def write_optima(out: str, env_id: str, env_kwargs: dict, split: str, t_opt: dict, params: dict,
                  extra: dict | None = None) -> str:
     from ftsolver.io import write_json_atomic
 
-    path = os.path.join(out, "heldout", heldout_name(env_id, env_kwargs) + ".json")
+    path = optima_path(out, env_id, env_kwargs, split)
     os.makedirs(os.path.dirname(path), exist_ok=True)
-    write_json_atomic(path, {"env": env_id, "env_kwargs": env_kwargs, "t_opt": {str(k): v for k, v in t_opt.items()},
+    write_json_atomic(path, {"env": env_id, "env_kwargs": env_kwargs, "split": split,
+                             "t_opt": {str(k): v for k, v in t_opt.items()},
                              "params": {str(k): list(map(float, v)) for k, v in params.items()}, **(extra or {})})
     return path
 
 
-def heldout_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, optima: tuple | None = None) -> dict:
-    """The agent in ``folder`` on ``n`` held-out random instances (reset seeds 10000 and up)
-    or, for a run on a fixed instance, on that instance: per-episode time / t_opt.
-    ``optima``: the instances' optimal times and parameters where solved already
-    (:func:`read_optima`)."""
-    from baselines.evaluate import HELDOUT_SEED, evaluate, is_randomized
+def split_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, split: str,
+                     optima: tuple | None = None) -> dict:
+    """The agent in ``folder`` on the first ``n`` random instances of ``split``
+    (:mod:`baselines.protocol`) or, for a run on a fixed instance, on that instance:
+    per-episode time / t_opt.  ``optima``: the instances' optimal times and parameters where
+    solved already (:func:`read_optima`)."""
+    from baselines.evaluate import evaluate, is_randomized
     from baselines.policies import TrainedPolicy
 
     pol = TrainedPolicy.load(folder)
     if is_randomized(env_kwargs):
         t_opt, params = optima if optima is not None else (None, None)
-        ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, random_seed=HELDOUT_SEED,
+        ev = evaluate(lambda env: pol, env_id, env_kwargs, 0, n, record_first=False, split=split,
                       optima=t_opt, optima_params=params)
     else:
         ev = evaluate(lambda env: pol, env_id, env_kwargs, 1, 0, record_first=False)
     eps = [{k: e[k] for k in ("seed", "instance", "time", "t_opt", "dt", "max_time", "ratio", "is_success")}
            for e in ev["episodes"]]
-    return {"env": env_id, "env_kwargs": env_kwargs, "episodes": eps, "summary": ev["summary"]}
+    return {"env": env_id, "env_kwargs": env_kwargs, "split": split if is_randomized(env_kwargs) else None,
+            "episodes": eps, "summary": ev["summary"]}
 
 
 def run_trial(config: dict) -> dict:
-    """One trial: train (or resume, or reuse a finished run), evaluate on held-out instances;
+    """One trial: train (or resume, or reuse a finished run), evaluate on validation instances;
     returns the metrics (:func:`_tune_trial` reports them to Tune)."""
     from baselines.training import Args, main
     from ftsolver.io import write_json_atomic
@@ -343,27 +362,27 @@ def run_trial(config: dict) -> dict:
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],
                   random_instances=ev["random_instances"], checkpoint_freq=ev["checkpoint_freq"],
                   progress=False, tensorboard=False, init=config.get("init")))
-    if ev["heldout"] and not os.path.exists(os.path.join(run, "heldout.json")):
+    if ev["validation"] and not os.path.exists(os.path.join(run, "validation.json")):
         kw = dict(config["env_kwargs"])
-        write_json_atomic(os.path.join(run, "heldout.json"),
-                          heldout_evaluation(run, config["env"], kw, ev["heldout"],
-                                             read_optima(config["out"], config["env"], kw)))
+        write_json_atomic(os.path.join(run, "validation.json"),
+                          split_evaluation(run, config["env"], kw, ev["validation"], "validation",
+                                           read_optima(config["out"], config["env"], kw, "validation")))
     return run_metrics(run)
 
 
 def run_metrics(run: str) -> dict:
     """A finished run's metrics: its training steps and time, and its success rate and mean
-    time / t_opt on the held-out instances where it has them (``heldout.json``), else on the
-    report's own instances (random where it has them)."""
+    time / t_opt on the validation instances where it has them (``validation.json``), else on
+    the report's own instances (validation ones where it has random instances)."""
     from ftsolver.io import read_json
 
     report = read_json(os.path.join(run, "report.json"), within=run, what="report")
     kind = "random" if "random" in report["summary"] else "default"
     s = report["summary"][kind]
-    hpath = os.path.join(run, "heldout.json")
-    if os.path.exists(hpath):
-        held = read_json(hpath, within=run, what="held-out evaluation")["summary"]
-        kind, s = ("heldout", held["random"]) if "random" in held else ("default", held["default"])
+    vpath = os.path.join(run, "validation.json")
+    if os.path.exists(vpath):
+        held = read_json(vpath, within=run, what="validation evaluation")["summary"]
+        kind, s = ("validation", held["random"]) if "random" in held else ("default", held["default"])
     return {"run": run, "training_steps": report["training_steps"], "wall_time_s": report["wall_time_s"],
             "success_rate": s["success_rate"], "mean_ratio": s["mean_ratio"], "instances": kind}
 

@@ -878,6 +878,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     from stable_baselines3.common.vec_env import VecNormalize
 
     import envs  # noqa: F401
+    from baselines import protocol
     from baselines.evaluate import evaluate, is_randomized, plot_episode, table
     from baselines.policies import TrainedPolicy
     from ftsolver.io import read_json, write_json_atomic
@@ -937,7 +938,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
     el_path = os.path.join(out, "checkpoints", "elapsed.json")
     stage = min(int(state["stage"]), len(stages) - 1)
-    venv = build(stages[stage], n_envs, args.seed)
+    venv = build(stages[stage], n_envs, protocol.train_seed(args.seed + stage, n_envs))
     model = _algorithm(algo, policy, venv, args.seed, os.path.join(out, "tb") if args.tensorboard else None, hp,
                        setup)
     resumed = None
@@ -961,9 +962,10 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     else:
         done_steps = 0
 
-    # the best model on the task itself (goal scale 1), with its normalization statistics
-    task_eval = make_env(args.env, 1, args.seed + 10_000, {**args.env_kwargs, **args.train_env_kwargs}, shaping,
-                         gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
+    # the best model on the task itself (goal scale 1), with its normalization statistics, chosen
+    # on the validation split (baselines.protocol): the same instances for every run
+    task_eval = make_env(args.env, 1, protocol.first_seed("validation"), {**args.env_kwargs, **args.train_env_kwargs},
+                         shaping, gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
                          action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain,
                          shaping_gamma=shaping_gamma)
     best_dir = os.path.join(out, "best")
@@ -1043,7 +1045,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
         stop = None
         if not last:
             stop = _stop_on_stage_success(stage_success)
-            stage_eval = build(scale, 1, args.seed + 20_000 + stage, training=False)
+            stage_eval = build(scale, 1, protocol.first_seed("validation") + 1 + stage, training=False)
             cbs.append(EvalCallback(stage_eval, n_eval_episodes=n_eval, eval_freq=eval_every,
                                     deterministic=True, verbose=0, callback_after_eval=stop))
         if len(stages) > 1:
@@ -1065,7 +1067,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
         stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
                           "reached": bool(stop.reached)})
         stage += 1
-        new = build(stages[stage], n_envs, args.seed + stage)
+        new = build(stages[stage], n_envs, protocol.train_seed(args.seed + stage, n_envs))
         if isinstance(new, VecNormalize) and isinstance(venv, VecNormalize):
             new.obs_rms, new.ret_rms = venv.obs_rms, venv.ret_rms
         venv = new
@@ -1096,9 +1098,10 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     results = {k: evaluate(lambda env, p=p: p, args.env, args.env_kwargs, args.eval_episodes, n_random)
                for k, p in candidates.items()}
 
-    def key(name):
-        s = results[name]["summary"]["random" if n_random else "default"]
-        return (s["success_rate"], -(s["mean_ratio"] or float("inf")))
+    preset = args.env_kwargs.get("task_distribution") or ("chapter" if args.env_kwargs.get("randomize") else None)
+
+    def key(name):  # the protocol's one ranking rule, on the validation instances
+        return protocol.rank_key(preset, results[name]["summary"]["random" if n_random else "default"])
 
     chosen = max(results, key=key)
     ev = results[chosen]
@@ -1122,6 +1125,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
         "t_opt": first["t_opt"], "success_rate": (ev["summary"].get("default") or ev["summary"]["random"])["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
         "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
+        "split": ev.get("split"),  # the random instances' (baselines.protocol): validation, a choice was made on them
         "summary": ev["summary"], "episodes": ev["episodes"],
         "candidates": {k: r["summary"] for k, r in results.items()},
         "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,

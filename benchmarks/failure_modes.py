@@ -1,8 +1,8 @@
-"""How the shipped generalists fail: every held-out episode that does not arrive, classified.
+"""How the shipped generalists fail: every test episode that does not arrive, classified.
 
 Each shipped agent trained on a task preset (``baselines/trained/<env>__<preset>[_path][__<algo>]``)
-is played deterministically on the held-out instances of its ``evaluation.json`` (reset seeds
-10000 and up), and every episode that does not arrive is put in one class:
+is played deterministically on the test instances of its ``evaluation.json`` (the test split
+of :mod:`baselines.protocol`), and every episode that does not arrive is put in one class:
 
 * ``at rest``: the state has not changed over the last ``--rest-steps`` steps (to 1e-12 of its
   size): the deterministic policy sits at a fixed point, its action unable to move the system
@@ -93,7 +93,7 @@ def main(argv=None):
                       {"command": command(), "machine": machine(), "rest_steps": args.rest_steps, "agents": out})
     L = ["# How the shipped generalists fail", "", f"Command: `{command()}`  ",
          f"Machine: {machine()['cpu']}, {machine()['cpus']} CPUs", "",
-         "Every held-out episode (the agent's `evaluation.json`, reset seeds 10000 and up, played "
+         "Every test episode (the agent's `evaluation.json`, the test split of `baselines.protocol`, played "
          "deterministically) that does not arrive, in one class: **at rest** (the state unchanged over the last "
          f"{args.rest_steps} steps: the policy sits at a fixed point it cannot leave), **moving** (at the time "
          "limit), **failed** (ended by the env before it).  Errors in units of the goal's tolerances "

@@ -1,23 +1,27 @@
 """The leaderboard: PPO, SAC and TD3 generalists against the optimum, with confidence intervals.
 
     .venv/bin/python benchmarks/leaderboard.py [--out runs/leaderboard] [--time-budget S]
-                                               [--cpus K] [--stage all|oracle|sweep|rescore|stats|ship]
+                                               [--cpus K] [--stage all|oracle|sweep|score|stats|ship]
 
-One command, four stages (each skips what an earlier, interrupted invocation finished):
+One command, four stages (each skips what an earlier, interrupted invocation finished), on the
+instance splits of :mod:`baselines.protocol`:
 
-1. ``oracle``: the held-out instances of every (env, task preset) cell (reset seeds 10000 and
-   up, never seen in training or model selection), their optimal times, and the closed-loop
-   oracle (``OraclePolicy``) played on them: ``DIR/heldout/*.json``.  Instances the env no
-   longer draws (its task preset changed) are solved again.
+1. ``oracle``: the validation and test instances of every (env, task preset) cell, their
+   optimal times, and the closed-loop oracle (``OraclePolicy``) played on them:
+   ``DIR/optima/*.json``.  Instances the env no longer draws (its task preset changed) are
+   solved again.
 2. ``sweep``: ``sweeps/leaderboard.yaml`` on Ray Tune (``baselines.sweep``): every env x
-   preset x algorithm x seed trained for the same wall time, then played on the held-out
-   instances (``DIR/runs/*/heldout.json``).
-3. ``rescore``: finished runs are played again where their held-out instances changed.
-4. ``stats``: with rliable, per cell and per algorithm over all cells: the IQM and mean of
-   time / t_opt with 95 % stratified-bootstrap intervals (over the training seeds), the
-   success rate with its interval, performance profiles (the fraction of episodes with
-   time / t_opt <= x) and the probability of improvement between algorithms.  Writes
-   ``results/leaderboard.md``, ``.json`` and the figures ``results/leaderboard_*.png``.
+   preset x algorithm x seed trained for the same wall time, its model selected on validation
+   instances, then played on the validation instances (``DIR/runs/*/validation.json``).
+3. ``score``: every finished run played on the test instances (``DIR/runs/*/test.json``), and
+   again on validation instances that changed.
+4. ``stats``: on the test scores alone, with rliable, per cell and per algorithm over all
+   cells: the IQM and mean of time / t_opt with 95 % stratified-bootstrap intervals (over the
+   training seeds), the success rate with its interval, performance profiles (the fraction of
+   episodes with time / t_opt <= x) and the probability of improvement between algorithms.
+   Writes ``results/leaderboard.md``, ``.json`` and the figures ``results/leaderboard_*.png``.
+
+``ship`` (separately) chooses on validation and reports the test scores.
 
 Scores: an episode that arrives scores its time / t_opt; one that does not is scored at its
 time limit, max_time / t_opt (a lower bound of what it would have taken: the statistics of
@@ -56,19 +60,20 @@ def cells(spec):
 
 
 def _oracle_cell(job):
-    env_id, kw, n, out = job
+    env_id, kw, n, out, split = job
     import gymnasium as gym
 
     import envs  # noqa: F401
     from baselines import OraclePolicy
-    from baselines.evaluate import HELDOUT_SEED, run_episode
+    from baselines.evaluate import run_episode
+    from baselines.protocol import seeds as split_seeds
     from baselines.sweep import read_optima, write_optima
 
     t0 = time.time()
     env = gym.make(env_id, **kw)
-    seeds = [HELDOUT_SEED + i for i in range(n)]
-    old = read_optima(out, env_id, kw)
-    stored = _stored_oracle(out, env_id, kw) if old is not None else {}
+    seeds = split_seeds(split, n)
+    old = read_optima(out, env_id, kw, split)
+    stored = _stored_oracle(out, env_id, kw, split) if old is not None else {}
     keep = set()
     if old is not None:  # kept where the instance the env draws today is the one solved then
         for sd in seeds:
@@ -76,7 +81,7 @@ def _oracle_cell(job):
             if sd in old[1] and sd in stored and np.allclose(old[1][sd], env.unwrapped.param_observation()):
                 keep.add(sd)
         if len(keep) == n:
-            return env_id, kw["task_distribution"], "kept"
+            return env_id, kw["task_distribution"], split, "kept"
     pol = OraclePolicy(env)
     eps, params = [], {}
     for sd in seeds:
@@ -86,55 +91,64 @@ def _oracle_cell(job):
             continue
         eps.append(run_episode(env, pol, seed=sd) | {"seed": sd})
         params[sd] = env.unwrapped.param_observation()
-    write_optima(out, env_id, kw, {e["seed"]: e["t_opt"] for e in eps}, params,
+    write_optima(out, env_id, kw, split, {e["seed"]: e["t_opt"] for e in eps}, params,
                  {"oracle": [{k: e[k] for k in ("seed", "time", "t_opt", "max_time", "ratio", "is_success")}
                              for e in eps], "oracle_seconds": time.time() - t0})
     how = f"{time.time() - t0:.0f} s" if old is None else \
         f"{n - len(keep)} of {n} instances changed since they were solved: re-solved in {time.time() - t0:.0f} s"
-    return env_id, kw["task_distribution"], how
+    return env_id, kw["task_distribution"], split, how
 
 
-def _stored_oracle(out, env_id, kw) -> dict:
-    """The oracle's episodes stored with a task's held-out optima, by seed."""
-    from baselines.sweep import heldout_name
+def _stored_oracle(out, env_id, kw, split) -> dict:
+    """The oracle's episodes stored with a task's optima on ``split``, by seed."""
+    from baselines.sweep import optima_path
 
-    path = os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json")
-    return {int(e["seed"]): e for e in read_json(path).get("oracle", [])}
+    return {int(e["seed"]): e for e in read_json(optima_path(out, env_id, kw, split)).get("oracle", [])}
 
 
 def stage_oracle(spec, out, cpus):
-    jobs = [(e, kw, spec["evaluation"]["heldout"], out) for e, kw, _ in cells(spec)]
+    """The optima (and the oracle's episodes) of every cell's validation instances (the trials'
+    scores, on which shipping chooses) and test instances (the leaderboard's)."""
+    n = spec["evaluation"]["validation"]
+    jobs = [(e, kw, n, out, split) for split in ("validation", "test") for e, kw, _ in cells(spec)]
     with get_context("spawn").Pool(cpus) as pool:
-        for env_id, preset, how in pool.imap_unordered(_oracle_cell, jobs):
-            print(f"oracle on the held-out instances of {env_id} {preset}: {how}", flush=True)
+        for env_id, preset, split, how in pool.imap_unordered(_oracle_cell, jobs):
+            print(f"oracle on the {split} instances of {env_id} {preset}: {how}", flush=True)
 
 
-def stage_rescore(spec, out):
-    """Play every finished run again on the held-out instances whose optimum changed since its
-    ``heldout.json`` was written (an env's task preset changed: the oracle stage re-solved
-    them), so that no score is against a stale instance.  Runs whose instances are current
-    are kept."""
-    from baselines.sweep import heldout_evaluation, read_optima
+def stage_score(spec, out):
+    """Every finished run on the test instances (``test.json``: the leaderboard's scores, read
+    by nothing that chooses), and again on the validation instances where their optimum
+    changed since ``validation.json`` was written (an env's task preset changed: the oracle
+    stage re-solved them), so that no score is against a stale instance."""
+    from baselines.sweep import read_optima, split_evaluation
     from ftsolver.io import write_json_atomic
 
     optima = {}
-    for path in sorted(glob.glob(os.path.join(out, "runs", "*", "heldout.json"))):
+    n = spec["evaluation"]["validation"]
+    for path in sorted(glob.glob(os.path.join(out, "runs", "*", "validation.json"))):
+        run = os.path.dirname(path)
+        if not os.path.exists(os.path.join(run, "report.json")):
+            continue
         held = read_json(path)
         env_id, kw = held["env"], held["env_kwargs"]
-        key = (env_id, json.dumps(kw, sort_keys=True))
-        if key not in optima:
-            optima[key] = read_optima(out, env_id, kw)
-        opt = optima[key]
-        if opt is None or "random" not in {e["instance"] for e in held["episodes"]}:
+        if "random" not in {e["instance"] for e in held["episodes"]}:
             continue
-        stale = [e["seed"] for e in held["episodes"] if opt[0].get(e["seed"]) != e["t_opt"]]
-        if not stale:
-            continue
-        run = os.path.dirname(path)
-        t0 = time.time()
-        write_json_atomic(path, heldout_evaluation(run, env_id, kw, len(held["episodes"]), opt))
-        print(f"rescored {os.path.basename(run)}: {len(stale)} instances had changed ({time.time() - t0:.0f} s)",
-              flush=True)
+        for split in ("validation", "test"):
+            key = (env_id, json.dumps(kw, sort_keys=True), split)
+            if key not in optima:
+                optima[key] = read_optima(out, env_id, kw, split)
+            opt = optima[key]
+            target = os.path.join(run, f"{split}.json")
+            have = read_json(target) if os.path.exists(target) else None
+            stale = None if have is None else [e["seed"] for e in have["episodes"] if opt is None
+                                               or opt[0].get(e["seed"]) != e["t_opt"]]
+            if have is not None and not stale:
+                continue
+            t0 = time.time()
+            write_json_atomic(target, split_evaluation(run, env_id, kw, n, split, opt))
+            why = "scored" if have is None else f"rescored ({len(stale)} instances had changed)"
+            print(f"{why} {os.path.basename(run)} on {split} ({time.time() - t0:.0f} s)", flush=True)
 
 
 # ------------------------------------------------------------------ statistics
@@ -180,15 +194,15 @@ def statistics(out, spec):
 
         summarize(out)
 
-    from baselines.sweep import heldout_name
+    from baselines.sweep import optima_path
 
     summary = read_json(os.path.join(out, "summary.json"))
-    by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}
+    by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}: the test split's scores
     runs = {}
     for e in summary:
         s = e["settings"]
         preset = s["env_kwargs"].get("task_distribution")
-        path = os.path.join(e["run"] or "", "heldout.json")
+        path = os.path.join(e["run"] or "", "test.json")
         key = (s["env"], preset, s["algo"])
         runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"], "run": e["run"],
                                          "training_steps": e.get("training_steps"), "wall_time_s": e.get("wall_time_s")})
@@ -199,7 +213,7 @@ def statistics(out, spec):
     rows, oracle_rows = [], []
     profiles_in = {}  # algo -> (time / t_opt, success) over all cells
     for env_id, kw, preset in cells(spec):
-        ref = read_json(os.path.join(out, "heldout", heldout_name(env_id, kw) + ".json"))
+        ref = read_json(optima_path(out, env_id, kw, "test"))
         o_ratio, o_succ = _scores(ref["oracle"])
         oracle_rows.append({"env": env_id, "preset": preset, "episodes": len(o_ratio),
                             "success": float(o_succ.mean()), "mean": float(o_ratio.mean()),
@@ -266,7 +280,7 @@ def _rank(preset, r):
     return rank_key(preset, r)
 
 
-def _heldout_key(summary, preset):
+def _split_key(summary, preset):
     return _rank(preset, summary["random"])
 
 
@@ -285,14 +299,16 @@ def ship_variant(preset, settings) -> str:
 def ship(out, spec, trained_dir=None):
     """Each cell's chosen run, shipped as the generalist ``baselines/trained/<env>__<preset>[__<algo>]``
     (``load_trained(env, variant=preset, algo=algo)``; ``<preset>_path`` for path control,
-    :func:`ship_variant`): of the cell's seeds, the run that did best
-    on its own model-selection instances (the report's random instances, seeds 1000 and up; not the
-    held-out ones, which stay a test set), with its held-out episodes as ``evaluation.json``.
+    :func:`ship_variant`): of the cell's seeds, the run that did best on its own model-selection
+    instances (the report's random instances, of the validation split), with its test episodes
+    (``test.json``, the score stage's) as ``evaluation.json``: the test split is reported, never
+    chosen on.
 
-    Any sweep over the same held-out instances can ship (the leaderboard's, or the longer runs of
-    ``sweeps/generalists.yaml``): a shipped agent is replaced only by one at least as good on them
-    (meeting the preset's target, then success rate, then mean time / t_opt: :func:`_rank`), so the
-    folder keeps the best agent found."""
+    Any sweep can ship (the leaderboard's, or the longer runs of ``sweeps/generalists.yaml``): a
+    shipped agent is replaced only by one at least as good on the validation instances (meeting
+    the preset's target, then success rate, then mean time / t_opt: :func:`_rank`; the shipped one
+    is played on them where its evaluation.json does not have them), so the folder keeps the best
+    agent found."""
     import shlex
     import shutil
 
@@ -310,8 +326,9 @@ def ship(out, spec, trained_dir=None):
                 st = e["settings"]
                 if (st["env"], st["env_kwargs"].get("task_distribution"), st["algo"]) != (env_id, preset, algo):
                     continue
-                rep_path, held_path = (os.path.join(e["run"] or "", n) for n in ("report.json", "heldout.json"))
-                if e["status"] != "done" or not (os.path.exists(rep_path) and os.path.exists(held_path)):
+                rep_path, val_path, test_path = (os.path.join(e["run"] or "", n)
+                                                 for n in ("report.json", "validation.json", "test.json"))
+                if e["status"] != "done" or not all(os.path.exists(p) for p in (rep_path, val_path, test_path)):
                     continue
                 r = read_json(rep_path)["summary"]["random"]
                 cands.append((_rank(preset, r), e))
@@ -327,22 +344,28 @@ def ship(out, spec, trained_dir=None):
             for name in (META, WEIGHTS, "env_kwargs.json", "report.json", "episode.png"):
                 if os.path.exists(os.path.join(e["run"], name)):
                     shutil.copyfile(os.path.join(e["run"], name), os.path.join(tmp, name))
-            held = read_json(os.path.join(e["run"], "heldout.json"))
+            val = read_json(os.path.join(e["run"], "validation.json"))
+            test = read_json(os.path.join(e["run"], "test.json"))
             old_eval = os.path.join(dest, "evaluation.json")
-            if os.path.exists(old_eval):
-                old_summary = read_json(old_eval).get("summary", {})
-                if "random" in old_summary and \
-                        _heldout_key(old_summary, preset) > _heldout_key(held["summary"], preset):
+            if os.path.exists(os.path.join(dest, META)):
+                theirs = read_json(old_eval).get("validation") if os.path.exists(old_eval) else None
+                if theirs is None or theirs.get("episodes") != val["summary"]["random"]["episodes"]:
+                    from baselines.sweep import read_optima, split_evaluation
+
+                    theirs = split_evaluation(dest, env_id, kw, val["summary"]["random"]["episodes"], "validation",
+                                              read_optima(out, env_id, kw, "validation"))["summary"]["random"]
+                if _rank(preset, theirs) > _split_key(val["summary"], preset):
                     shutil.rmtree(tmp, ignore_errors=True)
-                    print(f"kept {os.path.relpath(dest, ROOT)}: better on the held-out instances than "
+                    print(f"kept {os.path.relpath(dest, ROOT)}: better on the validation instances than "
                           f"{os.path.basename(e['run'])}")
                     continue
             write_json_atomic(os.path.join(tmp, "evaluation.json"), {
                 "command": f".venv/bin/python benchmarks/leaderboard.py --out {out} --spec "
                            f"{os.path.relpath(spec.get('path', SPEC), ROOT)} --stage ship "
                            f"(run {os.path.basename(e['run'])})",
-                "summary": held["summary"], "episodes": held["episodes"],
-                "note": "held-out instances: reset seeds 10000 and up"})
+                "split": "test", "summary": test["summary"], "episodes": test["episodes"],
+                "validation": val["summary"]["random"],
+                "note": "test split (baselines.protocol): reported, never chosen on; shipping chose on validation"})
             # each key=value one shell word (a list such as curriculum=[10, 3, 1] has spaces)
             env_args = " ".join(shlex.quote(f"{k}={v}") for k, v in st["env_kwargs"].items())
             hp = st.get("hp") or {}
@@ -360,7 +383,7 @@ def ship(out, spec, trained_dir=None):
                     f"# settings of baselines/hyperparams/{algo}.yml + ftgym.yml{hp_note}, on the {preset!r} task preset (a new\n"
                     f"# instance every episode, its parameters observed), {_budget_words(st)}; the best\n"
                     f"# of the {spec.get('name', 'sweep')} sweep's {len(cands)} run(s) on its own model-selection "
-                    "instances.\n# Its held-out numbers are in evaluation.json.\n"
+                    "instances.\n# Its test-split numbers are in evaluation.json.\n"
                     "set -euo pipefail\n"
                     f".venv/bin/python train.py --env {env_id} --algo {algo} --seed {st['seed']} --env-kwargs {env_args}{hp_args} \\\n"
                     f"  {budget}--eval-freq {ev['eval_freq']} "
@@ -412,8 +435,8 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
          f"Each run: {stats.get('time_budget'):g} s of training (equal wall time per algorithm; the median env "
          "steps this bought is in the table), the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
          "`ftgym.yml`, the instance's parameters observed.  Scores on "
-         f"{spec['evaluation']['heldout']} held-out instances per cell (reset seeds 10000 and up), never seen "
-         "in training or model selection.  Intervals: 95 % stratified bootstrap "
+         f"the first {spec['evaluation']['validation']} instances of the test split per cell (baselines.protocol), "
+         "never seen in training, model selection or shipping.  Intervals: 95 % stratified bootstrap "
          f"over the training seeds ({REPS} replications, rliable).  time / t_opt of an episode that does not "
          "arrive is counted at its time limit (max_time / t_opt): an optimistic bound for agents that fail.", "",
          "| env | preset | policy | seeds | success | IQM time/t_opt | mean time/t_opt | env steps/run | target |",
@@ -435,7 +458,7 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
                  f"{_fmt(r['iqm'])} | {_fmt(r['mean'])} | {steps} | {mark} (>= {t['success']:.2f}, "
                  f"<= {t['mean_ratio']:.2f}) |")
     L += ["", "## Over all cells", "",
-          f"Each algorithm's scores on all {len(cells(spec))} cells x {spec['evaluation']['heldout']} held-out "
+          f"Each algorithm's scores on all {len(cells(spec))} cells x {spec['evaluation']['validation']} test "
           "instances, per seed.", "",
           "| algorithm | seeds | episodes | success | IQM time/t_opt | mean time/t_opt |", "|---|---|---|---|---|---|"]
     for algo, o in stats["overall"].items():
@@ -447,7 +470,7 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
               "| X, Y | P(X < Y) [95 % CI] |", "|---|---|"]
         for k, v in stats["probability_of_improvement"].items():
             L.append(f"| {k.upper().replace(',', ', ')} | {_fmt(v)} |")
-    L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of held-out episodes with "
+    L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of test episodes with "
           "time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `results/leaderboard_cells.png` "
           "(IQM and success per cell with their intervals)."]
     with open(os.path.join(results, "leaderboard.md"), "w") as fh:
@@ -464,7 +487,7 @@ def _figures(stats, results):
         ax.plot(p["x"], p["fraction"], label=algo.upper())
         ax.fill_between(p["x"], p["lo"], p["hi"], alpha=0.2)
     ax.set(xlabel="x", ylabel="fraction of episodes with time / t_opt <= x", ylim=(0, 1.02),
-           title="performance profiles (held-out instances, all cells)")
+           title="performance profiles (test instances, all cells)")
     ax.legend()
     fig.tight_layout()
     save_figure(fig, os.path.join(results, "leaderboard_profiles.png"))
@@ -496,10 +519,10 @@ def main(argv=None):
                     help="seconds of training per run (default: the sweep file's)")
     ap.add_argument("--cpus", type=int, default=os.cpu_count(), help="parallel runs")
     ap.add_argument("--results", default=RESULTS, help="where leaderboard.md, .json and the figures go")
-    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "rescore", "stats", "ship"), default="all",
-                    help="all = oracle, sweep, rescore and stats (rescore: replay finished runs on the held-out "
-                         "instances that changed since they were scored); ship (separately) copies each "
-                         "cell's chosen run into baselines/trained/")
+    ap.add_argument("--stage", choices=("all", "oracle", "sweep", "score", "stats", "ship"), default="all",
+                    help="all = oracle, sweep, score and stats (score: play finished runs on the test instances, "
+                         "and again on validation instances that changed); ship (separately) copies each "
+                         "cell's chosen run (chosen on validation) into baselines/trained/")
     args = ap.parse_args(argv)
     from baselines.sweep import load_spec, run_sweep
 
@@ -507,15 +530,15 @@ def main(argv=None):
     spec["path"] = os.path.abspath(args.spec)
     t0 = time.time()
     timing = os.path.join(args.out, "wall_time.json")
-    prior = json.load(open(timing)) if os.path.exists(timing) else {}
+    prior = read_json(timing) if os.path.exists(timing) else {}
     if args.stage in ("all", "oracle"):
         os.makedirs(args.out, exist_ok=True)
         stage_oracle(spec, args.out, args.cpus)
     if args.stage in ("all", "sweep"):
         run_sweep(args.spec, args.out, cpus=args.cpus, verbose=0, time_budget=args.time_budget)
-    if args.stage in ("all", "rescore"):
-        stage_rescore(spec, args.out)
-    if args.stage in ("oracle", "sweep", "rescore", "all"):
+    if args.stage in ("all", "score"):
+        stage_score(spec, args.out)
+    if args.stage in ("oracle", "sweep", "score", "all"):
         from ftsolver.io import write_json_atomic
 
         prior[args.stage] = prior.get(args.stage, 0.0) + time.time() - t0

@@ -63,7 +63,7 @@ def _targets_table(cells: dict) -> list:
             best = max(cands, key=lambda c: rank_key(preset, c["summary"]))
             sm = best["summary"]
             target = _target_words(preset) + (" on the default instance" if preset is None
-                                              else " on 100 held-out instances")
+                                              else " on 100 test instances")
             mr = "-" if sm["mean_ratio"] is None else f"{sm['mean_ratio']:.4f}"
             rows.append(f"| {env_id} | {name} | {target} | {best['label']} | {sm['success_rate']:.2f} | {mr} | "
                         f"{'met' if meets(preset, sm) else '**missed**'} |")
@@ -149,7 +149,7 @@ def _ppo_sections():
                 wr = "-" if s["worst_ratio"] is None else f"{s['worst_ratio']:.3f}"
                 steps = rep.get("training_steps")
                 wall = rep.get("wall_time_s")
-                played = ("held-out" if preset else kind) if kind == "random" else kind
+                played = ("test" if preset else kind) if kind == "random" else kind
                 own_case = case == "default" and kind == "default" and not generalist
                 if preset:
                     target = _target_words(preset) if preset in ("chapter", "workspace") else "-"
@@ -172,9 +172,13 @@ def _ppo_sections():
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|", *rows,
                 "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
                 "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last. "
-                "The preset agents are the best found on the leaderboard's held-out instances, from its runs or from "
-                "the longer runs of `sweeps/generalists*.yaml` (`benchmarks/leaderboard.py --out DIR --spec SWEEP "
-                "--stage ship`; each agent's train.sh says which), played on those instances."]
+                "The preset agents were chosen among the runs of the leaderboard and of `sweeps/generalists*.yaml` "
+                "(`benchmarks/leaderboard.py --out DIR --spec SWEEP --stage ship`; each agent's train.sh says which) "
+                "and are played here on the first 100 instances of the test split (`baselines.protocol`; "
+                "`python -m baselines.evaluate --env ENV --variant PRESET --algo ALGO`), which no choice read. "
+                "(Those choices were made on the instances then held out, reset seeds 10000 and up, before the "
+                "protocol split validation from test: the test numbers here are the first on instances nobody "
+                "chose on.)"]
     for name, title in (("ppo_study", "What makes PPO good here (from `results/ppo_study.md`)"),
                         ("ppo_seeds", "The shipped recipes over training seeds (from `results/ppo_seeds.md`)"),
                         ("train_profile", "PPO training throughput (from `results/train_profile.md`)")):

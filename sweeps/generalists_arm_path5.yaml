@@ -31,5 +31,5 @@ hp:
   batch_size: 1024
   failure_cost: discounted
   gamma: {grid: [0.995, 0.98]}
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

@@ -32,5 +32,5 @@ hp:
   n_epochs: 3
   lr_anneal: [0.3, 0.1]
   exploring_starts: {grid: [0.3, 0.7]}
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

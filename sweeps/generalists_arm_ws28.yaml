@@ -27,5 +27,5 @@ hp:
   batch_size: 2048
   n_epochs: 3
   lr_anneal: [0.3, 0.1]
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

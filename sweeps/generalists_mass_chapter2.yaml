@@ -15,5 +15,5 @@ env_kwargs:
   task_distribution: chapter
   observe_params: true
 hp: {use_sde: false}
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

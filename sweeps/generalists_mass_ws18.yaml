@@ -22,5 +22,5 @@ hp:
   gamma: 0.99
   n_envs: 128
   batch_size: 2048
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

@@ -26,5 +26,5 @@ hp:
   curriculum: [10, 5, 3, 2, 1.5, 1]
   gamma: 0.98
   stall_end: {grid: [10, 25]}
-evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 200000}
+evaluation: {eval_freq: 100000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 200000}
 cpus_per_trial: 1

@@ -21,5 +21,5 @@ env_kwargs:
   task_distribution: {grid: [chapter, workspace]}
   observe_params: true
   observe_line: true
-evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 50000}
+evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 50000}
 cpus_per_trial: 1

@@ -15,5 +15,5 @@ time_budget: 1800
 env_kwargs:
   task_distribution: chapter
   observe_params: true
-evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 50000}
+evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 50000}
 cpus_per_trial: 1

@@ -21,5 +21,5 @@ env_kwargs:
 hp:
   curriculum: [10, 5, 3, 2, 1.5, 1]
   gamma: 0.98
-evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, heldout: 100, checkpoint_freq: 50000}
+evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 20, validation: 100, checkpoint_freq: 50000}
 cpus_per_trial: 1

@@ -14,5 +14,5 @@ time_budget: 90
 env_kwargs:
   task_distribution: {grid: [chapter, workspace]}
   observe_params: true
-evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 5, heldout: 100, checkpoint_freq: 50000}
+evaluation: {eval_freq: 20000, eval_episodes: 5, random_instances: 5, validation: 100, checkpoint_freq: 50000}
 cpus_per_trial: 1

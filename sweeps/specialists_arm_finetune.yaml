@@ -17,5 +17,5 @@ hp:
   gamma: 0.99
   curriculum: [1]
   learning_rate: {grid: [1.0e-4, 3.0e-5]}
-evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, heldout: 0, checkpoint_freq: 200000}
+evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, validation: 0, checkpoint_freq: 200000}
 cpus_per_trial: 1

@@ -13,5 +13,5 @@ seeds: [0]
 timesteps: 3000000
 env_kwargs: {}
 hp: {gamma: 0.98, log_features: {grid: [false, true]}}
-evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, heldout: 0, checkpoint_freq: 200000}
+evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, validation: 0, checkpoint_freq: 200000}
 cpus_per_trial: 1

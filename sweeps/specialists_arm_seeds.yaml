@@ -14,5 +14,5 @@ seeds: [1, 2, 3]
 timesteps: 3000000
 env_kwargs: {}
 hp: {gamma: 0.99}
-evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, heldout: 0, checkpoint_freq: 200000}
+evaluation: {eval_freq: 50000, eval_episodes: 1, random_instances: 0, validation: 0, checkpoint_freq: 200000}
 cpus_per_trial: 1

@@ -10,5 +10,5 @@ seeds: [0]
 timesteps: 300000
 time_budget: 900
 env_kwargs: {}
-evaluation: {eval_freq: 10000, eval_episodes: 1, random_instances: 0, heldout: 0, checkpoint_freq: 50000}
+evaluation: {eval_freq: 10000, eval_episodes: 1, random_instances: 0, validation: 0, checkpoint_freq: 50000}
 cpus_per_trial: 1

@@ -10,12 +10,13 @@ import numpy as np
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TEST0 = 2_000_000  # the test split's first seed (baselines.protocol)
 pytest.importorskip("rliable")
 sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
 
 
 def _episodes(ratios, success, t_opt=2.0, max_time=10.0):
-    return [{"seed": 10_000 + i, "instance": "random", "time": r * t_opt if ok else max_time, "t_opt": t_opt,
+    return [{"seed": TEST0 + i, "instance": "random", "time": r * t_opt if ok else max_time, "t_opt": t_opt,
              "dt": 0.01, "max_time": max_time, "ratio": r if ok else None, "is_success": bool(ok)}
             for i, (r, ok) in enumerate(zip(ratios, success))]
 
@@ -27,11 +28,11 @@ def board(tmp_path):
 
     spec = {"env": ["ftgym/SlidingMass-v0"], "algo": ["ppo", "sac"], "seeds": [0, 1, 2, 3, 4],
             "env_kwargs": {"task_distribution": {"grid": ["chapter"]}, "observe_params": True},
-            "evaluation": {"heldout": 8}, "time_budget": 10}
+            "evaluation": {"validation": 8}, "time_budget": 10}
     kw = {"task_distribution": "chapter", "observe_params": True}
     rng = np.random.default_rng(0)
-    write_optima(str(tmp_path), "ftgym/SlidingMass-v0", kw, {10_000 + i: 2.0 for i in range(8)},
-                 {10_000 + i: [0.1 * i] for i in range(8)}, {"oracle": _episodes([1.0] * 8, [True] * 8)})
+    write_optima(str(tmp_path), "ftgym/SlidingMass-v0", kw, "test", {TEST0 + i: 2.0 for i in range(8)},
+                 {TEST0 + i: [0.1 * i] for i in range(8)}, {"oracle": _episodes([1.0] * 8, [True] * 8)})
     truth, summary = {}, []
     for algo, base in (("ppo", 1.02), ("sac", 1.30)):
         for seed in range(5):
@@ -42,7 +43,9 @@ def board(tmp_path):
             run = tmp_path / "runs" / trial_key(cfg)
             run.mkdir(parents=True)
             eps = _episodes(ratios, success)
-            (run / "heldout.json").write_text(json.dumps({"episodes": eps, "summary": summarize(eps)}))
+            for split in ("validation", "test"):  # the same made-up scores on both: the stats read test.json
+                (run / f"{split}.json").write_text(json.dumps({"split": split, "episodes": eps,
+                                                               "summary": summarize(eps)}))
             summary.append({"settings": cfg, "status": "done", "run": str(run), "training_steps": 1000,
                             "wall_time_s": 10.0})
             truth[(algo, seed)] = np.where(success, ratios, 5.0)  # failures at max_time / t_opt
@@ -97,7 +100,8 @@ def test_results_files_and_figures(board, tmp_path):
 
 def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     """``--stage ship``: per cell the seed best on its own model-selection instances (the
-    report), loadable by TrainedPolicy, with the held-out episodes as its evaluation."""
+    report, of the validation split), loadable by TrainedPolicy, with its test episodes as its
+    evaluation."""
     import leaderboard
     from baselines.training import Args, main
 
@@ -106,7 +110,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     # two real (tiny) runs stand in for the PPO cell's seeds 0 and 1; seed 1 selects better
     for e in summary:
         if e["settings"]["algo"] == "ppo" and e["settings"]["seed"] in (0, 1):
-            held = (tmp_path / e["run"] / "heldout.json").read_text()  # --force clears the run's files
+            held = {n: (tmp_path / e["run"] / n).read_text() for n in ("validation.json", "test.json")}  # --force clears them
             main(Args(env="ftgym/SlidingMass-v0", timesteps=256, out=e["run"], hp={"n_steps": 16, "curriculum": [1]},
                       env_kwargs=dict(e["settings"]["env_kwargs"]), eval_freq=10_000, eval_episodes=1,
                       random_instances=1, checkpoint_freq=10_000, progress=False, tensorboard=False, force=True))
@@ -114,13 +118,14 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
             rep["summary"]["random"] = {"success_rate": 0.5 if e["settings"]["seed"] == 1 else 0.2,
                                         "mean_ratio": 1.3, "episodes": 1, "worst_ratio": 1.3}
             (tmp_path / e["run"] / "report.json").write_text(json.dumps(rep))
-            (tmp_path / e["run"] / "heldout.json").write_text(held)  # its held-out episodes, as the sweep's
+            for n, text in held.items():  # its validation and test episodes, as the sweep and the score stage's
+                (tmp_path / e["run"] / n).write_text(text)
             # the sweep's overrides (a list value has spaces: one shell word all the same)
             e["settings"]["hp"] = {"gamma": 0.99, "curriculum": [3, 1]} if e["settings"]["seed"] == 1 else {}
         elif e["settings"]["algo"] == "ppo":
             e["status"] = "error"
     (out / "summary.json").write_text(json.dumps(summary))
-    spec = {**spec, "evaluation": {"heldout": 8, "eval_freq": 1, "eval_episodes": 1, "random_instances": 1,
+    spec = {**spec, "evaluation": {"validation": 8, "eval_freq": 1, "eval_episodes": 1, "random_instances": 1,
                                    "checkpoint_freq": 1}}
     shipped = leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained"))
     assert [os.path.basename(p) for p in shipped] == ["ftgym__SlidingMass-v0__chapter"]  # sac has no report
@@ -141,12 +146,18 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     TrainedPolicy.load(str(dest))
     assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["episodes"] == 8
     assert not list(dest.rglob("*.pkl")) and not list(dest.rglob("*.zip"))
-    # a shipped agent better on the held-out instances (as if from a longer sweep) is kept
     ev = json.loads((dest / "evaluation.json").read_text())
+    assert ev["split"] == "test" and ev["validation"]["episodes"] == 8
+    # a shipped agent better on the test instances alone is replaced: shipping never reads them
     ev["summary"]["random"].update(success_rate=1.0, mean_ratio=1.01)
     (dest / "evaluation.json").write_text(json.dumps(ev))
+    assert leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained")) == [str(dest)]
+    # one better on the validation instances (as if from a longer sweep) is kept
+    ev = json.loads((dest / "evaluation.json").read_text())
+    ev["validation"].update(success_rate=1.0, mean_ratio=1.01)
+    (dest / "evaluation.json").write_text(json.dumps(ev))
     assert leaderboard.ship(str(out), spec, trained_dir=str(tmp_path / "trained")) == []
-    assert json.loads((dest / "evaluation.json").read_text())["summary"]["random"]["mean_ratio"] == 1.01
+    assert json.loads((dest / "evaluation.json").read_text())["validation"]["mean_ratio"] == 1.01
 
 
 def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
@@ -172,38 +183,46 @@ def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
 
 def test_changed_instances_are_solved_again_and_their_runs_rescored(tmp_path):
     """After an env's task preset changes, the oracle stage re-solves only the held-out
-    instances the env no longer draws, and the rescore stage replays the runs scored on them."""
+    instances the env no longer draws, and the score stage plays every run on the test instances and
+    replays it on the validation instances that changed."""
     import leaderboard
-    from baselines.sweep import heldout_name
+    from baselines.sweep import optima_path
     from baselines.training import Args, main
 
     env_id, kw = "ftgym/SlidingMass-v0", {"task_distribution": "chapter", "observe_params": True}
     out = str(tmp_path)
-    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2].endswith(" s")
-    path = tmp_path / "heldout" / (heldout_name(env_id, kw) + ".json")
-    d = json.loads(path.read_text())
-    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2] == "kept"
-    true_t = d["t_opt"]["10001"]
-    d["params"]["10001"][0] += 0.5  # as if solved on another draw
-    d["t_opt"]["10001"] = 99.0
+    for split in ("validation", "test"):
+        assert leaderboard._oracle_cell((env_id, kw, 3, out, split))[3].endswith(" s")
+    path = optima_path(out, env_id, kw, "test")
+    d = json.loads(open(path).read())
+    assert leaderboard._oracle_cell((env_id, kw, 3, out, "test"))[3] == "kept"
+    k = str(TEST0 + 1)
+    true_t = d["t_opt"][k]
+    d["params"][k][0] += 0.5  # as if solved on another draw
+    d["t_opt"][k] = 99.0
     d["oracle"][0]["time"] = 1234.5  # a marker: an unchanged instance's episode is kept, not replayed
-    path.write_text(json.dumps(d))
-    assert leaderboard._oracle_cell((env_id, kw, 3, out))[2].startswith("1 of 3 instances changed")
-    d2 = json.loads(path.read_text())
-    assert d2["t_opt"]["10001"] == pytest.approx(true_t) and d2["oracle"][0]["time"] == 1234.5
+    open(path, "w").write(json.dumps(d))
+    assert leaderboard._oracle_cell((env_id, kw, 3, out, "test"))[3].startswith("1 of 3 instances changed")
+    d2 = json.loads(open(path).read())
+    assert d2["t_opt"][k] == pytest.approx(true_t) and d2["oracle"][0]["time"] == 1234.5
 
     run = tmp_path / "runs" / "a_run"
     main(Args(env=env_id, timesteps=256, out=str(run), hp={"n_steps": 16, "curriculum": [1]}, env_kwargs=dict(kw),
               eval_freq=10_000, eval_episodes=1, random_instances=1, checkpoint_freq=10_000, progress=False,
               tensorboard=False))
-    eps = _episodes([1.1, 1.2, 1.3], [True] * 3, t_opt=2.0)  # scored against other optima
-    (run / "heldout.json").write_text(json.dumps({"env": env_id, "env_kwargs": kw, "episodes": eps}))
-    leaderboard.stage_rescore({}, out)
-    held = json.loads((run / "heldout.json").read_text())
-    assert [e["t_opt"] for e in held["episodes"]] == pytest.approx([d2["t_opt"][str(10_000 + i)] for i in range(3)])
-    mtime = os.path.getmtime(run / "heldout.json")
-    leaderboard.stage_rescore({}, out)  # current now: kept
-    assert os.path.getmtime(run / "heldout.json") == mtime
+    eps = [e | {"seed": e["seed"] - TEST0 + 1_000_000} for e in _episodes([1.1, 1.2, 1.3], [True] * 3, t_opt=2.0)]
+    (run / "validation.json").write_text(json.dumps({"env": env_id, "env_kwargs": kw, "episodes": eps}))
+    spec = {"evaluation": {"validation": 3}}
+    leaderboard.stage_score(spec, out)  # validation scored against other optima: again; test: scored
+    val = json.loads((run / "validation.json").read_text())
+    vopt = json.loads(open(optima_path(out, env_id, kw, "validation")).read())["t_opt"]
+    assert [e["t_opt"] for e in val["episodes"]] == pytest.approx([vopt[str(1_000_000 + i)] for i in range(3)])
+    test = json.loads((run / "test.json").read_text())
+    assert test["split"] == "test" and [e["seed"] for e in test["episodes"]] == [TEST0 + i for i in range(3)]
+    assert [e["t_opt"] for e in test["episodes"]] == pytest.approx([d2["t_opt"][str(TEST0 + i)] for i in range(3)])
+    mtimes = [os.path.getmtime(run / n) for n in ("validation.json", "test.json")]
+    leaderboard.stage_score(spec, out)  # current now: kept
+    assert [os.path.getmtime(run / n) for n in ("validation.json", "test.json")] == mtimes
 
 
 def summary_settings_env_kwargs(summary):
@@ -224,7 +243,7 @@ def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluatio
     monkeypatch.setattr(policies, "TRAINED_DIR", str(tmp_path / "trained"))
     spec = tmp_path / "spec.yaml"
     spec.write_text("name: tiny\nenv: ftgym/SlidingMass-v0\nalgo: sac\nseeds: [0]\ntimesteps: 400\ntime_budget: 60\n"
-                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, heldout: 0, "
+                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, validation: 0, "
                     "checkpoint_freq: 100000}\n")
     run = tmp_path / "out" / "runs" / "SlidingMass-v0__sac__s0__x"
     main(Args(env="ftgym/SlidingMass-v0", algo="sac", timesteps=400, time_budget=60, out=str(run),
@@ -263,7 +282,7 @@ def test_ship_specialists_writes_a_fine_tunings_recipe_in_two_steps(tmp_path, mo
     (start / "evaluation.json").unlink()  # nothing to beat: it ships
     spec = tmp_path / "spec.yaml"
     spec.write_text(f"name: ft\nenv: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\ntimesteps: 256\ninit: {start}\n"
-                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, heldout: 0, "
+                    "env_kwargs: {}\nevaluation: {eval_freq: 100000, eval_episodes: 1, random_instances: 0, validation: 0, "
                     "checkpoint_freq: 100000}\n")
     run = tmp_path / "out" / "runs" / "SlidingMass-v0__ppo__s0__x"
     main(Args(env="ftgym/SlidingMass-v0", timesteps=256, out=str(run), init=str(start),

@@ -124,7 +124,7 @@ def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path):
 
     cfg = {"out": str(tmp_path), "env": "ftgym/SlidingMass-v0", "algo": "ppo", "seed": 0, "timesteps": 4096,
            "time_budget": None, "env_kwargs": {}, "train_env_kwargs": {}, "hp": {"n_steps": 64, "curriculum": [1]},
-           "evaluation": {"eval_freq": 100000, "eval_episodes": 1, "random_instances": 0, "heldout": 1,
+           "evaluation": {"eval_freq": 100000, "eval_episodes": 1, "random_instances": 0, "validation": 1,
                           "checkpoint_freq": 2048}}
     run = tmp_path / "runs" / trial_key(cfg)
     from baselines.training import Args, main
@@ -135,7 +135,7 @@ def test_an_interrupted_trial_resumes_from_its_checkpoint(tmp_path):
     m = run_trial(cfg)
     rep = json.loads((run / "report.json").read_text())
     assert rep["training_steps"] == 4096 and m["training_steps"] == 4096
-    held = json.loads((run / "heldout.json").read_text())
+    held = json.loads((run / "validation.json").read_text())
     assert held["episodes"][0]["instance"] == "default" and m["instances"] == "default"
 
 

@@ -281,8 +281,9 @@ def test_shipped_agents_reach_the_goal():
     """The agent of every env (load_trained(env_id)) reaches the goal on the default instance,
     and every shipped agent plays as its evaluation.json claims: the specialists and the
     0.1-style variants their default instance, the generalists (a task preset, any algorithm)
-    their first three held-out episodes, to the same time."""
-    from baselines.evaluate import HELDOUT_SEED, evaluate
+    their first three test episodes, to the same time."""
+    from baselines import protocol
+    from baselines.evaluate import evaluate
     from baselines.policies import load_trained, shipped_agents
 
     import envs
@@ -310,11 +311,12 @@ def test_shipped_agents_reach_the_goal():
                 assert not ep["is_success"] or _replays_or_is_chaotic(run, pol, math.inf, 1e-7), a
         else:  # a generalist: its first held-out episodes, replayed as the leaderboard played them
             want = sorted(claimed["episodes"], key=lambda e: e["seed"])[:3]
-            assert want[0]["seed"] == HELDOUT_SEED
+            assert claimed["split"] == "test" and want[0]["seed"] == protocol.first_seed("test")
             for w in want:
-                run = lambda p, w=w: evaluate(lambda env: p, a["env"], p.env_kwargs, 0, 1,  # noqa: E731
-                                              record_first=False, random_seed=w["seed"],
-                                              optima={w["seed"]: w["t_opt"]})["episodes"][0]
+                j = w["seed"] - protocol.first_seed("test")
+                run = lambda p, w=w, j=j: evaluate(lambda env: p, a["env"], p.env_kwargs, 0, 1,  # noqa: E731
+                                                   record_first=False, split="test", first=j,
+                                                   optima={w["seed"]: w["t_opt"]})["episodes"][0]
                 # the bead's time is a crossing interpolated inside a step: it carries the
                 # float32 network's rounding, which differs between CPUs (2.8e-9 on an AMD EPYC
                 # against the machine that wrote the file); a different action in any step
