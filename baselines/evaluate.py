@@ -128,9 +128,9 @@ def summarize(episodes) -> dict:
 
 def plot_episode(env, episode: dict, path: str, title: str = "") -> None:
     """The policy's control over the optimal bang-bang, the motion, the phase plane."""
-    from ftsolver.plotting import _plt, save_figure
+    from ftsolver.plotting import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     u = env.unwrapped
     ref = u.optimal()
     tr = episode["trace"]

@@ -19,7 +19,9 @@ instance splits of :mod:`baselines.protocol`:
    cells: the IQM and mean of time / t_opt with 95 % stratified-bootstrap intervals (over the
    training seeds), the success rate with its interval, performance profiles (the fraction of
    episodes with time / t_opt <= x) and the probability of improvement between algorithms.
-   Writes ``results/leaderboard.md``, ``.json`` and the figures ``results/leaderboard_*.png``.
+   Writes ``results/leaderboard.md``, ``.json``, the figures ``results/leaderboard_*.png`` and
+   every episode's score, ``results/leaderboard_scores.json``, from which ``--stage stats
+   --scores results/leaderboard_scores.json`` recomputes every number without the runs.
 
 ``ship`` (separately) chooses on validation and reports the test scores.
 
@@ -180,15 +182,11 @@ def _interval(score_dict, func):
     return {k: (float(point[k][0]), float(ci[k][0][0]), float(ci[k][1][0])) for k in score_dict}
 
 
-def statistics(out, spec):
-    import warnings
-
-    from rliable import library as rly
-    from rliable import metrics
-
-    from baselines.evaluate import TARGETS
-
-    warnings.filterwarnings("ignore", category=FutureWarning, module="arch")  # rliable's RandomState to arch
+def collect_scores(out, spec) -> dict:
+    """Every finished run's per-episode scores on the test split (``test.json``) and the
+    oracle's, as plain data: what ``results/leaderboard_scores.json`` holds and
+    :func:`statistics_from_scores` reads, so that every number of the leaderboard is
+    recomputed from the repository (``--stage stats --scores results/leaderboard_scores.json``)."""
     if not os.path.exists(os.path.join(out, "summary.json")):  # an interrupted sweep: its finished runs
         from baselines.sweep import summarize
 
@@ -197,29 +195,60 @@ def statistics(out, spec):
     from baselines.sweep import optima_path
 
     summary = read_json(os.path.join(out, "summary.json"))
-    by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}: the test split's scores
-    runs = {}
+    cells_out, runs = {}, {}
     for e in summary:
         s = e["settings"]
         preset = s["env_kwargs"].get("task_distribution")
         path = os.path.join(e["run"] or "", "test.json")
-        key = (s["env"], preset, s["algo"])
-        runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"], "run": e["run"],
+        key = "|".join((s["env"], str(preset), s["algo"]))
+        runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"],
+                                         "run": os.path.basename(e["run"] or ""),
                                          "training_steps": e.get("training_steps"), "wall_time_s": e.get("wall_time_s")})
         if e["status"] == "done" and os.path.exists(path):
-            by_cell.setdefault(key, {})[s["seed"]] = _scores(read_json(path)["episodes"])
+            ratio, success = _scores(read_json(path)["episodes"])
+            cells_out.setdefault(key, {})[str(s["seed"])] = {"ratio": ratio.tolist(), "success": success.tolist()}
+    oracle = {}
+    for env_id, kw, preset in cells(spec):
+        o_ratio, o_succ = _scores(read_json(optima_path(out, env_id, kw, "test"))["oracle"])
+        oracle[f"{env_id}|{preset}"] = {"ratio": o_ratio.tolist(), "success": o_succ.tolist()}
+    return {"format": "ftgym-leaderboard-scores/1", "split": "test", "cells": cells_out, "oracle": oracle,
+            "runs": runs}
+
+
+def statistics(out, spec):
+    """:func:`statistics_from_scores` of the runs in ``out`` (:func:`collect_scores`)."""
+    return statistics_from_scores(collect_scores(out, spec), spec)
+
+
+def statistics_from_scores(scores, spec):
+    import warnings
+
+    from rliable import library as rly
+    from rliable import metrics
+
+    from baselines.protocol import TARGETS
+
+    warnings.filterwarnings("ignore", category=FutureWarning, module="arch")  # rliable's RandomState to arch
+    if scores.get("format") != "ftgym-leaderboard-scores/1" or scores.get("split") != "test":
+        raise ValueError("not the leaderboard's scores on the test split (format ftgym-leaderboard-scores/1).")
+    by_cell = {}  # (env, preset, algo) -> {seed: (ratio[], success[])}: the test split's scores
+    for key, seeds in scores["cells"].items():
+        env_id, preset, algo = key.split("|")
+        by_cell[(env_id, preset, algo)] = {int(k): (np.array(v["ratio"], float), np.array(v["success"], float))
+                                           for k, v in seeds.items()}
+    runs = {tuple(k.split("|")): v for k, v in scores["runs"].items()}
     iqm = lambda x: np.array([metrics.aggregate_iqm(x)])  # noqa: E731
     mean = lambda x: np.array([metrics.aggregate_mean(x)])  # noqa: E731
     rows, oracle_rows = [], []
     profiles_in = {}  # algo -> (time / t_opt, success) over all cells
     for env_id, kw, preset in cells(spec):
-        ref = read_json(optima_path(out, env_id, kw, "test"))
-        o_ratio, o_succ = _scores(ref["oracle"])
+        ref = scores["oracle"][f"{env_id}|{preset}"]
+        o_ratio, o_succ = np.array(ref["ratio"], float), np.array(ref["success"], float)
         oracle_rows.append({"env": env_id, "preset": preset, "episodes": len(o_ratio),
                             "success": float(o_succ.mean()), "mean": float(o_ratio.mean()),
                             "iqm": float(metrics.aggregate_iqm(o_ratio[None, :]))})
         for algo in spec["algo"]:
-            got = by_cell.get((env_id, preset, algo), {})
+            got = by_cell.get((env_id, str(preset), algo), {})
             if not got:
                 rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": 0})
                 continue
@@ -229,7 +258,7 @@ def statistics(out, spec):
             r_iqm, r_mean, succ = _interval({name: R}, iqm)[name], _interval({name: R}, mean)[name], \
                 _interval({name: S}, mean)[name]
             t_succ, t_ratio = TARGETS[preset]  # issue 10's: success >=, mean time/t_opt <=
-            steps = [r["training_steps"] for r in runs[(env_id, preset, algo)] if r["training_steps"]]
+            steps = [r["training_steps"] for r in runs.get((env_id, str(preset), algo), []) if r["training_steps"]]
             rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": len(got), "episodes": int(R.size),
                          "iqm": r_iqm, "mean": r_mean, "success": succ,
                          "median_training_steps": float(np.median(steps)) if steps else None,
@@ -239,7 +268,7 @@ def statistics(out, spec):
     overall = {}
     per_run = {}  # algo -> (seeds x cells) of -mean ratio, for the probability of improvement
     for algo in spec["algo"]:
-        mats = [by_cell.get((env_id, preset, algo), {}) for env_id, _, preset in cells(spec)]
+        mats = [by_cell.get((env_id, str(preset), algo), {}) for env_id, _, preset in cells(spec)]
         seeds = sorted(set.intersection(*[set(m) for m in mats])) if all(mats) else []
         if not seeds:
             continue
@@ -270,7 +299,7 @@ def statistics(out, spec):
         profiles[algo] = {"x": taus.tolist(), "fraction": p[algo].tolist(),
                           "lo": ci[algo][0].tolist(), "hi": ci[algo][1].tolist()}
     return {"rows": rows, "oracle": oracle_rows, "overall": overall, "probability_of_improvement": poi,
-            "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}}
+            "profiles": profiles, "runs": {"|".join(map(str, k)): v for k, v in runs.items()}, "split": "test"}
 
 
 def _rank(preset, r):
@@ -470,6 +499,8 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
               "| X, Y | P(X < Y) [95 % CI] |", "|---|---|"]
         for k, v in stats["probability_of_improvement"].items():
             L.append(f"| {k.upper().replace(',', ', ')} | {_fmt(v)} |")
+    L += ["", "Every episode's score is in `results/leaderboard_scores.json`: `.venv/bin/python benchmarks/leaderboard.py "
+          "--stage stats --scores results/leaderboard_scores.json` recomputes this page from it, without the runs."]
     L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of test episodes with "
           "time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `results/leaderboard_cells.png` "
           "(IQM and success per cell with their intervals)."]
@@ -479,9 +510,9 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
 
 
 def _figures(stats, results):
-    from ftsolver.plotting import _plt, save_figure
+    from ftsolver.plotting import pyplot, save_figure
 
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for algo, p in stats["profiles"].items():
         ax.plot(p["x"], p["fraction"], label=algo.upper())
@@ -523,6 +554,9 @@ def main(argv=None):
                     help="all = oracle, sweep, score and stats (score: play finished runs on the test instances, "
                          "and again on validation instances that changed); ship (separately) copies each "
                          "cell's chosen run (chosen on validation) into baselines/trained/")
+    ap.add_argument("--scores", default=None,
+                    help="with --stage stats: compute the statistics from this per-episode scores file (the "
+                         "committed results/leaderboard_scores.json) instead of the runs in --out")
     args = ap.parse_args(argv)
     from baselines.sweep import load_spec, run_sweep
 
@@ -545,7 +579,14 @@ def main(argv=None):
         write_json_atomic(timing, prior)
         log_command(args.out, args.stage, time.time() - t0)
     if args.stage in ("all", "stats"):
-        stats = statistics(args.out, spec)
+        from ftsolver.io import write_json_atomic
+
+        if args.scores:  # the committed per-episode scores: no runs needed
+            scores = read_json(args.scores, 64 * 2**20, what="leaderboard scores")
+        else:
+            scores = collect_scores(args.out, spec)
+            write_json_atomic(os.path.join(args.results, "leaderboard_scores.json"), scores)
+        stats = statistics_from_scores(scores, spec)
         stats["time_budget"] = args.time_budget or spec["time_budget"]
         history = read_history(args.out)
         # every command that made the runs, from their history; runs made before it existed

@@ -8,7 +8,8 @@ import os
 import tempfile
 
 
-def _plt():
+def pyplot():
+    """matplotlib's pyplot (the Agg backend unless one is chosen), or an ImportError naming the extra."""
     try:
         import matplotlib
 
@@ -52,7 +53,7 @@ def _mark_switches(ax, res):
 
 def plot_result(res, path=None, title=None, labels=None):
     """Three panels: actuator forces with their bounds, coordinates, phase plane."""
-    plt = _plt()
+    plt = pyplot()
     n = res.forces.shape[1]
     labels = labels or [f"actuator {k}" for k in range(n)]
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
@@ -79,7 +80,7 @@ def plot_result(res, path=None, title=None, labels=None):
 
 def plot_mass_family(results, path=None, title=None):
     """Fig. 14.7-14.9 for a family of mass results (e.g. several mu)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     for name, res in results.items():
         lab = f"{name}, t_f={res.t_f:.4f} s"
@@ -96,7 +97,7 @@ def plot_mass_family(results, path=None, title=None):
 
 def plot_brachistochrone(res, path=None, title=None, reference=None):
     """Fig. 14.11: the optimal path (and a reference curve, e.g. the cycloid)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     ax = axes[0]
     ax.plot(res.x, res.y, ".-", ms=2, label=f"floating time, t_f={res.t_f:.6g} s")

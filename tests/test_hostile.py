@@ -383,7 +383,7 @@ def test_a_run_without_matplotlib_writes_its_agent_and_report(tmp_path, monkeypa
     def no_matplotlib():
         raise ImportError("plots need matplotlib: pip install 'ftgym[plot]'")
 
-    monkeypatch.setattr(plotting, "_plt", no_matplotlib)
+    monkeypatch.setattr(plotting, "pyplot", no_matplotlib)
     out = tmp_path / "run"
     rep = main(_args(out, timesteps=256))
     assert (out / "report.json").exists() and (out / "agent.json").exists()

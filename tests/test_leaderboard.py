@@ -374,3 +374,31 @@ def test_ship_ranks_meeting_the_target_first():
     assert leaderboard._rank("chapter", {"success_rate": 0.6, "mean_ratio": 2.0}) > leaderboard._rank("chapter", far)
     assert not meets_target({"mu": (0, 1)}, near) and not meets_target("chapter", {"success_rate": 1.0,
                                                                                     "mean_ratio": None})
+
+
+def test_the_statistics_are_recomputed_from_the_committed_scores_alone(board, tmp_path_factory):
+    """``--stage stats`` writes every episode's score (``leaderboard_scores.json``); from that
+    file alone, the runs gone, ``--stage stats --scores FILE`` gives the same numbers."""
+    import shutil
+
+    import leaderboard
+
+    out, spec, _ = board
+    results = tmp_path_factory.mktemp("results")
+    spec_path = tmp_path_factory.mktemp("spec") / "lb.yaml"
+    import yaml
+
+    spec_path.write_text(yaml.safe_dump({"name": "lb", "env": spec["env"], "algo": spec["algo"],
+                                         "seeds": spec["seeds"], "env_kwargs": spec["env_kwargs"],
+                                         "evaluation": spec["evaluation"], "time_budget": spec["time_budget"]}))
+    leaderboard.main(["--out", str(out), "--spec", str(spec_path), "--stage", "stats", "--results", str(results)])
+    first = json.loads((results / "leaderboard.json").read_text())
+    scores = json.loads((results / "leaderboard_scores.json").read_text())
+    assert scores["split"] == "test" and len(scores["cells"]) == 2 and len(scores["cells"]["ftgym/SlidingMass-v0|chapter|ppo"]) == 5
+    shutil.rmtree(out / "runs")
+    again = tmp_path_factory.mktemp("again")
+    leaderboard.main(["--out", str(out), "--spec", str(spec_path), "--stage", "stats", "--results", str(again),
+                      "--scores", str(results / "leaderboard_scores.json")])
+    second = json.loads((again / "leaderboard.json").read_text())
+    for key in ("rows", "oracle", "overall", "probability_of_improvement", "profiles"):
+        assert second[key] == first[key], key
