@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import ast
 import json
+import math
 import os
 
 import numpy as np
@@ -105,7 +106,9 @@ def space_from_json(d: dict):
         for key in ("low", "high"):
             v = d.get(key)
             flat = v if isinstance(v, list) and all(not isinstance(x, list) for x in v) else None
-            if flat is None or len(flat) != n or not all(_is_number(x) for x in flat):
+            # numbers (a float may be +-inf: an unbounded Box; an integer must fit a float)
+            if flat is None or len(flat) != n or not all(
+                    isinstance(x, float) or (_is_number(x) and _finite(x)) for x in flat):
                 raise ValueError(f"Box {key} {str(v)[:80]!r}: a flat list of {n} numbers (the shape {shape}).")
             bounds.append(np.asarray(flat, d["dtype"]).reshape(shape))
         if np.isnan(bounds[0]).any() or np.isnan(bounds[1]).any() or (bounds[0] > bounds[1]).any():
@@ -126,6 +129,16 @@ def _is_number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
+def _finite(x) -> bool:
+    """A number that is a finite float (an integer past float range is not)."""
+    if not _is_number(x):
+        return False
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
+
+
 def _int_in(v, what: str, lo: int, hi: int) -> int:
     if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
         raise ValueError(f"{what} = {v!r}: an integer in [{lo}, {hi}] is expected.")
@@ -139,7 +152,7 @@ def _int_list(v, what: str, lo: int, hi: int, max_len: int) -> list:
 
 
 def _float_in(v, what: str, lo: float, hi: float, lo_open: bool = False) -> float:
-    ok = _is_number(v) and np.isfinite(v) and (lo < v if lo_open else lo <= v) and v <= hi
+    ok = _finite(v) and (lo < v if lo_open else lo <= v) and v <= hi
     if not ok:
         raise ValueError(f"{what} = {v!r}: a finite number in {'(' if lo_open else '['}{lo:g}, {hi:g}] is expected.")
     return float(v)
@@ -339,8 +352,7 @@ def check_meta(meta, where: str = META) -> None:
         raise ValueError(f"{where}: features_extractor_kwargs {pol['features_extractor_kwargs']!r}: the flatten "
                          "extractor takes none.")
     ok = pol.get("optimizer_kwargs", {})
-    if not isinstance(ok, dict) or not all(isinstance(k, str) and (_is_number(v) and np.isfinite(v)
-                                                                   or isinstance(v, (bool, str)))
+    if not isinstance(ok, dict) or not all(isinstance(k, str) and (_finite(v) or isinstance(v, (bool, str)))
                                            for k, v in ok.items()):
         raise ValueError(f"{where}: optimizer_kwargs {ok!r}: names and finite numbers only.")
     dim = int(obs.shape[0])
@@ -364,7 +376,7 @@ def check_meta(meta, where: str = META) -> None:
             for f in ("mean", "var"):
                 v = np.asarray(r.get(f), dtype=object)
                 want = (dim,) if n is None else n
-                if v.shape != want or not all(_is_number(x) and np.isfinite(x) for x in v.ravel()):
+                if v.shape != want or not all(_finite(x) for x in v.ravel()):
                     raise ValueError(f"{where}: normalization.{key}.{f}: {want or 'one'} finite number(s) expected.")
                 if f == "var" and (np.asarray(v, float) < 0).any():
                     raise ValueError(f"{where}: normalization.{key}.var has a negative variance.")

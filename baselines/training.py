@@ -650,7 +650,21 @@ def _save_replay(model, path: str) -> None:
 
 
 def _load_replay(model, path: str) -> None:
+    """A replay buffer of :func:`_save_replay` into ``model``'s; every array's size is checked
+    against this run's buffer (from the archive's directory and the arrays' headers) before
+    any is read, so a hostile file cannot allocate more than the buffer itself."""
+    import zipfile
+
     rb = model.replay_buffer
+    limit = sum(getattr(rb, k).nbytes for k in REPLAY_FIELDS if getattr(rb, k, None) is not None) + 2**20
+    try:
+        with zipfile.ZipFile(path) as zf:
+            infos = zf.infolist()
+            if len(infos) > 16 or sum(i.file_size for i in infos) > limit:
+                raise ValueError(f"{path}: {len(infos)} arrays of {sum(i.file_size for i in infos)} bytes in all, "
+                                 f"more than this run's replay buffer holds ({limit} bytes).")
+    except zipfile.BadZipFile:
+        raise ValueError(f"{path} is not a replay buffer (an .npz archive).") from None
     with np.load(path, allow_pickle=False) as z:
         n = z["observations"].shape[0]
         if n > rb.buffer_size or z["observations"].shape[1:] != rb.observations.shape[1:]:

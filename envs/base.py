@@ -157,12 +157,19 @@ class MinimumTimeEnv(gym.Env):
         S[0] = self.state_row()
         A[0] = a
         self.transition(S, P, A, self.dt, O, R)
-        self._set_state_row(S[0])
+        self._set_state_row(S[0])  # raises through not_finite() where the state is NaN or inf
         t_before = self.time
         elapsed, success, failed = float(R[0, 0]), bool(R[0, 1]), bool(R[0, 2])
         self.time = t_before + elapsed
         reward = -elapsed - ((self.max_time - self.time) if failed else 0.0)
         return self._obs_from(O[0]), reward, success, failed, R[0, 3:]
+
+    def not_finite(self, row) -> ValueError:
+        """The error of a step whose state became NaN or inf (each env's ``_set_state_row``
+        checks): dynamics that no step of ``dt`` integrates."""
+        return ValueError(f"the state became NaN or inf at t = {self.time:.6g} s ({list(map(float, row))}): the "
+                          f"model's accelerations are too large for the step dt = {self.dt:g} s (a nearly massless "
+                          "link?); pass a smaller dt, more substeps, or physical parameters of a similar scale.")
 
     def _instance_row(self) -> np.ndarray:
         """``param_row()`` as a (1, param_size) array, built once per instance."""

@@ -179,7 +179,10 @@ class BrachistochroneEnv(MinimumTimeEnv):
         return np.array(self._xyv)
 
     def _set_state_row(self, row):
-        self._xyv = (float(row[0]), float(row[1]), float(row[2]))
+        x, y, v = float(row[0]), float(row[1]), float(row[2])
+        if (x - x) or (y - y) or (v - v):  # NaN (true) for NaN or inf, 0.0 (false) for a finite number
+            raise self.not_finite(row)
+        self._xyv = (x, y, v)
         self.state = np.array(self._xyv)
 
     def param_row(self):

@@ -235,7 +235,10 @@ class SlidingMassEnv(MinimumTimeEnv):
         return np.array(self._xv)
 
     def _set_state_row(self, row):
-        self._xv = (float(row[0]), float(row[1]))
+        x, v = float(row[0]), float(row[1])
+        if (x - x) or (v - v):  # NaN (true) for NaN or inf, 0.0 (false) for a finite number
+            raise self.not_finite(row)
+        self._xv = (x, v)
         self.state = np.array(self._xv)
 
     def param_row(self):

@@ -542,6 +542,9 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         return np.asarray(self.state, float)
 
     def _set_state_row(self, row):
+        a, b, c, d = row.tolist()
+        if (a - a) or (b - b) or (c - c) or (d - d):  # NaN (true) for NaN or inf: RK4 past its stability
+            raise self.not_finite(row)
         self.state = row.copy()
 
     def param_row(self):

@@ -222,6 +222,12 @@ class BatchedEnv(VectorEnv):
         if e0.parallel_transition is not None and self.num_envs >= PARALLEL_ROWS and parallel_ok(e0):
             step = e0.parallel_transition
         step(self.S, self.P, np.ascontiguousarray(a), self.dt, self._O, self._R)
+        total = self.S.sum()
+        if total != total or total in (math.inf, -math.inf):  # NaN or inf in any row shows in the sum
+            bad = np.nonzero(~np.isfinite(self.S).all(axis=1))[0]
+            raise ValueError(f"the state of sub-env {int(bad[0])} became NaN or inf ({self.S[bad[0]].tolist()}): the "
+                             f"model's accelerations are too large for the step dt = {self.dt:g} s (a nearly massless "
+                             "link?); pass a smaller dt, more substeps, or physical parameters of a similar scale.")
         n = self.num_envs
         obs = np.empty((n, self._O.shape[1] + (self._obs_extra.shape[1] if e0.observe_params else 0)), np.float32)
         reward, t = np.empty(n), np.empty(n)

@@ -1186,7 +1186,7 @@ def _undeclared_reversal(path: Path) -> int | None:
     reverses direction (or stands still while the others reverse): there ``dq/ds`` is zero
     and the motion must stop, a rest the method must be told of.  None if there is none."""
     d = np.diff(path.nodes, axis=0)
-    prod = d[:-1] * d[1:]
+    prod = np.sign(d[:-1]) * np.sign(d[1:])  # signs alone: no overflow for huge coordinates
     turns = np.nonzero(np.all(prod <= 0.0, axis=1) & np.any(prod < 0.0, axis=1))[0] + 1
     rest = set(path.rest)
     for i in turns:

@@ -149,7 +149,11 @@ def test_envs_take_any_constructor_argument(data):
     obs, _ = env.reset(seed=0)
     assert np.all(np.isfinite(obs))
     for _ in range(3):
-        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        try:
+            obs, r, term, trunc, info = env.step(env.action_space.sample())
+        except ValueError as exc:  # dynamics no step of dt can integrate: said, never a NaN observation
+            assert "became NaN or inf" in str(exc)
+            break
         assert np.all(np.isfinite(obs)) and math.isfinite(r)
         if term or trunc:
             break

@@ -656,3 +656,29 @@ def test_the_training_command_line_refuses_deep_and_huge_values():
     assert parse_args(["--hp", "x=" + deep]).hp == {"x": deep}
     assert parse_args(["--hp", "net_arch=[64, 64]", "gamma=0.99", "name=abc"]).hp == {
         "net_arch": [64, 64], "gamma": 0.99, "name": "abc"}
+
+
+@pytest.mark.slow
+def test_a_replay_buffer_larger_than_the_runs_is_refused_before_it_is_read(tmp_path, capsys):
+    pytest.importorskip("stable_baselines3")
+    import zipfile
+
+    from baselines.training import Args, main
+
+    out = tmp_path / "run"
+    main(Args(algo="sac", env="ftgym/SlidingMass-v0", timesteps=300, out=str(out), eval_freq=100_000,
+              eval_episodes=1, random_instances=0, checkpoint_freq=200, progress=False, tensorboard=False,
+              hp={"learning_starts": 50, "buffer_size": 1000, "curriculum": [1]}))
+    for name in ("report.json", "agent.json", "policy.safetensors", "episode.png"):  # as if interrupted
+        if (out / name).exists():
+            os.remove(out / name)
+    (ck,) = [p for p in (out / "checkpoints").iterdir() if p.name.startswith("step_")]
+    with zipfile.ZipFile(ck / "replay.npz", "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("observations.npy", b"\0" * (64 * 2**20))  # 64 MiB of zeros in a few kB
+    before = tree_digest(ck)
+    with pytest.raises(ValueError, match="none of the 1 checkpoints .* reads back"):
+        main(Args(algo="sac", env="ftgym/SlidingMass-v0", timesteps=600, out=str(out), eval_freq=100_000,
+                  eval_episodes=1, random_instances=0, checkpoint_freq=200, progress=False, tensorboard=False,
+                  resume=True, hp={"learning_starts": 50, "buffer_size": 1000, "curriculum": [1]}))
+    assert "more than this run's replay buffer holds" in capsys.readouterr().err
+    assert tree_digest(ck) == before
