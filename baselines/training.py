@@ -650,19 +650,37 @@ def _save_replay(model, path: str) -> None:
 
 
 def _load_replay(model, path: str) -> None:
-    """A replay buffer of :func:`_save_replay` into ``model``'s; every array's size is checked
-    against this run's buffer (from the archive's directory and the arrays' headers) before
-    any is read, so a hostile file cannot allocate more than the buffer itself."""
+    """A replay buffer of :func:`_save_replay` into ``model``'s.  Before any array is read,
+    the archive's members (their sizes in its directory) and each array's header (the shape
+    numpy would allocate) are checked against this run's buffer: a hostile file cannot make
+    the loader allocate more than the buffer itself."""
     import zipfile
+
+    from ftsolver.io import check_file
 
     rb = model.replay_buffer
     limit = sum(getattr(rb, k).nbytes for k in REPLAY_FIELDS if getattr(rb, k, None) is not None) + 2**20
+    check_file(path, limit + 2**20, what="replay buffer")
     try:
         with zipfile.ZipFile(path) as zf:
             infos = zf.infolist()
             if len(infos) > 16 or sum(i.file_size for i in infos) > limit:
                 raise ValueError(f"{path}: {len(infos)} arrays of {sum(i.file_size for i in infos)} bytes in all, "
                                  f"more than this run's replay buffer holds ({limit} bytes).")
+            for info in infos:
+                with zf.open(info) as fh:
+                    try:
+                        version = np.lib.format.read_magic(fh)
+                        read_header = {(1, 0): np.lib.format.read_array_header_1_0,
+                                       (2, 0): np.lib.format.read_array_header_2_0}.get(version)
+                        if read_header is None:
+                            raise ValueError(f"array format {version}")
+                        shape, _, dtype = read_header(fh)
+                    except (ValueError, TypeError, SyntaxError) as exc:
+                        raise ValueError(f"{path}: {info.filename} is not an array ({exc}).") from None
+                if int(np.prod(shape, dtype=object)) * dtype.itemsize > info.file_size:
+                    raise ValueError(f"{path}: {info.filename} claims an array of shape {shape}, larger than "
+                                     f"its {info.file_size} bytes.")
     except zipfile.BadZipFile:
         raise ValueError(f"{path} is not a replay buffer (an .npz archive).") from None
     with np.load(path, allow_pickle=False) as z:
@@ -708,14 +726,14 @@ def _load_checkpoint(model, venv, folder):
     from stable_baselines3.common.vec_env import VecNormalize
 
     from baselines.agent_io import apply_normalization, load_agent
-    from ftsolver.io import read_bytes, read_json
+    from ftsolver.io import check_file, read_json
 
     policy, meta = load_agent(folder)
     state = read_json(os.path.join(folder, "state.json"), 2**16, within=folder)
     if not isinstance(state, dict) or not all(isinstance(state.get(k), int) and not isinstance(state.get(k), bool)
                                               and 0 <= state[k] <= 10**12 for k in ("num_timesteps", "n_updates")):
         raise ValueError(f"{folder}/state.json: num_timesteps and n_updates must be counts.")
-    read_bytes(os.path.join(folder, "optimizer.pt"), 2**30, within=folder, what="optimizer state")  # a regular file
+    check_file(os.path.join(folder, "optimizer.pt"), 2**30, within=folder, what="optimizer state")  # a regular file
     opt = torch.load(os.path.join(folder, "optimizer.pt"), weights_only=True)
     if set(opt) == {"state", "param_groups"}:
         opt = {"policy.optimizer": opt}  # a PPO checkpoint of ftgym 0.2: the policy's optimizer alone

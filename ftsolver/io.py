@@ -97,14 +97,8 @@ def _inside(path: str, folder: str) -> bool:
     return os.path.commonpath([os.path.realpath(path), folder]) == folder
 
 
-def read_bytes(path, max_bytes: int, *, within=None, what: str = "file") -> bytes:
-    """The bytes of ``path``, refused with ``ValueError`` unless it is a regular file of at
-    most ``max_bytes`` bytes.  A symbolic link is followed only when ``within`` names a
-    folder and the link's target lies inside it (an agent folder's files must stay in the
-    folder); otherwise a link is refused.  Never blocks on a FIFO, never reads a device.
-
-    :raises FileNotFoundError: where ``path`` does not exist.
-    """
+def _open_checked(path, max_bytes: int, within, what: str) -> int:
+    """A descriptor of ``path``, opened for reading after the checks of :func:`read_bytes`."""
     path = os.fspath(path)
     st = os.lstat(path)  # FileNotFoundError as usual
     if stat.S_ISLNK(st.st_mode):
@@ -129,6 +123,32 @@ def read_bytes(path, max_bytes: int, *, within=None, what: str = "file") -> byte
         if st.st_size > max_bytes:
             raise ValueError(f"{what} {path} has {st.st_size} bytes, more than the {max_bytes} this reader "
                              "accepts: refused (it is not a file this project wrote).")
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
+
+
+def check_file(path, max_bytes: int, *, within=None, what: str = "file") -> int:
+    """The checks of :func:`read_bytes` without the read (for a file another library opens
+    next, such as ``torch.load``'s): the file's size in bytes."""
+    fd = _open_checked(path, max_bytes, within, what)
+    try:
+        return os.fstat(fd).st_size
+    finally:
+        os.close(fd)
+
+
+def read_bytes(path, max_bytes: int, *, within=None, what: str = "file") -> bytes:
+    """The bytes of ``path``, refused with ``ValueError`` unless it is a regular file of at
+    most ``max_bytes`` bytes.  A symbolic link is followed only when ``within`` names a
+    folder and the link's target lies inside it (an agent folder's files must stay in the
+    folder); otherwise a link is refused.  Never blocks on a FIFO, never reads a device.
+
+    :raises FileNotFoundError: where ``path`` does not exist.
+    """
+    fd = _open_checked(path, max_bytes, within, what)
+    try:
         chunks, left = [], max_bytes + 1
         while left > 0:  # the file may grow after fstat: never read past the cap
             b = os.read(fd, min(left, 1 << 20))

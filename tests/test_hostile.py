@@ -673,12 +673,22 @@ def test_a_replay_buffer_larger_than_the_runs_is_refused_before_it_is_read(tmp_p
         if (out / name).exists():
             os.remove(out / name)
     (ck,) = [p for p in (out / "checkpoints").iterdir() if p.name.startswith("step_")]
-    with zipfile.ZipFile(ck / "replay.npz", "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        zf.writestr("observations.npy", b"\0" * (64 * 2**20))  # 64 MiB of zeros in a few kB
-    before = tree_digest(ck)
-    with pytest.raises(ValueError, match="none of the 1 checkpoints .* reads back"):
-        main(Args(algo="sac", env="ftgym/SlidingMass-v0", timesteps=600, out=str(out), eval_freq=100_000,
-                  eval_episodes=1, random_instances=0, checkpoint_freq=200, progress=False, tensorboard=False,
-                  resume=True, hp={"learning_starts": 50, "buffer_size": 1000, "curriculum": [1]}))
-    assert "more than this run's replay buffer holds" in capsys.readouterr().err
-    assert tree_digest(ck) == before
+    import io as _io
+
+    header = _io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f4", "fortran_order": False, "shape": (10**12, 4)})
+    hostile = {"a zip bomb": [("observations.npy", b"\0" * (64 * 2**20))],  # 64 MiB of zeros in a few kB
+               "a header claiming 16 TB": [("observations.npy", header.getvalue() + b"\0" * 64)]}
+    for what, members in hostile.items():
+        with zipfile.ZipFile(ck / "replay.npz", "w", compression=zipfile.ZIP_DEFLATED) as zf:
+            for name, data in members:
+                zf.writestr(name, data)
+        before = tree_digest(ck)
+        with pytest.raises(ValueError, match="none of the 1 checkpoints .* reads back"):
+            main(Args(algo="sac", env="ftgym/SlidingMass-v0", timesteps=600, out=str(out), eval_freq=100_000,
+                      eval_episodes=1, random_instances=0, checkpoint_freq=200, progress=False, tensorboard=False,
+                      resume=True, hp={"learning_starts": 50, "buffer_size": 1000, "curriculum": [1]}))
+        err = capsys.readouterr().err
+        assert ("more than this run's replay buffer holds" in err if what == "a zip bomb"
+                else "claims an array of shape (1000000000000, 4)" in err), (what, err[-500:])
+        assert tree_digest(ck) == before
