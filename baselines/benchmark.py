@@ -151,7 +151,8 @@ def main(argv=None):
     table = ["# Benchmark: time / t_opt of every policy in every env", "",
              f"Command: `{' '.join(['.venv/bin/python -m baselines.benchmark', *map(shlex.quote, sys.argv[1:])])}`", "",
              "Each episode against the optimum of its own instance; `chapter` / `workspace`: the first "
-             f"{args.instances} instances of the test split (baselines.protocol) of that task preset (`task_distribution=...`; `chapter` is `randomize=True`).  "
+             f"{args.instances} instances of the test split (baselines.protocol) of that task preset "
+             "(`task_distribution=...`; `chapter` is `randomize=True`).  "
              "`<= t_opt + 2 dt`: the fraction of the episodes that arrive within two steps of the optimum "
              "(the oracle's target).  A ratio may dip below 1 by "
              "what the goal tolerance saves (< 1 %, see the env docstrings) and, for the bead, by the "

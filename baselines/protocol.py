@@ -61,7 +61,8 @@ def split_of(seed: int) -> str:
     for name, r in SPLITS.items():
         if seed in r:
             return name
-    raise ValueError(f"reset seed {seed} lies in no split ({', '.join(f'{k}: {v.start}-{v.stop - 1}' for k, v in SPLITS.items())}).")
+    ranges = ", ".join(f"{k}: {v.start}-{v.stop - 1}" for k, v in SPLITS.items())
+    raise ValueError(f"reset seed {seed} lies in no split ({ranges}).")
 
 
 def train_seed(seed: int, span: int = 1) -> int:

@@ -356,7 +356,8 @@ def run_trial(config: dict) -> dict:
         # the sweep owns its trials' folders: one interrupted before its first checkpoint
         # (a best model at most) has nothing to resume from and trains again
         restart = st.trained and not st.checkpointed
-        main(Args(force=restart, env=config["env"], algo=config["algo"], seed=int(config["seed"]), timesteps=config["timesteps"],
+        main(Args(force=restart, env=config["env"], algo=config["algo"], seed=int(config["seed"]),
+                  timesteps=config["timesteps"],
                   time_budget=config["time_budget"], out=run, resume=True, env_kwargs=dict(config["env_kwargs"]),
                   train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],

@@ -997,7 +997,8 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     # the best model on the task itself (goal scale 1), with its normalization statistics, chosen
     # on the validation split (baselines.protocol): the same instances for every run
     task_eval = make_env(args.env, 1, protocol.first_seed("validation"), {**args.env_kwargs, **args.train_env_kwargs},
-                         shaping, gamma, normalize, training=False, shaping_kind=shaping_kind, log_feats=use_log_features,
+                         shaping, gamma, normalize, training=False, shaping_kind=shaping_kind,
+                         log_feats=use_log_features,
                          action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain,
                          shaping_gamma=shaping_gamma)
     best_dir = os.path.join(out, "best")

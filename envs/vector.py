@@ -117,7 +117,8 @@ class BatchedEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_NUM_ENVS:
+        if (isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer))
+                or not 1 <= num_envs <= MAX_NUM_ENVS):
             raise ValueError(f"num_envs={num_envs!r} must be an integer in [1, {MAX_NUM_ENVS}] (one env object "
                              "each: beyond that, several processes).")
         self.num_envs = int(num_envs)
