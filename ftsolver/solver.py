@@ -1299,6 +1299,17 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     pts = geometry.points(fine)
     terms_fine = _point_terms(system, *pts)
     node_index = None
+    # where the given geometry is not smooth (a spline's knots): nodes there, for the forces are
+    # certified as smooth between nodes
+    L_path = float(path.s[-1] - path.s[0])
+    off_nodes = [b for b in path.breaks if np.min(np.abs(path.s - b)) > 1e-12 * L_path]
+    if off_nodes:
+        if stencil == "chapter":
+            raise ValueError(f"breaks {off_nodes} lie inside segments, and the chapter stencil keeps its nodes: "
+                             "put nodes at them, or use stencil='segment'.")
+        path, geometry, node_index = with_nodes(path, geometry, np.array(off_nodes))
+        pts = geometry.points(fine)
+        terms_fine = _point_terms(system, *pts)
     # the joints with Coulomb friction (none where the model keeps the base class's zero)
     friction = (np.zeros(0, np.int64) if type(system).coulomb is MechanicalSystem.coulomb else
                 np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0])
@@ -1309,7 +1320,8 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
             # for second-order accuracy (see refine_near_rest); a path that is not gets nodes added
             refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
             if refined is not None:
-                path, geometry, node_index = refined
+                path, geometry, idx = refined
+                node_index = idx if node_index is None else idx[node_index]
         # Coulomb friction jumps where a joint reverses: a node there (refine_at_reversals)
         at_reversals = (refine_at_reversals(path, geometry, friction, fine, None if refined else pts[1])
                         if friction.size else None)

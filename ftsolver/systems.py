@@ -221,6 +221,10 @@ class Path:
     :param geometry: optional ``s -> (q, dq/ds, d2q/ds2)`` (arrays of shape (len(s), n)) of
         the path between the nodes, exact where the path is known analytically (the arm's
         lines, arcs and Cartesian curves); without it, the cubic spline through the nodes.
+    :param breaks: with ``geometry``, the path parameters where it is not smooth (the knots
+        of a spline, where ``d2q/ds2`` has a kink or a jump): :func:`~ftsolver.solve` puts a
+        node at each, since the forces are certified as smooth between nodes (a knot inside a
+        segment let a bound be exceeded by up to 4e-4 of its range between the check points).
 
     Validated on construction (directly or through :meth:`from_nodes`): finite nodes,
     increasing ``s``, no zero-length segment, rest nodes strictly inside.
@@ -231,6 +235,7 @@ class Path:
     rest: tuple[int, ...] = ()
     cartesian: np.ndarray | None = None
     geometry: Callable | None = field(default=None, repr=False, compare=False)
+    breaks: tuple = ()
 
     def __post_init__(self):
         try:
@@ -274,10 +279,45 @@ class Path:
         if self.geometry is not None and (rest or not callable(self.geometry)):
             raise ValueError("geometry must be a callable, and only on a path without interior "
                              "rest nodes (a reversal is a kink: give the pieces as nodes).")
+        breaks = ()
+        if len(self.breaks):
+            if self.geometry is None:
+                raise ValueError("breaks are the points where a given geometry is not smooth: pass them with "
+                                 "geometry=... (the spline through the nodes is smooth between them).")
+            b = np.unique(floats("breaks", self.breaks, hint="path parameters where the geometry's "
+                                 "second derivative jumps (a spline's knots)").reshape(-1))
+            if b.size and not (b[0] > s[0] and b[-1] < s[-1]):
+                raise ValueError(f"breaks={list(self.breaks)} must lie strictly inside the path, "
+                                 f"({s[0]:g}, {s[-1]:g}).")
+            breaks = tuple(b.tolist())
+        object.__setattr__(self, "breaks", breaks)
 
     @classmethod
-    def from_nodes(cls, nodes, s=None, rest=(), cartesian=None, geometry=None) -> "Path":
-        return cls(nodes, s, tuple(rest), cartesian, geometry)
+    def from_nodes(cls, nodes, s=None, rest=(), cartesian=None, geometry=None, breaks=()) -> "Path":
+        return cls(nodes, s, tuple(rest), cartesian, geometry, tuple(np.ravel(breaks).tolist()))
+
+    @classmethod
+    def from_spline(cls, spline, segments: int) -> "Path":
+        """The path of a scipy piecewise polynomial in ``s`` (``CubicSpline``, ``PPoly``,
+        ``BSpline`` of joint coordinates): ``segments`` equal intervals over its range, the
+        spline itself as the exact geometry, its interior knots as ``breaks``."""
+        x = np.asarray(getattr(spline, "x", getattr(spline, "t", None)), float)
+        if x.ndim != 1 or x.size < 2 or not callable(spline) or not hasattr(spline, "derivative"):
+            raise ValueError(f"spline={spline!r}: a scipy CubicSpline, PPoly or BSpline of the joint coordinates.")
+        lo, hi = float(x[0]), float(x[-1])
+        if isinstance(spline, __import__("scipy.interpolate", fromlist=["BSpline"]).BSpline):
+            k = int(spline.k)
+            lo, hi = float(x[k]), float(x[-k - 1])
+        s = np.linspace(lo, hi, _check_segments(segments) + 1)
+        d1, d2 = spline.derivative(1), spline.derivative(2)
+
+        def geometry(t):
+            t = np.asarray(t, float)
+            q, qs, qss = spline(t), d1(t), d2(t)
+            return (q.reshape(t.size, -1), qs.reshape(t.size, -1), qss.reshape(t.size, -1))
+
+        inner = np.unique(x[(x > lo) & (x < hi)])
+        return cls(geometry(s)[0], s, (), None, geometry, tuple(inner.tolist()))
 
     @property
     def segments(self) -> int:
@@ -476,7 +516,7 @@ def with_nodes(path: Path, geometry: PathGeometry, new_s):
         c = np.asarray(path.cartesian, float)
         cart = np.stack([np.interp(s_new, s, c[:, k]) for k in range(c.shape[1])], -1)
     # an exact geometry is the same curve on the new nodes (it takes s alone)
-    refined = Path(q, s_new, rest, cart, path.geometry)
+    refined = Path(q, s_new, rest, cart, path.geometry, path.breaks)
     return refined, _RefinedGeometry(refined, geometry, parent), node_index
 
 
