@@ -327,10 +327,16 @@ def check_urdf(text: str, where: str = "URDF") -> None:
                 raise ValueError(f"{where}: link {name!r}: mass 0 with a non-zero inertia: not a physical body.")
 
 
-def from_urdf(path: str = URDF_PATH, force_limits=None) -> PinocchioSystem:
+def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None) -> PinocchioSystem:
     """A :class:`PinocchioSystem` from a URDF file (Pinocchio, ``pip install pin``): its
     RNEA as the inverse dynamics, the limits from the URDF's ``effort`` by default.  The
     default file is Exercise 14's arm.
+
+    :param joints: the names of the joints that move (the arm's), in the URDF's order; the
+        others are locked (a gripper's fingers, a mimic joint, a mobile base's wheels).
+        Default: every joint.
+    :param lock: ``{name: position}`` of locked joints (default: their neutral position,
+        0 for revolute and prismatic joints); their bodies' masses still load the arm.
 
     The file is read once, bounded (a regular file of at most :data:`URDF_MAX_BYTES`),
     checked by :func:`check_urdf`, and the same text handed to Pinocchio."""
@@ -357,4 +363,32 @@ def from_urdf(path: str = URDF_PATH, force_limits=None) -> PinocchioSystem:
         raise ValueError(f"URDF {path}: Pinocchio cannot build it: {str(exc).strip()[:300]}") from None
     if model.nv == 0:
         raise ValueError(f"URDF {path}: the robot has no movable joint (only fixed ones): nothing to move.")
+    model = _select_joints(pin, model, joints, lock, f"URDF {path}")
     return PinocchioSystem(model, force_limits, name=os.path.basename(path))
+
+
+def _select_joints(pin, model, joints, lock, where: str):
+    """``model`` with every joint but ``joints`` locked at ``lock`` (or neutral)."""
+    names = [model.names[j] for j in range(1, model.njoints)]
+    if joints is None and not lock:
+        return model
+    if joints is None:
+        joints = [n for n in names if n not in (lock or {})]
+    if isinstance(joints, str) or not all(isinstance(j, str) for j in joints):
+        raise ValueError(f"joints={joints!r}: a list of joint names, from {names}.")
+    unknown = [j for j in list(joints) + list(lock or {}) if j not in names]
+    if unknown:
+        raise ValueError(f"{where}: no joint named {unknown}; its joints are {names}.")
+    if not joints:
+        raise ValueError("joints=[]: name at least one joint that moves.")
+    if not isinstance(lock or {}, dict) or set(lock or {}) & set(joints):
+        raise ValueError(f"lock={lock!r}: {{name: position}} of joints not among joints={list(joints)}.")
+    q_ref = pin.neutral(model)
+    for name, value in (lock or {}).items():
+        j = model.getJointId(name)
+        if model.joints[j].nq != 1:
+            raise ValueError(f"lock[{name!r}]: a joint of {model.joints[j].nq} coordinates; only joints of one "
+                             "coordinate take a position here (the others lock at their neutral position).")
+        q_ref[model.joints[j].idx_q] = float(floats(f"lock[{name!r}]", value, (), "a joint position"))
+    locked = [model.getJointId(n) for n in names if n not in joints]
+    return pin.buildReducedModel(model, locked, q_ref) if locked else model

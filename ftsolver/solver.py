@@ -314,6 +314,26 @@ class Result:
         outside = (tt < 0.0) | (tt > self.t_f)
         return np.where(outside[..., None], 0.0, f)
 
+    def sample(self, dt: float) -> dict:
+        """The motion sampled at a controller's rate: ``{"t", "q", "qd", "qdd", "forces"}`` at
+        ``t = 0, dt, 2 dt, ...`` and at ``t_f`` (the last sample, exactly the end state),
+        shapes (k,) and (k, n).  ``qdd`` within a segment (the path acceleration is constant
+        over it; at a node the next segment's); ``forces`` the inverse dynamics of the sample,
+        as :meth:`control` gives them.  At most 10^7 samples."""
+        self._require_motion()
+        if isinstance(dt, (bool, str, bytes)) or not isinstance(dt, (int, float, np.integer, np.floating)) \
+                or not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt={dt!r}: the sampling period, a finite number of seconds > 0.")
+        n = int(math.floor(self.t_f / dt))
+        if n + 2 > 10**7:
+            raise ValueError(f"dt={dt!r}: {n + 2} samples of a {self.t_f:.6g} s motion, more than 10^7; pass a "
+                             "longer period.")
+        t = np.arange(n + 1) * float(dt)
+        t = np.append(t[t < self.t_f], self.t_f)
+        s, sd, sdd, seg = self.path_state(t)
+        q, qd, qdd = self._joint_state(s, sd, sdd, seg)
+        return {"t": t, "q": q, "qd": qd, "qdd": qdd, "forces": self.control(t)}
+
     def verify(self, points_per_segment: int = 5, tol: float = VERIFY_TOL, *, _switch_forces=None) -> Verification:
         """Certificate: play the motion through the system's inverse dynamics.
 

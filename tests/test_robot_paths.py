@@ -1,0 +1,113 @@
+"""What a robot's path needs beyond the chapter's: splines whose knots get nodes (the
+certificate's smooth force model holds on every segment), the motion sampled at a
+controller's rate, and the arm's joints selected from a URDF with the rest locked."""
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from ftsolver import TwoLinkArm, solve
+from ftsolver.systems import Path
+
+
+def _splines(n, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        yield CubicSpline([0, 1 / 3, 2 / 3, 1], rng.uniform([-1.0, 0.3], [1.0, 2.5], size=(4, 2)),
+                          bc_type="clamped")
+
+
+@pytest.mark.slow
+def test_a_knot_inside_a_segment_gets_a_node_and_the_motion_is_certified_between_the_points():
+    """On random 2R splines through four configurations at 400 segments (knots at 1/3 and
+    2/3, inside segments), played at 65 points per segment: with the knots declared, no bound
+    exceeded by more than 1e-6 of its range; without, the certificate's 5 points miss what
+    happens at the knot (the control: the failure this guards against is real)."""
+    arm = TwoLinkArm()
+    missed = certified = 0
+    for cs in _splines(12, seed=2027):
+        s = np.linspace(0.0, 1.0, 401)
+        geo = lambda t, cs=cs: (cs(t), cs(t, 1), cs(t, 2))  # noqa: E731
+        blind = solve(arm, Path(cs(s), s, geometry=geo))
+        r = solve(arm, Path.from_spline(cs, 400))
+        assert r.success == blind.success
+        if not r.success:
+            continue
+        v = r.verify(65)
+        assert v.passed and v.max_violation <= 1e-6, v
+        assert np.min(np.abs(r.s[:, None] - np.array([1 / 3, 2 / 3])), axis=0).max() < 1e-15  # nodes at the knots
+        np.testing.assert_array_equal(r.s[r.node_index], s)  # the given nodes kept
+        assert r.t_f == pytest.approx(blind.t_f, rel=2e-4)
+        certified += 1
+        missed += not blind.verify(65).passed
+    assert certified >= 8 and missed >= 3
+
+
+def test_breaks_are_checked():
+    cs = next(_splines(1, seed=1))
+    s = np.linspace(0, 1, 11)
+    with pytest.raises(ValueError, match="pass them with geometry"):
+        Path(cs(s), s, breaks=(0.5,))
+    geo = lambda t: (cs(t), cs(t, 1), cs(t, 2))  # noqa: E731
+    with pytest.raises(ValueError, match="strictly inside the path"):
+        Path(cs(s), s, geometry=geo, breaks=(1.0,))
+    with pytest.raises(ValueError, match="breaks="):
+        Path(cs(s), s, geometry=geo, breaks=("a",))
+    with pytest.raises(ValueError, match="the chapter stencil keeps its nodes"):
+        solve(TwoLinkArm(), Path(cs(s), s, geometry=geo, breaks=(0.55,)), stencil="chapter")
+    with pytest.raises(ValueError, match="a scipy CubicSpline"):
+        Path.from_spline(lambda t: t, 10)
+    assert Path.from_spline(cs, 10).breaks == (1 / 3, 2 / 3)
+
+
+def test_sample_gives_the_motion_at_a_controllers_rate():
+    """``Result.sample(dt)``: the samples' velocities are the time derivative of their
+    positions (central differences of a 0.1 ms sampling), their accelerations that of the
+    velocities away from the nodes, the forces the inverse dynamics, the last sample the end."""
+    arm = TwoLinkArm()
+    r = solve(arm, arm.line((1.9, 0.0), (0.5, 0.0), segments=200))
+    smp = r.sample(1e-4)
+    t, q, qd, qdd = smp["t"], smp["q"], smp["qd"], smp["qdd"]
+    assert t[0] == 0.0 and t[-1] == r.t_f and np.all(np.diff(t) > 0) and np.diff(t)[:-1] == pytest.approx(1e-4)
+    np.testing.assert_allclose(q[-1], r.path.nodes[-1], atol=1e-12)
+    np.testing.assert_allclose(qd[[0, -1]], 0.0, atol=1e-9)
+    fd = (q[2:-1] - q[:-3]) / (t[2:-1] - t[:-3])[:, None]
+    assert np.max(np.abs(fd - qd[1:-2])) < 1e-3 * np.max(np.abs(qd))
+    acc = (qd[2:-1] - qd[:-3]) / (t[2:-1] - t[:-3])[:, None]
+    err = np.abs(acc - qdd[1:-2]).max(axis=1)
+    assert np.median(err) < 1e-3 * np.max(np.abs(qdd))  # qdd jumps at the nodes, as the bang-bang does
+    np.testing.assert_allclose(smp["forces"], arm.inverse_dynamics(q, qd, qdd), rtol=1e-9, atol=1e-9)
+    lim = arm.limits
+    assert np.all(smp["forces"] >= lim[:, 0] - 1e-6 * (lim[:, 1] - lim[:, 0]))
+    assert np.all(smp["forces"] <= lim[:, 1] + 1e-6 * (lim[:, 1] - lim[:, 0]))
+    for bad in (0, -1e-3, float("nan"), "0.01", True):
+        with pytest.raises(ValueError, match="dt="):
+            r.sample(bad)
+    with pytest.raises(ValueError, match="more than 10\\^7"):
+        r.sample(1e-9)
+
+
+def test_urdf_joints_select_the_arm_and_lock_the_rest():
+    """``from_urdf(joints=..., lock=...)``: the reduced robot's mass matrix and bias forces
+    are those of the whole robot's selected rows and columns, with the locked joint held at
+    its position (checked at random states); unknown names and a locked moving joint refused."""
+    pytest.importorskip("pinocchio")
+    from ftsolver import from_urdf
+
+    full = from_urdf()
+    rng = np.random.default_rng(77)
+    for _ in range(5):
+        q1 = rng.uniform(-3, 3)
+        red = from_urdf(joints=["joint2", "joint3"], lock={"joint1": q1})
+        assert red.n_dof == 2 and np.array_equal(red.limits, full.limits[1:])
+        q, qd = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2)
+        qf, qdf = np.array([q1, *q]), np.array([0.0, *qd])
+        np.testing.assert_allclose(red.mass_matrix(q), full.mass_matrix(qf)[1:, 1:], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(red.bias_forces(q, qd), full.bias_forces(qf, qdf)[1:], rtol=1e-12, atol=1e-12)
+    assert from_urdf(lock={"joint3": 0.0}).n_dof == 2  # joints default to the unlocked ones
+    with pytest.raises(ValueError, match="no joint named \\['elbow'\\]"):
+        from_urdf(joints=["joint1", "elbow"])
+    with pytest.raises(ValueError, match="lock="):
+        from_urdf(joints=["joint1", "joint2"], lock={"joint2": 0.1})
+    with pytest.raises(ValueError, match="joints="):
+        from_urdf(joints="joint1")
