@@ -246,7 +246,7 @@ class PinocchioSystem(MechanicalSystem):
         q = np.asarray(q, float)
         flat = q.reshape(-1, self.n_dof)
         out = np.empty((flat.shape[0], self.n_dof, self.n_dof))
-        crba, model, data, config = self._pin.crba, self.model, self.data, self._config
+        crba, model, data, config = self._pin.crba, self.model, self.data, self.configuration
         for i, qi in enumerate(flat):
             out[i] = crba(model, data, config(qi))
         # CRBA fills the upper triangle: mirrored once for all points (np.triu per point was
@@ -260,10 +260,10 @@ class PinocchioSystem(MechanicalSystem):
         qd = np.broadcast_to(np.asarray(qd, float), q.shape)
         fq, fv = q.reshape(-1, self.n_dof), qd.reshape(-1, self.n_dof)
         z = np.zeros(self.n_dof)
-        out = np.array([self._pin.rnea(self.model, self.data, self._config(a), b, z) for a, b in zip(fq, fv)])
+        out = np.array([self._pin.rnea(self.model, self.data, self.configuration(a), b, z) for a, b in zip(fq, fv)])
         return out.reshape(q.shape)
 
-    def _config(self, q):
+    def configuration(self, q):
         """Pinocchio's configuration of the joint coordinates ``q`` (one per degree of freedom)."""
         if self._neutral is None:
             return q
@@ -277,12 +277,15 @@ class PinocchioSystem(MechanicalSystem):
 URDF_MAX_BYTES = 16 * 2**20
 
 
-def check_urdf(text: str, where: str = "URDF") -> None:
+def check_urdf(text: str, where: str = "URDF", repair_inertia: bool = False) -> str:
     """What Pinocchio's URDF parser would drop with a line on stderr, refused here with the
     link's name: every ``<inertial>``'s mass finite and >= 0 (a massless frame may say 0) and
-    its inertia finite and positive semi-definite (none where the mass is 0); no document
-    type or entity declarations (a URDF needs none; they are how XML bombs and unexpanded
-    values get in)."""
+    its inertia finite and positive semi-definite, to rounding (an eigenvalue above
+    ``-(1e-9 max|I| + 1e-15)``); no document type or entity declarations (a URDF needs none;
+    they are how XML bombs and unexpanded values get in).  Returns the text to build from:
+    ``text`` itself, or with ``repair_inertia`` every indefinite inertia replaced by its
+    nearest positive semi-definite matrix (its negative eigenvalues set to 0), with a warning
+    naming the links (real files carry a few: Tiago's antenna links, 1e-6 kg)."""
     import xml.etree.ElementTree as ET
 
     head = text[:4096].upper()
@@ -306,6 +309,8 @@ def check_urdf(text: str, where: str = "URDF") -> None:
             raise ValueError(f"{where}: link {link!r}: {what} {attr}={raw!r} is not finite.")
         return v
 
+    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    repaired = []
     for link in root.iter("link"):
         name = link.get("name", "?")
         for inertial in link.findall("inertial"):
@@ -318,20 +323,31 @@ def check_urdf(text: str, where: str = "URDF") -> None:
             inertia = inertial.find("inertia")
             if inertia is None:
                 continue
-            c = {k: number(inertia, k, name, "inertia") if inertia.get(k) is not None else 0.0
-                 for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+            c = {k: number(inertia, k, name, "inertia") if inertia.get(k) is not None else 0.0 for k in keys}
             inertia_matrix = np.array([[c["ixx"], c["ixy"], c["ixz"]], [c["ixy"], c["iyy"], c["iyz"]],
                                        [c["ixz"], c["iyz"], c["izz"]]])
-            eig = np.linalg.eigvalsh(inertia_matrix)
-            scale = max(1e-300, float(np.abs(inertia_matrix).max()))
-            if eig[0] < -1e-9 * scale:
+            eig, vec = np.linalg.eigh(inertia_matrix)
+            if eig[0] >= -(1e-9 * float(np.abs(inertia_matrix).max()) + 1e-15):
+                continue
+            if not repair_inertia:
                 raise ValueError(f"{where}: link {name!r}: its inertia has a negative eigenvalue ({eig[0]:.3g}): "
-                                 "not a physical body.")
-            if m == 0 and scale > 1e-300:
-                raise ValueError(f"{where}: link {name!r}: mass 0 with a non-zero inertia: not a physical body.")
+                                 "not a physical body; pass repair_inertia=True to load it with the nearest "
+                                 "positive semi-definite inertia.")
+            fixed = (vec * np.maximum(eig, 0.0)) @ vec.T
+            for k, (i, j) in zip(keys, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
+                inertia.set(k, repr(float(fixed[i, j])))
+            repaired.append(f"{name} ({eig[0]:.3g})")
+    if not repaired:
+        return text
+    import warnings
+
+    warnings.warn(f"{where}: indefinite inertias replaced by the nearest positive semi-definite ones: "
+                  f"{', '.join(repaired)}", stacklevel=3)
+    return ET.tostring(root, encoding="unicode")
 
 
-def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None) -> PinocchioSystem:
+def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
+              repair_inertia: bool = False) -> PinocchioSystem:
     """A :class:`PinocchioSystem` from a URDF file (Pinocchio, ``pip install pin``): its
     RNEA as the inverse dynamics, the limits from the URDF's ``effort`` by default.  The
     default file is Exercise 14's arm.
@@ -341,6 +357,8 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None) 
         Default: every joint.
     :param lock: ``{name: position}`` of locked joints (default: their neutral position,
         0 for revolute and prismatic joints); their bodies' masses still load the arm.
+    :param repair_inertia: load a link whose inertia is not positive semi-definite with the
+        nearest one that is, with a warning, instead of refusing the file (:func:`check_urdf`).
 
     The file is read once, bounded (a regular file of at most :data:`URDF_MAX_BYTES`),
     checked by :func:`check_urdf`, and the same text handed to Pinocchio."""
@@ -360,7 +378,9 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None) 
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(f"URDF {path} is not UTF-8 text ({exc.reason} at byte {exc.start}).") from None
-    check_urdf(text, f"URDF {path}")
+    if not isinstance(repair_inertia, bool):
+        raise ValueError(f"repair_inertia={repair_inertia!r}: True or False.")
+    text = check_urdf(text, f"URDF {path}", repair_inertia)
     try:
         model = pin.buildModelFromXML(text)
     except (RuntimeError, ValueError) as exc:

@@ -692,3 +692,30 @@ def test_a_replay_buffer_larger_than_the_runs_is_refused_before_it_is_read(tmp_p
         assert ("more than this run's replay buffer holds" in err if what == "a zip bomb"
                 else "claims an array of shape (1000000000000, 4)" in err), (what, err[-500:])
         assert tree_digest(ck) == before
+
+
+def test_an_indefinite_urdf_inertia_is_refused_or_repaired_on_request(tmp_path):
+    """Real files carry some (Tiago's antenna links: off-diagonal terms larger than the
+    diagonal, 1e-6 kg): refused with the link's name by default; with repair_inertia=True
+    loaded with the nearest positive semi-definite inertia, and a warning naming the link.
+    An eigenvalue negative by rounding only (iCub's head: -2.4e-35) is no defect."""
+    pytest.importorskip("pinocchio")
+    import re
+    import warnings
+
+    from ftsolver import from_urdf
+    from ftsolver.articulated import URDF_PATH
+
+    src = open(URDF_PATH).read()
+    bad = re.sub(r'ixy="[^"]*"', 'ixy="50"', src, count=1)
+    with pytest.raises(ValueError, match="link 'link1': its inertia has a negative eigenvalue .* repair_inertia=True"):
+        from_urdf(_urdf(tmp_path, bad))
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        robot = from_urdf(_urdf(tmp_path, bad), repair_inertia=True)
+    assert any("link1" in str(x.message) and "nearest positive semi-definite" in str(x.message) for x in w)
+    for inertia in robot.model.inertias:
+        assert np.linalg.eigvalsh(np.asarray(inertia.inertia)).min() >= -1e-12
+    rounding = re.sub(r'ixy="[^"]*"', 'ixy="2.4e-35"', re.sub(r'(ixx|iyy|izz)="[^"]*"', r'\1="0"', src, count=3),
+                      count=1)
+    from_urdf(_urdf(tmp_path, rounding))
