@@ -141,7 +141,7 @@ def load_spec(path: str) -> dict:
     if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
         raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
     ev = dict(spec.get("evaluation") or {})
-    if "heldout" in ev:  # the name before the protocol's splits: those instances are the validation split's
+    if "heldout" in ev:  # the deprecated name of evaluation.validation
         import warnings
 
         warnings.warn(f"{path}: evaluation.heldout is now evaluation.validation (instances of the validation "

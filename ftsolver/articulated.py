@@ -249,8 +249,8 @@ class PinocchioSystem(MechanicalSystem):
         crba, model, data, config = self._pin.crba, self.model, self.data, self.configuration
         for i, qi in enumerate(flat):
             out[i] = crba(model, data, config(qi))
-        # CRBA fills the upper triangle: mirrored once for all points (np.triu per point was
-        # 12 of the 14 us a point took)
+        # CRBA fills the upper triangle: mirrored once for all points (np.triu on each point's
+        # matrix costs 12 us a point, six times the CRBA itself)
         lo = np.tril_indices(self.n_dof, -1)
         out[:, lo[0], lo[1]] = out[:, lo[1], lo[0]]
         return out.reshape(q.shape + (self.n_dof,))
