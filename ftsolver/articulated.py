@@ -250,7 +250,7 @@ class PinocchioSystem(MechanicalSystem):
         for i, qi in enumerate(flat):
             out[i] = crba(model, data, config(qi))
         # CRBA fills the upper triangle: mirrored once for all points (np.triu on each point's
-        # matrix costs 12 us a point, six times the CRBA itself)
+        # matrix cost 12 of the 13.7 us a point took, 2000 points of the 3-joint arm)
         lo = np.tril_indices(self.n_dof, -1)
         out[:, lo[0], lo[1]] = out[:, lo[1], lo[0]]
         return out.reshape(q.shape + (self.n_dof,))
