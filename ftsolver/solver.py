@@ -1201,6 +1201,16 @@ def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=
 _MAX_COLLOCATION = 64  # points per segment: the passes' elimination grows with the square
 
 
+def _still_at_a_rest_end(qs, v0: float, v1: float) -> bool:
+    """Does the path's tangent ``q'`` vanish (to 1e-9 of its largest) at an end where the
+    motion rests?  ``qs``: ``q'`` at the check points, the first and the last at the ends."""
+    scale = float(np.abs(qs).max())
+    if not scale > 0.0:
+        return False
+    small = 1e-9 * scale
+    return bool((v0 == 0.0 and np.abs(qs[0]).max() <= small) or (v1 == 0.0 and np.abs(qs[-1]).max() <= small))
+
+
 def _undeclared_reversal(path: Path) -> int | None:
     """The first interior node, not declared a rest, at which every coordinate of the path
     reverses direction (or stands still while the others reverse): there ``dq/ds`` is zero
@@ -1335,9 +1345,12 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                 np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0])
     if stencil != "chapter":
         refined = None
-        if terms_fine[2].any():
-            # forces linear in the velocity (damping): next to a rest the nodes must be graded
-            # for second-order accuracy (see refine_near_rest); a path that is not gets nodes added
+        if terms_fine[2].any() or _still_at_a_rest_end(pts[1], v0, v1):
+            # forces linear in the velocity (damping), or a path whose joints stand still at a
+            # rest end (q' = 0 there: a clamped spline's): next to that rest the nodes must be
+            # graded for second-order accuracy (see refine_near_rest); a path that is not gets
+            # nodes added.  A clamped 2R spline at 200 segments: 2.4e-3 slow on equal nodes,
+            # 1.6e-4 graded (first order against second, tests/test_robot_paths.py)
             refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
             if refined is not None:
                 path, geometry, idx = refined

@@ -111,3 +111,23 @@ def test_urdf_joints_select_the_arm_and_lock_the_rest():
         from_urdf(joints=["joint1", "joint2"], lock={"joint2": 0.1})
     with pytest.raises(ValueError, match="joints="):
         from_urdf(joints="joint1")
+
+
+def test_a_path_standing_still_at_its_rests_converges_at_second_order():
+    """A clamped spline (q' = 0 at both ends: the joints stand still there whatever the path
+    speed) gets nodes graded towards its rests, as a damped path does: against toppra
+    converged, the time's error falls by more than 3 from 200 to 400 segments and is below
+    1e-4 at 400 (on equally spaced nodes it was first order: 2.4e-3, 1.2e-3, 5.7e-4)."""
+    pytest.importorskip("toppra")
+    from ftsolver.toppra_ref import converged_time, geometry_path
+
+    arm = TwoLinkArm()
+    rng = np.random.default_rng(2027)
+    cs = CubicSpline([0, 1 / 3, 2 / 3, 1], rng.uniform([-1.0, 0.3], [1.0, 2.5], size=(4, 2)), bc_type="clamped")
+    ref = converged_time(arm, geometry_path(Path.from_spline(cs, 10).geometry, 2), (2000, 4000))
+    err = []
+    for n in (200, 400):
+        r = solve(arm, Path.from_spline(cs, n))
+        assert r.success and r.segments > n  # graded: nodes added next to both rests
+        err.append(abs(r.t_f - ref) / ref)
+    assert err[1] < 1e-4 and err[0] / err[1] > 3.0, err
