@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import ast
 import json
-import math
 import os
 
 import numpy as np
@@ -130,13 +129,10 @@ def _is_number(x) -> bool:
 
 
 def _finite(x) -> bool:
-    """A number that is a finite float (an integer past float range is not)."""
-    if not _is_number(x):
-        return False
-    try:
-        return math.isfinite(float(x))
-    except OverflowError:
-        return False
+    """A JSON number (a Python int or float, not a boolean) with a finite float value."""
+    from ftsolver.checks import finite_real
+
+    return _is_number(x) and finite_real(x)
 
 
 def _int_in(v, what: str, lo: int, hi: int) -> int:

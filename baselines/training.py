@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ftsolver.checks import finite_real
+
 
 ALGOS = ("ppo", "sac", "td3")
 HYPERPARAMS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams")
@@ -225,7 +227,7 @@ def _check_numbers(hp: dict) -> None:
             continue
         if k == "train_freq" and isinstance(v, (list, tuple)):  # SB3's (n, "step" | "episode")
             v = v[0] if v else None
-        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
+        ok = finite_real(v)
         if ok and integer:
             ok = float(v).is_integer()
         if ok:
@@ -291,8 +293,7 @@ def _normalize_setting(v) -> dict | None:
     if isinstance(d, bool):
         return {} if d else None
     if not isinstance(d, dict) or not all(k in NORMALIZE_KEYS for k in d) or not all(
-            isinstance(x, bool) if k.startswith("norm") else (isinstance(x, (int, float)) and not isinstance(x, bool)
-                                                               and math.isfinite(x) and x > 0) for k, x in d.items()):
+            isinstance(x, bool) if k.startswith("norm") else (finite_real(x) and x > 0) for k, x in d.items()):
         raise ValueError(f"normalize={v!r}: true, false or a dict of VecNormalize's arguments {list(NORMALIZE_KEYS)}, "
                          "e.g. \"{'norm_obs': True, 'norm_reward': False}\".")
     return d
@@ -378,7 +379,7 @@ def _start_final(name: str, v, example: str) -> tuple | None:
         return None
     try:
         start, final = (float(x) for x in (ast.literal_eval(v) if isinstance(v, str) else v))
-    except (TypeError, ValueError, SyntaxError):
+    except (TypeError, ValueError, SyntaxError, OverflowError, RecursionError, MemoryError):
         raise ValueError(f"{name}={v!r}: give [start, final], e.g. {example}.") from None
     return start, final
 

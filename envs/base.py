@@ -9,6 +9,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ftsolver.checks import finite_real
+
 
 OBS_BOUND = 50.0
 """Observations are normalized to O(1) and clipped to [-OBS_BOUND, OBS_BOUND]."""
@@ -215,7 +217,7 @@ class MinimumTimeEnv(gym.Env):
                 return (min(max(a0, -1.0), 1.0),)
             try:
                 a0 = float(action[0] if np.ndim(action) else action)
-            except (TypeError, IndexError):
+            except (TypeError, IndexError, OverflowError):
                 a0 = None
             if a0 is not None and np.size(action) == 1:
                 if not math.isfinite(a0):
@@ -223,7 +225,7 @@ class MinimumTimeEnv(gym.Env):
                 return (min(max(a0, -1.0), 1.0),)
         try:
             a = np.asarray(action, dtype=np.float64).reshape(-1)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"action={action!r} is not numbers: pass {n} value(s) in [-1, 1].") from None
         if a.size != n:
             raise ValueError(f"action has {a.size} components, expected {n}.")
@@ -336,7 +338,7 @@ class MinimumTimeEnv(gym.Env):
 
 def positive(name: str, value, unit: str = "") -> float:
     """A finite number > 0 (numpy scalars welcome, booleans not), else ``ValueError``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
+    if not finite_real(value) or value <= 0:
         raise ValueError(f"{name}={value!r} must be a finite number > 0{(' ' + unit) if unit else ''}.")
     return float(value)
 
@@ -345,8 +347,7 @@ def count(name: str, value, lo: int, hi: int, unit: str = "") -> int:
     """An integer in ``[lo, hi]`` (numpy integers and integral floats such as ``4.0`` welcome,
     booleans not), else ``ValueError`` naming it: a count that reaches compiled code, where a
     value past 2**63 wraps around instead of failing."""
-    ok = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(value) \
-        and float(value).is_integer() and lo <= value <= hi
+    ok = finite_real(value) and float(value).is_integer() and lo <= value <= hi
     if not ok:
         raise ValueError(f"{name}={value!r} must be an integer in [{lo}, {hi}]{(' ' + unit) if unit else ''}.")
     return int(value)
@@ -469,9 +470,11 @@ def check_ranges(name: str, ranges: dict, allowed: tuple[str, ...]) -> dict:
     for k, v in ranges.items():
         if k not in allowed:
             raise ValueError(f"{name}: unknown parameter {k!r}; choose from {allowed}.")
-        lo, hi = (float(v), float(v)) if np.isscalar(v) else map(float, v)
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+        pair = np.ravel(v) if not isinstance(v, (str, bytes, dict, set)) else None
+        ends = None if pair is None or pair.size not in (1, 2) else [pair[0], pair[-1]]
+        if ends is None or not all(finite_real(x) for x in ends) or not ends[0] <= ends[1]:
             raise ValueError(f"{name}[{k!r}]={v!r}: need finite (low, high) with low <= high.")
+        lo, hi = float(ends[0]), float(ends[1])
         out[k] = (lo, hi)
     return out
 

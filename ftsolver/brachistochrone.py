@@ -41,7 +41,7 @@ from scipy.optimize import brentq, minimize
 from ._chapter_kernel import njit
 from .bead import forward_motion
 from .systems import _check_segments, _finite
-from .checks import floats
+from .checks import finite_real, floats
 
 __all__ = ["solve_brachistochrone", "BrachistochroneResult", "cycloid", "chute_time"]
 
@@ -453,7 +453,7 @@ def solve_brachistochrone(
     for name, v, lo in (("maxiter", maxiter, 1),):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ValueError(f"{name}={v!r} must be an integer >= {lo}.")
-    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+    if not (finite_real(tol) and tol > 0):
         raise ValueError(f"tol={tol!r} must be a positive number.")
     params = dict(start=(xa, ya), end=(xb, yb), grid=grid)
     x = _grid(xa, xb, n_seg, grid)

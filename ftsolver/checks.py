@@ -10,7 +10,18 @@ import numbers
 
 import numpy as np
 
-__all__ = ["floats", "number", "flag"]
+__all__ = ["floats", "number", "flag", "finite_real"]
+
+
+def finite_real(value) -> bool:
+    """Is ``value`` a real number (numpy's too; not a boolean) with a finite float value?  An
+    integer past float range is not (``math.isfinite`` raises ``OverflowError`` on it)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def floats(name: str, value, shape: tuple | None = None, hint: str = "") -> np.ndarray:
@@ -36,8 +47,7 @@ def floats(name: str, value, shape: tuple | None = None, hint: str = "") -> np.n
 def number(name: str, value, lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
            unit: str = "") -> float:
     """A finite real number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``)."""
-    ok = (not isinstance(value, (bool, np.bool_)) and isinstance(value, numbers.Real) and math.isfinite(value)
-          and (value > lo if lo_open else value >= lo) and value <= hi)
+    ok = finite_real(value) and (value > lo if lo_open else value >= lo) and value <= hi
     if not ok:
         rng = ("" if lo == -math.inf and hi == math.inf else
                f" {'>' if lo_open else '>='} {lo:g}" if hi == math.inf else

@@ -537,7 +537,7 @@ def _speed(name, value) -> float:
         raise ValueError(f"{name}={value!r}: pass a speed >= 0 in path units per second.")
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name}={value!r}: pass a speed >= 0 in path units per second.") from None
     if not math.isfinite(v) or v < 0:
         raise ValueError(f"{name}={value!r}: pass a finite speed >= 0 in path units per second "

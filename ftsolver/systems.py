@@ -51,6 +51,8 @@ def _finite(name: str, value: float) -> float:
         value = float(value)
     except (TypeError, ValueError):
         raise ValueError(f"{name}={value!r} is not a number; pass a finite number.") from None
+    except OverflowError:  # an integer past float range
+        raise ValueError(f"{name}={value!r} is not finite; pass a finite number.") from None
     if not math.isfinite(value):
         raise ValueError(f"{name}={value!r} is not finite; pass a finite number.")
     return value
@@ -78,7 +80,7 @@ def _check_limits(name: str, limits) -> np.ndarray:
                          "((-10, 10), (-5, 5)); strings, booleans and None are not numbers.")
     try:
         arr = np.asarray(limits, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name}={limits!r} must be a (low, high) pair of numbers per actuator, "
                          "e.g. ((-10, 10), (-5, 5)).") from None
     if arr.ndim == 1:

@@ -25,6 +25,7 @@ SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[Healt
 scalars = st.one_of(
     st.none(), st.booleans(), st.integers(-10**20, 10**20), st.integers(-5, 5),
     st.floats(allow_nan=True, allow_infinity=True), st.floats(-1e3, 1e3), st.sampled_from([1e-300, 1e300, -0.0]),
+    st.sampled_from([10**400, -10**400, 2**63]),  # integers past float range, and past int64
     st.text(max_size=4), st.binary(max_size=3),
 )
 anything = st.one_of(scalars, st.lists(scalars, max_size=3), st.tuples(scalars, scalars),

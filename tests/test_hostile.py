@@ -719,3 +719,23 @@ def test_an_indefinite_urdf_inertia_is_refused_or_repaired_on_request(tmp_path):
     rounding = re.sub(r'ixy="[^"]*"', 'ixy="2.4e-35"', re.sub(r'(ixx|iyy|izz)="[^"]*"', r'\1="0"', src, count=3),
                       count=1)
     from_urdf(_urdf(tmp_path, rounding))
+
+
+def test_integers_past_float_range_are_refused_with_their_name():
+    """``math.isfinite(10**400)`` raises OverflowError: every number check says ValueError."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from ftsolver.checks import number
+
+    huge = 10**400
+    cases = [(lambda: number("g", huge), "g="), (lambda: gym.make("ftgym/TwoLinkLine-v0", substeps=huge), "substeps="),
+             (lambda: gym.make("ftgym/SlidingMass-v0", dt=huge), "dt="),
+             (lambda: gym.make("ftgym/Brachistochrone-v0", g=huge), "g="),
+             (lambda: gym.make("ftgym/SlidingMass-v0", task_distribution={"mass": (1, huge)}), "task_distribution"),
+             (lambda: gym.make("ftgym/SlidingMass-v0").unwrapped.step(huge), "action=")]
+    for make, match in cases:
+        with pytest.raises(ValueError, match=match):
+            make()
+    with pytest.raises(ValueError, match="need finite \\(low, high\\)"):
+        gym.make("ftgym/SlidingMass-v0", task_distribution={"mass": "5"})
