@@ -435,14 +435,19 @@ def summarize(out: str, results=None) -> list:
 
 def _signer(exp: str):
     """A Tune callback that signs the experiment folder (:mod:`baselines.signing`) after
-    each step of the Tune loop in which any of its files changed: an interrupted sweep,
-    even a killed one, leaves a folder this installation can restore."""
+    a step of the Tune loop in which any of its files changed, at most every 2 s (the loop
+    steps many times a second; a folder walk each time is work the driver need not do): an
+    interrupted sweep, even a killed one, leaves a folder this installation can restore,
+    unless it was killed within 2 s of a change (then ``--fresh``)."""
+    import time
+
     from ray.tune import Callback
 
     from baselines import signing
 
     class Sign(Callback):
         seen = None
+        checked = 0.0
 
         def _snapshot(self):
             snap = []
@@ -457,6 +462,9 @@ def _signer(exp: str):
             return sorted(snap)
 
         def on_step_end(self, iteration, trials, **info):
+            if time.monotonic() - self.checked < 2.0:
+                return
+            self.checked = time.monotonic()
             snap = self._snapshot()
             if snap != self.seen and os.path.isdir(exp):
                 signing.sign(exp)
