@@ -554,6 +554,9 @@ def main(argv=None):
                     help="all = oracle, sweep, score and stats (score: play finished runs on the test instances, "
                          "and again on validation instances that changed); ship (separately) copies each "
                          "cell's chosen run (chosen on validation) into baselines/trained/")
+    ap.add_argument("--fresh", action="store_true",
+                    help="with the sweep stage: set aside Ray state in --out this installation cannot vouch for "
+                         "(baselines.sweep --fresh; finished runs are reused)")
     ap.add_argument("--scores", default=None,
                     help="with --stage stats: compute the statistics from this per-episode scores file (the "
                          "committed results/leaderboard_scores.json) instead of the runs in --out")
@@ -569,7 +572,7 @@ def main(argv=None):
         os.makedirs(args.out, exist_ok=True)
         stage_oracle(spec, args.out, args.cpus)
     if args.stage in ("all", "sweep"):
-        run_sweep(args.spec, args.out, cpus=args.cpus, verbose=0, time_budget=args.time_budget)
+        run_sweep(args.spec, args.out, cpus=args.cpus, verbose=0, time_budget=args.time_budget, fresh=args.fresh)
     if args.stage in ("all", "score"):
         stage_score(spec, args.out)
     if args.stage in ("oracle", "sweep", "score", "all"):
