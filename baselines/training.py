@@ -37,13 +37,17 @@ from ftsolver.checks import finite_real
 
 
 ALGOS = ("ppo", "sac", "td3")
+BACKENDS = ("sb3", "jax")
 HYPERPARAMS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams")
 
 
 @dataclass
 class Args:
     env: str = field(default="ftgym/SlidingMass-v0", metadata={"help": "registered env id"})
-    algo: str = field(default="ppo", metadata={"help": "ppo | sac | td3 (stable-baselines3)"})
+    algo: str = field(default="ppo", metadata={"help": "ppo | sac | td3"})
+    backend: str = field(default="sb3", metadata={
+        "help": "sb3 (stable-baselines3 on the numba envs) | jax (rejax on the JAX envs, compiled together: "
+                "pip install 'ftgym[jax]'; baselines.jax_training says what differs)"})
     timesteps: int | None = field(default=None, metadata={"help": "total env steps (> 0; default: n_timesteps of the YAML)"})
     seed: int = field(default=0, metadata={"help": "seed of the training, the envs and the network"})
     n_envs: int | None = field(default=None, metadata={"help": "parallel sub-envs (>= 1; default: the YAML's n_envs)"})
@@ -88,7 +92,7 @@ def parse_args(argv=None) -> Args:
             ap.add_argument(name, nargs="*", default=[], metavar="KEY=VALUE", help=f.metadata["help"])
         else:
             typ = int if "int" in str(f.type) else float if "float" in str(f.type) else str
-            kw = {"choices": ALGOS} if f.name == "algo" else {}
+            kw = {"choices": ALGOS} if f.name == "algo" else {"choices": BACKENDS} if f.name == "backend" else {}
             ap.add_argument(name, type=typ, default=default, help=f.metadata["help"], **kw)
     ns = vars(ap.parse_args(argv))
     for name in ("env_kwargs", "train_env_kwargs", "hp"):
@@ -898,9 +902,33 @@ def main(args: Args) -> dict:
             if action != "finished":
                 if args.force:
                     run_folder.clear(out)
+                if args.backend == "jax":
+                    from baselines import jax_training
+
+                    return jax_training.train(args, out, hp, setup, resume=action == "resume")
                 return _train(args, out, hp, setup, resume=action == "resume")
     print(f"{out} holds a finished run: nothing to do (its files are kept; --force trains it anew)")
     return read_json(os.path.join(out, "report.json"))
+
+
+def check_resume_args(out: str, args: Args) -> None:
+    """``--resume`` continues a run with its own settings (it may only extend the budget): a
+    ``ValueError`` naming the settings that differ from those in ``out/args.json``."""
+    from ftsolver.io import read_json
+
+    path = os.path.join(out, "args.json")
+    if not os.path.exists(path):
+        return
+    first = read_json(path, within=out, what="run arguments")
+    now = dataclasses.asdict(args)
+    # a run started before the backend was a setting trained on SB3
+    was = {**first, "backend": first.get("backend", "sb3")} if isinstance(first, dict) else first
+    differ = [k for k in ("env", "algo", "backend", "seed", "env_kwargs", "train_env_kwargs", "hp", "config", "init")
+              if isinstance(was, dict) and k in was and was[k] != now[k]]
+    if differ:
+        raise ValueError(f"--resume: {out} was started with other settings ({', '.join(differ)}: "
+                         f"{', '.join(f'{was[k]!r} there, {now[k]!r} now' for k in differ[:2])}); "
+                         "resume with the run's own settings, or start a new --out.")
 
 
 def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
@@ -912,8 +940,7 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
 
     import envs  # noqa: F401
     from baselines import protocol
-    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
-    from baselines.policies import TrainedPolicy
+    from baselines.evaluate import is_randomized
     from ftsolver.io import read_json, write_json_atomic
 
     torch.set_num_threads(1)
@@ -927,15 +954,8 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
     os.makedirs(out, exist_ok=True)
     args_path = os.path.join(out, "args.json")
-    if resume and os.path.exists(args_path):  # the run's own settings stay; a resume may only extend its budget
-        first = read_json(args_path, within=out, what="run arguments")
-        now = dataclasses.asdict(args)
-        differ = [k for k in ("env", "algo", "seed", "env_kwargs", "train_env_kwargs", "hp", "config", "init")
-                  if isinstance(first, dict) and k in first and first[k] != now[k]]
-        if differ:
-            raise ValueError(f"--resume: {out} was started with other settings ({', '.join(differ)}: "
-                             f"{', '.join(f'{first[k]!r} there, {now[k]!r} now' for k in differ[:2])}); "
-                             "resume with the run's own settings, or start a new --out.")
+    if resume:
+        check_resume_args(out, args)
 
     def write_args():
         write_json_atomic(args_path, dataclasses.asdict(args))
@@ -1115,17 +1135,59 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
         write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
     wall = time.time() - t_start
     total_wall = prior_s + wall
-    from baselines.agent_io import WEIGHTS, META, normalization_to_json, save_agent
+    from baselines.agent_io import normalization_to_json, save_agent
 
+    if diverged is None:
+        save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
+    env_steps = int(model.num_timesteps) * repeat
+    fields = {
+        "backend": "sb3",
+        "training_steps": env_steps, "time_budget_s": args.time_budget,
+        "stopped_by_time_budget": out_of_time, "diverged": diverged,
+        "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
+        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
+        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,
+                       "also_scaled": bases},
+        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
+                            "shaping_gamma": shaping_gamma,
+                            "log_features": use_log_features, "normalize": normalize, "policy": policy,
+                            "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
+                            "curriculum_kwargs": list(setup.curriculum_kwargs),
+                            "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
+                            "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
+                            "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
+                            "exploring_starts": setup.exploring_starts,
+                            "policy_kwargs": str(hp.get("policy_kwargs"))},
+    }
+    return select_and_report(args, out, have_last=diverged is None, best_dir=best_dir, fields=fields)
+
+
+def select_and_report(args: Args, out: str, have_last: bool, best_dir: str, fields: dict) -> dict:
+    """The end of a run, whatever trained it: the last model (the agent folder ``out``, where
+    ``have_last``) and the best one (``best_dir``, where it holds one) evaluated on the
+    validation instances in the Gymnasium env; the protocol's ranking picks the one shipped in
+    ``out``; ``report.json`` (``fields`` and the evaluation), the oracle on the same instances,
+    the episode figure and the table."""
+    import shutil
+
+    from baselines import protocol
+    from baselines.agent_io import META, WEIGHTS
+    from baselines.evaluate import evaluate, is_randomized, plot_episode, table
+    from baselines.policies import TrainedPolicy
+    from ftsolver.io import read_json, write_json_atomic
+
+    algo = args.algo
+    best_json = os.path.join(best_dir, "best.json")
     best_info = read_json(best_json) if os.path.exists(best_json) else None
     have_best = os.path.exists(os.path.join(best_dir, META)) and best_info is not None
     candidates = {}
-    if diverged is None:
-        save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
+    if have_last:
         candidates["last"] = TrainedPolicy.load(out)
     elif not have_best:
-        raise RuntimeError(f"training diverged at {diverged['env_steps']} env steps (the policy's parameters are "
+        d = fields.get("diverged") or {}
+        raise RuntimeError(f"training diverged at {d.get('env_steps')} env steps (the policy's parameters are "
                            "NaN or inf) before any model was kept: nothing to ship; try a lower learning_rate.")
+    randomized = is_randomized(args.env_kwargs)
     n_random = args.random_instances if randomized else 0
     if have_best:
         candidates["best"] = TrainedPolicy.load(best_dir)
@@ -1140,8 +1202,6 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     chosen = max(results, key=key)
     ev = results[chosen]
     if chosen == "best":  # ship the best model of the run, not the last one
-        import shutil
-
         for name in (WEIGHTS, META):
             shutil.copyfile(os.path.join(best_dir, name), os.path.join(out, ".tmp-" + name))
             os.replace(os.path.join(out, ".tmp-" + name), os.path.join(out, name))
@@ -1149,31 +1209,15 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     trace = first.pop("trace", None)
     for r in results.values():
         r["episodes"][0].pop("trace", None)
-    env_steps = int(model.num_timesteps) * repeat
+    total_wall = fields["wall_time_s"]
     report = {
-        "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed,
-        "algo": algo, "training_steps": env_steps, "time_budget_s": args.time_budget,
-        "stopped_by_time_budget": out_of_time, "diverged": diverged,
-        "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
-        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
+        "env": args.env, "env_kwargs": args.env_kwargs, "seed": args.seed, "algo": algo, **fields,
         "t_opt": first["t_opt"], "success_rate": (ev["summary"].get("default") or ev["summary"]["random"])["success_rate"],
         "model": chosen if chosen == "last" else f"best at {best_info['steps']} steps",
         "model_found_after_s": total_wall if chosen == "last" else best_info.get("elapsed_s"),
         "split": ev.get("split"),  # the random instances' (baselines.protocol): validation, a choice was made on them
         "summary": ev["summary"], "episodes": ev["episodes"],
         "candidates": {k: r["summary"] for k, r in results.items()},
-        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,
-                       "also_scaled": bases},
-        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
-                            "shaping_gamma": shaping_gamma,
-                            "log_features": use_log_features, "normalize": normalize, "policy": policy,
-                            "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
-                            "curriculum_kwargs": list(setup.curriculum_kwargs),
-                            "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
-                            "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
-                            "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
-                            "exploring_starts": setup.exploring_starts,
-                            "policy_kwargs": str(hp.get("policy_kwargs"))},
     }
     # the oracle on the same instances: what the table's ratios are to be read against
     from baselines.oracle import OraclePolicy
@@ -1194,7 +1238,8 @@ def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
     print(table(ev["summary"], algo.upper()))
     if oracle is not None:
         print("\n".join(table(oracle["summary"], "oracle").splitlines()[1:]))
-    print(f"{env_steps} env steps in {total_wall:.0f} s ({report['model']} model); report and figures in {out}/")
+    print(f"{fields['training_steps']} env steps in {total_wall:.0f} s ({report['model']} model); report and "
+          f"figures in {out}/")
     return report
 
 

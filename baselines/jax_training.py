@@ -1,0 +1,843 @@
+"""Training on JAX (``train.py --backend jax``): rejax's PPO, SAC and TD3 on the JAX envs.
+
+The env (:mod:`envs.functional`) and the agent are compiled together and run as one XLA
+program per chunk of ``--eval-freq`` env steps; between chunks the same run as on the SB3
+backend goes on in Python: the deterministic policy evaluated on the protocol's
+validation instances (here, in JAX, on a pool of those instances), the best model kept,
+the curriculum's stages advanced, checkpoints written, and at the end the same selection,
+report and figure (:func:`baselines.training.select_and_report`, in the Gymnasium env).
+
+What is the same as on the SB3 backend: the hyperparameter files and ``--hp`` (the keys
+below), the env's instances (the training pool from the train split, model selection on the
+validation split), the potential-based shaping, the log features, the observation
+normalization (clipped at 10, as VecNormalize), the failure cost, the curriculum of goal
+scales (and ``curriculum_kwargs`` ``line_tol``), the report and the agent format: every agent
+is exported to the SB3 policy of the same architecture (``agent.json`` +
+``policy.safetensors``), so it loads with :func:`baselines.policies.load_trained` and acts in
+the Gymnasium envs.
+
+What differs, rejax's own choices: truncation at the time limit ends an episode like a
+termination (SB3 bootstraps it); PPO clips its value updates with the policy's clip range
+and keeps one Adam per network; its Gaussian noise is state-independent (``use_sde`` is
+dropped, said in the report). Settings the JAX backend does not have (action repeat,
+discrete levels, action gain, stall ends, exploring starts, annealing) are refused with a
+``ValueError``.
+
+Checkpoints hold the whole training state (networks, optimizers, replay buffer, env states,
+normalization, random keys) as tensors in safetensors with a JSON of the run's place; a
+resume rebuilds the state from the run's own settings and fills it from the file (shapes and
+dtypes checked): nothing is unpickled.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+import time
+
+import numpy as np
+
+# the SB3 keys each algorithm takes on this backend (a YAML of the zoo's format)
+COMMON = {"learning_rate", "gamma", "batch_size", "max_grad_norm", "policy_kwargs", "n_envs", "n_timesteps",
+          "policy", "normalize", "train_instances"}  # train_instances: the training pool's size (this backend's)
+KEYS = {
+    "ppo": COMMON | {"n_steps", "n_epochs", "gae_lambda", "clip_range", "ent_coef", "vf_coef", "use_sde",
+                     "sde_sample_freq"},
+    "sac": COMMON | {"buffer_size", "learning_starts", "train_freq", "gradient_steps", "tau", "ent_coef"},
+    "td3": COMMON | {"buffer_size", "learning_starts", "train_freq", "gradient_steps", "tau", "policy_delay",
+                     "target_policy_noise", "target_noise_clip"},
+}
+ACTIVATIONS = {"Tanh": "tanh", "ReLU": "relu", "SiLU": "swish", "ELU": "elu", "GELU": "gelu",
+               "LeakyReLU": "leaky_relu", "Sigmoid": "sigmoid"}
+CLIP_OBS, NORM_EPS = 10.0, 1e-8  # VecNormalize's
+KEEP_CHECKPOINTS = 3  # the newest checkpoints kept (each holds the whole state, SAC's and TD3's replay buffer too)
+
+
+def _require_jax():
+    missing = []
+    for mod in ("jax", "flax", "optax", "gymnax", "rejax"):
+        try:
+            __import__(mod)
+        except ImportError:
+            missing.append(mod)
+    if missing:
+        raise ImportError(f"--backend jax needs {', '.join(missing)}, which are not installed: "
+                          "pip install 'ftgym[jax]'.")
+
+
+# ------------------------------------------------------------------ settings
+def check_setup(algo: str, hp: dict, setup) -> list[str]:
+    """Refuse what this backend cannot do (a ``ValueError`` naming the setting); return the
+    notes of what it changes (``use_sde``)."""
+    bad = []
+    if setup.action_repeat != 1:
+        bad.append(f"action_repeat={setup.action_repeat}")
+    if setup.action_levels:
+        bad.append(f"action_levels={setup.action_levels}")
+    if setup.action_gain != 1.0:
+        bad.append(f"action_gain={setup.action_gain:g}")
+    if setup.stall_end:
+        bad.append(f"stall_end={setup.stall_end}")
+    if setup.exploring_starts:
+        bad.append(f"exploring_starts={setup.exploring_starts:g}")
+    if setup.explore_anneal:
+        bad.append(f"explore_anneal={list(setup.explore_anneal)}")
+    if setup.lr_anneal:
+        bad.append(f"lr_anneal={list(setup.lr_anneal)}")
+    if setup.policy != "MlpPolicy":
+        bad.append(f"policy={setup.policy!r}")
+    unknown = sorted(set(hp) - KEYS[algo])
+    if unknown:
+        bad.append(f"{', '.join(unknown)} (the JAX backend's {algo} takes {sorted(KEYS[algo] - COMMON)} and "
+                   f"{sorted(COMMON - {'n_envs', 'n_timesteps', 'policy', 'normalize'})})")
+    if algo in ("sac", "td3") and int(hp.get("train_freq", 1)) != 1:
+        bad.append(f"train_freq={hp['train_freq']} (1 only: one vector step between updates)")
+    if algo == "sac" and hp.get("ent_coef", "auto") != "auto":
+        bad.append(f"ent_coef={hp['ent_coef']!r} ('auto' only: rejax tunes the temperature)")
+    if algo == "td3" and setup.noise_type not in (None, "normal"):
+        bad.append(f"noise_type={setup.noise_type!r} ('normal' only)")
+    if bad:
+        raise ValueError("--backend jax does not take " + "; ".join(bad) + ": use --backend sb3 for them, or drop "
+                         "them (--hp key=...).")
+    notes = []
+    if algo == "ppo" and hp.get("use_sde"):
+        notes.append("use_sde: rejax's PPO has no state-dependent exploration; its Gaussian noise has a "
+                     "state-independent log std (log_std_init as given)")
+    return notes
+
+
+def _net(hp: dict, algo: str) -> tuple[dict, str, float]:
+    """``(net_arch, activation, log_std_init)`` of ``policy_kwargs`` in SB3's defaults."""
+    from baselines.agent_io import parse_policy_kwargs
+
+    pk = hp.get("policy_kwargs") or {}
+    if isinstance(pk, str):
+        pk = parse_policy_kwargs(pk)
+    extra = sorted(set(pk) - {"net_arch", "activation_fn", "log_std_init"})
+    if extra:
+        raise ValueError(f"policy_kwargs {extra}: the JAX backend takes net_arch, activation_fn and log_std_init.")
+    default = {"ppo": [64, 64], "sac": [256, 256], "td3": [400, 300]}[algo]
+    arch = pk.get("net_arch", default)
+    if isinstance(arch, dict):
+        pi = list(arch.get("pi", default))
+        vf = list(arch.get("vf" if algo == "ppo" else "qf", pi))
+    else:
+        pi = vf = list(arch)
+    if algo != "ppo" and pi != vf:
+        raise ValueError(f"net_arch {arch!r}: rejax's {algo} has one width for the actor and the critics.")
+    act = pk.get("activation_fn", "Tanh" if algo == "ppo" else "ReLU")
+    act = getattr(act, "__name__", act)
+    if act not in ACTIVATIONS:
+        raise ValueError(f"activation_fn {act!r}: the JAX backend takes {sorted(ACTIVATIONS)}.")
+    return {"pi": pi, "vf": vf}, act, float(pk.get("log_std_init", 0.0))
+
+
+# ------------------------------------------------------------------ the training env
+def training_env(fenv, goal: dict | None, shaping: float, shaping_kind: str, shaping_gamma: float,
+                 log_feats: bool, failure_gamma: float | None):
+    """``fenv`` with what training adds on top: the potential-based shaping of
+    :mod:`baselines.shaping` (on the raw observation, the terminal one at an episode's end), the
+    log features appended, and the failure's lump replaced by its discounted value."""
+    import jax
+    import jax.numpy as jnp
+    from flax import struct
+    from gymnax.environments import environment, spaces
+
+    k = None if goal is None else (goal["position_dims"] if shaping_kind == "position" else goal["goal_dims"])
+    kind = "l1" if shaping_kind == "position" else shaping_kind
+    tol = None if goal is None else jnp.asarray(goal["tol"][: k], jnp.float32) if k else None
+    ltol = None if goal is None else jnp.asarray(goal["tol"], jnp.float32)
+    gdims = None if goal is None else goal["goal_dims"]
+
+    @struct.dataclass
+    class Wrapped:
+        inner: object
+        phi: jax.Array
+
+    class TrainingEnv(environment.Environment):
+        def __init__(self):
+            self.inner = fenv
+            self.n_obs = fenv.n_obs + (gdims if log_feats else 0)
+
+        def potential(self, obs):
+            if not shaping:
+                return jnp.zeros((), jnp.float32)
+            err = jnp.abs(obs[:k])
+            if kind == "log":
+                return -shaping * jnp.log1p(jnp.sum(err / tol))
+            return -shaping * jnp.sum(err)
+
+        def features(self, obs):
+            if not log_feats:
+                return obs
+            o = obs[:gdims]
+            return jnp.concatenate([obs, (jnp.sign(o) * jnp.log1p(jnp.abs(o) / ltol)).astype(jnp.float32)])
+
+        def reset_env(self, key, params):
+            obs, st = fenv.reset_env(key, params)
+            return self.features(obs), Wrapped(st, self.potential(obs))
+
+        def reset_to(self, index, params):
+            obs, st = fenv.reset_to(index, params)
+            return self.features(obs), Wrapped(st, self.potential(obs))
+
+        def step_env(self, key, state, action, params):
+            obs, st, reward, done, info = fenv.step_env(key, state.inner, action, params)
+            phi = self.potential(obs)
+            reward = reward + shaping_gamma * phi - state.phi if shaping else reward
+            if failure_gamma is not None and failure_gamma < 1.0:
+                lump = jnp.maximum(fenv.max_time - st.t, 0.0)
+                d = fenv.dt
+                disc = d * -jnp.expm1(lump / d * math.log(failure_gamma)) / (1.0 - failure_gamma)
+                reward = reward + jnp.where(info["failure"], lump - disc, 0.0)
+            # float32 rewards, the networks' precision (rejax's scans carry them with the values)
+            return self.features(obs), Wrapped(st, phi), reward.astype(jnp.float32), done, info
+
+        def action_space(self, params=None):
+            return fenv.action_space(params)
+
+        def observation_space(self, params=None):
+            return spaces.Box(-1e6, 1e6, (self.n_obs,), jnp.float32)
+
+        @property
+        def num_actions(self):
+            return fenv.n_act
+
+    return TrainingEnv()
+
+
+# ------------------------------------------------------------------ the algorithms
+def _algorithm_class(algo: str):
+    """rejax's class of ``algo`` with the network of SB3's layout (PPO: separate actor and
+    critic widths, ``log_std_init``; TD3: the width of ``net_arch``) and VecNormalize's
+    clipping of normalized observations."""
+    import distrax
+    import jax.numpy as jnp
+    import numpy as np_
+    import rejax
+    from flax import linen as nn
+    from flax.linen.initializers import constant
+    from rejax.networks import MLP, DeterministicPolicy, QNetwork, VNetwork
+
+    class GaussianPolicy(nn.Module):
+        action_dim: int
+        action_range: tuple
+        hidden_layer_sizes: tuple
+        activation: object
+        log_std_init: float = 0.0
+
+        def setup(self):
+            self.features = MLP(self.hidden_layer_sizes, self.activation)
+            self.action_mean = nn.Dense(self.action_dim)
+            self.action_log_std = self.param("action_log_std", constant(self.log_std_init), (self.action_dim,))
+
+        def _action_dist(self, obs):
+            return distrax.MultivariateNormalDiag(loc=self.action_mean(self.features(obs)),
+                                                  scale_diag=jnp.exp(self.action_log_std))
+
+        def __call__(self, obs, rng):
+            d = self._action_dist(obs)
+            a = d.sample(seed=rng)
+            return a, d.log_prob(a), d.entropy()
+
+        def act(self, obs, rng):
+            return jnp.clip(self.action_mean(self.features(obs)), self.action_range[0], self.action_range[1])
+
+        def log_prob_entropy(self, obs, action):
+            d = self._action_dist(obs)
+            return d.log_prob(action), d.entropy()
+
+        def action_log_prob(self, obs, rng):
+            d = self._action_dist(obs)
+            a = d.sample(seed=rng)
+            return a, d.log_prob(a)
+
+    from rejax.algos.algorithm import register_init
+    from rejax.algos.mixins import RMSState
+
+    def clip_norm(self, rms_state, x):
+        z = (x - rms_state.mean) / jnp.sqrt(rms_state.var + NORM_EPS)
+        return jnp.clip(z, -CLIP_OBS, CLIP_OBS).astype(jnp.float32)
+
+    @register_init
+    def rms_init(self, rng):  # the statistics in float64, as VecNormalize's
+        shape = self.env.observation_space(self.env_params).shape
+        return {"obs_rms_state": RMSState(mean=jnp.zeros(shape, jnp.float64), var=jnp.ones(shape, jnp.float64),
+                                          count=jnp.asarray(1e-4, jnp.float64))}
+
+    if algo == "ppo":
+        class PPO(rejax.PPO):
+            normalize_obs = clip_norm
+            initialize_obs_rms_state = rms_init
+
+            @classmethod
+            def create_agent(cls, config, env, env_params):
+                kw = config.pop("agent_kwargs")
+                act = getattr(nn, kw["activation"])
+                space = env.action_space(env_params)
+                actor = GaussianPolicy(int(np_.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act,
+                                       kw["log_std_init"])
+                return {"actor": actor, "critic": VNetwork(tuple(kw["vf"]), act)}
+
+        return PPO
+    from functools import partial
+
+    import jax
+    from rejax.buffers import ReplayBuffer
+
+    class UniformReplay(ReplayBuffer):
+        """rejax's buffer sampling as SB3 samples: uniform indices with replacement (rejax draws
+        without replacement through ``random.choice`` over the whole buffer, a sort of
+        ``buffer_size`` entries per gradient step)."""
+
+        @partial(jax.jit, static_argnames=("num",))
+        def sample(self, num, rng):
+            idx = jax.random.randint(rng, (num,), 0, jnp.maximum(self.num_entries, 1))
+            return jax.tree.map(lambda arr: arr[idx], self.data)
+
+    @register_init
+    def replay_init(self, rng):
+        buf = ReplayBuffer.empty(self.buffer_size, self.obs_space, self.action_space)
+        return {"replay_buffer": UniformReplay(size=buf.size, data=buf.data, index=buf.index, full=buf.full)}
+
+    if algo == "sac":
+        class SAC(rejax.SAC):
+            normalize_obs = clip_norm
+            initialize_obs_rms_state = rms_init
+            initialize_replay_buffer = replay_init
+
+        return SAC
+
+    class TD3(rejax.TD3):
+        normalize_obs = clip_norm
+        initialize_obs_rms_state = rms_init
+        initialize_replay_buffer = replay_init
+
+        def collect_transitions(self, ts, uniform=False):
+            """rejax's, with the exploration noise drawn in the actions' float32 (its default
+            dtype is float64 under x64, which its ``cond`` against uniform actions refuses)."""
+            from rejax.buffers import Minibatch
+
+            rng, rng_action = jax.random.split(ts.rng)
+            ts = ts.replace(rng=rng)
+
+            def sample_uniform(rng):
+                return jax.vmap(self.env.action_space(self.env_params).sample)(jax.random.split(rng, self.num_envs))
+
+            def sample_policy(rng):
+                obs = self.normalize_obs(ts.obs_rms_state, ts.last_obs) if self.normalize_observations else ts.last_obs
+                a = self.actor.apply(ts.actor_ts.params, obs)
+                noise = self.exploration_noise * jax.random.normal(rng, a.shape, a.dtype)
+                return jnp.clip(a + noise, self.action_space.low, self.action_space.high).astype(jnp.float32)
+
+            actions = jax.lax.cond(uniform, sample_uniform, sample_policy, rng_action)
+            rng, rng_steps = jax.random.split(ts.rng)
+            ts = ts.replace(rng=rng)
+            next_obs, env_state, rewards, dones, _ = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
+                                                                    ts.env_state, actions, self.env_params)
+            if self.normalize_observations:
+                ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
+            batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=next_obs, done=dones)
+            ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
+            return ts, batch
+
+        @classmethod
+        def create_agent(cls, config, env, env_params):
+            kw = config.pop("agent_kwargs")
+            act = getattr(nn, kw["activation"])
+            space = env.action_space(env_params)
+            actor = DeterministicPolicy(int(np_.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act)
+            return {"actor": actor, "critic": QNetwork(tuple(kw["pi"]), act)}
+
+    return TD3
+
+
+def algorithm_config(algo: str, hp: dict, n_envs: int, chunk: int) -> dict:
+    """rejax's arguments for the SB3 hyperparameters ``hp`` (a chunk of ``chunk`` env steps per
+    call of ``train``)."""
+    net, act, log_std = _net(hp, algo)
+    cfg = {"num_envs": n_envs, "learning_rate": float(hp.get("learning_rate", 3e-4)),
+           "gamma": float(hp.get("gamma", 0.99)), "total_timesteps": chunk, "eval_freq": chunk,
+           "skip_initial_evaluation": True, "normalize_observations": False}
+    if "max_grad_norm" in hp:
+        cfg["max_grad_norm"] = float(hp["max_grad_norm"])
+    if algo == "ppo":
+        n_steps = int(hp.get("n_steps", 2048))
+        batch = int(hp.get("batch_size", 64))
+        if (n_envs * n_steps) % batch:
+            raise ValueError(f"n_envs * n_steps = {n_envs * n_steps} is not a multiple of batch_size={batch}: "
+                             "rejax's PPO splits each rollout into whole minibatches.")
+        cfg.update(num_steps=n_steps, num_minibatches=(n_envs * n_steps) // batch, num_epochs=int(hp.get("n_epochs", 10)),
+                   gae_lambda=float(hp.get("gae_lambda", 0.95)), clip_eps=float(hp.get("clip_range", 0.2)),
+                   ent_coef=float(hp.get("ent_coef", 0.0)), vf_coef=float(hp.get("vf_coef", 0.5)),
+                   max_grad_norm=float(hp.get("max_grad_norm", 0.5)),
+                   agent_kwargs={"pi": net["pi"], "vf": net["vf"], "activation": ACTIVATIONS[act],
+                                 "log_std_init": log_std})
+    else:
+        steps = int(hp.get("gradient_steps", 1))
+        if steps < 1:
+            raise ValueError(f"gradient_steps={steps}: the JAX backend takes a positive count per vector step.")
+        tau = float(hp.get("tau", 0.005))
+        cfg.update(buffer_size=int(hp.get("buffer_size", 1_000_000)), batch_size=int(hp.get("batch_size", 256)),
+                   fill_buffer=int(hp.get("learning_starts", 100)), num_epochs=steps)
+        if algo == "sac":
+            # SB3 moves the targets by tau after every gradient step, rejax once per vector step
+            cfg.update(polyak=(1.0 - tau) ** steps, hidden_layer_sizes=tuple(net["pi"]),
+                       agent_kwargs={"activation": ACTIVATIONS[act]})
+        else:
+            delay = int(hp.get("policy_delay", 2))
+            # SB3: a target step after each actor update (every policy_delay gradient steps); rejax:
+            # one per policy_delay vector steps of gradient_steps updates each
+            cfg.update(policy_delay=delay, polyak=(1.0 - tau) ** steps,
+                       target_noise=float(hp.get("target_policy_noise", 0.2)),
+                       target_noise_clip=float(hp.get("target_noise_clip", 0.5)),
+                       agent_kwargs={"pi": net["pi"], "activation": ACTIVATIONS[act]})
+    return cfg
+
+
+# ------------------------------------------------------------------ acting and evaluation
+def deterministic_act(algo_obj, ts):
+    """The deterministic action of the agent in ``ts`` on a batch of training-env observations
+    (PPO: the Gaussian's mean clipped; SAC: the squashed mean; TD3: the actor)."""
+    import jax.numpy as jnp
+
+    actor = algo_obj.actor
+    norm = bool(algo_obj.normalize_observations)
+
+    def act(obs):
+        if norm:
+            obs = algo_obj.normalize_obs(ts.obs_rms_state, obs)
+        p = ts.actor_ts.params
+        if algo_obj.__class__.__name__ == "SAC":
+            mean = actor.apply(p, obs, method=lambda m, o: m.action_mean(m.features(o)))
+            return actor.action_loc + jnp.tanh(mean) * actor.action_scale
+        if algo_obj.__class__.__name__ == "TD3":
+            return actor.apply(p, obs)
+        return actor.apply(p, obs, None, method="act")
+
+    return act
+
+
+def rollout(env, params, act, max_steps: int):
+    """Every instance of ``params``' pool once, from rest, with the deterministic ``act`` (a
+    function of a batch of observations): ``(success, time, return)`` per instance, the time
+    that of arrival."""
+    import jax
+    import jax.numpy as jnp
+
+    n = params.instances.P.shape[0]
+    obs, st = jax.vmap(lambda i: env.reset_to(i, params))(jnp.arange(n))
+
+    def body(carry, _):
+        obs, st, done, ok, t, ret = carry
+        a = act(obs)
+        o2, st2, r, d, info = jax.vmap(env.step_env, in_axes=(None, 0, 0, None))(jax.random.PRNGKey(0), st, a, params)
+        live = ~done
+        ok = ok | (live & info["success"])
+        t = jnp.where(live & d, info["elapsed"], t)
+        ret = ret + jnp.where(live, r, 0.0)
+        return (o2, st2, done | d, ok, t, ret), None
+
+    z = jnp.zeros(n, bool)
+    init = (obs, st, z, z, jnp.full(n, jnp.nan), jnp.zeros(n))
+    (_, _, _, ok, t, ret), _ = jax.lax.scan(body, init, None, max_steps)
+    return ok, t, ret
+
+
+def summary(ok, t, t_opt) -> dict:
+    """``success_rate`` and ``mean_ratio`` (the arrivals' time / t_opt), the evaluation's form."""
+    ok, t, t_opt = np.asarray(ok, bool), np.asarray(t, float), np.asarray(t_opt, float)
+    ratios = (t / t_opt)[ok]
+    return {"episodes": int(ok.size), "success_rate": float(ok.mean()),
+            "mean_ratio": float(ratios.mean()) if ratios.size else None}
+
+
+# ------------------------------------------------------------------ export to the agent format
+def _dense(p) -> tuple:
+    return np.asarray(p["kernel"], np.float32).T.copy(), np.asarray(p["bias"], np.float32).copy()
+
+
+def _mlp_layers(params: dict) -> list:
+    """The Dense layers of a flax MLP's parameters in order (``Dense_0``, ``Dense_1``, ...)."""
+    names = sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k.split("_")[1]))
+    return [_dense(params[k]) for k in names]
+
+
+def export_policy(algo: str, ts, cfg: dict, obs_space, act_space):
+    """The SB3 policy of ``algo`` with the trained weights of the rejax state ``ts`` (kernels
+    transposed into torch's layout): what :func:`baselines.agent_io.save_agent` stores."""
+    import torch
+
+    from baselines.agent_io import _activation, build_policy, policy_arguments  # noqa: F401
+
+    act_name = {v: k for k, v in ACTIVATIONS.items()}[cfg["agent_kwargs"]["activation"]]
+    sd = {}
+
+    def put(prefix, wb):
+        sd[prefix + ".weight"], sd[prefix + ".bias"] = torch.tensor(wb[0]), torch.tensor(wb[1])
+
+    actor = ts.actor_ts.params["params"]
+    if algo == "ppo":
+        kw = cfg["agent_kwargs"]
+        args = {"observation_space": obs_space, "action_space": act_space,
+                "net_arch": {"pi": kw["pi"], "vf": kw["vf"]}, "activation_fn": act_name,
+                "log_std_init": kw["log_std_init"], "ortho_init": False}
+        for i, wb in enumerate(_mlp_layers(actor["features"])):
+            put(f"mlp_extractor.policy_net.{2 * i}", wb)
+        put("action_net", _dense(actor["action_mean"]))
+        sd["log_std"] = torch.tensor(np.asarray(actor["action_log_std"], np.float32))
+        critic = ts.critic_ts.params["params"]
+        layers = _mlp_layers(critic)
+        for i, wb in enumerate(layers[:-1]):
+            put(f"mlp_extractor.value_net.{2 * i}", wb)
+        put("value_net", layers[-1])
+    else:
+        width = list(cfg["hidden_layer_sizes"] if algo == "sac" else cfg["agent_kwargs"]["pi"])
+        args = {"observation_space": obs_space, "action_space": act_space, "net_arch": width,
+                "activation_fn": act_name, "n_critics": 2}
+        if algo == "sac":
+            for i, wb in enumerate(_mlp_layers(actor["features"])):
+                put(f"actor.latent_pi.{2 * i}", wb)
+            put("actor.mu", _dense(actor["action_mean"]))
+            put("actor.log_std", _dense(actor["action_log_std"]))
+        else:
+            layers = _mlp_layers(actor)
+            for i, wb in enumerate(layers):
+                put(f"actor.mu.{2 * i}", wb)
+            target = _mlp_layers(ts.actor_target_params["params"])
+            for i, wb in enumerate(target):
+                put(f"actor_target.mu.{2 * i}", wb)
+        for name, tree in (("critic", ts.critic_ts.params), ("critic_target", ts.critic_target_params)):
+            crit = tree["params"]
+            for c in range(2):
+                layers = _mlp_layers({k: {kk: np.asarray(vv)[c] for kk, vv in v.items()} for k, v in crit.items()})
+                for i, wb in enumerate(layers):
+                    put(f"{name}.qf{c}.{2 * i}", wb)
+    from baselines.agent_io import space_to_json
+
+    js = {**args, "observation_space": space_to_json(obs_space), "action_space": space_to_json(act_space)}
+    policy = build_policy(algo, js, init=False)
+    missing = set(policy.state_dict()) - set(sd)
+    extra = set(sd) - set(policy.state_dict())
+    if missing or extra:
+        raise RuntimeError(f"exporting the {algo} agent: the SB3 policy has {sorted(missing)} more and "
+                           f"{sorted(extra)} fewer tensors than rejax's (a layout this exporter does not know)")
+    policy.load_state_dict(sd)
+    policy_arguments(policy)  # plain data only
+    return policy
+
+
+def normalization(ts, gamma: float, normalized: bool) -> dict | None:
+    if not normalized:
+        return None
+    r = ts.obs_rms_state
+    return {"norm_obs": True, "norm_reward": False, "clip_obs": CLIP_OBS, "clip_reward": 10.0, "gamma": float(gamma),
+            "epsilon": NORM_EPS, "obs_rms": {"mean": np.asarray(r.mean, float).tolist(),
+                                             "var": np.asarray(r.var, float).tolist(), "count": float(r.count)},
+            "ret_rms": None}
+
+
+# ------------------------------------------------------------------ checkpoints
+def _leaves(ts):
+    import jax
+
+    flat, treedef = jax.tree_util.tree_flatten_with_path(ts)
+    return [(jax.tree_util.keystr(p), leaf) for p, leaf in flat], treedef
+
+
+def save_checkpoint(folder: str, ts, place: dict) -> None:
+    """The training state ``ts`` (every array of it, by its path in the tree) and ``place``
+    (plain data: steps, stage, best score, ...), written atomically: the tensors first, the
+    JSON that names them last."""
+    from safetensors.numpy import save_file
+
+    from ftsolver.io import write_json_atomic
+
+    os.makedirs(folder, exist_ok=True)
+    leaves, _ = _leaves(ts)
+    tensors = {f"{i:05d}": np.ascontiguousarray(np.asarray(v)) for i, (_, v) in enumerate(leaves)}
+    tmp = os.path.join(folder, ".tmp-state.safetensors")
+    save_file(tensors, tmp)
+    os.replace(tmp, os.path.join(folder, "state.safetensors"))
+    write_json_atomic(os.path.join(folder, "state.json"), {**place, "paths": [p for p, _ in leaves]})
+
+
+def load_checkpoint(folder: str, ts):
+    """``ts`` (a fresh state of the same run) filled from :func:`save_checkpoint`'s files, each
+    array's path, shape and dtype checked; ``(state, place)``."""
+    import jax
+    from safetensors.numpy import load_file
+
+    from ftsolver.io import read_json
+
+    place = read_json(os.path.join(folder, "state.json"), 2**22, within=folder, what="checkpoint")
+    leaves, treedef = _leaves(ts)
+    if not isinstance(place, dict) or place.get("paths") != [p for p, _ in leaves]:
+        raise ValueError(f"{folder}: the checkpoint's training state has another layout than this run's.")
+    path = os.path.join(folder, "state.safetensors")
+    size = sum(np.asarray(v).nbytes for _, v in leaves)
+    if os.path.getsize(path) > size + 2**20 + 100 * len(leaves):
+        raise ValueError(f"{path}: {os.path.getsize(path)} bytes, more than this run's state holds.")
+    data = load_file(path)
+    new = []
+    for i, (p, v) in enumerate(leaves):
+        a = data.get(f"{i:05d}")
+        ref = np.asarray(v)
+        if a is None or a.shape != ref.shape or a.dtype != ref.dtype:
+            raise ValueError(f"{path}: {p} is {None if a is None else (a.shape, a.dtype)}, expected "
+                             f"{(ref.shape, ref.dtype)}.")
+        new.append(jax.numpy.asarray(a))
+    return jax.tree_util.tree_unflatten(treedef, new), place
+
+
+def _checkpoint_dirs(out: str) -> list[tuple[int, str]]:
+    root = os.path.join(out, "checkpoints")
+    found = []
+    if os.path.isdir(root):
+        for name in os.listdir(root):
+            if name.startswith("step_") and name[5:].isdigit():
+                found.append((int(name[5:]), os.path.join(root, name)))
+    return sorted(found)
+
+
+# ------------------------------------------------------------------ the run
+def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
+    """The run of :func:`baselines.training.main` on JAX, into the checked and locked ``out``."""
+    _require_jax()
+    import dataclasses
+
+    import gymnasium as gym
+    import jax
+
+    jax.config.update("jax_enable_x64", True)  # the envs' physics in float64, as the numba envs
+    import jax.numpy as jnp
+
+    import envs  # noqa: F401
+    from baselines import protocol
+    from baselines.agent_io import save_agent
+    from baselines.evaluate import is_randomized
+    from baselines.shaping import goal_spec
+    from baselines.training import _failure_gamma, check_resume_args, curriculum_bases, select_and_report
+    from envs import functional
+    from ftsolver.io import write_json_atomic
+
+    algo = args.algo
+    if resume:
+        check_resume_args(out, args)
+    notes = check_setup(algo, hp, setup)
+    for n in notes:
+        print(f"note: {n}", file=sys.stderr)
+    n_envs = args.n_envs or setup.n_envs
+    total = int(args.timesteps or setup.n_timesteps)
+    gamma = float(hp.get("gamma", 0.99))
+    shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
+    stages, stage_success = setup.curriculum, setup.curriculum_success
+    kw = {**args.env_kwargs, **args.train_env_kwargs}
+    bases = curriculum_bases(args.env, kw, setup.curriculum_kwargs)
+    if set(bases) - {"line_tol"}:
+        raise ValueError(f"curriculum_kwargs {sorted(set(bases) - {'line_tol'})}: the JAX backend scales line_tol "
+                         "only (a column of the arm's instances).")
+    normalized = bool(setup.normalize is not None and setup.normalize.get("norm_obs", True))
+    if setup.normalize is not None and setup.normalize.get("norm_reward", False):
+        raise ValueError("normalize norm_reward=True: the JAX backend normalizes observations only.")
+    goal = goal_spec(gym.make(args.env, **args.env_kwargs)) if (setup.shaping or setup.log_features) else None
+    log_spec = goal_spec(gym.make(args.env, **args.env_kwargs)) if setup.log_features else False
+    spec = {"env": args.env, "log_features": log_spec, "action_levels": None, "action_repeat": 1,
+            "action_gain": 1.0, "normalized": normalized, "backend": "jax"}
+
+    randomized = is_randomized(args.env_kwargs)
+    pool = int(hp.pop("train_instances", functional.env.POOL if randomized else 1))
+    if not 1 <= pool <= functional.env.MAX_POOL:
+        raise ValueError(f"train_instances={pool}: 1 to {functional.env.MAX_POOL}.")
+    t0 = time.time()
+    # a run of seed r trains on the train split's instances r * pool .. (r + 1) * pool - 1 (wrapped)
+    first = (args.seed * pool) % (len(protocol.SPLITS["train"]) - pool + 1)
+    fenv, tparams = functional.make(args.env, seeds=protocol.seeds("train", pool, first), **kw)
+    n_eval = args.eval_episodes if randomized else 1
+    venv_, vparams = functional.make(args.env, seeds=protocol.seeds("validation", n_eval), optima=True,
+                                     **args.env_kwargs)
+    t_opt = np.asarray(vparams.instances.t_opt)
+    line_col = None
+    if bases:
+        from envs.functional.two_link import _LINE_TOL as line_col
+    print(f"JAX envs: {pool} training and {n_eval} validation instances drawn in {time.time() - t0:.1f} s")
+
+    def stage_params(p, scale):
+        p = p.replace(goal_scale=float(scale))
+        if line_col is not None:  # line_tol follows the goal scale: its task value times the scale
+            P = p.instances.P.at[:, line_col].set(bases["line_tol"] * scale)
+            p = p.replace(instances=p.instances.replace(P=P))
+        return p
+
+    env = training_env(fenv, goal, setup.shaping, setup.shaping_kind, shaping_gamma, bool(setup.log_features),
+                       _failure_gamma(setup.failure_cost, gamma))
+    eval_env = training_env(venv_, goal, 0.0, setup.shaping_kind, 1.0, bool(setup.log_features), None)
+
+    if algo == "ppo":
+        unit = n_envs * int(hp.get("n_steps", 2048))
+    elif algo == "td3":
+        unit = n_envs * int(hp.get("policy_delay", 2))
+    else:
+        unit = n_envs
+    chunk = max(unit, (args.eval_freq // unit) * unit)
+    cfg = algorithm_config(algo, hp, n_envs, chunk)
+    cfg["normalize_observations"] = normalized
+    if algo == "td3":  # the zoo's Gaussian action noise (none without noise_type, as SB3)
+        cfg["exploration_noise"] = float(setup.noise_std) if setup.noise_type else 0.0
+    cls = _algorithm_class(algo)
+    agent = cls.create(env=env, env_params=stage_params(tparams, stages[0]), **cfg)
+    # evaluation is this module's, between chunks; the env stays ours (rejax wraps it to cast the
+    # observations to Python's float, float64 under x64: ours are float32 already)
+    agent = agent.replace(eval_callback=_no_evaluation, env=env)
+    g = gym.make(args.env, **args.env_kwargs)
+    # the policy's observation space, as the SB3 backend's (VecLogFeatures appends entries within +-50)
+    obs_space = gym.spaces.Box(-np.full(env.n_obs, 50.0, np.float32), np.full(env.n_obs, 50.0, np.float32)) \
+        if setup.log_features else g.observation_space
+    act_space = g.action_space
+
+    train_chunk = jax.jit(lambda a, ts: a.train(train_state=ts)[0])
+    max_steps = int(vparams.max_steps_in_episode)
+
+    @jax.jit
+    def evaluate_on(a, ts, params):
+        return rollout(eval_env, params, deterministic_act(a, ts), max_steps)
+
+    ts = agent.init_state(jax.random.PRNGKey(args.seed))
+    place = {"steps": 0, "stage": 0, "best": None, "log": [], "elapsed_s": 0.0}
+    ckpts = _checkpoint_dirs(out) if resume else []
+    for steps, path in reversed(ckpts):
+        try:
+            ts, place = load_checkpoint(path, ts)
+            print(f"resumed from {path} ({place['steps']} env steps, curriculum stage {place['stage'] + 1}/{len(stages)})")
+            break
+        except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
+            print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+    else:
+        if ckpts:
+            raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
+                             "pass --force to start afresh.")
+    args_path = os.path.join(out, "args.json")
+    if not resume or not os.path.exists(args_path):
+        write_json_atomic(args_path, dataclasses.asdict(args))
+        write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+
+    best_dir = os.path.join(out, "best")
+    stage = int(place["stage"])
+    steps = int(place["steps"])
+    prior_s = float(place["elapsed_s"])
+    stage_start = int(place.get("stage_start", 0))
+    # --time-budget counts from here, the compilation included (a real cost of this backend)
+    t_start = time.time()
+    steps_at_start = steps
+    task_vparams = stage_params(vparams, 1.0)
+    train_chunk = train_chunk.lower(agent, ts).compile()  # ahead of time: the compile time on its own
+    evaluate_on = evaluate_on.lower(agent, ts, task_vparams).compile()
+    compile_s = time.time() - t_start
+    evals = place.setdefault("evals", {"timesteps": [], "mean_return": [], "success_rate": [], "mean_ratio": []})
+    out_of_time = False
+    diverged = None
+    last_ckpt = steps
+    stage_params_now = stage_params(tparams, stages[stage])
+    agent = agent.replace(env_params=stage_params_now)
+    progress = _progress(total, steps, args.progress)
+    while steps < total:
+        last = stage == len(stages) - 1
+        ts = train_chunk(agent, ts)
+        jax.block_until_ready(ts)
+        steps = int(ts.global_step)
+        progress(steps)
+        if not all(bool(jnp.all(jnp.isfinite(x))) for x in jax.tree_util.tree_leaves(ts.actor_ts.params)):
+            diverged = {"env_steps": steps, "error": "the policy's parameters are NaN or inf"}
+            print(f"training diverged at {steps} env steps; the run ends with its best model so far", file=sys.stderr)
+            break
+        elapsed = prior_s + time.time() - t_start
+        ok, t, ret = evaluate_on(agent, ts, task_vparams)
+        score = float(np.mean(np.asarray(ret)))
+        val = summary(ok, t, t_opt)
+        for k, v in (("timesteps", steps), ("mean_return", score), ("success_rate", val["success_rate"]),
+                     ("mean_ratio", val["mean_ratio"])):
+            evals[k].append(v)
+        write_json_atomic(os.path.join(out, "eval", "evaluations.json"), {"split": "validation", **evals})
+        if place["best"] is None or score > place["best"]:
+            place["best"] = score
+            save_agent(best_dir, export_policy(algo, ts, cfg, obs_space, act_space), algo,
+                       normalization(ts, gamma, normalized), spec)
+            write_json_atomic(os.path.join(best_dir, "best.json"), {"steps": steps, "mean_reward": score,
+                                                                      "elapsed_s": elapsed,
+                                                                      "validation": val})
+        if not last:
+            sok, _, _ = evaluate_on(agent, ts, stage_params(vparams, stages[stage]))
+            share = (total - stage_start) // (len(stages) - stage)
+            reached = float(np.mean(np.asarray(sok))) >= stage_success
+            if reached or steps - stage_start >= share:
+                place["log"].append({"stage": stage, "goal_scale": stages[stage], "end_step": steps,
+                                     "reached": bool(reached)})
+                stage += 1
+                stage_start = steps
+                agent = agent.replace(env_params=stage_params(tparams, stages[stage]))
+                print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {stages[stage]:g} from {steps} env steps")
+        if args.time_budget is not None and elapsed >= args.time_budget:
+            out_of_time = True
+        if steps - last_ckpt >= args.checkpoint_freq or out_of_time or steps >= total:
+            place.update(steps=steps, stage=stage, elapsed_s=elapsed, stage_start=stage_start)
+            save_checkpoint(os.path.join(out, "checkpoints", f"step_{steps}"), ts, place)
+            last_ckpt = steps
+            for _, old in _checkpoint_dirs(out)[:-KEEP_CHECKPOINTS]:  # a state holds the replay buffer: the newest few
+                shutil.rmtree(old, ignore_errors=True)
+        if out_of_time:
+            break
+    progress(None)
+    wall = time.time() - t_start
+    have_last = diverged is None
+    if have_last:
+        save_agent(out, export_policy(algo, ts, cfg, obs_space, act_space), algo, normalization(ts, gamma, normalized),
+                   spec)
+    fields = {
+        "backend": "jax", "backend_notes": notes,
+        "training_steps": steps, "time_budget_s": args.time_budget, "stopped_by_time_budget": out_of_time,
+        "diverged": diverged, "wall_time_s": prior_s + wall, "wall_time_this_invocation_s": wall,
+        "compile_s": compile_s,
+        # training (and its evaluations) after the compilation, and with it
+        "steps_per_s": (steps - steps_at_start) / (wall - compile_s) if wall > compile_s and steps > steps_at_start
+        else None,
+        "steps_per_s_with_compile": (steps - steps_at_start) / wall if wall > 0 and steps > steps_at_start else None,
+        "training_instances": pool,
+        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": place["log"],
+                       "also_scaled": bases},
+        "hyperparameters": {**{k: (str(v) if k == "policy_kwargs" else v) for k, v in hp.items()}, "n_envs": n_envs,
+                            "shaping": setup.shaping, "shaping_kind": setup.shaping_kind,
+                            "shaping_gamma": shaping_gamma, "log_features": setup.log_features,
+                            "normalize": setup.normalize, "failure_cost": setup.failure_cost,
+                            "rejax": {k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()
+                                      if not isinstance(v, dict)} | {"agent_kwargs": cfg.get("agent_kwargs")}},
+    }
+    json.dumps(fields)  # plain data
+    return select_and_report(args, out, have_last=have_last, best_dir=best_dir, fields=fields)
+
+
+def _no_evaluation(algo, ts, rng):
+    return ()
+
+
+def _progress(total: int, start: int, show: bool):
+    """A progress bar over env steps (tqdm where installed and asked for); ``bar(None)`` closes it."""
+    if not show:
+        return lambda n: None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return lambda n: None
+    bar = tqdm(total=total, initial=start, unit="step", unit_scale=True, desc="jax")
+    last = [start]
+
+    def update(n):
+        if n is None:
+            bar.close()
+            return
+        bar.update(max(0, n - last[0]))
+        last[0] = n
+
+    return update

@@ -1,0 +1,113 @@
+"""Training speed of the two backends, side by side: env steps per second of ``train.py
+--backend sb3`` (stable-baselines3 on the numba envs) and ``--backend jax`` (rejax on the JAX
+envs), per env and algorithm, with the same hyperparameters (the YAML's, so the same number
+of envs, minibatches and gradient steps per env step), one after the other in one run, each
+training pinned to the same single core (``taskset -c CORE``; torch on one thread, XLA's
+Eigen threads off).
+
+Each row is one ``train.py`` run per backend on the env's default instance, its rate read
+from the run's ``report.json`` (``steps_per_s``: training and its evaluations, after JAX's
+compilation, which is reported on its own), the evaluation pushed past the end of the run
+(``--eval-freq``) and the curriculum off, so that the number is the training's.  SAC and
+TD3 run at two update-to-data ratios: the YAML's (8 envs, 2 gradient steps per vector step:
+0.25 per env step, the leaderboard's) and 1 (1 env, 1 gradient step per env step), both
+with ``learning_starts=0`` so that every step of the run updates.
+
+    .venv/bin/python benchmarks/jax_speed.py [--core 0] [--quick]
+
+Writes ``results/jax_speed.md`` and ``results/jax_speed.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+
+ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
+# (algo, ratio name, extra --hp, env steps on SB3, env steps on JAX)
+CELLS = [
+    ("ppo", "yaml", [], 40_000, 400_000),
+    ("sac", "yaml (0.25)", ["learning_starts=0"], 8_000, 40_000),
+    ("sac", "1", ["learning_starts=0", "gradient_steps=1"], 3_000, 15_000),
+    ("td3", "yaml (0.25)", ["learning_starts=0"], 8_000, 40_000),
+    ("td3", "1", ["learning_starts=0", "gradient_steps=1"], 3_000, 15_000),
+]
+
+
+def run(backend: str, env_id: str, algo: str, hp: list, steps: int, core: int, ratio: str) -> dict:
+    out = tempfile.mkdtemp(prefix=f"jax_speed_{backend}_")
+    n_envs = ["--n-envs", "1"] if ratio == "1" else []
+    cmd = ["taskset", "-c", str(core), sys.executable, os.path.join(ROOT, "train.py"), "--backend", backend,
+           "--algo", algo, "--env", env_id, "--timesteps", str(steps), "--eval-freq", str(10 * steps),
+           "--checkpoint-freq", str(10 * steps), "--out", os.path.join(out, "run"), "--no-progress",
+           "--no-tensorboard", *n_envs, "--hp", "curriculum=[1]", *hp]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+           "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"}
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
+    wall = time.time() - t0
+    if p.returncode != 0:
+        shutil.rmtree(out, ignore_errors=True)
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{p.stderr[-3000:]}")
+    with open(os.path.join(out, "run", "report.json")) as f:
+        rep = json.load(f)
+    shutil.rmtree(out, ignore_errors=True)
+    return {"steps": rep["training_steps"], "steps_per_s": rep["steps_per_s"], "compile_s": rep.get("compile_s"),
+            "process_wall_s": wall}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--core", type=int, default=0, help="the core both backends are pinned to")
+    ap.add_argument("--quick", action="store_true", help="a tenth of the steps (a smoke run, not for results/)")
+    a = ap.parse_args(argv)
+    scale = 0.1 if a.quick else 1.0
+    rows = []
+    for env_id in ENVS:
+        for algo, ratio, hp, n_sb3, n_jax in CELLS:
+            r = {"env": env_id, "algo": algo, "ratio": ratio}
+            for backend, n in (("sb3", n_sb3), ("jax", n_jax)):
+                r[backend] = run(backend, env_id, algo, hp, max(1000, int(n * scale)), a.core, ratio)
+                print(f"{env_id} {algo} {ratio} {backend}: {r[backend]['steps_per_s']:,.0f} steps/s"
+                      + (f" (compile {r[backend]['compile_s']:.1f} s)" if backend == "jax" else ""), flush=True)
+            r["speedup"] = r["jax"]["steps_per_s"] / r["sb3"]["steps_per_s"]
+            rows.append(r)
+    data = {"command": command(), "machine": machine(), "rows": rows}
+    if a.quick:
+        print(json.dumps(data, indent=1))
+        return 0
+    with open(os.path.join(RESULTS, "jax_speed.json"), "w") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
+    write_table(data)
+    return 0
+
+
+def write_table(data: dict) -> None:
+    lines = ["# Training speed: SB3 and JAX backends, side by side", "",
+             f"`{data['command']}` on {data['machine']['cpu']} ({data['machine']['date']}); both backends pinned "
+             "to one core, one after the other per row. Env steps per second of training (its evaluations "
+             "included), read from each run's `report.json`; JAX's compile time on its own. SAC/TD3 at the YAML's "
+             "update-to-data ratio (8 envs, 2 gradient steps per vector step: 0.25 gradient steps per env step, "
+             "the leaderboard's) and at 1 (1 env, 1 gradient step per env step).", "",
+             "| env | algo | updates / env step | SB3 steps/s | JAX steps/s | JAX / SB3 | JAX compile [s] |",
+             "|---|---|---|---:|---:|---:|---:|"]
+    for r in data["rows"]:
+        lines.append(f"| {r['env']} | {r['algo'].upper()} | {r['ratio']} | {r['sb3']['steps_per_s']:,.0f} | "
+                     f"{r['jax']['steps_per_s']:,.0f} | **{r['speedup']:.1f}x** | {r['jax']['compile_s']:.1f} |")
+    lines.append("")
+    with open(os.path.join(RESULTS, "jax_speed.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
