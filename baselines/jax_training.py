@@ -558,7 +558,8 @@ def save_checkpoint(folder: str, ts, place: dict) -> None:
 
     os.makedirs(folder, exist_ok=True)
     leaves, _ = _leaves(ts)
-    tensors = {f"{i:05d}": np.ascontiguousarray(np.asarray(v)) for i, (_, v) in enumerate(leaves)}
+    # safetensors stores no 0-d tensors: the scalars (step counts, keys' counters) as shape (1,)
+    tensors = {f"{i:05d}": np.ascontiguousarray(np.atleast_1d(np.asarray(v))) for i, (_, v) in enumerate(leaves)}
     tmp = os.path.join(folder, ".tmp-state.safetensors")
     save_file(tensors, tmp)
     os.replace(tmp, os.path.join(folder, "state.safetensors"))
@@ -585,11 +586,11 @@ def load_checkpoint(folder: str, ts):
     new = []
     for i, (p, v) in enumerate(leaves):
         a = data.get(f"{i:05d}")
-        ref = np.asarray(v)
+        ref = np.atleast_1d(np.asarray(v))
         if a is None or a.shape != ref.shape or a.dtype != ref.dtype:
             raise ValueError(f"{path}: {p} is {None if a is None else (a.shape, a.dtype)}, expected "
                              f"{(ref.shape, ref.dtype)}.")
-        new.append(jax.numpy.asarray(a))
+        new.append(jax.numpy.asarray(a.reshape(np.shape(v))))
     return jax.tree_util.tree_unflatten(treedef, new), place
 
 
@@ -653,9 +654,7 @@ def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
     if not 1 <= pool <= functional.env.MAX_POOL:
         raise ValueError(f"train_instances={pool}: 1 to {functional.env.MAX_POOL}.")
     t0 = time.time()
-    # a run of seed r trains on the train split's instances r * pool .. (r + 1) * pool - 1 (wrapped)
-    first = (args.seed * pool) % (len(protocol.SPLITS["train"]) - pool + 1)
-    fenv, tparams = functional.make(args.env, seeds=protocol.seeds("train", pool, first), **kw)
+    fenv, tparams = functional.make(args.env, seeds=protocol.train_pool(args.seed, pool), **kw)
     n_eval = args.eval_episodes if randomized else 1
     venv_, vparams = functional.make(args.env, seeds=protocol.seeds("validation", n_eval), optima=True,
                                      **args.env_kwargs)
@@ -682,7 +681,10 @@ def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
         unit = n_envs * int(hp.get("policy_delay", 2))
     else:
         unit = n_envs
-    chunk = max(unit, (args.eval_freq // unit) * unit)
+    # chunks of whole rollouts (PPO) or vector steps, about --eval-freq each, that add up to the
+    # budget within a rollout per chunk (SB3's PPO rounds up to whole rollouts too)
+    n_chunks = max(1, -(-total // max(1, args.eval_freq)))
+    chunk = unit * max(1, -(-total // (n_chunks * unit)))
     cfg = algorithm_config(algo, hp, n_envs, chunk)
     cfg["normalize_observations"] = normalized
     if algo == "td3":  # the zoo's Gaussian action noise (none without noise_type, as SB3)

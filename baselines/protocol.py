@@ -74,6 +74,16 @@ def train_seed(seed: int, span: int = 1) -> int:
     return int(seed)
 
 
+def train_pool(seed: int, n: int) -> list[int]:
+    """The reset seeds of the ``n`` training instances of a run of seed ``seed`` that trains on a
+    fixed pool (the JAX backend, :mod:`baselines.jax_training`): instances ``seed * n`` to
+    ``seed * n + n - 1`` of the train split, wrapped so that they stay inside it."""
+    size = len(SPLITS["train"])
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= size:
+        raise ValueError(f"a training pool of {n!r} instances: 1 to {size}.")
+    return seeds("train", n, (int(seed) * n) % (size - n + 1))
+
+
 class SeedCycle(gym.Wrapper):
     """An env whose resets without a seed go through ``seeds`` in turn: the fixed instances of
     a model-selection env (SB3's EvalCallback resets without a seed)."""

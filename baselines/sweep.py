@@ -8,7 +8,9 @@
     env: ftgym/SlidingMass-v0          # an id, or a list: one grid axis
     algo: ppo                          # ppo | sac | td3, or a list: one grid axis
     seeds: [0, 1]                      # training seeds: one grid axis
-    timesteps: 3000                    # env steps per trial (--timesteps overrides it)
+    timesteps: 3000                    # env steps per trial (--timesteps overrides it), or one per
+                                       # algorithm: {ppo: 3000000, sac: 300000, td3: 300000}
+    backend: sb3                       # or jax (train.py --backend): every trial's
     time_budget: null                  # or seconds of training per trial (equal-time comparisons)
     env_kwargs: {task_distribution: {grid: [chapter, workspace]}, observe_params: true}
     hp:                                # the algorithm's and ftgym's hyperparameters
@@ -46,7 +48,7 @@ import re
 import sys
 
 TOP_KEYS = {"name", "env", "algo", "seeds", "timesteps", "time_budget", "env_kwargs", "train_env_kwargs", "hp",
-            "samples", "evaluation", "cpus_per_trial", "init"}
+            "samples", "evaluation", "cpus_per_trial", "init", "backend"}
 EVAL_KEYS = {"eval_freq": 20_000, "eval_episodes": 5, "random_instances": 20, "validation": 0,
              "checkpoint_freq": 50_000}
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
@@ -111,6 +113,7 @@ def load_spec(path: str) -> dict:
     out = {"name": name,
            "env": _as_list(spec["env"]), "algo": _as_list(spec["algo"]), "seeds": _as_list(spec["seeds"]),
            "timesteps": spec.get("timesteps"), "time_budget": spec.get("time_budget"),
+           "backend": spec.get("backend", "sb3"),
            "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
            "hp": dict(spec.get("hp") or {}), "samples": int(spec.get("samples", 1)),
            "cpus_per_trial": float(spec.get("cpus_per_trial", 1))}
@@ -126,10 +129,17 @@ def load_spec(path: str) -> dict:
             raise ValueError(f"{path}: algo {a!r}; one of {list(ALGOS)}.")
     if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in out["seeds"]):
         raise ValueError(f"{path}: seeds {out['seeds']!r} must be non-negative integers.")
-    if out["timesteps"] is not None and not (isinstance(out["timesteps"], (int, float))
-                                             and not isinstance(out["timesteps"], bool)
-                                             and 1 <= out["timesteps"] <= 1e11):
-        raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
+    budgets = out["timesteps"] if isinstance(out["timesteps"], dict) else {None: out["timesteps"]}
+    if isinstance(out["timesteps"], dict) and sorted(budgets) != sorted(out["algo"]):
+        raise ValueError(f"{path}: timesteps {out['timesteps']!r}: one budget per algorithm of the sweep, "
+                         f"{out['algo']}.")
+    for v in budgets.values():
+        if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and 1 <= v <= 1e11):
+            raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
+    from baselines.training import BACKENDS
+
+    if out["backend"] not in BACKENDS:
+        raise ValueError(f"{path}: backend {out['backend']!r}; one of {list(BACKENDS)}.")
     if out["time_budget"] is not None and not (isinstance(out["time_budget"], (int, float)) and out["time_budget"] > 0):
         raise ValueError(f"{path}: time_budget {out['time_budget']!r} must be > 0 seconds.")
     init = spec.get("init")
@@ -228,7 +238,11 @@ def _check_settings(path: str, spec: dict) -> None:
             base = load_hyperparams(config_path(Args(algo=algo)), env_id, algo)
             for hp in _combos(spec["hp"]):
                 try:
-                    split_hyperparams({**base, **hp}, algo)
+                    setup, rest = split_hyperparams({**base, **hp}, algo)
+                    if spec.get("backend") == "jax":  # what the JAX backend refuses (baselines.jax_training)
+                        from baselines.jax_training import check_setup
+
+                        check_setup(algo, rest, setup)
                 except ValueError as exc:
                     raise ValueError(f"{path}: {env_id} {algo} with hp {hp}: {exc}") from None
 
@@ -254,12 +268,15 @@ def param_space(spec: dict, out: str, timesteps=None, time_budget=None) -> dict:
     return {
         "out": os.path.abspath(out), "env": tune.grid_search(spec["env"]), "algo": tune.grid_search(spec["algo"]),
         "seed": tune.grid_search(spec["seeds"]),
-        "timesteps": int(timesteps) if timesteps else (int(spec["timesteps"]) if spec["timesteps"] else None),
+        "timesteps": int(timesteps) if timesteps else (
+            {k: int(v) for k, v in spec["timesteps"].items()} if isinstance(spec["timesteps"], dict)
+            else int(spec["timesteps"]) if spec["timesteps"] else None),
         "time_budget": float(time_budget) if time_budget else spec["time_budget"], "evaluation": spec["evaluation"],
         "env_kwargs": {k: _tune_value(v) for k, v in spec["env_kwargs"].items()},
         "train_env_kwargs": {k: _tune_value(v) for k, v in spec["train_env_kwargs"].items()},
         "hp": {k: _tune_value(v) for k, v in spec["hp"].items()},
         **({"init": spec["init"]} if spec.get("init") else {}),
+        **({"backend": spec["backend"]} if spec.get("backend", "sb3") != "sb3" else {}),
     }
 
 
@@ -268,6 +285,8 @@ def trial_key(config: dict) -> str:
     settings = {k: config[k] for k in SETTINGS}
     if config.get("init"):  # only then: the keys of the sweeps without it stay what they were
         settings["init"] = config["init"]
+    if config.get("backend", "sb3") != "sb3":  # likewise
+        settings["backend"] = config["backend"]
     digest = hashlib.sha1(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:8]
     preset = config["env_kwargs"].get("task_distribution")
     parts = [config["env"].split("/")[-1], str(preset) if isinstance(preset, str) else None, config["algo"],
@@ -341,6 +360,12 @@ def split_evaluation(folder: str, env_id: str, env_kwargs: dict, n: int, split: 
             "episodes": eps, "summary": ev["summary"]}
 
 
+def trial_timesteps(config: dict):
+    """A trial's budget of env steps: the sweep's, or its algorithm's where it has one per algorithm."""
+    t = config["timesteps"]
+    return t.get(config["algo"]) if isinstance(t, dict) else t
+
+
 def run_trial(config: dict) -> dict:
     """One trial: train (or resume, or reuse a finished run), evaluate on validation instances;
     returns the metrics (:func:`_tune_trial` reports them to Tune)."""
@@ -357,7 +382,7 @@ def run_trial(config: dict) -> dict:
         # (a best model at most) has nothing to resume from and trains again
         restart = st.trained and not st.checkpointed
         main(Args(force=restart, env=config["env"], algo=config["algo"], seed=int(config["seed"]),
-                  timesteps=config["timesteps"],
+                  timesteps=trial_timesteps(config), backend=config.get("backend", "sb3"),
                   time_budget=config["time_budget"], out=run, resume=True, env_kwargs=dict(config["env_kwargs"]),
                   train_env_kwargs=dict(config["train_env_kwargs"]), hp=dict(config["hp"]),
                   eval_freq=ev["eval_freq"], eval_episodes=ev["eval_episodes"],

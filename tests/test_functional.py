@@ -141,6 +141,9 @@ CASES = [
     ("ftgym/TwoLinkLine-v0", {}),
     ("ftgym/TwoLinkLine-v0", {"observe_line": True, "observe_bounds": True, "task_distribution": "workspace"}),
     ("ftgym/TwoLinkLine-v0", {"task_distribution": "chapter", "substeps": 2}),
+    ("ftgym/TwoLinkLine-v0", {"control": "path"}),
+    ("ftgym/TwoLinkLine-v0", {"control": "path", "observe_bounds": True, "task_distribution": "workspace"}),
+    ("ftgym/TwoLinkLine-v0", {"control": "path", "start": (1.9, 0.0), "end": (0.5, 0.0)}),
     ("ftgym/Brachistochrone-v0", {}),
     ("ftgym/Brachistochrone-v0", {"mu": 0.1, "drag_linear": 0.3, "drag_quadratic": 0.2}),
     ("ftgym/Brachistochrone-v0", {"task_distribution": "workspace"}),
@@ -172,7 +175,9 @@ def test_episodes_equal_gymnasium(env_id, kw):
             obs_g, r_g, term, trunc, info = g.step(a)
             obs_j, st, r_j, done, inf = step(jax.random.PRNGKey(0), st, jnp.asarray(a), params)
             _close(obs_j, obs_g, 2e-6, f"observation, step {t}")
-            _close(st.s, g.unwrapped.state_row(), 1e-9, f"state, step {t}")
+            u = g.unwrapped
+            want = u.path_state if getattr(u, "control", "torque") == "path" else u.state_row()
+            _close(st.s, want, 1e-9, f"state, step {t}")
             assert math.isclose(float(r_j), r_g, rel_tol=1e-9, abs_tol=1e-12), (t, float(r_j), r_g)
             assert bool(done) == (term or trunc) and bool(inf["truncated"]) == trunc, t
             if term or trunc:
@@ -202,8 +207,6 @@ def test_goal_scale_and_bad_arguments():
     P = np.asarray(env._row(params.replace(goal_scale=10.0), 0))
     P0 = np.asarray(params.instances.P[0])
     assert P[7] == 10 * P0[7] and P[8] == 10 * P0[8] and P[6] == P0[6]
-    with pytest.raises(ValueError, match="control='path'"):
-        F.make("ftgym/TwoLinkLine-v0", control="path")
     with pytest.raises(ValueError, match="physics='pymunk'"):
         F.make("ftgym/SlidingMass-v0", physics="pymunk")
     with pytest.raises(ValueError, match="env_id"):

@@ -39,6 +39,12 @@ def write(tmp_path, text):
     ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nenv_kwargs: {mu: {uniform: [-0.1, 0.2]}}\n",
      "with env_kwargs {'mu': -0.1}: mu=-0.1 must be >= 0"),
     ("env: ftgym/TwoLinkLine-v0\nalgo: ppo\nseeds: [0]\nenv_kwargs: {contrl: path}\n", "unexpected keyword argument 'contrl'"),
+    # budgets per algorithm name every algorithm of the sweep; the backend is one train.py has
+    ("env: ftgym/SlidingMass-v0\nalgo: [ppo, sac]\nseeds: [0]\ntimesteps: {ppo: 1000}\n", "one budget per algorithm"),
+    ("env: ftgym/SlidingMass-v0\nalgo: [ppo]\nseeds: [0]\ntimesteps: {ppo: 0}\n", "must be >= 1"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nbackend: tf\n", "backend 'tf'"),
+    ("env: ftgym/SlidingMass-v0\nalgo: ppo\nseeds: [0]\nbackend: jax\nhp: {action_repeat: 2}\n",
+     "--backend jax does not take action_repeat=2"),
 ])
 def test_sweep_files_are_validated(tmp_path, text, message):
     from baselines.sweep import load_spec
@@ -79,6 +85,14 @@ def test_search_space_and_trial_keys():
     assert trial_key({**cfg, "hp": {"n_steps": 128}}) != k and trial_key({**cfg, "seed": 2}) != k
     # a warm start is a setting of its own; without one the key is what it always was
     assert trial_key({**cfg, "init": "/a/b"}) != k and trial_key({**cfg, "init": None}) == k
+    # so is the backend (sb3 keeps the keys of the sweeps before it was a setting)
+    assert trial_key({**cfg, "backend": "jax"}) != k and trial_key({**cfg, "backend": "sb3"}) == k
+    # a budget per algorithm: each trial takes its algorithm's
+    from baselines.sweep import trial_timesteps
+
+    space = param_space({**spec, "timesteps": {"ppo": 3000, "sac": 700}, "backend": "jax"}, "/tmp/x")
+    assert space["timesteps"] == {"ppo": 3000, "sac": 700} and space["backend"] == "jax"
+    assert trial_timesteps({**cfg, "timesteps": space["timesteps"]}) == 700
 
 
 def test_a_sweeps_init_is_an_absolute_agent_folder(tmp_path, monkeypatch):

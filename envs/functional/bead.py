@@ -65,17 +65,20 @@ def step(v, heading, dt, g, mu, c1, c2):
     return jnp.where(drag, vd, vf), jnp.where(drag, sd, sf)
 
 
-def _time_to_travel(v0, h, dist, dt, g, mu, c1, c2):
-    """When the bead, from speed ``v0`` on the chute ``h``, has run ``dist``: bisection on the
-    step's own motion (the distance grows with the time while the bead moves forward)."""
+def _time_to_travel(v0, h, dist, dt, g, mu, c1, c2, needed):
+    """When the bead, from speed ``v0`` on the chute ``h``, has run ``dist``: 60 bisections on
+    the step's own motion (the distance grows with the time while the bead moves forward).  Only
+    where ``needed`` (an arrival): under vmap the loop runs while any row needs it, so a batch
+    without an arrival (nearly every step) pays nothing for it; elsewhere ``dt``."""
 
-    def body(_, lh):
-        lo, hi = lh
+    def body(c):
+        lo, hi, i = c
         mid = 0.5 * (lo + hi)
         short = jnp.abs(step(v0, h, mid, g, mu, c1, c2)[1]) < dist
-        return jnp.where(short, mid, lo), jnp.where(short, hi, mid)
+        return jnp.where(short, mid, lo), jnp.where(short, hi, mid), i + 1
 
-    return jax.lax.fori_loop(0, 60, body, (jnp.zeros_like(dt), dt))[1]
+    i0 = jnp.where(needed, 0, 60)
+    return jax.lax.while_loop(lambda c: c[2] < 60, body, (jnp.zeros_like(dt), jnp.asarray(dt, jnp.result_type(dt, v0)), i0))[1]
 
 
 def transition(S, P, a, dt):
@@ -92,7 +95,7 @@ def transition(S, P, a, dt):
     dd = dx * dx + dy * dy
     w = jnp.where(dd > 0, jnp.clip((rx * dx + ry * dy) / jnp.where(dd > 0, dd, 1.0), 0.0, 1.0), 0.0)
     ok = jnp.hypot(rx - w * dx, ry - w * dy) <= tol
-    elapsed = jax.lax.cond(ok, lambda: _time_to_travel(v0, h, w * jnp.abs(s), dt, g, mu, c1, c2), lambda: dt)
+    elapsed = _time_to_travel(v0, h, w * jnp.abs(s), dt, g, mu, c1, c2, ok)
     fail = (~ok) & ((x1 > bx + tol) | (y1 < by - 2 * dist))
     y = jnp.stack([x1, y1, v1])
     return y, observe(y, P), (elapsed, ok, fail, h)

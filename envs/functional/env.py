@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import gymnasium as gym
 import jax
@@ -33,6 +32,8 @@ class Instances:
     obs_params: jax.Array
     seeds: jax.Array
     t_opt: jax.Array
+    ext: jax.Array = None  # path control: (s0, s1, elbow sign) per instance
+    tab: jax.Array = None  # path control: the TOPP coefficients and theta's branch, (n, 4001, 7)
 
     @property
     def size(self) -> int:
@@ -67,19 +68,28 @@ def _tolerance_columns(kind: str) -> tuple[int, ...]:
 def instances(env, seeds, optima: bool = False) -> Instances:
     """The pool of the Gymnasium env ``env`` (unwrapped) reset with each of ``seeds``."""
     u = env.unwrapped
-    P, S0, O, T = [], [], [], []
+    path = getattr(u, "control", "torque") == "path"
+    P, S0, O, T, E, TAB = [], [], [], [], [], []
     for s in seeds:
         u.reset(seed=int(s))
         P.append(np.asarray(u.param_row(), float))
-        S0.append(np.asarray(u.state_row(), float))
+        if path:  # the state is (s, sd); the table as the env steps with, theta's branch appended
+            s0, s1 = u.path_range
+            S0.append(np.array(u.path_state, float))
+            E.append([s0, s1, -1.0 if u.elbow == "up" else 1.0])
+            grid = np.linspace(s0, s1, u._tab.shape[0])
+            TAB.append(np.concatenate([u._tab, u.path.geometry(grid)[0][:, :1]], 1))
+        else:
+            S0.append(np.asarray(u.state_row(), float))
         O.append(np.asarray(u.param_observation() if u.observe_params else [], float))
         if optima:
             res = u.optimal()
             T.append(float(res.t_f) if res.success else math.nan)
         else:
             T.append(math.nan)
+    extra = {"ext": jnp.asarray(np.array(E)), "tab": jnp.asarray(np.array(TAB))} if path else {}
     return Instances(jnp.asarray(np.array(P)), jnp.asarray(np.array(S0)), jnp.asarray(np.array(O).reshape(len(P), -1)),
-                     jnp.asarray(np.array(seeds, np.int64)), jnp.asarray(np.array(T)))
+                     jnp.asarray(np.array(seeds, np.int64)), jnp.asarray(np.array(T)), **extra)
 
 
 class FunctionalEnv(environment.Environment):
@@ -96,6 +106,7 @@ class FunctionalEnv(environment.Environment):
         self.n_act = int(u.action_space.shape[0])
         self.spring = bool(spring)
         self.tol_cols = _tolerance_columns(self.kind)
+        self.control = getattr(u, "control", "torque")
         if self.kind == "arm":
             self.observe_line, self.observe_bounds = bool(u.observe_line), bool(u.observe_bounds)
             self.substeps = int(u.substeps)
@@ -106,8 +117,15 @@ class FunctionalEnv(environment.Environment):
     # ------------------------------------------------------------------ gymnax interface
     def _row(self, params: Params, index):
         P = params.instances.P[index]
-        cols = jnp.array(self.tol_cols)
-        return P.at[cols].multiply(params.goal_scale)
+        mask = np.zeros(P.shape[-1], bool)
+        mask[list(self.tol_cols)] = True
+        return P * jnp.where(jnp.asarray(mask), params.goal_scale, 1.0)  # a product, not a scatter
+
+    def _path(self, params, index):
+        if self.control != "path":
+            return None
+        inst = params.instances
+        return inst.ext[index], inst.tab[index]
 
     def _finish(self, base, params, index):
         o = base
@@ -115,15 +133,20 @@ class FunctionalEnv(environment.Environment):
             o = jnp.concatenate([base, params.instances.obs_params[index]])
         return jnp.clip(o.astype(jnp.float32), -OBS_BOUND, OBS_BOUND)
 
-    def transition(self, S, P, a):
-        """``(state, base observation, (elapsed, success, failure, ...))`` of one row."""
+    def transition(self, S, P, a, inst=None):
+        """``(state, base observation, (elapsed, success, failure, ...))`` of one row (``inst``:
+        path control's ``(ext, tab)`` of the row's instance)."""
+        if self.control == "path":
+            return two_link.path_transition(S, P, inst[0], inst[1], a, self.dt, self.substeps, self.observe_bounds)
         if self.kind == "mass":
             return mass.transition(S, P, a, self.dt, self.spring)
         if self.kind == "arm":
             return two_link.transition(S, P, a, self.dt, self.substeps, self.observe_line, self.observe_bounds)
         return bead.transition(S, P, a, self.dt)
 
-    def observe(self, S, P):
+    def observe(self, S, P, inst=None):
+        if self.control == "path":
+            return two_link.path_observe(S, P, inst[0], inst[1], jnp.zeros((), bool), self.observe_bounds)[0]
         if self.kind == "mass":
             return mass.observe(S, P)
         if self.kind == "arm":
@@ -137,14 +160,14 @@ class FunctionalEnv(environment.Environment):
     def reset_to(self, index, params: Params):
         """The start of the episode on instance ``index`` of the pool."""
         S = params.instances.S0[index]
-        obs = self._finish(self.observe(S, self._row(params, index)), params, index)
+        obs = self._finish(self.observe(S, self._row(params, index), self._path(params, index)), params, index)
         zero = jnp.zeros((), S.dtype)
         return obs, State(S, index, zero, jnp.zeros((), jnp.int32))
 
     def step_env(self, key, state: State, action, params: Params):
         a = jnp.clip(jnp.asarray(action, state.s.dtype).reshape(self.n_act), -1.0, 1.0)
         P = self._row(params, state.index)
-        S, base, R = self.transition(state.s, P, a)
+        S, base, R = self.transition(state.s, P, a, self._path(params, state.index))
         elapsed, ok, fail = R[0], R[1], R[2]
         t = state.t + elapsed
         reward = -elapsed - jnp.where(fail, self.max_time - t, 0.0)
@@ -180,7 +203,7 @@ class FunctionalEnv(environment.Environment):
                          "which returns (env, params).")
 
 
-UNSUPPORTED = {"physics": ("analytic",), "control": ("torque",), "render_mode": (None,)}
+UNSUPPORTED = {"physics": ("analytic",), "render_mode": (None,)}
 
 
 def make(env_id: str, *, seeds=None, optima: bool = False, **env_kwargs) -> tuple[FunctionalEnv, Params]:
