@@ -16,10 +16,11 @@ is exported to the SB3 policy of the same architecture (``agent.json`` +
 ``policy.safetensors``), so it loads with :func:`baselines.policies.load_trained` and acts in
 the Gymnasium envs.
 
-What differs, rejax's own choices: truncation at the time limit ends an episode like a
-termination (SB3 bootstraps it); PPO clips its value updates with the policy's clip range
+What differs, rejax's own choices: PPO clips its value updates with the policy's clip range
 and keeps one Adam per network; its Gaussian noise is state-independent (``use_sde`` is
-dropped, said in the report). Settings the JAX backend does not have (action repeat,
+dropped, said in the report). The time limit is treated as SB3 treats it (rejax ends an
+episode there like a termination): PPO adds ``gamma V(s_T)`` to a truncated step's reward,
+SAC and TD3 store the observation the step ended in with ``done`` false. Settings the JAX backend does not have (action repeat,
 discrete levels, action gain, stall ends, exploring starts, annealing) are refused with a
 ``ValueError``.
 
@@ -193,8 +194,12 @@ def training_env(fenv, goal: dict | None, shaping: float, shaping_kind: str, sha
                 d = fenv.dt
                 disc = d * -jnp.expm1(lump / d * math.log(failure_gamma)) / (1.0 - failure_gamma)
                 reward = reward + jnp.where(info["failure"], lump - disc, 0.0)
-            # float32 rewards, the networks' precision (rejax's scans carry them with the values)
-            return self.features(obs), Wrapped(st, phi), reward.astype(jnp.float32), done, info
+            # float32 rewards, the networks' precision (rejax's scans carry them with the values);
+            # the observation the step ended in, before gymnax's auto-reset replaces it: what a
+            # time-limit truncation bootstraps from
+            feats = self.features(obs)
+            info = {**info, "terminal_obs": feats}
+            return feats, Wrapped(st, phi), reward.astype(jnp.float32), done, info
 
         def action_space(self, params=None):
             return fenv.action_space(params)
@@ -215,8 +220,8 @@ def _algorithm_class(algo: str):
     critic widths, ``log_std_init``; TD3: the width of ``net_arch``) and VecNormalize's
     clipping of normalized observations."""
     import distrax
+    import jax
     import jax.numpy as jnp
-    import numpy as np_
     import rejax
     from flax import linen as nn
     from flax.linen.initializers import constant
@@ -269,23 +274,66 @@ def _algorithm_class(algo: str):
                                           count=jnp.asarray(1e-4, jnp.float64))}
 
     if algo == "ppo":
+        from rejax.algos.ppo import Trajectory
+
         class PPO(rejax.PPO):
             normalize_obs = clip_norm
             initialize_obs_rms_state = rms_init
+
+            def collect_trajectories(self, ts):
+                """rejax's rollout, with SB3's treatment of the time limit: a truncated step's
+                reward gets ``gamma V(s_T)`` of the observation it ended in (rejax ends it as
+                a termination; the critic runs on those only on steps where some env was
+                truncated).  The scan carries the env's part of the state alone, the networks
+                are its constants (rejax's carries the whole training state, optimizers
+                included: half the rollout's time on one core went to moving it)."""
+                actor_p, critic_p = ts.actor_ts.params, ts.critic_ts.params
+                space = self.env.action_space(self.env_params)
+                norm = self.normalize_observations
+
+                def env_step(carry, unused):
+                    rng, env_state, last_obs, rms = carry
+                    rng, new_rng = jax.random.split(rng)
+                    rng_steps, rng_action = jax.random.split(new_rng, 2)
+                    rng_steps = jax.random.split(rng_steps, self.num_envs)
+                    unclipped, log_prob = self.actor.apply(actor_p, last_obs, rng_action, method="action_log_prob")
+                    value = self.critic.apply(critic_p, last_obs)
+                    action = jnp.clip(unclipped, space.low, space.high)
+                    next_obs, env_state, reward, done, info = self.vmap_step(rng_steps, env_state, action,
+                                                                             self.env_params)
+                    if norm:
+                        rms, next_obs = self.update_and_normalize_obs(rms, next_obs)
+                        term_obs = self.normalize_obs(rms, info["terminal_obs"])
+                    else:
+                        term_obs = info["terminal_obs"]
+                    trunc = info["truncated"]
+                    boot = jax.lax.cond(jnp.any(trunc), lambda: self.critic.apply(critic_p, term_obs),
+                                        lambda: jnp.zeros_like(value))
+                    reward = reward + jnp.where(trunc, self.gamma * boot, 0.0).astype(reward.dtype)
+                    return (rng, env_state, next_obs, rms), Trajectory(last_obs, unclipped, log_prob, reward, value,
+                                                                       done)
+
+                rms0 = ts.obs_rms_state if norm else None
+                (rng, env_state, last_obs, rms), traj = jax.lax.scan(
+                    env_step, (ts.rng, ts.env_state, ts.last_obs, rms0), None, self.num_steps)
+                ts = ts.replace(rng=rng, env_state=env_state, last_obs=last_obs, last_done=traj.done[-1],
+                                global_step=ts.global_step + self.num_steps * self.num_envs)
+                if norm:
+                    ts = ts.replace(obs_rms_state=rms)
+                return ts, traj
 
             @classmethod
             def create_agent(cls, config, env, env_params):
                 kw = config.pop("agent_kwargs")
                 act = getattr(nn, kw["activation"])
                 space = env.action_space(env_params)
-                actor = GaussianPolicy(int(np_.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act,
+                actor = GaussianPolicy(int(np.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act,
                                        kw["log_std_init"])
                 return {"actor": actor, "critic": VNetwork(tuple(kw["vf"]), act)}
 
         return PPO
     from functools import partial
 
-    import jax
     from rejax.buffers import ReplayBuffer
 
     class UniformReplay(ReplayBuffer):
@@ -303,11 +351,37 @@ def _algorithm_class(algo: str):
         buf = ReplayBuffer.empty(self.buffer_size, self.obs_space, self.action_space)
         return {"replay_buffer": UniformReplay(size=buf.size, data=buf.data, index=buf.index, full=buf.full)}
 
+    from rejax.buffers import Minibatch
+
+    def transitions(info, next_obs, dones):
+        """What the replay buffer keeps of a vector step, as SB3's does at a time limit: the
+        observation the step ended in (not the auto-reset's) and ``done`` only for a termination
+        (a truncated step is bootstrapped)."""
+        ended = jnp.where(dones[:, None], info["terminal_obs"], next_obs)
+        return ended, dones & ~info["truncated"]
+
     if algo == "sac":
         class SAC(rejax.SAC):
             normalize_obs = clip_norm
             initialize_obs_rms_state = rms_init
             initialize_replay_buffer = replay_init
+
+            def collect_transitions(self, ts):
+                """rejax's, with the time limit bootstrapped (:func:`transitions`)."""
+                rng, rng_action = jax.random.split(ts.rng)
+                ts = ts.replace(rng=rng)
+                obs = self.normalize_obs(ts.obs_rms_state, ts.last_obs) if self.normalize_observations else ts.last_obs
+                actions = self.actor.apply(ts.actor_ts.params, obs, rng_action, method="act")
+                rng, rng_steps = jax.random.split(ts.rng)
+                ts = ts.replace(rng=rng)
+                next_obs, env_state, rewards, dones, info = self.vmap_step(
+                    jax.random.split(rng_steps, self.num_envs), ts.env_state, actions, self.env_params)
+                if self.normalize_observations:
+                    ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
+                ended, term = transitions(info, next_obs, dones)
+                batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended, done=term)
+                ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
+                return ts, batch
 
         return SAC
 
@@ -318,8 +392,8 @@ def _algorithm_class(algo: str):
 
         def collect_transitions(self, ts, uniform=False):
             """rejax's, with the exploration noise drawn in the actions' float32 (its default
-            dtype is float64 under x64, which its ``cond`` against uniform actions refuses)."""
-            from rejax.buffers import Minibatch
+            dtype is float64 under x64, which its ``cond`` against uniform actions refuses) and
+            the time limit bootstrapped (:func:`transitions`)."""
 
             rng, rng_action = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
@@ -336,11 +410,12 @@ def _algorithm_class(algo: str):
             actions = jax.lax.cond(uniform, sample_uniform, sample_policy, rng_action)
             rng, rng_steps = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
-            next_obs, env_state, rewards, dones, _ = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
-                                                                    ts.env_state, actions, self.env_params)
+            next_obs, env_state, rewards, dones, info = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
+                                                                       ts.env_state, actions, self.env_params)
             if self.normalize_observations:
                 ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
-            batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=next_obs, done=dones)
+            ended, term = transitions(info, next_obs, dones)
+            batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended, done=term)
             ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
             return ts, batch
 
@@ -349,7 +424,7 @@ def _algorithm_class(algo: str):
             kw = config.pop("agent_kwargs")
             act = getattr(nn, kw["activation"])
             space = env.action_space(env_params)
-            actor = DeterministicPolicy(int(np_.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act)
+            actor = DeterministicPolicy(int(np.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act)
             return {"actor": actor, "critic": QNetwork(tuple(kw["pi"]), act)}
 
     return TD3
@@ -471,7 +546,7 @@ def export_policy(algo: str, ts, cfg: dict, obs_space, act_space):
     transposed into torch's layout): what :func:`baselines.agent_io.save_agent` stores."""
     import torch
 
-    from baselines.agent_io import _activation, build_policy, policy_arguments  # noqa: F401
+    from baselines.agent_io import build_policy, policy_arguments
 
     act_name = {v: k for k, v in ACTIVATIONS.items()}[cfg["agent_kwargs"]["activation"]]
     sd = {}
@@ -731,6 +806,10 @@ def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
     steps = int(place["steps"])
     prior_s = float(place["elapsed_s"])
     stage_start = int(place.get("stage_start", 0))
+    # the exporter's libraries loaded before the clock starts, as the SB3 backend has them
+    import stable_baselines3  # noqa: F401
+    import torch  # noqa: F401
+
     # --time-budget counts from here, the compilation included (a real cost of this backend)
     t_start = time.time()
     steps_at_start = steps

@@ -30,15 +30,19 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
 
 
-def curve(run: str, backend: str) -> dict:
-    """``{"timesteps", "success"}`` of a run's periodic evaluations."""
+def curve(run: str, backend: str, dt: float, t_opt: float) -> dict:
+    """``{"timesteps", "success", "ratio"}`` of a run's periodic evaluations on the validation
+    instance: the success rate and the arrivals' mean time / t_opt (None where none arrived).
+    SB3's evaluation returns carry the shaping, so its time is read off the episode lengths (the
+    env's step ``dt`` per step up to the arrival)."""
     if backend == "jax":
         with open(os.path.join(run, "eval", "evaluations.json")) as f:
             d = json.load(f)
-        return {"timesteps": d["timesteps"], "success": d["success_rate"]}
+        return {"timesteps": d["timesteps"], "success": d["success_rate"], "ratio": d["mean_ratio"]}
     d = np.load(os.path.join(run, "eval", "evaluations.npz"), allow_pickle=False)
-    succ = d["successes"].mean(axis=1).tolist() if "successes" in d.files else [None] * len(d["timesteps"])
-    return {"timesteps": d["timesteps"].tolist(), "success": succ}
+    succ = d["successes"].astype(bool)
+    ratio = [float(np.mean(ln[s] * dt / t_opt)) if s.any() else None for ln, s in zip(d["ep_lengths"], succ)]
+    return {"timesteps": d["timesteps"].tolist(), "success": succ.mean(axis=1).tolist(), "ratio": ratio}
 
 
 def train(backend: str, env_id: str, seed: int, steps: int, eval_freq: int, core: int) -> dict:
@@ -57,7 +61,7 @@ def train(backend: str, env_id: str, seed: int, steps: int, eval_freq: int, core
         rep = json.load(f)
     res = {"seed": seed, "wall_s": time.time() - t0, "training_wall_s": rep["wall_time_s"],
            "steps": rep["training_steps"], "model": rep["model"], "summary": rep["summary"]["default"],
-           "curve": curve(out, backend)}
+           "curve": curve(out, backend, rep["episodes"][0]["dt"], rep["t_opt"])}
     shutil.rmtree(tmp, ignore_errors=True)
     return res
 
@@ -122,17 +126,21 @@ def plot(data: dict, slug: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
     for b, color in (("sb3", "tab:blue"), ("jax", "tab:orange")):
         for i, r in enumerate(data["runs"][b]):
             c = r["curve"]
-            if any(v is not None for v in c["success"]):
-                ax.plot(c["timesteps"], [np.nan if v is None else v for v in c["success"]], color=color, alpha=0.7,
-                        marker=".", label=b if i == 0 else None)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("validation success (deterministic)")
-    ax.set_title(f"{data['env']}: PPO on both backends")
-    ax.legend()
+            axes[0].plot(c["timesteps"], c["success"], color=color, alpha=0.6, marker=".", label=b if i == 0 else None)
+            axes[1].plot(c["timesteps"], [np.nan if v is None else v for v in c["ratio"]], color=color, alpha=0.6,
+                         marker=".", label=b if i == 0 else None)
+    axes[0].set_ylabel("validation success (deterministic)")
+    axes[1].set_ylabel("time / t_opt where it arrives")
+    axes[1].set_ylim(0.98, 2.0)
+    for ax in axes:
+        ax.set_xlabel("env steps")
+        ax.legend()
+    ax = axes[0]
+    fig.suptitle(f"{data['env']}: PPO, the same recipe on both backends")
     fig.tight_layout()
     fig.savefig(os.path.join(RESULTS, f"jax_curves_{slug}.png"), dpi=110)
 

@@ -3,7 +3,7 @@
 envs), per env and algorithm, with the same hyperparameters (the YAML's, so the same number
 of envs, minibatches and gradient steps per env step), one after the other in one run, each
 training pinned to the same single core (``taskset -c CORE``; torch on one thread, XLA's
-Eigen threads off).
+Eigen threads off); PPO also on the whole machine, each backend as ``train.py`` runs it.
 
 Each row is one ``train.py`` run per backend on the env's default instance, its rate read
 from the run's ``report.json`` (``steps_per_s``: training and its evaluations, after JAX's
@@ -35,7 +35,7 @@ from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
 # (algo, ratio name, extra --hp, env steps on SB3, env steps on JAX)
 CELLS = [
-    ("ppo", "yaml", [], 40_000, 400_000),
+    ("ppo", "yaml", [], 100_000, 2_000_000),
     ("sac", "yaml (0.25)", ["learning_starts=0"], 8_000, 40_000),
     ("sac", "1", ["learning_starts=0", "gradient_steps=1"], 3_000, 15_000),
     ("td3", "yaml (0.25)", ["learning_starts=0"], 8_000, 40_000),
@@ -43,15 +43,18 @@ CELLS = [
 ]
 
 
-def run(backend: str, env_id: str, algo: str, hp: list, steps: int, core: int, ratio: str) -> dict:
+def run(backend: str, env_id: str, algo: str, hp: list, steps: int, core: int | None, ratio: str) -> dict:
+    """One ``train.py`` run's rate; ``core`` None: on the whole machine, as ``train.py`` runs
+    (torch on one thread, as it sets; XLA on its own threads)."""
     out = tempfile.mkdtemp(prefix=f"jax_speed_{backend}_")
     n_envs = ["--n-envs", "1"] if ratio == "1" else []
-    cmd = ["taskset", "-c", str(core), sys.executable, os.path.join(ROOT, "train.py"), "--backend", backend,
+    pin = ["taskset", "-c", str(core)] if core is not None else []
+    cmd = [*pin, sys.executable, os.path.join(ROOT, "train.py"), "--backend", backend,
            "--algo", algo, "--env", env_id, "--timesteps", str(steps), "--eval-freq", str(10 * steps),
            "--checkpoint-freq", str(10 * steps), "--out", os.path.join(out, "run"), "--no-progress",
            "--no-tensorboard", *n_envs, "--hp", "curriculum=[1]", *hp]
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-           "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"}
+           "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false"} if core is not None else dict(os.environ)
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
     wall = time.time() - t0
@@ -80,6 +83,12 @@ def main(argv=None) -> int:
                 print(f"{env_id} {algo} {ratio} {backend}: {r[backend]['steps_per_s']:,.0f} steps/s"
                       + (f" (compile {r[backend]['compile_s']:.1f} s)" if backend == "jax" else ""), flush=True)
             r["speedup"] = r["jax"]["steps_per_s"] / r["sb3"]["steps_per_s"]
+            if algo == "ppo":  # and on the whole machine, each backend as train.py runs it
+                for backend, n in (("sb3", n_sb3), ("jax", n_jax)):
+                    r[backend + "_machine"] = run(backend, env_id, algo, hp, max(1000, int(n * scale)), None, ratio)
+                    print(f"{env_id} {algo} {backend} whole machine: {r[backend + '_machine']['steps_per_s']:,.0f} "
+                          "steps/s", flush=True)
+                r["speedup_machine"] = r["jax_machine"]["steps_per_s"] / r["sb3_machine"]["steps_per_s"]
             rows.append(r)
     data = {"command": command(), "machine": machine(), "rows": rows}
     if a.quick:
@@ -104,6 +113,13 @@ def write_table(data: dict) -> None:
     for r in data["rows"]:
         lines.append(f"| {r['env']} | {r['algo'].upper()} | {r['ratio']} | {r['sb3']['steps_per_s']:,.0f} | "
                      f"{r['jax']['steps_per_s']:,.0f} | **{r['speedup']:.1f}x** | {r['jax']['compile_s']:.1f} |")
+    lines += ["", "PPO on the whole machine (2 cores), each backend as `train.py` runs it: torch on one thread (the "
+              "SB3 backend's setting: its small networks run no faster on two), XLA on its own threads.", "",
+              "| env | SB3 steps/s | JAX steps/s | JAX / SB3 |", "|---|---:|---:|---:|"]
+    for r in data["rows"]:
+        if "speedup_machine" in r:
+            lines.append(f"| {r['env']} | {r['sb3_machine']['steps_per_s']:,.0f} | {r['jax_machine']['steps_per_s']:,.0f} "
+                         f"| **{r['speedup_machine']:.1f}x** |")
     lines.append("")
     with open(os.path.join(RESULTS, "jax_speed.md"), "w") as f:
         f.write("\n".join(lines))

@@ -319,6 +319,20 @@ def _budget_words(st) -> str:
     return f"{st['timesteps']:g} env steps" if st.get("timesteps") is not None else "the YAML's env steps"
 
 
+def _run_budget(stats, spec) -> str:
+    """What each run of the leaderboard got: its wall time, or its env steps per algorithm, and
+    the backend that trained it."""
+    backend = spec.get("backend", "sb3")
+    on = "stable-baselines3" if backend == "sb3" else "the JAX backend (rejax, `train.py --backend jax`)"
+    if stats.get("time_budget") is not None:
+        return (f"{stats['time_budget']:g} s of training on {on} (equal wall time per algorithm; the median env "
+                "steps this bought is in the table)")
+    t = spec.get("timesteps")
+    if isinstance(t, dict):
+        return ", ".join(f"{a.upper()} {int(n):,}" for a, n in t.items()) + f" env steps on {on}"
+    return (f"{int(t):,} env steps" if t else "the YAML's env steps") + f" on {on}"
+
+
 def ship_variant(preset, settings) -> str:
     """The shipped variant of a run on ``preset``: the preset's name, with ``_path`` for the
     arm's path control (another action space: it must not replace the torque agent)."""
@@ -461,8 +475,7 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
     L = ["# Leaderboard: generalists against the optimum", "",
          _commands_line(cmd, history),
          f"Machine: {machine()['cpus']} CPUs, no GPU; training and scoring took {wall_s / 60:.0f} min.  ",
-         f"Each run: {stats.get('time_budget'):g} s of training (equal wall time per algorithm; the median env "
-         "steps this bought is in the table), the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
+         f"Each run: {_run_budget(stats, spec)}, the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
          "`ftgym.yml`, the instance's parameters observed.  Scores on "
          f"the first {spec['evaluation']['validation']} instances of the test split per cell (baselines.protocol), "
          "never seen in training, model selection or shipping.  Intervals: 95 % stratified bootstrap "

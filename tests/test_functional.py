@@ -213,3 +213,7 @@ def test_goal_scale_and_bad_arguments():
         F.make("CartPole-v1")
     with pytest.raises(ValueError, match="exploring_starts"):
         F.make("ftgym/TwoLinkLine-v0", exploring_starts=0.5)
+    with pytest.raises(ValueError, match="holds 1 to 4096"):  # checked before a seed is read
+        F.make("ftgym/TwoLinkLine-v0", control="path", seeds=range(10**12))
+    with pytest.raises(ValueError, match="holds 1 to"):
+        F.make("ftgym/SlidingMass-v0", seeds=[])

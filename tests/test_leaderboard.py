@@ -96,6 +96,13 @@ def test_results_files_and_figures(board, tmp_path):
     assert json.loads((res / "leaderboard.json").read_text())["command"] == "made up"
     for name in ("leaderboard_profiles.png", "leaderboard_cells.png"):
         assert (res / name).stat().st_size > 10_000
+    assert "10 s of training on stable-baselines3" in md
+    # budgets in env steps per algorithm, on the JAX backend: the header says so
+    st["time_budget"] = None
+    leaderboard.write_results(st, {**spec, "backend": "jax", "timesteps": {"ppo": 5_000_000, "sac": 10**6}}, "x",
+                              60.0, str(res))
+    md = (res / "leaderboard.md").read_text()
+    assert "PPO 5,000,000, SAC 1,000,000 env steps on the JAX backend" in md
 
 
 def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):

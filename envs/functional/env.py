@@ -18,6 +18,7 @@ KINDS = {"ftgym/SlidingMass-v0": "mass", "ftgym/TwoLinkLine-v0": "arm", "ftgym/B
 #: instances in a pool of a task preset when none is asked for
 POOL = 1024
 MAX_POOL = 1 << 20
+MAX_PATH_POOL = 4096
 
 
 @struct.dataclass
@@ -226,9 +227,12 @@ def make(env_id: str, *, seeds=None, optima: bool = False, **env_kwargs) -> tupl
     u = g.unwrapped
     if seeds is None:
         seeds = range(1 if u.preset is None else POOL)
+    # path control keeps a table of 4001 x 7 numbers per instance (224 KB): a smaller pool
+    cap = MAX_PATH_POOL if getattr(u, "control", "torque") == "path" else MAX_POOL
+    if not 1 <= len(seeds) <= cap:
+        raise ValueError(f"seeds: {len(seeds)} of them; a pool of {env_id} with these arguments holds 1 to {cap} "
+                         "instances.")
     seeds = [int(s) for s in seeds]
-    if not 1 <= len(seeds) <= MAX_POOL:
-        raise ValueError(f"seeds: {len(seeds)} of them; a pool holds 1 to {MAX_POOL} instances.")
     pool = instances(g, seeds, optima)
     spring = bool(u.__class__.__name__ != "SlidingMassEnv" or np.any(np.asarray(pool.P)[:, mass._K] != 0.0))
     env = FunctionalEnv(env_id, g, spring=spring)
