@@ -16,9 +16,9 @@ is exported to the SB3 policy of the same architecture (``agent.json`` +
 ``policy.safetensors``), so it loads with :func:`baselines.policies.load_trained` and acts in
 the Gymnasium envs.
 
-What differs, rejax's own choices: PPO clips its value updates with the policy's clip range
-and keeps one Adam per network; its Gaussian noise is state-independent (``use_sde`` is
-dropped, said in the report). The time limit is treated as SB3 treats it (rejax ends an
+What differs, rejax's own choices: PPO keeps one Adam per network (on SB3's loss, with the
+gradient clipped to the global norm over both, as SB3's one optimizer does); its Gaussian
+noise is state-independent (``use_sde`` is dropped, said in the report). The time limit is treated as SB3 treats it (rejax ends an
 episode there like a termination): PPO adds ``gamma V(s_T)`` to a truncated step's reward,
 SAC and TD3 store the observation the step ended in with ``done`` false. Settings the JAX backend does not have (action repeat,
 discrete levels, action gain, stall ends, exploring starts, annealing) are refused with a
@@ -222,6 +222,7 @@ def _algorithm_class(algo: str):
     import distrax
     import jax
     import jax.numpy as jnp
+    import optax
     import rejax
     from flax import linen as nn
     from flax.linen.initializers import constant
@@ -322,6 +323,32 @@ def _algorithm_class(algo: str):
                     ts = ts.replace(obs_rms_state=rms)
                 return ts, traj
 
+            def update(self, ts, batch):
+                """One minibatch step with SB3's PPO loss: the clipped surrogate on advantages
+                normalized per minibatch, minus the entropy bonus, plus ``vf_coef`` times the
+                squared error of the values (not clipped: SB3's ``clip_range_vf`` is None), its
+                gradient clipped to the global norm ``max_grad_norm`` over both networks (SB3's
+                one optimizer) and applied by each network's Adam.  rejax clips the values, clips
+                each gradient entry on its own and differentiates the two networks apart."""
+                tr = batch.trajectories
+
+                def loss(params):
+                    actor_p, critic_p = params
+                    log_prob, entropy = self.actor.apply(actor_p, tr.obs, tr.action, method="log_prob_entropy")
+                    ratio = jnp.exp(log_prob - tr.log_prob)
+                    adv = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
+                    surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1 - self.clip_eps, 1 + self.clip_eps) * adv)
+                    value = self.critic.apply(critic_p, tr.obs)
+                    return (-surrogate.mean() - self.ent_coef * entropy.mean()
+                            + self.vf_coef * jnp.mean(jnp.square(batch.targets - value)))
+
+                grads = jax.grad(loss)((ts.actor_ts.params, ts.critic_ts.params))
+                norm = optax.global_norm(grads)
+                scale = jnp.minimum(1.0, self.max_grad_norm / (norm + 1e-6))
+                grads = jax.tree.map(lambda g: (g * scale).astype(g.dtype), grads)
+                return ts.replace(actor_ts=ts.actor_ts.apply_gradients(grads=grads[0]),
+                                  critic_ts=ts.critic_ts.apply_gradients(grads=grads[1]))
+
             @classmethod
             def create_agent(cls, config, env, env_params):
                 kw = config.pop("agent_kwargs")
@@ -353,12 +380,19 @@ def _algorithm_class(algo: str):
 
     from rejax.buffers import Minibatch
 
-    def transitions(info, next_obs, dones):
-        """What the replay buffer keeps of a vector step, as SB3's does at a time limit: the
-        observation the step ended in (not the auto-reset's) and ``done`` only for a termination
-        (a truncated step is bootstrapped)."""
+    def step_and_store(self, ts, actions, rng_steps):
+        """The vector step of an off-policy collection and what the replay buffer keeps of it,
+        as SB3's does at a time limit: the observation the step ended in (not the auto-reset's)
+        and ``done`` only for a termination (a truncated step is bootstrapped)."""
+        next_obs, env_state, rewards, dones, info = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
+                                                                   ts.env_state, actions, self.env_params)
+        if self.normalize_observations:
+            ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
         ended = jnp.where(dones[:, None], info["terminal_obs"], next_obs)
-        return ended, dones & ~info["truncated"]
+        batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended,
+                          done=dones & ~info["truncated"])
+        ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
+        return ts, batch
 
     if algo == "sac":
         class SAC(rejax.SAC):
@@ -367,21 +401,13 @@ def _algorithm_class(algo: str):
             initialize_replay_buffer = replay_init
 
             def collect_transitions(self, ts):
-                """rejax's, with the time limit bootstrapped (:func:`transitions`)."""
+                """rejax's, with the time limit bootstrapped (:func:`step_and_store`)."""
                 rng, rng_action = jax.random.split(ts.rng)
                 ts = ts.replace(rng=rng)
                 obs = self.normalize_obs(ts.obs_rms_state, ts.last_obs) if self.normalize_observations else ts.last_obs
                 actions = self.actor.apply(ts.actor_ts.params, obs, rng_action, method="act")
                 rng, rng_steps = jax.random.split(ts.rng)
-                ts = ts.replace(rng=rng)
-                next_obs, env_state, rewards, dones, info = self.vmap_step(
-                    jax.random.split(rng_steps, self.num_envs), ts.env_state, actions, self.env_params)
-                if self.normalize_observations:
-                    ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
-                ended, term = transitions(info, next_obs, dones)
-                batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended, done=term)
-                ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
-                return ts, batch
+                return step_and_store(self, ts.replace(rng=rng), actions, rng_steps)
 
         return SAC
 
@@ -393,7 +419,7 @@ def _algorithm_class(algo: str):
         def collect_transitions(self, ts, uniform=False):
             """rejax's, with the exploration noise drawn in the actions' float32 (its default
             dtype is float64 under x64, which its ``cond`` against uniform actions refuses) and
-            the time limit bootstrapped (:func:`transitions`)."""
+            the time limit bootstrapped (:func:`step_and_store`)."""
 
             rng, rng_action = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
@@ -409,15 +435,7 @@ def _algorithm_class(algo: str):
 
             actions = jax.lax.cond(uniform, sample_uniform, sample_policy, rng_action)
             rng, rng_steps = jax.random.split(ts.rng)
-            ts = ts.replace(rng=rng)
-            next_obs, env_state, rewards, dones, info = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
-                                                                       ts.env_state, actions, self.env_params)
-            if self.normalize_observations:
-                ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
-            ended, term = transitions(info, next_obs, dones)
-            batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended, done=term)
-            ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
-            return ts, batch
+            return step_and_store(self, ts.replace(rng=rng), actions, rng_steps)
 
         @classmethod
         def create_agent(cls, config, env, env_params):
@@ -765,7 +783,10 @@ def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
     if algo == "td3":  # the zoo's Gaussian action noise (none without noise_type, as SB3)
         cfg["exploration_noise"] = float(setup.noise_std) if setup.noise_type else 0.0
     cls = _algorithm_class(algo)
-    agent = cls.create(env=env, env_params=stage_params(tparams, stages[0]), **cfg)
+    # the algorithm's numbers as float32 leaves: under x64 a Python float becomes a float64 array
+    # and drags the losses and updates it enters into float64
+    leaves = {k: (np.float32(v) if isinstance(v, float) else v) for k, v in cfg.items()}
+    agent = cls.create(env=env, env_params=stage_params(tparams, stages[0]), **leaves)
     # evaluation is this module's, between chunks; the env stays ours (rejax wraps it to cast the
     # observations to Python's float, float64 under x64: ours are float32 already)
     agent = agent.replace(eval_callback=_no_evaluation, env=env)
