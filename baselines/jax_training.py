@@ -16,9 +16,11 @@ is exported to the SB3 policy of the same architecture (``agent.json`` +
 ``policy.safetensors``), so it loads with :func:`baselines.policies.load_trained` and acts in
 the Gymnasium envs.
 
-What differs, rejax's own choices: PPO keeps one Adam per network (on SB3's loss, with the
-gradient clipped to the global norm over both, as SB3's one optimizer does); its Gaussian
-noise is state-independent (``use_sde`` is dropped, said in the report). The time limit is treated as SB3 treats it (rejax ends an
+What differs, rejax's own choices: PPO clips its value updates with the policy's clip range,
+clips each gradient entry (SB3: the global norm) and keeps one Adam per network; its Gaussian
+noise is state-independent (``use_sde`` is dropped, said in the report).  (SB3's loss with one
+gradient clipped to the global norm over both networks was tried: on the mass 2 of the first 3
+seeds did not arrive after 1M env steps, against 1 of 5 with rejax's.) The time limit is treated as SB3 treats it (rejax ends an
 episode there like a termination): PPO adds ``gamma V(s_T)`` to a truncated step's reward,
 SAC and TD3 store the observation the step ended in with ``done`` false. Settings the JAX backend does not have (action repeat,
 discrete levels, action gain, stall ends, exploring starts, annealing) are refused with a
@@ -222,7 +224,6 @@ def _algorithm_class(algo: str):
     import distrax
     import jax
     import jax.numpy as jnp
-    import optax
     import rejax
     from flax import linen as nn
     from flax.linen.initializers import constant
@@ -322,32 +323,6 @@ def _algorithm_class(algo: str):
                 if norm:
                     ts = ts.replace(obs_rms_state=rms)
                 return ts, traj
-
-            def update(self, ts, batch):
-                """One minibatch step with SB3's PPO loss: the clipped surrogate on advantages
-                normalized per minibatch, minus the entropy bonus, plus ``vf_coef`` times the
-                squared error of the values (not clipped: SB3's ``clip_range_vf`` is None), its
-                gradient clipped to the global norm ``max_grad_norm`` over both networks (SB3's
-                one optimizer) and applied by each network's Adam.  rejax clips the values, clips
-                each gradient entry on its own and differentiates the two networks apart."""
-                tr = batch.trajectories
-
-                def loss(params):
-                    actor_p, critic_p = params
-                    log_prob, entropy = self.actor.apply(actor_p, tr.obs, tr.action, method="log_prob_entropy")
-                    ratio = jnp.exp(log_prob - tr.log_prob)
-                    adv = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
-                    surrogate = jnp.minimum(ratio * adv, jnp.clip(ratio, 1 - self.clip_eps, 1 + self.clip_eps) * adv)
-                    value = self.critic.apply(critic_p, tr.obs)
-                    return (-surrogate.mean() - self.ent_coef * entropy.mean()
-                            + self.vf_coef * jnp.mean(jnp.square(batch.targets - value)))
-
-                grads = jax.grad(loss)((ts.actor_ts.params, ts.critic_ts.params))
-                norm = optax.global_norm(grads)
-                scale = jnp.minimum(1.0, self.max_grad_norm / (norm + 1e-6))
-                grads = jax.tree.map(lambda g: (g * scale).astype(g.dtype), grads)
-                return ts.replace(actor_ts=ts.actor_ts.apply_gradients(grads=grads[0]),
-                                  critic_ts=ts.critic_ts.apply_gradients(grads=grads[1]))
 
             @classmethod
             def create_agent(cls, config, env, env_params):
