@@ -1414,6 +1414,10 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
             # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
             # a whole range: their tolerances are then relative at any scale
             x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
+            if not (math.isfinite(x_s) and x_s > 0.0):  # e.g. a mass of 1e308 kg: M q' overflows
+                raise ValueError(f"the path's dynamics terms leave double precision (their speed scale is {x_s!r}): "
+                                 "express the problem in units in which masses, forces, lengths and limits lie "
+                                 "within about 1e-100 to 1e100.")
             rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
             between = _between_weights(len(fine))
 

@@ -202,3 +202,14 @@ def test_pure_python_fallback_matches_the_compiled_kernel():
     have_numba, t_py = json.loads(out.stdout)
     assert have_numba is False
     assert t_py == pytest.approx(solve(SlidingMass(mu=0.3, damping=0.2), segments=40).t_f, rel=1e-12)
+
+
+def test_a_mass_beyond_double_precision_is_refused_by_name():
+    """A mass of 1.6e308 kg (a fuzzer's draw): M q' overflows, the speed scale is 0; a
+    ValueError that says so, not a ZeroDivisionError from the passes."""
+    import pytest
+
+    from ftsolver import SlidingMass, solve
+
+    with pytest.raises(ValueError, match="leave double precision"):
+        solve(SlidingMass(mass=1.5865058047830049e308), segments=24)
