@@ -110,11 +110,14 @@ def write_table(data: dict, slug: str) -> None:
             mr = "-" if s["mean_ratio"] is None else f"{s['mean_ratio']:.4f}"
             lines.append(f"| {b} | {r['seed']} | {s['success_rate']:.2f} | {mr} | {r['model']} | "
                          f"{r['training_wall_s']:.0f} |")
-    lines += ["", "| backend | mean t / t_opt (min-max over seeds) | mean training wall [s] |", "|---|---|---:|"]
+    lines += ["", "| backend | seeds that arrive | mean t / t_opt of those (min-max) | mean training wall [s] |",
+              "|---|---:|---|---:|"]
     for b, rs in data["runs"].items():
         m, lo, hi = _stats([r["summary"]["mean_ratio"] for r in rs])
         w = np.mean([r["training_wall_s"] for r in rs])
-        lines.append(f"| {b} | " + ("-" if m is None else f"{m:.4f} ({lo:.4f}-{hi:.4f})") + f" | {w:.0f} |")
+        arrive = sum(r["summary"]["success_rate"] > 0 for r in rs)
+        lines.append(f"| {b} | {arrive} / {len(rs)} | " + ("-" if m is None else f"{m:.4f} ({lo:.4f}-{hi:.4f})")
+                     + f" | {w:.0f} |")
     lines += ["", f"![curves](jax_curves_{slug}.png)", ""]
     with open(os.path.join(RESULTS, f"jax_curves_{slug}.md"), "w") as f:
         f.write("\n".join(lines))

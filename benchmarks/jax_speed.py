@@ -72,12 +72,24 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--core", type=int, default=0, help="the core both backends are pinned to")
     ap.add_argument("--quick", action="store_true", help="a tenth of the steps (a smoke run, not for results/)")
+    ap.add_argument("--algos", nargs="+", choices=("ppo", "sac", "td3"), default=None,
+                    help="measure these algorithms again and keep the other rows of results/jax_speed.json (each "
+                         "row keeps the command that measured it)")
     a = ap.parse_args(argv)
     scale = 0.1 if a.quick else 1.0
     rows = []
+    kept = []
+    if a.algos:
+        with open(os.path.join(RESULTS, "jax_speed.json")) as f:
+            old = json.load(f)
+        kept = [{**r, "command": r.get("command", old["command"]), "date": r.get("date", old["machine"]["date"])}
+                for r in old["rows"] if r["algo"] not in a.algos]
     for env_id in ENVS:
         for algo, ratio, hp, n_sb3, n_jax in CELLS:
-            r = {"env": env_id, "algo": algo, "ratio": ratio}
+            if a.algos and algo not in a.algos:
+                rows += [r for r in kept if r["env"] == env_id and r["algo"] == algo and r["ratio"] == ratio]
+                continue
+            r = {"env": env_id, "algo": algo, "ratio": ratio, "command": command(), "date": time.strftime("%Y-%m-%d %H:%M:%S")}
             for backend, n in (("sb3", n_sb3), ("jax", n_jax)):
                 r[backend] = run(backend, env_id, algo, hp, max(1000, int(n * scale)), a.core, ratio)
                 print(f"{env_id} {algo} {ratio} {backend}: {r[backend]['steps_per_s']:,.0f} steps/s"
@@ -102,8 +114,10 @@ def main(argv=None) -> int:
 
 
 def write_table(data: dict) -> None:
+    cmds = sorted({r.get("command", data["command"]) for r in data["rows"]})
     lines = ["# Training speed: SB3 and JAX backends, side by side", "",
-             f"`{data['command']}` on {data['machine']['cpu']} ({data['machine']['date']}); both backends pinned "
+             f"{', '.join(f'`{c}`' for c in cmds)} on {data['machine']['cpu']} (each row's date in "
+             "`jax_speed.json`); both backends pinned "
              "to one core, one after the other per row. Env steps per second of training (its evaluations "
              "included), read from each run's `report.json`; JAX's compile time on its own. SAC/TD3 at the YAML's "
              "update-to-data ratio (8 envs, 2 gradient steps per vector step: 0.25 gradient steps per env step, "
