@@ -234,7 +234,9 @@ def make(env_id: str, *, seeds=None, optima: bool = False, **env_kwargs) -> tupl
                          "instances.")
     seeds = [int(s) for s in seeds]
     pool = instances(g, seeds, optima)
-    spring = bool(u.__class__.__name__ != "SlidingMassEnv" or np.any(np.asarray(pool.P)[:, mass._K] != 0.0))
+    # the mass's spring propagator is compiled in only where some instance of the pool has a spring:
+    # the env belongs to its pool (params with springs need an env made with them)
+    spring = bool(KINDS[env_id] != "mass" or np.any(np.asarray(pool.P)[:, mass._K] != 0.0))
     env = FunctionalEnv(env_id, g, spring=spring)
     steps = g.spec.max_episode_steps if g.spec is not None and g.spec.max_episode_steps else int(round(u.max_time / u.dt))
     return env, Params(instances=pool, goal_scale=1.0, max_steps_in_episode=int(steps))
