@@ -713,7 +713,7 @@ def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
     if setup.normalize is not None and setup.normalize.get("norm_reward", False):
         raise ValueError("normalize norm_reward=True: the JAX backend normalizes observations only.")
     goal = goal_spec(gym.make(args.env, **args.env_kwargs)) if (setup.shaping or setup.log_features) else None
-    log_spec = goal_spec(gym.make(args.env, **args.env_kwargs)) if setup.log_features else False
+    log_spec = goal if setup.log_features else False
     spec = {"env": args.env, "log_features": log_spec, "action_levels": None, "action_repeat": 1,
             "action_gain": 1.0, "normalized": normalized, "backend": "jax"}
 
