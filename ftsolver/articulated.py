@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._rnea import tree_dynamics
 from .checks import floats
 from .systems import (MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_grid, _check_limits, _check_segments,
                       _min_sin, joint_graded_s)
@@ -237,6 +238,11 @@ class PinocchioSystem(MechanicalSystem):
         self._limits = _check_limits("force_limits", force_limits)
         if self._limits.shape[0] != self.n_dof:
             raise ValueError(f"force_limits has {self._limits.shape[0]} pairs for {self.n_dof} joints.")
+        # the compiled dynamics (ftsolver._rnea), where every joint is of a kind it knows and
+        # every joint moves a body with mass or inertia (else the mass matrix is singular and
+        # the solver's probing of the model says so)
+        tree = tree_dynamics(model)
+        self._tree = tree if tree is not None and _every_joint_loaded(model) else None
 
     @property
     def limits(self) -> np.ndarray:
@@ -258,10 +264,27 @@ class PinocchioSystem(MechanicalSystem):
     def bias_forces(self, q, qd):
         q = np.asarray(q, float)
         qd = np.broadcast_to(np.asarray(qd, float), q.shape)
+        if self._tree is not None:
+            return self._tree.inverse_dynamics(q, qd, np.zeros(q.shape))
         fq, fv = q.reshape(-1, self.n_dof), qd.reshape(-1, self.n_dof)
         z = np.zeros(self.n_dof)
         out = np.array([self._pin.rnea(self.model, self.data, self.configuration(a), b, z) for a, b in zip(fq, fv)])
         return out.reshape(q.shape)
+
+    def inverse_dynamics(self, q, qd, qdd):
+        if self._tree is None:
+            return super().inverse_dynamics(q, qd, qdd)
+        return self._tree.inverse_dynamics(q, qd, qdd)
+
+    def path_terms(self, q, qs, qss):
+        """The path's dynamics terms in one compiled call (:mod:`ftsolver._rnea`, held equal to
+        Pinocchio's RNEA and CRBA by the tests), or None where it does not apply."""
+        if self._tree is None:
+            return None
+        a, b, c = self._tree.path_terms(q, qs, qss)
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(np.isfinite(c))):
+            return None  # the probing of the model names the point
+        return a, b, np.zeros(a.shape), c
 
     def configuration(self, q):
         """Pinocchio's configuration of the joint coordinates ``q`` (one per degree of freedom)."""
@@ -271,6 +294,15 @@ class PinocchioSystem(MechanicalSystem):
 
     def default_path(self, segments: int, grid: str = "graded") -> Path:
         raise NotImplementedError
+
+
+def _every_joint_loaded(model) -> bool:
+    """Whether every joint's subtree has a body with mass or rotational inertia."""
+    loaded = np.array([model.inertias[j].mass > 0 or np.abs(model.inertias[j].inertia).max() > 0
+                       for j in range(model.njoints)])
+    for j in range(model.njoints - 1, 0, -1):
+        loaded[model.parents[j]] |= loaded[j]
+    return bool(loaded[1:].all())
 
 
 #: the largest URDF read (a robot's description is kB; its meshes are separate files)

@@ -1325,7 +1325,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     # The bounds are imposed at the collocation points; the forces are also checked on a
     # grid REFINE times finer (where the certificate is checked too)
     fine = _unit_grid(_REFINE * (collocation - 1) + 1)
-    th = fine[::_REFINE]
+    th = np.ascontiguousarray(fine[::_REFINE])  # (a strided view makes the compiled passes 5x slower)
     pts = geometry.points(fine)
     terms_fine = _point_terms(system, *pts)
     node_index = None

@@ -1,0 +1,279 @@
+"""Compiled recursive Newton-Euler dynamics of a tree of one-degree-of-freedom joints, read
+from a ``pinocchio.Model``, evaluated for many states in one call.
+
+Pinocchio's own ``rnea`` and ``crba`` take one state per call; from Python each call costs
+1-2 us on top of the arithmetic, and a solve needs the dynamics at some 1600 points of the
+path, three times.  :class:`TreeDynamics` holds the model as arrays (each joint's placement in
+its parent, its axis, its body's inertia) and evaluates, in one compiled loop over the
+points, either the inverse dynamics ``M(q) qdd + C(q, qd) qd + g(q)`` or the path's three
+dynamics terms ``(M q', M q'' + C(q, q') q', g)`` (Featherstone's RNEA, body frames, gravity
+as an acceleration of the base).  It is an implementation of its own, not Pinocchio's, held
+equal to Pinocchio's ``rnea`` and ``crba`` by the tests (real arms' URDF files, and random
+trees with every supported joint kind).
+
+Supported joints: revolute (about x, y, z or any axis), continuous (unbounded revolute, its
+angle the coordinate), prismatic (along x, y, z or any axis).  :func:`tree_dynamics` returns
+None for a model with any other joint (helical, mimic, ...), and the caller keeps
+Pinocchio's per-state calls.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._chapter_kernel import njit
+
+REVOLUTE, PRISMATIC = 0, 1
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+def _joint_kind(joint):
+    """``(kind, axis)`` of a Pinocchio joint model, or None for a kind not supported here."""
+    name = joint.shortname()
+    for prefix, kind in (("JointModelR", REVOLUTE), ("JointModelRUB", REVOLUTE), ("JointModelP", PRISMATIC)):
+        tail = name[len(prefix):]
+        if name.startswith(prefix) and tail in _AXES:
+            return kind, np.array(_AXES[tail])
+    if name in ("JointModelRevoluteUnaligned", "JointModelRevoluteUnboundedUnaligned",
+                "JointModelPrismaticUnaligned"):
+        axis = getattr(joint.extract(), "axis", None)
+        if axis is None:
+            return None
+        axis = np.asarray(axis, float)
+        # an axis of another length than 1 (a URDF's never is: the parser normalizes it) is left
+        # to Pinocchio, whose RNEA and CRBA then disagree with each other
+        if not abs(float(np.linalg.norm(axis)) - 1.0) <= 1e-12:
+            return None
+        return (PRISMATIC if "Prismatic" in name else REVOLUTE), axis
+    return None
+
+
+class TreeDynamics:
+    """The model's joints and bodies as arrays, and batched dynamics over them.
+
+    :param model: a ``pinocchio.Model`` whose joints all have one degree of freedom, of the
+        kinds in the module docstring (build through :func:`tree_dynamics`, which checks).
+    """
+
+    def __init__(self, model, kinds):
+        nj = model.njoints - 1
+        self.n = int(model.nv)
+        self.parent = np.array([model.parents[j] - 1 for j in range(1, nj + 1)], np.int64)
+        self.vidx = np.array([model.joints[j].idx_v for j in range(1, nj + 1)], np.int64)
+        self.kind = np.array([k for k, _ in kinds], np.int64)
+        self.axis = np.ascontiguousarray([a for _, a in kinds], float)
+        self.rot = np.ascontiguousarray([model.jointPlacements[j].rotation for j in range(1, nj + 1)], float)
+        self.trans = np.ascontiguousarray([model.jointPlacements[j].translation for j in range(1, nj + 1)], float)
+        self.mass = np.array([model.inertias[j].mass for j in range(1, nj + 1)], float)
+        self.com = np.ascontiguousarray([model.inertias[j].lever for j in range(1, nj + 1)], float)
+        self.inertia = np.ascontiguousarray([model.inertias[j].inertia for j in range(1, nj + 1)], float)
+        self.gravity = np.ascontiguousarray(model.gravity.linear, float)
+        self.armature = np.ascontiguousarray(model.armature, float)
+
+    def _arrays(self):
+        return (self.parent, self.vidx, self.kind, self.axis, self.rot, self.trans, self.mass, self.com,
+                self.inertia, self.gravity, self.armature)
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """``M(q) qdd + C(q, qd) qd + g(q)`` at the rows of ``q, qd, qdd`` (each (..., n))."""
+        q, qd, qdd = (np.asarray(a, float) for a in (q, qd, qdd))
+        shape = np.broadcast_shapes(q.shape, qd.shape, qdd.shape)
+        q, qd, qdd = (np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1, self.n)) for a in (q, qd, qdd))
+        out = np.empty(q.shape)
+        _inverse_dynamics_kernel(q, qd, qdd, *self._arrays(), out)
+        return out.reshape(shape)
+
+    def path_terms(self, q, qs, qss):
+        """``(M q', M q'' + C(q, q') q', g(q))`` at the rows of ``q, q', q''`` (each (P, n))."""
+        q, qs, qss = (np.ascontiguousarray(a, float) for a in (q, qs, qss))
+        a, b, c = np.empty(q.shape), np.empty(q.shape), np.empty(q.shape)
+        _path_terms_kernel(q, qs, qss, *self._arrays(), a, b, c)
+        return a, b, c
+
+
+def tree_dynamics(model):
+    """A :class:`TreeDynamics` of ``model``, or None if a joint is of a kind not supported."""
+    kinds = []
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        k = _joint_kind(joint) if joint.nv == 1 else None
+        if k is None:
+            return None
+        kinds.append(k)
+    return TreeDynamics(model, kinds)
+
+
+@njit(cache=True)
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def _placements(qp, kind, axis, rot, trans, R, t):
+    """Each body's rotation ``R[k]`` and translation ``t[k]`` in its parent's frame at the
+    coordinates ``qp`` (one per joint, in the joints' order)."""
+    for k in range(kind.shape[0]):
+        x = qp[k]
+        ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+        if kind[k] == 0:  # R = Rp Rodrigues(axis, x)
+            c, s = np.cos(x), np.sin(x)
+            v = 1.0 - c
+            J00, J01, J02 = c + ux * ux * v, ux * uy * v - uz * s, ux * uz * v + uy * s
+            J10, J11, J12 = uy * ux * v + uz * s, c + uy * uy * v, uy * uz * v - ux * s
+            J20, J21, J22 = uz * ux * v - uy * s, uz * uy * v + ux * s, c + uz * uz * v
+            for i in range(3):
+                r0, r1, r2 = rot[k, i, 0], rot[k, i, 1], rot[k, i, 2]
+                R[k, i, 0] = r0 * J00 + r1 * J10 + r2 * J20
+                R[k, i, 1] = r0 * J01 + r1 * J11 + r2 * J21
+                R[k, i, 2] = r0 * J02 + r1 * J12 + r2 * J22
+                t[k, i] = trans[k, i]
+        else:  # R = Rp, t = tp + Rp axis x
+            for i in range(3):
+                R[k, i, 0] = rot[k, i, 0]
+                R[k, i, 1] = rot[k, i, 1]
+                R[k, i, 2] = rot[k, i, 2]
+                t[k, i] = trans[k, i] + x * (rot[k, i, 0] * ux + rot[k, i, 1] * uy + rot[k, i, 2] * uz)
+
+
+@njit(cache=True)
+def _rnea(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau):
+    """One Newton-Euler pass at the placements ``R, t``: joint rates ``qdp`` (None-like: all
+    zero when ``vel`` is False), accelerations ``qddp``, base acceleration ``a0`` (minus
+    gravity, or zero); the joint forces into ``tau`` (one per joint, the joints' order).
+    ``acc``, ``frc``: work arrays (nj, 6) (linear part first); ``vel`` too, or unused."""
+    nj = kind.shape[0]
+    for k in range(nj):
+        p = parent[k]
+        if p < 0:
+            wx, wy, wz, vx, vy, vz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            ax, ay, az = a0[0], a0[1], a0[2]
+            alx, aly, alz = 0.0, 0.0, 0.0
+        else:
+            wx, wy, wz = vel[p, 3], vel[p, 4], vel[p, 5]
+            vx, vy, vz = vel[p, 0], vel[p, 1], vel[p, 2]
+            ax, ay, az = acc[p, 0], acc[p, 1], acc[p, 2]
+            alx, aly, alz = acc[p, 3], acc[p, 4], acc[p, 5]
+        tx, ty, tz = t[k, 0], t[k, 1], t[k, 2]
+        # the parent's motion at this body's origin, then in this body's frame (R transposed)
+        cx, cy, cz = _cross(wx, wy, wz, tx, ty, tz)
+        vx, vy, vz = vx + cx, vy + cy, vz + cz
+        cx, cy, cz = _cross(alx, aly, alz, tx, ty, tz)
+        ax, ay, az = ax + cx, ay + cy, az + cz
+        Rk = R[k]
+        bw0 = Rk[0, 0] * wx + Rk[1, 0] * wy + Rk[2, 0] * wz
+        bw1 = Rk[0, 1] * wx + Rk[1, 1] * wy + Rk[2, 1] * wz
+        bw2 = Rk[0, 2] * wx + Rk[1, 2] * wy + Rk[2, 2] * wz
+        bv0 = Rk[0, 0] * vx + Rk[1, 0] * vy + Rk[2, 0] * vz
+        bv1 = Rk[0, 1] * vx + Rk[1, 1] * vy + Rk[2, 1] * vz
+        bv2 = Rk[0, 2] * vx + Rk[1, 2] * vy + Rk[2, 2] * vz
+        ba0 = Rk[0, 0] * ax + Rk[1, 0] * ay + Rk[2, 0] * az
+        ba1 = Rk[0, 1] * ax + Rk[1, 1] * ay + Rk[2, 1] * az
+        ba2 = Rk[0, 2] * ax + Rk[1, 2] * ay + Rk[2, 2] * az
+        bl0 = Rk[0, 0] * alx + Rk[1, 0] * aly + Rk[2, 0] * alz
+        bl1 = Rk[0, 1] * alx + Rk[1, 1] * aly + Rk[2, 1] * alz
+        bl2 = Rk[0, 2] * alx + Rk[1, 2] * aly + Rk[2, 2] * alz
+        ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
+        qd, qdd = qdp[k], qddp[k]
+        if kind[k] == 0:  # revolute: S = (0, u); a += S qdd + v x (S qd)
+            sx, sy, sz = ux * qd, uy * qd, uz * qd
+            c1x, c1y, c1z = _cross(bv0, bv1, bv2, sx, sy, sz)
+            c2x, c2y, c2z = _cross(bw0, bw1, bw2, sx, sy, sz)
+            ba0, ba1, ba2 = ba0 + c1x, ba1 + c1y, ba2 + c1z
+            bl0, bl1, bl2 = bl0 + c2x + ux * qdd, bl1 + c2y + uy * qdd, bl2 + c2z + uz * qdd
+            bw0, bw1, bw2 = bw0 + sx, bw1 + sy, bw2 + sz
+        else:  # prismatic: S = (u, 0)
+            sx, sy, sz = ux * qd, uy * qd, uz * qd
+            c1x, c1y, c1z = _cross(bw0, bw1, bw2, sx, sy, sz)
+            ba0, ba1, ba2 = ba0 + c1x + ux * qdd, ba1 + c1y + uy * qdd, ba2 + c1z + uz * qdd
+            bv0, bv1, bv2 = bv0 + sx, bv1 + sy, bv2 + sz
+        vel[k, 0], vel[k, 1], vel[k, 2], vel[k, 3], vel[k, 4], vel[k, 5] = bv0, bv1, bv2, bw0, bw1, bw2
+        acc[k, 0], acc[k, 1], acc[k, 2], acc[k, 3], acc[k, 4], acc[k, 5] = ba0, ba1, ba2, bl0, bl1, bl2
+        # f = I a + v x* (I v), the inertia at the body's centre of mass com with mass m
+        m = mass[k]
+        hx, hy, hz = com[k, 0], com[k, 1], com[k, 2]
+        I = inertia[k]
+        # linear momentum m (v + w x c) and angular momentum Ic w + c x p about the origin
+        cx, cy, cz = _cross(bw0, bw1, bw2, hx, hy, hz)
+        px, py, pz = m * (bv0 + cx), m * (bv1 + cy), m * (bv2 + cz)
+        cx, cy, cz = _cross(hx, hy, hz, px, py, pz)
+        Lx = I[0, 0] * bw0 + I[0, 1] * bw1 + I[0, 2] * bw2 + cx
+        Ly = I[1, 0] * bw0 + I[1, 1] * bw1 + I[1, 2] * bw2 + cy
+        Lz = I[2, 0] * bw0 + I[2, 1] * bw1 + I[2, 2] * bw2 + cz
+        # the same of the acceleration
+        cx, cy, cz = _cross(bl0, bl1, bl2, hx, hy, hz)
+        fx, fy, fz = m * (ba0 + cx), m * (ba1 + cy), m * (ba2 + cz)
+        cx, cy, cz = _cross(hx, hy, hz, fx, fy, fz)
+        nx = I[0, 0] * bl0 + I[0, 1] * bl1 + I[0, 2] * bl2 + cx
+        ny = I[1, 0] * bl0 + I[1, 1] * bl1 + I[1, 2] * bl2 + cy
+        nz = I[2, 0] * bl0 + I[2, 1] * bl1 + I[2, 2] * bl2 + cz
+        # + v x* (p, L) = (w x p, w x L + v x p)
+        cx, cy, cz = _cross(bw0, bw1, bw2, px, py, pz)
+        fx, fy, fz = fx + cx, fy + cy, fz + cz
+        cx, cy, cz = _cross(bw0, bw1, bw2, Lx, Ly, Lz)
+        dx, dy, dz = _cross(bv0, bv1, bv2, px, py, pz)
+        nx, ny, nz = nx + cx + dx, ny + cy + dy, nz + cz + dz
+        frc[k, 0], frc[k, 1], frc[k, 2], frc[k, 3], frc[k, 4], frc[k, 5] = fx, fy, fz, nx, ny, nz
+    for k in range(nj - 1, -1, -1):
+        fx, fy, fz, nx, ny, nz = frc[k, 0], frc[k, 1], frc[k, 2], frc[k, 3], frc[k, 4], frc[k, 5]
+        if kind[k] == 0:
+            tau[k] = axis[k, 0] * nx + axis[k, 1] * ny + axis[k, 2] * nz
+        else:
+            tau[k] = axis[k, 0] * fx + axis[k, 1] * fy + axis[k, 2] * fz
+        p = parent[k]
+        if p >= 0:  # the force in the parent's frame, about its origin
+            Rk = R[k]
+            gx = Rk[0, 0] * fx + Rk[0, 1] * fy + Rk[0, 2] * fz
+            gy = Rk[1, 0] * fx + Rk[1, 1] * fy + Rk[1, 2] * fz
+            gz = Rk[2, 0] * fx + Rk[2, 1] * fy + Rk[2, 2] * fz
+            mx = Rk[0, 0] * nx + Rk[0, 1] * ny + Rk[0, 2] * nz
+            my = Rk[1, 0] * nx + Rk[1, 1] * ny + Rk[1, 2] * nz
+            mz = Rk[2, 0] * nx + Rk[2, 1] * ny + Rk[2, 2] * nz
+            cx, cy, cz = _cross(t[k, 0], t[k, 1], t[k, 2], gx, gy, gz)
+            frc[p, 0] += gx
+            frc[p, 1] += gy
+            frc[p, 2] += gz
+            frc[p, 3] += mx + cx
+            frc[p, 4] += my + cy
+            frc[p, 5] += mz + cz
+
+
+@njit(cache=True)
+def _inverse_dynamics_kernel(q, qd, qdd, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity,
+                             armature, out):
+    nj = kind.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    qp, qdp, qddp, tau = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
+    a0 = -gravity
+    for r in range(q.shape[0]):
+        for k in range(nj):
+            qp[k], qdp[k], qddp[k] = q[r, vidx[k]], qd[r, vidx[k]], qdd[r, vidx[k]]
+        _placements(qp, kind, axis, rot, trans, R, t)
+        _rnea(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau)
+        for k in range(nj):
+            out[r, vidx[k]] = tau[k] + armature[vidx[k]] * qddp[k]
+
+
+@njit(cache=True)
+def _path_terms_kernel(q, qs, qss, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity, armature,
+                       a, b, c):
+    nj = kind.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    qp, qsp, qssp, zero, tau = np.empty(nj), np.empty(nj), np.empty(nj), np.zeros(nj), np.empty(nj)
+    a0 = -gravity
+    z3 = np.zeros(3)
+    for r in range(q.shape[0]):
+        for k in range(nj):
+            qp[k], qsp[k], qssp[k] = q[r, vidx[k]], qs[r, vidx[k]], qss[r, vidx[k]]
+        _placements(qp, kind, axis, rot, trans, R, t)
+        _rnea(R, t, parent, kind, axis, mass, com, inertia, zero, zero, a0, vel, acc, frc, tau)
+        for k in range(nj):
+            c[r, vidx[k]] = tau[k]
+        _rnea(R, t, parent, kind, axis, mass, com, inertia, zero, qsp, z3, vel, acc, frc, tau)
+        for k in range(nj):
+            a[r, vidx[k]] = tau[k] + armature[vidx[k]] * qsp[k]
+        _rnea(R, t, parent, kind, axis, mass, com, inertia, qsp, qssp, z3, vel, acc, frc, tau)
+        for k in range(nj):
+            b[r, vidx[k]] = tau[k] + armature[vidx[k]] * qssp[k]
