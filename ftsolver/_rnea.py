@@ -214,7 +214,14 @@ def _rnea(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc,
         dx, dy, dz = _cross(bv0, bv1, bv2, px, py, pz)
         nx, ny, nz = nx + cx + dx, ny + cy + dy, nz + cz + dz
         frc[k, 0], frc[k, 1], frc[k, 2], frc[k, 3], frc[k, 4], frc[k, 5] = fx, fy, fz, nx, ny, nz
-    for k in range(nj - 1, -1, -1):
+    _backward(R, t, parent, kind, axis, frc, tau)
+
+
+@njit(cache=True)
+def _backward(R, t, parent, kind, axis, frc, tau):
+    """The backward pass: each body's force ``frc[k]`` projected on its joint's axis into
+    ``tau[k]`` and added, in its parent's frame, to the parent's."""
+    for k in range(kind.shape[0] - 1, -1, -1):
         fx, fy, fz, nx, ny, nz = frc[k, 0], frc[k, 1], frc[k, 2], frc[k, 3], frc[k, 4], frc[k, 5]
         if kind[k] == 0:
             tau[k] = axis[k, 0] * nx + axis[k, 1] * ny + axis[k, 2] * nz
@@ -256,22 +263,74 @@ def _inverse_dynamics_kernel(q, qd, qdd, parent, vidx, kind, axis, rot, trans, m
 
 
 @njit(cache=True)
+def _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, qddp, a0, acc, frc, tau):
+    """:func:`_rnea` with every joint rate zero (no velocity products): ``M qdd`` plus the
+    forces of the base acceleration ``a0``."""
+    nj = kind.shape[0]
+    for k in range(nj):
+        p = parent[k]
+        if p < 0:
+            ax, ay, az = a0[0], a0[1], a0[2]
+            alx, aly, alz = 0.0, 0.0, 0.0
+        else:
+            ax, ay, az = acc[p, 0], acc[p, 1], acc[p, 2]
+            alx, aly, alz = acc[p, 3], acc[p, 4], acc[p, 5]
+        cx, cy, cz = _cross(alx, aly, alz, t[k, 0], t[k, 1], t[k, 2])
+        ax, ay, az = ax + cx, ay + cy, az + cz
+        Rk = R[k]
+        ba0 = Rk[0, 0] * ax + Rk[1, 0] * ay + Rk[2, 0] * az
+        ba1 = Rk[0, 1] * ax + Rk[1, 1] * ay + Rk[2, 1] * az
+        ba2 = Rk[0, 2] * ax + Rk[1, 2] * ay + Rk[2, 2] * az
+        bl0 = Rk[0, 0] * alx + Rk[1, 0] * aly + Rk[2, 0] * alz
+        bl1 = Rk[0, 1] * alx + Rk[1, 1] * aly + Rk[2, 1] * alz
+        bl2 = Rk[0, 2] * alx + Rk[1, 2] * aly + Rk[2, 2] * alz
+        qdd = qddp[k]
+        if kind[k] == 0:
+            bl0, bl1, bl2 = bl0 + axis[k, 0] * qdd, bl1 + axis[k, 1] * qdd, bl2 + axis[k, 2] * qdd
+        else:
+            ba0, ba1, ba2 = ba0 + axis[k, 0] * qdd, ba1 + axis[k, 1] * qdd, ba2 + axis[k, 2] * qdd
+        acc[k, 0], acc[k, 1], acc[k, 2], acc[k, 3], acc[k, 4], acc[k, 5] = ba0, ba1, ba2, bl0, bl1, bl2
+        m = mass[k]
+        hx, hy, hz = com[k, 0], com[k, 1], com[k, 2]
+        I = inertia[k]
+        cx, cy, cz = _cross(bl0, bl1, bl2, hx, hy, hz)
+        fx, fy, fz = m * (ba0 + cx), m * (ba1 + cy), m * (ba2 + cz)
+        cx, cy, cz = _cross(hx, hy, hz, fx, fy, fz)
+        frc[k, 0], frc[k, 1], frc[k, 2] = fx, fy, fz
+        frc[k, 3] = I[0, 0] * bl0 + I[0, 1] * bl1 + I[0, 2] * bl2 + cx
+        frc[k, 4] = I[1, 0] * bl0 + I[1, 1] * bl1 + I[1, 2] * bl2 + cy
+        frc[k, 5] = I[2, 0] * bl0 + I[2, 1] * bl1 + I[2, 2] * bl2 + cz
+    _backward(R, t, parent, kind, axis, frc, tau)
+
+
+@njit(cache=True)
 def _path_terms_kernel(q, qs, qss, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity, armature,
                        a, b, c):
     nj = kind.shape[0]
+    n = q.shape[1]
     R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
     vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
     qp, qsp, qssp, zero, tau = np.empty(nj), np.empty(nj), np.empty(nj), np.zeros(nj), np.empty(nj)
     a0 = -gravity
     z3 = np.zeros(3)
     for r in range(q.shape[0]):
+        if r > 0:  # a point equal to the one before (a segment's end is the next one's start)
+            same = True
+            for k in range(n):
+                if q[r, k] != q[r - 1, k] or qs[r, k] != qs[r - 1, k] or qss[r, k] != qss[r - 1, k]:
+                    same = False
+                    break
+            if same:
+                for k in range(n):
+                    a[r, k], b[r, k], c[r, k] = a[r - 1, k], b[r - 1, k], c[r - 1, k]
+                continue
         for k in range(nj):
             qp[k], qsp[k], qssp[k] = q[r, vidx[k]], qs[r, vidx[k]], qss[r, vidx[k]]
         _placements(qp, kind, axis, rot, trans, R, t)
-        _rnea(R, t, parent, kind, axis, mass, com, inertia, zero, zero, a0, vel, acc, frc, tau)
+        _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, zero, a0, acc, frc, tau)
         for k in range(nj):
             c[r, vidx[k]] = tau[k]
-        _rnea(R, t, parent, kind, axis, mass, com, inertia, zero, qsp, z3, vel, acc, frc, tau)
+        _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, qsp, z3, acc, frc, tau)
         for k in range(nj):
             a[r, vidx[k]] = tau[k] + armature[vidx[k]] * qsp[k]
         _rnea(R, t, parent, kind, axis, mass, com, inertia, qsp, qssp, z3, vel, acc, frc, tau)
