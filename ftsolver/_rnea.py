@@ -92,6 +92,16 @@ class TreeDynamics:
         return a, b, c
 
 
+    def point_velocity(self, q, qd, body: int, point) -> np.ndarray:
+        """The velocity of ``point`` (fixed in the frame of Pinocchio's joint ``body + 1``) at
+        the rows of ``q, qd`` (each (P, n)), in that frame: shape (P, 3)."""
+        q, qd = (np.ascontiguousarray(a, float) for a in (q, qd))
+        out = np.empty((q.shape[0], 3))
+        _point_velocity_kernel(q, qd, int(body), np.ascontiguousarray(point, float), self.parent, self.vidx,
+                               self.kind, self.axis, self.rot, self.trans, out)
+        return out
+
+
 def tree_dynamics(model):
     """A :class:`TreeDynamics` of ``model``, or None if a joint is of a kind not supported."""
     kinds = []
@@ -336,3 +346,43 @@ def _path_terms_kernel(q, qs, qss, parent, vidx, kind, axis, rot, trans, mass, c
         _rnea(R, t, parent, kind, axis, mass, com, inertia, qsp, qssp, z3, vel, acc, frc, tau)
         for k in range(nj):
             b[r, vidx[k]] = tau[k] + armature[vidx[k]] * qssp[k]
+
+
+@njit(cache=True)
+def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, trans, out):
+    """The velocity of ``point`` (fixed in the frame of joint ``body``) at the rows of ``q, qd``,
+    in that frame (its length is the speed): the forward pass of :func:`_rnea` alone."""
+    nj = kind.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel = np.empty((nj, 6))
+    qp = np.empty(nj)
+    for r in range(q.shape[0]):
+        for k in range(nj):
+            qp[k] = q[r, vidx[k]]
+        _placements(qp, kind, axis, rot, trans, R, t)
+        for k in range(body + 1):
+            p = parent[k]
+            if p < 0:
+                wx, wy, wz, vx, vy, vz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            else:
+                wx, wy, wz = vel[p, 3], vel[p, 4], vel[p, 5]
+                vx, vy, vz = vel[p, 0], vel[p, 1], vel[p, 2]
+            cx, cy, cz = _cross(wx, wy, wz, t[k, 0], t[k, 1], t[k, 2])
+            vx, vy, vz = vx + cx, vy + cy, vz + cz
+            Rk = R[k]
+            bw0 = Rk[0, 0] * wx + Rk[1, 0] * wy + Rk[2, 0] * wz
+            bw1 = Rk[0, 1] * wx + Rk[1, 1] * wy + Rk[2, 1] * wz
+            bw2 = Rk[0, 2] * wx + Rk[1, 2] * wy + Rk[2, 2] * wz
+            bv0 = Rk[0, 0] * vx + Rk[1, 0] * vy + Rk[2, 0] * vz
+            bv1 = Rk[0, 1] * vx + Rk[1, 1] * vy + Rk[2, 1] * vz
+            bv2 = Rk[0, 2] * vx + Rk[1, 2] * vy + Rk[2, 2] * vz
+            qdk = qd[r, vidx[k]]
+            if kind[k] == 0:
+                bw0, bw1, bw2 = bw0 + axis[k, 0] * qdk, bw1 + axis[k, 1] * qdk, bw2 + axis[k, 2] * qdk
+            else:
+                bv0, bv1, bv2 = bv0 + axis[k, 0] * qdk, bv1 + axis[k, 1] * qdk, bv2 + axis[k, 2] * qdk
+            vel[k, 0], vel[k, 1], vel[k, 2], vel[k, 3], vel[k, 4], vel[k, 5] = bv0, bv1, bv2, bw0, bw1, bw2
+        cx, cy, cz = _cross(vel[body, 3], vel[body, 4], vel[body, 5], point[0], point[1], point[2])
+        out[r, 0] = vel[body, 0] + cx
+        out[r, 1] = vel[body, 1] + cy
+        out[r, 2] = vel[body, 2] + cz

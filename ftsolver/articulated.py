@@ -211,9 +211,13 @@ class PinocchioSystem(MechanicalSystem):
 
     :param model: a ``pinocchio.Model``.
     :param force_limits: (low, high) per joint; default ``(-effort, effort)`` from the model.
+    :param velocity_limits: ``"model"`` (default): the model's ``velocityLimit`` (a URDF's
+        ``velocity`` attributes), a joint whose value is 0 or not finite unbounded (several
+        URDF files write 0 for "not given"); None: none; or one bound per joint.
+        :func:`ftsolver.solve` applies them unless told otherwise (its ``velocity_limits``).
     """
 
-    def __init__(self, model, force_limits=None, name: str = "urdf"):
+    def __init__(self, model, force_limits=None, name: str = "urdf", velocity_limits="model"):
         import pinocchio as pin
 
         multi = [(model.names[j], model.joints[j].shortname()) for j in range(1, model.njoints)
@@ -243,6 +247,16 @@ class PinocchioSystem(MechanicalSystem):
         # the solver's probing of the model says so)
         tree = tree_dynamics(model)
         self._tree = tree if tree is not None and _every_joint_loaded(model) else None
+        if isinstance(velocity_limits, str) and velocity_limits == "model":
+            v = np.asarray(model.velocityLimit, float)
+            v = np.where(np.isfinite(v) & (v > 0), v, np.inf)
+            velocity_limits = None if np.all(np.isinf(v)) else v
+        elif velocity_limits is not None:
+            from .limits import _per_joint
+
+            velocity_limits = _per_joint("velocity_limits", velocity_limits, self.n_dof, "in joint units per second")
+        #: joint velocity bounds (inf: none), or None; :func:`ftsolver.solve` applies them by default
+        self.velocity_limits = velocity_limits
 
     @property
     def limits(self) -> np.ndarray:
@@ -285,6 +299,33 @@ class PinocchioSystem(MechanicalSystem):
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(np.isfinite(c))):
             return None  # the probing of the model names the point
         return a, b, np.zeros(a.shape), c
+
+    def point_velocity_fn(self, frame: str):
+        """``fn(q, qd)``: the velocity of ``frame``'s origin at the rows of ``q, qd`` (each
+        (P, n)), shape (P, 3) (in the frame of its joint; its length is the speed)."""
+        model = self.model
+        if not isinstance(frame, str) or not model.existFrame(frame):
+            names = [f.name for f in model.frames][:40]
+            raise ValueError(f"tool_speed: no frame named {frame!r} in the robot; its frames include {names}.")
+        fr = model.frames[model.getFrameId(frame)]
+        joint = int(fr.parentJoint)
+        if joint == 0:
+            raise ValueError(f"tool_speed: frame {frame!r} is fixed to the robot's base: it does not move.")
+        point = np.array(fr.placement.translation, float)
+        if self._tree is not None:
+            tree = self._tree
+            return lambda q, qd: tree.point_velocity(q, qd, joint - 1, point)
+        pin, data = self._pin, self.data
+
+        def speed(q, qd):  # Pinocchio's per-state calls: the joint's velocity, moved to the point
+            out = np.empty((q.shape[0], 3))
+            for r, (a, b) in enumerate(zip(q, qd)):
+                pin.forwardKinematics(model, data, self.configuration(a), b)
+                v = data.v[joint]
+                out[r] = v.linear + np.cross(v.angular, point)
+            return out
+
+        return speed
 
     def configuration(self, q):
         """Pinocchio's configuration of the joint coordinates ``q`` (one per degree of freedom)."""
@@ -379,7 +420,7 @@ def check_urdf(text: str, where: str = "URDF", repair_inertia: bool = False) -> 
 
 
 def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
-              repair_inertia: bool = False) -> PinocchioSystem:
+              repair_inertia: bool = False, velocity_limits="urdf") -> PinocchioSystem:
     """A :class:`PinocchioSystem` from a URDF file (Pinocchio, ``pip install pin``): its
     RNEA as the inverse dynamics, the limits from the URDF's ``effort`` by default.  The
     default file is Exercise 14's arm.
@@ -391,6 +432,9 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
         0 for revolute and prismatic joints); their bodies' masses still load the arm.
     :param repair_inertia: load a link whose inertia is not positive semi-definite with the
         nearest one that is, with a warning, instead of refusing the file (:func:`check_urdf`).
+    :param velocity_limits: ``"urdf"`` (default): the joints' ``velocity`` attributes (0:
+        none for that joint), which :func:`ftsolver.solve` then applies; None: none; or one
+        bound per joint (:class:`PinocchioSystem`).
 
     The file is read once, bounded (a regular file of at most :data:`URDF_MAX_BYTES`),
     checked by :func:`check_urdf`, and the same text handed to Pinocchio."""
@@ -420,7 +464,11 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
     if model.nv == 0:
         raise ValueError(f"URDF {path}: the robot has no movable joint (only fixed ones): nothing to move.")
     model = _select_joints(pin, model, joints, lock, f"URDF {path}")
-    return PinocchioSystem(model, force_limits, name=os.path.basename(path))
+    if isinstance(velocity_limits, str):
+        if velocity_limits != "urdf":
+            raise ValueError(f"velocity_limits={velocity_limits!r}: 'urdf' (the file's), None, or one bound per joint.")
+        velocity_limits = "model"
+    return PinocchioSystem(model, force_limits, name=os.path.basename(path), velocity_limits=velocity_limits)
 
 
 def _select_joints(pin, model, joints, lock, where: str):

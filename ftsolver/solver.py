@@ -47,6 +47,7 @@ import numpy as np
 from . import _reach
 from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
+from .limits import Limited, limited
 from .systems import (MAX_SEGMENTS, MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
                       with_nodes)
 from .systems import unit_grid as _unit_grid
@@ -139,6 +140,11 @@ class Verification:
     :param tol: the tolerance used.
     :param switch_segments: segments next to a change of the saturated bounds, checked at
         ``SWITCH_DENSITY`` times as many points.
+    :param margins: with velocity, acceleration or tool-speed limits, the largest excess of
+        each kind (``"force"``, ``"velocity"``, ``"acceleration"``, ``"tool speed"``) over its
+        bounds at the points checked, as ``max_violation`` measures it (<= 0: inside); the
+        velocity's and the tool speed's in fractions of the speed itself (``|v| / v_max - 1``).
+        None without such limits.
     """
 
     max_violation: float
@@ -151,6 +157,7 @@ class Verification:
     passed: bool
     tol: float
     switch_segments: int = 0
+    margins: dict | None = None
 
     def describe(self) -> str:
         if self.passed:
@@ -245,6 +252,15 @@ class Result:
         return sw
 
     @property
+    def row_names(self) -> tuple[str, ...]:
+        """What each column of ``forces``, ``saturation`` and ``limits`` bounds: ``"force k"``
+        for actuator k, then ``"velocity k"`` (joint k's velocity squared, bounds ``+-v_k^2``),
+        ``"acceleration k"`` and ``"tool speed"`` (squared) where :func:`solve` was given them."""
+        if isinstance(self.system, Limited):
+            return self.system.row_names
+        return tuple(f"force {k}" for k in range(self.limits.shape[0]))
+
+    @property
     def cartesian(self) -> np.ndarray | None:
         return self.path.cartesian
 
@@ -305,12 +321,15 @@ class Result:
 
     def control(self, t) -> np.ndarray:
         """Actuator forces at time(s) ``t``, shape (..., n): the inverse dynamics of the
-        solved motion (so ``control`` and ``state`` are consistent to rounding).  Zero
+        solved motion (so ``control`` and ``state`` are consistent to rounding); the
+        actuators' alone where velocity or acceleration limits are rows beside them.  Zero
         outside [0, t_f]."""
         tt = np.asarray(t, float)
         s, sd, sdd, seg = self.path_state(tt)
         q, qd, qdd = self._joint_state(s, sd, sdd, seg, moving=True)
-        f = np.asarray(self.system.inverse_dynamics(q, qd, qdd), float)
+        system = self.system
+        f = np.asarray((system.actuator_forces if isinstance(system, Limited) else system.inverse_dynamics)(q, qd, qdd),
+                       float)
         outside = (tt < 0.0) | (tt > self.t_f)
         return np.where(outside[..., None], 0.0, f)
 
@@ -385,8 +404,12 @@ class Result:
         dt = _reach.segment_time(tt * hi_, x0, x, kap * tt ** 2) if tt > 0 else 0.0
         end_err = abs(float(self.sd[-1]) - self._end_speed)
         passed = worst <= tol and end_err <= tol * max(1.0, self._end_speed)
+        margins = None
+        if isinstance(self.system, Limited):
+            rows = [f] if fd is None else [f, fd.reshape(-1, fd.shape[-1])]
+            margins = _margins_by_kind(np.concatenate(rows), lim, self.system.row_kinds())
         return Verification(worst, int(k), float(self.t[i] + dt), float(self.s[i] + tt * hi_), i, end_err, P,
-                            bool(passed), float(tol), int(segs.size))
+                            bool(passed), float(tol), int(segs.size), margins)
 
     @property
     def _end_speed(self) -> float:
@@ -418,6 +441,27 @@ class Result:
         from .plotting import plot_result
 
         return plot_result(self, path=path, title=title)
+
+
+_KINDS = ("force", "velocity", "acceleration", "tool speed")
+
+
+def _margins_by_kind(f, lim, kinds) -> dict:
+    """The largest excess of each kind of row over its bounds (:attr:`Verification.margins`):
+    forces and accelerations in fractions of their range, the squared speeds' rows as the
+    speed's own fraction over its bound, ``|v| / v_max - 1``."""
+    out = {}
+    with np.errstate(all="ignore"):
+        for kind in np.unique(kinds):
+            cols = np.nonzero(kinds == kind)[0]
+            x, lo, hi = f[:, cols], lim[cols, 0], lim[cols, 1]
+            if kind in (1, 3):  # x = v^2 <= v_max^2
+                e = np.sqrt(np.maximum(x, 0.0) / hi) - 1.0
+            else:
+                e = np.maximum(x - hi, lo - x) / (hi - lo)
+            e = np.where(np.isfinite(e), e, np.inf)
+            out[_KINDS[int(kind)]] = float(e.max())
+    return out
 
 
 @njit(cache=True)
@@ -526,8 +570,9 @@ def _checked_inverse_dynamics(system, q, qd, qdd) -> np.ndarray:
     inf pass through silently: the certificate counts them as an infinite excess)."""
     with np.errstate(all="ignore"):
         f = np.asarray(system.inverse_dynamics(q, qd, qdd), float)
-    if f.shape != q.shape:
-        raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {q.shape}.")
+    want = q.shape if not isinstance(system, Limited) else q.shape[:-1] + (system.limits.shape[0],)
+    if f.shape != want:
+        raise ValueError(f"the model's inverse_dynamics returned shape {f.shape}; expected {want}.")
     return f
 
 
@@ -611,7 +656,8 @@ def _friction_from_inside(system, pts, terms, P):
         return terms
     cf = np.asarray(system.coulomb(q), float).reshape(sg.shape)
     a, b, e, c = terms
-    c = c + (np.where(fix, cf * (inside - sg), 0.0)).reshape(c.shape)
+    c = c.copy()  # (the actuators' columns: any rows after them, Limited's, have no friction)
+    c[:, :n] += (np.where(fix, cf * (inside - sg), 0.0)).reshape(-1, n)
     return a, b, e, c
 
 
@@ -1191,7 +1237,7 @@ def _static_reason(terms, lim, path, th) -> str:
 
 
 def _failed(status, message, path, system, geometry, stencil, lim, start_speeds=None, node_index=None) -> Result:
-    N, n = path.nodes.shape
+    N, n = path.nodes.shape[0], lim.shape[0]
     nan = np.full(N, np.nan)
     return Result(math.inf, nan, nan[:-1], path.s, nan, nan[:-1], path.nodes, np.full((N, n), np.nan),
                   np.full((N, n), np.nan), np.zeros((N, n), np.int8), (), False, int(status),
@@ -1235,6 +1281,9 @@ def solve(
     end_speed: float = 0.0,
     collocation: int = 3,
     halve_bulges: bool = True,
+    velocity_limits="system",
+    acceleration_limits=None,
+    tool_speed: tuple | None = None,
 ) -> Result:
     """Minimum-time motion of ``system`` along ``path``, rest to rest by default.
 
@@ -1251,12 +1300,28 @@ def solve(
         collocation points by more than :data:`BULGE_REFINE` of its range, and solve again
         (the given nodes are kept: ``Result.node_index``); False: the nodes as given (a
         coarse solve that must stay what it was, as the environments' time bound).
+    :param velocity_limits: ``|qd_k| <= velocity_limits[k]`` (one bound per joint, or one for
+        all; inf: none for that joint); ``"system"`` (default): the system's own
+        ``velocity_limits`` (a URDF robot's, from its ``velocity`` attributes; other systems
+        have none); None: no velocity bound.
+    :param acceleration_limits: ``|qdd_k| <= acceleration_limits[k]`` likewise (default none).
+    :param tool_speed: ``(frame, v_max)``: the speed of a URDF robot's frame (its origin) at
+        most ``v_max`` [m/s].
+        These bounds are rows beside the actuators' forces (:mod:`ftsolver.limits`): exact in
+        the passes, certified by :meth:`Result.verify`; the Result's ``forces``,
+        ``saturation`` and ``limits`` then hold them after the actuators' columns
+        (``Result.row_names``).
     :returns: a :class:`Result`; ``success=False`` with the reason if no admissible
         motion exists (or it could not be certified).
     :raises ValueError: for input that makes no sense (see the message).
     """
     if not isinstance(halve_bulges, (bool, np.bool_)):
         raise ValueError(f"halve_bulges={halve_bulges!r}: pass True or False.")
+    if isinstance(system, MechanicalSystem):
+        system = limited(system, velocity_limits, acceleration_limits, tool_speed)
+        if isinstance(system, Limited) and stencil == "chapter":
+            raise ValueError("the chapter stencil bounds the actuators' forces only; use stencil='segment' for "
+                             "velocity, acceleration or tool-speed limits.")
     res = _solve(system, path, segments, stencil, start_speed, end_speed, collocation, True, bool(halve_bulges))
     if not res.success and path is not None:
         p = path if isinstance(path, Path) else Path.from_nodes(path)  # the nodes as the user gave them
@@ -1393,7 +1458,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                 sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
             X = sd**2
             kappa = np.zeros(m)
-            margin = np.zeros((m, system.n_dof, 2))
+            margin = np.zeros((m, lim.shape[0], 2))
             status, message = 0, "chapter stencil (eq. 14.76-14.77)"
         else:
             # Where the forces bulge past a bound between the collocation points, that
@@ -1408,7 +1473,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
             Kmax = np.empty(m + 1)
             X = np.empty(m + 1)
             kappa = np.empty(m)
-            margin = np.zeros((m, system.n_dof, 2))
+            margin = np.zeros((m, lim.shape[0], 2))
             J = len(th)
             lim_c = np.ascontiguousarray(lim)
             # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
@@ -1418,7 +1483,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                 raise ValueError(f"the path's dynamics terms leave double precision (their speed scale is {x_s!r}): "
                                  "express the problem in units in which masses, forces, lengths and limits lie "
                                  "within about 1e-100 to 1e100.")
-            rows = np.empty((m, 2 * J * system.n_dof + J - 2, 4))
+            rows = np.empty((m, 2 * J * lim.shape[0] + J - 2, 4))
             between = _between_weights(len(fine))
 
             def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
@@ -1434,7 +1499,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
             for _ in range(_MAX_PASSES):
                 if st != _reach.OK:
                     break
-                F, seg_sat = np.empty(T[0].shape), np.empty((m, system.n_dof), np.int8)
+                F, seg_sat = np.empty(T[0].shape), np.empty((m, lim.shape[0]), np.int8)
                 segs = _collocation_check(*T, h, th, X, kappa, lim_c, margin, F, seg_sat)
                 fd = None
                 if not segs.size:

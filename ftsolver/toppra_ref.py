@@ -105,16 +105,40 @@ def fast_torque_constraint(system, scheme: str = "interpolation"):
     return FastTorque()
 
 
+def kinematic_constraints(velocity_limits=None, acceleration_limits=None, scheme: str = "interpolation"):
+    """toppra's own joint velocity and acceleration constraints for ``|qd_k| <= v_k`` and
+    ``|qdd_k| <= a_k`` (each (n,) or None; inf: none for that joint)."""
+    _import_toppra()
+    import toppra.constraint as constraint
+
+    out = []
+    if velocity_limits is not None:
+        v = np.asarray(velocity_limits, float)
+        v = np.where(np.isfinite(v), v, 1e12)  # (toppra wants finite bounds: one no motion reaches)
+        out.append(constraint.JointVelocityConstraint(np.stack([-v, v], -1)))
+    if acceleration_limits is not None:
+        a = np.asarray(acceleration_limits, float)
+        a = np.where(np.isfinite(a), a, 1e12)
+        disc = (constraint.DiscretizationType.Interpolation if scheme == "interpolation"
+                else constraint.DiscretizationType.Collocation)
+        out.append(constraint.JointAccelerationConstraint(np.stack([-a, a], -1), disc))
+    return out
+
+
 def toppra_fast_time(system, tpath, gridpoints: int, scheme: str = "interpolation",
-                     s_range=(0.0, 1.0), sd_start: float = 0.0, sd_end: float = 0.0) -> float:
+                     s_range=(0.0, 1.0), sd_start: float = 0.0, sd_end: float = 0.0,
+                     velocity_limits=None, acceleration_limits=None) -> float:
     """Minimum time of toppra's fastest configuration (:func:`fast_torque_constraint`,
-    seidel), with ``gridpoints`` points, from path speed ``sd_start`` to ``sd_end``; inf if
-    toppra fails (an infeasible start speed among others)."""
+    seidel), with ``gridpoints`` points, from path speed ``sd_start`` to ``sd_end``, with
+    toppra's joint velocity and acceleration constraints where given
+    (:func:`kinematic_constraints`); inf if toppra fails (an infeasible start speed among
+    others)."""
     toppra = _import_toppra()
     import toppra.algorithm as algo
 
     ss = np.linspace(s_range[0], s_range[1], gridpoints)
-    inst = algo.TOPPRA([fast_torque_constraint(system, scheme)], tpath, gridpoints=ss, solver_wrapper="seidel")
+    cons = [fast_torque_constraint(system, scheme), *kinematic_constraints(velocity_limits, acceleration_limits, scheme)]
+    inst = algo.TOPPRA(cons, tpath, gridpoints=ss, solver_wrapper="seidel")
     try:
         inst.compute_parameterization(float(sd_start), float(sd_end))
     except Exception:  # toppra raises on some infeasible boundary conditions
@@ -126,10 +150,11 @@ def toppra_fast_time(system, tpath, gridpoints: int, scheme: str = "interpolatio
 
 
 def converged_time(system, tpath, gridpoints=(1000, 2000), s_range=(0.0, 1.0), sd_start: float = 0.0,
-                   sd_end: float = 0.0) -> float:
+                   sd_end: float = 0.0, velocity_limits=None, acceleration_limits=None) -> float:
     """toppra's time extrapolated to zero spacing: its interpolation scheme is first order,
     so ``2 t(2N) - t(N)`` (Richardson)."""
-    t1, t2 = (toppra_fast_time(system, tpath, g, "interpolation", s_range, sd_start, sd_end) for g in gridpoints)
+    t1, t2 = (toppra_fast_time(system, tpath, g, "interpolation", s_range, sd_start, sd_end, velocity_limits,
+                               acceleration_limits) for g in gridpoints)
     return 2.0 * t2 - t1 if math.isfinite(t1) and math.isfinite(t2) else float("inf")
 
 

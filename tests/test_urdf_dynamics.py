@@ -163,7 +163,7 @@ def test_solves_on_real_arms_equal_those_on_pinocchios_calls_and_toppra(name):
             path = Path.from_spline(CubicSpline([0, 1 / 3, 2 / 3, 1], rng.uniform(-1.2, 1.2, (4, n)),
                                                 bc_type="clamped"), 200)
             geo = path.geometry
-        fast, ref = solve(system, path), solve(slow, path)
+        fast, ref = solve(system, path, velocity_limits=None), solve(slow, path, velocity_limits=None)
         assert fast.success == ref.success
         if not fast.success:
             continue
