@@ -212,8 +212,9 @@ class PinocchioSystem(MechanicalSystem):
     :param model: a ``pinocchio.Model``.
     :param force_limits: (low, high) per joint; default ``(-effort, effort)`` from the model.
     :param velocity_limits: ``"model"`` (default): the model's ``velocityLimit`` (a URDF's
-        ``velocity`` attributes), a joint whose value is 0 or not finite unbounded (several
-        URDF files write 0 for "not given"); None: none; or one bound per joint.
+        ``velocity`` attributes), a joint whose value is 0, not finite or above 1e100 unbounded
+        (several URDF files write 0 for "not given", Pinocchio the largest double); None:
+        none; or one bound per joint.
         :func:`ftsolver.solve` applies them unless told otherwise (its ``velocity_limits``).
     """
 
@@ -249,7 +250,8 @@ class PinocchioSystem(MechanicalSystem):
         self._tree = tree if tree is not None and _every_joint_loaded(model) else None
         if isinstance(velocity_limits, str) and velocity_limits == "model":
             v = np.asarray(model.velocityLimit, float)
-            v = np.where(np.isfinite(v) & (v > 0), v, np.inf)
+            # 0 is how several URDF files say "not given", the largest double how Pinocchio does
+            v = np.where(np.isfinite(v) & (v > 0) & (v < 1e100), v, np.inf)
             velocity_limits = None if np.all(np.isinf(v)) else v
         elif velocity_limits is not None:
             from .limits import _per_joint

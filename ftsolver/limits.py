@@ -48,6 +48,7 @@ def _per_joint(name, value, n, hint):
     v = np.broadcast_to(v, (n,)).copy() if v.ndim == 0 else v
     if v.shape != (n,) or np.any(np.isnan(v)) or np.any(v <= 0):
         raise bad
+    v = np.where(v > 1e100, np.inf, v)  # (no motion reaches it; its square would overflow)
     return None if np.all(np.isinf(v)) else v
 
 

@@ -752,10 +752,19 @@ def _rows_segments(a, b, e, c, lim, h, th, x_lin, linear, margin, scale, out, i0
                         out[i, up, 3] = (lim[k, 1] - cc) / w - margin[i, k, 0]
                     else:  # the low bound: f >= lo
                         dn = (J + j) * n + k
+                        gamma = (cc - lim[k, 0]) / w - margin[i, k, 1]
+                        if aa == 0.0 and bb >= 0.0 and gamma >= 0.0:
+                            # -bb x(theta) <= gamma follows from x(theta) >= 0 (a speed's square
+                            # bounded above, Limited's rows): a null row, out of the eliminations
+                            out[i, dn, 0] = 0.0
+                            out[i, dn, 1] = 0.0
+                            out[i, dn, 2] = 0.0
+                            out[i, dn, 3] = 1.0
+                            continue
                         out[i, dn, 0] = -fx / w * scale
                         out[i, dn, 1] = -fy / w * scale
                         out[i, dn, 2] = -fk / w * scale
-                        out[i, dn, 3] = (cc - lim[k, 0]) / w - margin[i, k, 1]
+                        out[i, dn, 3] = gamma
         for j in range(1, J - 1):
             t = th[j]
             r = 2 * J * n + j - 1
