@@ -160,6 +160,8 @@ class _ArticulatedLine:
     """Exact joint geometry of a straight line for the RRR arm: q1 as for the polar line in
     the horizontal plane, (q2, q3) as the planar 2R (l2, l3) reaching (rho, Z - d1)."""
 
+    smooth_between_breaks = True
+
     def __init__(self, arm, a, b, elbow):
         self.arm, self.a, self.d, self.elbow = arm, a, b - a, elbow
         self.s = self.q = None

@@ -49,6 +49,7 @@ from ._chapter import chapter_floating_times
 from ._chapter_kernel import njit
 from .limits import Limited, limited
 from .systems import (MAX_SEGMENTS, MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
+                      undeclared_break,
                       with_nodes)
 from .systems import unit_grid as _unit_grid
 
@@ -1414,6 +1415,14 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         path, geometry, node_index = with_nodes(path, geometry, np.array(off_nodes))
         pts = geometry.points(fine)
         terms_fine = _point_terms(system, *pts)
+    if stencil != "chapter":
+        kink = undeclared_break(path)
+        if kink is not None:
+            raise ValueError(
+                f"the path's geometry is not smooth inside segment {kink[0]} (near s = {kink[1]:.6g}): its q'' has a "
+                "kink or a jump there, which the certificate cannot see between its check points (a bound could "
+                "be exceeded there unseen); declare where the geometry is not smooth, Path(nodes, s, geometry=..., "
+                "breaks=[...]) (Path.from_spline does it for a scipy spline), and solve puts nodes there.")
     # the joints with Coulomb friction (none where the model keeps the base class's zero)
     friction = (np.zeros(0, np.int64) if type(system).coulomb is MechanicalSystem.coulomb else
                 np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0])

@@ -318,6 +318,7 @@ class Path:
             q, qs, qss = spline(t), d1(t), d2(t)
             return (q.reshape(t.size, -1), qs.reshape(t.size, -1), qss.reshape(t.size, -1))
 
+        geometry.smooth_between_breaks = True  # a polynomial between its knots: no check needed
         inner = np.unique(x[(x > lo) & (x < hi)])
         return cls(geometry(s)[0], s, (), None, geometry, tuple(inner.tolist()))
 
@@ -396,6 +397,80 @@ class PathGeometry:
         if self.exact is not None:  # no segment indices needed
             return self.at(None, s)
         return self.at(np.repeat(np.arange(self.path.segments), theta.size), s)
+
+
+# a cubic's interpolation of q'' through 4 of 13 equally spaced points of a segment, at the
+# points between them: (weights, fitted points, predicted points) for the whole segment and
+# each half.  A smooth q'' misses by O(h^4) (16 times less on a half); a kink by O(h) (2 times)
+def _cubic_weights(fit, at):
+    V = np.vander(np.asarray(fit, float), 4, increasing=True)
+    return np.vander(np.asarray(at, float), 4, increasing=True) @ np.linalg.inv(V)
+
+
+_BREAK_GRID = np.linspace(0.0, 1.0, 13)
+_BREAK_TESTS = tuple((_cubic_weights(f, p), np.array(f), np.array(p)) for f, p in
+                     (((0, 4, 8, 12), (2, 6, 10)), ((0, 2, 4, 6), (1, 3, 5)), ((3, 5, 7, 9), (4, 6, 8)),
+                      ((6, 8, 10, 12), (7, 9, 11))))
+
+
+def undeclared_break(path: Path, rtol: float = 1e-9):
+    """Where a path's given ``geometry`` is not smooth inside a segment (a kink or a jump of
+    ``q''`` or ``q'`` that no declared break or node accounts for), ``(segment, s)``; None if
+    nowhere.
+
+    Per segment, ``q'`` and ``q''`` at 13 equally spaced points; a cubic through 4 of them
+    predicts the others on the whole segment and on each half (the first, the middle, the
+    last).  A smooth geometry misses by
+    O(h^4), 16 times less on a half; a kink of ``q''`` (a spline's knot) by O(h), about half as
+    much on the half that holds it.  A segment is flagged where a half's miss is above 1/6 of
+    the whole's and above ``rtol`` of the path's scale (its largest ``|q''|`` and ``|q'| / L``;
+    ``q'`` misses count divided by the segment's length) and well above rounding.
+    Geometries that declare themselves smooth between their breaks (``Path.from_spline``'s,
+    the built-in lines and arcs: attribute ``smooth_between_breaks``) and segments next to a
+    declared break (where the geometry's value at the node is one side's) are not checked."""
+    geo = path.geometry
+    if geo is None or getattr(geo, "smooth_between_breaks", False):
+        return None
+    s = path.s
+    m = path.segments
+    L = float(s[-1] - s[0])
+    near_break = np.zeros(m, bool)
+    for b in path.breaks:
+        i = int(np.argmin(np.abs(s - b)))
+        near_break[max(i - 1, 0):i + 1] = True
+    found = None
+    chunk = 4096  # segments at a time: memory bounded at any number of segments
+    scale = None
+    for lo in range(0, m, chunk):
+        hi = min(lo + chunk, m)
+        h = np.diff(s[lo:hi + 1])[:, None]
+        pts = (s[lo:hi, None] + h * _BREAK_GRID[None, :]).ravel()
+        with np.errstate(all="ignore"):
+            out = geo(pts)
+            qs, qss = (np.asarray(v, float).reshape(hi - lo, _BREAK_GRID.size, -1) for v in out[1:3])
+        if not (np.all(np.isfinite(qs)) and np.all(np.isfinite(qss))):
+            return None  # the solver's own checks name non-finite geometry
+        if scale is None:  # (the first chunk's; a path's scale does not change much along it)
+            scale = float(np.abs(qss).max() + np.abs(qs).max() / L)
+            if not scale > 0.0:
+                return None
+        floor = np.maximum(rtol * scale, 1e4 * np.finfo(float).eps * (np.abs(qss).max() + np.abs(qs).max() / h))
+        miss = []
+        for w, f, p in _BREAK_TESTS:
+            worst = 0.0
+            for v, unit in ((qss, 1.0), (qs, 1.0 / h)):  # both in units of q''
+                pred = np.einsum("pf,mfn->mpn", w, v[:, f])
+                worst = np.maximum(worst, np.abs(pred - v[:, p]).max(axis=(1, 2)) * np.ravel(unit))
+            miss.append(worst)
+        whole, halves = miss[0], np.stack(miss[1:])
+        half = halves.max(axis=0)
+        bad = (half > whole / 6.0) & (half > floor.ravel()) & ~near_break[lo:hi]
+        if bad.any():
+            i = int(np.argmax(np.where(bad, half, -np.inf)))
+            side = (0.25, 0.5, 0.75)[int(np.argmax(halves[:, i]))]
+            found = lo + i, float(s[lo + i] + side * (s[lo + i + 1] - s[lo + i]))
+            break
+    return found
 
 
 class _RefinedGeometry(PathGeometry):
@@ -1428,6 +1503,10 @@ class _ArmGeometry:
     """The exact joint-space geometry of a Cartesian curve of the 2R arm (see
     :meth:`TwoLinkArm.cartesian_geometry`); the branch of theta follows the nodes."""
 
+    @property
+    def smooth_between_breaks(self) -> bool:  # the built-in lines and arcs are; a user's curve is checked
+        return not isinstance(self.curve, _GivenCurve)
+
     def __init__(self, arm, elbow, s, q, curve):
         self.arm, self.elbow, self.s, self.q, self.curve = arm, elbow, s, q, curve
         # the compiled route's arguments, once (a line of the module's own)
@@ -1611,6 +1690,8 @@ class _PolarLineGeometry:
     """Exact ``(theta, r)`` geometry of the line ``a + (b - a) s``: with ``d = b - a``,
     ``r' = X.d / r``, ``theta' = (X x d) / r^2`` and, the Cartesian path being straight,
     ``r'' = r theta'^2``, ``theta'' = -2 r' theta' / r``."""
+
+    smooth_between_breaks = True
 
     def __init__(self, a, b, s, th):
         self.a, self.d, self.s, self.th = a, b - a, s, th

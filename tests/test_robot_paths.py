@@ -21,26 +21,30 @@ def _splines(n, seed):
 def test_a_knot_inside_a_segment_gets_a_node_and_the_motion_is_certified_between_the_points():
     """On random 2R splines through four configurations at 400 segments (knots at 1/3 and
     2/3, inside segments), played at 65 points per segment: with the knots declared, no bound
-    exceeded by more than 1e-6 of its range; without, the certificate's 5 points miss what
-    happens at the knot (the control: the failure this guards against is real)."""
+    exceeded by more than 1e-6 of its range; without, the solve refuses the geometry and
+    names the segment of the knot (the certificate's 5 points per segment would miss what
+    happens there)."""
     arm = TwoLinkArm()
-    missed = certified = 0
+    certified = 0
     for cs in _splines(12, seed=2027):
         s = np.linspace(0.0, 1.0, 401)
         geo = lambda t, cs=cs: (cs(t), cs(t, 1), cs(t, 2))  # noqa: E731
-        blind = solve(arm, Path(cs(s), s, geometry=geo))
+        with pytest.raises(ValueError, match="not smooth inside segment") as err:
+            solve(arm, Path(cs(s), s, geometry=geo))
+        near = float(str(err.value).split("near s = ")[1].split(")")[0])
+        assert min(abs(near - 1 / 3), abs(near - 2 / 3)) < 1 / 400
         r = solve(arm, Path.from_spline(cs, 400))
-        assert r.success == blind.success
         if not r.success:
             continue
         v = r.verify(65)
         assert v.passed and v.max_violation <= 1e-6, v
         assert np.min(np.abs(r.s[:, None] - np.array([1 / 3, 2 / 3])), axis=0).max() < 1e-15  # nodes at the knots
         np.testing.assert_array_equal(r.s[r.node_index], s)  # the given nodes kept
-        assert r.t_f == pytest.approx(blind.t_f, rel=2e-4)
+        # the same geometry with its knots declared by hand: the same motion
+        hand = solve(arm, Path(cs(s), s, geometry=geo, breaks=(1 / 3, 2 / 3)))
+        assert hand.t_f == pytest.approx(r.t_f, rel=1e-12)
         certified += 1
-        missed += not blind.verify(65).passed
-    assert certified >= 8 and missed >= 3
+    assert certified >= 8
 
 
 def test_breaks_are_checked():
@@ -131,3 +135,71 @@ def test_a_path_standing_still_at_its_rests_converges_at_second_order():
         assert r.success and r.segments > n  # graded: nodes added next to both rests
         err.append(abs(r.t_f - ref) / ref)
     assert err[1] < 1e-4 and err[0] / err[1] > 3.0, err
+
+
+def _hidden(kind, rng, n):
+    """A user's geometry, smooth but for one point s* inside (0, 1) that it does not declare:
+    a spline knot (q''' jumps), a jump of q'', or a corner (q' jumps)."""
+    s_star = float(rng.uniform(0.05, 0.95))
+    a, b, c, d = rng.normal(size=(4, n))
+
+    def geo(t):
+        t = np.asarray(t, float)[:, None]
+        u = np.maximum(t - s_star, 0.0)
+        q = a + b * t + c * np.sin(2.0 * t)
+        qs = b + 2.0 * c * np.cos(2.0 * t)
+        qss = -4.0 * c * np.sin(2.0 * t)
+        if kind == "knot":
+            q, qs, qss = q + d * u**3, qs + 3 * d * u**2, qss + 6 * d * u
+        elif kind == "jump":
+            q, qs, qss = q + d * u**2, qs + 2 * d * u, qss + 2 * d * (t > s_star)
+        else:  # corner
+            q, qs = q + d * u, qs + d * (t > s_star)
+        return q, qs, qss
+
+    return geo, s_star
+
+
+@pytest.mark.parametrize("kind", ["knot", "jump", "corner"])
+def test_an_undeclared_break_of_any_kind_is_found_where_it_is(kind):
+    from ftsolver.systems import undeclared_break
+
+    rng = np.random.default_rng(sum(map(ord, kind)))
+    for trial in range(20):
+        n = int(rng.integers(1, 8))
+        geo, s_star = _hidden(kind, rng, n)
+        m = int(rng.choice([20, 100, 400, 3000]))
+        s = np.linspace(0.0, 1.0, m + 1)
+        if np.min(np.abs(s - s_star)) < 1e-3 / m:  # on a node: nothing hidden
+            continue
+        path = Path(geo(s)[0], s, geometry=geo)
+        found = undeclared_break(path)
+        assert found is not None, (trial, m, s_star)
+        assert s[found[0]] <= s_star <= s[found[0] + 1], (found, s_star)
+        # declared, it is no longer hidden
+        assert undeclared_break(Path(geo(s)[0], s, geometry=geo, breaks=(s_star,))) is None
+
+
+def test_smooth_geometries_are_not_taken_for_broken():
+    """Random smooth user geometries (sums of sines up to 40 rad over the path, polynomials,
+    the 2R arm's exact line near a singular pose handed over as a plain function) at 10 to
+    100000 segments: no false alarm."""
+    from ftsolver.systems import undeclared_break
+
+    rng = np.random.default_rng(11)
+    for trial in range(30):
+        n = int(rng.integers(1, 8))
+        A, w, phi = rng.normal(size=(3, 4, n))
+        w = w * rng.uniform(1, 10)
+        geo = lambda t, A=A, w=w, phi=phi: (  # noqa: E731
+            np.einsum("kn,pkn->pn", A, np.sin(w * t[:, None, None] + phi)),
+            np.einsum("kn,pkn->pn", A * w, np.cos(w * t[:, None, None] + phi)),
+            np.einsum("kn,pkn->pn", -A * w * w, np.sin(w * t[:, None, None] + phi)))
+        for m in (10, 200, 5000) + ((100_000,) if trial < 2 else ()):
+            s = np.linspace(0.0, 1.0, m + 1)
+            assert undeclared_break(Path(geo(s)[0], s, geometry=geo)) is None, (trial, m)
+    arm = TwoLinkArm()
+    line = arm.line((0.3, 0.2), (1.9, 0.05), segments=400)  # near the stretched-out pose
+    plain = lambda t: line.geometry(t)  # noqa: E731  (no smooth_between_breaks attribute)
+    assert undeclared_break(Path(line.nodes, line.s, geometry=plain)) is None
+    assert solve(arm, Path(line.nodes, line.s, geometry=plain)).t_f == solve(arm, line).t_f
