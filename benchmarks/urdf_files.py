@@ -59,6 +59,10 @@ def main():
                 rows.append(row)
                 continue
         theirs = pin.buildModelFromUrdf(path)
+        ours = {robot.model.names[j] for j in range(1, robot.model.njoints)}
+        locked = [j for j in range(1, theirs.njoints) if theirs.names[j] not in ours]  # mimic joints
+        if locked:  # Pinocchio's own parse, with the same joints locked at their neutral position
+            theirs = pin.buildReducedModel(theirs, locked, pin.neutral(theirs))
         data = theirs.createData()
         worst_m = worst_h = 0.0
         for _ in range(3):
@@ -70,7 +74,8 @@ def main():
             h = pin.rnea(theirs, data, cfg, qd, np.zeros(robot.n_dof))
             worst_m = max(worst_m, float(np.abs(robot.mass_matrix(q) - M).max()))
             worst_h = max(worst_h, float(np.abs(robot.bias_forces(q, qd) - h).max()))
-        row.update(dof=robot.n_dof, mass_matrix_diff=worst_m, bias_diff=worst_h)
+        row.update(dof=robot.n_dof, mass_matrix_diff=worst_m, bias_diff=worst_h, compiled=robot._tree is not None,
+                   locked_mimic=len(locked))
         rows.append(row)
     loaded = [r for r in rows if "dof" in r]
     lines = ["# Real URDF files through `ftsolver.from_urdf`", "", f"Command: `{command()}`  ",
@@ -84,8 +89,13 @@ def main():
         if "refused" in r:
             lines.append(f"| {r['file']} | {r['refused'][:160]} | "
                          f"{r.get('with_repair', '-')} |")
-    lines += ["", "| file | joints | max mass-matrix difference | max bias-force difference |", "|---|---|---|---|"]
-    lines += [f"| {r['file']} | {r['dof']} | {r['mass_matrix_diff']:.1e} | {r['bias_diff']:.1e} |" for r in loaded]
+    lines += ["", "`bias forces by`: ftsolver's compiled Newton-Euler dynamics (`ftsolver._rnea`) or Pinocchio's per-state "
+              "RNEA (a joint kind the compiled one does not take, or a joint that moves no mass); `mimic joints "
+              "locked`: `<mimic>` joints, locked at their neutral position, and so in Pinocchio's parse compared.", "",
+              "| file | joints | max mass-matrix difference | max bias-force difference | bias forces by | "
+              "mimic joints locked |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['file']} | {r['dof']} | {r['mass_matrix_diff']:.1e} | {r['bias_diff']:.1e} | "
+              f"{'compiled' if r['compiled'] else 'Pinocchio'} | {r['locked_mimic']} |" for r in loaded]
     write_text_atomic(os.path.join(RESULTS, "urdf_files.md"), "\n".join(lines) + "\n")
     write_json_atomic(os.path.join(RESULTS, "urdf_files.json"), {"command": command(), "version": version,
                                                                  "rows": rows})

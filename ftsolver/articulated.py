@@ -431,7 +431,9 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
 
     :param joints: the names of the joints that move (the arm's), in the URDF's order; the
         others are locked (a gripper's fingers, a mimic joint, a mobile base's wheels).
-        Default: every joint.
+        Default: every joint but the mimic joints (``<mimic>``: their position follows another
+        joint's, which is not modelled), which are locked with a warning; a mimic joint named
+        here is refused.
     :param lock: ``{name: position}`` of locked joints (default: their neutral position,
         0 for revolute and prismatic joints); their bodies' masses still load the arm.
     :param repair_inertia: load a link whose inertia is not positive semi-definite with the
@@ -467,12 +469,40 @@ def from_urdf(path: str = URDF_PATH, force_limits=None, joints=None, lock=None,
         raise ValueError(f"URDF {path}: Pinocchio cannot build it: {str(exc).strip()[:300]}") from None
     if model.nv == 0:
         raise ValueError(f"URDF {path}: the robot has no movable joint (only fixed ones): nothing to move.")
+    mimic = _mimic_joints(text)
+    if mimic:
+        named = [j for j in (joints or []) if j in mimic] if not isinstance(joints, str) else []
+        if named:
+            j = named[0]
+            raise ValueError(f"URDF {path}: joint {j!r} mimics {mimic[j]!r} (its position follows that joint's): it has "
+                             "no actuator of its own to bound; leave it out of joints= (it is then locked, at lock= or "
+                             "its neutral position).")
+        if joints is None:
+            import warnings
+
+            names = [model.names[j] for j in range(1, model.njoints)]
+            joints = [n for n in names if n not in mimic and n not in (lock or {})]
+            warnings.warn(f"URDF {path}: the mimic joints {sorted(mimic)} are locked (at lock= or their neutral "
+                          "position): their coupling to the joints they follow is not modelled; pass joints=[...] "
+                          "to choose the joints that move.", stacklevel=2)
     model = _select_joints(pin, model, joints, lock, f"URDF {path}")
     if isinstance(velocity_limits, str):
         if velocity_limits != "urdf":
             raise ValueError(f"velocity_limits={velocity_limits!r}: 'urdf' (the file's), None, or one bound per joint.")
         velocity_limits = "model"
     return PinocchioSystem(model, force_limits, name=os.path.basename(path), velocity_limits=velocity_limits)
+
+
+def _mimic_joints(text: str) -> dict:
+    """``{joint: joint it mimics}`` of a URDF's ``<mimic>`` elements (the text is checked)."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for joint in ET.fromstring(text).iter("joint"):
+        m = joint.find("mimic")
+        if m is not None and joint.get("name"):
+            out[joint.get("name")] = m.get("joint", "?")
+    return out
 
 
 def _select_joints(pin, model, joints, lock, where: str):

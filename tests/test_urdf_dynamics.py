@@ -58,7 +58,8 @@ def test_real_arms_dynamics_equal_pinocchios(name):
 
 
 def test_the_whole_panda_with_its_prismatic_fingers_equals_pinocchio():
-    system = _arm("panda", joints=None)
+    with pytest.warns(UserWarning, match="mimic"):
+        system = _arm("panda", joints=None)
     kinds = {system.model.joints[j].shortname() for j in range(1, system.model.njoints)}
     assert any(k.startswith("JointModelP") for k in kinds), kinds
     _check_equal(system, np.random.default_rng(7), spread=0.04 * 25)
@@ -173,3 +174,17 @@ def test_solves_on_real_arms_equal_those_on_pinocchios_calls_and_toppra(name):
         assert abs(fast.t_f - conv) <= 1e-3 * conv, (kind, fast.t_f, conv)
         solved += 1
     assert solved >= 2
+
+
+def test_a_mimic_joint_is_locked_with_a_warning_and_refused_as_a_moving_joint():
+    with pytest.warns(UserWarning, match="mimic joints \\['panda_finger_joint2'\\] are locked"):
+        whole = from_urdf(os.path.join(DATA, "panda.urdf"))
+    names = [whole.model.names[j] for j in range(1, whole.model.njoints)]
+    assert "panda_finger_joint2" not in names and "panda_finger_joint1" in names and whole.n_dof == 8
+    with pytest.raises(ValueError, match="'panda_finger_joint2' mimics 'panda_finger_joint1'"):
+        from_urdf(os.path.join(DATA, "panda.urdf"), joints=["panda_joint1", "panda_finger_joint2"])
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the arm's joints chosen: the fingers are locked, nothing to say
+        assert _arm("panda").n_dof == 7
