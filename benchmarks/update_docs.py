@@ -15,6 +15,8 @@ import os
 import re
 import sys
 
+import numpy as np
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import RESULTS, ROOT  # noqa: E402
 
@@ -208,13 +210,16 @@ def headline(sections: list | None = None) -> list:
     for r in urdf["rows"]:
         if "skipped" in r:
             continue
-        groups.setdefault((r["arm"], r["dof"], r["kind"]), []).append(r)
-    for (arm, dof, kind), rows in groups.items():
-        t = sum(r["ftsolver_s"] for r in rows) / len(rows)
+        groups.setdefault((r.get("family", "torque"), r["kind"]), []).append(r)
+    arms = sorted({r["arm"] for r in urdf["rows"]})
+    for (family, kind), rows in groups.items():
+        t = float(np.median([r["ftsolver_s"] for r in rows]))
         q = [r["ratio"] for r in rows]
         e = max(abs(r["rel_error"]) for r in rows)
-        out.append(f"| {arm} ({dof} joints), {len(rows)} random {kind}s, 200 segments | {1e3 * t:.1f} | "
-                   f"{min(q):.2f}-{max(q):.2f}x | <= {e:.1e} against toppra converged |")
+        limits = "torques alone" if family == "torque" else "torques, URDF joint speeds, joint accelerations"
+        out.append(f"| {len(arms)} URDF arms ({', '.join(arms)}), {len(rows)} random {kind}s, 200 segments, {limits} "
+                   f"| {1e3 * t:.1f} (median) | {min(q):.2f}-{max(q):.2f}x (median {np.median(q):.2f}x) | "
+                   f"<= {e:.1e} against toppra converged |")
     out += ["", "(`results/speed.md`, `results/urdf_speed.md`: below 1x toppra is the faster.)", ""]
     lines = _ppo_sections() if sections is None else sections
     i = next(k for k, ln in enumerate(lines) if ln.startswith("## Agents against their targets"))

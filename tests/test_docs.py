@@ -47,6 +47,21 @@ def test_the_readmes_quickstarts_run(k, tmp_path):
     assert float(out[1]) > 0
 
 
+def test_the_solver_pages_examples_run(tmp_path):
+    """The Python blocks of docs/solver.md, run from the repository's root; the URDF robot's
+    prints that its solve was certified first."""
+    pytest.importorskip("pinocchio")
+    blocks = _python_blocks(_read("docs", "solver.md"))
+    assert blocks
+    for block in blocks:
+        # in a scratch folder (a block may write a figure), the repository's files by their path
+        code = block.replace('"tests/data/', '"' + os.path.join(ROOT, "tests", "data", ""))
+        p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stderr[-2000:]
+        if "from_urdf" in block:
+            assert p.stdout.split()[0] == "True", p.stdout
+
+
 def test_the_index_page_has_the_readmes_quickstarts():
     assert _python_blocks(_read("docs", "index.md")) == _python_blocks(_read("README.md"))
 
