@@ -14,6 +14,7 @@ nav:
       - SlidingMass-v0: envs/sliding-mass.md
       - TwoLinkLine-v0: envs/two-link-line.md
       - Brachistochrone-v0: envs/brachistochrone.md
+      - RobotPath-v0: envs/robot-path.md
   - Training: training.md
   - The evaluation protocol: protocol.md
   - Results: results.md

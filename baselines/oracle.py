@@ -13,6 +13,10 @@ from scipy.special import erfinv
 from ftsolver.systems import two_link_tip, two_link_tip_velocity
 
 
+# RobotPath's path-control oracle aims this fraction below the optimal phase curve
+_ROBOT_BELOW = 1e-3
+
+
 def _land_on_curve(sim, y, curve, goal):
     """The largest action in [-1, 1] whose one-step prediction lands on the optimal
     phase curve ``pd = curve(p)``; +1 if the curve is out of reach from below (or
@@ -350,12 +354,17 @@ class OraclePolicy:
             raise ValueError(f"replan={replan!r}: True (re-plan from the state at every step) or False (play "
                              "the optimum open loop).")
         from envs.brachistochrone import BrachistochroneEnv
+        from envs.robot_path import RobotPathEnv
         from envs.sliding_mass import SlidingMassEnv
         from envs.two_link import TwoLinkLineEnv
 
-        if not isinstance(getattr(env, "unwrapped", None), (SlidingMassEnv, TwoLinkLineEnv, BrachistochroneEnv)):
+        u = getattr(env, "unwrapped", None)
+        if not isinstance(u, (SlidingMassEnv, TwoLinkLineEnv, BrachistochroneEnv, RobotPathEnv)):
             raise ValueError(f"OraclePolicy(env={env!r}): the oracle knows the optimum of ftgym's envs only "
-                             "(SlidingMass, TwoLinkLine, Brachistochrone), not this one.")
+                             "(SlidingMass, TwoLinkLine, Brachistochrone, RobotPath), not this one.")
+        if isinstance(u, RobotPathEnv) and u.control != "path":
+            raise ValueError("OraclePolicy drives RobotPath-v0 in path control (control='path'); its torque "
+                             "control has no oracle yet.")
         self.env = env
         self.replan = bool(replan)
         self.auto = margin == "auto"
@@ -367,6 +376,7 @@ class OraclePolicy:
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         u = self.env.unwrapped
         from envs.brachistochrone import BrachistochroneEnv
+        from envs.robot_path import RobotPathEnv
         from envs.sliding_mass import SlidingMassEnv
         from envs.two_link import TwoLinkLineEnv
 
@@ -376,6 +386,8 @@ class OraclePolicy:
             a = self._arm(u)
         elif isinstance(u, BrachistochroneEnv):
             a = self._bead(u)
+        elif isinstance(u, RobotPathEnv):
+            a = self._robot(u)
         else:
             raise TypeError(f"OraclePolicy does not know {type(u).__name__}")
         a = np.atleast_1d(np.asarray(a, np.float32))
@@ -530,6 +542,32 @@ class OraclePolicy:
         a = np.asarray(self._tracking(u, noise) if self.replan and self.margin else self._torque(u), float)
         self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
+
+    def _robot(self, u):
+        """RobotPath's path control: the phase-plane feedback onto the optimum's ``sd*(s)``
+        (the step whose prediction by the env's own integrator lands on it, saturated where it
+        is out of reach), and near the end the shortest deadbeat into the goal set at rest."""
+        curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
+
+        def sim(y, a):
+            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt)[:2])
+
+        def sim_safe(y, a):  # a step that leaves the admissible set counts as far too fast
+            s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
+            return np.array([s1, sd1 if ok else 1e30])
+
+        y = np.array(u.path_state)
+        lo_s, _ = u.sdd_interval(y[0], y[1])
+        big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
+        if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
+            a = _mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big))
+        else:
+            # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that
+            # lands on it from the solver's grid can end just above, where no force brakes enough
+            a = _land_on_curve(sim_safe, y, lambda p: (1.0 - _ROBOT_BELOW) * curve(p), 1.0)
+            while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
+                a = max(-1.0, a - 0.01)
+        return [a]
 
     def _aim(self, u, curve, noise, whole=False):
         """The phase curve the arm's feedback lands on: a hair below ``curve`` (where it

@@ -74,7 +74,7 @@ def main():
             h = pin.rnea(theirs, data, cfg, qd, np.zeros(robot.n_dof))
             worst_m = max(worst_m, float(np.abs(robot.mass_matrix(q) - M).max()))
             worst_h = max(worst_h, float(np.abs(robot.bias_forces(q, qd) - h).max()))
-        row.update(dof=robot.n_dof, mass_matrix_diff=worst_m, bias_diff=worst_h, compiled=robot._tree is not None,
+        row.update(dof=robot.n_dof, mass_matrix_diff=worst_m, bias_diff=worst_h, compiled=robot.tree is not None,
                    locked_mimic=len(locked))
         rows.append(row)
     loaded = [r for r in rows if "dof" in r]
@@ -89,7 +89,7 @@ def main():
         if "refused" in r:
             lines.append(f"| {r['file']} | {r['refused'][:160]} | "
                          f"{r.get('with_repair', '-')} |")
-    lines += ["", "`bias forces by`: ftsolver's compiled Newton-Euler dynamics (`ftsolver._rnea`) or Pinocchio's per-state "
+    lines += ["", "`bias forces by`: ftsolver's compiled Newton-Euler dynamics (`ftsolver.rigid_body`) or Pinocchio's per-state "
               "RNEA (a joint kind the compiled one does not take, or a joint that moves no mass); `mimic joints "
               "locked`: `<mimic>` joints, locked at their neutral position, and so in Pinocchio's parse compared.", "",
               "| file | joints | max mass-matrix difference | max bias-force difference | bias forces by | "

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._rnea import tree_dynamics
+from .rigid_body import tree_dynamics
 from .checks import floats
 from .systems import (MechanicalSystem, Path, TwoLinkArm, _check_arm, _check_grid, _check_limits, _check_segments,
                       _min_sin, joint_graded_s)
@@ -245,7 +245,7 @@ class PinocchioSystem(MechanicalSystem):
         self._limits = _check_limits("force_limits", force_limits)
         if self._limits.shape[0] != self.n_dof:
             raise ValueError(f"force_limits has {self._limits.shape[0]} pairs for {self.n_dof} joints.")
-        # the compiled dynamics (ftsolver._rnea), where every joint is of a kind it knows and
+        # the compiled dynamics (ftsolver.rigid_body), where every joint is of a kind it knows and
         # every joint moves a body with mass or inertia (else the mass matrix is singular and
         # the solver's probing of the model says so)
         tree = tree_dynamics(model)
@@ -265,6 +265,13 @@ class PinocchioSystem(MechanicalSystem):
     @property
     def limits(self) -> np.ndarray:
         return self._limits.copy()
+
+    @property
+    def tree(self):
+        """The compiled dynamics (:class:`ftsolver.rigid_body.TreeDynamics`) the solver uses for
+        this robot, or None where Pinocchio's per-state calls are used instead (a joint kind the
+        compiled passes do not take, or a joint that moves no mass)."""
+        return self._tree
 
     def mass_matrix(self, q):
         q = np.asarray(q, float)
@@ -295,7 +302,7 @@ class PinocchioSystem(MechanicalSystem):
         return self._tree.inverse_dynamics(q, qd, qdd)
 
     def path_terms(self, q, qs, qss):
-        """The path's dynamics terms in one compiled call (:mod:`ftsolver._rnea`, held equal to
+        """The path's dynamics terms in one compiled call (:mod:`ftsolver.rigid_body`, held equal to
         Pinocchio's RNEA and CRBA by the tests), or None where it does not apply."""
         if self._tree is None:
             return None

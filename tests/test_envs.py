@@ -413,11 +413,12 @@ def test_docstring_examples_run():
     import doctest
 
     import envs.brachistochrone
+    import envs.robot_path
     import envs.sliding_mass
     import envs.two_link
     import ftsolver
 
-    for mod in (ftsolver, envs.sliding_mass, envs.two_link, envs.brachistochrone):
+    for mod in (ftsolver, envs.sliding_mass, envs.two_link, envs.brachistochrone, envs.robot_path):
         failed, attempted = doctest.testmod(mod, verbose=False)
         assert failed == 0 and attempted > 0, mod.__name__
 

@@ -1,4 +1,4 @@
-"""The compiled rigid-body dynamics of URDF robots (``ftsolver._rnea``) against Pinocchio's
+"""The compiled rigid-body dynamics of URDF robots (``ftsolver.rigid_body``) against Pinocchio's
 own RNEA and CRBA: on real arms' URDF files (``tests/data/urdf``, from example-robot-data)
 and on random kinematic trees with every joint kind it supports; and the solver on real arms
 with it against the solver on Pinocchio's per-state calls and against toppra."""
@@ -53,7 +53,7 @@ def _check_equal(system, rng, P=200, spread=3.0):
 @pytest.mark.parametrize("name", sorted(ARMS))
 def test_real_arms_dynamics_equal_pinocchios(name):
     system = _arm(name)
-    assert system._tree is not None  # the compiled dynamics are the ones checked
+    assert system.tree is not None  # the compiled dynamics are the ones checked
     _check_equal(system, np.random.default_rng(sum(map(ord, name))))
 
 
@@ -104,7 +104,7 @@ def test_random_trees_of_every_joint_kind_equal_pinocchio(seed):
     rng = np.random.default_rng(1000 + seed)
     model = _random_tree(rng, int(rng.integers(1, 9)))
     system = PinocchioSystem(model, force_limits=[(-100.0, 100.0)] * model.nv)
-    assert system._tree is not None
+    assert system.tree is not None
     _check_equal(system, rng)
 
 
@@ -116,7 +116,7 @@ def test_a_joint_kind_it_does_not_know_keeps_pinocchios_calls():
     jid = model.addJoint(jid, pin.JointModelRevoluteUnboundedUnaligned(), pin.SE3.Random(), "unbounded")
     model.appendBodyToJoint(jid, pin.Inertia.Random(), pin.SE3.Identity())
     system = PinocchioSystem(model, force_limits=[(-100.0, 100.0)] * model.nv)
-    assert system._tree is None and system.path_terms(*rng.normal(size=(3, 5, model.nv))) is None
+    assert system.tree is None and system.path_terms(*rng.normal(size=(3, 5, model.nv))) is None
     q, qd, qdd = rng.normal(size=(3, 4, model.nv))
     tau, _ = _reference(system, q, qd, qdd)
     assert np.allclose(system.inverse_dynamics(q, qd, qdd), tau, rtol=1e-12, atol=1e-12)
@@ -125,7 +125,7 @@ def test_a_joint_kind_it_does_not_know_keeps_pinocchios_calls():
     jid = model.addJoint(model.njoints - 1, pin.JointModelRevoluteUnaligned(np.array([0.0, 3.0, 4.0])),
                          pin.SE3.Random(), "long")
     model.appendBodyToJoint(jid, pin.Inertia.Random(), pin.SE3.Identity())
-    assert PinocchioSystem(model, force_limits=[(-1.0, 1.0)] * model.nv)._tree is None
+    assert PinocchioSystem(model, force_limits=[(-1.0, 1.0)] * model.nv).tree is None
 
 
 def test_a_massless_joint_is_left_to_the_solvers_check():
@@ -134,7 +134,7 @@ def test_a_massless_joint_is_left_to_the_solvers_check():
     model.appendBodyToJoint(j1, pin.Inertia(2.0, np.array([0.3, 0, 0]), np.eye(3) * 0.1), pin.SE3.Identity())
     model.addJoint(j1, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0.6, 0, 0])), "j2")  # moves nothing
     system = PinocchioSystem(model, force_limits=[(-10.0, 10.0)] * 2)
-    assert system._tree is None
+    assert system.tree is None
     with pytest.raises(ValueError, match="not positive definite"):
         solve(system, Path(np.linspace([0.0, 0.0], [1.0, 0.5], 21)))
 

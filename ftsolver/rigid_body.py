@@ -5,11 +5,14 @@ Pinocchio's own ``rnea`` and ``crba`` take one state per call; from Python each 
 1-2 us on top of the arithmetic, and a solve needs the dynamics at some 1600 points of the
 path, three times.  :class:`TreeDynamics` holds the model as arrays (each joint's placement in
 its parent, its axis, its body's inertia) and evaluates, in one compiled loop over the
-points, either the inverse dynamics ``M(q) qdd + C(q, qd) qd + g(q)`` or the path's three
-dynamics terms ``(M q', M q'' + C(q, q') q', g)`` (Featherstone's RNEA, body frames, gravity
-as an acceleration of the base).  It is an implementation of its own, not Pinocchio's, held
-equal to Pinocchio's ``rnea`` and ``crba`` by the tests (real arms' URDF files, and random
-trees with every supported joint kind).
+points, the inverse dynamics ``M(q) qdd + C(q, qd) qd + g(q)``, the path's three dynamics
+terms ``(M q', M q'' + C(q, q') q', g)``, the forward dynamics and a point's velocity
+(Featherstone's RNEA, body frames, gravity as an acceleration of the base).  It is an
+implementation of its own, not Pinocchio's, held equal to Pinocchio's ``rnea``, ``crba`` and
+``aba`` by the tests (real arms' URDF files, and random trees with every supported joint
+kind).  The compiled building blocks (:func:`placements`, :func:`newton_euler`,
+:func:`newton_euler_at_rest`, :func:`forward_dynamics_into`) are public for compiled callers
+of their own: ``ftgym/RobotPath-v0``'s step.
 
 Supported joints: revolute (about x, y, z or any axis), continuous (unbounded revolute, its
 angle the coordinate), prismatic (along x, y, z or any axis).  :func:`tree_dynamics` returns
@@ -92,6 +95,16 @@ class TreeDynamics:
         return a, b, c
 
 
+    def forward_dynamics(self, q, qd, tau) -> np.ndarray:
+        """The accelerations ``M(q)^-1 (tau - C(q, qd) qd - g(q))`` at the rows of ``q, qd, tau``
+        (each (..., n)); NaN where the mass matrix is not positive definite."""
+        q, qd, tau = (np.asarray(a, float) for a in (q, qd, tau))
+        shape = np.broadcast_shapes(q.shape, qd.shape, tau.shape)
+        q, qd, tau = (np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1, self.n)) for a in (q, qd, tau))
+        out = np.empty(q.shape)
+        _forward_dynamics_kernel(q, qd, tau, *self._arrays(), out)
+        return out.reshape(shape)
+
     def point_velocity(self, q, qd, body: int, point) -> np.ndarray:
         """The velocity of ``point`` (fixed in the frame of Pinocchio's joint ``body + 1``) at
         the rows of ``q, qd`` (each (P, n)), in that frame: shape (P, 3)."""
@@ -120,7 +133,7 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def _placements(qp, kind, axis, rot, trans, R, t):
+def placements(qp, kind, axis, rot, trans, R, t):
     """Each body's rotation ``R[k]`` and translation ``t[k]`` in its parent's frame at the
     coordinates ``qp`` (one per joint, in the joints' order)."""
     for k in range(kind.shape[0]):
@@ -147,7 +160,7 @@ def _placements(qp, kind, axis, rot, trans, R, t):
 
 
 @njit(cache=True)
-def _rnea(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau):
+def newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau):
     """One Newton-Euler pass at the placements ``R, t``: joint rates ``qdp`` (None-like: all
     zero when ``vel`` is False), accelerations ``qddp``, base acceleration ``a0`` (minus
     gravity, or zero); the joint forces into ``tau`` (one per joint, the joints' order).
@@ -266,15 +279,15 @@ def _inverse_dynamics_kernel(q, qd, qdd, parent, vidx, kind, axis, rot, trans, m
     for r in range(q.shape[0]):
         for k in range(nj):
             qp[k], qdp[k], qddp[k] = q[r, vidx[k]], qd[r, vidx[k]], qdd[r, vidx[k]]
-        _placements(qp, kind, axis, rot, trans, R, t)
-        _rnea(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau)
+        placements(qp, kind, axis, rot, trans, R, t)
+        newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, vel, acc, frc, tau)
         for k in range(nj):
             out[r, vidx[k]] = tau[k] + armature[vidx[k]] * qddp[k]
 
 
 @njit(cache=True)
-def _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, qddp, a0, acc, frc, tau):
-    """:func:`_rnea` with every joint rate zero (no velocity products): ``M qdd`` plus the
+def newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, qddp, a0, acc, frc, tau):
+    """:func:`newton_euler` with every joint rate zero (no velocity products): ``M qdd`` plus the
     forces of the base acceleration ``a0``."""
     nj = kind.shape[0]
     for k in range(nj):
@@ -336,14 +349,14 @@ def _path_terms_kernel(q, qs, qss, parent, vidx, kind, axis, rot, trans, mass, c
                 continue
         for k in range(nj):
             qp[k], qsp[k], qssp[k] = q[r, vidx[k]], qs[r, vidx[k]], qss[r, vidx[k]]
-        _placements(qp, kind, axis, rot, trans, R, t)
-        _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, zero, a0, acc, frc, tau)
+        placements(qp, kind, axis, rot, trans, R, t)
+        newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, zero, a0, acc, frc, tau)
         for k in range(nj):
             c[r, vidx[k]] = tau[k]
-        _rnea_at_rest(R, t, parent, kind, axis, mass, com, inertia, qsp, z3, acc, frc, tau)
+        newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, qsp, z3, acc, frc, tau)
         for k in range(nj):
             a[r, vidx[k]] = tau[k] + armature[vidx[k]] * qsp[k]
-        _rnea(R, t, parent, kind, axis, mass, com, inertia, qsp, qssp, z3, vel, acc, frc, tau)
+        newton_euler(R, t, parent, kind, axis, mass, com, inertia, qsp, qssp, z3, vel, acc, frc, tau)
         for k in range(nj):
             b[r, vidx[k]] = tau[k] + armature[vidx[k]] * qssp[k]
 
@@ -351,7 +364,7 @@ def _path_terms_kernel(q, qs, qss, parent, vidx, kind, axis, rot, trans, mass, c
 @njit(cache=True)
 def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, trans, out):
     """The velocity of ``point`` (fixed in the frame of joint ``body``) at the rows of ``q, qd``,
-    in that frame (its length is the speed): the forward pass of :func:`_rnea` alone."""
+    in that frame (its length is the speed): the forward pass of :func:`newton_euler` alone."""
     nj = kind.shape[0]
     R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
     vel = np.empty((nj, 6))
@@ -359,7 +372,7 @@ def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, tr
     for r in range(q.shape[0]):
         for k in range(nj):
             qp[k] = q[r, vidx[k]]
-        _placements(qp, kind, axis, rot, trans, R, t)
+        placements(qp, kind, axis, rot, trans, R, t)
         for k in range(body + 1):
             p = parent[k]
             if p < 0:
@@ -386,3 +399,73 @@ def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, tr
         out[r, 0] = vel[body, 0] + cx
         out[r, 1] = vel[body, 1] + cy
         out[r, 2] = vel[body, 2] + cz
+
+
+@njit(cache=True)
+def forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, armature, qdp, tau, a0, vel, acc, frc,
+                           work, M, rhs, out):
+    """``qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))`` at the placements ``R, t`` (joint order):
+    the bias forces by one Newton-Euler pass, ``M``'s columns by one pass at rest each, a
+    Cholesky solve.  ``work`` (nj,), ``M`` (nj, nj), ``rhs`` (nj,): work space."""
+    nj = kind.shape[0]
+    zero = np.zeros(nj)
+    z3 = np.zeros(3)
+    newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, zero, a0, vel, acc, frc, work)
+    for k in range(nj):
+        rhs[k] = tau[k] - work[k]
+    e = np.zeros(nj)
+    for j in range(nj):
+        e[j] = 1.0
+        newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, e, z3, acc, frc, work)
+        for k in range(nj):
+            M[k, j] = work[k]
+        M[j, j] += armature[j]
+        e[j] = 0.0
+    # Cholesky, M = L L^T in place (lower triangle), then the two triangular solves
+    for j in range(nj):
+        d = M[j, j]
+        for k in range(j):
+            d -= M[j, k] * M[j, k]
+        if not d > 0.0:
+            for k in range(nj):
+                out[k] = np.nan
+            return
+        d = np.sqrt(d)
+        M[j, j] = d
+        for i in range(j + 1, nj):
+            v = M[i, j]
+            for k in range(j):
+                v -= M[i, k] * M[j, k]
+            M[i, j] = v / d
+    for i in range(nj):
+        v = rhs[i]
+        for k in range(i):
+            v -= M[i, k] * out[k]
+        out[i] = v / M[i, i]
+    for i in range(nj - 1, -1, -1):
+        v = out[i]
+        for k in range(i + 1, nj):
+            v -= M[k, i] * out[k]
+        out[i] = v / M[i, i]
+
+
+@njit(cache=True)
+def _forward_dynamics_kernel(q, qd, tau, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity, armature,
+                             out):
+    nj = kind.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    qp, qdp, taup, work, rhs, res = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
+    M = np.empty((nj, nj))
+    arm = np.empty(nj)
+    for k in range(nj):
+        arm[k] = armature[vidx[k]]
+    a0 = -gravity
+    for r in range(q.shape[0]):
+        for k in range(nj):
+            qp[k], qdp[k], taup[k] = q[r, vidx[k]], qd[r, vidx[k]], tau[r, vidx[k]]
+        placements(qp, kind, axis, rot, trans, R, t)
+        forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, arm, qdp, taup, a0, vel, acc, frc,
+                               work, M, rhs, res)
+        for k in range(nj):
+            out[r, vidx[k]] = res[k]

@@ -1,0 +1,368 @@
+"""ftgym/RobotPath-v0: a URDF arm moving rest to rest along a joint-space line, its optimum
+known from the solver.
+
+The dynamics are the solver's own model of the URDF, compiled (``ftsolver.rigid_body``: the
+recursive Newton-Euler passes over Pinocchio's model, held equal to Pinocchio by the
+solver's tests), integrated by RK4 in one compiled call per step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ftsolver import Path, from_urdf, solve
+from numba import njit
+from ftsolver.rigid_body import forward_dynamics_into, newton_euler, newton_euler_at_rest, placements
+from ftsolver.articulated import URDF_PATH, ArticulatedArm
+from ftsolver.checks import floats
+
+from .base import OBS_BOUND, MinimumTimeEnv, box, count, positive
+
+SEGMENTS = 400
+"""Segments of the solve that gives an instance's optimum."""
+
+# Exercise 14's arm: its data's |Q2| <= 100 N m cannot hold links 2 and 3 against gravity at its
+# P2, so the env, like the solver's demo, gives it these limits (the URDF's effort: 180, 100, 50)
+EXERCISE_LIMITS = ((-180.0, 180.0), (-300.0, 300.0), (-150.0, 150.0))
+
+# the chapter preset: joint ranges of the random lines' ends (elbow up: q3 < 0)
+CHAPTER_RANGES = {"q1": (-math.pi, math.pi), "q2": (0.2, 1.4), "q3": (-2.2, -0.4)}
+
+
+@njit(cache=True)
+def _fd(q, qd, tau, parent, kind, axis, rot, trans, mass, com, inertia, a0, armature, R, t, vel, acc, frc, work,
+        M, rhs, out):
+    placements(q, kind, axis, rot, trans, R, t)
+    forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, armature, qd, tau, a0, vel, acc, frc,
+                           work, M, rhs, out)
+
+
+@njit(cache=True)
+def robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
+    """RK4 with ``nsub`` sub-steps of the arm under constant joint forces ``tau`` (joint
+    order): the state ``(q, qd)`` after ``dt``, new arrays."""
+    nj = q.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    work, rhs, M = np.empty(nj), np.empty(nj), np.empty((nj, nj))
+    a0 = -gravity
+    k1, k2, k3, k4 = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
+    y, yd = q.copy(), qd.copy()
+    h = dt / nsub
+    for _ in range(nsub):
+        args = (parent, kind, axis, rot, trans, mass, com, inertia, a0, armature, R, t, vel, acc, frc, work, M, rhs)
+        _fd(y, yd, tau, *args, k1)
+        _fd(y + 0.5 * h * yd, yd + 0.5 * h * k1, tau, *args, k2)
+        _fd(y + 0.5 * h * (yd + 0.5 * h * k1), yd + 0.5 * h * k2, tau, *args, k3)
+        _fd(y + h * (yd + 0.5 * h * k2), yd + h * k3, tau, *args, k4)
+        y = y + h * (yd + h / 6.0 * (k1 + k2 + k3))
+        yd = yd + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y, yd
+
+
+@njit(cache=True)
+def line_terms(s, qa, dq, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
+    """The forces along the joint-space line ``q = qa + s dq`` at ``s``: ``(a, b, c)`` with
+    ``force = a sdd + b sd^2 + c`` (``a = M dq``, ``b = C(q, dq) dq``, ``c = g(q)``)."""
+    nj = qa.shape[0]
+    R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
+    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    a, b, c = np.empty(nj), np.empty(nj), np.empty(nj)
+    q = qa + s * dq
+    placements(q, kind, axis, rot, trans, R, t)
+    zero = np.zeros(nj)
+    newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, zero, -gravity, acc, frc, c)
+    newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, dq, np.zeros(3), acc, frc, a)
+    newton_euler(R, t, parent, kind, axis, mass, com, inertia, dq, zero, np.zeros(3), vel, acc, frc, b)
+    for k in range(nj):
+        a[k] += armature[k] * dq[k]
+    return a, b, c
+
+
+@njit(cache=True)
+def line_sdd_interval(s, sd, qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
+    """The path accelerations at ``(s, sd)`` for which every joint force lies within its
+    limits: ``(lowest, highest)`` (lowest > highest: none)."""
+    a, b, c = line_terms(s, qa, dq, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
+    lo_s, hi_s = -1e300, 1e300
+    for k in range(a.shape[0]):
+        rest = b[k] * sd * sd + c[k]
+        if a[k] > 0:
+            lo_s = max(lo_s, (lo[k] - rest) / a[k])
+            hi_s = min(hi_s, (hi[k] - rest) / a[k])
+        elif a[k] < 0:
+            lo_s = max(lo_s, (hi[k] - rest) / a[k])
+            hi_s = min(hi_s, (lo[k] - rest) / a[k])
+        elif not lo[k] <= rest <= hi[k]:
+            lo_s, hi_s = 1.0, -1.0
+    return lo_s, hi_s
+
+
+@njit(cache=True)
+def line_path_step(s, sd, frac, dt, nsub, qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia,
+                   gravity, armature):
+    """RK4 on ``(s, sd)`` with ``sdd = lo + frac (hi - lo)`` of the admissible interval at every
+    stage: ``(s, sd, ok)``, ok False where an interval was empty."""
+    h = dt / nsub
+    ok = True
+    for _ in range(nsub):
+        m = (qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
+        l1, h1 = line_sdd_interval(s, sd, *m)
+        k1 = l1 + frac * (h1 - l1)
+        l2, h2 = line_sdd_interval(s + 0.5 * h * sd, sd + 0.5 * h * k1, *m)
+        k2 = l2 + frac * (h2 - l2)
+        l3, h3 = line_sdd_interval(s + 0.5 * h * (sd + 0.5 * h * k1), sd + 0.5 * h * k2, *m)
+        k3 = l3 + frac * (h3 - l3)
+        l4, h4 = line_sdd_interval(s + h * (sd + 0.5 * h * k2), sd + h * k3, *m)
+        k4 = l4 + frac * (h4 - l4)
+        if l1 > h1 or l2 > h2 or l3 > h3 or l4 > h4:
+            ok = False
+        s += h * (sd + h / 6.0 * (k1 + k2 + k3))
+        sd += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return s, sd, ok
+
+
+class RobotPathEnv(MinimumTimeEnv):
+    """
+    ## Description
+    A robot arm from a URDF file (default: Exercise 14's articulated RRR arm,
+    ``ftsolver/data/articulated_arm.urdf``) moves rest to rest along the straight line in joint
+    space from ``start`` to ``end``, as fast as its joint force limits allow (the URDF's
+    ``effort``; for the default arm |Q1| <= 180, |Q2| <= 300, |Q3| <= 150 N m, the solver
+    demo's: the exercise's |Q2| <= 100 cannot hold the arm against gravity at its P2).  Every instance's optimum is the solver's (``optimal()``: ``ftsolver.solve`` at 400
+    segments on the same model, the joint forces alone).  The model is the URDF's through
+    Pinocchio's parse; the dynamics are compiled recursive Newton-Euler passes over it
+    (``ftsolver.rigid_body``, equal to Pinocchio's RNEA, CRBA and ABA to rounding), integrated by RK4.
+
+    ## Action Space
+    ``control="torque"`` (default): ``Box(-1, 1, (n,))``, one per joint, mapped linearly onto
+    its force limits.  ``control="path"``: ``Box(-1, 1, (1,))``, the path acceleration as a
+    fraction of the interval that the force limits admit at the current state (-1 the
+    strongest braking, +1 the strongest acceleration): the arm stays exactly on the line.
+    Clipped; NaN raises ``ValueError``.
+
+    ## Observation Space
+    ``Box(-50, 50, float32)``: the joints minus their goal values over pi (n), the joint rates
+    over 10 rad/s (n); in path mode also the path parameter minus 1 and its rate over 5 /s;
+    with ``observe_params`` (on with a task distribution) the line's start and end over pi (2 n).
+
+    ===========  =======================================  ==========
+    entries      what                                     unit
+    ===========  =======================================  ==========
+    0 .. n-1     ``q - q_goal``                           pi rad
+    n .. 2n-1    ``qd``                                   10 rad/s
+    2n, 2n+1     path mode: ``s - 1``, ``sd``             1, 5 /s
+    then 2n      with ``observe_params``: start, end      pi rad
+    ===========  =======================================  ==========
+
+    ## Rewards
+    ``-dt`` per step; a failure ends the episode with the penalty ``-(max_time - time)``.
+
+    ## Starting State
+    At rest at ``start``.
+
+    ## Episode End
+    Terminated with success when every joint is within ``pos_tol`` (1e-3 rad) of ``end`` and
+    every joint rate within ``vel_tol`` (0.05 rad/s).  Terminated with failure when the arm
+    leaves the tube of joint-space radius ``tube`` (0.05 rad, the largest joint's distance)
+    around the line segment (torque mode), or, in path mode, runs above the velocity limit
+    (no admissible force keeps it on the line) or past either end by more than ``tube`` of the
+    line's longest joint move.  Truncated by ``TimeLimit`` (600 steps, 3 s at dt 0.005).
+
+    ## Arguments
+    ``urdf`` (path of the URDF file), ``joints`` / ``lock`` (``ftsolver.from_urdf``'s: the
+    joints that move, the others held), ``force_limits`` ((low, high) per joint), ``start``, ``end`` (joint positions, default Exercise
+    14's P1 = (1.1, 0.8, 0.5) and P2 = (-1, 1, 0.35) elbow up, for the default arm; else
+    required), ``control``, ``dt`` (0.005 s), ``substeps`` (RK4 sub-steps per step, 4),
+    ``tube``, ``pos_tol``, ``vel_tol``, ``task_distribution`` (``"chapter"``: the default arm's
+    lines between random elbow-up configurations, ``q1`` in [-pi, pi], ``q2`` in [0.2, 1.4],
+    ``q3`` in [-2.2, -0.4] rad, draws whose optimum fails or takes more than half of
+    ``max_time`` rejected), ``observe_params``, ``max_time`` (3 s), ``goal_scale`` (multiplies
+    ``pos_tol`` and ``vel_tol``).
+
+    >>> import gymnasium as gym, envs
+    >>> env = gym.make("ftgym/RobotPath-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> round(env.unwrapped.optimal().t_f, 3)
+    0.749
+
+    ## Version History
+    * v0: the joint-space line, analytic physics, torque and path control, the chapter preset.
+    """
+
+    def __init__(self, urdf=None, joints=None, lock=None, force_limits=None, start=None, end=None, control="torque",
+                 dt=0.005,
+                 substeps=4, tube=0.05, pos_tol=1e-3, vel_tol=0.05, task_distribution=None, observe_params=False,
+                 max_time=3.0, goal_scale=1.0, render_mode=None):
+        super().__init__(dt, max_time, render_mode)
+        if render_mode is not None:
+            raise ValueError("RobotPath-v0 does not render yet: pass render_mode=None.")
+        self.goal_scale = self._check_goal_scale(goal_scale)
+        if control not in ("torque", "path"):
+            raise ValueError(f'control={control!r}: use "torque" or "path".')
+        self.control = control
+        self.substeps = count("substeps", substeps, 1, 1000, "(RK4 sub-steps per step)")
+        self.urdf = URDF_PATH if urdf is None else urdf
+        if force_limits is None and urdf is None:
+            force_limits = EXERCISE_LIMITS
+        self.system = from_urdf(self.urdf, force_limits=force_limits, joints=joints, lock=lock, velocity_limits=None)
+        if self.system.tree is None:
+            raise ValueError(f"urdf={self.urdf!r}: a joint of a kind the compiled dynamics do not take (revolute, "
+                             "continuous and prismatic joints only) or one that moves no mass.")
+        tree = self.system.tree
+        if not np.array_equal(tree.vidx, np.arange(tree.n)):
+            raise ValueError(f"urdf={self.urdf!r}: joints of several coordinates; one per joint only.")
+        self._model = (tree.parent, tree.kind, tree.axis, tree.rot, tree.trans, tree.mass, tree.com, tree.inertia,
+                       tree.gravity, tree.armature)
+        self.n = n = self.system.n_dof
+        self.actuator_limits = self.system.limits
+        self._lo = np.ascontiguousarray(self.actuator_limits[:, 0])
+        self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
+        self.tube = positive("tube", tube, "rad")
+        self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "rad")
+        self.vel_tol = self.goal_scale * positive("vel_tol", vel_tol, "rad/s")
+        default_arm = urdf is None and joints is None and lock is None
+        if task_distribution is not None and task_distribution != "chapter":
+            raise ValueError(f"task_distribution={task_distribution!r}: 'chapter' (or None: the fixed line).")
+        if task_distribution == "chapter" and not default_arm:
+            raise ValueError("task_distribution='chapter' is Exercise 14's arm: leave urdf, joints and lock out.")
+        self.preset = task_distribution
+        if start is None or end is None:
+            if not default_arm:
+                raise ValueError("start= and end= (joint positions) are needed for an arm of your own.")
+            line = ArticulatedArm().line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments=2, grid="uniform")
+            start = line.nodes[0] if start is None else start
+            end = line.nodes[-1] if end is None else end
+        self._base = (floats("start", start, (n,), f"{n} joint positions [rad or m]"),
+                      floats("end", end, (n,), f"{n} joint positions [rad or m]"))
+        self.observe_params = self.preset is not None or bool(observe_params)
+        self.goal_dims = self.position_dims = n
+        n_obs = 2 * n + (2 if control == "path" else 0) + (2 * n if self.observe_params else 0)
+        self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
+        self.action_space = box([-1.0] * (n if control == "torque" else 1), [1.0] * (n if control == "torque" else 1))
+        self._set_instance(*self._base)
+        self.q, self.qd = self.q_start.copy(), np.zeros(n)
+        self.s = self.sd = 0.0
+        if self.preset is None:
+            res = self.optimal()
+            if not res.success:
+                raise ValueError(f"this line has no admissible motion: {res.message}")
+            if res.t_f > self.max_time:
+                raise ValueError(f"the optimum of this line takes {res.t_f:.4g} s, more than max_time={max_time!r}; "
+                                 "raise max_time.")
+
+    # ------------------------------------------------------------------ instances
+    def _set_instance(self, start, end):
+        self.q_start, self.q_goal = np.asarray(start, float).copy(), np.asarray(end, float).copy()
+        self.dq = self.q_goal - self.q_start
+        if not np.abs(self.dq).max() > 0:
+            raise ValueError("start and end coincide: a zero-length line.")
+        self._optimal = None
+        self._param_obs = np.concatenate([self.q_start, self.q_goal]) / math.pi
+
+    def path(self, segments: int = SEGMENTS) -> Path:
+        """The instance's line as the solver's path, with its exact geometry."""
+        a, d = self.q_start, self.dq
+        s = np.linspace(0.0, 1.0, segments + 1)
+
+        def geometry(t):
+            t = np.asarray(t, float)
+            return a + d * t[:, None], np.broadcast_to(d, (t.size, d.size)).copy(), np.zeros((t.size, d.size))
+
+        geometry.smooth_between_breaks = True  # a line
+        return Path(a + d * s[:, None], s, geometry=geometry)
+
+    def _solve_optimal(self):
+        return solve(self.system, self.path(), velocity_limits=None)
+
+    def _draw_chapter(self):
+        """A random elbow-up line of Exercise 14's arm that the limits can move (rejection)."""
+        for _ in range(200):
+            ends = [np.array([self.np_random.uniform(*CHAPTER_RANGES[k]) for k in ("q1", "q2", "q3")]) for _ in (0, 1)]
+            if np.abs(ends[1] - ends[0]).max() < 0.2:
+                continue
+            self._set_instance(*ends)
+            res = self.optimal()
+            if res.success and res.t_f <= 0.5 * self.max_time:
+                return
+        raise ValueError("no admissible chapter line in 200 draws; raise max_time.")
+
+    def reset(self, *, seed=None, options=None):
+        self._start(seed, options, ())
+        if self.preset == "chapter":
+            self._draw_chapter()
+        self.q, self.qd = self.q_start.copy(), np.zeros(self.n)
+        self.s = self.sd = 0.0
+        self.time = 0.0
+        return self._observation(), self._info(False)
+
+    # ------------------------------------------------------------------ physics
+    def sdd_interval(self, s: float, sd: float) -> tuple[float, float]:
+        """Path mode's admissible path accelerations at ``(s, sd)``."""
+        return line_sdd_interval(float(s), float(sd), self.q_start, self.dq, self._lo, self._hi, *self._model)
+
+    def simulate_path(self, s: float, sd: float, a: float, dt: float):
+        """One path-mode step from ``(s, sd)`` under the action ``a``: ``(s, sd, ok)``."""
+        return line_path_step(float(s), float(sd), 0.5 * (float(a) + 1.0), float(dt), self.substeps, self.q_start,
+                              self.dq, self._lo, self._hi, *self._model)
+
+    def simulate_torque(self, q, qd, a, dt: float):
+        """One torque-mode step from ``(q, qd)`` under the actions ``a``: ``(q, qd)``."""
+        tau = self.action_to_force(np.clip(np.asarray(a, float), -1.0, 1.0), self.actuator_limits)
+        return robot_rk4(np.asarray(q, float), np.asarray(qd, float), np.ascontiguousarray(tau), float(dt),
+                         self.substeps, *self._model)
+
+    @property
+    def path_state(self) -> tuple[float, float]:
+        return self.s, self.sd
+
+    def _tube_distance(self, q) -> float:
+        """The largest joint's distance from ``q`` to the line segment (in the metric that
+        weighs every joint alike, at the nearest point of the segment)."""
+        w = float(np.clip(np.dot(q - self.q_start, self.dq) / np.dot(self.dq, self.dq), 0.0, 1.0))
+        return float(np.abs(q - self.q_start - w * self.dq).max())
+
+    def _step(self, action):
+        a = self._unit_action(action, self.n if self.control == "torque" else 1)
+        info_extra = {}
+        failed = False
+        if self.control == "torque":
+            q, qd = self.simulate_torque(self.q, self.qd, a, self.dt)
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                raise self.not_finite(np.concatenate([q, qd]))
+            self.q, self.qd = q, qd
+            failed = self._tube_distance(q) > self.tube
+            info_extra["torques"] = self.action_to_force(np.asarray(a, float), self.actuator_limits)
+        else:
+            s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
+            self.s, self.sd = s, sd
+            self.q, self.qd = self.q_start + s * self.dq, sd * self.dq
+            reach = self.tube / float(np.abs(self.dq).max())
+            failed = (not ok) or s < -reach or s > 1.0 + reach
+        self.time += self.dt
+        success = (not failed) and bool(np.abs(self.q - self.q_goal).max() <= self.pos_tol
+                                        and np.abs(self.qd).max() <= self.vel_tol)
+        reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
+        info = self._info(success)
+        info.update(info_extra)
+        return self._observation(), reward, success or failed, False, info
+
+    def _observation(self) -> np.ndarray:
+        parts = [(self.q - self.q_goal) / math.pi, self.qd / 10.0]
+        if self.control == "path":
+            parts.append(np.array([self.s - 1.0, self.sd / 5.0]))
+        return self._obs_from(np.concatenate(parts))
+
+    def _info(self, success: bool) -> dict:
+        return {"time": self.time, "is_success": bool(success), "q": self.q.copy(), "qd": self.qd.copy()}
+
+    # ------------------------------------------------------------------ the base class's interface
+    @property
+    def goal_tolerances(self) -> np.ndarray:
+        return np.full(self.n, self.pos_tol / math.pi)
+
+    def final_errors(self) -> dict:
+        return {"position_error": float(np.abs(self.q - self.q_goal).max()),
+                "velocity_error": float(np.abs(self.qd).max())}

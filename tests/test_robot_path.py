@@ -1,0 +1,163 @@
+"""ftgym/RobotPath-v0: Gymnasium's and SB3's checkers, the physics against Pinocchio's ABA
+integrated by scipy, path control's interval against Pinocchio's RNEA and CRBA, the oracle
+against the solver's optimum, the goal set, refusals."""
+
+from __future__ import annotations
+
+import os
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pin = pytest.importorskip("pinocchio")
+
+import envs  # noqa: E402,F401
+from envs.robot_path import RobotPathEnv  # noqa: E402
+
+DATA = os.path.join(os.path.dirname(__file__), "data", "urdf")
+
+
+@pytest.mark.parametrize("control", ["torque", "path"])
+def test_the_checkers_pass(control):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    env = gym.make("ftgym/RobotPath-v0", control=control)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check(env, warn=True)
+
+
+def test_the_physics_is_pinocchios_forward_dynamics():
+    """20 steps of random torques: the env's RK4 on its compiled dynamics against scipy's
+    solve_ivp on Pinocchio's ABA (an implementation and an integrator of their own)."""
+    from scipy.integrate import solve_ivp
+
+    env = RobotPathEnv(urdf=os.path.join(DATA, "ur5.urdf"), start=np.zeros(6), end=np.full(6, 0.6), substeps=8)
+    env.reset(seed=0)
+    model, data, sys = env.system.model, env.system.data, env.system
+    rng = np.random.default_rng(1)
+    q, qd = env.q_start.copy(), np.zeros(6)
+    for _ in range(20):
+        a = rng.uniform(-1, 1, 6)
+        tau = env.action_to_force(a, env.actuator_limits)
+
+        def f(_t, y, tau=tau):
+            return np.concatenate([y[6:], pin.aba(model, data, sys.configuration(y[:6]), y[6:], tau)])
+
+        ref = solve_ivp(f, (0.0, env.dt), np.concatenate([q, qd]), rtol=1e-12, atol=1e-12, method="DOP853").y[:, -1]
+        q, qd = env.simulate_torque(q, qd, a, env.dt)
+        assert np.abs(q - ref[:6]).max() <= 1e-9 and np.abs(qd - ref[6:]).max() <= 1e-7
+        q, qd = ref[:6], ref[6:]
+
+
+def test_path_controls_interval_is_that_of_pinocchios_model():
+    env = RobotPathEnv(control="path")
+    model, data, sys = env.system.model, env.system.data, env.system
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        s, sd = rng.uniform(0, 1), rng.uniform(0, 2)
+        q = env.q_start + s * env.dq
+        cfg = sys.configuration(q)
+        M = pin.crba(model, data, cfg)
+        M = np.triu(M) + np.triu(M, 1).T
+        g = pin.rnea(model, data, cfg, np.zeros(3), np.zeros(3))
+        b = pin.rnea(model, data, cfg, env.dq, np.zeros(3)) - g
+        lo, hi = env.sdd_interval(s, sd)
+        for sdd, inside in ((lo, True), (hi, True), (lo - 1e-6 * abs(lo) - 1e-9, False), (hi + 1e-6 * abs(hi) + 1e-9, False)):
+            f = M @ env.dq * sdd + b * sd * sd + g
+            ok = np.all(f >= env.actuator_limits[:, 0] - 1e-9) and np.all(f <= env.actuator_limits[:, 1] + 1e-9)
+            assert ok == inside, (s, sd, sdd, f)
+
+
+
+
+def test_the_oracle_arrives_within_two_steps_of_the_optimum():
+    """Path control, the default line and 30 chapter lines: every episode arrives, within
+    t_opt + 2 dt (and never more than a step early: the goal set's share of the motion)."""
+    from baselines import OraclePolicy
+
+    cases = [(None, 0)] + [("chapter", seed) for seed in range(100, 130)]
+    for preset, seed in cases:
+        env = gym.make("ftgym/RobotPath-v0", control="path", task_distribution=preset)
+        policy = OraclePolicy(env)
+        obs, _ = env.reset(seed=seed)
+        u = env.unwrapped
+        t_opt = u.optimal().t_f
+        while True:
+            a, _ = policy.predict(obs)
+            obs, r, term, trunc, info = env.step(a)
+            if term or trunc:
+                break
+        assert info["is_success"], (preset, seed)
+        assert -1.0 * u.dt <= info["time"] - t_opt <= 2.0 * u.dt, (preset, seed, info["time"], t_opt)
+
+
+def test_the_oracle_on_a_real_arm():
+    from baselines import OraclePolicy
+
+    env = gym.make("ftgym/RobotPath-v0", urdf=os.path.join(DATA, "xarm7.urdf"), start=np.zeros(7),
+                   end=np.array([0.8, -0.4, 0.5, 0.9, -0.6, 0.7, 1.0]), control="path")
+    policy = OraclePolicy(env)
+    obs, _ = env.reset(seed=0)
+    t_opt = env.unwrapped.optimal().t_f
+    while True:
+        a, _ = policy.predict(obs)
+        obs, r, term, trunc, info = env.step(a)
+        if term or trunc:
+            break
+    assert info["is_success"] and info["time"] - t_opt <= 2 * env.unwrapped.dt
+
+
+def test_the_goal_set_saves_less_than_one_percent_of_the_optimal_time():
+    """The optimal motion, sampled at 0.1 ms, enters the goal set (every joint within pos_tol of
+    the end, every rate within vel_tol) less than 1 % of t_f before its end."""
+    for preset, seed in [(None, 0)] + [("chapter", s) for s in range(5)]:
+        env = RobotPathEnv(task_distribution=preset)
+        env.reset(seed=seed)
+        res = env.optimal()
+        traj = res.sample(1e-4)
+        inside = (np.abs(traj["q"] - env.q_goal).max(1) <= env.pos_tol) & (np.abs(traj["qd"]).max(1) <= env.vel_tol)
+        first = traj["t"][np.argmax(inside & np.flip(np.cumprod(np.flip(inside))).astype(bool))]
+        assert res.t_f - first < 0.01 * res.t_f, (preset, seed, res.t_f, first)
+
+
+def test_leaving_the_tube_fails_with_the_penalty():
+    env = gym.make("ftgym/RobotPath-v0")
+    env.reset(seed=0)
+    total, steps = 0.0, 0
+    while True:
+        obs, r, term, trunc, info = env.step(np.array([1.0, -1.0, 1.0]))  # far off the line's direction
+        total += r
+        steps += 1
+        if term or trunc:
+            break
+    u = env.unwrapped
+    assert term and not info["is_success"]
+    assert u._tube_distance(u.q) > u.tube
+    assert total == pytest.approx(-u.max_time, abs=1e-9)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"control": "joint"}, "control="),
+    ({"task_distribution": "workspace"}, "task_distribution="),
+    ({"task_distribution": "chapter", "urdf": os.path.join(DATA, "ur5.urdf")}, "Exercise 14's arm"),
+    ({"urdf": os.path.join(DATA, "ur5.urdf")}, "start= and end="),
+    ({"start": [0.0, 1.0]}, "start="),
+    ({"start": [0.0, 1.0, -1.0], "end": [0.0, 1.0, -1.0]}, "zero-length"),
+    ({"render_mode": "rgb_array"}, "does not render"),
+    ({"dt": 0.0}, "dt="),
+    ({"tube": -1.0}, "tube="),
+    ({"max_time": 0.2}, "max_time"),
+])
+def test_bad_arguments_are_refused_by_name(kw, match):
+    with pytest.raises(ValueError, match=match):
+        RobotPathEnv(**kw)
+
+
+def test_bad_actions_are_refused():
+    env = RobotPathEnv()
+    env.reset(seed=0)
+    for bad in ([np.nan, 0, 0], [0, 0], "go"):
+        with pytest.raises(ValueError):
+            env.step(bad)
