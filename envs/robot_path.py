@@ -124,6 +124,46 @@ def line_path_step(s, sd, frac, dt, nsub, qa, dq, lo, hi, parent, kind, axis, ro
     return s, sd, ok
 
 
+def mujoco_model(urdf_text: str, timestep: float):
+    """MuJoCo's compile of the URDF for the dynamics alone: visual and collision elements
+    dropped (no meshes are needed, no contacts are modelled), the inertial element of a
+    massless link dropped, a principal moment of inertia of zero (a thin bar's about its axis,
+    which MuJoCo refuses) raised to 1e-9 of the body's largest, joint ranges, damping, friction and armature off (Pinocchio's model, the
+    solver's, has none of them), RK4 with ``timestep``."""
+    import xml.etree.ElementTree as ET
+
+    import mujoco
+
+    root = ET.fromstring(urdf_text)
+    for link in root.iter("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+        for inertial in link.findall("inertial"):
+            mass = inertial.find("mass")
+            if mass is not None and float(mass.get("value", 0.0)) == 0.0:
+                link.remove(inertial)  # a massless frame (a tool flange's): none for MuJoCo either
+        for inertia in link.iter("inertia"):
+            keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+            c = {k: float(inertia.get(k, 0.0)) for k in keys}
+            I = np.array([[c["ixx"], c["ixy"], c["ixz"]], [c["ixy"], c["iyy"], c["iyz"]], [c["ixz"], c["iyz"], c["izz"]]])
+            w, v = np.linalg.eigh(I)
+            floor = 1e-9 * max(float(w[-1]), 1e-12)
+            if w[0] < floor:
+                J = (v * np.maximum(w, floor)) @ v.T
+                for k, (i, j) in zip(keys, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))):
+                    inertia.set(k, repr(float(J[i, j])))
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    model.jnt_limited[:] = 0
+    model.dof_damping[:] = 0.0
+    model.dof_frictionloss[:] = 0.0
+    model.dof_armature[:] = 0.0
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    model.opt.integrator = int(mujoco.mjtIntegrator.mjINT_RK4)
+    model.opt.timestep = float(timestep)
+    return model
+
+
 class RobotPathEnv(MinimumTimeEnv):
     """
     ## Description
@@ -180,7 +220,10 @@ class RobotPathEnv(MinimumTimeEnv):
     lines between random elbow-up configurations, ``q1`` in [-pi, pi], ``q2`` in [0.2, 1.4],
     ``q3`` in [-2.2, -0.4] rad, draws whose optimum fails or takes more than half of
     ``max_time`` rejected), ``observe_params``, ``max_time`` (3 s), ``goal_scale`` (multiplies
-    ``pos_tol`` and ``vel_tol``).
+    ``pos_tol`` and ``vel_tol``), ``physics`` (``"analytic"``, default, or ``"mujoco"``: the
+    MuJoCo engine's compile of the same URDF, its RK4 at ``dt / substeps``, torque control only,
+    the whole URDF; see :func:`mujoco_model` for what is switched off; ``pip install
+    "ftgym[mujoco]"``).
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/RobotPath-v0")
@@ -189,13 +232,14 @@ class RobotPathEnv(MinimumTimeEnv):
     0.749
 
     ## Version History
-    * v0: the joint-space line, analytic physics, torque and path control, the chapter preset.
+    * v0: the joint-space line, analytic and MuJoCo physics, torque and path control, the
+      chapter preset.
     """
 
     def __init__(self, urdf=None, joints=None, lock=None, force_limits=None, start=None, end=None, control="torque",
                  dt=0.005,
                  substeps=4, tube=0.05, pos_tol=1e-3, vel_tol=0.05, task_distribution=None, observe_params=False,
-                 max_time=3.0, goal_scale=1.0, render_mode=None):
+                 max_time=3.0, goal_scale=1.0, physics="analytic", render_mode=None):
         super().__init__(dt, max_time, render_mode)
         if render_mode is not None:
             raise ValueError("RobotPath-v0 does not render yet: pass render_mode=None.")
@@ -217,6 +261,16 @@ class RobotPathEnv(MinimumTimeEnv):
         self._model = (tree.parent, tree.kind, tree.axis, tree.rot, tree.trans, tree.mass, tree.com, tree.inertia,
                        tree.gravity, tree.armature)
         self.n = n = self.system.n_dof
+        if physics not in ("analytic", "mujoco"):
+            raise ValueError(f'physics={physics!r}: "analytic" (RK4 on the solver\'s model) or "mujoco" (the MuJoCo '
+                             "engine on the same URDF).")
+        self.physics = physics
+        self._mj = None
+        if physics == "mujoco" and control != "torque":
+            raise ValueError('physics="mujoco" simulates joint forces: use control="torque" (path control keeps the '
+                             "arm on the line exactly, through the analytic model).")
+        if physics == "mujoco":
+            self._mj = self._make_mujoco(joints, lock)
         self.actuator_limits = self.system.limits
         self._lo = np.ascontiguousarray(self.actuator_limits[:, 0])
         self._hi = np.ascontiguousarray(self.actuator_limits[:, 1])
@@ -252,6 +306,33 @@ class RobotPathEnv(MinimumTimeEnv):
             if res.t_f > self.max_time:
                 raise ValueError(f"the optimum of this line takes {res.t_f:.4g} s, more than max_time={max_time!r}; "
                                  "raise max_time.")
+
+    def _make_mujoco(self, joints, lock):
+        try:
+            import mujoco
+        except ImportError as exc:  # pragma: no cover
+            raise ImportError('physics="mujoco" needs MuJoCo: pip install "ftgym[mujoco]"') from exc
+        if joints is not None or lock is not None:
+            raise ValueError('physics="mujoco" takes the URDF whole: leave joints and lock out.')
+        with open(self.urdf, encoding="utf-8") as fh:
+            text = fh.read()
+        model = mujoco_model(text, self.dt / self.substeps)
+        names = [model.joint(i).name for i in range(model.njnt)]
+        ours = [self.system.model.names[j] for j in range(1, self.system.model.njoints)]
+        if names != ours or model.nq != self.n or model.nv != self.n:
+            raise ValueError(f"MuJoCo's compile of {self.urdf!r} has the joints {names}, Pinocchio's {ours}: "
+                             'physics="mujoco" needs the same joints in the same order.')
+        return model, mujoco.MjData(model)
+
+    def _mujoco_step(self, q, qd, tau):
+        import mujoco
+
+        model, data = self._mj
+        data.qpos[:], data.qvel[:], data.qfrc_applied[:] = q, qd, tau
+        data.time = 0.0
+        for _ in range(self.substeps):
+            mujoco.mj_step(model, data)
+        return data.qpos.copy(), data.qvel.copy()
 
     # ------------------------------------------------------------------ instances
     def _set_instance(self, start, end):
@@ -309,7 +390,8 @@ class RobotPathEnv(MinimumTimeEnv):
                               self.dq, self._lo, self._hi, *self._model)
 
     def simulate_torque(self, q, qd, a, dt: float):
-        """One torque-mode step from ``(q, qd)`` under the actions ``a``: ``(q, qd)``."""
+        """One torque-mode step from ``(q, qd)`` under the actions ``a``: ``(q, qd)`` (the
+        analytic physics; the env's own step uses its ``physics``)."""
         tau = self.action_to_force(np.clip(np.asarray(a, float), -1.0, 1.0), self.actuator_limits)
         return robot_rk4(np.asarray(q, float), np.asarray(qd, float), np.ascontiguousarray(tau), float(dt),
                          self.substeps, *self._model)
@@ -329,7 +411,11 @@ class RobotPathEnv(MinimumTimeEnv):
         info_extra = {}
         failed = False
         if self.control == "torque":
-            q, qd = self.simulate_torque(self.q, self.qd, a, self.dt)
+            if self._mj is not None:
+                q, qd = self._mujoco_step(self.q, self.qd, self.action_to_force(np.asarray(a, float),
+                                                                                self.actuator_limits))
+            else:
+                q, qd = self.simulate_torque(self.q, self.qd, a, self.dt)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 raise self.not_finite(np.concatenate([q, qd]))
             self.q, self.qd = q, qd

@@ -161,3 +161,38 @@ def test_bad_actions_are_refused():
     for bad in ([np.nan, 0, 0], [0, 0], "go"):
         with pytest.raises(ValueError):
             env.step(bad)
+
+
+@pytest.mark.parametrize("urdf, start, end", [
+    (None, None, None),
+    (os.path.join(DATA, "ur5.urdf"), np.zeros(6), np.full(6, 0.6)),
+    (os.path.join(DATA, "xarm7.urdf"), np.zeros(7), np.array([0.8, -0.4, 0.5, 0.9, -0.6, 0.7, 1.0])),
+])
+def test_mujoco_and_the_analytic_physics_agree_along_the_optimal_motion(urdf, start, end):
+    """The optimum's torques, averaged over each step, played in torque mode by both physics:
+    the states agree to 1e-8 rad and 1e-7 rad/s all along (the arms' inertias are the same but
+    for Exercise 14's thin bars, raised to 1e-9 of their largest moment for MuJoCo)."""
+    pytest.importorskip("mujoco")
+    kw = {} if urdf is None else {"urdf": urdf, "start": start, "end": end}
+    an, mj = RobotPathEnv(**kw), RobotPathEnv(physics="mujoco", **kw)
+    an.reset(seed=0)
+    mj.reset(seed=0)
+    res = an.optimal()
+    for k in range(int(res.t_f / an.dt)):
+        tau = res.control(np.linspace(k * an.dt, (k + 1) * an.dt, 9)).mean(0)
+        a = an.force_to_action(tau, an.actuator_limits)
+        an.step(a)
+        mj.step(a)
+        assert np.abs(an.q - mj.q).max() <= 1e-8 and np.abs(an.qd - mj.qd).max() <= 1e-7, k
+    assert k > 20
+
+
+def test_mujoco_physics_refusals():
+    pytest.importorskip("mujoco")
+    with pytest.raises(ValueError, match="use control=\"torque\""):
+        RobotPathEnv(physics="mujoco", control="path")
+    with pytest.raises(ValueError, match="takes the URDF whole"):
+        RobotPathEnv(physics="mujoco", urdf=os.path.join(DATA, "panda.urdf"), joints=[f"panda_joint{i}" for i in range(1, 8)],
+                     start=np.zeros(7), end=np.full(7, 0.3))
+    with pytest.raises(ValueError, match="physics="):
+        RobotPathEnv(physics="bullet")
