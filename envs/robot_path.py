@@ -63,6 +63,41 @@ def robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, i
 
 
 @njit(cache=True)
+def tube_distance(q, qa, dq):
+    """The largest joint's distance from ``q`` to the segment ``qa + s dq``, s in [0, 1], at the
+    segment's point nearest in the metric that weighs every joint alike."""
+    num = 0.0
+    den = 0.0
+    for k in range(q.shape[0]):
+        num += (q[k] - qa[k]) * dq[k]
+        den += dq[k] * dq[k]
+    w = min(max(num / den, 0.0), 1.0)
+    d = 0.0
+    for k in range(q.shape[0]):
+        d = max(d, abs(q[k] - qa[k] - w * dq[k]))
+    return d
+
+
+@njit(cache=True)
+def torque_transition(q, qd, a, lo, hi, dt, nsub, qa, dq, qg, tube, pos_tol, vel_tol, parent, kind, axis, rot,
+                      trans, mass, com, inertia, gravity, armature):
+    """Torque mode's step in one call: the actions (clipped) onto the limits, :func:`robot_rk4`,
+    then ``(q, qd, torques, failed, success)``: failed where the arm left the tube, success at
+    the goal within the tolerances."""
+    n = q.shape[0]
+    tau = np.empty(n)
+    for k in range(n):
+        tau[k] = lo[k] + 0.5 * (min(max(a[k], -1.0), 1.0) + 1.0) * (hi[k] - lo[k])
+    y, yd = robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
+    failed = tube_distance(y, qa, dq) > tube
+    success = not failed
+    for k in range(n):
+        if abs(y[k] - qg[k]) > pos_tol or abs(yd[k]) > vel_tol:
+            success = False
+    return y, yd, tau, failed, success
+
+
+@njit(cache=True)
 def line_terms(s, qa, dq, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
     """The forces along the joint-space line ``q = qa + s dq`` at ``s``: ``(a, b, c)`` with
     ``force = a sdd + b sd^2 + c`` (``a = M dq``, ``b = C(q, dq) dq``, ``c = g(q)``)."""
@@ -401,26 +436,27 @@ class RobotPathEnv(MinimumTimeEnv):
         return self.s, self.sd
 
     def _tube_distance(self, q) -> float:
-        """The largest joint's distance from ``q`` to the line segment (in the metric that
-        weighs every joint alike, at the nearest point of the segment)."""
-        w = float(np.clip(np.dot(q - self.q_start, self.dq) / np.dot(self.dq, self.dq), 0.0, 1.0))
-        return float(np.abs(q - self.q_start - w * self.dq).max())
+        """The largest joint's distance from ``q`` to the line segment (:func:`tube_distance`)."""
+        return float(tube_distance(np.asarray(q, float), self.q_start, self.dq))
 
     def _step(self, action):
         a = self._unit_action(action, self.n if self.control == "torque" else 1)
         info_extra = {}
         failed = False
+        success = None
         if self.control == "torque":
             if self._mj is not None:
-                q, qd = self._mujoco_step(self.q, self.qd, self.action_to_force(np.asarray(a, float),
-                                                                                self.actuator_limits))
+                tau = self.action_to_force(np.asarray(a, float), self.actuator_limits)
+                q, qd = self._mujoco_step(self.q, self.qd, tau)
+                failed = tube_distance(q, self.q_start, self.dq) > self.tube
             else:
-                q, qd = self.simulate_torque(self.q, self.qd, a, self.dt)
+                q, qd, tau, failed, success = torque_transition(
+                    self.q, self.qd, np.asarray(a, float), self._lo, self._hi, self.dt, self.substeps, self.q_start,
+                    self.dq, self.q_goal, self.tube, self.pos_tol, self.vel_tol, *self._model)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 raise self.not_finite(np.concatenate([q, qd]))
             self.q, self.qd = q, qd
-            failed = self._tube_distance(q) > self.tube
-            info_extra["torques"] = self.action_to_force(np.asarray(a, float), self.actuator_limits)
+            info_extra["torques"] = tau
         else:
             s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
             self.s, self.sd = s, sd
@@ -428,8 +464,10 @@ class RobotPathEnv(MinimumTimeEnv):
             reach = self.tube / float(np.abs(self.dq).max())
             failed = (not ok) or s < -reach or s > 1.0 + reach
         self.time += self.dt
-        success = (not failed) and bool(np.abs(self.q - self.q_goal).max() <= self.pos_tol
-                                        and np.abs(self.qd).max() <= self.vel_tol)
+        if success is None:
+            success = (not failed) and bool(np.abs(self.q - self.q_goal).max() <= self.pos_tol
+                                            and np.abs(self.qd).max() <= self.vel_tol)
+        success, failed = bool(success), bool(failed)
         reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
         info = self._info(success)
         info.update(info_extra)
