@@ -14,7 +14,7 @@ import numpy as np
 
 from ftsolver import Path, from_urdf, solve
 from numba import njit
-from ftsolver.rigid_body import forward_dynamics_into, newton_euler, newton_euler_at_rest, placements
+from ftsolver.rigid_body import articulated_body, newton_euler, newton_euler_at_rest, placements
 from ftsolver.articulated import URDF_PATH, ArticulatedArm
 from ftsolver.checks import floats
 
@@ -32,31 +32,35 @@ CHAPTER_RANGES = {"q1": (-math.pi, math.pi), "q2": (0.2, 1.4), "q3": (-2.2, -0.4
 
 
 @njit(cache=True)
-def _fd(q, qd, tau, parent, kind, axis, rot, trans, mass, com, inertia, a0, armature, R, t, vel, acc, frc, work,
-        M, rhs, out):
-    placements(q, kind, axis, rot, trans, R, t)
-    forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, armature, qd, tau, a0, vel, acc, frc,
-                           work, M, rhs, out)
-
-
-@njit(cache=True)
 def robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
     """RK4 with ``nsub`` sub-steps of the arm under constant joint forces ``tau`` (joint
-    order): the state ``(q, qd)`` after ``dt``, new arrays."""
+    order), the accelerations by the articulated-body algorithm: the state ``(q, qd)`` after
+    ``dt``, new arrays."""
     nj = q.shape[0]
     R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
-    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
-    work, rhs, M = np.empty(nj), np.empty(nj), np.empty((nj, nj))
+    X, IA = np.empty((nj, 6, 6)), np.empty((nj, 6, 6))
+    pA, v, c, U, acc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    D, u, tmp6, tmp66 = np.empty(nj), np.empty(nj), np.empty(6), np.empty((6, 6))
     a0 = -gravity
     k1, k2, k3, k4 = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
     y, yd = q.copy(), qd.copy()
     h = dt / nsub
     for _ in range(nsub):
-        args = (parent, kind, axis, rot, trans, mass, com, inertia, a0, armature, R, t, vel, acc, frc, work, M, rhs)
-        _fd(y, yd, tau, *args, k1)
-        _fd(y + 0.5 * h * yd, yd + 0.5 * h * k1, tau, *args, k2)
-        _fd(y + 0.5 * h * (yd + 0.5 * h * k1), yd + 0.5 * h * k2, tau, *args, k3)
-        _fd(y + h * (yd + 0.5 * h * k2), yd + h * k3, tau, *args, k4)
+        placements(y, kind, axis, rot, trans, R, t)
+        articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, yd, tau, a0, X, IA, pA, v, c, U, D, u,
+                         acc, tmp6, tmp66, k1)
+        y2, yd2 = y + 0.5 * h * yd, yd + 0.5 * h * k1
+        placements(y2, kind, axis, rot, trans, R, t)
+        articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, yd2, tau, a0, X, IA, pA, v, c, U, D,
+                         u, acc, tmp6, tmp66, k2)
+        y3, yd3 = y + 0.5 * h * (yd + 0.5 * h * k1), yd + 0.5 * h * k2
+        placements(y3, kind, axis, rot, trans, R, t)
+        articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, yd3, tau, a0, X, IA, pA, v, c, U, D,
+                         u, acc, tmp6, tmp66, k3)
+        y4, yd4 = y + h * (yd + 0.5 * h * k2), yd + h * k3
+        placements(y4, kind, axis, rot, trans, R, t)
+        articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, yd4, tau, a0, X, IA, pA, v, c, U, D,
+                         u, acc, tmp6, tmp66, k4)
         y = y + h * (yd + h / 6.0 * (k1 + k2 + k3))
         yd = yd + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
     return y, yd
@@ -209,7 +213,8 @@ class RobotPathEnv(MinimumTimeEnv):
     demo's: the exercise's |Q2| <= 100 cannot hold the arm against gravity at its P2).  Every instance's optimum is the solver's (``optimal()``: ``ftsolver.solve`` at 400
     segments on the same model, the joint forces alone).  The model is the URDF's through
     Pinocchio's parse; the dynamics are compiled recursive Newton-Euler passes over it
-    (``ftsolver.rigid_body``, equal to Pinocchio's RNEA, CRBA and ABA to rounding), integrated by RK4.
+    (``ftsolver.rigid_body``: the articulated-body algorithm, equal to Pinocchio's ABA to
+    rounding), integrated by RK4.
 
     ## Action Space
     ``control="torque"`` (default): ``Box(-1, 1, (n,))``, one per joint, mapped linearly onto

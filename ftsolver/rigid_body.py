@@ -11,8 +11,8 @@ terms ``(M q', M q'' + C(q, q') q', g)``, the forward dynamics and a point's vel
 implementation of its own, not Pinocchio's, held equal to Pinocchio's ``rnea``, ``crba`` and
 ``aba`` by the tests (real arms' URDF files, and random trees with every supported joint
 kind).  The compiled building blocks (:func:`placements`, :func:`newton_euler`,
-:func:`newton_euler_at_rest`, :func:`forward_dynamics_into`) are public for compiled callers
-of their own: ``ftgym/RobotPath-v0``'s step.
+:func:`newton_euler_at_rest`, :func:`articulated_body`) are public for compiled callers of
+their own: ``ftgym/RobotPath-v0``'s step.
 
 Supported joints: revolute (about x, y, z or any axis), continuous (unbounded revolute, its
 angle the coordinate), prismatic (along x, y, z or any axis).  :func:`tree_dynamics` returns
@@ -97,12 +97,12 @@ class TreeDynamics:
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """The accelerations ``M(q)^-1 (tau - C(q, qd) qd - g(q))`` at the rows of ``q, qd, tau``
-        (each (..., n)); NaN where the mass matrix is not positive definite."""
+        (each (..., n)), by the articulated-body algorithm (:func:`articulated_body`)."""
         q, qd, tau = (np.asarray(a, float) for a in (q, qd, tau))
         shape = np.broadcast_shapes(q.shape, qd.shape, tau.shape)
         q, qd, tau = (np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1, self.n)) for a in (q, qd, tau))
         out = np.empty(q.shape)
-        _forward_dynamics_kernel(q, qd, tau, *self._arrays(), out)
+        _aba_kernel(q, qd, tau, *self._arrays(), out)
         return out.reshape(shape)
 
     def point_velocity(self, q, qd, body: int, point) -> np.ndarray:
@@ -402,62 +402,171 @@ def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, tr
 
 
 @njit(cache=True)
-def forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, armature, qdp, tau, a0, vel, acc, frc,
-                           work, M, rhs, out):
-    """``qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))`` at the placements ``R, t`` (joint order):
-    the bias forces by one Newton-Euler pass, ``M``'s columns by one pass at rest each, a
-    Cholesky solve.  ``work`` (nj,), ``M`` (nj, nj), ``rhs`` (nj,): work space."""
-    nj = kind.shape[0]
-    zero = np.zeros(nj)
-    z3 = np.zeros(3)
-    newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, zero, a0, vel, acc, frc, work)
-    for k in range(nj):
-        rhs[k] = tau[k] - work[k]
-    e = np.zeros(nj)
-    for j in range(nj):
-        e[j] = 1.0
-        newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, e, z3, acc, frc, work)
-        for k in range(nj):
-            M[k, j] = work[k]
-        M[j, j] += armature[j]
-        e[j] = 0.0
-    # Cholesky, M = L L^T in place (lower triangle), then the two triangular solves
-    for j in range(nj):
-        d = M[j, j]
-        for k in range(j):
-            d -= M[j, k] * M[j, k]
-        if not d > 0.0:
-            for k in range(nj):
-                out[k] = np.nan
-            return
-        d = np.sqrt(d)
-        M[j, j] = d
-        for i in range(j + 1, nj):
-            v = M[i, j]
-            for k in range(j):
-                v -= M[i, k] * M[j, k]
-            M[i, j] = v / d
-    for i in range(nj):
-        v = rhs[i]
-        for k in range(i):
-            v -= M[i, k] * out[k]
-        out[i] = v / M[i, i]
-    for i in range(nj - 1, -1, -1):
-        v = out[i]
-        for k in range(i + 1, nj):
-            v -= M[k, i] * out[k]
-        out[i] = v / M[i, i]
+def _motion_transform(R, t, X):
+    """``X`` (6, 6): motion vectors (linear part first) from the parent's frame to the body's,
+    the body at rotation ``R`` and origin ``t`` in the parent's: ``v_b = R^T (v + w x t)``,
+    ``w_b = R^T w``."""
+    for i in range(6):
+        for j in range(6):
+            X[i, j] = 0.0
+    for i in range(3):
+        for j in range(3):
+            X[i, j] = R[j, i]
+            X[3 + i, 3 + j] = R[j, i]
+    # -R^T [t]x in the upper right block: column j of [t]x is t x e_j
+    tx = ((0.0, -t[2], t[1]), (t[2], 0.0, -t[0]), (-t[1], t[0], 0.0))
+    for i in range(3):
+        for j in range(3):
+            s = 0.0
+            for k in range(3):
+                s += R[k, i] * tx[k][j]
+            X[i, 3 + j] = -s
 
 
 @njit(cache=True)
-def _forward_dynamics_kernel(q, qd, tau, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity, armature,
-                             out):
+def _body_inertia(m, c, Ic, I):
+    """The spatial inertia (6, 6) at the body's origin (linear part first) of mass ``m`` at
+    ``c`` with rotational inertia ``Ic`` about ``c``: ``[[m E, -m [c]x], [m [c]x, Ic - m [c]x [c]x]]``."""
+    cx = ((0.0, -c[2], c[1]), (c[2], 0.0, -c[0]), (-c[1], c[0], 0.0))
+    for i in range(3):
+        for j in range(3):
+            I[i, j] = m if i == j else 0.0
+            I[i, 3 + j] = -m * cx[i][j]
+            I[3 + i, j] = m * cx[i][j]
+            s = 0.0
+            for k in range(3):
+                s += cx[i][k] * cx[k][j]
+            I[3 + i, 3 + j] = Ic[i, j] - m * s
+
+
+@njit(cache=True)
+def _crm(v, m, out):
+    """``out = v x m`` (motion cross product, linear part first)."""
+    out[0] = v[4] * m[2] - v[5] * m[1] + v[1] * m[5] - v[2] * m[4]
+    out[1] = v[5] * m[0] - v[3] * m[2] + v[2] * m[3] - v[0] * m[5]
+    out[2] = v[3] * m[1] - v[4] * m[0] + v[0] * m[4] - v[1] * m[3]
+    out[3] = v[4] * m[5] - v[5] * m[4]
+    out[4] = v[5] * m[3] - v[3] * m[5]
+    out[5] = v[3] * m[4] - v[4] * m[3]
+
+
+@njit(cache=True)
+def _crf(v, f, out):
+    """``out = v x* f`` (force cross product, linear part first)."""
+    out[0] = v[4] * f[2] - v[5] * f[1]
+    out[1] = v[5] * f[0] - v[3] * f[2]
+    out[2] = v[3] * f[1] - v[4] * f[0]
+    out[3] = v[4] * f[5] - v[5] * f[4] + v[1] * f[2] - v[2] * f[1]
+    out[4] = v[5] * f[3] - v[3] * f[5] + v[2] * f[0] - v[0] * f[2]
+    out[5] = v[3] * f[4] - v[4] * f[3] + v[0] * f[1] - v[1] * f[0]
+
+
+@njit(cache=True)
+def articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, qd, tau, a0, X, IA, pA, v, c, U, D, u,
+                     acc, tmp6, tmp66, out):
+    """Featherstone's articulated-body algorithm at the placements ``R, t`` (joint order):
+    ``qdd`` of the forces ``tau`` at the rates ``qd`` into ``out``, the base accelerating at
+    ``a0`` (minus gravity).  The other arguments are work space: ``X``, ``IA`` (nj, 6, 6),
+    ``pA``, ``v``, ``c``, ``U``, ``acc`` (nj, 6), ``D``, ``u`` (nj,), ``tmp6`` (6,), ``tmp66``
+    (6, 6).  O(nj) where the Newton-Euler columns of the mass matrix are O(nj^2)."""
+    nj = kind.shape[0]
+    S = np.zeros(6)
+    for k in range(nj):  # velocities, velocity-product accelerations, the bodies' inertias and bias forces
+        _motion_transform(R[k], t[k], X[k])
+        p = parent[k]
+        for i in range(6):
+            s = 0.0
+            if p >= 0:
+                for j in range(6):
+                    s += X[k, i, j] * v[p, j]
+            v[k, i] = s
+        off = 3 if kind[k] == 0 else 0
+        for i in range(6):
+            S[i] = 0.0
+        for i in range(3):
+            S[off + i] = axis[k, i]
+        for i in range(6):
+            v[k, i] += S[i] * qd[k]
+            tmp6[i] = S[i] * qd[k]
+        _crm(v[k], tmp6, c[k])
+        _body_inertia(mass[k], com[k], inertia[k], IA[k])
+        for i in range(6):
+            s = 0.0
+            for j in range(6):
+                s += IA[k, i, j] * v[k, j]
+            tmp6[i] = s
+        _crf(v[k], tmp6, pA[k])
+    for k in range(nj - 1, -1, -1):  # the articulated inertias, leaves to root
+        off = 3 if kind[k] == 0 else 0
+        for i in range(6):
+            s = 0.0
+            for j in range(3):
+                s += IA[k, i, off + j] * axis[k, j]
+            U[k, i] = s
+        d = armature[k]
+        uu = tau[k]
+        for j in range(3):
+            d += axis[k, j] * U[k, off + j]
+            uu -= axis[k, j] * pA[k, off + j]
+        D[k], u[k] = d, uu
+        p = parent[k]
+        if p < 0:
+            continue
+        # Ia = IA - U U^T / D, pa = pA + Ia c + U u / D; the parent gets X^T Ia X and X^T pa
+        for i in range(6):
+            for j in range(6):
+                IA[k, i, j] -= U[k, i] * U[k, j] / d
+        for i in range(6):
+            s = pA[k, i] + U[k, i] * uu / d
+            for j in range(6):
+                s += IA[k, i, j] * c[k, j]
+            tmp6[i] = s
+        for i in range(6):
+            s = 0.0
+            for j in range(6):
+                s += X[k, j, i] * tmp6[j]
+            pA[p, i] += s
+        for i in range(6):  # tmp66 = Ia X
+            for j in range(6):
+                s = 0.0
+                for l in range(6):
+                    s += IA[k, i, l] * X[k, l, j]
+                tmp66[i, j] = s
+        for i in range(6):  # IA_p += X^T tmp66
+            for j in range(6):
+                s = 0.0
+                for l in range(6):
+                    s += X[k, l, i] * tmp66[l, j]
+                IA[p, i, j] += s
+    for k in range(nj):  # the accelerations, root to leaves
+        p = parent[k]
+        for i in range(6):
+            s = c[k, i]
+            if p >= 0:
+                for j in range(6):
+                    s += X[k, i, j] * acc[p, j]
+            else:
+                for j in range(3):
+                    s += X[k, i, j] * a0[j]
+            acc[k, i] = s
+        off = 3 if kind[k] == 0 else 0
+        s = u[k]
+        for i in range(6):
+            s -= U[k, i] * acc[k, i]
+        qdd = s / D[k]
+        out[k] = qdd
+        for j in range(3):
+            acc[k, off + j] += axis[k, j] * qdd
+
+
+@njit(cache=True)
+def _aba_kernel(q, qd, tau, parent, vidx, kind, axis, rot, trans, mass, com, inertia, gravity, armature, out):
     nj = kind.shape[0]
     R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
-    vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
-    qp, qdp, taup, work, rhs, res = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
-    M = np.empty((nj, nj))
-    arm = np.empty(nj)
+    X, IA = np.empty((nj, 6, 6)), np.empty((nj, 6, 6))
+    pA, v, c, U, acc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
+    D, u, tmp6, tmp66 = np.empty(nj), np.empty(nj), np.empty(6), np.empty((6, 6))
+    qp, qdp, taup, arm, res = np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj), np.empty(nj)
     for k in range(nj):
         arm[k] = armature[vidx[k]]
     a0 = -gravity
@@ -465,7 +574,7 @@ def _forward_dynamics_kernel(q, qd, tau, parent, vidx, kind, axis, rot, trans, m
         for k in range(nj):
             qp[k], qdp[k], taup[k] = q[r, vidx[k]], qd[r, vidx[k]], tau[r, vidx[k]]
         placements(qp, kind, axis, rot, trans, R, t)
-        forward_dynamics_into(R, t, parent, kind, axis, mass, com, inertia, arm, qdp, taup, a0, vel, acc, frc,
-                               work, M, rhs, res)
+        articulated_body(R, t, parent, kind, axis, mass, com, inertia, arm, qdp, taup, a0, X, IA, pA, v, c, U, D, u,
+                         acc, tmp6, tmp66, res)
         for k in range(nj):
             out[r, vidx[k]] = res[k]

@@ -48,6 +48,11 @@ def _check_equal(system, rng, P=200, spread=3.0):
     assert np.abs(b - (np.einsum("pij,pj->pi", M, qdd) + h - g)).max() <= 1e-13 * scale
     assert np.abs(c - g).max() <= 1e-13 * scale
     assert not e.any()
+    # the forward dynamics (articulated-body algorithm) against Pinocchio's ABA
+    model, data = system.model, system.data
+    aba = np.array([pin.aba(model, data, system.configuration(a_), b_, t_) for a_, b_, t_ in zip(q, qd, tau)])
+    assert np.abs(system.tree.forward_dynamics(q, qd, tau) - aba).max() <= 1e-11 * (np.abs(aba).max() + 1.0)
+    assert np.abs(aba - qdd).max() <= 1e-8 * (np.abs(qdd).max() + 1.0)  # (the forces were qdd's)
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))
