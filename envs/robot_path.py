@@ -86,19 +86,28 @@ def tube_distance(q, qa, dq):
 def torque_transition(q, qd, a, lo, hi, dt, nsub, qa, dq, qg, tube, pos_tol, vel_tol, parent, kind, axis, rot,
                       trans, mass, com, inertia, gravity, armature):
     """Torque mode's step in one call: the actions (clipped) onto the limits, :func:`robot_rk4`,
-    then ``(q, qd, torques, failed, success)``: failed where the arm left the tube, success at
-    the goal within the tolerances."""
+    then ``(q, qd, torques, observation, failed, success, finite)``: failed where the arm left
+    the tube, success at the goal within the tolerances, the observation's joint part, finite
+    False where an action or the state is NaN or inf (the caller raises)."""
     n = q.shape[0]
     tau = np.empty(n)
+    obs = np.empty(2 * n)
     for k in range(n):
+        if not math.isfinite(a[k]):  # the caller raises
+            return q, qd, tau, obs, False, False, False
         tau[k] = lo[k] + 0.5 * (min(max(a[k], -1.0), 1.0) + 1.0) * (hi[k] - lo[k])
     y, yd = robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
     failed = tube_distance(y, qa, dq) > tube
     success = not failed
+    finite = True
     for k in range(n):
         if abs(y[k] - qg[k]) > pos_tol or abs(yd[k]) > vel_tol:
             success = False
-    return y, yd, tau, failed, success
+        if not (math.isfinite(y[k]) and math.isfinite(yd[k])):
+            finite = False
+        obs[k] = (y[k] - qg[k]) / math.pi
+        obs[n + k] = yd[k] / 10.0
+    return y, yd, tau, obs, failed, success, finite
 
 
 @njit(cache=True)
@@ -445,24 +454,36 @@ class RobotPathEnv(MinimumTimeEnv):
         return float(tube_distance(np.asarray(q, float), self.q_start, self.dq))
 
     def _step(self, action):
-        a = self._unit_action(action, self.n if self.control == "torque" else 1)
         info_extra = {}
         failed = False
-        success = None
-        if self.control == "torque":
-            if self._mj is not None:
-                tau = self.action_to_force(np.asarray(a, float), self.actuator_limits)
-                q, qd = self._mujoco_step(self.q, self.qd, tau)
-                failed = tube_distance(q, self.q_start, self.dq) > self.tube
+        success = obs = None
+        if self.control == "torque" and self._mj is None:
+            if type(action) is np.ndarray and action.shape == (self.n,) and action.dtype.kind == "f":
+                a = action.astype(float)  # (the kernel clips it and reports NaN or inf)
             else:
-                q, qd, tau, failed, success = torque_transition(
-                    self.q, self.qd, np.asarray(a, float), self._lo, self._hi, self.dt, self.substeps, self.q_start,
-                    self.dq, self.q_goal, self.tube, self.pos_tol, self.vel_tol, *self._model)
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                a = np.asarray(self._unit_action(action, self.n), float)
+            q, qd, tau, obs, failed, success, finite = torque_transition(
+                self.q, self.qd, a, self._lo, self._hi, self.dt, self.substeps, self.q_start, self.dq, self.q_goal,
+                self.tube, self.pos_tol, self.vel_tol, *self._model)
+            if not finite:
+                if not np.all(np.isfinite(a)):
+                    self._unit_action(action, self.n)  # raises, naming the action
                 raise self.not_finite(np.concatenate([q, qd]))
             self.q, self.qd = q, qd
             info_extra["torques"] = tau
+            if self.observe_params:
+                obs = None  # (the parameters appended by _observation)
+        elif self.control == "torque":
+            a = self._unit_action(action, self.n)
+            tau = self.action_to_force(np.asarray(a, float), self.actuator_limits)
+            q, qd = self._mujoco_step(self.q, self.qd, tau)
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                raise self.not_finite(np.concatenate([q, qd]))
+            failed = tube_distance(q, self.q_start, self.dq) > self.tube
+            self.q, self.qd = q, qd
+            info_extra["torques"] = tau
         else:
+            a = self._unit_action(action, 1)
             s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
             self.s, self.sd = s, sd
             self.q, self.qd = self.q_start + s * self.dq, sd * self.dq
@@ -476,7 +497,12 @@ class RobotPathEnv(MinimumTimeEnv):
         reward = -self.dt - ((self.max_time - self.time) if failed else 0.0)
         info = self._info(success)
         info.update(info_extra)
-        return self._observation(), reward, success or failed, False, info
+        if obs is None:
+            obs = self._observation()
+        else:
+            obs = obs.astype(np.float32)
+            obs.clip(-OBS_BOUND, OBS_BOUND, out=obs)
+        return obs, reward, success or failed, False, info
 
     def _observation(self) -> np.ndarray:
         parts = [(self.q - self.q_goal) / math.pi, self.qd / 10.0]

@@ -196,3 +196,16 @@ def test_mujoco_physics_refusals():
                      start=np.zeros(7), end=np.full(7, 0.3))
     with pytest.raises(ValueError, match="physics="):
         RobotPathEnv(physics="bullet")
+
+
+@pytest.mark.parametrize("kw", [{}, {"task_distribution": "chapter"}, {"physics": "mujoco"}])
+def test_the_observation_is_the_state_after_the_step(kw):
+    if kw.get("physics") == "mujoco":
+        pytest.importorskip("mujoco")
+    env = RobotPathEnv(**kw)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs, *_ = env.step(rng.uniform(-0.2, 0.2, env.n).astype(np.float32))
+        np.testing.assert_array_equal(obs, env._observation())
+        assert obs.shape == env.observation_space.shape and obs.dtype == np.float32
