@@ -235,7 +235,8 @@ class RobotPathEnv(MinimumTimeEnv):
     ## Observation Space
     ``Box(-50, 50, float32)``: the joints minus their goal values over pi (n), the joint rates
     over 10 rad/s (n); in path mode also the path parameter minus 1 and its rate over 5 /s;
-    with ``observe_params`` (on with a task distribution) the line's start and end over pi (2 n).
+    with ``observe_params`` (on with a task distribution) the line's start and end over pi (2 n)
+    and the payload over the highest of its range (1).
 
     ===========  =======================================  ==========
     entries      what                                     unit
@@ -243,7 +244,8 @@ class RobotPathEnv(MinimumTimeEnv):
     0 .. n-1     ``q - q_goal``                           pi rad
     n .. 2n-1    ``qd``                                   10 rad/s
     2n, 2n+1     path mode: ``s - 1``, ``sd``             1, 5 /s
-    then 2n      with ``observe_params``: start, end      pi rad
+    then 2n+1    with ``observe_params``: start, end,     pi rad, the
+                 payload                                  range
     ===========  =======================================  ==========
 
     ## Rewards
@@ -268,7 +270,11 @@ class RobotPathEnv(MinimumTimeEnv):
     ``tube``, ``pos_tol``, ``vel_tol``, ``task_distribution`` (``"chapter"``: the default arm's
     lines between random elbow-up configurations, ``q1`` in [-pi, pi], ``q2`` in [0.2, 1.4],
     ``q3`` in [-2.2, -0.4] rad, draws whose optimum fails or takes more than half of
-    ``max_time`` rejected), ``observe_params``, ``max_time`` (3 s), ``goal_scale`` (multiplies
+    ``max_time`` rejected; ``"workspace"``, any arm: start and end uniform across the URDF's
+    joint limits (+-pi where they are wider than a turn), a point payload at ``tool`` (a frame,
+    default the model's last) uniform in ``payload`` (0 to 2 kg), draws rejected where the
+    limits cannot hold a pose of the line at rest or the optimum takes more than half of
+    ``max_time``), ``observe_params``, ``max_time`` (3 s), ``goal_scale`` (multiplies
     ``pos_tol`` and ``vel_tol``), ``physics`` (``"analytic"``, default, or ``"mujoco"``: the
     MuJoCo engine's compile of the same URDF, its RK4 at ``dt / substeps``, torque control only,
     the whole URDF; see :func:`mujoco_model` for what is switched off; ``pip install
@@ -282,13 +288,13 @@ class RobotPathEnv(MinimumTimeEnv):
 
     ## Version History
     * v0: the joint-space line, analytic and MuJoCo physics, torque and path control, the
-      chapter preset.
+      chapter and workspace presets.
     """
 
     def __init__(self, urdf=None, joints=None, lock=None, force_limits=None, start=None, end=None, control="torque",
                  dt=0.005,
                  substeps=4, tube=0.05, pos_tol=1e-3, vel_tol=0.05, task_distribution=None, observe_params=False,
-                 max_time=3.0, goal_scale=1.0, physics="analytic", render_mode=None):
+                 max_time=3.0, goal_scale=1.0, physics="analytic", payload=(0.0, 2.0), tool=None, render_mode=None):
         super().__init__(dt, max_time, render_mode)
         if render_mode is not None:
             raise ValueError("RobotPath-v0 does not render yet: pass render_mode=None.")
@@ -307,8 +313,8 @@ class RobotPathEnv(MinimumTimeEnv):
         tree = self.system.tree
         if not np.array_equal(tree.vidx, np.arange(tree.n)):
             raise ValueError(f"urdf={self.urdf!r}: joints of several coordinates; one per joint only.")
-        self._model = (tree.parent, tree.kind, tree.axis, tree.rot, tree.trans, tree.mass, tree.com, tree.inertia,
-                       tree.gravity, tree.armature)
+        self._base_system, self._force_limits = self.system, force_limits
+        self._use_system(self.system)
         self.n = n = self.system.n_dof
         if physics not in ("analytic", "mujoco"):
             raise ValueError(f'physics={physics!r}: "analytic" (RK4 on the solver\'s model) or "mujoco" (the MuJoCo '
@@ -327,11 +333,21 @@ class RobotPathEnv(MinimumTimeEnv):
         self.pos_tol = self.goal_scale * positive("pos_tol", pos_tol, "rad")
         self.vel_tol = self.goal_scale * positive("vel_tol", vel_tol, "rad/s")
         default_arm = urdf is None and joints is None and lock is None
-        if task_distribution is not None and task_distribution != "chapter":
-            raise ValueError(f"task_distribution={task_distribution!r}: 'chapter' (or None: the fixed line).")
+        if task_distribution not in (None, "chapter", "workspace"):
+            raise ValueError(f"task_distribution={task_distribution!r}: 'chapter', 'workspace' (or None: the fixed "
+                             "line).")
         if task_distribution == "chapter" and not default_arm:
             raise ValueError("task_distribution='chapter' is Exercise 14's arm: leave urdf, joints and lock out.")
+        if task_distribution == "workspace" and physics == "mujoco":
+            raise ValueError('task_distribution="workspace" draws payloads, which physics="mujoco" does not model '
+                             'yet: use physics="analytic".')
         self.preset = task_distribution
+        pl = floats("payload", payload, (2,), "the (lowest, highest) payload at the tool [kg]")
+        if not 0.0 <= pl[0] <= pl[1]:
+            raise ValueError(f"payload={payload!r}: a range (low, high) with 0 <= low <= high [kg].")
+        self.payload_range = (float(pl[0]), float(pl[1]))
+        self.payload = 0.0
+        self.tool = self._tool_frame(tool)
         if start is None or end is None:
             if not default_arm:
                 raise ValueError("start= and end= (joint positions) are needed for an arm of your own.")
@@ -342,7 +358,7 @@ class RobotPathEnv(MinimumTimeEnv):
                       floats("end", end, (n,), f"{n} joint positions [rad or m]"))
         self.observe_params = self.preset is not None or bool(observe_params)
         self.goal_dims = self.position_dims = n
-        n_obs = 2 * n + (2 if control == "path" else 0) + (2 * n if self.observe_params else 0)
+        n_obs = 2 * n + (2 if control == "path" else 0) + (2 * n + 1 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (n if control == "torque" else 1), [1.0] * (n if control == "torque" else 1))
         self._set_instance(*self._base)
@@ -390,7 +406,8 @@ class RobotPathEnv(MinimumTimeEnv):
         if not np.abs(self.dq).max() > 0:
             raise ValueError("start and end coincide: a zero-length line.")
         self._optimal = None
-        self._param_obs = np.concatenate([self.q_start, self.q_goal]) / math.pi
+        self._param_obs = np.concatenate([self.q_start / math.pi, self.q_goal / math.pi,
+                                          [self.payload / max(self.payload_range[1], 1e-9)]])
 
     def path(self, segments: int = SEGMENTS) -> Path:
         """The instance's line as the solver's path, with its exact geometry."""
@@ -419,10 +436,84 @@ class RobotPathEnv(MinimumTimeEnv):
                 return
         raise ValueError("no admissible chapter line in 200 draws; raise max_time.")
 
+    def _tool_frame(self, tool):
+        """``(parent joint index, point in its frame)`` of the tool frame (default: the model's
+        last frame), where a payload sits."""
+        model = self.system.model
+        if tool is None:
+            fr = model.frames[len(model.frames) - 1]
+        else:
+            if not isinstance(tool, str) or not model.existFrame(tool):
+                raise ValueError(f"tool={tool!r}: a frame of the robot, e.g. {[f.name for f in model.frames][-5:]}.")
+            fr = model.frames[model.getFrameId(tool)]
+        if int(fr.parentJoint) == 0:
+            raise ValueError(f"tool={fr.name!r} is fixed to the base: a payload there moves nothing.")
+        return int(fr.parentJoint), np.array(fr.placement.translation, float), fr.name
+
+    def _use_system(self, system):
+        self.system = system
+        tree = system.tree
+        self._model = (tree.parent, tree.kind, tree.axis, tree.rot, tree.trans, tree.mass, tree.com, tree.inertia,
+                       tree.gravity, tree.armature)
+
+    def _set_payload(self, mass: float):
+        """The arm with a point mass ``mass`` [kg] at the tool (0: the URDF's own)."""
+        import pinocchio as pin
+
+        from ftsolver.articulated import PinocchioSystem
+
+        self.payload = float(mass)
+        if mass == 0.0:
+            self._use_system(self._base_system)
+            return
+        base = self._base_system
+        model = pin.Model(base.model)
+        j, point, _ = self.tool
+        model.inertias[j] = model.inertias[j] + pin.Inertia(float(mass), point, np.zeros((3, 3)))
+        self._use_system(PinocchioSystem(model, force_limits=base.limits, name=base.name, velocity_limits=None))
+
+    def _joint_ranges(self):
+        """Each joint's position range for the workspace draws: the URDF's limits, +-pi where
+        they are wider than a turn or not given."""
+        model = self._base_system.model
+        lo, hi = np.asarray(model.lowerPositionLimit, float), np.asarray(model.upperPositionLimit, float)
+        if lo.shape != (self.n,):  # continuous joints hold (cos, sin): no limits
+            lo, hi = np.full(self.n, -math.pi), np.full(self.n, math.pi)
+        wide = ~(np.isfinite(lo) & np.isfinite(hi)) | (hi - lo > 2 * math.pi)
+        return np.where(wide, -math.pi, lo), np.where(wide, math.pi, hi)
+
+    def _holds_statically(self, margin: float = 1e-3) -> bool:
+        """Can the arm hold every pose of the line at rest, each force inside its limits by
+        ``margin`` of the range (then a slow enough motion is feasible)?"""
+        q = self.q_start + np.linspace(0.0, 1.0, 101)[:, None] * self.dq
+        g = self.system.tree.inverse_dynamics(q, np.zeros_like(q), np.zeros_like(q))
+        lo, hi = self.actuator_limits[:, 0], self.actuator_limits[:, 1]
+        m = margin * (hi - lo)
+        return bool(np.all(g > lo + m) and np.all(g < hi - m))
+
+    def _draw_workspace(self):
+        """Random start and end across the joint ranges and a random payload, kept where the
+        limits hold every pose at rest and the optimum takes at most half of ``max_time``."""
+        lo, hi = self._joint_ranges()
+        for _ in range(200):
+            self._set_payload(self.np_random.uniform(*self.payload_range) if self.payload_range[1] > 0 else 0.0)
+            ends = [self.np_random.uniform(lo, hi) for _ in (0, 1)]
+            if np.abs(ends[1] - ends[0]).max() < 0.2:
+                continue
+            self._set_instance(*ends)
+            if not self._holds_statically():
+                continue
+            res = self.optimal()
+            if res.success and res.t_f <= 0.5 * self.max_time:
+                return
+        raise ValueError("no admissible workspace line in 200 draws; raise max_time or narrow the payload range.")
+
     def reset(self, *, seed=None, options=None):
         self._start(seed, options, ())
         if self.preset == "chapter":
             self._draw_chapter()
+        elif self.preset == "workspace":
+            self._draw_workspace()
         self.q, self.qd = self.q_start.copy(), np.zeros(self.n)
         self.s = self.sd = 0.0
         self.time = 0.0

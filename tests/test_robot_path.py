@@ -140,7 +140,7 @@ def test_leaving_the_tube_fails_with_the_penalty():
 
 @pytest.mark.parametrize("kw, match", [
     ({"control": "joint"}, "control="),
-    ({"task_distribution": "workspace"}, "task_distribution="),
+    ({"task_distribution": "random"}, "task_distribution="),
     ({"task_distribution": "chapter", "urdf": os.path.join(DATA, "ur5.urdf")}, "Exercise 14's arm"),
     ({"urdf": os.path.join(DATA, "ur5.urdf")}, "start= and end="),
     ({"start": [0.0, 1.0]}, "start="),
@@ -209,3 +209,74 @@ def test_the_observation_is_the_state_after_the_step(kw):
         obs, *_ = env.step(rng.uniform(-0.2, 0.2, env.n).astype(np.float32))
         np.testing.assert_array_equal(obs, env._observation())
         assert obs.shape == env.observation_space.shape and obs.dtype == np.float32
+
+
+@pytest.mark.parametrize("urdf, kw", [(None, {}), (os.path.join(DATA, "ur5.urdf"), {"start": np.zeros(6), "end": np.full(6, 0.5)})])
+def test_the_oracle_on_the_workspace_preset(urdf, kw):
+    """Random lines across the joint limits with random payloads: every episode arrives within
+    t_opt + 2 dt, and never earlier than the goal set's 1 % of the optimum allows."""
+    from baselines import OraclePolicy
+
+    env = gym.make("ftgym/RobotPath-v0", control="path", task_distribution="workspace",
+                   **({} if urdf is None else {"urdf": urdf, **kw}))
+    policy = OraclePolicy(env)
+    payloads = []
+    for seed in range(200, 210):
+        obs, _ = env.reset(seed=seed)
+        u = env.unwrapped
+        t_opt = u.optimal().t_f
+        payloads.append(u.payload)
+        assert obs[-1] == pytest.approx(u.payload / 2.0, rel=1e-6)  # observed
+        while True:
+            a, _ = policy.predict(obs)
+            obs, r, term, trunc, info = env.step(a)
+            if term or trunc:
+                break
+        assert info["is_success"], seed
+        assert -0.01 * t_opt <= info["time"] - t_opt <= 2.0 * u.dt, (seed, info["time"], t_opt)
+    assert max(payloads) - min(payloads) > 1.0  # drawn across the range
+
+
+def test_a_payload_is_the_urdf_with_a_payload_link():
+    """The workspace preset's payload (a point mass added to the tool's body) against the URDF
+    given a massive fixed link at the tool frame, read by from_urdf: the same dynamics."""
+    import xml.etree.ElementTree as ET
+
+    from ftsolver import from_urdf
+    from ftsolver.articulated import URDF_PATH
+
+    env = RobotPathEnv(task_distribution="workspace")
+    env._set_payload(1.3)
+    root = ET.parse(URDF_PATH).getroot()
+    link = ET.SubElement(root, "link", name="payload")
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "mass", value="1.3")
+    ET.SubElement(inertial, "inertia", ixx="0", ixy="0", ixz="0", iyy="0", iyz="0", izz="0")
+    joint = ET.SubElement(root, "joint", name="payload_joint", type="fixed")
+    ET.SubElement(joint, "parent", link="tip")
+    ET.SubElement(joint, "child", link="payload")
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 0")
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), f"payload_arm_{os.getpid()}.urdf")
+    ET.ElementTree(root).write(path)
+    try:
+        ref = from_urdf(path, force_limits=env.actuator_limits, velocity_limits=None)
+    finally:
+        os.remove(path)
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.normal(size=(3, 50, 3))
+    np.testing.assert_allclose(env.system.inverse_dynamics(q, qd, qdd), ref.inverse_dynamics(q, qd, qdd),
+                               rtol=1e-12, atol=1e-10)
+    env._set_payload(0.0)
+    assert np.abs(env.system.inverse_dynamics(q, qd, qdd) - ref.inverse_dynamics(q, qd, qdd)).max() > 1.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"task_distribution": "workspace", "payload": (2.0, 1.0)}, "payload="),
+    ({"task_distribution": "workspace", "payload": (-1.0, 1.0)}, "payload="),
+    ({"tool": "flange"}, "tool="),
+    ({"tool": "base"}, "fixed to the base"),
+    ({"task_distribution": "workspace", "physics": "mujoco"}, "does not model"),
+])
+def test_workspace_refusals(kw, match):
+    with pytest.raises(ValueError, match=match):
+        RobotPathEnv(**kw)
