@@ -48,6 +48,9 @@ def _per_joint(name, value, n, hint):
     v = np.broadcast_to(v, (n,)).copy() if v.ndim == 0 else v
     if v.shape != (n,) or np.any(np.isnan(v)) or np.any(v <= 0):
         raise bad
+    if np.any(v < 1e-100):
+        raise ValueError(f"{name}={value!r}: a bound below 1e-100 (its square leaves double precision); express "
+                         "the problem in units in which the bounds lie within about 1e-100 to 1e100.")
     v = np.where(v > 1e100, np.inf, v)  # (no motion reaches it; its square would overflow)
     return None if np.all(np.isinf(v)) else v
 
@@ -162,8 +165,8 @@ def limited(system, velocity_limits="system", acceleration_limits=None, tool_spe
             raise ValueError(f"tool_speed={tool_speed!r}: (frame name, largest speed in m/s).")
         frame, v = tool_speed
         v = float(floats("tool_speed", v, (), "the tool's largest speed in m/s"))
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"tool_speed={tool_speed!r}: the speed must be finite and > 0 m/s.")
+        if not (np.isfinite(v) and 1e-100 <= v <= 1e100):
+            raise ValueError(f"tool_speed={tool_speed!r}: the speed must be a number from 1e-100 to 1e100 m/s.")
         speed_fn = getattr(system, "point_velocity_fn", None)
         if speed_fn is None:
             raise ValueError(f"tool_speed: {type(system).__name__} has no frames; a tool-speed limit needs a robot "

@@ -80,7 +80,8 @@ def test_arm_lines_take_any_value(start, end, elbow, segments):
 
 
 @SETTINGS
-@given(key=st.sampled_from(["segments", "start_speed", "end_speed", "collocation", "stencil", "halve_bulges"]),
+@given(key=st.sampled_from(["segments", "start_speed", "end_speed", "collocation", "stencil", "halve_bulges",
+                            "velocity_limits", "acceleration_limits", "tool_speed"]),
        value=anything)
 def test_solve_takes_any_argument(key, value):
     from ftsolver import SlidingMass, solve
@@ -356,3 +357,37 @@ def test_vector_envs_take_any_count(n, mode):
         obs, _ = venv.reset(seed=0)
         assert np.all(np.isfinite(obs))
         venv.close()
+
+
+@SETTINGS
+@given(key=st.sampled_from(["velocity_limits", "acceleration_limits", "tool_speed"]), value=anything)
+def test_a_urdf_robots_limits_take_any_value(key, value):
+    """A URDF robot's velocity, acceleration and tool-speed limits of any value: a certified
+    motion whose every kind of bound holds, or a ValueError."""
+    pytest.importorskip("pinocchio")
+    from ftsolver import from_urdf, solve
+    from ftsolver.systems import Path
+
+    robot = from_urdf()
+    if key == "tool_speed" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = ("tip", value)
+    res = settled(lambda: solve(robot, Path(np.linspace([0.0, 1.0, -1.0], [0.5, 1.2, -0.8], 25)), **{key: value}))
+    if res is not None and res.success:
+        assert res.verification.passed and max(res.verification.margins.values()) <= 1e-6
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(key=st.sampled_from(["start", "end", "control", "dt", "substeps", "tube", "pos_tol", "vel_tol",
+                            "task_distribution", "max_time", "goal_scale", "physics", "payload", "tool",
+                            "force_limits", "observe_params"]), value=anything)
+def test_the_robot_env_takes_any_constructor_argument(key, value):
+    pytest.importorskip("pinocchio")
+    from envs.robot_path import RobotPathEnv
+
+    env = settled(lambda: RobotPathEnv(**{key: value}))
+    if env is None:
+        return
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    obs, r, term, trunc, info = env.step(env.action_space.sample())
+    assert np.isfinite(r) and env.observation_space.contains(obs)

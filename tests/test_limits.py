@@ -52,7 +52,7 @@ def test_rows_are_named_and_a_speed_limit_is_no_row_where_it_is_inf():
     assert solve(_mass(), segments=100).row_names == ("force 0",)
 
 
-@pytest.mark.parametrize("bad", ["fast", [1.0, 2.0], [0.0], [-1.0], [np.nan], [True], {"a": 1}])
+@pytest.mark.parametrize("bad", ["fast", [1.0, 2.0], [0.0], [-1.0], [np.nan], [True], {"a": 1}, [1e-300]])
 def test_bad_limits_are_refused_by_name(bad):
     with pytest.raises(ValueError, match="velocity_limits"):
         solve(_mass(), segments=50, velocity_limits=bad)
@@ -66,7 +66,7 @@ def test_limits_with_the_chapter_stencil_and_a_tool_speed_without_frames_are_ref
         solve(_mass(), segments=50, stencil="chapter", velocity_limits=1.0)
     with pytest.raises(ValueError, match="frames"):
         solve(_mass(), segments=50, tool_speed=("tool", 1.0))
-    for bad in (("tool",), ("tool", -1.0), ("tool", np.inf), "tool"):
+    for bad in (("tool",), ("tool", -1.0), ("tool", np.inf), ("tool", 1e-300), "tool"):
         with pytest.raises(ValueError, match="tool_speed"):
             solve(_mass(), segments=50, tool_speed=bad)
 
