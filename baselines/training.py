@@ -554,8 +554,8 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
              action_gain: float = 1.0, shaping_gamma: float = 1.0, failure_gamma: float | None = None):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
     VecDiscreteActions? or VecActionGain?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
-    control of the arm has no native vector env: DummyVecEnv of Monitor-wrapped single envs
-    there.  ``stall_end`` and ``failure_gamma`` (training envs only): see
+    control of the arm, and RobotPath-v0, have no native vector env: DummyVecEnv of
+    Monitor-wrapped single envs there.  ``stall_end`` and ``failure_gamma`` (training envs only): see
     :class:`baselines.vec_env.SB3VecEnv`."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
@@ -568,7 +568,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
 
     try:
         native = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
-    except ValueError:
+    except (ValueError, gym.error.Error):  # (the arm's path control; an env without a native vector env)
         native = None
     if native is not None:
         venv = VecMonitor(SB3VecEnv(native, action_repeat, stall_end if training else 0,

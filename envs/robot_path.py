@@ -538,7 +538,13 @@ class RobotPathEnv(MinimumTimeEnv):
 
     @property
     def path_state(self) -> tuple[float, float]:
+        """Path mode's ``(s, sd)``."""
         return self.s, self.sd
+
+    @property
+    def state(self) -> np.ndarray:
+        """The physical state ``(q, qd)``, shape (2 n,)."""
+        return np.concatenate([self.q, self.qd])
 
     def _tube_distance(self, q) -> float:
         """The largest joint's distance from ``q`` to the line segment (:func:`tube_distance`)."""

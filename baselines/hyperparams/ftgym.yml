@@ -45,3 +45,7 @@ ftgym/TwoLinkLine-v0:
 ftgym/Brachistochrone-v0:
   shaping: 1.0
   curriculum: [10, 3, 1]
+
+ftgym/RobotPath-v0:
+  shaping: 1.0
+  curriculum: [10, 3, 1]
