@@ -88,8 +88,14 @@ class BrachistochroneEnv(MinimumTimeEnv):
     (-1 straight down, +1 straight up), held over the step.  Clipped; NaN raises.
 
     ## Observation Space
-    ``Box(-50, 50, float32)`` (values clipped to it): (x - x_B, y - y_B) over the distance |AB| (2), speed
-    over sqrt(2 g |AB|) (1); with ``randomize`` also B over 2 m (2).
+    ``Box(-50, 50, float32)`` (values clipped to it):
+
+    | index | observation | unit |
+    |---|---|---|
+    | 0, 1 | ``(x - x_B, y - y_B)`` | the distance from A to B |
+    | 2 | the bead's speed | ``sqrt(2 g AB)``, AB that distance |
+    | 3, 4 | with ``randomize`` (a task distribution) or ``observe_params``: B | 2 m |
+    | 5, 6, 7 | with the ``"workspace"`` preset also: mu, c1, c2 | 0.3, 0.5, 0.5 |
 
     ## Rewards
     ``-dt`` per step; a failure (passing B by more than ``pos_tol`` in x, or falling

@@ -238,15 +238,12 @@ class RobotPathEnv(MinimumTimeEnv):
     with ``observe_params`` (on with a task distribution) the line's start and end over pi (2 n)
     and the payload over the highest of its range (1).
 
-    ===========  =======================================  ==========
-    entries      what                                     unit
-    ===========  =======================================  ==========
-    0 .. n-1     ``q - q_goal``                           pi rad
-    n .. 2n-1    ``qd``                                   10 rad/s
-    2n, 2n+1     path mode: ``s - 1``, ``sd``             1, 5 /s
-    then 2n+1    with ``observe_params``: start, end,     pi rad, the
-                 payload                                  range
-    ===========  =======================================  ==========
+    | index | observation | unit |
+    |---|---|---|
+    | 0 .. n-1 | ``q - q_goal`` | pi rad |
+    | n .. 2n-1 | ``qd`` | 10 rad/s |
+    | 2n, 2n+1 | path mode: ``s - 1``, ``sd`` | 1, 5 /s |
+    | then 2n+1 | with ``observe_params``: start and end (2 n), the payload (1) | pi rad; the payload range's top |
 
     ## Rewards
     ``-dt`` per step; a failure ends the episode with the penalty ``-(max_time - time)``.

@@ -249,19 +249,19 @@ class TwoLinkLineEnv(MinimumTimeEnv):
     raises ``ValueError``.
 
     ## Observation Space
-    ``Box(-50, 50, float32)`` (values clipped to it): tip minus goal over the line length (2), joint angles
-    minus their goal values over pi (2), joint rates over 20 rad/s (2); in path mode
-    also the path parameter minus 1 and its rate over 5 /s, and with ``observe_bounds`` the
-    interval of admissible path accelerations at the current state (the action's range, lowest
-    and highest, each as ``sign(x) log(1 + |x|)`` of its value in 1/s^2); with ``observe_line``
-    (torque mode) the tip in the line's frame (4): along the line, the signed distance
-    to the end over the length (-1 at the start), across it the signed distance over
-    ``line_tol`` (+-1: the failure), the along rate over 5 lengths/s and the across rate
-    as the distance covered in 0.05 s over ``line_tol``; with ``observe_bounds`` in torque
-    mode (after those) the interval of path accelerations along the line that the torque
-    limits admit at the current pose and along-line speed (2, in the same log form: how hard
-    the arm can brake and push now, :func:`line_sdd_interval`); with ``randomize`` the
-    line's end points over 2 m (4).
+    ``Box(-50, 50, float32)`` (values clipped to it), in this order:
+
+    | entries | observation | unit |
+    |---|---|---|
+    | 2 | tip minus goal (X, Y) | the line's length |
+    | 2 | joint angles minus their goal values | pi rad |
+    | 2 | joint rates | 20 rad/s |
+    | 4 | ``observe_line`` (torque mode), the tip in the line's frame: along it the signed distance to the end (-1 at the start), across it the signed distance (+-1: the failure), the along rate, the across rate as the distance covered in 0.05 s | the length, ``line_tol``, 5 lengths/s, ``line_tol`` |
+    | 2 | ``observe_bounds`` in torque mode: the path accelerations along the line that the torque limits admit at the current pose and along-line speed, lowest and highest (how hard the arm can brake and push now, :func:`line_sdd_interval`) | ``sign(x) log(1 + abs(x))`` of 1/s^2 |
+    | 2 | path mode: the path parameter minus 1, its rate | 1, 5 /s |
+    | 2 | path mode with ``observe_bounds``: the interval of admissible path accelerations at the current state (the action's range) | ``sign(x) log(1 + abs(x))`` of 1/s^2 |
+    | 4 | with a task distribution or ``observe_params``: the line's end points | 2 m |
+    | 9 | the ``"workspace"`` preset also: the elbow (+1 up, -1 down), masses, lengths, torque limits (low, high per joint) | 2 kg, 1.5 m, 150 N m |
 
     ## Rewards
     ``-dt`` per step; leaving the line (torque mode, tip further than ``line_tol``
