@@ -48,6 +48,27 @@ def test_smoke_writes_report_and_plots(tmp_path):
 
 
 @pytest.mark.slow
+def test_the_robot_env_trains_and_its_agent_acts_in_it(tmp_path):
+    """RobotPath-v0 (no native vector env: single envs) through train.py: the report against
+    its optimum, and the agent loads and acts in a fresh env."""
+    pytest.importorskip("pinocchio")
+    import envs  # noqa: F401  (registers the ftgym ids)
+    from baselines import load_trained
+
+    out = tmp_path / "run"
+    run_train("--env", "ftgym/RobotPath-v0", "--timesteps", "4096", "--out", str(out), "--eval-freq", "4096",
+              "--eval-episodes", "1", "--env-kwargs", "control=path")
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["t_opt"] == pytest.approx(0.7489814, rel=1e-4)
+    assert rep["env_kwargs"] == {"control": "path"}
+    env = gym.make("ftgym/RobotPath-v0", control="path")
+    agent = load_trained("ftgym/RobotPath-v0", folder=str(out))
+    obs, _ = env.reset(seed=0)
+    a, _ = agent.predict(obs, deterministic=True)
+    assert env.action_space.contains(np.asarray(a, np.float32).reshape(env.action_space.shape))
+
+
+@pytest.mark.slow
 def test_resume_continues_from_the_last_checkpoint(tmp_path):
     out = tmp_path / "run"
     common = ["--env", "ftgym/SlidingMass-v0", "--out", str(out), "--checkpoint-freq", "2048",
