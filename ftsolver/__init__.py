@@ -17,7 +17,7 @@ from .systems import (
 )
 from .solver import STENCILS, Result, SwitchPoint, Verification, solve
 from .articulated import ArticulatedArm, from_urdf
-from ._chapter_kernel import drop_stale_kernel_caches
+from ._jit import drop_stale_kernel_caches
 
 __all__ = [
     "solve", "Result", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",

@@ -3,7 +3,7 @@
 Unknowns: the floating times ``tau_i``; at every node the printed stencil (eq. 14.77)
 gives the acceleration from ``(tau_{i-1}, tau_i)``, with the rest ghosts of eq. 14.78-14.79.
 The passes (:mod:`ftsolver._chapter_kernel`) saturate an actuator at every node.  The
-printed stencil under-estimates the acceleration for unequal floating times (ERRATA.md):
+printed stencil under-estimates the acceleration for unequal floating times (docs/method.md, "The printed equations"):
 the motion it times is faster than the limits allow, which :meth:`Result.verify` reports.
 The default formulation is :mod:`ftsolver._reach`.
 """

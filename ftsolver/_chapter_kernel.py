@@ -1,5 +1,5 @@
 """The chapter's node-stencil passes (``stencil="chapter"``, :mod:`ftsolver._chapter`),
-compiled with numba when it is available; its ``njit`` fallback serves every kernel.
+compiled with numba when it is available (``ftsolver._jit``).
 
 The default formulation is :mod:`ftsolver._reach`; these sweeps, which bracket and scan
 the admissible rates, are kept only to reproduce the chapter's printed stencil.
@@ -29,76 +29,17 @@ the joint reverses at that node and the sign must be computed from ``(p, u)``).
 Stencils (only 1 is used; 0 was the node stencil of version 0.1):
     0, "consistent": exact when q(t) is quadratic in t over the two segments
         (``alpha = u^2/(u+p)``, ``beta = p^2/(u+p)``, ``gamma+ = 2u^2 p/(u+p)``,
-        ``gamma- = 2u p^2/(u+p)``; see ERRATA.md).
+        ``gamma- = 2u p^2/(u+p)``; see docs/method.md, "The printed equations").
     1, "chapter": the printed eq. 14.76-14.77.
 """
 
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
-
-def drop_stale_kernel_caches(package_dir: str, *source_dirs: str) -> bool:
-    """Delete numba's on-disk caches of ``package_dir`` (its ``__pycache__/*.nbi, *.nbc``)
-    when any ``.py`` file of ``package_dir`` or ``source_dirs`` changed since they were
-    written.  numba keys a function's cache on its own file only: a kernel that calls a kernel
-    of another module keeps its stale compiled code after that module changes (an edited
-    ``_reach.py`` left ``solver._passes`` running the old elimination).  A digest of the
-    sources in ``__pycache__/kernel_sources.sha1`` says what the caches were built from.
-    Returns whether caches were dropped; where the folder is not writable, does nothing."""
-    import glob
-    import hashlib
-
-    h = hashlib.sha1()
-    for d in (package_dir, *source_dirs):
-        for f in sorted(glob.glob(os.path.join(d, "*.py"))):
-            try:
-                with open(f, "rb") as fh:
-                    h.update(os.path.basename(f).encode() + b"\0" + fh.read())
-            except OSError:
-                return False
-    digest = h.hexdigest()
-    cache = os.path.join(package_dir, "__pycache__")
-    stamp = os.path.join(cache, "kernel_sources.sha1")
-    try:
-        with open(stamp) as fh:
-            if fh.read().strip() == digest:
-                return False
-    except OSError:
-        pass
-    try:
-        for f in glob.glob(os.path.join(cache, "*.nbi")) + glob.glob(os.path.join(cache, "*.nbc")):
-            try:
-                os.remove(f)
-            except FileNotFoundError:  # another process dropped it first
-                pass
-        os.makedirs(cache, exist_ok=True)
-        tmp = f"{stamp}.{os.getpid()}.tmp"
-        with open(tmp, "w") as fh:
-            fh.write(digest + "\n")
-        os.replace(tmp, stamp)
-    except OSError:
-        return False
-    return True
-
-
-try:  # pragma: no cover - exercised in both configurations by the test-suite
-    if os.environ.get("FTSOLVER_DISABLE_JIT"):
-        raise ImportError
-    from numba import njit
-
-    HAVE_NUMBA = True
-    drop_stale_kernel_caches(os.path.dirname(os.path.abspath(__file__)))
-except ImportError:  # pragma: no cover
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):
-        if args and callable(args[0]):
-            return args[0]
-        return lambda f: f
+from ._jit import HAVE_NUMBA, drop_stale_kernel_caches, njit  # noqa: F401  (re-exported)
 
 
 # status codes returned by ``run_passes``

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from ._chapter_kernel import njit
+from ._jit import njit
 
 OK = 0
 FAIL_EMPTY = 1  # some node has no speed from which the end can be reached

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ._chapter_kernel import njit
+from ._jit import njit
 
 __all__ = ["forward_acceleration", "forward_motion", "chute_acceleration", "bead_step", "bead_steps"]
 

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq, minimize
 
-from ._chapter_kernel import njit
+from ._jit import njit
 from .bead import forward_motion
 from .systems import _check_segments, _finite
 from .checks import finite_real, floats

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ._chapter_kernel import njit
+from ._jit import njit
 from .systems import SlidingMass
 
 __all__ = ["linear_model", "propagate", "Propagator", "step_mass", "step_mass_with"]

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._chapter_kernel import njit
+from ._jit import njit
 
 REVOLUTE, PRISMATIC = 0, 1
 

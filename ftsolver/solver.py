@@ -18,8 +18,9 @@ that is not graded there: :func:`ftsolver.systems.refine_near_rest`), so the bou
 the ``collocation`` points of each segment are half-spaces, and
 
 1. the backward pass computes, segment by segment, the exact interval of speeds from
-   which the end can still be reached (the chapter's backward pass and ERRATA's
-   "velocities that can still be brought to rest", without any search);
+   which the end can still be reached (the chapter's backward pass, capping the forward pass
+   with the speeds that can still be brought to rest: docs/method.md, "The printed
+   equations"), without any search;
 2. the forward pass takes at every node the largest admissible next speed inside it,
    which saturates an actuator at every step (Algorithm 14.2, step 4).
 
@@ -30,7 +31,7 @@ speed is met.
 
 ``stencil="chapter"`` runs the chapter's printed node stencil (eq. 14.76-14.79,
 :mod:`ftsolver._chapter`) to reproduce its numbers; its motions fail the certificate
-(ERRATA.md: the stencil under-estimates the acceleration).
+(the stencil under-estimates the acceleration: docs/method.md, "The printed equations").
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ import numpy as np
 
 from . import _reach
 from ._chapter import chapter_floating_times
-from ._chapter_kernel import njit
+from ._jit import njit
 from .limits import Limited, limited
 from .systems import (MAX_SEGMENTS, MechanicalSystem, Path, PathGeometry, _check_segments, refine_at_reversals, refine_near_rest,
                       undeclared_break,
@@ -1585,7 +1586,8 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     if not ver.passed:
         if added:
             return unhalved()
-        msg = ("the chapter's printed stencil under-estimates the acceleration (ERRATA.md): "
+        msg = ("the chapter's printed stencil under-estimates the acceleration (docs/method.md, 'The printed "
+               "equations'): "
                if stencil == "chapter" else "certificate failed: ")
         return _replace(res, success=False, status=10, message=msg + ver.describe(), verification=ver)
     # the Result is this function's own so far: fill in its certificate in place

@@ -24,7 +24,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ._chapter_kernel import HAVE_NUMBA, njit
+from ._jit import HAVE_NUMBA, njit
 from .checks import floats
 
 __all__ = [
@@ -753,7 +753,7 @@ def _check_segments(segments, minimum: int = 2) -> int:
 
 # --------------------------------------------------------------------------- 2R arm
 def two_link_terms(th, ph, thd, phd, m1, m2, l1, l2, g):
-    """The 2R equations of motion, the only copy (eq. 14.118-14.120 with the ERRATA).
+    """The 2R equations of motion, the only copy (eq. 14.118-14.120, eq. 14.120 corrected: docs/method.md).
 
     Works elementwise on floats and on numpy arrays, and compiles with numba (the
     environments' integrator uses the compiled twin of this very function).
@@ -1103,7 +1103,7 @@ class TwoLinkArm(MechanicalSystem):
 
     Joint angles ``q = (theta, phi)``: ``theta`` of link 1 from the +X axis, ``phi`` of
     link 2 relative to link 1.  Gravity acts along -Y.  From the Lagrangian of the two
-    tip masses (with the ERRATA's signs)::
+    tip masses (eq. 14.120's signs corrected, docs/method.md)::
 
         P = A thdd + B phdd + C thd phd + D phd^2 + M
         Q = B thdd + F phdd + G thd^2 + N

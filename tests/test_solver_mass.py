@@ -104,13 +104,13 @@ def test_pontryagin_summary_holds_at_every_node(kw, unsat):
 
 
 def test_frictionless_is_exact_and_chapter_stencil_is_not():
-    """ERRATA: the printed stencil (14.77) undershoots the optimum by about 5 %, and its
+    """The printed stencil (14.77) undershoots the optimum by about 5 %, and its
     motion is faster than the force limit allows: the certificate says so."""
     m = SlidingMass()
     assert solve(m, segments=200).t_f == pytest.approx(2.0, rel=1e-7)
     printed = solve(m, segments=200, stencil="chapter")
     assert not printed.success
-    assert "ERRATA" in printed.message and "exceeds its bound" in printed.message
+    assert "The printed equations" in printed.message and "exceeds its bound" in printed.message
     assert printed.verification.max_violation > 0.01
     assert 0.03 < (2.0 - printed.t_f) / 2.0 < 0.07
 
@@ -194,7 +194,7 @@ def test_pure_python_fallback_matches_the_compiled_kernel():
     import sys
 
     code = ("import json; from ftsolver import SlidingMass, solve; "
-            "from ftsolver import _chapter_kernel as K; "
+            "from ftsolver import _jit as K; "
             "r = solve(SlidingMass(mu=0.3, damping=0.2), segments=40); "
             "print(json.dumps([K.HAVE_NUMBA, r.t_f]))")
     env = dict(os.environ, FTSOLVER_DISABLE_JIT="1")
