@@ -15,12 +15,12 @@ from .systems import (
     polar_line,
     polar_manipulator,
 )
-from .solver import STENCILS, Result, SwitchPoint, Verification, solve
+from .solver import STENCILS, Result, Status, SwitchPoint, Verification, solve
 from .articulated import ArticulatedArm, from_urdf
 from ._jit import drop_stale_kernel_caches
 
 __all__ = [
-    "solve", "Result", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",
+    "solve", "Result", "Status", "SwitchPoint", "STENCILS", "Path", "MechanicalSystem",
     "SlidingMass", "TwoLinkArm", "InverseDynamicsSystem", "polar_manipulator", "polar_line",
     "ArticulatedArm", "from_urdf", "Verification", "drop_stale_kernel_caches",
 ]

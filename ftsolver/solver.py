@@ -36,6 +36,7 @@ speed is met.
 
 from __future__ import annotations
 
+import enum
 import functools
 import logging
 import math
@@ -106,6 +107,25 @@ _MESSAGES = {
     _reach.FAIL_UNBOUNDED: "nothing bounds the path acceleration on segment {node} "
                            "(s = {s:.6g}): the mass matrix is singular along the path",
 }
+
+
+class Status(enum.IntEnum):
+    """What :attr:`Result.status` says (an ``int``, equal to these): why a solve failed, or 0.
+
+    ``CHAPTER_*``: the chapter stencil's own failures (``stencil="chapter"``)."""
+
+    OK = 0
+    NO_SPEED = _reach.FAIL_EMPTY  #: some node has no speed from which the end can be reached
+    START_TOO_FAST = _reach.FAIL_START_FAST  #: the start speed cannot be brought to the end (``Result.start_speeds``)
+    START_TOO_SLOW = _reach.FAIL_START_SLOW  #: static forces exceed the limits on the way at that speed
+    LOST_ADMISSIBILITY = _reach.FAIL_FORWARD  #: rounding beyond tolerance in the forward pass (ill-conditioned)
+    UNBOUNDED = _reach.FAIL_UNBOUNDED  #: nothing bounds the path acceleration (a singular mass matrix)
+    CERTIFICATE = 10  #: a motion was found but its certificate failed (``Result.verification`` says where)
+    CHAPTER_END = 21  #: the chapter stencil: the final rest node has no admissible floating time
+    CHAPTER_BACKWARD = 22  #: the chapter stencil: nothing at a node can still be brought to rest
+    CHAPTER_START = 23  #: the chapter stencil: the start node has no admissible floating time
+    CHAPTER_FORWARD = 24  #: the chapter stencil: no admissible floating time at a node
+    CHAPTER_CHECK = 25  #: the chapter stencil: the final rest node is violated after the forward sweep
 
 
 @dataclass(frozen=True)
@@ -193,8 +213,8 @@ class Result:
         that starts at each node (the last node: the last segment), shape (N, n).
     :param switches: the switching points, in time order.
     :param success: whether an admissible time-optimal motion was found and certified.
-    :param status: 0 on success, otherwise a code (``ftsolver._reach.FAIL_*``; 10 for a
-        failed certificate; 20 + code for the chapter stencil's failures).
+    :param status: 0 on success, otherwise why not: a :class:`Status` (an ``int`` equal to it,
+        ``res.status == Status.START_TOO_FAST``).
     :param message: the reason, in words.
     :param limits: actuator bounds, shape (n, 2).
     :param stencil: the formulation used.

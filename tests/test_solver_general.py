@@ -182,3 +182,25 @@ def test_a_reversal_gets_a_node_and_friction_from_inside():
     after = r.control(r.t[k] + 1e-9)[0]
     assert after - before == pytest.approx(-6.0, abs=1e-3), (before, after)
     assert r.verification.passed
+
+
+def test_every_status_is_named():
+    """``Result.status`` is a ``Status``: the passes' codes, the certificate's, and the chapter
+    stencil's (20 + its code)."""
+    from ftsolver import SlidingMass, Status, solve
+    from ftsolver import _chapter_kernel as K
+    from ftsolver import _reach as R
+
+    assert [Status.NO_SPEED, Status.START_TOO_FAST, Status.START_TOO_SLOW, Status.LOST_ADMISSIBILITY,
+            Status.UNBOUNDED] == [R.FAIL_EMPTY, R.FAIL_START_FAST, R.FAIL_START_SLOW, R.FAIL_FORWARD, R.FAIL_UNBOUNDED]
+    assert [Status.CHAPTER_END, Status.CHAPTER_BACKWARD, Status.CHAPTER_START, Status.CHAPTER_FORWARD,
+            Status.CHAPTER_CHECK] == [20 + c for c in (K.FAIL_END, K.FAIL_BACKWARD, K.FAIL_START, K.FAIL_FORWARD,
+                                                       K.FAIL_CHECK)]
+    cases = [(SlidingMass(), {}), (SlidingMass(), {"start_speed": 100.0}), (SlidingMass(stiffness=5.0), {}),
+             (SlidingMass(), {"stencil": "chapter"})]
+    seen = set()
+    for model, kw in cases:
+        res = solve(model, segments=50, **kw)
+        seen.add(Status(res.status))
+        assert (res.status == Status.OK) == res.success
+    assert {Status.OK, Status.START_TOO_FAST, Status.START_TOO_SLOW, Status.CERTIFICATE} <= seen
