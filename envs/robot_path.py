@@ -272,7 +272,9 @@ class RobotPathEnv(MinimumTimeEnv):
     default the model's last) uniform in ``payload`` (0 to 2 kg), draws rejected where the
     limits cannot hold a pose of the line at rest or the optimum takes more than half of
     ``max_time``), ``observe_params``, ``max_time`` (3 s), ``goal_scale`` (multiplies
-    ``pos_tol`` and ``vel_tol``), ``physics`` (``"analytic"``, default, or ``"mujoco"``: the
+    ``pos_tol`` and ``vel_tol``), ``render_mode`` (``"rgb_array"`` or ``"human"``, pygame: the
+    arm from the front and from above, the optimal motion as a ghost), ``physics``
+    (``"analytic"``, default, or ``"mujoco"``: the
     MuJoCo engine's compile of the same URDF, its RK4 at ``dt / substeps``, torque control only,
     the whole URDF; see :func:`mujoco_model` for what is switched off; ``pip install
     "ftgym[mujoco]"``).
@@ -293,8 +295,6 @@ class RobotPathEnv(MinimumTimeEnv):
                  substeps=4, tube=0.05, pos_tol=1e-3, vel_tol=0.05, task_distribution=None, observe_params=False,
                  max_time=3.0, goal_scale=1.0, physics="analytic", payload=(0.0, 2.0), tool=None, render_mode=None):
         super().__init__(dt, max_time, render_mode)
-        if render_mode is not None:
-            raise ValueError("RobotPath-v0 does not render yet: pass render_mode=None.")
         self.goal_scale = self._check_goal_scale(goal_scale)
         if control not in ("torque", "path"):
             raise ValueError(f'control={control!r}: use "torque" or "path".')
@@ -578,6 +578,10 @@ class RobotPathEnv(MinimumTimeEnv):
             info_extra["torques"] = tau
         else:
             a = self._unit_action(action, 1)
+            lo_s, hi_s = self.sdd_interval(self.s, self.sd)
+            if lo_s <= hi_s:  # the forces as the step starts (the HUD's bars)
+                A, B, C = line_terms(float(self.s), self.q_start, self.dq, *self._model)
+                info_extra["torques"] = A * (lo_s + 0.5 * (float(a[0]) + 1.0) * (hi_s - lo_s)) + B * self.sd ** 2 + C
             s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
             self.s, self.sd = s, sd
             self.q, self.qd = self.q_start + s * self.dq, sd * self.dq
@@ -606,6 +610,48 @@ class RobotPathEnv(MinimumTimeEnv):
 
     def _info(self, success: bool) -> dict:
         return {"time": self.time, "is_success": bool(success), "q": self.q.copy(), "qd": self.qd.copy()}
+
+    # ------------------------------------------------------------------ drawing
+    def joint_positions(self, q) -> np.ndarray:
+        """The origins of the base and of every joint's frame and of the tool at ``q``, shape
+        (n + 2, 3), in the base frame (Pinocchio's forward kinematics)."""
+        import pinocchio as pin
+
+        model, data = self.system.model, self.system.data
+        pin.forwardKinematics(model, data, self.system.configuration(np.asarray(q, float)))
+        pts = [np.zeros(3)] + [np.array(data.oMi[j].translation) for j in range(1, model.njoints)]
+        j, point, _ = self.tool
+        pts.append(np.array(data.oMi[j].act(point)))
+        return np.array(pts)
+
+    def _draw(self, pygame, surf, W, H):
+        """The arm from the front (X right, Z up) and from above (X right, Y up), side by side;
+        the optimal motion's pose at the same time as a ghost; the line's end pose in green."""
+        from .base import ghost_color
+
+        poses = [(self.joint_positions(self.q_goal), (0, 160, 0), 2), (self.joint_positions(self.q), (200, 60, 60), 5)]
+        try:  # the ghost on top, thin: visible where it coincides
+            ref = self.optimal()
+            if ref.success:
+                poses.append((self.joint_positions(ref.state(min(self.time, ref.t_f))[0]), ghost_color(), 2))
+        except Exception:  # pragma: no cover - drawing never breaks an episode
+            pass
+        reach = max(float(np.abs(p).max()) for p, _, _ in poses) * 1.1 + 1e-9
+        top = 120  # below the HUD
+        scale = min(W / 2, H - top) / (2 * reach)
+        if not pygame.font.get_init():
+            pygame.font.init()
+        font = pygame.font.Font(None, 18)
+        for panel, ((a, b), name) in enumerate((((0, 2), "front (X, Z)"), ((0, 1), "top (X, Y)"))):
+            cx, cy = int(W / 4 + panel * W / 2), int(top + (H - top) / 2)
+            surf.blit(font.render(name, True, (120, 120, 120)), (cx - 35, top - 14))
+            pygame.draw.line(surf, (200, 200, 200), (cx - int(scale * reach), cy), (cx + int(scale * reach), cy), 1)
+            for pts, color, width in poses:
+                xy = [(int(cx + scale * p[a]), int(cy - scale * p[b])) for p in pts]
+                pygame.draw.lines(surf, color, False, xy, width)
+                if width > 2:
+                    for c in xy[1:-1]:
+                        pygame.draw.circle(surf, (40, 40, 40), c, 4)
 
     # ------------------------------------------------------------------ the base class's interface
     @property

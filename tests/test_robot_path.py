@@ -145,7 +145,7 @@ def test_leaving_the_tube_fails_with_the_penalty():
     ({"urdf": os.path.join(DATA, "ur5.urdf")}, "start= and end="),
     ({"start": [0.0, 1.0]}, "start="),
     ({"start": [0.0, 1.0, -1.0], "end": [0.0, 1.0, -1.0]}, "zero-length"),
-    ({"render_mode": "rgb_array"}, "does not render"),
+    ({"render_mode": "png"}, "render_mode="),
     ({"dt": 0.0}, "dt="),
     ({"tube": -1.0}, "tube="),
     ({"max_time": 0.2}, "max_time"),
@@ -280,3 +280,16 @@ def test_a_payload_is_the_urdf_with_a_payload_link():
 def test_workspace_refusals(kw, match):
     with pytest.raises(ValueError, match=match):
         RobotPathEnv(**kw)
+
+
+def test_it_renders_the_arm_and_its_ghost():
+    pytest.importorskip("pygame")
+    env = gym.make("ftgym/RobotPath-v0", control="path", render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    for _ in range(40):
+        env.step(np.array([1.0], np.float32))
+    later = env.render()
+    assert first.shape == later.shape == (400, 600, 3) and first.dtype == np.uint8
+    assert (first != later).any()  # the arm moved
+    env.close()
