@@ -156,10 +156,12 @@ def _float_in(v, what: str, lo: float, hi: float, lo_open: bool = False) -> floa
 
 # ------------------------------------------------------------------ policies
 def policy_arguments(policy) -> dict:
-    """The JSON form of ``policy._get_constructor_parameters()``."""
+    """The JSON form of the policy's constructor arguments (:mod:`baselines.sb3_compat`)."""
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
-    p = dict(policy._get_constructor_parameters())
+    from baselines.sb3_compat import constructor_parameters
+
+    p = constructor_parameters(policy)
     out = {}
     for k, v in p.items():
         if k in ("lr_schedule", "optimizer_class"):

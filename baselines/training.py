@@ -622,7 +622,9 @@ def _torch_state(model) -> dict:
     dicts and tensors such as SAC's ``log_ent_coef`` (plain tensors and containers)."""
     from stable_baselines3.common.save_util import recursive_getattr
 
-    dicts, variables = model._get_torch_save_params()
+    from baselines.sb3_compat import torch_save_params
+
+    dicts, variables = torch_save_params(model)
     out = {name: recursive_getattr(model, name).state_dict() for name in dicts if name != "policy"}
     out.update({name: recursive_getattr(model, name).detach().clone() for name in variables})
     return out
@@ -632,7 +634,9 @@ def _load_torch_state(model, state: dict) -> None:
     import torch
     from stable_baselines3.common.save_util import recursive_getattr
 
-    dicts, variables = model._get_torch_save_params()
+    from baselines.sb3_compat import torch_save_params
+
+    dicts, variables = torch_save_params(model)
     missing = [n for n in [*dicts, *variables] if n != "policy" and n not in state]
     if missing:
         raise ValueError(f"the checkpoint lacks {missing}: it was written by another algorithm.")
@@ -708,6 +712,7 @@ def _save_checkpoint(model, venv, folder, spec, algo="ppo"):
     import torch
 
     from baselines.agent_io import normalization_to_json, save_agent
+    from baselines.sb3_compat import gradient_updates
     from ftsolver.io import write_json_atomic
 
     parent, name = os.path.split(folder)
@@ -718,7 +723,7 @@ def _save_checkpoint(model, venv, folder, spec, algo="ppo"):
     if getattr(model, "replay_buffer", None) is not None:
         _save_replay(model, os.path.join(tmp, "replay.npz"))
     write_json_atomic(os.path.join(tmp, "state.json"),
-                      {"num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates), "algo": algo})
+                      {"num_timesteps": int(model.num_timesteps), "n_updates": gradient_updates(model), "algo": algo})
     shutil.rmtree(folder, ignore_errors=True)
     os.replace(tmp, folder)
 
@@ -730,6 +735,7 @@ def _load_checkpoint(model, venv, folder):
     from stable_baselines3.common.vec_env import VecNormalize
 
     from baselines.agent_io import apply_normalization, load_agent
+    from baselines.sb3_compat import set_gradient_updates
     from ftsolver.io import check_file, read_json
 
     policy, meta = load_agent(folder)
@@ -750,7 +756,7 @@ def _load_checkpoint(model, venv, folder):
         else:
             print(f"--resume: {folder} has no replay buffer; the run goes on with an empty one", file=sys.stderr)
     model.num_timesteps = int(state["num_timesteps"])
-    model._n_updates = int(state["n_updates"])
+    set_gradient_updates(model, int(state["n_updates"]))
     norm = meta.get("normalization")
     if isinstance(venv, VecNormalize):
         if norm is None:

@@ -787,3 +787,25 @@ def test_exploration_anneals_late_in_the_run(tmp_path):
         split_hyperparams({"explore_anneal": [0.5, -3.0], "action_levels": 2}, "ppo")
     with pytest.raises(ValueError, match="standard deviation, >= 0"):
         split_hyperparams({"noise_type": "normal", "explore_anneal": [0.5, -1.0]}, "td3")
+
+
+def test_the_sb3_members_ftgym_reads_exist_in_the_installed_release():
+    """baselines.sb3_compat reads members of SB3 that are not its public API: each exists, with
+    the meaning used, in the installed release (an upgrade that moves one fails here)."""
+    import stable_baselines3 as sb3
+    from stable_baselines3 import PPO, SAC
+
+    from baselines import sb3_compat
+
+    sb3_compat.check_version(sb3.__version__)
+    for algo in (PPO, SAC):
+        model = algo("MlpPolicy", "Pendulum-v1", device="cpu", **({"n_steps": 64} if algo is PPO else {}))
+        dicts, tensors = sb3_compat.torch_save_params(model)
+        assert "policy" in dicts and all(isinstance(n, str) for n in [*dicts, *tensors])
+        assert sb3_compat.gradient_updates(model) == 0
+        sb3_compat.set_gradient_updates(model, 7)
+        assert sb3_compat.gradient_updates(model) == 7
+        params = sb3_compat.constructor_parameters(model.policy)
+        assert {"observation_space", "action_space", "net_arch"} <= set(params)
+    with pytest.raises(ImportError, match="stable-baselines3>=2.3,<3"):
+        sb3_compat.check_version("3.1.0")
