@@ -268,6 +268,9 @@ def main():
              "`results/oracle_truth_seed7022/oracle_truth.md`)"),
             ("oracle_truth_seed20261224/oracle_truth", "A fourth draw, seed 20261224, after the passes' warm start "
              "(from `results/oracle_truth_seed20261224/oracle_truth.md`)"),
+            ("urdf_speed", "Real URDF arms against toppra (from `results/urdf_speed.md`)"),
+            ("urdf_convergence", "Convergence on real URDF arms (from `results/urdf_convergence.md`)"),
+            ("urdf_files", "Every URDF of example-robot-data through `from_urdf` (from `results/urdf_files.md`)"),
             ("brachistochrone_cost", "Brachistochrone cost (from `results/brachistochrone_cost.md`)"),
             ("leaderboard", "Leaderboard: PPO, SAC and TD3 generalists against the optimum (from `results/leaderboard.md`)"),
             ("failure_modes", "How the shipped generalists fail (from `results/failure_modes.md`)"),
@@ -290,6 +293,8 @@ def main():
         env = name[len("jax_curves_"):]
         out += _section(name, f"Learning alike on both backends: {env} (from `results/{name}.md`)")
     out += _section("env_speed", "Environment speed (from `results/env_speed.md`)")
+    out += _section("robot_oracle", "RobotPath-v0: the oracle against the optimum (from `results/robot_oracle.md`)")
+    out += _section("robot_env_speed", "RobotPath-v0's speed (from `results/robot_env_speed.md`)")
     page = ["# Results", "",
             "Every table on this page is generated from the committed files under `results/` (and the shipped "
             "agents' `evaluation.json`) by `benchmarks/update_docs.py`; each file names the command that made it.",
