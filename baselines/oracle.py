@@ -362,9 +362,6 @@ class OraclePolicy:
         if not isinstance(u, (SlidingMassEnv, TwoLinkLineEnv, BrachistochroneEnv, RobotPathEnv)):
             raise ValueError(f"OraclePolicy(env={env!r}): the oracle knows the optimum of ftgym's envs only "
                              "(SlidingMass, TwoLinkLine, Brachistochrone, RobotPath), not this one.")
-        if isinstance(u, RobotPathEnv) and u.control != "path":
-            raise ValueError("OraclePolicy drives RobotPath-v0 in path control (control='path'); its torque "
-                             "control has no oracle yet.")
         self.env = env
         self.replan = bool(replan)
         self.auto = margin == "auto"
@@ -544,30 +541,60 @@ class OraclePolicy:
         return a
 
     def _robot(self, u):
-        """RobotPath's path control: the phase-plane feedback onto the optimum's ``sd*(s)``
-        (the step whose prediction by the env's own integrator lands on it, saturated where it
-        is out of reach), and near the end the shortest deadbeat into the goal set at rest."""
+        """RobotPath: path control's phase-plane feedback (:meth:`_robot_path`); in torque
+        control the same from the state projected onto the line, and the joint forces whose
+        one step (the env's own integrator) lands nearest, in position and rate, on the state
+        that path control's step would reach (a one-step deadbeat, Gauss-Newton): the arm is
+        brought back onto the line at every step."""
+        if u.control == "path":
+            return [self._robot_path(u, np.array(u.path_state))]
+        from envs.robot_path import line_terms
+
+        n, dq = u.n, u.dq
+        d2 = float(np.dot(dq, dq))
+        y = np.array([float(np.dot(u.q - u.q_start, dq)) / d2, float(np.dot(u.qd, dq)) / d2])
+        a_path = self._robot_path(u, y)
+        s1, sd1, _ = u.simulate_path(y[0], y[1], a_path, u.dt)
+        target = np.concatenate([u.q_start + s1 * dq, sd1 * dq])
+        lo_s, hi_s = u.sdd_interval(y[0], y[1])
+        if lo_s <= hi_s:  # the start: the forces path control applies at the start of its step
+            A, B, C = line_terms(float(y[0]), u.q_start, dq, *u._model)
+            f0 = A * (lo_s + 0.5 * (a_path + 1.0) * (hi_s - lo_s)) + B * y[1] ** 2 + C
+            a0 = u.force_to_action(f0, u.actuator_limits)
+        else:
+            a0 = np.zeros(n)
+
+        def sim(state, a):
+            q1, qd1 = u.simulate_torque(state[:n], state[n:], a, u.dt)
+            return np.concatenate([q1, qd1])
+
+        scale = np.concatenate([np.full(n, u.pos_tol), np.full(n, u.vel_tol)])
+        return _deadbeat(sim, np.concatenate([u.q, u.qd]), target, scale, a0, steps=1, iterations=3)
+
+    def _robot_path(self, u, y):
+        """The path-control action at the path state ``y = (s, sd)``: the phase-plane feedback
+        onto the optimum's ``sd*(s)`` (the step whose prediction by the env's own integrator
+        lands on it, saturated where it is out of reach), and near the end the shortest
+        deadbeat into the goal set at rest."""
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
-        def sim(y, a):
-            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt)[:2])
+        def sim(yy, a):
+            return np.array(u.simulate_path(float(yy[0]), float(yy[1]), a, u.dt)[:2])
 
-        def sim_safe(y, a):  # a step that leaves the admissible set counts as far too fast
-            s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
+        def sim_safe(yy, a):  # a step that leaves the admissible set counts as far too fast
+            s1, sd1, ok = u.simulate_path(float(yy[0]), float(yy[1]), a, u.dt)
             return np.array([s1, sd1 if ok else 1e30])
 
-        y = np.array(u.path_state)
         lo_s, _ = u.sdd_interval(y[0], y[1])
         big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
         if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
-            a = _mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big))
-        else:
-            # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that
-            # lands on it from the solver's grid can end just above, where no force brakes enough
-            a = _land_on_curve(sim_safe, y, lambda p: (1.0 - _ROBOT_BELOW) * curve(p), 1.0)
-            while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
-                a = max(-1.0, a - 0.01)
-        return [a]
+            return float(_mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big)))
+        # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that
+        # lands on it from the solver's grid can end just above, where no force brakes enough
+        a = _land_on_curve(sim_safe, y, lambda p: (1.0 - _ROBOT_BELOW) * curve(p), 1.0)
+        while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
+            a = max(-1.0, a - 0.01)
+        return float(a)
 
     def _aim(self, u, curve, noise, whole=False):
         """The phase curve the arm's feedback lands on: a hair below ``curve`` (where it

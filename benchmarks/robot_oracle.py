@@ -2,7 +2,8 @@
 
     .venv/bin/python benchmarks/robot_oracle.py [--instances 100]
 
-``OraclePolicy`` in path control on the default line and on the first ``--instances``
+``OraclePolicy`` in path control and in torque control (the analytic physics, and MuJoCo's
+on the presets without payloads) on the default line and on the first ``--instances``
 instances of the test split (``baselines.protocol``) of each preset: the chapter preset
 (Exercise 14's arm) and the workspace preset on Exercise 14's arm and on UR5 (the vendored
 URDF; lines across its joint limits, payloads of 0-2 kg).  Writes ``results/robot_oracle.md``
@@ -21,8 +22,11 @@ from _common import RESULTS, ROOT, command, machine  # noqa: E402
 import numpy as np  # noqa: E402
 
 UR5 = {"urdf": os.path.join(ROOT, "tests", "data", "urdf", "ur5.urdf"), "start": [0.0] * 6, "end": [0.6] * 6}
-CASES = [("Exercise 14's arm", {}, None), ("Exercise 14's arm", {}, "chapter"), ("Exercise 14's arm", {}, "workspace"),
-         ("UR5", UR5, "workspace")]
+CASES = [(arm, kw, preset, control, physics)
+         for control, physics in (("path", "analytic"), ("torque", "analytic"), ("torque", "mujoco"))
+         for arm, kw, preset in (("Exercise 14's arm", {}, None), ("Exercise 14's arm", {}, "chapter"),
+                                 ("Exercise 14's arm", {}, "workspace"), ("UR5", UR5, "workspace"))
+         if not (physics == "mujoco" and preset == "workspace")]  # (MuJoCo: no payloads yet)
 
 
 def main(argv=None):
@@ -37,8 +41,8 @@ def main(argv=None):
     from ftsolver.io import write_json_atomic, write_text_atomic
 
     rows = []
-    for arm, kw, preset in CASES:
-        env = gym.make("ftgym/RobotPath-v0", control="path", task_distribution=preset, **kw)
+    for arm, kw, preset, control, physics in CASES:
+        env = gym.make("ftgym/RobotPath-v0", control=control, physics=physics, task_distribution=preset, **kw)
         policy = OraclePolicy(env)
         for seed in ([0] if preset is None else seeds("test", args.instances)):
             obs, _ = env.reset(seed=seed)
@@ -49,24 +53,27 @@ def main(argv=None):
                 obs, _, term, trunc, info = env.step(a)
                 if term or trunc:
                     break
-            rows.append({"arm": arm, "preset": preset or "default", "seed": seed, "success": bool(info["is_success"]),
+            rows.append({"arm": arm, "preset": preset or "default", "control": control, "physics": physics,
+                         "seed": seed, "success": bool(info["is_success"]),
                          "time": float(info["time"]), "t_opt": t_opt, "steps_over": (info["time"] - t_opt) / u.dt,
                          "payload": u.payload})
-        done = [r for r in rows if r["arm"] == arm and r["preset"] == (preset or "default")]
-        print(arm, preset, sum(r["success"] for r in done), "of", len(done), flush=True)
+        done = [r for r in rows if (r["arm"], r["preset"], r["control"], r["physics"]) == (arm, preset or "default",
+                                                                                           control, physics)]
+        print(arm, preset, control, physics, sum(r["success"] for r in done), "of", len(done), flush=True)
     lines = ["# The oracle on ftgym/RobotPath-v0", "", f"Command: `{command()}`  ",
-             f"Machine: {machine()['cpus']} CPUs.  `OraclePolicy` in path control (dt 0.005 s), each episode against its "
+             f"Machine: {machine()['cpus']} CPUs.  `OraclePolicy` (dt 0.005 s), each episode against its "
              "own instance's optimum (the solver at 400 segments); the presets' instances are the first ones of the "
              "test split.  `steps over t_opt`: (time - t_opt) / dt; below 0 by what the goal tolerance saves (less "
              "than 1 % of t_opt, tested).", "",
-             "| arm | instances | episodes | success | mean time/t_opt | worst time/t_opt | <= t_opt + 2 dt | "
-             "steps over t_opt (min, max) |", "|---|---|---:|---:|---:|---:|---:|---|"]
-    for arm, _, preset in CASES:
-        rs = [r for r in rows if r["arm"] == arm and r["preset"] == (preset or "default")]
+             "| control | physics | arm | instances | episodes | success | mean time/t_opt | worst time/t_opt | "
+             "<= t_opt + 2 dt | steps over t_opt (min, max) |", "|---|---|---|---|---:|---:|---:|---:|---:|---|"]
+    for arm, _, preset, control, physics in CASES:
+        rs = [r for r in rows if (r["arm"], r["preset"], r["control"], r["physics"]) == (arm, preset or "default",
+                                                                                         control, physics)]
         ok = [r for r in rs if r["success"]]
         ratio = np.array([r["time"] / r["t_opt"] for r in ok]) if ok else np.array([np.nan])
         over = np.array([r["steps_over"] for r in ok]) if ok else np.array([np.nan])
-        lines.append(f"| {arm} | {preset or 'default'} | {len(rs)} | {len(ok) / len(rs):.2f} | {ratio.mean():.4f} | "
+        lines.append(f"| {control} | {physics} | {arm} | {preset or 'default'} | {len(rs)} | {len(ok) / len(rs):.2f} | {ratio.mean():.4f} | "
                      f"{ratio.max():.4f} | {np.mean([r['success'] and r['steps_over'] <= 2 for r in rs]):.2f} | "
                      f"{over.min():+.2f}, {over.max():+.2f} |")
     write_text_atomic(os.path.join(RESULTS, "robot_oracle.md"), "\n".join(lines) + "\n")

@@ -72,14 +72,18 @@ def test_path_controls_interval_is_that_of_pinocchios_model():
 
 
 
-def test_the_oracle_arrives_within_two_steps_of_the_optimum():
-    """Path control, the default line and 30 chapter lines: every episode arrives, within
-    t_opt + 2 dt (and never more than a step early: the goal set's share of the motion)."""
+@pytest.mark.parametrize("control, physics", [("path", "analytic"), ("torque", "analytic"), ("torque", "mujoco")])
+def test_the_oracle_arrives_within_two_steps_of_the_optimum(control, physics):
+    """The default line and 30 chapter lines (10 with MuJoCo): every episode arrives, within
+    t_opt + 2 dt (and never more than a step early: the goal set's share of the motion).  In
+    torque control the oracle brings the arm back onto the line at every step."""
     from baselines import OraclePolicy
 
-    cases = [(None, 0)] + [("chapter", seed) for seed in range(100, 130)]
+    if physics == "mujoco":
+        pytest.importorskip("mujoco")
+    cases = [(None, 0)] + [("chapter", seed) for seed in range(100, 110 if physics == "mujoco" else 130)]
     for preset, seed in cases:
-        env = gym.make("ftgym/RobotPath-v0", control="path", task_distribution=preset)
+        env = gym.make("ftgym/RobotPath-v0", control=control, task_distribution=preset, physics=physics)
         policy = OraclePolicy(env)
         obs, _ = env.reset(seed=seed)
         u = env.unwrapped
@@ -212,12 +216,13 @@ def test_the_observation_is_the_state_after_the_step(kw):
 
 
 @pytest.mark.parametrize("urdf, kw", [(None, {}), (os.path.join(DATA, "ur5.urdf"), {"start": np.zeros(6), "end": np.full(6, 0.5)})])
-def test_the_oracle_on_the_workspace_preset(urdf, kw):
+@pytest.mark.parametrize("control", ["path", "torque"])
+def test_the_oracle_on_the_workspace_preset(urdf, kw, control):
     """Random lines across the joint limits with random payloads: every episode arrives within
     t_opt + 2 dt, and never earlier than the goal set's 1 % of the optimum allows."""
     from baselines import OraclePolicy
 
-    env = gym.make("ftgym/RobotPath-v0", control="path", task_distribution="workspace",
+    env = gym.make("ftgym/RobotPath-v0", control=control, task_distribution="workspace",
                    **({} if urdf is None else {"urdf": urdf, **kw}))
     policy = OraclePolicy(env)
     payloads = []
