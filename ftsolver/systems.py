@@ -413,6 +413,31 @@ _BREAK_TESTS = tuple((_cubic_weights(f, p), np.array(f), np.array(p)) for f, p i
                       ((6, 8, 10, 12), (7, 9, 11))))
 
 
+_BREAK_W = np.ascontiguousarray([w for w, _, _ in _BREAK_TESTS])  # (tests, 3 predicted, 4 fitted)
+_BREAK_F = np.ascontiguousarray([f for _, f, _ in _BREAK_TESTS], np.int64)
+_BREAK_P = np.ascontiguousarray([p for _, _, p in _BREAK_TESTS], np.int64)
+
+
+@njit(cache=True)
+def _cubic_misses(qs, qss, h, W, F, P, out):
+    """``out[t, i]``: the largest miss of test ``t``'s cubic (weights ``W[t]`` from the points
+    ``F[t]`` to the points ``P[t]``) on segment ``i``, over the joints, for ``q''`` and for
+    ``q'`` over the segment's length ``h[i]`` (both in units of ``q''``)."""
+    m, _, n = qs.shape
+    for t in range(W.shape[0]):
+        for i in range(m):
+            worst = 0.0
+            for j in range(W.shape[1]):
+                for k in range(n):
+                    p2 = 0.0
+                    p1 = 0.0
+                    for f in range(W.shape[2]):
+                        p2 += W[t, j, f] * qss[i, F[t, f], k]
+                        p1 += W[t, j, f] * qs[i, F[t, f], k]
+                    worst = max(worst, abs(p2 - qss[i, P[t, j], k]), abs(p1 - qs[i, P[t, j], k]) / h[i])
+            out[t, i] = worst
+
+
 def undeclared_break(path: Path, rtol: float = 1e-9):
     """Where a path's given ``geometry`` is not smooth inside a segment (a kink or a jump of
     ``q''`` or ``q'`` that no declared break or node accounts for), ``(segment, s)``; None if
@@ -455,14 +480,10 @@ def undeclared_break(path: Path, rtol: float = 1e-9):
             if not scale > 0.0:
                 return None
         floor = np.maximum(rtol * scale, 1e4 * np.finfo(float).eps * (np.abs(qss).max() + np.abs(qs).max() / h))
-        miss = []
-        for w, f, p in _BREAK_TESTS:
-            worst = 0.0
-            for v, unit in ((qss, 1.0), (qs, 1.0 / h)):  # both in units of q''
-                pred = np.einsum("pf,mfn->mpn", w, v[:, f])
-                worst = np.maximum(worst, np.abs(pred - v[:, p]).max(axis=(1, 2)) * np.ravel(unit))
-            miss.append(worst)
-        whole, halves = miss[0], np.stack(miss[1:])
+        miss = np.empty((len(_BREAK_TESTS), hi - lo))
+        _cubic_misses(np.ascontiguousarray(qs), np.ascontiguousarray(qss), np.ravel(h), _BREAK_W, _BREAK_F, _BREAK_P,
+                      miss)
+        whole, halves = miss[0], miss[1:]
         half = halves.max(axis=0)
         bad = (half > whole / 6.0) & (half > floor.ravel()) & ~near_break[lo:hi]
         if bad.any():
