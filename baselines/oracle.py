@@ -118,6 +118,20 @@ def _land_in_goal_set(sim, y, goal, tol, margin=0.99, noise=0.0):
     return best_a if measure(np.float32(best_a)) <= margin else None
 
 
+def _path_sims(u):
+    """Path control's one-step predictions by the env's own integrator, ``(s, sd) -> (s, sd)``:
+    as they are, and with a step that leaves the admissible set counted as far too fast."""
+
+    def sim(y, a):
+        return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt)[:2])
+
+    def sim_safe(y, a):
+        s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
+        return np.array([s1, sd1 if ok else 1e30])
+
+    return sim, sim_safe
+
+
 def _admissible_sd(step):
     """The path speed of a ``simulate_path`` step, NaN where it left the admissible set."""
     return step[1] if step[2] else math.nan
@@ -477,13 +491,7 @@ class OraclePolicy:
 
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
-        def sim(y, a):
-            return np.array(u.simulate_path(float(y[0]), float(y[1]), a, u.dt)[:2])
-
-        def sim_safe(y, a):  # a step that leaves the admissible set counts as far too fast
-            s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
-            return np.array([s1, sd1 if ok else 1e30])
-
+        sim, sim_safe = _path_sims(u)
         if u.control == "path":
             y = np.array(u.path_state)
             noise = self._noise_estimate(u, lambda y0, a: _admissible_sd(u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)),
@@ -578,13 +586,7 @@ class OraclePolicy:
         deadbeat into the goal set at rest."""
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
-        def sim(yy, a):
-            return np.array(u.simulate_path(float(yy[0]), float(yy[1]), a, u.dt)[:2])
-
-        def sim_safe(yy, a):  # a step that leaves the admissible set counts as far too fast
-            s1, sd1, ok = u.simulate_path(float(yy[0]), float(yy[1]), a, u.dt)
-            return np.array([s1, sd1 if ok else 1e30])
-
+        sim, sim_safe = _path_sims(u)
         lo_s, _ = u.sdd_interval(y[0], y[1])
         big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
         if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:

@@ -37,6 +37,7 @@ def main(argv=None):
 
     import envs  # noqa: F401
     from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
     from baselines.protocol import seeds
     from ftsolver.io import write_json_atomic, write_text_atomic
 
@@ -45,17 +46,11 @@ def main(argv=None):
         env = gym.make("ftgym/RobotPath-v0", control=control, physics=physics, task_distribution=preset, **kw)
         policy = OraclePolicy(env)
         for seed in ([0] if preset is None else seeds("test", args.instances)):
-            obs, _ = env.reset(seed=seed)
+            ep = run_episode(env, policy, seed=seed)
             u = env.unwrapped
-            t_opt = u.optimal().t_f
-            while True:
-                a, _ = policy.predict(obs)
-                obs, _, term, trunc, info = env.step(a)
-                if term or trunc:
-                    break
             rows.append({"arm": arm, "preset": preset or "default", "control": control, "physics": physics,
-                         "seed": seed, "success": bool(info["is_success"]),
-                         "time": float(info["time"]), "t_opt": t_opt, "steps_over": (info["time"] - t_opt) / u.dt,
+                         "seed": seed, "success": bool(ep["is_success"]), "time": float(ep["time"]),
+                         "t_opt": float(ep["t_opt"]), "steps_over": (ep["time"] - ep["t_opt"]) / u.dt,
                          "payload": u.payload})
         done = [r for r in rows if (r["arm"], r["preset"], r["control"], r["physics"]) == (arm, preset or "default",
                                                                                            control, physics)]

@@ -133,6 +133,20 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
+def _rt(R, x, y, z):
+    """``R^T (x, y, z)``: a vector of the parent's frame in the body's."""
+    return (R[0, 0] * x + R[1, 0] * y + R[2, 0] * z, R[0, 1] * x + R[1, 1] * y + R[2, 1] * z,
+            R[0, 2] * x + R[1, 2] * y + R[2, 2] * z)
+
+
+@njit(cache=True)
+def _r(R, x, y, z):
+    """``R (x, y, z)``: a vector of the body's frame in the parent's."""
+    return (R[0, 0] * x + R[0, 1] * y + R[0, 2] * z, R[1, 0] * x + R[1, 1] * y + R[1, 2] * z,
+            R[2, 0] * x + R[2, 1] * y + R[2, 2] * z)
+
+
+@njit(cache=True)
 def placements(qp, kind, axis, rot, trans, R, t):
     """Each body's rotation ``R[k]`` and translation ``t[k]`` in its parent's frame at the
     coordinates ``qp`` (one per joint, in the joints' order)."""
@@ -184,18 +198,10 @@ def newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, ve
         cx, cy, cz = _cross(alx, aly, alz, tx, ty, tz)
         ax, ay, az = ax + cx, ay + cy, az + cz
         Rk = R[k]
-        bw0 = Rk[0, 0] * wx + Rk[1, 0] * wy + Rk[2, 0] * wz
-        bw1 = Rk[0, 1] * wx + Rk[1, 1] * wy + Rk[2, 1] * wz
-        bw2 = Rk[0, 2] * wx + Rk[1, 2] * wy + Rk[2, 2] * wz
-        bv0 = Rk[0, 0] * vx + Rk[1, 0] * vy + Rk[2, 0] * vz
-        bv1 = Rk[0, 1] * vx + Rk[1, 1] * vy + Rk[2, 1] * vz
-        bv2 = Rk[0, 2] * vx + Rk[1, 2] * vy + Rk[2, 2] * vz
-        ba0 = Rk[0, 0] * ax + Rk[1, 0] * ay + Rk[2, 0] * az
-        ba1 = Rk[0, 1] * ax + Rk[1, 1] * ay + Rk[2, 1] * az
-        ba2 = Rk[0, 2] * ax + Rk[1, 2] * ay + Rk[2, 2] * az
-        bl0 = Rk[0, 0] * alx + Rk[1, 0] * aly + Rk[2, 0] * alz
-        bl1 = Rk[0, 1] * alx + Rk[1, 1] * aly + Rk[2, 1] * alz
-        bl2 = Rk[0, 2] * alx + Rk[1, 2] * aly + Rk[2, 2] * alz
+        bw0, bw1, bw2 = _rt(Rk, wx, wy, wz)
+        bv0, bv1, bv2 = _rt(Rk, vx, vy, vz)
+        ba0, ba1, ba2 = _rt(Rk, ax, ay, az)
+        bl0, bl1, bl2 = _rt(Rk, alx, aly, alz)
         ux, uy, uz = axis[k, 0], axis[k, 1], axis[k, 2]
         qd, qdd = qdp[k], qddp[k]
         if kind[k] == 0:  # revolute: S = (0, u); a += S qdd + v x (S qd)
@@ -253,12 +259,8 @@ def _backward(R, t, parent, kind, axis, frc, tau):
         p = parent[k]
         if p >= 0:  # the force in the parent's frame, about its origin
             Rk = R[k]
-            gx = Rk[0, 0] * fx + Rk[0, 1] * fy + Rk[0, 2] * fz
-            gy = Rk[1, 0] * fx + Rk[1, 1] * fy + Rk[1, 2] * fz
-            gz = Rk[2, 0] * fx + Rk[2, 1] * fy + Rk[2, 2] * fz
-            mx = Rk[0, 0] * nx + Rk[0, 1] * ny + Rk[0, 2] * nz
-            my = Rk[1, 0] * nx + Rk[1, 1] * ny + Rk[1, 2] * nz
-            mz = Rk[2, 0] * nx + Rk[2, 1] * ny + Rk[2, 2] * nz
+            gx, gy, gz = _r(Rk, fx, fy, fz)
+            mx, my, mz = _r(Rk, nx, ny, nz)
             cx, cy, cz = _cross(t[k, 0], t[k, 1], t[k, 2], gx, gy, gz)
             frc[p, 0] += gx
             frc[p, 1] += gy
@@ -301,12 +303,8 @@ def newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, qddp, a0,
         cx, cy, cz = _cross(alx, aly, alz, t[k, 0], t[k, 1], t[k, 2])
         ax, ay, az = ax + cx, ay + cy, az + cz
         Rk = R[k]
-        ba0 = Rk[0, 0] * ax + Rk[1, 0] * ay + Rk[2, 0] * az
-        ba1 = Rk[0, 1] * ax + Rk[1, 1] * ay + Rk[2, 1] * az
-        ba2 = Rk[0, 2] * ax + Rk[1, 2] * ay + Rk[2, 2] * az
-        bl0 = Rk[0, 0] * alx + Rk[1, 0] * aly + Rk[2, 0] * alz
-        bl1 = Rk[0, 1] * alx + Rk[1, 1] * aly + Rk[2, 1] * alz
-        bl2 = Rk[0, 2] * alx + Rk[1, 2] * aly + Rk[2, 2] * alz
+        ba0, ba1, ba2 = _rt(Rk, ax, ay, az)
+        bl0, bl1, bl2 = _rt(Rk, alx, aly, alz)
         qdd = qddp[k]
         if kind[k] == 0:
             bl0, bl1, bl2 = bl0 + axis[k, 0] * qdd, bl1 + axis[k, 1] * qdd, bl2 + axis[k, 2] * qdd
@@ -383,12 +381,8 @@ def _point_velocity_kernel(q, qd, body, point, parent, vidx, kind, axis, rot, tr
             cx, cy, cz = _cross(wx, wy, wz, t[k, 0], t[k, 1], t[k, 2])
             vx, vy, vz = vx + cx, vy + cy, vz + cz
             Rk = R[k]
-            bw0 = Rk[0, 0] * wx + Rk[1, 0] * wy + Rk[2, 0] * wz
-            bw1 = Rk[0, 1] * wx + Rk[1, 1] * wy + Rk[2, 1] * wz
-            bw2 = Rk[0, 2] * wx + Rk[1, 2] * wy + Rk[2, 2] * wz
-            bv0 = Rk[0, 0] * vx + Rk[1, 0] * vy + Rk[2, 0] * vz
-            bv1 = Rk[0, 1] * vx + Rk[1, 1] * vy + Rk[2, 1] * vz
-            bv2 = Rk[0, 2] * vx + Rk[1, 2] * vy + Rk[2, 2] * vz
+            bw0, bw1, bw2 = _rt(Rk, wx, wy, wz)
+            bv0, bv1, bv2 = _rt(Rk, vx, vy, vz)
             qdk = qd[r, vidx[k]]
             if kind[k] == 0:
                 bw0, bw1, bw2 = bw0 + axis[k, 0] * qdk, bw1 + axis[k, 1] * qdk, bw2 + axis[k, 2] * qdk
