@@ -147,6 +147,18 @@ def _r(R, x, y, z):
 
 
 @njit(cache=True)
+def _inertia_times(m, hx, hy, hz, I, vx, vy, vz, wx, wy, wz):
+    """The spatial inertia of a body (mass ``m`` at ``h``, rotational inertia ``I`` about it)
+    times the motion ``(v, w)`` at the body's origin: ``(p, L)`` with ``p = m (v + w x h)`` and
+    ``L = I w + h x p`` (linear part first)."""
+    cx, cy, cz = _cross(wx, wy, wz, hx, hy, hz)
+    px, py, pz = m * (vx + cx), m * (vy + cy), m * (vz + cz)
+    cx, cy, cz = _cross(hx, hy, hz, px, py, pz)
+    return (px, py, pz, I[0, 0] * wx + I[0, 1] * wy + I[0, 2] * wz + cx, I[1, 0] * wx + I[1, 1] * wy + I[1, 2] * wz + cy,
+            I[2, 0] * wx + I[2, 1] * wy + I[2, 2] * wz + cz)
+
+
+@njit(cache=True)
 def placements(qp, kind, axis, rot, trans, R, t):
     """Each body's rotation ``R[k]`` and translation ``t[k]`` in its parent's frame at the
     coordinates ``qp`` (one per joint, in the joints' order)."""
@@ -223,19 +235,9 @@ def newton_euler(R, t, parent, kind, axis, mass, com, inertia, qdp, qddp, a0, ve
         hx, hy, hz = com[k, 0], com[k, 1], com[k, 2]
         I = inertia[k]
         # linear momentum m (v + w x c) and angular momentum Ic w + c x p about the origin
-        cx, cy, cz = _cross(bw0, bw1, bw2, hx, hy, hz)
-        px, py, pz = m * (bv0 + cx), m * (bv1 + cy), m * (bv2 + cz)
-        cx, cy, cz = _cross(hx, hy, hz, px, py, pz)
-        Lx = I[0, 0] * bw0 + I[0, 1] * bw1 + I[0, 2] * bw2 + cx
-        Ly = I[1, 0] * bw0 + I[1, 1] * bw1 + I[1, 2] * bw2 + cy
-        Lz = I[2, 0] * bw0 + I[2, 1] * bw1 + I[2, 2] * bw2 + cz
+        px, py, pz, Lx, Ly, Lz = _inertia_times(m, hx, hy, hz, I, bv0, bv1, bv2, bw0, bw1, bw2)
         # the same of the acceleration
-        cx, cy, cz = _cross(bl0, bl1, bl2, hx, hy, hz)
-        fx, fy, fz = m * (ba0 + cx), m * (ba1 + cy), m * (ba2 + cz)
-        cx, cy, cz = _cross(hx, hy, hz, fx, fy, fz)
-        nx = I[0, 0] * bl0 + I[0, 1] * bl1 + I[0, 2] * bl2 + cx
-        ny = I[1, 0] * bl0 + I[1, 1] * bl1 + I[1, 2] * bl2 + cy
-        nz = I[2, 0] * bl0 + I[2, 1] * bl1 + I[2, 2] * bl2 + cz
+        fx, fy, fz, nx, ny, nz = _inertia_times(m, hx, hy, hz, I, ba0, ba1, ba2, bl0, bl1, bl2)
         # + v x* (p, L) = (w x p, w x L + v x p)
         cx, cy, cz = _cross(bw0, bw1, bw2, px, py, pz)
         fx, fy, fz = fx + cx, fy + cy, fz + cz
@@ -314,13 +316,8 @@ def newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, qddp, a0,
         m = mass[k]
         hx, hy, hz = com[k, 0], com[k, 1], com[k, 2]
         I = inertia[k]
-        cx, cy, cz = _cross(bl0, bl1, bl2, hx, hy, hz)
-        fx, fy, fz = m * (ba0 + cx), m * (ba1 + cy), m * (ba2 + cz)
-        cx, cy, cz = _cross(hx, hy, hz, fx, fy, fz)
-        frc[k, 0], frc[k, 1], frc[k, 2] = fx, fy, fz
-        frc[k, 3] = I[0, 0] * bl0 + I[0, 1] * bl1 + I[0, 2] * bl2 + cx
-        frc[k, 4] = I[1, 0] * bl0 + I[1, 1] * bl1 + I[1, 2] * bl2 + cy
-        frc[k, 5] = I[2, 0] * bl0 + I[2, 1] * bl1 + I[2, 2] * bl2 + cz
+        f = _inertia_times(m, hx, hy, hz, I, ba0, ba1, ba2, bl0, bl1, bl2)
+        frc[k, 0], frc[k, 1], frc[k, 2], frc[k, 3], frc[k, 4], frc[k, 5] = f
     _backward(R, t, parent, kind, axis, frc, tau)
 
 
