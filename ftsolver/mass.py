@@ -182,7 +182,7 @@ def step_mass_with(x, v, f, dt, m, fr, k, c, P, eps=1e-12):
         if v1 * s > 0.0 or fr == 0.0:
             return x1, v1
         # the velocity reaches zero inside the interval: locate the event
-        lo, hi = 0.0, t_left
+        hi = t_left
         if k == 0.0 and c == 0.0:
             hi = min(t_left, -v / u) if u != 0 else t_left
         elif k == 0.0 and _zero_velocity_time(c / m, v, u) >= 0.0:

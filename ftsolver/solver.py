@@ -349,9 +349,7 @@ class Result:
         tt = np.asarray(t, float)
         s, sd, sdd, seg = self.path_state(tt)
         q, qd, qdd = self._joint_state(s, sd, sdd, seg, moving=True)
-        system = self.system
-        f = np.asarray((system.actuator_forces if isinstance(system, Limited) else system.inverse_dynamics)(q, qd, qdd),
-                       float)
+        f = np.asarray(self.system.actuator_forces(q, qd, qdd), float)
         outside = (tt < 0.0) | (tt > self.t_f)
         return np.where(outside[..., None], 0.0, f)
 

@@ -135,6 +135,12 @@ class MechanicalSystem:
         sgn = np.where(qd != 0.0, np.sign(qd), np.sign(qdd))
         return f + self.coulomb(q) * sgn
 
+    def actuator_forces(self, q, qd, qdd) -> np.ndarray:
+        """The actuators' forces of a motion: :meth:`inverse_dynamics` (a system whose
+        inverse dynamics also returns other bounded quantities, :class:`ftsolver.limits.Limited`,
+        gives the actuators' columns alone)."""
+        return self.inverse_dynamics(q, qd, qdd)
+
     def forward_dynamics(self, q, qd, f) -> np.ndarray:
         """Accelerations under forces ``f`` while moving (``qd != 0`` for friction).
 

@@ -133,7 +133,7 @@ def toppra_fast_time(system, tpath, gridpoints: int, scheme: str = "interpolatio
     toppra's joint velocity and acceleration constraints where given
     (:func:`kinematic_constraints`); inf if toppra fails (an infeasible start speed among
     others)."""
-    toppra = _import_toppra()
+    _import_toppra()
     import toppra.algorithm as algo
 
     ss = np.linspace(s_range[0], s_range[1], gridpoints)
@@ -164,7 +164,7 @@ def toppra_time(system, path, gridpoints: int, scheme: str = "interpolation") ->
     The time is that of toppra's own discrete solution (constant path acceleration per
     stage): ``sum 2 ds / (sd_i + sd_{i+1})``.  Returns ``inf`` if toppra fails.
     """
-    toppra = _import_toppra()
+    _import_toppra()
     import toppra.constraint as constraint
     import toppra.algorithm as algo
 
@@ -180,7 +180,7 @@ def toppra_time(system, path, gridpoints: int, scheme: str = "interpolation") ->
     cons = constraint.JointTorqueConstraint(inv_dyn, lim, np.zeros(system.n_dof), disc)
     ss = np.linspace(0.0, 1.0, gridpoints)
     inst = algo.TOPPRA([cons], path, gridpoints=ss, solver_wrapper="seidel")
-    data = inst.compute_parameterization(0.0, 0.0, return_data=True)
+    inst.compute_parameterization(0.0, 0.0)
     sd = inst.problem_data.sd_vec
     if sd is None or not np.all(np.isfinite(sd)):
         return float("inf")
