@@ -18,7 +18,7 @@ from ftsolver.rigid_body import articulated_body, newton_euler, newton_euler_at_
 from ftsolver.articulated import URDF_PATH, ArticulatedArm
 from ftsolver.checks import floats
 
-from .base import OBS_BOUND, MinimumTimeEnv, box, count, positive
+from .base import OBS_BOUND, MinimumTimeEnv, box, count, draw_workspace_instance, positive
 
 SEGMENTS = 400
 """Segments of the solve that gives an instance's optimum."""
@@ -490,20 +490,23 @@ class RobotPathEnv(MinimumTimeEnv):
 
     def _draw_workspace(self):
         """Random start and end across the joint ranges and a random payload, kept where the
-        limits hold every pose at rest and the optimum takes at most half of ``max_time``."""
+        limits hold every pose at rest and the optimum takes at most half of ``max_time``
+        (``envs.base.draw_workspace_instance``, the other envs' rejection loop)."""
         lo, hi = self._joint_ranges()
-        for _ in range(200):
+        drawn = {"far": False}
+
+        def draw():
             self._set_payload(self.np_random.uniform(*self.payload_range) if self.payload_range[1] > 0 else 0.0)
             ends = [self.np_random.uniform(lo, hi) for _ in (0, 1)]
-            if np.abs(ends[1] - ends[0]).max() < 0.2:
-                continue
-            self._set_instance(*ends)
-            if not self._holds_statically():
-                continue
+            drawn["far"] = bool(np.abs(ends[1] - ends[0]).max() >= 0.2)
+            if drawn["far"]:
+                self._set_instance(*ends)
+
+        def time_bound():
             res = self.optimal()
-            if res.success and res.t_f <= 0.5 * self.max_time:
-                return
-        raise ValueError("no admissible workspace line in 200 draws; raise max_time or narrow the payload range.")
+            return res.t_f if res.success else math.inf
+
+        draw_workspace_instance(self, draw, lambda: drawn["far"] and self._holds_statically(), time_bound)
 
     def reset(self, *, seed=None, options=None):
         self._start(seed, options, ())
