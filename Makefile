@@ -41,28 +41,28 @@ demo: $(STAMP)
 	    --hp "curriculum=[10,3,1]" --out runs/demo --no-tensorboard
 
 bench: $(STAMP)
-	$(BIN)/python benchmarks/solver_convergence.py
-	$(BIN)/python benchmarks/solver_speed.py
-	$(BIN)/python benchmarks/oracle_truth.py
-	$(BIN)/python benchmarks/phase_plane_truth.py
-	$(BIN)/python benchmarks/certificate_density.py
-	$(BIN)/python benchmarks/brachistochrone_cost.py
-	$(BIN)/python benchmarks/env_speed.py
-	$(BIN)/python benchmarks/train_profile.py
-	$(BIN)/python benchmarks/ppo_study.py
-	$(BIN)/python benchmarks/ppo_seeds.py --envs ftgym/TwoLinkLine-v0 ftgym/Brachistochrone-v0
+	$(BIN)/python -m benchmarks solver_convergence
+	$(BIN)/python -m benchmarks solver_speed
+	$(BIN)/python -m benchmarks oracle_truth
+	$(BIN)/python -m benchmarks phase_plane_truth
+	$(BIN)/python -m benchmarks certificate_density
+	$(BIN)/python -m benchmarks brachistochrone_cost
+	$(BIN)/python -m benchmarks env_speed
+	$(BIN)/python -m benchmarks train_profile
+	$(BIN)/python -m benchmarks ppo_study
+	$(BIN)/python -m benchmarks ppo_seeds --envs ftgym/TwoLinkLine-v0 ftgym/Brachistochrone-v0
 	for e in SlidingMass TwoLinkLine Brachistochrone; do $(BIN)/python -m baselines.evaluate --env ftgym/$$e-v0; done
 	for v in SlidingMass:mu0.3 TwoLinkLine:path; do \
 	    $(BIN)/python -m baselines.evaluate --env ftgym/$${v%%:*}-v0 --variant $${v##*:}; done
 	$(BIN)/python -m baselines.benchmark
-	$(BIN)/python benchmarks/oracle_unseen.py
-	$(BIN)/python benchmarks/oracle_noise.py
-	$(BIN)/python benchmarks/update_docs.py
+	$(BIN)/python -m benchmarks oracle_unseen
+	$(BIN)/python -m benchmarks oracle_noise
+	$(BIN)/python -m benchmarks update_docs
 
 # PPO, SAC and TD3 generalists, 5 seeds x 6 cells, on a local Ray (about 1.7 h on 2 cores)
 leaderboard: $(STAMP)
-	$(BIN)/python benchmarks/leaderboard.py
-	$(BIN)/python benchmarks/update_docs.py
+	$(BIN)/python -m benchmarks leaderboard
+	$(BIN)/python -m benchmarks update_docs
 
 clean:
 	rm -rf $(VENV) .pytest_cache

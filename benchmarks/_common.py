@@ -13,9 +13,16 @@ RESULTS = os.path.join(ROOT, "results")
 
 
 def command() -> str:
-    """The exact command that produced a result, relative to the repo root."""
+    """The exact command that produced a result, run from the repo root: a benchmark of this
+    package as ``python -m benchmarks NAME ARGS`` (however it was started), anything else as
+    ``python SCRIPT ARGS``."""
     script = os.path.relpath(os.path.abspath(sys.argv[0]), ROOT)
-    return " ".join([".venv/bin/python", script, *map(shlex.quote, sys.argv[1:])])
+    head, name = os.path.split(script)
+    if head == "benchmarks" and name.endswith(".py") and name not in ("__main__.py", "__init__.py"):
+        run = ["-m", "benchmarks", name[:-3]]
+    else:
+        run = [script]
+    return " ".join([".venv/bin/python", *run, *map(shlex.quote, sys.argv[1:])])
 
 
 def machine() -> dict:

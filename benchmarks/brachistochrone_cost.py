@@ -8,20 +8,18 @@ runs preconditioned by the drag-free tridiagonal Hessian (7-8 iterations on the 
 where plain L-BFGS took 500-1900); grids finer than 160 segments start from the optimum of a
 grid 4x coarser; with drag each segment's motion is in closed form (a Riccati equation).
 
-    .venv/bin/python benchmarks/brachistochrone_cost.py
+    .venv/bin/python -m benchmarks brachistochrone_cost
 """
 
 from __future__ import annotations
 
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.brachistochrone import cycloid, solve_brachistochrone  # noqa: E402
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.brachistochrone import cycloid, solve_brachistochrone
 
 
 def main():

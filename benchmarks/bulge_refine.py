@@ -15,7 +15,7 @@ interleaved).  toppra is not the reference: on the wide problems its first-order
 still 2e-3 off at 4000 gridpoints.  The reproducer is also compared with toppra at
 4000/8000 gridpoints (Richardson).
 
-    .venv/bin/python benchmarks/bulge_refine.py [--n 200] [--seed 5]
+    .venv/bin/python -m benchmarks bulge_refine [--n 200] [--seed 5]
 """
 
 from __future__ import annotations
@@ -24,18 +24,16 @@ import argparse
 import json
 import math
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
-from zero_inertia import FAMILIES, REPRO  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
+from benchmarks.zero_inertia import FAMILIES, REPRO
 
-from ftsolver import solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import build  # noqa: E402
+from ftsolver import solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.problems import build
 
 NS = (200, 400)
 COARSE = (5, 10, 20, 50, 100, 200)

@@ -9,26 +9,24 @@ does), independently of that estimate, on random problems of :mod:`ftsolver.prob
 (the 2R arm's lines and arcs, the polar RP, the RRR arm; and the mass's workspace family)
 at 50, 100 and 200 segments, where coarse grids bend the forces most between two points.
 
-    .venv/bin/python benchmarks/certificate_density.py [--n 400] [--points 65]
+    .venv/bin/python -m benchmarks certificate_density [--n 400] [--points 65]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import SlidingMass, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import (build, random_articulated, random_polar, random_sliding_mass,  # noqa: E402
+from ftsolver import SlidingMass, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.problems import (build, random_articulated, random_polar, random_sliding_mass,
                                random_two_link)
-from ftsolver.solver import VERIFY_TOL  # noqa: E402
+from ftsolver.solver import VERIFY_TOL
 
 SEGMENTS = (50, 100, 200)
 

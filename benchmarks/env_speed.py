@@ -4,24 +4,22 @@ and of the native vector envs at 1, 64 and 1024 sub-envs (env-steps per second, 
 that rate per env over the single env's).  Rounds interleave all envs so that machine
 noise hits them alike; the best round counts.
 
-    .venv/bin/python benchmarks/env_speed.py [--steps 20000] [--rounds 5]
+    .venv/bin/python -m benchmarks env_speed [--steps 20000] [--rounds 5]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
+import gymnasium as gym
+import numpy as np
 
-import envs  # noqa: E402,F401
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
+import envs  # noqa: F401
+from ftsolver.io import write_json_atomic, write_text_atomic
 
 IDS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0", "Pendulum-v1", "Acrobot-v1"]
 

@@ -13,7 +13,7 @@ of :mod:`baselines.protocol`), and every episode that does not arrive is put in 
 * ``failed``: the env ended the episode as a failure before the time limit (off the arm's
   tube, a torque the path could not take, the bead stuck or past its goal).
 
-    .venv/bin/python benchmarks/failure_modes.py [--rest-steps 20]
+    .venv/bin/python -m benchmarks failure_modes [--rest-steps 20]
 """
 
 from __future__ import annotations
@@ -25,8 +25,7 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
 PRESETS = ("chapter", "workspace", "chapter_path", "workspace_path")
 

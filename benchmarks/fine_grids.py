@@ -11,24 +11,22 @@ shrinks 16-fold until rounding.  (Before the forward pass took the least violati
 where rounding leaves none, the mass was 1.5e-4 slow at 10^5 segments and reported infeasible at
 3 10^5 and 10^6, and Example 385's line failed its certificate at 10^5.)
 
-    .venv/bin/python benchmarks/fine_grids.py [--random 8] [--seed 11]
+    .venv/bin/python -m benchmarks fine_grids [--random 8] [--seed 11]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine, mass_closed_form  # noqa: E402
+from benchmarks._common import RESULTS, command, machine, mass_closed_form
 
-from ftsolver import SlidingMass, TwoLinkArm, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import build, random_articulated, random_polar, random_two_link  # noqa: E402
+from ftsolver import SlidingMass, TwoLinkArm, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.problems import build, random_articulated, random_polar, random_two_link
 
 
 def _timed(fn):

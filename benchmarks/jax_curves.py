@@ -7,7 +7,7 @@ The recipe is the env's YAML one (PPO, the curriculum of goal scales, the shapin
 features, the observation normalization); the SB3 backend adds its state-dependent exploration
 (``use_sde``), which the JAX backend does not have (its report says so).
 
-    .venv/bin/python benchmarks/jax_curves.py [--env ftgym/SlidingMass-v0] [--timesteps 1000000]
+    .venv/bin/python -m benchmarks jax_curves [--env ftgym/SlidingMass-v0] [--timesteps 1000000]
                                               [--seeds 0 1 2] [--core 1]
 
 Writes ``results/jax_curves_<env>.md``, ``.json`` and ``.png``.
@@ -26,8 +26,7 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
 
 def curve(run: str, backend: str, dt: float, t_opt: float) -> dict:

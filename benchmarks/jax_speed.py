@@ -13,7 +13,7 @@ TD3 run at two update-to-data ratios: the YAML's (8 envs, 2 gradient steps per v
 0.25 per env step, the leaderboard's) and 1 (1 env, 1 gradient step per env step), both
 with ``learning_starts=0`` so that every step of the run updates.
 
-    .venv/bin/python benchmarks/jax_speed.py [--core 0] [--quick]
+    .venv/bin/python -m benchmarks jax_speed [--core 0] [--quick]
 
 Writes ``results/jax_speed.md`` and ``results/jax_speed.json``.
 """
@@ -29,8 +29,7 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
 # (algo, ratio name, extra --hp, env steps on SB3, env steps on JAX)

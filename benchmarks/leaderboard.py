@@ -1,6 +1,6 @@
 """The leaderboard: PPO, SAC and TD3 generalists against the optimum, with confidence intervals.
 
-    .venv/bin/python benchmarks/leaderboard.py [--out runs/leaderboard] [--time-budget S]
+    .venv/bin/python -m benchmarks leaderboard [--out runs/leaderboard] [--time-budget S]
                                                [--cpus K] [--stage all|oracle|sweep|score|stats|ship]
 
 One command, four stages (each skips what an earlier, interrupted invocation finished), on the
@@ -44,9 +44,8 @@ from multiprocessing import get_context
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command, log_command, machine, read_history  # noqa: E402
-from ftsolver.io import read_json  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, log_command, machine, read_history
+from ftsolver.io import read_json
 
 SPEC = os.path.join(ROOT, "sweeps", "leaderboard.yaml")
 ALGOS = ("ppo", "sac", "td3")
@@ -409,7 +408,7 @@ def ship(out, spec, trained_dir=None):
                           f"{os.path.basename(e['run'])}")
                     continue
             write_json_atomic(os.path.join(tmp, "evaluation.json"), {
-                "command": f".venv/bin/python benchmarks/leaderboard.py --out {out} --spec "
+                "command": f".venv/bin/python -m benchmarks leaderboard --out {out} --spec "
                            f"{os.path.relpath(spec.get('path', SPEC), ROOT)} --stage ship "
                            f"(run {os.path.basename(e['run'])})",
                 "split": "test", "summary": test["summary"], "episodes": test["episodes"],
@@ -522,7 +521,7 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
               "| X, Y | P(X < Y) [95 % CI] |", "|---|---|"]
         for k, v in stats["probability_of_improvement"].items():
             L.append(f"| {k.upper().replace(',', ', ')} | {_fmt(v)} |")
-    L += ["", "Every episode's score is in `results/leaderboard_scores.json`: `.venv/bin/python benchmarks/leaderboard.py "
+    L += ["", "Every episode's score is in `results/leaderboard_scores.json`: `.venv/bin/python -m benchmarks leaderboard "
           "--stage stats --scores results/leaderboard_scores.json` recomputes this page from it, without the runs."]
     L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of test episodes with "
           "time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `results/leaderboard_cells.png` "

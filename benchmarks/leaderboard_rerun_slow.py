@@ -5,10 +5,10 @@ other work bought fewer env steps than its peers.  This finds, in every (env, pr
 algorithm) cell, the runs whose env steps per second fell below ``--fraction`` of the cell's
 median, moves them to ``DIR/compromised/``, trains each again from its trial's own
 configuration (``baselines.sweep.run_trial``, two at a time) and sets ``DIR/summary.json``
-aside, so that ``benchmarks/leaderboard.py --stage stats`` reads the runs' folders afresh, and
+aside, so that ``python -m benchmarks leaderboard --stage stats`` reads the runs' folders afresh, and
 records what it did in ``DIR/history.json``, which the statistics cite.
 
-    .venv/bin/python benchmarks/leaderboard_rerun_slow.py [--out runs/leaderboard] [--fraction 0.75] [--dry]
+    .venv/bin/python -m benchmarks leaderboard_rerun_slow [--out runs/leaderboard] [--fraction 0.75] [--dry]
 """
 
 from __future__ import annotations
@@ -24,8 +24,7 @@ from multiprocessing import get_context
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import ROOT, log_command  # noqa: E402
+from benchmarks._common import ROOT, log_command
 
 
 def trial_configs(out):

@@ -19,7 +19,7 @@ Families (``--n`` problems each, drawn here, not by ``ftsolver.problems``):
   ``|sin q3|`` in [0.003, 0.03] of stretched out or folded (``previous`` not built: the rule is
   reached through ``grid`` only).
 
-    .venv/bin/python benchmarks/node_grading.py [--n 40] [--seed 0]
+    .venv/bin/python -m benchmarks node_grading [--n 40] [--seed 0]
 """
 
 from __future__ import annotations
@@ -27,17 +27,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import ArticulatedArm, Path, TwoLinkArm, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.systems import joint_graded_s  # noqa: E402
+from ftsolver import ArticulatedArm, Path, TwoLinkArm, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.systems import joint_graded_s
 
 RULES = ("uniform", "previous", "graded")
 NS = (200, 400)

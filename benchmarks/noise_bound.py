@@ -14,7 +14,7 @@ which is also the deterministic optimum of the discrete-time env); the bound's l
 over its clean run and over ``N0``; the oracle's steps over the bound on the same path; and
 the check that the oracle never beats the bound on its own path (``below``: must be 0).
 
-    .venv/bin/python benchmarks/noise_bound.py [--instances 100] [--paths 20] [--sigma 0.05] [--goal-scale 1]
+    .venv/bin/python -m benchmarks noise_bound [--instances 100] [--paths 20] [--sigma 0.05] [--goal-scale 1]
 
 ``--goal-scale 10``: the same with the env's goal tolerances ten times wider, to measure how much
 of the oracle's excess over the bound is the lottery of the default tolerances.
@@ -24,13 +24,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from multiprocessing import get_context
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
 ENV = "ftgym/SlidingMass-v0"
 TARGET = 0.03  # the target for the mean loss under 5 % action noise

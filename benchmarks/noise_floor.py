@@ -12,7 +12,7 @@ the planned arrival (the mass and the arm: a box in position and velocity) no ot
 does better (Anderson's inequality for the nearly linear one-step map), so ``p_last`` is then
 an upper bound for every policy.
 
-    .venv/bin/python benchmarks/noise_floor.py [--instances 50] [--draws 200] [--sigma 0.05]
+    .venv/bin/python -m benchmarks noise_floor [--instances 50] [--draws 200] [--sigma 0.05]
 """
 
 from __future__ import annotations
@@ -20,12 +20,10 @@ from __future__ import annotations
 import argparse
 import copy
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
 CASES = [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
          ("ftgym/Brachistochrone-v0", {})]

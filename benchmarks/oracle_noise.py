@@ -7,20 +7,18 @@ instances each, the oracle (re-planning) with and without ``envs.wrappers.Action
 (Gaussian, ``--sigma`` of the action range, 5 % by default).  Reports the success rate,
 the mean time / t_opt, and the mean loss of the noisy run over the clean one.
 
-    .venv/bin/python benchmarks/oracle_noise.py [--instances 100] [--sigma 0.05]
+    .venv/bin/python -m benchmarks oracle_noise [--instances 100] [--sigma 0.05]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 from multiprocessing import get_context
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
 CASES = [("ftgym/SlidingMass-v0", {}, {}), ("ftgym/SlidingMass-v0", {}, {"margin": 0.0}),
          ("ftgym/TwoLinkLine-v0", {}, {}), ("ftgym/TwoLinkLine-v0", {}, {"margin": 0.0}),

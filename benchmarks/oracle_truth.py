@@ -16,26 +16,24 @@ to 1.3 x its optimum's peak, toppra with ``sd_start``; ``--no-moving`` skips it)
 masses, no or strong gravity, short moves, long arcs, closer to the singular poses), the same
 way, reported apart.
 
-    .venv/bin/python benchmarks/oracle_truth.py [--n 300] [--wide 100] [--segments 400] [--seed 0]
+    .venv/bin/python -m benchmarks oracle_truth [--n 300] [--wide 100] [--segments 400] [--seed 0]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import TwoLinkArm, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,  # noqa: E402
+from ftsolver import TwoLinkArm, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,
                                random_two_link_wide)
-from ftsolver.toppra_ref import converged_time, geometry_path  # noqa: E402
+from ftsolver.toppra_ref import converged_time, geometry_path
 
 REPRODUCERS = [((-0.965, -0.281), (0.6, -0.197), "down", ((-106, 128), (-35, 77))),
                ((-0.847, 0.967), (1.175, -1.188), "up", ((-102, 85), (-36, 93))),

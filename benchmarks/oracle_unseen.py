@@ -6,18 +6,16 @@ its fixes were checked on.  This plays it, clean, on ``--instances`` seeds from 
 control and preset, and lists every episode that fails or arrives more than two steps after
 the optimum (the oracle's target: ``time <= t_opt + 2 dt``).
 
-    .venv/bin/python benchmarks/oracle_unseen.py [--instances 200] [--seed 90000] [--workers 2]
+    .venv/bin/python -m benchmarks oracle_unseen [--instances 200] [--seed 90000] [--workers 2]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 from multiprocessing import get_context
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
 CASES = [("ftgym/SlidingMass-v0", {}), ("ftgym/TwoLinkLine-v0", {}), ("ftgym/TwoLinkLine-v0", {"control": "path"}),
          ("ftgym/Brachistochrone-v0", {})]

@@ -10,23 +10,21 @@ moving start below the speed that can still stop.  The truth:
 max-deceleration curves integrated by ``solve_ivp``; draws where the end is unreachable
 or the curves cross more than once are skipped and counted).
 
-    .venv/bin/python benchmarks/phase_plane_truth.py [--problems 200] [--seed 0]
+    .venv/bin/python -m benchmarks phase_plane_truth [--problems 200] [--seed 0]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.phase_plane_ref import draw, path, phase_plane_time, stoppable_speed, system  # noqa: E402
+from ftsolver import solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.phase_plane_ref import draw, path, phase_plane_time, stoppable_speed, system
 
 SEGMENTS = (100, 200, 400)
 

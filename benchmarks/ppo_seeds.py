@@ -6,19 +6,17 @@ each run's deterministic ``time / t_opt`` on the default instance with the train
 steps and seconds after which its best model was found.  Writes ``results/ppo_seeds.md``
 and ``results/ppo_seeds.json``.
 
-    .venv/bin/python benchmarks/ppo_seeds.py [--seeds 0 1 2] [--envs ...]
+    .venv/bin/python -m benchmarks ppo_seeds [--seeds 0 1 2] [--envs ...]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 from multiprocessing import get_context
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0"]
 

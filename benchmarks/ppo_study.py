@@ -8,7 +8,7 @@ is then played deterministically on the default instance at goal scales 10, 3 an
 terminal precision got, the ratio ``time / t_opt`` how good the motion is.  Two runs
 at a time (one per core).  Writes ``results/ppo_study.md`` and ``results/ppo_study.json``.
 
-    .venv/bin/python benchmarks/ppo_study.py [--steps 500000] [--seeds 0] [--envs ...] [--variants ...]
+    .venv/bin/python -m benchmarks ppo_study [--steps 500000] [--seeds 0] [--envs ...] [--variants ...]
 """
 
 from __future__ import annotations
@@ -16,12 +16,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from multiprocessing import get_context
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
 BASE = {  # the study's fixed starting point (the YAML's PPO settings otherwise), whatever the shipped defaults
     "shaping": 1.0, "shaping_kind": "l1", "log_features": False, "normalize": "{'norm_obs': True, 'norm_reward': False}",

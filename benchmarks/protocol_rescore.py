@@ -2,7 +2,7 @@
 instances then held out (reset seeds 10000 and up, also read by the shipping choices) to the
 test split (baselines.protocol), which no choice read.
 
-    .venv/bin/python benchmarks/protocol_rescore.py --before COMMIT
+    .venv/bin/python -m benchmarks protocol_rescore --before COMMIT
 
 Reads each generalist's ``evaluation.json`` as committed in ``COMMIT`` (the held-out scores)
 and as it is now (re-scored by ``python -m baselines.evaluate --env ENV --variant PRESET
@@ -16,11 +16,9 @@ import glob
 import json
 import os
 import subprocess
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command  # noqa: E402
-from ftsolver.io import read_json, write_json_atomic, write_text_atomic  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command
+from ftsolver.io import read_json, write_json_atomic, write_text_atomic
 
 
 def main(argv=None):

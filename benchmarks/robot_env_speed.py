@@ -1,7 +1,7 @@
 """ftgym/RobotPath-v0's speed: steps per second of the single env, side by side with
 Gymnasium's MuJoCo Reacher-v5 in the same run, and the cost of a reset with its optimum.
 
-    .venv/bin/python benchmarks/robot_env_speed.py [--steps 5000] [--rounds 5] [--load "..."]
+    .venv/bin/python -m benchmarks robot_env_speed [--steps 5000] [--rounds 5] [--load "..."]
 
 Steps: unwrapped envs, uniform random actions (seeded), resets included where an episode
 ends; rounds interleave the envs so that machine noise hits them alike; the best round
@@ -15,17 +15,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
+import gymnasium as gym
+import numpy as np
 
-import envs  # noqa: E402,F401
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
+import envs  # noqa: F401
+from ftsolver.io import write_json_atomic, write_text_atomic
 
 UR5 = {"urdf": os.path.join(ROOT, "tests", "data", "urdf", "ur5.urdf"), "start": [0.0] * 6, "end": [0.6] * 6}
 CASES = {

@@ -1,6 +1,6 @@
 """The closed-loop oracle on ftgym/RobotPath-v0 against each instance's optimum.
 
-    .venv/bin/python benchmarks/robot_oracle.py [--instances 100]
+    .venv/bin/python -m benchmarks robot_oracle [--instances 100]
 
 ``OraclePolicy`` in path control and in torque control (the analytic physics, and MuJoCo's
 on the presets without payloads) on the default line and on the first ``--instances``
@@ -14,12 +14,10 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 UR5 = {"urdf": os.path.join(ROOT, "tests", "data", "urdf", "ur5.urdf"), "start": [0.0] * 6, "end": [0.6] * 6}
 CASES = [(arm, kw, preset, control, physics)

@@ -5,7 +5,7 @@ algo=algo)``) with its report, the command that trained it (``train.sh``) and it
 A shipped agent is replaced only by one at least as good on its instance (success, then mean
 time / t_opt).
 
-    .venv/bin/python benchmarks/ship_specialists.py --out runs/specialists_offpolicy [--spec SWEEP]
+    .venv/bin/python -m benchmarks ship_specialists --out runs/specialists_offpolicy [--spec SWEEP]
 """
 
 from __future__ import annotations
@@ -15,11 +15,9 @@ import os
 import re
 import shlex
 import shutil
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import ROOT  # noqa: E402
-from ftsolver.io import read_json  # noqa: E402
+from benchmarks._common import ROOT
+from ftsolver.io import read_json
 
 
 def _key(summary):

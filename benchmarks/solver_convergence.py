@@ -10,7 +10,7 @@ grid with ``stencil="chapter"``; so do the arm's lines (graded nodes: denser whe
 joints move fast).  The observed order
 is log2(e_N / e_2N).
 
-    .venv/bin/python benchmarks/solver_convergence.py [--quick]
+    .venv/bin/python -m benchmarks solver_convergence [--quick]
 """
 
 from __future__ import annotations
@@ -18,18 +18,16 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine, mass_closed_form  # noqa: E402
+from benchmarks._common import RESULTS, command, machine, mass_closed_form
 
-from ftsolver import SlidingMass, TwoLinkArm, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.brachistochrone import cycloid, solve_brachistochrone  # noqa: E402
+from ftsolver import SlidingMass, TwoLinkArm, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.brachistochrone import cycloid, solve_brachistochrone
 
 
 def mass_shooting(m):

@@ -15,22 +15,20 @@ Richardson; beyond ~40000 gridpoints toppra's estimate drifts up, by 8e-6 at 160
 the reference is uncertain at the 2e-6 level).  Equal accuracy: the toppra gridpoints whose error matches ftsolver's at N
 (toppra's error is first order: N_toppra = N_0 e_0 / e, measured there).
 
-    .venv/bin/python benchmarks/solver_speed.py [--repeat 15]
+    .venv/bin/python -m benchmarks solver_speed [--repeat 15]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import TwoLinkArm, solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.toppra_ref import converged_time, geometry_path, toppra_fast_time  # noqa: E402
+from ftsolver import TwoLinkArm, solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.toppra_ref import converged_time, geometry_path, toppra_fast_time
 
 
 BLOCK = 5  # runs in a row per solver in the warm mode

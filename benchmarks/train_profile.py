@@ -12,7 +12,7 @@ Gymnasium's Pendulum-v1 (a DummyVecEnv of the same number of envs, no shaping, n
 the mass's network and PPO settings) is run the same way in the same process as the peer.  One training at a time, torch on one
 thread.  Also writes a cProfile of an extra run of the first env (top functions by own time).
 
-    .venv/bin/python benchmarks/train_profile.py [--steps 100000]
+    .venv/bin/python -m benchmarks train_profile [--steps 100000]
 """
 
 from __future__ import annotations
@@ -22,11 +22,9 @@ import cProfile
 import io
 import os
 import pstats
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmarks._common import RESULTS, ROOT, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
 
 ENVS = ["ftgym/SlidingMass-v0", "ftgym/TwoLinkLine-v0", "ftgym/Brachistochrone-v0", "Pendulum-v1"]
 

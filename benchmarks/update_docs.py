@@ -1,7 +1,7 @@
 """Write the documentation's results page, ``docs/results.md``, from the committed results,
 and splice its headline table into README.md between the headline markers.
 
-    .venv/bin/python benchmarks/update_docs.py
+    .venv/bin/python -m benchmarks update_docs
 
 Reads ``results/`` (its Markdown tables and JSON files) and the shipped agents'
 ``evaluation.json``; no number of the page or of the README's headline is typed by hand.
@@ -13,14 +13,12 @@ from __future__ import annotations
 import json
 import os
 import re
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT  # noqa: E402
+from benchmarks._common import RESULTS, ROOT
 
-from ftsolver.io import write_text_atomic  # noqa: E402
+from ftsolver.io import write_text_atomic
 
 START, END = "<!-- headline:start -->", "<!-- headline:end -->"
 PAGE = os.path.join(ROOT, "docs", "results.md")
@@ -182,7 +180,7 @@ def _ppo_sections():
                 "", "`wall`: the whole training run, measured while other trainings shared the two cores; "
                 "`shipped model`: the run's best on the task (evaluated every `--eval-freq` steps) or its last. "
                 "The preset agents were chosen among the runs of the leaderboard and of `sweeps/generalists*.yaml` "
-                "(`benchmarks/leaderboard.py --out DIR --spec SWEEP --stage ship`; each agent's train.sh says which) "
+                "(`python -m benchmarks leaderboard --out DIR --spec SWEEP --stage ship`; each agent's train.sh says which) "
                 "and are played here on the first 100 instances of the test split (`baselines.protocol`; "
                 "`python -m baselines.evaluate --env ENV --variant PRESET --algo ALGO`), which no choice read. "
                 "(Those choices were made on the instances then held out, reset seeds 10000 and up, before the "

@@ -1,6 +1,6 @@
 """How fast ftsolver's minimum time converges with the segments on real URDF arms.
 
-    .venv/bin/python benchmarks/urdf_convergence.py [--problems 3]
+    .venv/bin/python -m benchmarks urdf_convergence [--problems 3]
 
 UR5, Panda (arm joints), Kinova j2s6s200 and xArm7 from ``tests/data/urdf``; random joint-space
 lines and clamped cubic splines through four random configurations, torques alone; each solved
@@ -16,14 +16,12 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from urdf_speed import ARMS, DATA  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
+from ftsolver.io import write_json_atomic, write_text_atomic
+from benchmarks.urdf_speed import ARMS, DATA
 
 SEGMENTS = (100, 200, 400, 800, 1600, 3200)
 

@@ -4,7 +4,7 @@ against Pinocchio's own parse of the same file at random states (the checks must
 a valid robot).
 
     .venv/bin/pip install example-robot-data     # 414 MB of robots and meshes: not a dependency
-    .venv/bin/python benchmarks/urdf_files.py
+    .venv/bin/python -m benchmarks urdf_files
 
 Writes ``results/urdf_files.md`` and ``.json``.
 """
@@ -14,14 +14,12 @@ from __future__ import annotations
 import glob
 import importlib.metadata
 import os
-import sys
 import warnings
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
+from ftsolver.io import write_json_atomic, write_text_atomic
 
 
 def robots_folder() -> str:

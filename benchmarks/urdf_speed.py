@@ -1,7 +1,7 @@
 """ftsolver against toppra on real arms from URDF files: time per solve, side by side in one
 process, and the agreement of the two optima.
 
-    .venv/bin/python benchmarks/urdf_speed.py [--problems 8] [--load "what else ran"]
+    .venv/bin/python -m benchmarks urdf_speed [--problems 8] [--load "what else ran"]
 
 UR5, Panda (its 7 arm joints; the fingers locked), Kinova j2s6s200 and xArm7, from the URDF
 files vendored under ``tests/data/urdf`` (example-robot-data 6.0.0's): random joint-space
@@ -20,14 +20,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, ROOT, command, machine  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
+from benchmarks._common import RESULTS, ROOT, command, machine
+from ftsolver.io import write_json_atomic, write_text_atomic
 
 DATA = os.path.join(ROOT, "tests", "data", "urdf")
 ARMS = {"UR5": ("ur5.urdf", None),

@@ -17,7 +17,7 @@ API: ``system.mass_matrix``, ``path.geometry``, ``Path``, ``solve`` with ``halve
 experiment predates the halving of the segments where a bound bulges (``bulge_refine.py``,
 which mends that arc) and runs with it off, to compare the node placement alone.
 
-    .venv/bin/python benchmarks/zero_inertia.py [--n 40] [--seed 5]
+    .venv/bin/python -m benchmarks zero_inertia [--n 40] [--seed 5]
 """
 
 from __future__ import annotations
@@ -25,18 +25,16 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from _common import RESULTS, command, machine  # noqa: E402
+from benchmarks._common import RESULTS, command, machine
 
-from ftsolver import Path  # noqa: E402
-from ftsolver import solve as _solve  # noqa: E402
-from ftsolver.io import write_json_atomic, write_text_atomic  # noqa: E402
-from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,  # noqa: E402
+from ftsolver import Path
+from ftsolver import solve as _solve
+from ftsolver.io import write_json_atomic, write_text_atomic
+from ftsolver.problems import (build, random_articulated, random_polar, random_two_link,
                                random_two_link_wide)
 
 FAMILIES = (("2R", random_two_link), ("2R wide", random_two_link_wide), ("polar RP", random_polar),

@@ -1,4 +1,4 @@
-# The leaderboard's runs (python benchmarks/leaderboard.py runs this sweep, then the statistics):
+# The leaderboard's runs (python -m benchmarks leaderboard runs this sweep, then the statistics):
 # the generalists of every env on both task presets, PPO, SAC and TD3, 5 training seeds each.
 # Budgets are equal wall time per algorithm (time_budget seconds of training per run, the
 # curriculum's stages sharing it), not equal env steps: PPO makes several times more env

@@ -1,4 +1,4 @@
-# The leaderboard at budgets that tell the algorithms apart (python benchmarks/leaderboard.py
+# The leaderboard at budgets that tell the algorithms apart (python -m benchmarks leaderboard
 # --spec sweeps/leaderboard_jax.yaml --out runs/leaderboard_jax; interrupted, the same command
 # goes on from Ray Tune's state and the runs' checkpoints): every env on both task presets, PPO,
 # SAC and TD3, 5 training seeds each, on the JAX backend (train.py --backend jax), budgeted in env

@@ -3,7 +3,7 @@
 # goal errors), against the shipped agent's gamma 0.99 (baselines/trained/ftgym__TwoLinkLine-v0:
 # 1.053 x t_opt), 3M steps each, both at once on the two cores:
 #   python -m baselines.sweep sweeps/specialists_arm_gamma.yaml --out runs/specialists_arm_gamma --cpus 2
-#   python benchmarks/ship_specialists.py --out runs/specialists_arm_gamma --spec sweeps/specialists_arm_gamma.yaml
+#   python -m benchmarks ship_specialists --out runs/specialists_arm_gamma --spec sweeps/specialists_arm_gamma.yaml
 # Result (2026-12-15): with log features 1.019 x t_opt (shipped: the 1.03 target met, was 1.053);
 # without them 1.248.
 name: specialists_arm_gamma

@@ -2,7 +2,7 @@
 # (gamma 0.99, 3M steps; baselines/trained/ftgym__TwoLinkLine-v0/train.sh: 1.053 x t_opt) on
 # three more training seeds, one at a time on one core:
 #   python -m baselines.sweep sweeps/specialists_arm_seeds.yaml --out runs/specialists_arm_seeds --cpus 1
-#   python benchmarks/ship_specialists.py --out runs/specialists_arm_seeds --spec sweeps/specialists_arm_seeds.yaml
+#   python -m benchmarks ship_specialists --out runs/specialists_arm_seeds --spec sweeps/specialists_arm_seeds.yaml
 # (ships a run only where it beats the shipped agent on its instance).
 # Result (2026-12-15, 3M steps, 9-21 min each): seed 1 never arrives, seeds 2 and 3 reach
 # 1.099 x t_opt; the shipped seed-0 agent (1.053) stays.  The seed spread of this recipe is

@@ -14,10 +14,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _update_docs():
-    spec = importlib.util.spec_from_file_location("update_docs", os.path.join(ROOT, "benchmarks", "update_docs.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return importlib.import_module("benchmarks.update_docs")
 
 
 def _read(*parts):

@@ -1,13 +1,11 @@
 """benchmarks/failure_modes.py's classes on episodes made up here: at rest, moving, failed."""
 
 import os
-import sys
 from types import SimpleNamespace
 
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
 
 
 def _episode(states, time, max_time=5.0, dt=0.01, pos=-2e-4, vel=0.0):
@@ -16,7 +14,7 @@ def _episode(states, time, max_time=5.0, dt=0.01, pos=-2e-4, vel=0.0):
 
 
 def test_classes_and_errors_in_tolerance_units():
-    from failure_modes import classify
+    from benchmarks.failure_modes import classify
 
     u = SimpleNamespace(pos_tol=1e-4, vel_tol=1e-2)
     still = [[1.0, 0.5]] * 5 + [[2.0, 0.0]] * 21

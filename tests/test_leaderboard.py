@@ -12,7 +12,6 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TEST0 = 2_000_000  # the test split's first seed (baselines.protocol)
 pytest.importorskip("rliable")
-sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
 
 
 def _episodes(ratios, success, t_opt=2.0, max_time=10.0):
@@ -56,7 +55,7 @@ def board(tmp_path):
 def test_cell_statistics_match_direct_computation(board):
     from scipy import stats as sps
 
-    import leaderboard
+    from benchmarks import leaderboard
 
     out, spec, truth = board
     st = leaderboard.statistics(str(out), spec)
@@ -84,7 +83,7 @@ def test_cell_statistics_match_direct_computation(board):
 
 
 def test_results_files_and_figures(board, tmp_path):
-    import leaderboard
+    from benchmarks import leaderboard
 
     out, spec, _ = board
     st = leaderboard.statistics(str(out), spec)
@@ -109,7 +108,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
     """``--stage ship``: per cell the seed best on its own model-selection instances (the
     report, of the validation split), loadable by TrainedPolicy, with its test episodes as its
     evaluation."""
-    import leaderboard
+    from benchmarks import leaderboard
     from baselines.training import Args, main
 
     out, spec, _ = board
@@ -169,7 +168,7 @@ def test_ship_copies_each_cells_chosen_run_in_the_safe_format(board, tmp_path):
 
 def test_an_interrupted_sweep_is_summarized_from_its_run_folders(board):
     """No summary.json (the sweep was stopped): the statistics read the finished runs."""
-    import leaderboard
+    from benchmarks import leaderboard
 
     out, spec, truth = board
     summary = json.loads((out / "summary.json").read_text())
@@ -192,7 +191,7 @@ def test_changed_instances_are_solved_again_and_their_runs_rescored(tmp_path):
     """After an env's task preset changes, the oracle stage re-solves only the held-out
     instances the env no longer draws, and the score stage plays every run on the test instances and
     replays it on the validation instances that changed."""
-    import leaderboard
+    from benchmarks import leaderboard
     from baselines.sweep import optima_path
     from baselines.training import Args, main
 
@@ -242,7 +241,7 @@ def test_ship_specialists_ships_an_off_policy_run_with_its_command_and_evaluatio
     ``<env>__sac`` (loadable by ``load_trained(env, algo="sac")`` without unpickling), with a
     ``train.sh`` that names the algorithm and the sweep's budget and an evaluation written by
     ``python -m baselines.evaluate --env ENV --algo sac``; a worse run does not replace it."""
-    import ship_specialists
+    from benchmarks import ship_specialists
 
     import baselines.policies as policies
     from baselines.training import Args, main
@@ -278,7 +277,7 @@ def test_ship_specialists_writes_a_fine_tunings_recipe_in_two_steps(tmp_path, mo
     runs/<name>__init) and then fine-tunes from that run's chosen model."""
     import shutil
 
-    import ship_specialists
+    from benchmarks import ship_specialists
 
     import baselines.policies as policies
     from baselines.training import Args, main
@@ -307,8 +306,8 @@ def test_the_header_cites_every_command_of_the_runs_history(board, tmp_path, mon
     """``history.json`` (appended by the leaderboard's stages and by
     ``leaderboard_rerun_slow.py``) becomes the header's list of commands and the json's
     ``retrained`` runs: nothing of it is written by hand."""
-    import _common
-    import leaderboard
+    from benchmarks import _common
+    from benchmarks import leaderboard
 
     out, spec, _ = board
     monkeypatch.setattr(sys, "argv", [os.path.join(ROOT, "benchmarks", "leaderboard.py"), "--time-budget", "10"])
@@ -319,14 +318,14 @@ def test_the_header_cites_every_command_of_the_runs_history(board, tmp_path, mon
                                    {"run": "a", "steps_per_s": 1.0, "cell_median": 2.0}])
     hist = _common.read_history(str(out))
     assert [h["stage"] for h in hist] == ["all", "rerun_slow"]
-    assert hist[0]["command"] == ".venv/bin/python benchmarks/leaderboard.py --time-budget 10"
+    assert hist[0]["command"] == ".venv/bin/python -m benchmarks leaderboard --time-budget 10"
     st = leaderboard.statistics(str(out), spec)
     st["time_budget"] = 10
     res = tmp_path / "results"
     leaderboard.write_results(st, spec, "the stats", 720.0, str(res), history=hist)
     head = (res / "leaderboard.md").read_text().splitlines()[2]
-    assert head.startswith("Commands: `.venv/bin/python benchmarks/leaderboard.py --time-budget 10` (10 min), "
-                           "then `.venv/bin/python benchmarks/leaderboard_rerun_slow.py` (2 min; 2 of the 10 runs")
+    assert head.startswith("Commands: `.venv/bin/python -m benchmarks leaderboard --time-budget 10` (10 min), "
+                           "then `.venv/bin/python -m benchmarks leaderboard_rerun_slow` (2 min; 2 of the 10 runs")
     assert head.endswith("then `the stats`.  ")
     js = json.loads((res / "leaderboard.json").read_text())
     assert js["retrained"] == ["a", "b"] and js["commands"][-1] == "the stats" and len(js["commands"]) == 3
@@ -336,7 +335,7 @@ def test_the_header_cites_every_command_of_the_runs_history(board, tmp_path, mon
 def test_the_statistics_repeat_exactly(board):
     """The bootstrap is seeded, numpy's global generator included (rliable's stratified
     bootstrap draws from it whatever random_state says), and that generator is left as found."""
-    import leaderboard
+    from benchmarks import leaderboard
 
     out, spec, _ = board
     np.random.seed(123)
@@ -352,7 +351,7 @@ def test_the_statistics_repeat_exactly(board):
 def test_a_path_control_run_ships_under_its_own_variant():
     """The arm's path-control generalists have another action space: they ship next to the
     torque agents of the same preset, never over them."""
-    import leaderboard
+    from benchmarks import leaderboard
 
     assert leaderboard.ship_variant("chapter", {"env_kwargs": {"task_distribution": "chapter"}}) == "chapter"
     assert leaderboard.ship_variant("workspace", {"env_kwargs": {"control": "path"}}) == "workspace_path"
@@ -362,7 +361,7 @@ def test_a_path_control_run_ships_under_its_own_variant():
 def test_ship_ranks_meeting_the_target_first():
     """99 of 100 at 1.07 meets the chapter target (>= 0.95, <= 1.10) and 100 at 1.15 does not:
     shipping prefers the first (it ranked by success alone and kept the second)."""
-    import leaderboard
+    from benchmarks import leaderboard
 
     from baselines.evaluate import meets_target
 
@@ -388,7 +387,7 @@ def test_the_statistics_are_recomputed_from_the_committed_scores_alone(board, tm
     file alone, the runs gone, ``--stage stats --scores FILE`` gives the same numbers."""
     import shutil
 
-    import leaderboard
+    from benchmarks import leaderboard
 
     out, spec, _ = board
     results = tmp_path_factory.mktemp("results")
@@ -414,7 +413,7 @@ def test_the_statistics_are_recomputed_from_the_committed_scores_alone(board, tm
 def test_an_unfinished_sweep_leaves_the_statistics_alone(board, tmp_path_factory, monkeypatch):
     """``--stage all`` after an interrupted sweep (runs without a report) scores what finished
     but writes no leaderboard: a partial one must not replace the committed files."""
-    import leaderboard
+    from benchmarks import leaderboard
     import yaml
 
     import baselines.sweep as sweep

@@ -139,7 +139,6 @@ def test_per_env_arguments_and_a_recipe_folder(tmp_path, monkeypatch):
     (recipes / "ppo.yml").write_text((recipes / "ppo.yml").read_text() + "\n# a changed recipe\n")
     assert trial_key({**cfg, "hyperparams": str(recipes)}) != with_recipes
     # the leaderboard's cells are the envs' own
-    sys.path.insert(0, ROOT)
     from benchmarks.leaderboard import cells
 
     kws = {e: kw for e, kw, _ in cells(spec)}
