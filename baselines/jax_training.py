@@ -218,254 +218,10 @@ def training_env(fenv, goal: dict | None, shaping: float, shaping_kind: str, sha
 
 # ------------------------------------------------------------------ the algorithms
 def _algorithm_class(algo: str):
-    """rejax's class of ``algo`` with the network of SB3's layout (PPO: separate actor and
-    critic widths, ``log_std_init``, SB3's orthogonal initialization; TD3: the width of
-    ``net_arch``) and VecNormalize's clipping of normalized observations."""
-    import distrax
-    import jax
-    import jax.numpy as jnp
-    import rejax
-    from flax import linen as nn
-    from flax.linen.initializers import constant, orthogonal
-    from rejax.networks import DeterministicPolicy, QNetwork
+    """rejax's class of ``algo`` as this backend trains it (:mod:`baselines._rejax_agents`)."""
+    from baselines import _rejax_agents
 
-    class OrthoMLP(nn.Module):  # SB3's initialization: orthogonal, gain sqrt 2, zero biases
-        hidden_layer_sizes: tuple
-        activation: object
-
-        @nn.compact
-        def __call__(self, x):
-            x = x.reshape((x.shape[0], -1))
-            for size in self.hidden_layer_sizes:
-                x = self.activation(nn.Dense(size, kernel_init=orthogonal(np.sqrt(2.0)))(x))
-            return x
-
-    class OrthoVNetwork(OrthoMLP):  # the value head's gain 1, as SB3's
-        @nn.compact
-        def __call__(self, obs):
-            x = super().__call__(obs)  # the hidden layers first: Dense_0, Dense_1, ..., the head last
-            return nn.Dense(1, kernel_init=orthogonal(1.0))(x).squeeze(1)
-
-    class GaussianPolicy(nn.Module):
-        action_dim: int
-        action_range: tuple
-        hidden_layer_sizes: tuple
-        activation: object
-        log_std_init: float = 0.0
-
-        def setup(self):
-            self.features = OrthoMLP(self.hidden_layer_sizes, self.activation)
-            self.action_mean = nn.Dense(self.action_dim, kernel_init=orthogonal(0.01))  # SB3's gain 0.01
-            self.action_log_std = self.param("action_log_std", constant(self.log_std_init, jnp.float32),
-                                             (self.action_dim,))
-
-        def _action_dist(self, obs):
-            return distrax.MultivariateNormalDiag(loc=self.action_mean(self.features(obs)),
-                                                  scale_diag=jnp.exp(self.action_log_std))
-
-        def __call__(self, obs, rng):
-            d = self._action_dist(obs)
-            a = d.sample(seed=rng)
-            return a, d.log_prob(a), d.entropy()
-
-        def act(self, obs, rng):
-            return jnp.clip(self.action_mean(self.features(obs)), self.action_range[0], self.action_range[1])
-
-        def log_prob_entropy(self, obs, action):
-            d = self._action_dist(obs)
-            return d.log_prob(action), d.entropy()
-
-        def action_log_prob(self, obs, rng):
-            d = self._action_dist(obs)
-            a = d.sample(seed=rng)
-            return a, d.log_prob(a)
-
-    from rejax.algos.algorithm import register_init
-    from rejax.algos.mixins import RMSState
-
-    def clip_norm(self, rms_state, x):
-        z = (x - rms_state.mean) / jnp.sqrt(rms_state.var + NORM_EPS)
-        return jnp.clip(z, -CLIP_OBS, CLIP_OBS).astype(jnp.float32)
-
-    @register_init
-    def rms_init(self, rng):  # the statistics in float64, as VecNormalize's
-        shape = self.env.observation_space(self.env_params).shape
-        return {"obs_rms_state": RMSState(mean=jnp.zeros(shape, jnp.float64), var=jnp.ones(shape, jnp.float64),
-                                          count=jnp.asarray(1e-4, jnp.float64))}
-
-    if algo == "ppo":
-        from rejax.algos.ppo import Trajectory
-
-        class PPO(rejax.PPO):
-            normalize_obs = clip_norm
-            initialize_obs_rms_state = rms_init
-
-            def collect_trajectories(self, ts):
-                """rejax's rollout, with SB3's treatment of the time limit: a truncated step's
-                reward gets ``gamma V(s_T)`` of the observation it ended in (rejax ends it as
-                a termination; the critic runs on those only on steps where some env was
-                truncated).  The scan carries the env's part of the state alone, the networks
-                are its constants (rejax's carries the whole training state, optimizers
-                included: half the rollout's time on one core went to moving it)."""
-                actor_p, critic_p = ts.actor_ts.params, ts.critic_ts.params
-                space = self.env.action_space(self.env_params)
-                norm = self.normalize_observations
-
-                def env_step(carry, unused):
-                    rng, env_state, last_obs, rms = carry
-                    rng, new_rng = jax.random.split(rng)
-                    rng_steps, rng_action = jax.random.split(new_rng, 2)
-                    rng_steps = jax.random.split(rng_steps, self.num_envs)
-                    unclipped, log_prob = self.actor.apply(actor_p, last_obs, rng_action, method="action_log_prob")
-                    value = self.critic.apply(critic_p, last_obs)
-                    action = jnp.clip(unclipped, space.low, space.high)
-                    next_obs, env_state, reward, done, info = self.vmap_step(rng_steps, env_state, action,
-                                                                             self.env_params)
-                    if norm:
-                        rms, next_obs = self.update_and_normalize_obs(rms, next_obs)
-                        term_obs = self.normalize_obs(rms, info["terminal_obs"])
-                    else:
-                        term_obs = info["terminal_obs"]
-                    trunc = info["truncated"]
-                    boot = jax.lax.cond(jnp.any(trunc), lambda: self.critic.apply(critic_p, term_obs),
-                                        lambda: jnp.zeros_like(value))
-                    reward = reward + jnp.where(trunc, self.gamma * boot, 0.0).astype(reward.dtype)
-                    return (rng, env_state, next_obs, rms), Trajectory(last_obs, unclipped, log_prob, reward, value,
-                                                                       done)
-
-                rms0 = ts.obs_rms_state if norm else None
-                (rng, env_state, last_obs, rms), traj = jax.lax.scan(
-                    env_step, (ts.rng, ts.env_state, ts.last_obs, rms0), None, self.num_steps)
-                ts = ts.replace(rng=rng, env_state=env_state, last_obs=last_obs, last_done=traj.done[-1],
-                                global_step=ts.global_step + self.num_steps * self.num_envs)
-                if norm:
-                    ts = ts.replace(obs_rms_state=rms)
-                return ts, traj
-
-            def train_iteration(self, ts):
-                """rejax's iteration (rollout, GAE, epochs of shuffled minibatches; the same
-                random numbers, so the same numbers), with the update loops carrying the two
-                networks' training states alone: rejax's carry the whole training state, env
-                and rollout included, through every minibatch."""
-                from rejax.algos.ppo import AdvantageMinibatch
-
-                ts, traj = self.collect_trajectories(ts)
-                last_val = self.critic.apply(ts.critic_ts.params, ts.last_obs)
-                last_val = jnp.where(ts.last_done, 0, last_val)
-                advantages, targets = self.calculate_gae(traj, last_val)
-                batch = AdvantageMinibatch(traj, advantages, targets)
-
-                def minibatch(nets, mb):
-                    t = self.update(ts.replace(actor_ts=nets[0], critic_ts=nets[1]), mb)
-                    return (t.actor_ts, t.critic_ts), None
-
-                def epoch(carry, unused):
-                    rng, nets = carry
-                    rng, mb_rng = jax.random.split(rng)
-                    nets, _ = jax.lax.scan(minibatch, nets, self.shuffle_and_split(batch, mb_rng))
-                    return (rng, nets), None
-
-                (rng, (actor_ts, critic_ts)), _ = jax.lax.scan(epoch, (ts.rng, (ts.actor_ts, ts.critic_ts)), None,
-                                                                self.num_epochs)
-                return ts.replace(rng=rng, actor_ts=actor_ts, critic_ts=critic_ts)
-
-            @classmethod
-            def create_agent(cls, config, env, env_params):
-                kw = config.pop("agent_kwargs")
-                act = getattr(nn, kw["activation"])
-                space = env.action_space(env_params)
-                actor = GaussianPolicy(int(np.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act,
-                                       kw["log_std_init"])
-                return {"actor": actor, "critic": OrthoVNetwork(tuple(kw["vf"]), act)}
-
-        return PPO
-    from functools import partial
-
-    from rejax.buffers import ReplayBuffer
-
-    class UniformReplay(ReplayBuffer):
-        """rejax's buffer sampling as SB3 samples: uniform indices with replacement (rejax draws
-        without replacement through ``random.choice`` over the whole buffer, a sort of
-        ``buffer_size`` entries per gradient step)."""
-
-        @partial(jax.jit, static_argnames=("num",))
-        def sample(self, num, rng):
-            idx = jax.random.randint(rng, (num,), 0, jnp.maximum(self.num_entries, 1))
-            return jax.tree.map(lambda arr: arr[idx], self.data)
-
-    @register_init
-    def replay_init(self, rng):
-        buf = ReplayBuffer.empty(self.buffer_size, self.obs_space, self.action_space)
-        return {"replay_buffer": UniformReplay(size=buf.size, data=buf.data, index=buf.index, full=buf.full)}
-
-    from rejax.buffers import Minibatch
-
-    def step_and_store(self, ts, actions, rng_steps):
-        """The vector step of an off-policy collection and what the replay buffer keeps of it,
-        as SB3's does at a time limit: the observation the step ended in (not the auto-reset's)
-        and ``done`` only for a termination (a truncated step is bootstrapped)."""
-        next_obs, env_state, rewards, dones, info = self.vmap_step(jax.random.split(rng_steps, self.num_envs),
-                                                                   ts.env_state, actions, self.env_params)
-        if self.normalize_observations:
-            ts = ts.replace(obs_rms_state=self.update_obs_rms(ts.obs_rms_state, next_obs))
-        ended = jnp.where(dones[:, None], info["terminal_obs"], next_obs)
-        batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=ended,
-                          done=dones & ~info["truncated"])
-        ts = ts.replace(last_obs=next_obs, env_state=env_state, global_step=ts.global_step + self.num_envs)
-        return ts, batch
-
-    if algo == "sac":
-        class SAC(rejax.SAC):
-            normalize_obs = clip_norm
-            initialize_obs_rms_state = rms_init
-            initialize_replay_buffer = replay_init
-
-            def collect_transitions(self, ts):
-                """rejax's, with the time limit bootstrapped (:func:`step_and_store`)."""
-                rng, rng_action = jax.random.split(ts.rng)
-                ts = ts.replace(rng=rng)
-                obs = self.normalize_obs(ts.obs_rms_state, ts.last_obs) if self.normalize_observations else ts.last_obs
-                actions = self.actor.apply(ts.actor_ts.params, obs, rng_action, method="act")
-                rng, rng_steps = jax.random.split(ts.rng)
-                return step_and_store(self, ts.replace(rng=rng), actions, rng_steps)
-
-        return SAC
-
-    class TD3(rejax.TD3):
-        normalize_obs = clip_norm
-        initialize_obs_rms_state = rms_init
-        initialize_replay_buffer = replay_init
-
-        def collect_transitions(self, ts, uniform=False):
-            """rejax's, with the exploration noise drawn in the actions' float32 (its default
-            dtype is float64 under x64, which its ``cond`` against uniform actions refuses) and
-            the time limit bootstrapped (:func:`step_and_store`)."""
-
-            rng, rng_action = jax.random.split(ts.rng)
-            ts = ts.replace(rng=rng)
-
-            def sample_uniform(rng):
-                return jax.vmap(self.env.action_space(self.env_params).sample)(jax.random.split(rng, self.num_envs))
-
-            def sample_policy(rng):
-                obs = self.normalize_obs(ts.obs_rms_state, ts.last_obs) if self.normalize_observations else ts.last_obs
-                a = self.actor.apply(ts.actor_ts.params, obs)
-                noise = self.exploration_noise * jax.random.normal(rng, a.shape, a.dtype)
-                return jnp.clip(a + noise, self.action_space.low, self.action_space.high).astype(jnp.float32)
-
-            actions = jax.lax.cond(uniform, sample_uniform, sample_policy, rng_action)
-            rng, rng_steps = jax.random.split(ts.rng)
-            return step_and_store(self, ts.replace(rng=rng), actions, rng_steps)
-
-        @classmethod
-        def create_agent(cls, config, env, env_params):
-            kw = config.pop("agent_kwargs")
-            act = getattr(nn, kw["activation"])
-            space = env.action_space(env_params)
-            actor = DeterministicPolicy(int(np.prod(space.shape)), (space.low, space.high), tuple(kw["pi"]), act)
-            return {"actor": actor, "critic": QNetwork(tuple(kw["pi"]), act)}
-
-    return TD3
+    return _rejax_agents.CLASSES[algo]
 
 
 def algorithm_config(algo: str, hp: dict, n_envs: int, chunk: int) -> dict:
@@ -719,225 +475,303 @@ def _checkpoint_dirs(out: str) -> list[tuple[int, str]]:
 
 # ------------------------------------------------------------------ the run
 def train(args, out: str, hp: dict, setup, resume: bool) -> dict:
-    """The run of :func:`baselines.training.main` on JAX, into the checked and locked ``out``."""
+    """The run of :func:`baselines.training.main` on JAX, into the checked and locked ``out``
+    (:class:`JaxRun`)."""
     _require_jax()
-    import dataclasses
+    return JaxRun(args, out, hp, setup, resume).run()
 
-    import gymnasium as gym
-    import jax
 
-    jax.config.update("jax_enable_x64", True)  # the envs' physics in float64, as the numba envs
-    import jax.numpy as jnp
+class JaxRun:
+    """One training run on JAX: the settings checked and the JAX envs drawn
+    (:meth:`__init__`), the agent built and compiled (:meth:`build`), the state restored from the
+    newest readable checkpoint (:meth:`restore`), then chunks of about ``--eval-freq`` env steps
+    trained one after the other, each followed by the evaluation on the validation instances
+    that keeps the best model (:meth:`evaluate`), the curriculum's check (:meth:`advance`) and
+    a checkpoint when due (:meth:`checkpoint`); the end is the SB3 backend's
+    (:func:`baselines.training.select_and_report`)."""
 
-    import envs  # noqa: F401
-    from baselines import protocol
-    from baselines.agent_io import save_agent
-    from baselines.evaluate import is_randomized
-    from baselines.shaping import goal_spec
-    from baselines.training import _failure_gamma, check_resume_args, curriculum_bases, select_and_report
-    from envs import functional
-    from ftsolver.io import write_json_atomic
+    def __init__(self, args, out: str, hp: dict, setup, resume: bool):
+        import gymnasium as gym
+        import jax
 
-    algo = args.algo
-    if resume:
-        check_resume_args(out, args)
-    notes = check_setup(algo, hp, setup)
-    for n in notes:
-        print(f"note: {n}", file=sys.stderr)
-    n_envs = args.n_envs or setup.n_envs
-    total = int(args.timesteps or setup.n_timesteps)
-    gamma = float(hp.get("gamma", 0.99))
-    shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
-    stages, stage_success = setup.curriculum, setup.curriculum_success
-    kw = {**args.env_kwargs, **args.train_env_kwargs}
-    bases = curriculum_bases(args.env, kw, setup.curriculum_kwargs)
-    if set(bases) - {"line_tol"}:
-        raise ValueError(f"curriculum_kwargs {sorted(set(bases) - {'line_tol'})}: the JAX backend scales line_tol "
-                         "only (a column of the arm's instances).")
-    normalized = bool(setup.normalize is not None and setup.normalize.get("norm_obs", True))
-    if setup.normalize is not None and setup.normalize.get("norm_reward", False):
-        raise ValueError("normalize norm_reward=True: the JAX backend normalizes observations only.")
-    goal = goal_spec(gym.make(args.env, **args.env_kwargs)) if (setup.shaping or setup.log_features) else None
-    log_spec = goal if setup.log_features else False
-    spec = {"env": args.env, "log_features": log_spec, "action_levels": None, "action_repeat": 1,
-            "action_gain": 1.0, "normalized": normalized, "backend": "jax"}
+        jax.config.update("jax_enable_x64", True)  # the envs' physics in float64, as the numba envs
 
-    randomized = is_randomized(args.env_kwargs)
-    pool = int(hp.pop("train_instances", functional.env.POOL if randomized else 1))
-    if not 1 <= pool <= functional.env.MAX_POOL:
-        raise ValueError(f"train_instances={pool}: 1 to {functional.env.MAX_POOL}.")
-    t0 = time.time()
-    fenv, tparams = functional.make(args.env, seeds=protocol.train_pool(args.seed, pool), **kw)
-    n_eval = args.eval_episodes if randomized else 1
-    venv_, vparams = functional.make(args.env, seeds=protocol.seeds("validation", n_eval), optima=True,
-                                     **args.env_kwargs)
-    t_opt = np.asarray(vparams.instances.t_opt)
-    line_col = None
-    if bases:
-        from envs.functional.two_link import _LINE_TOL as line_col
-    print(f"JAX envs: {pool} training and {n_eval} validation instances drawn in {time.time() - t0:.1f} s")
+        import envs  # noqa: F401
+        from baselines import protocol
+        from baselines.evaluate import is_randomized
+        from baselines.shaping import goal_spec
+        from baselines.training import check_resume_args, curriculum_bases
+        from envs import functional
 
-    def stage_params(p, scale):
+        self.args, self.out, self.hp, self.setup, self.resume = args, out, hp, setup, resume
+        self.algo = algo = args.algo
+        if resume:
+            check_resume_args(out, args)
+        self.notes = check_setup(algo, hp, setup)
+        for n in self.notes:
+            print(f"note: {n}", file=sys.stderr)
+        self.n_envs = args.n_envs or setup.n_envs
+        self.total = int(args.timesteps or setup.n_timesteps)
+        self.gamma = float(hp.get("gamma", 0.99))
+        self.shaping_gamma = self.gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
+        self.stages, self.stage_success = setup.curriculum, setup.curriculum_success
+        kw = {**args.env_kwargs, **args.train_env_kwargs}
+        self.bases = curriculum_bases(args.env, kw, setup.curriculum_kwargs)
+        if set(self.bases) - {"line_tol"}:
+            raise ValueError(f"curriculum_kwargs {sorted(set(self.bases) - {'line_tol'})}: the JAX backend scales "
+                             "line_tol only (a column of the arm's instances).")
+        self.normalized = bool(setup.normalize is not None and setup.normalize.get("norm_obs", True))
+        if setup.normalize is not None and setup.normalize.get("norm_reward", False):
+            raise ValueError("normalize norm_reward=True: the JAX backend normalizes observations only.")
+        self.goal = goal_spec(gym.make(args.env, **args.env_kwargs)) if (setup.shaping or setup.log_features) else None
+        self.spec = {"env": args.env, "log_features": self.goal if setup.log_features else False,
+                     "action_levels": None, "action_repeat": 1, "action_gain": 1.0, "normalized": self.normalized,
+                     "backend": "jax"}
+        randomized = is_randomized(args.env_kwargs)
+        self.pool = int(hp.pop("train_instances", functional.env.POOL if randomized else 1))
+        if not 1 <= self.pool <= functional.env.MAX_POOL:
+            raise ValueError(f"train_instances={self.pool}: 1 to {functional.env.MAX_POOL}.")
+        t0 = time.time()
+        self.fenv, self.tparams = functional.make(args.env, seeds=protocol.train_pool(args.seed, self.pool), **kw)
+        n_eval = args.eval_episodes if randomized else 1
+        self.venv, self.vparams = functional.make(args.env, seeds=protocol.seeds("validation", n_eval), optima=True,
+                                                  **args.env_kwargs)
+        self.t_opt = np.asarray(self.vparams.instances.t_opt)
+        self.line_col = None
+        if self.bases:
+            from envs.functional.two_link import _LINE_TOL
+
+            self.line_col = _LINE_TOL
+        print(f"JAX envs: {self.pool} training and {n_eval} validation instances drawn in {time.time() - t0:.1f} s")
+        self.best_dir = os.path.join(out, "best")
+
+    def stage_params(self, p, scale):
+        """The env parameters ``p`` at goal scale ``scale`` (``line_tol`` follows the goal scale:
+        its task value times the scale)."""
         p = p.replace(goal_scale=float(scale))
-        if line_col is not None:  # line_tol follows the goal scale: its task value times the scale
-            P = p.instances.P.at[:, line_col].set(bases["line_tol"] * scale)
+        if self.line_col is not None:
+            P = p.instances.P.at[:, self.line_col].set(self.bases["line_tol"] * scale)
             p = p.replace(instances=p.instances.replace(P=P))
         return p
 
-    env = training_env(fenv, goal, setup.shaping, setup.shaping_kind, shaping_gamma, bool(setup.log_features),
-                       _failure_gamma(setup.failure_cost, gamma))
-    eval_env = training_env(venv_, goal, 0.0, setup.shaping_kind, 1.0, bool(setup.log_features), None)
+    def build(self) -> None:
+        """The training and evaluation envs (shaping, log features, failure cost), rejax's
+        agent with its configuration, the policy's spaces, the first training state."""
+        import gymnasium as gym
+        import jax
 
-    if algo == "ppo":
-        unit = n_envs * int(hp.get("n_steps", 2048))
-    elif algo == "td3":
-        unit = n_envs * int(hp.get("policy_delay", 2))
-    else:
-        unit = n_envs
-    # chunks of whole rollouts (PPO) or vector steps, about --eval-freq each, that add up to the
-    # budget within a rollout per chunk (SB3's PPO rounds up to whole rollouts too)
-    n_chunks = max(1, -(-total // max(1, args.eval_freq)))
-    chunk = unit * max(1, -(-total // (n_chunks * unit)))
-    cfg = algorithm_config(algo, hp, n_envs, chunk)
-    cfg["normalize_observations"] = normalized
-    if algo == "td3":  # the zoo's Gaussian action noise (none without noise_type, as SB3)
-        cfg["exploration_noise"] = float(setup.noise_std) if setup.noise_type else 0.0
-    cls = _algorithm_class(algo)
-    # the algorithm's numbers as float32 leaves: under x64 a Python float becomes a float64 array
-    # and drags the losses and updates it enters into float64
-    leaves = {k: (np.float32(v) if isinstance(v, float) else v) for k, v in cfg.items()}
-    agent = cls.create(env=env, env_params=stage_params(tparams, stages[0]), **leaves)
-    # evaluation is this module's, between chunks; the env stays ours (rejax wraps it to cast the
-    # observations to Python's float, float64 under x64: ours are float32 already)
-    agent = agent.replace(eval_callback=_no_evaluation, env=env)
-    g = gym.make(args.env, **args.env_kwargs)
-    # the policy's observation space, as the SB3 backend's (VecLogFeatures appends entries within +-50)
-    obs_space = gym.spaces.Box(-np.full(env.n_obs, 50.0, np.float32), np.full(env.n_obs, 50.0, np.float32)) \
-        if setup.log_features else g.observation_space
-    act_space = g.action_space
+        from baselines.training import _failure_gamma
 
-    train_chunk = jax.jit(lambda a, ts: a.train(train_state=ts)[0])
-    max_steps = int(vparams.max_steps_in_episode)
+        args, setup, hp, algo = self.args, self.setup, self.hp, self.algo
+        self.env = training_env(self.fenv, self.goal, setup.shaping, setup.shaping_kind, self.shaping_gamma,
+                                bool(setup.log_features), _failure_gamma(setup.failure_cost, self.gamma))
+        self.eval_env = training_env(self.venv, self.goal, 0.0, setup.shaping_kind, 1.0, bool(setup.log_features),
+                                     None)
+        if algo == "ppo":
+            unit = self.n_envs * int(hp.get("n_steps", 2048))
+        elif algo == "td3":
+            unit = self.n_envs * int(hp.get("policy_delay", 2))
+        else:
+            unit = self.n_envs
+        # chunks of whole rollouts (PPO) or vector steps, about --eval-freq each, that add up to the
+        # budget within a rollout per chunk (SB3's PPO rounds up to whole rollouts too)
+        n_chunks = max(1, -(-self.total // max(1, args.eval_freq)))
+        chunk = unit * max(1, -(-self.total // (n_chunks * unit)))
+        cfg = algorithm_config(algo, hp, self.n_envs, chunk)
+        cfg["normalize_observations"] = self.normalized
+        if algo == "td3":  # the zoo's Gaussian action noise (none without noise_type, as SB3)
+            cfg["exploration_noise"] = float(setup.noise_std) if setup.noise_type else 0.0
+        self.cfg = cfg
+        cls = _algorithm_class(algo)
+        # the algorithm's numbers as float32 leaves: under x64 a Python float becomes a float64 array
+        # and drags the losses and updates it enters into float64
+        leaves = {k: (np.float32(v) if isinstance(v, float) else v) for k, v in cfg.items()}
+        agent = cls.create(env=self.env, env_params=self.stage_params(self.tparams, self.stages[0]), **leaves)
+        # evaluation is this module's, between chunks; the env stays ours (rejax wraps it to cast the
+        # observations to Python's float, float64 under x64: ours are float32 already)
+        self.agent = agent.replace(eval_callback=_no_evaluation, env=self.env)
+        g = gym.make(args.env, **args.env_kwargs)
+        # the policy's observation space, as the SB3 backend's (VecLogFeatures appends entries within +-50)
+        n_obs = self.env.n_obs
+        self.obs_space = (gym.spaces.Box(-np.full(n_obs, 50.0, np.float32), np.full(n_obs, 50.0, np.float32))
+                          if setup.log_features else g.observation_space)
+        self.act_space = g.action_space
+        self.ts = self.agent.init_state(jax.random.PRNGKey(args.seed))
 
-    @jax.jit
-    def evaluate_on(a, ts, params):
-        return rollout(eval_env, params, deterministic_act(a, ts), max_steps)
+    def restore(self) -> None:
+        """The training state and the run's place (steps, stage, best score, evaluations) from
+        the newest checkpoint that reads back whole (``resume``); a ``ValueError`` if none does."""
+        self.place = {"steps": 0, "stage": 0, "best": None, "log": [], "elapsed_s": 0.0}
+        ckpts = _checkpoint_dirs(self.out) if self.resume else []
+        for _, path in reversed(ckpts):
+            try:
+                self.ts, self.place = load_checkpoint(path, self.ts)
+                print(f"resumed from {path} ({self.place['steps']} env steps, curriculum stage "
+                      f"{self.place['stage'] + 1}/{len(self.stages)})")
+                break
+            except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
+                print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+        else:
+            if ckpts:
+                raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {self.out}/checkpoints reads "
+                                 "back; pass --force to start afresh.")
 
-    ts = agent.init_state(jax.random.PRNGKey(args.seed))
-    place = {"steps": 0, "stage": 0, "best": None, "log": [], "elapsed_s": 0.0}
-    ckpts = _checkpoint_dirs(out) if resume else []
-    for steps, path in reversed(ckpts):
-        try:
-            ts, place = load_checkpoint(path, ts)
-            print(f"resumed from {path} ({place['steps']} env steps, curriculum stage {place['stage'] + 1}/{len(stages)})")
-            break
-        except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
-            print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
-    else:
-        if ckpts:
-            raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
-                             "pass --force to start afresh.")
-    args_path = os.path.join(out, "args.json")
-    if not resume or not os.path.exists(args_path):
-        write_json_atomic(args_path, dataclasses.asdict(args))
-        write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+    def compile(self) -> None:
+        """The training chunk and the evaluation rollout, compiled ahead of time (the compile
+        time on its own, ``compile_s``)."""
+        import jax
 
-    best_dir = os.path.join(out, "best")
-    stage = int(place["stage"])
-    steps = int(place["steps"])
-    prior_s = float(place["elapsed_s"])
-    stage_start = int(place.get("stage_start", 0))
-    # the exporter's libraries loaded before the clock starts, as the SB3 backend has them
-    import stable_baselines3  # noqa: F401
-    import torch  # noqa: F401
+        eval_env, max_steps = self.eval_env, int(self.vparams.max_steps_in_episode)
+        train_chunk = jax.jit(lambda a, ts: a.train(train_state=ts)[0])
 
-    # --time-budget counts from here, the compilation included (a real cost of this backend)
-    t_start = time.time()
-    steps_at_start = steps
-    task_vparams = stage_params(vparams, 1.0)
-    train_chunk = train_chunk.lower(agent, ts).compile()  # ahead of time: the compile time on its own
-    evaluate_on = evaluate_on.lower(agent, ts, task_vparams).compile()
-    compile_s = time.time() - t_start
-    evals = place.setdefault("evals", {"timesteps": [], "mean_return": [], "success_rate": [], "mean_ratio": []})
-    out_of_time = False
-    diverged = None
-    last_ckpt = steps
-    stage_params_now = stage_params(tparams, stages[stage])
-    agent = agent.replace(env_params=stage_params_now)
-    progress = _progress(total, steps, args.progress)
-    while steps < total:
-        last = stage == len(stages) - 1
-        ts = train_chunk(agent, ts)
-        jax.block_until_ready(ts)
-        steps = int(ts.global_step)
-        progress(steps)
-        if not all(bool(jnp.all(jnp.isfinite(x))) for x in jax.tree_util.tree_leaves(ts.actor_ts.params)):
-            diverged = {"env_steps": steps, "error": "the policy's parameters are NaN or inf"}
-            print(f"training diverged at {steps} env steps; the run ends with its best model so far", file=sys.stderr)
-            break
-        elapsed = prior_s + time.time() - t_start
-        ok, t, ret = evaluate_on(agent, ts, task_vparams)
+        @jax.jit
+        def evaluate_on(a, ts, params):
+            return rollout(eval_env, params, deterministic_act(a, ts), max_steps)
+
+        self.task_vparams = self.stage_params(self.vparams, 1.0)
+        self.train_chunk = train_chunk.lower(self.agent, self.ts).compile()
+        self.evaluate_on = evaluate_on.lower(self.agent, self.ts, self.task_vparams).compile()
+
+    def export(self):
+        """The current policy as the SB3 policy of the same architecture."""
+        return export_policy(self.algo, self.ts, self.cfg, self.obs_space, self.act_space)
+
+    def evaluate(self, steps: int, elapsed: float) -> None:
+        """The deterministic policy on the validation instances (the task itself), logged to
+        ``eval/evaluations.json``; a new best score saves the policy into ``best/``."""
+        from baselines.agent_io import save_agent
+        from ftsolver.io import write_json_atomic
+
+        ok, t, ret = self.evaluate_on(self.agent, self.ts, self.task_vparams)
         score = float(np.mean(np.asarray(ret)))
-        val = summary(ok, t, t_opt)
+        val = summary(ok, t, self.t_opt)
         for k, v in (("timesteps", steps), ("mean_return", score), ("success_rate", val["success_rate"]),
                      ("mean_ratio", val["mean_ratio"])):
-            evals[k].append(v)
-        write_json_atomic(os.path.join(out, "eval", "evaluations.json"), {"split": "validation", **evals})
-        if place["best"] is None or score > place["best"]:
-            place["best"] = score
-            save_agent(best_dir, export_policy(algo, ts, cfg, obs_space, act_space), algo,
-                       normalization(ts, gamma, normalized), spec)
-            write_json_atomic(os.path.join(best_dir, "best.json"), {"steps": steps, "mean_reward": score,
-                                                                      "elapsed_s": elapsed,
-                                                                      "validation": val})
-        if not last:
-            sok, _, _ = evaluate_on(agent, ts, stage_params(vparams, stages[stage]))
-            share = (total - stage_start) // (len(stages) - stage)
-            reached = float(np.mean(np.asarray(sok))) >= stage_success
-            if reached or steps - stage_start >= share:
-                place["log"].append({"stage": stage, "goal_scale": stages[stage], "end_step": steps,
-                                     "reached": bool(reached)})
-                stage += 1
-                stage_start = steps
-                agent = agent.replace(env_params=stage_params(tparams, stages[stage]))
-                print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {stages[stage]:g} from {steps} env steps")
-        if args.time_budget is not None and elapsed >= args.time_budget:
-            out_of_time = True
-        if steps - last_ckpt >= args.checkpoint_freq or out_of_time or steps >= total:
-            place.update(steps=steps, stage=stage, elapsed_s=elapsed, stage_start=stage_start)
-            save_checkpoint(os.path.join(out, "checkpoints", f"step_{steps}"), ts, place)
-            last_ckpt = steps
-            for _, old in _checkpoint_dirs(out)[:-KEEP_CHECKPOINTS]:  # a state holds the replay buffer: the newest few
-                shutil.rmtree(old, ignore_errors=True)
-        if out_of_time:
-            break
-    progress(None)
-    wall = time.time() - t_start
-    have_last = diverged is None
-    if have_last:
-        save_agent(out, export_policy(algo, ts, cfg, obs_space, act_space), algo, normalization(ts, gamma, normalized),
-                   spec)
-    fields = {
-        "backend": "jax", "backend_notes": notes,
-        "training_steps": steps, "time_budget_s": args.time_budget, "stopped_by_time_budget": out_of_time,
-        "diverged": diverged, "wall_time_s": prior_s + wall, "wall_time_this_invocation_s": wall,
-        "compile_s": compile_s,
-        # training (and its evaluations) after the compilation, and with it
-        "steps_per_s": (steps - steps_at_start) / (wall - compile_s) if wall > compile_s and steps > steps_at_start
-        else None,
-        "steps_per_s_with_compile": (steps - steps_at_start) / wall if wall > 0 and steps > steps_at_start else None,
-        "training_instances": pool,
-        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": place["log"],
-                       "also_scaled": bases},
-        "hyperparameters": {**{k: (str(v) if k == "policy_kwargs" else v) for k, v in hp.items()}, "n_envs": n_envs,
-                            "shaping": setup.shaping, "shaping_kind": setup.shaping_kind,
-                            "shaping_gamma": shaping_gamma, "log_features": setup.log_features,
-                            "normalize": setup.normalize, "failure_cost": setup.failure_cost,
-                            "rejax": {k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()
-                                      if not isinstance(v, dict)} | {"agent_kwargs": cfg.get("agent_kwargs")}},
-    }
-    json.dumps(fields)  # plain data
-    return select_and_report(args, out, have_last=have_last, best_dir=best_dir, fields=fields)
+            self.evals[k].append(v)
+        write_json_atomic(os.path.join(self.out, "eval", "evaluations.json"), {"split": "validation", **self.evals})
+        if self.place["best"] is None or score > self.place["best"]:
+            self.place["best"] = score
+            save_agent(self.best_dir, self.export(), self.algo, normalization(self.ts, self.gamma, self.normalized),
+                       self.spec)
+            write_json_atomic(os.path.join(self.best_dir, "best.json"),
+                              {"steps": steps, "mean_reward": score, "elapsed_s": elapsed, "validation": val})
+
+    def advance(self, steps: int) -> None:
+        """On to the next curriculum stage once the policy reaches the stage's goal set on
+        ``stage_success`` of the validation instances, or has spent the stage's share."""
+        if self.stage == len(self.stages) - 1:
+            return
+        sok, _, _ = self.evaluate_on(self.agent, self.ts, self.stage_params(self.vparams, self.stages[self.stage]))
+        share = (self.total - self.stage_start) // (len(self.stages) - self.stage)
+        reached = float(np.mean(np.asarray(sok))) >= self.stage_success
+        if reached or steps - self.stage_start >= share:
+            self.place["log"].append({"stage": self.stage, "goal_scale": self.stages[self.stage], "end_step": steps,
+                                      "reached": bool(reached)})
+            self.stage += 1
+            self.stage_start = steps
+            self.agent = self.agent.replace(env_params=self.stage_params(self.tparams, self.stages[self.stage]))
+            print(f"curriculum stage {self.stage + 1}/{len(self.stages)}: goal scale {self.stages[self.stage]:g} "
+                  f"from {steps} env steps")
+
+    def checkpoint(self, steps: int, elapsed: float) -> None:
+        """The whole training state with the run's place; the newest :data:`KEEP_CHECKPOINTS`
+        kept (a state holds the replay buffer)."""
+        self.place.update(steps=steps, stage=self.stage, elapsed_s=elapsed, stage_start=self.stage_start)
+        save_checkpoint(os.path.join(self.out, "checkpoints", f"step_{steps}"), self.ts, self.place)
+        for _, old in _checkpoint_dirs(self.out)[:-KEEP_CHECKPOINTS]:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def run(self) -> dict:
+        import dataclasses
+
+        import jax
+        import jax.numpy as jnp
+
+        from baselines.agent_io import save_agent
+        from baselines.training import select_and_report
+        from ftsolver.io import write_json_atomic
+
+        args, out = self.args, self.out
+        self.build()
+        self.restore()
+        args_path = os.path.join(out, "args.json")
+        if not self.resume or not os.path.exists(args_path):
+            write_json_atomic(args_path, dataclasses.asdict(args))
+            write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+        place = self.place
+        self.stage = int(place["stage"])
+        steps = int(place["steps"])
+        prior_s = float(place["elapsed_s"])
+        self.stage_start = int(place.get("stage_start", 0))
+        # the exporter's libraries loaded before the clock starts, as the SB3 backend has them
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+
+        # --time-budget counts from here, the compilation included (a real cost of this backend)
+        t_start = time.time()
+        steps_at_start = steps
+        self.compile()
+        compile_s = time.time() - t_start
+        self.evals = place.setdefault("evals", {"timesteps": [], "mean_return": [], "success_rate": [],
+                                                "mean_ratio": []})
+        out_of_time = False
+        diverged = None
+        last_ckpt = steps
+        self.agent = self.agent.replace(env_params=self.stage_params(self.tparams, self.stages[self.stage]))
+        progress = _progress(self.total, steps, args.progress)
+        while steps < self.total:
+            self.ts = self.train_chunk(self.agent, self.ts)
+            jax.block_until_ready(self.ts)
+            steps = int(self.ts.global_step)
+            progress(steps)
+            if not all(bool(jnp.all(jnp.isfinite(x))) for x in jax.tree_util.tree_leaves(self.ts.actor_ts.params)):
+                diverged = {"env_steps": steps, "error": "the policy's parameters are NaN or inf"}
+                print(f"training diverged at {steps} env steps; the run ends with its best model so far",
+                      file=sys.stderr)
+                break
+            elapsed = prior_s + time.time() - t_start
+            self.evaluate(steps, elapsed)
+            self.advance(steps)
+            if args.time_budget is not None and elapsed >= args.time_budget:
+                out_of_time = True
+            if steps - last_ckpt >= args.checkpoint_freq or out_of_time or steps >= self.total:
+                self.checkpoint(steps, elapsed)
+                last_ckpt = steps
+            if out_of_time:
+                break
+        progress(None)
+        wall = time.time() - t_start
+        have_last = diverged is None
+        if have_last:
+            save_agent(out, self.export(), self.algo, normalization(self.ts, self.gamma, self.normalized), self.spec)
+        fields = self.report_fields(steps, steps_at_start, prior_s, wall, compile_s, out_of_time, diverged)
+        return select_and_report(args, out, have_last=have_last, best_dir=self.best_dir, fields=fields)
+
+    def report_fields(self, steps, steps_at_start, prior_s, wall, compile_s, out_of_time, diverged) -> dict:
+        """The training's part of ``report.json`` (plain data): steps, time, compile time,
+        curriculum, settings (rejax's configuration among them)."""
+        setup, hp, cfg = self.setup, self.hp, self.cfg
+        new = steps - steps_at_start
+        fields = {
+            "backend": "jax", "backend_notes": self.notes,
+            "training_steps": steps, "time_budget_s": self.args.time_budget, "stopped_by_time_budget": out_of_time,
+            "diverged": diverged, "wall_time_s": prior_s + wall, "wall_time_this_invocation_s": wall,
+            "compile_s": compile_s,
+            # training (and its evaluations) after the compilation, and with it
+            "steps_per_s": new / (wall - compile_s) if wall > compile_s and new > 0 else None,
+            "steps_per_s_with_compile": new / wall if wall > 0 and new > 0 else None,
+            "training_instances": self.pool,
+            "curriculum": {"goal_scales": self.stages, "success_to_advance": self.stage_success,
+                           "stages": self.place["log"], "also_scaled": self.bases},
+            "hyperparameters": {**{k: (str(v) if k == "policy_kwargs" else v) for k, v in hp.items()},
+                                "n_envs": self.n_envs, "shaping": setup.shaping, "shaping_kind": setup.shaping_kind,
+                                "shaping_gamma": self.shaping_gamma, "log_features": setup.log_features,
+                                "normalize": setup.normalize, "failure_cost": setup.failure_cost,
+                                "rejax": {k: (list(v) if isinstance(v, tuple) else v) for k, v in cfg.items()
+                                          if not isinstance(v, dict)} | {"agent_kwargs": cfg.get("agent_kwargs")}},
+        }
+        json.dumps(fields)  # plain data
+        return fields
 
 
 def _no_evaluation(algo, ts, rng):

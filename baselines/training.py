@@ -937,234 +937,306 @@ def check_resume_args(out: str, args: Args) -> None:
 
 
 def _train(args: Args, out: str, hp: dict, setup: Setup, resume: bool) -> dict:
-    """The training run of :func:`main`, into the checked and locked folder ``out``."""
-    import gymnasium as gym
-    import torch
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
+    """The training run of :func:`main` on SB3, into the checked and locked folder ``out``
+    (:class:`CurriculumTrainer`)."""
+    return CurriculumTrainer(args, out, hp, setup, resume).run()
 
-    import envs  # noqa: F401
-    from baselines import protocol
-    from baselines.evaluate import is_randomized
-    from ftsolver.io import read_json, write_json_atomic
 
-    torch.set_num_threads(1)
-    algo = args.algo
-    n_envs = args.n_envs or setup.n_envs
-    total = int(args.timesteps or setup.n_timesteps)
-    shaping, shaping_kind, use_log_features = setup.shaping, setup.shaping_kind, setup.log_features
-    repeat, levels, normalize, policy = setup.action_repeat, setup.action_levels, setup.normalize, setup.policy
-    stages, stage_success = setup.curriculum, setup.curriculum_success
-    gamma = float(hp.get("gamma", 0.99))
-    shaping_gamma = gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
-    os.makedirs(out, exist_ok=True)
-    args_path = os.path.join(out, "args.json")
-    if resume:
-        check_resume_args(out, args)
+class CurriculumTrainer:
+    """One SB3 training run into a checked and locked run folder ``out``: the curriculum's
+    stages trained one after the other (each until the deterministic policy reaches its goal
+    set, or its share of the budget is spent), evaluated periodically on the task itself
+    (goal scale 1, on the validation split) to keep the best model, checkpointed so that
+    ``resume`` continues, and ended by :func:`select_and_report`.
 
-    def write_args():
-        write_json_atomic(args_path, dataclasses.asdict(args))
-        write_json_atomic(os.path.join(out, "env_kwargs.json"), args.env_kwargs)
+    ``run()`` does it all; the steps are its methods: :meth:`restore` (the model, fresh, from
+    the newest readable checkpoint, or from ``args.init``), :meth:`callbacks` (best model and
+    checkpoints), :meth:`train_stage`, :meth:`next_stage` and :meth:`report_fields`.  The
+    training seconds are :meth:`elapsed`: those of earlier invocations (up to the checkpoint
+    resumed from) plus this one's since :meth:`start_clock`."""
 
-    # what predict() must do to raw observations, stored with every saved agent
-    from baselines.shaping import goal_spec
+    def __init__(self, args: Args, out: str, hp: dict, setup: Setup, resume: bool):
+        import gymnasium as gym
 
-    # log features: the goal dims and tolerances of the task itself (goal scale 1)
-    if use_log_features:
-        log_spec = goal_spec(gym.make(args.env, **args.env_kwargs))
-    else:
-        log_spec = False
-    spec = {"env": args.env, "log_features": log_spec, "action_levels": levels,
-            "action_repeat": repeat, "action_gain": setup.action_gain, "normalized": bool(normalize is not None and normalize.get("norm_obs", True))}
+        import envs  # noqa: F401
+        from baselines.shaping import goal_spec
 
-    # env arguments scaled with the goal (curriculum_kwargs): their values in the task itself
-    bases = curriculum_bases(args.env, {**args.env_kwargs, **args.train_env_kwargs}, setup.curriculum_kwargs)
+        self.args, self.out, self.hp, self.setup, self.resume = args, out, hp, setup, resume
+        self.algo = args.algo
+        self.n_envs = args.n_envs or setup.n_envs
+        self.total = int(args.timesteps or setup.n_timesteps)
+        self.repeat = setup.action_repeat
+        self.stages, self.stage_success = setup.curriculum, setup.curriculum_success
+        self.gamma = float(hp.get("gamma", 0.99))
+        self.shaping_gamma = self.gamma if setup.shaping_gamma == "matched" else float(setup.shaping_gamma)
+        self.task_kwargs = {**args.env_kwargs, **args.train_env_kwargs}
+        os.makedirs(out, exist_ok=True)
+        self.args_path = os.path.join(out, "args.json")
+        self.el_path = os.path.join(out, "checkpoints", "elapsed.json")
+        self.best_dir = os.path.join(out, "best")
+        if resume:
+            check_resume_args(out, args)
+        # what predict() must do to raw observations, stored with every saved agent; log
+        # features: the goal dims and tolerances of the task itself (goal scale 1)
+        log_spec = goal_spec(gym.make(args.env, **args.env_kwargs)) if setup.log_features else False
+        self.spec = {"env": args.env, "log_features": log_spec, "action_levels": setup.action_levels,
+                     "action_repeat": self.repeat, "action_gain": setup.action_gain,
+                     "normalized": bool(setup.normalize is not None and setup.normalize.get("norm_obs", True))}
+        # env arguments scaled with the goal (curriculum_kwargs): their values in the task itself
+        self.bases = curriculum_bases(args.env, self.task_kwargs, setup.curriculum_kwargs)
+        # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
+        self.total_decisions = -(-self.total // self.repeat)
+        self.prior_s = 0.0
+        self.t_start = None
 
-    def build(scale, n, seed, training=True):
-        kw = training_env_kwargs(stage_env_kwargs({**args.env_kwargs, **args.train_env_kwargs}, scale, bases),
-                                 setup, training)
-        return make_env(args.env, n, seed, kw, shaping, gamma, normalize, training=training, stall_end=setup.stall_end,
-                        shaping_kind=shaping_kind, log_feats=use_log_features, action_repeat=repeat,
-                        action_levels=levels, action_gain=setup.action_gain, shaping_gamma=shaping_gamma,
-                        failure_gamma=_failure_gamma(setup.failure_cost, gamma))
+    def make_env(self, env_kwargs: dict, n: int, seed: int, training: bool, **extra):
+        s = self.setup
+        return make_env(self.args.env, n, seed, env_kwargs, s.shaping, self.gamma, s.normalize, training=training,
+                        shaping_kind=s.shaping_kind, log_feats=s.log_features, action_repeat=self.repeat,
+                        action_levels=s.action_levels, action_gain=s.action_gain, shaping_gamma=self.shaping_gamma,
+                        **extra)
 
-    # --timesteps counts env steps; the algorithm counts decisions (one per action_repeat env steps)
-    total_decisions = -(-total // repeat)
-    done_steps = 0
-    ckpts = _checkpoints(out) if resume else []  # run_folder.plan: resume only where there are some
-    state = _stage_state(out) if ckpts else {"stage": 0}
-    prior_s = 0.0  # training time of the earlier invocations, up to the checkpoint resumed from
-    el_path = os.path.join(out, "checkpoints", "elapsed.json")
-    stage = min(int(state["stage"]), len(stages) - 1)
-    venv = build(stages[stage], n_envs, protocol.train_seed(args.seed + stage, n_envs))
-    model = _algorithm(algo, policy, venv, args.seed, os.path.join(out, "tb") if args.tensorboard else None, hp,
-                       setup)
-    resumed = None
-    for done_steps, path in reversed(ckpts):  # the newest checkpoint that reads back whole
-        try:
-            _load_checkpoint(model, venv, path)
-            resumed = path
-            break
-        except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
-            print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
-    if ckpts and resumed is None:
-        raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
-                         "pass --force to start afresh.")
+    def build(self, scale: float, n: int, seed: int, training: bool = True):
+        """The envs of a curriculum stage (goal scale ``scale``): ``n`` training envs, or one
+        evaluation env (``training=False``)."""
+        kw = training_env_kwargs(stage_env_kwargs(self.task_kwargs, scale, self.bases), self.setup, training)
+        return self.make_env(kw, n, seed, training, stall_end=self.setup.stall_end,
+                             failure_gamma=_failure_gamma(self.setup.failure_cost, self.gamma))
 
-    if resumed is None and args.init:  # a resumed run has its own weights: the checkpoint's
-        _init_from(model, venv, args.init, algo, spec)
-        print(f"initialized from {args.init}")
-    if resumed is not None:
-        prior_s = float(read_json(el_path).get(str(done_steps), 0.0)) if os.path.exists(el_path) else 0.0
-        print(f"resumed from {resumed} ({model.num_timesteps} steps, curriculum stage {stage + 1}/{len(stages)})")
-    else:
+    def start_clock(self) -> None:
+        self.t_start = time.time()
+
+    def elapsed(self) -> float:
+        """Training seconds of the run so far, earlier invocations included."""
+        return self.prior_s + time.time() - self.t_start
+
+    def _train_seed(self, stage: int) -> int:
+        from baselines import protocol
+
+        return protocol.train_seed(self.args.seed + stage, self.n_envs)
+
+    def restore(self) -> None:
+        """The curriculum stage, envs and model: from the newest checkpoint that reads back
+        whole (``resume``), else fresh (from ``args.init``'s weights if given).  A ``ValueError``
+        if none of the checkpoints reads back."""
+        from ftsolver.io import read_json
+
+        args, out = self.args, self.out
+        ckpts = _checkpoints(out) if self.resume else []  # run_folder.plan: resume only where there are some
+        state = _stage_state(out) if ckpts else {"stage": 0}
+        self.stage = min(int(state["stage"]), len(self.stages) - 1)
+        self.stage_log = list(state.get("log", []))
+        self.venv = self.build(self.stages[self.stage], self.n_envs, self._train_seed(self.stage))
+        self.model = _algorithm(self.algo, self.setup.policy, self.venv, args.seed,
+                                os.path.join(out, "tb") if args.tensorboard else None, self.hp, self.setup)
+        resumed = None
         done_steps = 0
-
-    # the best model on the task itself (goal scale 1), with its normalization statistics, chosen
-    # on the validation split (baselines.protocol): the same instances for every run
-    task_eval = make_env(args.env, 1, protocol.first_seed("validation"), {**args.env_kwargs, **args.train_env_kwargs},
-                         shaping, gamma, normalize, training=False, shaping_kind=shaping_kind,
-                         log_feats=use_log_features,
-                         action_repeat=repeat, action_levels=levels, action_gain=setup.action_gain,
-                         shaping_gamma=shaping_gamma)
-    best_dir = os.path.join(out, "best")
-
-    class SaveBest(BaseCallback):
-        """The new best model and its statistics, in the safe format, into ``best/``."""
-
-        def _on_step(self) -> bool:
-            from baselines.agent_io import normalization_to_json, save_agent
-
-            save_agent(best_dir, self.model.policy, algo, normalization_to_json(self.model.get_env()), spec)
-            write_json_atomic(os.path.join(best_dir, "best.json"),
-                              {"steps": int(self.model.num_timesteps) * repeat,
-                               "mean_reward": float(self.parent.best_mean_reward),
-                               "elapsed_s": prior_s + time.time() - t_start})
-            return True
-
-    class Checkpoint(BaseCallback):
-        """Every ``save_freq`` calls: a safe checkpoint and the training seconds at it."""
-
-        def __init__(self, save_freq):
-            super().__init__()
-            self.save_freq = save_freq
-
-        def _on_step(self) -> bool:
-            if self.n_calls % self.save_freq == 0:
-                n = self.model.num_timesteps
-                _save_checkpoint(self.model, self.model.get_env(), os.path.join(out, "checkpoints", f"step_{n}"), spec,
-                                 algo)
-                _record_elapsed(el_path, n, prior_s + time.time() - t_start)
-            return True
-
-    randomized = is_randomized(args.env_kwargs)
-    # a deterministic policy on a fixed instance plays the same episode every time: one is enough
-    n_eval = args.eval_episodes if randomized else 1
-    ckpt_cb = Checkpoint(max(1, args.checkpoint_freq // (n_envs * repeat)))
-    eval_every = max(1, args.eval_freq // (n_envs * repeat))
-    best_cb = EvalCallback(task_eval, n_eval_episodes=n_eval, eval_freq=eval_every, deterministic=True,
-                           best_model_save_path=None, log_path=os.path.join(out, "eval"), verbose=0,
-                           callback_on_new_best=SaveBest())
-    best_json = os.path.join(best_dir, "best.json")
-    if ckpts and os.path.exists(best_json):  # a resumed run keeps the best model found before the interruption
-        best_cb.best_mean_reward = float(read_json(best_json)["mean_reward"])
-    stage_log = list(state.get("log", []))
-    out_of_time = False
-    diverged = None  # {"env_steps", "error"} where the policy's parameters became NaN or inf
-    if not resume or not os.path.exists(args_path):  # once the run is set up and known to go on
-        write_args()
-    # --time-budget counts from here: building the envs, the model and the evaluation env can
-    # take seconds on a loaded machine, and a short budget must still buy training
-    t_start = time.time()
-
-    def run_progress(m) -> float:
-        if args.time_budget is not None:
-            return (prior_s + time.time() - t_start) / args.time_budget
-        return m.num_timesteps / total_decisions
-
-    while True:
-        scale = stages[stage]
-        last = stage == len(stages) - 1
-        left_stages = len(stages) - stage
-        budget = total_decisions - model.num_timesteps
-        if budget <= 0:
-            break
-        cap = budget if last else max(1, budget // left_stages)
-        cbs = [ckpt_cb, best_cb]
-        if setup.explore_anneal:
-            cbs.append(_anneal(algo, setup, run_progress))
-        if setup.lr_anneal:
-            cbs.append(_lr_anneal(setup, float(hp.get("learning_rate", model.learning_rate)), run_progress))
-        if args.time_budget is not None:  # each stage: at most its share of the time left
-            left_s = args.time_budget - (prior_s + time.time() - t_start)
-            if left_s <= 0:
-                out_of_time = True
+        for done_steps, path in reversed(ckpts):  # the newest checkpoint that reads back whole
+            try:
+                _load_checkpoint(self.model, self.venv, path)
+                resumed = path
                 break
+            except Exception as exc:  # a truncated or foreign checkpoint: say so, try the previous one
+                print(f"--resume: checkpoint {path} is unreadable ({exc}); trying the previous one", file=sys.stderr)
+        if ckpts and resumed is None:
+            raise ValueError(f"--resume: none of the {len(ckpts)} checkpoints in {out}/checkpoints reads back; "
+                             "pass --force to start afresh.")
+        if resumed is None and args.init:  # a resumed run has its own weights: the checkpoint's
+            _init_from(self.model, self.venv, args.init, self.algo, self.spec)
+            print(f"initialized from {args.init}")
+        if resumed is not None:
+            if os.path.exists(self.el_path):
+                self.prior_s = float(read_json(self.el_path).get(str(done_steps), 0.0))
+            print(f"resumed from {resumed} ({self.model.num_timesteps} steps, curriculum stage "
+                  f"{self.stage + 1}/{len(self.stages)})")
+        else:
+            done_steps = 0
+        self.done_steps = done_steps
+        self.resumed_from_checkpoint = bool(ckpts)
+
+    def callbacks(self) -> None:
+        """The evaluation on the task itself that keeps the best model (with its normalization
+        statistics, chosen on the validation split: the same instances for every run) and the
+        periodic checkpoints; a resumed run keeps the best model found before the interruption."""
+        from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+
+        from baselines import protocol
+        from baselines.evaluate import is_randomized
+        from ftsolver.io import read_json, write_json_atomic
+
+        args, trainer = self.args, self
+
+        class SaveBest(BaseCallback):
+            """The new best model and its statistics, in the safe format, into ``best/``."""
+
+            def _on_step(self) -> bool:
+                from baselines.agent_io import normalization_to_json, save_agent
+
+                save_agent(trainer.best_dir, self.model.policy, trainer.algo,
+                           normalization_to_json(self.model.get_env()), trainer.spec)
+                write_json_atomic(os.path.join(trainer.best_dir, "best.json"),
+                                  {"steps": int(self.model.num_timesteps) * trainer.repeat,
+                                   "mean_reward": float(self.parent.best_mean_reward),
+                                   "elapsed_s": trainer.elapsed()})
+                return True
+
+        class Checkpoint(BaseCallback):
+            """Every ``save_freq`` calls: a safe checkpoint and the training seconds at it."""
+
+            def __init__(self, save_freq):
+                super().__init__()
+                self.save_freq = save_freq
+
+            def _on_step(self) -> bool:
+                if self.n_calls % self.save_freq == 0:
+                    n = self.model.num_timesteps
+                    _save_checkpoint(self.model, self.model.get_env(),
+                                     os.path.join(trainer.out, "checkpoints", f"step_{n}"), trainer.spec, trainer.algo)
+                    _record_elapsed(trainer.el_path, n, trainer.elapsed())
+                return True
+
+        task_eval = self.make_env(self.task_kwargs, 1, protocol.first_seed("validation"), False)
+        # a deterministic policy on a fixed instance plays the same episode every time: one is enough
+        self.n_eval = args.eval_episodes if is_randomized(args.env_kwargs) else 1
+        self.ckpt_cb = Checkpoint(max(1, args.checkpoint_freq // (self.n_envs * self.repeat)))
+        self.eval_every = max(1, args.eval_freq // (self.n_envs * self.repeat))
+        self.best_cb = EvalCallback(task_eval, n_eval_episodes=self.n_eval, eval_freq=self.eval_every,
+                                    deterministic=True, best_model_save_path=None,
+                                    log_path=os.path.join(self.out, "eval"), verbose=0,
+                                    callback_on_new_best=SaveBest())
+        best_json = os.path.join(self.best_dir, "best.json")
+        if self.resumed_from_checkpoint and os.path.exists(best_json):
+            self.best_cb.best_mean_reward = float(read_json(best_json)["mean_reward"])
+
+    def progress(self, model) -> float:
+        """The run's progress in [0, 1]: of the time budget if there is one, else of the steps."""
+        if self.args.time_budget is not None:
+            return self.elapsed() / self.args.time_budget
+        return model.num_timesteps / self.total_decisions
+
+    def train_stage(self):
+        """Train the current stage: returns ``(stop, out_of_time, diverged, done)``; ``stop``:
+        the stage's success check (None on the last stage, and where nothing was trained: the
+        budget spent, or the time up before the stage); ``diverged``: ``{"env_steps", "error"}``
+        where the policy's parameters became NaN or inf; ``done``: the run ends here."""
+        from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+
+        from baselines import protocol
+
+        args, setup, model = self.args, self.setup, self.model
+        scale = self.stages[self.stage]
+        last = self.stage == len(self.stages) - 1
+        left_stages = len(self.stages) - self.stage
+        budget = self.total_decisions - model.num_timesteps
+        if budget <= 0:
+            return None, False, None, True
+        cap = budget if last else max(1, budget // left_stages)
+        cbs = [self.ckpt_cb, self.best_cb]
+        if setup.explore_anneal:
+            cbs.append(_anneal(self.algo, setup, self.progress))
+        if setup.lr_anneal:
+            cbs.append(_lr_anneal(setup, float(self.hp.get("learning_rate", model.learning_rate)), self.progress))
+        if args.time_budget is not None:  # each stage: at most its share of the time left
+            left_s = args.time_budget - self.elapsed()
+            if left_s <= 0:
+                return None, True, None, True
             cbs.append(_deadline(time.time() + (left_s if last else left_s / left_stages)))
         stop = None
         if not last:
-            stop = _stop_on_stage_success(stage_success)
-            stage_eval = build(scale, 1, protocol.first_seed("validation") + 1 + stage, training=False)
-            cbs.append(EvalCallback(stage_eval, n_eval_episodes=n_eval, eval_freq=eval_every,
+            stop = _stop_on_stage_success(self.stage_success)
+            stage_eval = self.build(scale, 1, protocol.first_seed("validation") + 1 + self.stage, training=False)
+            cbs.append(EvalCallback(stage_eval, n_eval_episodes=self.n_eval, eval_freq=self.eval_every,
                                     deterministic=True, verbose=0, callback_after_eval=stop))
-        if len(stages) > 1:
-            print(f"curriculum stage {stage + 1}/{len(stages)}: goal scale {scale:g}, up to {cap * repeat} env steps")
+        if len(self.stages) > 1:
+            print(f"curriculum stage {self.stage + 1}/{len(self.stages)}: goal scale {scale:g}, "
+                  f"up to {cap * self.repeat} env steps")
         try:
             model.learn(cap, callback=CallbackList(cbs), progress_bar=args.progress, reset_num_timesteps=False,
-                        tb_log_name=algo)
+                        tb_log_name=self.algo)
         except ValueError as exc:  # torch's distributions refuse NaN parameters: the run diverged
             if policy_is_finite(model.policy):
                 raise
-            diverged = {"env_steps": int(model.num_timesteps) * repeat, "error": str(exc).splitlines()[0]}
+            diverged = {"env_steps": int(model.num_timesteps) * self.repeat, "error": str(exc).splitlines()[0]}
             print(f"training diverged at {diverged['env_steps']} env steps: the policy's parameters are NaN or "
                   "inf; the run ends with its best model so far (try a lower learning_rate)", file=sys.stderr)
-            break
-        if args.time_budget is not None and prior_s + time.time() - t_start >= args.time_budget:
-            out_of_time = True
-        if last or out_of_time:
-            break
-        stage_log.append({"stage": stage, "goal_scale": scale, "end_step": int(model.num_timesteps) * repeat,
-                          "reached": bool(stop.reached)})
-        stage += 1
-        new = build(stages[stage], n_envs, protocol.train_seed(args.seed + stage, n_envs))
-        if isinstance(new, VecNormalize) and isinstance(venv, VecNormalize):
-            new.obs_rms, new.ret_rms = venv.obs_rms, venv.ret_rms
-        venv = new
-        model.set_env(venv)
-        # a checkpoint at the stage boundary (written atomically, the statistics first), then
-        # the stage: an interruption anywhere here resumes from a consistent pair
-        ck = os.path.join(out, "checkpoints")
-        n = model.num_timesteps
-        _save_checkpoint(model, venv, os.path.join(ck, f"step_{n}"), spec, algo)
-        _record_elapsed(el_path, n, prior_s + time.time() - t_start)
-        write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": stage, "log": stage_log})
-    wall = time.time() - t_start
-    total_wall = prior_s + wall
-    from baselines.agent_io import normalization_to_json, save_agent
+            return stop, False, diverged, True
+        out_of_time = args.time_budget is not None and self.elapsed() >= args.time_budget
+        return stop, out_of_time, None, last or out_of_time
 
-    if diverged is None:
-        save_agent(out, model.policy, algo, normalization_to_json(venv), spec)
-    env_steps = int(model.num_timesteps) * repeat
-    fields = {
-        "backend": "sb3",
-        "training_steps": env_steps, "time_budget_s": args.time_budget,
-        "stopped_by_time_budget": out_of_time, "diverged": diverged,
-        "wall_time_s": total_wall, "wall_time_this_invocation_s": wall,
-        "steps_per_s": (env_steps - done_steps * repeat) / wall if wall > 0 and env_steps > done_steps * repeat else None,
-        "curriculum": {"goal_scales": stages, "success_to_advance": stage_success, "stages": stage_log,
-                       "also_scaled": bases},
-        "hyperparameters": {**hp, "n_envs": n_envs, "shaping": shaping, "shaping_kind": shaping_kind,
-                            "shaping_gamma": shaping_gamma,
-                            "log_features": use_log_features, "normalize": normalize, "policy": policy,
-                            "action_repeat": repeat, "action_levels": levels, "action_gain": setup.action_gain,
-                            "curriculum_kwargs": list(setup.curriculum_kwargs),
-                            "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
-                            "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
-                            "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
-                            "exploring_starts": setup.exploring_starts,
-                            "policy_kwargs": str(hp.get("policy_kwargs"))},
-    }
-    return select_and_report(args, out, have_last=diverged is None, best_dir=best_dir, fields=fields)
+    def next_stage(self, stop) -> None:
+        """On to the next curriculum stage (its envs keep the normalization statistics), with a
+        checkpoint at the boundary (written atomically, the statistics first): an interruption
+        anywhere here resumes from a consistent pair."""
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        from ftsolver.io import write_json_atomic
+
+        model = self.model
+        self.stage_log.append({"stage": self.stage, "goal_scale": self.stages[self.stage],
+                               "end_step": int(model.num_timesteps) * self.repeat, "reached": bool(stop.reached)})
+        self.stage += 1
+        new = self.build(self.stages[self.stage], self.n_envs, self._train_seed(self.stage))
+        if isinstance(new, VecNormalize) and isinstance(self.venv, VecNormalize):
+            new.obs_rms, new.ret_rms = self.venv.obs_rms, self.venv.ret_rms
+        self.venv = new
+        model.set_env(self.venv)
+        ck = os.path.join(self.out, "checkpoints")
+        n = model.num_timesteps
+        _save_checkpoint(model, self.venv, os.path.join(ck, f"step_{n}"), self.spec, self.algo)
+        _record_elapsed(self.el_path, n, self.elapsed())
+        write_json_atomic(os.path.join(ck, "curriculum.json"), {"stage": self.stage, "log": self.stage_log})
+
+    def run(self) -> dict:
+        import torch
+
+        from ftsolver.io import write_json_atomic
+
+        torch.set_num_threads(1)
+        self.restore()
+        self.callbacks()
+        if not self.resume or not os.path.exists(self.args_path):  # once the run is set up and known to go on
+            write_json_atomic(self.args_path, dataclasses.asdict(self.args))
+            write_json_atomic(os.path.join(self.out, "env_kwargs.json"), self.args.env_kwargs)
+        # --time-budget counts from here: building the envs, the model and the evaluation env can
+        # take seconds on a loaded machine, and a short budget must still buy training
+        self.start_clock()
+        while True:
+            stop, out_of_time, diverged, done = self.train_stage()
+            if done:
+                break
+            self.next_stage(stop)
+        wall = time.time() - self.t_start
+        from baselines.agent_io import normalization_to_json, save_agent
+
+        if diverged is None:
+            save_agent(self.out, self.model.policy, self.algo, normalization_to_json(self.venv), self.spec)
+        return select_and_report(self.args, self.out, have_last=diverged is None, best_dir=self.best_dir,
+                                 fields=self.report_fields(wall, out_of_time, diverged))
+
+    def report_fields(self, wall: float, out_of_time: bool, diverged) -> dict:
+        """The training's part of ``report.json``: steps, time, curriculum, settings."""
+        setup, repeat = self.setup, self.repeat
+        env_steps = int(self.model.num_timesteps) * repeat
+        new_steps = env_steps - self.done_steps * repeat
+        return {
+            "backend": "sb3",
+            "training_steps": env_steps, "time_budget_s": self.args.time_budget,
+            "stopped_by_time_budget": out_of_time, "diverged": diverged,
+            "wall_time_s": self.prior_s + wall, "wall_time_this_invocation_s": wall,
+            "steps_per_s": new_steps / wall if wall > 0 and new_steps > 0 else None,
+            "curriculum": {"goal_scales": self.stages, "success_to_advance": self.stage_success,
+                           "stages": self.stage_log, "also_scaled": self.bases},
+            "hyperparameters": {**self.hp, "n_envs": self.n_envs, "shaping": setup.shaping,
+                                "shaping_kind": setup.shaping_kind, "shaping_gamma": self.shaping_gamma,
+                                "log_features": setup.log_features, "normalize": setup.normalize,
+                                "policy": setup.policy, "action_repeat": repeat, "action_levels": setup.action_levels,
+                                "action_gain": setup.action_gain, "curriculum_kwargs": list(setup.curriculum_kwargs),
+                                "explore_anneal": list(setup.explore_anneal) if setup.explore_anneal else None,
+                                "lr_anneal": list(setup.lr_anneal) if setup.lr_anneal else None,
+                                "stall_end": setup.stall_end, "failure_cost": setup.failure_cost,
+                                "exploring_starts": setup.exploring_starts,
+                                "policy_kwargs": str(self.hp.get("policy_kwargs"))},
+        }
 
 
 def select_and_report(args: Args, out: str, have_last: bool, best_dir: str, fields: dict) -> dict:

@@ -1371,10 +1371,32 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     solve from it certifies (:func:`_confirmed_start_bound`, whose own solves do not);
     ``halve_bulges``: halve the segments of large bulges (:data:`BULGE_REFINE`).  Where a solve
     on halved segments fails, the one without them is returned: the halving never turns a
-    result into a failure."""
+    result into a failure.
+
+    The steps: the problem checked (:func:`_checked_problem`), the path given nodes where its
+    geometry or its forces need them (:func:`_prepared_grid`), the motion found by the
+    chapter's stencil or by the exact passes (:func:`_chapter_motion`,
+    :func:`_segment_motion`), then certified (:func:`_certified`)."""
+    stencil, path, v0, v1 = _checked_problem(system, path, segments, stencil, start_speed, end_speed, collocation)
+    grid = _prepared_grid(system, path, stencil, v0, v1, collocation)
+    unhalved = functools.partial(_solve, system, path, None, stencil, start_speed, end_speed, collocation,
+                                 confirm_bound, False)
+    if stencil == "chapter":
+        motion = _chapter_motion(grid, v0, v1)
+    else:
+        motion = _segment_motion(grid, stencil, v0, v1, halve_bulges, confirm_bound, path, unhalved)
+    if isinstance(motion, Result):
+        return motion
+    return _certified(grid, motion, stencil, unhalved)
+
+
+def _checked_problem(system, path, segments, stencil, start_speed, end_speed, collocation):
+    """``(stencil, path, v0, v1)`` of a problem whose every argument has been checked (a
+    ``ValueError`` naming the value and the fix otherwise): the stencil's current name, the
+    path as a :class:`Path` (the system's default path if None), the end speeds."""
     if stencil == "consistent":
         warnings.warn('stencil="consistent" is now "segment" (exact reachability); the name '
-                      "will be removed in a later release", DeprecationWarning, stacklevel=3)
+                      "will be removed in a later release", DeprecationWarning, stacklevel=4)
         stencil = "segment"
     if stencil not in STENCILS:
         raise ValueError(f"stencil={stencil!r}: choose one of {list(STENCILS)}.")
@@ -1398,7 +1420,6 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         if segments is not None and _check_segments(segments) != path.segments:
             raise ValueError(f"segments={segments} disagrees with the path, which has "
                              f"{path.segments}; pass one or the other.")
-    given_path = path
     v0 = _speed("start_speed", start_speed)
     v1 = _speed("end_speed", end_speed)
     if isinstance(collocation, bool) or not isinstance(collocation, (int, np.integer)) or collocation < 2:
@@ -1407,35 +1428,80 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
         raise ValueError(f"collocation={collocation}: at most {_MAX_COLLOCATION} points per segment (the exact "
                          "passes grow with its square: 1000 takes minutes); for a finer motion pass a path "
                          "with more segments.")
-    q = path.nodes
-    if q.shape[1] != system.n_dof:
+    if path.nodes.shape[1] != system.n_dof:
         raise ValueError(
-            f"path has {q.shape[1]} coordinates per node but the system has {system.n_dof}."
+            f"path has {path.nodes.shape[1]} coordinates per node but the system has {system.n_dof}."
         )
     if path.rest and (v0 > 0 and 0 in path.rest):
         raise ValueError("start_speed > 0 with a rest at node 0 contradict each other.")
+    return stencil, path, v0, v1
+
+
+class _Grid:
+    """The path as a solve refines it, with the dynamics terms at its check points.
+
+    The bounds are imposed at ``collocation`` points per segment (``th``); the forces are also
+    checked on a grid :data:`_REFINE` times finer (``fine``, where the certificate is checked
+    too).  ``node_index``: where the given path's nodes are among the refined path's (None
+    while no node has been added)."""
+
+    def __init__(self, system, path, geometry, collocation):
+        self.system, self.path, self.geometry = system, path, geometry
+        self.lim = np.asarray(system.limits, float)
+        self.collocation = collocation
+        self.fine = _unit_grid(_REFINE * (collocation - 1) + 1)
+        self.th = np.ascontiguousarray(self.fine[::_REFINE])  # (a strided view makes the compiled passes 5x slower)
+        self.node_index = None
+        self.friction = np.zeros(0, np.int64)
+        self.evaluate()
+
+    def evaluate(self):
+        """The path's points and dynamics terms at the check points, for the path as it stands."""
+        self.pts = self.geometry.points(self.fine)
+        self.terms_fine = _point_terms(self.system, *self.pts)
+
+    def add(self, refined):
+        """Take the path and geometry of a refinement (``(path, geometry, index)``, as
+        :func:`with_nodes` returns), keeping track of where the given nodes went."""
+        self.path, self.geometry, idx = refined
+        self.node_index = idx if self.node_index is None else idx[self.node_index]
+
+    def collocation_terms(self):
+        """``(h, TF, T, terms)``: the segments' lengths, the terms at the check points ((m,
+        len(fine), n) each), at the collocation points ((m, J, n)) and the same flattened to
+        (m J, n); friction's terms taken from inside each segment first."""
+        if self.friction.size:
+            self.terms_fine = _friction_from_inside(self.system, self.pts, self.terms_fine, len(self.fine))
+        m = self.path.segments
+        h = self.path.s[1:] - self.path.s[:-1]
+        TF = tuple(np.ascontiguousarray(t.reshape(m, len(self.fine), -1)) for t in self.terms_fine)
+        T = _collocation_terms(*TF, _REFINE)
+        return h, TF, T, tuple(t.reshape(m * self.collocation, -1) for t in T)
+
+    def failed(self, status, message, stencil, start_speeds=None, node_index=None) -> Result:
+        return _failed(status, message, self.path, self.system, self.geometry, stencil, self.lim, start_speeds,
+                       node_index)
+
+
+def _prepared_grid(system, path, stencil, v0, v1, collocation) -> _Grid:
+    """The path with the nodes its geometry and its forces need before any solve: at the
+    geometry's declared breaks (a spline's knots, for the forces are certified as smooth
+    between nodes), graded next to a rest where the joints stand still or the forces are linear
+    in the velocity (:func:`refine_near_rest`), at the reversals of joints with Coulomb
+    friction (:func:`refine_at_reversals`).  Refuses a geometry that is not smooth inside a
+    segment where the solver was not told of it."""
     geometry = PathGeometry(path, end_speed=v1)
-    lim = np.asarray(system.limits, float)
-    # The bounds are imposed at the collocation points; the forces are also checked on a
-    # grid REFINE times finer (where the certificate is checked too)
-    fine = _unit_grid(_REFINE * (collocation - 1) + 1)
-    th = np.ascontiguousarray(fine[::_REFINE])  # (a strided view makes the compiled passes 5x slower)
-    pts = geometry.points(fine)
-    terms_fine = _point_terms(system, *pts)
-    node_index = None
-    # where the given geometry is not smooth (a spline's knots): nodes there, for the forces are
-    # certified as smooth between nodes
+    grid = _Grid(system, path, geometry, collocation)
     L_path = float(path.s[-1] - path.s[0])
     off_nodes = [b for b in path.breaks if np.min(np.abs(path.s - b)) > 1e-12 * L_path]
     if off_nodes:
         if stencil == "chapter":
             raise ValueError(f"breaks {off_nodes} lie inside segments, and the chapter stencil keeps its nodes: "
                              "put nodes at them, or use stencil='segment'.")
-        path, geometry, node_index = with_nodes(path, geometry, np.array(off_nodes))
-        pts = geometry.points(fine)
-        terms_fine = _point_terms(system, *pts)
+        grid.add(with_nodes(path, geometry, np.array(off_nodes)))
+        grid.evaluate()
     if stencil != "chapter":
-        kink = undeclared_break(path)
+        kink = undeclared_break(grid.path)
         if kink is not None:
             raise ValueError(
                 f"the path's geometry is not smooth inside segment {kink[0]} (near s = {kink[1]:.6g}): its q'' has a "
@@ -1443,166 +1509,201 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
                 "be exceeded there unseen); declare where the geometry is not smooth, Path(nodes, s, geometry=..., "
                 "breaks=[...]) (Path.from_spline does it for a scipy spline), and solve puts nodes there.")
     # the joints with Coulomb friction (none where the model keeps the base class's zero)
-    friction = (np.zeros(0, np.int64) if type(system).coulomb is MechanicalSystem.coulomb else
-                np.nonzero(np.any(np.asarray(system.coulomb(pts[0]), float) != 0.0, axis=0))[0])
-    if stencil != "chapter":
-        refined = None
-        if terms_fine[2].any() or _still_at_a_rest_end(pts[1], v0, v1):
-            # forces linear in the velocity (damping), or a path whose joints stand still at a
-            # rest end (q' = 0 there: a clamped spline's): next to that rest the nodes must be
-            # graded for second-order accuracy (see refine_near_rest); a path that is not gets
-            # nodes added.  A clamped 2R spline at 200 segments: 2.4e-3 slow on equal nodes,
-            # 1.6e-4 graded (first order against second, tests/test_robot_paths.py)
-            refined = refine_near_rest(path, geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
-            if refined is not None:
-                path, geometry, idx = refined
-                node_index = idx if node_index is None else idx[node_index]
-        # Coulomb friction jumps where a joint reverses: a node there (refine_at_reversals)
-        at_reversals = (refine_at_reversals(path, geometry, friction, fine, None if refined else pts[1])
-                        if friction.size else None)
-        if at_reversals is not None:
-            path, geometry, idx = at_reversals
-            node_index = idx if node_index is None else idx[node_index]
-        if refined is not None or at_reversals is not None:
-            pts = geometry.points(fine)
-            terms_fine = _point_terms(system, *pts)
+    if type(system).coulomb is not MechanicalSystem.coulomb:
+        grid.friction = np.nonzero(np.any(np.asarray(system.coulomb(grid.pts[0]), float) != 0.0, axis=0))[0]
+    if stencil == "chapter":
+        return grid
+    refined = None
+    if grid.terms_fine[2].any() or _still_at_a_rest_end(grid.pts[1], v0, v1):
+        # forces linear in the velocity (damping), or a path whose joints stand still at a
+        # rest end (q' = 0 there: a clamped spline's): next to that rest the nodes must be
+        # graded for second-order accuracy (see refine_near_rest); a path that is not gets
+        # nodes added.  A clamped 2R spline at 200 segments: 2.4e-3 slow on equal nodes,
+        # 1.6e-4 graded (first order against second, tests/test_robot_paths.py)
+        refined = refine_near_rest(grid.path, grid.geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
+        if refined is not None:
+            grid.add(refined)
+    # Coulomb friction jumps where a joint reverses: a node there (refine_at_reversals)
+    at_reversals = (refine_at_reversals(grid.path, grid.geometry, grid.friction, grid.fine,
+                                        None if refined else grid.pts[1])
+                    if grid.friction.size else None)
+    if at_reversals is not None:
+        grid.add(at_reversals)
+    if refined is not None or at_reversals is not None:
+        grid.evaluate()
+    return grid
+
+
+@dataclass
+class _Motion:
+    """A motion found on a grid, before its certificate: the collocation terms it was found on
+    (``_Grid.collocation_terms``), the squared speeds ``X`` at the nodes and the path
+    accelerations ``kappa`` of the segments, the bounds' tightenings ``margin``, the
+    collocation forces ``F`` with their saturation and the switches' dense check where the
+    passes already computed them (else None), and the message of success."""
+
+    h: np.ndarray
+    T: tuple
+    X: np.ndarray
+    kappa: np.ndarray
+    margin: np.ndarray
+    message: str
+    F: np.ndarray | None = None
+    seg_sat: np.ndarray | None = None
+    switch_forces: tuple | None = None
+    added: int = 0
+
+
+def _chapter_motion(grid: _Grid, v0, v1):
+    """The chapter's printed floating-time stencil (eq. 14.76-14.77), in the same motion
+    representation as the passes': constant path acceleration over each segment.  A failed
+    :class:`Result` if the stencil fails."""
+    h, _, T, _ = grid.collocation_terms()
+    if v0 or v1:
+        raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
+                         "for a moving start or end.")
+    path, m = grid.path, grid.path.segments
+    st, msg, tau = chapter_floating_times(grid.system, path.nodes, [0, *sorted(path.rest), m])
+    if st:
+        return grid.failed(20 + st, msg, "chapter")
+    sd = np.zeros(m + 1)
+    for i in range(m):
+        sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
+    return _Motion(h, T, sd**2, np.zeros(m), np.zeros((m, grid.lim.shape[0], 2)),
+                   "chapter stencil (eq. 14.76-14.77)")
+
+
+def _segment_motion(grid: _Grid, stencil, v0, v1, halve_bulges, confirm_bound, given_path, unhalved):
+    """The exact passes (:func:`_tightened_passes`) and, where a bound bulged between the
+    collocation points by more than the tightening is meant for (:func:`_under_resolved`),
+    those segments halved and solved again.  A failed :class:`Result` where the passes fail:
+    the solve without halving if there was any, else the reason, with the start's speed bounds
+    when the start is too fast or too slow."""
     refine_round = added = 0  # nodes added where a bound bulged far between the collocation points
     seg_prev = seg_strikes = None  # per segment: the margin of the segment it was halved from, strikes
-    unhalved = functools.partial(_solve, system, given_path, None, stencil, start_speed, end_speed, collocation,
-                                 confirm_bound, False)
     while True:
-        if friction.size:
-            terms_fine = _friction_from_inside(system, pts, terms_fine, len(fine))
-        q = path.nodes
-        m = path.segments
-        h = path.s[1:] - path.s[:-1]
-        # (m, J, n) at the collocation points and (m, len(fine), n) at the check points
-        TF = tuple(np.ascontiguousarray(t.reshape(m, len(fine), -1)) for t in terms_fine)
-        T = _collocation_terms(*TF, _REFINE)
-        terms = tuple(t.reshape(m * collocation, -1) for t in T)
+        h, TF, T, terms = grid.collocation_terms()
+        st, node, X, kappa, margin, Kmin, Kmax, F, seg_sat, switch_forces = _tightened_passes(grid, h, TF, T, v0, v1)
+        under = (_under_resolved(margin, grid.path.s, refine_round, seg_prev, seg_strikes)
+                 if halve_bulges and st == _reach.OK else None)
+        if under is None:
+            break
+        under, seg_prev, seg_strikes = under
+        grid.add(with_nodes(grid.path, grid.geometry, under))
+        grid.evaluate()
+        refine_round += 1
+        added += under.size
+    if st != _reach.OK and added:
+        return unhalved()
+    if st != _reach.OK:
+        path = grid.path
+        vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
+        start = st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW)
+        if start and confirm_bound:
+            # The start's bound as the failing passes found it is the untightened one (no
+            # motion, nothing to check between the collocation points): on random arms up to
+            # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
+            # The bound reported is one that a solve from it certifies
+            vmin, vmax = _confirmed_start_bound(st, vmin, vmax, grid.system, given_path, stencil, v1,
+                                                grid.collocation, halve_bulges=halve_bulges)
+        msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
+        return grid.failed(st, msg + _static_reason(terms, grid.lim, path, grid.th), stencil,
+                           (vmin, vmax) if start else None, grid.node_index)
+    message = "optimal: an actuator on a bound everywhere except at switches"
+    if added:
+        message += (f" ({added} nodes added where a bound bulged by more than {BULGE_REFINE:g} of its "
+                    "range between the collocation points)")
+    return _Motion(h, T, X, kappa, margin, message, F, seg_sat, switch_forces, added)
 
-        F = seg_sat = switch_forces = None  # the collocation forces and the switches' check, once known
-        if stencil == "chapter":
-            if v0 or v1:
-                raise ValueError("the chapter stencil is rest to rest only; use stencil='segment' "
-                                 "for a moving start or end.")
-            st, msg, tau = chapter_floating_times(system, q, [0, *sorted(path.rest), m])
-            if st:
-                return _failed(20 + st, msg, path, system, geometry, stencil, lim)
-            # the same motion representation: constant path acceleration over each segment
-            sd = np.zeros(m + 1)
-            for i in range(m):
-                sd[i + 1] = max(2.0 * h[i] / tau[i] - sd[i], 0.0)
-            X = sd**2
-            kappa = np.zeros(m)
-            margin = np.zeros((m, lim.shape[0], 2))
-            status, message = 0, "chapter stencil (eq. 14.76-14.77)"
-        else:
-            # Where the forces bulge past a bound between the collocation points, that
-            # segment's bound is tightened by twice the bulge and the passes rerun (the bulge
-            # is O(h^2): the time stays second-order accurate).
-            node_lo = np.zeros(m + 1)
-            node_hi = np.full(m + 1, np.inf)
-            for r in path.rest:
-                node_hi[r] = 0.0
-            node_lo[m] = node_hi[m] = v1 * v1
-            Kmin = np.empty(m + 1)
-            Kmax = np.empty(m + 1)
-            X = np.empty(m + 1)
-            kappa = np.empty(m)
-            margin = np.zeros((m, lim.shape[0], 2))
-            J = len(th)
-            lim_c = np.ascontiguousarray(lim)
-            # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
-            # a whole range: their tolerances are then relative at any scale
-            x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
-            if not (math.isfinite(x_s) and x_s > 0.0):  # e.g. a mass of 1e308 kg: M q' overflows
-                raise ValueError(f"the path's dynamics terms leave double precision (their speed scale is {x_s!r}): "
-                                 "express the problem in units in which masses, forces, lengths and limits lie "
-                                 "within about 1e-100 to 1e100.")
-            rows = np.empty((m, 2 * J * lim.shape[0] + J - 2, 4))
-            between = _between_weights(len(fine))
 
-            def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
-                return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
-                               _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+def _tightened_passes(grid: _Grid, h, TF, T, v0, v1):
+    """The exact passes on the grid as it stands, with the bounds tightened where the forces
+    bulge past them between the collocation points: that segment's bound is tightened by twice
+    the bulge and the passes rerun (the bulge is O(h^2): the time stays second-order accurate).
+    Next to a switch the forces can bend sharply between the check points (a bump of 2.9e-6 of
+    the range inside the first eighth of a segment of a random RRR line): those segments are
+    checked :data:`SWITCH_DENSITY` times as densely, as the certificate does, and tightened
+    there in the same way.
 
-            st, node = passes()
-            # Next to a switch the forces can bend sharply between the check points (a bump of
-            # 2.9e-6 of the range inside the first eighth of a segment of a random RRR line): those
-            # segments are checked SWITCH_DENSITY times as densely, as the certificate does, and
-            # tightened there in the same way
-            th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
-            for _ in range(_MAX_PASSES):
-                if st != _reach.OK:
-                    break
-                F, seg_sat = np.empty(T[0].shape), np.empty((m, lim.shape[0]), np.int8)
-                segs = _collocation_check(*T, h, th, X, kappa, lim_c, margin, F, seg_sat)
-                fd = None
-                if not segs.size:
-                    break
-                fd = _motion_forces(system, geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
-                # (len(segs), n, 2), tightened as the passes tighten their bulges
-                fd = np.ascontiguousarray(fd)
-                if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
-                                margin):
-                    break
-                F = None  # the motion changes: checked again
-                st, node = passes()
-            if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
-                switch_forces = (segs, fd)
-            under = (_under_resolved(margin, path.s, refine_round, seg_prev, seg_strikes)
-                     if halve_bulges and st == _reach.OK else None)
-            if under is not None:
-                # a bound bulged between the collocation points by more than the
-                # tightening is meant for: those segments halved, and solved again
-                under, seg_prev, seg_strikes = under
-                path, geometry, idx = with_nodes(path, geometry, under)
-                node_index = idx if node_index is None else idx[node_index]
-                pts = geometry.points(fine)
-                terms_fine = _point_terms(system, *pts)
-                refine_round += 1
-                added += under.size
-                continue
-            if st != _reach.OK and added:
-                return unhalved()
-            if st != _reach.OK:
-                vmin, vmax = math.sqrt(max(Kmin[0], 0.0)), math.sqrt(max(Kmax[0], 0.0))
-                if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) and confirm_bound:
-                    # The start's bound as the failing passes found it is the untightened one (no
-                    # motion, nothing to check between the collocation points): on random arms up to
-                    # 1e-4 above what a certified motion allows, so a solve from it failed in turn.
-                    # The bound reported is one that a solve from it certifies
-                    vmin, vmax = _confirmed_start_bound(st, vmin, vmax, system, given_path, stencil, v1, collocation,
-                                                        halve_bulges=halve_bulges)
-                msg = _MESSAGES[st].format(node=node, s=path.s[max(node, 0)], v0=v0, vmax=vmax, vmin=vmin)
-                bounds = (vmin, vmax) if st in (_reach.FAIL_START_FAST, _reach.FAIL_START_SLOW) else None
-                return _failed(st, msg + _static_reason(terms, lim, path, th), path, system, geometry,
-                               stencil, lim, bounds, node_index)
-            status, message = 0, "optimal: an actuator on a bound everywhere except at switches"
-            if added:
-                message += (f" ({added} nodes added where a bound bulged by more than {BULGE_REFINE:g} of its "
-                            "range between the collocation points)")
-        break
+    Returns ``(status, node, X, kappa, margin, Kmin, Kmax, F, seg_sat, switch_forces)``; the
+    last three are those of the final motion's check where the loop ended on one, else None."""
+    path, lim, th, fine = grid.path, grid.lim, grid.th, grid.fine
+    m = path.segments
+    node_lo = np.zeros(m + 1)
+    node_hi = np.full(m + 1, np.inf)
+    for r in path.rest:
+        node_hi[r] = 0.0
+    node_lo[m] = node_hi[m] = v1 * v1
+    Kmin = np.empty(m + 1)
+    Kmax = np.empty(m + 1)
+    X = np.empty(m + 1)
+    kappa = np.empty(m)
+    margin = np.zeros((m, lim.shape[0], 2))
+    J = len(th)
+    lim_c = np.ascontiguousarray(lim)
+    # the passes run on x / x_s, x_s the speed^2 over which a segment's forces change by
+    # a whole range: their tolerances are then relative at any scale
+    x_s = float(_speed_scale(T[0], T[1], lim_c, h, th))
+    if not (math.isfinite(x_s) and x_s > 0.0):  # e.g. a mass of 1e308 kg: M q' overflows
+        raise ValueError(f"the path's dynamics terms leave double precision (their speed scale is {x_s!r}): "
+                         "express the problem in units in which masses, forces, lengths and limits lie "
+                         "within about 1e-100 to 1e100.")
+    rows = np.empty((m, 2 * J * lim.shape[0] + J - 2, 4))
+    between = _between_weights(len(fine))
 
+    def passes():  # with the margins as they stand; fills Kmin, Kmax, X and kappa
+        return _passes(*T, *TF, lim_c, h, th, fine, *between, node_lo, node_hi, v0 * v0, x_s, bool(T[2].any()),
+                       _MAX_PASSES, 0.1 * VERIFY_TOL, Kmin, Kmax, X, kappa, margin, rows)
+
+    st, node = passes()
+    F = seg_sat = switch_forces = None
+    th_d = _unit_grid(SWITCH_DENSITY * (len(fine) - 1) + 1)
+    for _ in range(_MAX_PASSES):
+        if st != _reach.OK:
+            break
+        F, seg_sat = np.empty(T[0].shape), np.empty((m, lim.shape[0]), np.int8)
+        segs = _collocation_check(*T, h, th, X, kappa, lim_c, margin, F, seg_sat)
+        fd = None
+        if not segs.size:
+            break
+        fd = _motion_forces(grid.system, grid.geometry, path.s, np.sqrt(np.maximum(X, 0.0)), kappa, segs, th_d)
+        # (len(segs), n, 2), tightened as the passes tighten their bulges
+        fd = np.ascontiguousarray(fd)
+        if not _tighten(_excess_between(fd, *_between_weights(fd.shape[1]), lim_c), segs, 0.1 * VERIFY_TOL,
+                        margin):
+            break
+        F = None  # the motion changes: checked again
+        st, node = passes()
+    if F is not None:  # the loop ended on a check of the final motion: the certificate reuses it
+        switch_forces = (segs, fd)
+    else:
+        seg_sat = None
+    return st, node, X, kappa, margin, Kmin, Kmax, F, seg_sat, switch_forces
+
+
+def _certified(grid: _Grid, motion: _Motion, stencil, unhalved) -> Result:
+    """The motion's :class:`Result` with its certificate (:meth:`Result.verify`); a failed one
+    where the motion stops on a segment or the certificate fails (the solve without halving,
+    if any nodes were added)."""
+    path, lim, h, T = grid.path, grid.lim, motion.h, motion.T
+    F, seg_sat = motion.F, motion.seg_sat
     if F is None:
         F = np.empty(T[0].shape)
-        _point_forces_kernel(*T, h, th, X, kappa, F)
-        seg_sat = _segment_saturation(F, lim, margin)
-    sd, tau, t, forces, saturation, qd, stop = _motion_arrays(h, X, kappa, F, seg_sat, geometry.points(fine)[1],
-                                                              len(fine))
+        _point_forces_kernel(*T, h, grid.th, motion.X, motion.kappa, F)
+        seg_sat = _segment_saturation(F, lim, motion.margin)
+    sd, tau, t, forces, saturation, qd, stop = _motion_arrays(h, motion.X, motion.kappa, F, seg_sat,
+                                                              grid.geometry.points(grid.fine)[1], len(grid.fine))
     if stop >= 0:
-        if added:
+        if motion.added:
             return unhalved()
-        return _failed(_reach.FAIL_EMPTY, f"the motion stops on segment {stop} (s = {path.s[stop]:.6g}): "
-                       "no admissible speed moves it there", path, system, geometry, stencil, lim,
-                       node_index=node_index)
-    switches = functools.partial(_switch_points, t, F, X, kappa, h, th, lim)  # on first use
-    res = Result(float(t[-1]), t, tau, path.s, sd, kappa, q, qd, forces, saturation, switches,
-                 True, status, message, lim, stencil, None, path, system, geometry, None, node_index)
-    ver = res.verify(len(fine), _switch_forces=switch_forces)
+        return grid.failed(_reach.FAIL_EMPTY, f"the motion stops on segment {stop} (s = {path.s[stop]:.6g}): "
+                           "no admissible speed moves it there", stencil, node_index=grid.node_index)
+    switches = functools.partial(_switch_points, t, F, motion.X, motion.kappa, h, grid.th, lim)  # on first use
+    res = Result(float(t[-1]), t, tau, path.s, sd, motion.kappa, path.nodes, qd, forces, saturation, switches,
+                 True, 0, motion.message, lim, stencil, None, path, grid.system, grid.geometry, None, grid.node_index)
+    ver = res.verify(len(grid.fine), _switch_forces=motion.switch_forces)
     if not ver.passed:
-        if added:
+        if motion.added:
             return unhalved()
         msg = ("the chapter's printed stencil under-estimates the acceleration (docs/method.md, 'The printed "
                "equations'): "
@@ -1611,7 +1712,7 @@ def _solve(system, path, segments, stencil, start_speed, end_speed, collocation,
     # the Result is this function's own so far: fill in its certificate in place
     # (dataclasses.replace would copy every field for 8 us)
     object.__setattr__(res, "verification", ver)
-    object.__setattr__(res, "message", f"{message}; {ver.describe()}")
+    object.__setattr__(res, "message", f"{motion.message}; {ver.describe()}")
     return res
 
 
