@@ -320,7 +320,13 @@ def check_meta(meta, where: str = META) -> None:
         raise ValueError(f"{where}: format {meta.get('format')!r}, expected {FORMAT!r}.")
     if meta.get("algo") not in ("ppo", "sac", "td3"):
         raise ValueError(f"{where}: algo {meta.get('algo')!r}; one of ['ppo', 'sac', 'td3'].")
-    pol = meta.get("policy")
+    obs = _check_policy_meta(meta.get("policy"), where)
+    _check_normalization_meta(meta.get("normalization"), int(obs.shape[0]), where)
+    _check_spec_meta(meta.get("spec"), where)
+
+
+def _check_policy_meta(pol, where: str):
+    """``agent.json``'s ``policy``: the policy's arguments; returns its observation space."""
     if not isinstance(pol, dict):
         raise ValueError(f"{where}: 'policy' must be an object of the policy's arguments.")
     known = {"observation_space", "action_space", "net_arch", "activation_fn", "log_std_init", "n_critics",
@@ -353,8 +359,12 @@ def check_meta(meta, where: str = META) -> None:
     if not isinstance(ok, dict) or not all(isinstance(k, str) and (_finite(v) or isinstance(v, (bool, str)))
                                            for k, v in ok.items()):
         raise ValueError(f"{where}: optimizer_kwargs {ok!r}: names and finite numbers only.")
-    dim = int(obs.shape[0])
-    norm = meta.get("normalization")
+    return obs
+
+
+def _check_normalization_meta(norm, dim: int, where: str) -> None:
+    """``agent.json``'s ``normalization``: VecNormalize's settings and statistics (``dim``
+    observation entries), or null."""
     if norm is not None:
         if not isinstance(norm, dict):
             raise ValueError(f"{where}: normalization must be an object or null.")
@@ -379,7 +389,10 @@ def check_meta(meta, where: str = META) -> None:
                 if f == "var" and (np.asarray(v, float) < 0).any():
                     raise ValueError(f"{where}: normalization.{key}.var has a negative variance.")
             _float_in(r.get("count"), f"{where}: normalization.{key}.count", 0.0, 1e18)
-    spec = meta.get("spec")
+
+
+def _check_spec_meta(spec, where: str) -> None:
+    """``agent.json``'s ``spec``: what the agent does to observations and actions."""
     if not isinstance(spec, dict):
         raise ValueError(f"{where}: 'spec' must be an object (what the agent does to observations).")
     if spec.get("env") is not None and not isinstance(spec["env"], str):

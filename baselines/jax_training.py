@@ -539,9 +539,9 @@ class JaxRun:
         self.t_opt = np.asarray(self.vparams.instances.t_opt)
         self.line_col = None
         if self.bases:
-            from envs.functional.two_link import _LINE_TOL
+            from envs.functional.two_link import INSTANCE_LINE_TOL
 
-            self.line_col = _LINE_TOL
+            self.line_col = INSTANCE_LINE_TOL
         print(f"JAX envs: {self.pool} training and {n_eval} validation instances drawn in {time.time() - t0:.1f} s")
         self.best_dir = os.path.join(out, "best")
 

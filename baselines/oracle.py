@@ -283,6 +283,43 @@ def pulled_in(arm, margin):
                                             for (lo, hi), r in zip(lim, w)))
 
 
+def _pd_share_and_sdd_range(tau0, Bn, A, lim):
+    """``(lam, lo, hi)``: the share ``lam`` of the PD's torques ``Bn`` (1 where it fits, else
+    scaled down by bisection until some ``sdd`` keeps every torque ``tau0 + lam Bn + A sdd``
+    inside its limits ``lim``) and the range of those ``sdd``; above the limits even without the
+    PD, the middle of the violation (``lo == hi``)."""
+
+    def interval(lam):  # the sdd keeping every torque inside its limits with lam of the PD
+        b = tau0 + lam * Bn
+        lo_, hi_ = -np.inf, np.inf
+        for k in range(2):
+            if abs(A[k]) < 1e-12:
+                if not lim[k, 0] <= b[k] <= lim[k, 1]:
+                    return np.inf, -np.inf
+                continue
+            r = sorted(((lim[k, 0] - b[k]) / A[k], (lim[k, 1] - b[k]) / A[k]))
+            lo_, hi_ = max(lo_, r[0]), min(hi_, r[1])
+        return lo_, hi_
+
+    def fits(lam):
+        lo_, hi_ = interval(lam)
+        return lo_ <= hi_
+
+    lam = 1.0
+    lo, hi = interval(lam)
+    if lo > hi:  # the PD scaled down until some sdd fits (bisection on its share)
+        a_, b_ = 0.0, 1.0
+        if fits(0.0):
+            for _ in range(30):
+                mid = 0.5 * (a_ + b_)
+                a_, b_ = (mid, b_) if fits(mid) else (a_, mid)
+        lam = a_
+        lo, hi = interval(lam)
+        if lo > hi:  # above the limits even without the PD: the middle of the violation
+            lo = hi = 0.5 * (lo + hi)
+    return lam, lo, hi
+
+
 class _PhaseCurve:
     """The optimum as a phase-plane curve pd*(p) of the path coordinate p (increasing),
     interpolated in pd^2 (exact for the constant-acceleration arcs of a bang-bang)."""
@@ -720,21 +757,7 @@ class OraclePolicy:
         sim_q = lambda y_, a_: u.simulate(y_, u.action_to_force(a_, lim), u.dt)  # noqa: E731
         lo_s, _ = u.sdd_interval(s, max(sd, 0.0))
         if 1.0 - s < 0.05 and sd <= 2 * u.dt * max(-lo_s, 1e-9):  # the end: into the goal set
-            target, scale = _target_of(u), _DEADBEAT_SCALE
-            guess = np.asarray(self._sent[1] if self._sent is not None else np.zeros(2), float)
-            for h in range(1, 6):
-                acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, max(h, 2))[:2 * h] if h > 1
-                                 else guess, steps=h, full=True)
-                if h == 1:
-                    if not self._arm_arrives(u, sim_q, acts, 1):
-                        acts = self._into_goal_set(u, sim_q, acts)
-                    if noise > 0.0:  # the step most likely to arrive under the noise, if any may
-                        a, p_hit = self._likely_arrival(u, acts[:2], noise)
-                        if p_hit > 0.0:
-                            return a
-                if self._arm_arrives(u, sim_q, acts, h):
-                    return acts[:2]
-            return _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, 2), steps=2)
+            return self._tracking_end(u, sim_q, noise)
         # the tip's acceleration at qdd = 0 (J' qd), by a central difference of J along qd
         eps = 1e-6
         jdqd = (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) @ qd / (2 * eps)
@@ -744,35 +767,7 @@ class OraclePolicy:
         A = arm.inverse_dynamics(q, qd, Jinv @ d) - h0  # per unit sdd
         w = 1.0 / (5.0 * u.dt)
         Bn = arm.inverse_dynamics(q, qd, Jinv @ (nrm * (-w * w * e - 2.0 * w * ed))) - h0  # the PD's torques
-
-        def interval(lam):  # the sdd keeping every torque inside its limits with lam of the PD
-            b = tau0 + lam * Bn
-            lo_, hi_ = -np.inf, np.inf
-            for k in range(2):
-                if abs(A[k]) < 1e-12:
-                    if not lim[k, 0] <= b[k] <= lim[k, 1]:
-                        return np.inf, -np.inf
-                    continue
-                r = sorted(((lim[k, 0] - b[k]) / A[k], (lim[k, 1] - b[k]) / A[k]))
-                lo_, hi_ = max(lo_, r[0]), min(hi_, r[1])
-            return lo_, hi_
-
-        def fits(lam):
-            lo_, hi_ = interval(lam)
-            return lo_ <= hi_
-
-        lam = 1.0
-        lo, hi = interval(lam)
-        if lo > hi:  # the PD scaled down until some sdd fits (bisection on its share)
-            a_, b_ = 0.0, 1.0
-            if fits(0.0):
-                for _ in range(30):
-                    mid = 0.5 * (a_ + b_)
-                    a_, b_ = (mid, b_) if fits(mid) else (a_, mid)
-            lam = a_
-            lo, hi = interval(lam)
-            if lo > hi:  # above the limits even without the PD: the middle of the violation
-                lo = hi = 0.5 * (lo + hi)
+        lam, lo, hi = _pd_share_and_sdd_range(tau0, Bn, A, lim)
 
         aim = self._aim(u, curve, noise, whole=True)
 
@@ -788,6 +783,26 @@ class OraclePolicy:
             sdd = brentq(gap, lo, hi, xtol=1e-10)
         tau = np.clip(tau0 + lam * Bn + A * sdd, lim[:, 0], lim[:, 1])
         return u.force_to_action(tau, lim)
+
+    def _tracking_end(self, u, sim_q, noise):
+        """:meth:`_tracking` near the end: the terminal deadbeat of the joint state into the
+        goal set, over the fewest steps (1 to 5) that arrive; under noise, the one step most
+        likely to arrive if any may."""
+        target, scale = _target_of(u), _DEADBEAT_SCALE
+        guess = np.asarray(self._sent[1] if self._sent is not None else np.zeros(2), float)
+        for h in range(1, 6):
+            acts = _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, max(h, 2))[:2 * h] if h > 1
+                             else guess, steps=h, full=True)
+            if h == 1:
+                if not self._arm_arrives(u, sim_q, acts, 1):
+                    acts = self._into_goal_set(u, sim_q, acts)
+                if noise > 0.0:  # the step most likely to arrive under the noise, if any may
+                    a, p_hit = self._likely_arrival(u, acts[:2], noise)
+                    if p_hit > 0.0:
+                        return a
+            if self._arm_arrives(u, sim_q, acts, h):
+                return acts[:2]
+        return _deadbeat(sim_q, u.state.copy(), target, scale, np.tile(guess, 2), steps=2)
 
     def _torque_noise_estimate(self, u):
         """The torque mode's action noise as seen so far (see :meth:`_noise_estimate`): the

@@ -80,14 +80,32 @@ def _check_sampler(where: str, v):
 def load_spec(path: str) -> dict:
     """The sweep file, validated: unknown keys, envs and algorithms are errors here, before
     Ray starts."""
-    import gymnasium as gym
-
-    import envs  # noqa: F401  (registers the ids)
-    from baselines.training import ALGOS
-
     from ftsolver.io import read_yaml
 
     spec = read_yaml(path, what="sweep file") or {}
+    name = _checked_top(path, spec)
+    out = {"name": name,
+           "env": _as_list(spec["env"]), "algo": _as_list(spec["algo"]), "seeds": _as_list(spec["seeds"]),
+           "timesteps": spec.get("timesteps"), "time_budget": spec.get("time_budget"),
+           "backend": spec.get("backend", "sb3"),
+           "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
+           "hp": dict(spec.get("hp") or {}), "samples": int(spec.get("samples", 1)),
+           "cpus_per_trial": float(spec.get("cpus_per_trial", 1))}
+    _check_runs(path, out)
+    _take_env_kwargs_per_env(path, spec, out)
+    _take_folders(path, spec, out)
+    if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
+        raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
+    out["evaluation"] = _evaluation(path, spec)
+    for section in ("env_kwargs", "train_env_kwargs", "hp"):
+        for k, v in out[section].items():
+            _check_sampler(f"{path}: {section}.{k}", v)
+    _check_settings(path, out)
+    return out
+
+
+def _checked_top(path: str, spec) -> str:
+    """The sweep's name, once its top-level keys are known and of their kinds."""
     if not isinstance(spec, dict):
         raise ValueError(f"{path}: a mapping of settings, see sweeps/smoke.yaml.")
     unknown = sorted(set(spec) - TOP_KEYS)
@@ -110,13 +128,16 @@ def load_spec(path: str) -> dict:
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}", name):
         raise ValueError(f"{path}: name {name!r}: letters, digits, '_', '.' and '-' (a folder's name under DIR/ray), "
                          "not starting with '.' or '-'.")
-    out = {"name": name,
-           "env": _as_list(spec["env"]), "algo": _as_list(spec["algo"]), "seeds": _as_list(spec["seeds"]),
-           "timesteps": spec.get("timesteps"), "time_budget": spec.get("time_budget"),
-           "backend": spec.get("backend", "sb3"),
-           "env_kwargs": dict(spec.get("env_kwargs") or {}), "train_env_kwargs": dict(spec.get("train_env_kwargs") or {}),
-           "hp": dict(spec.get("hp") or {}), "samples": int(spec.get("samples", 1)),
-           "cpus_per_trial": float(spec.get("cpus_per_trial", 1))}
+    return name
+
+
+def _check_runs(path: str, out: dict) -> None:
+    """The envs, algorithms, seeds, budgets and backend of the runs."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers the ids)
+    from baselines.training import ALGOS, BACKENDS
+
     for k in ("env", "algo", "seeds"):
         if not out[k]:
             raise ValueError(f"{path}: {k} is empty; give at least one (see sweeps/smoke.yaml).")
@@ -136,14 +157,16 @@ def load_spec(path: str) -> dict:
     for v in budgets.values():
         if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and 1 <= v <= 1e11):
             raise ValueError(f"{path}: timesteps {out['timesteps']!r} must be >= 1 (or left out: the YAML's budget).")
-    from baselines.training import BACKENDS
-
     if out["backend"] not in BACKENDS:
         raise ValueError(f"{path}: backend {out['backend']!r}; one of {list(BACKENDS)}.")
     if out["time_budget"] is not None and not (isinstance(out["time_budget"], (int, float)) and out["time_budget"] > 0):
         raise ValueError(f"{path}: time_budget {out['time_budget']!r} must be > 0 seconds.")
+
+
+def _take_env_kwargs_per_env(path: str, spec: dict, out: dict) -> None:
+    """``env_kwargs_per_env``: env arguments of one env only (an option the others do not have)."""
     per_env = spec.get("env_kwargs_per_env")
-    if per_env is not None:  # env arguments of one env only (an option the others do not have)
+    if per_env is not None:
         if not isinstance(per_env, dict) or not all(isinstance(v, dict) and all(isinstance(k, str) for k in v)
                                                     for v in per_env.values()):
             raise ValueError(f"{path}: env_kwargs_per_env {per_env!r}: a mapping of env ids to mappings of names "
@@ -160,6 +183,11 @@ def load_spec(path: str) -> dict:
                 if isinstance(v, dict):
                     raise ValueError(f"{path}: env_kwargs_per_env[{e!r}].{k} {v!r}: plain values only (no grids).")
         out["env_kwargs_per_env"] = {e: dict(kw) for e, kw in per_env.items()}
+
+
+def _take_folders(path: str, spec: dict, out: dict) -> None:
+    """``hyperparams`` (a folder of zoo-format files, the sweep's recipes) and ``init`` (a warm
+    start), made absolute."""
     hyper = spec.get("hyperparams")
     if hyper is not None:  # a folder of zoo-format files, <algo>.yml (+ ftgym.yml): the sweep's recipes
         if not isinstance(hyper, str) or not os.path.isdir(hyper):
@@ -175,14 +203,16 @@ def load_spec(path: str) -> dict:
             raise ValueError(f"{path}: init {init!r} is not an agent folder (one with agent.json), "
                              "relative to where the sweep is started.")
         out["init"] = os.path.abspath(init)
-    if out["samples"] < 1 or out["cpus_per_trial"] <= 0:
-        raise ValueError(f"{path}: samples must be >= 1 and cpus_per_trial > 0.")
+
+
+def _evaluation(path: str, spec: dict) -> dict:
+    """The ``evaluation`` section with its defaults (:data:`EVAL_KEYS`)."""
     ev = dict(spec.get("evaluation") or {})
     if "heldout" in ev:  # the deprecated name of evaluation.validation
         import warnings
 
         warnings.warn(f"{path}: evaluation.heldout is now evaluation.validation (instances of the validation "
-                      "split, baselines.protocol); the old name will be removed", DeprecationWarning, stacklevel=2)
+                      "split, baselines.protocol); the old name will be removed", DeprecationWarning, stacklevel=3)
         ev["validation"] = ev.pop("heldout")
     bad = sorted(set(ev) - set(EVAL_KEYS))
     if bad:
@@ -190,12 +220,7 @@ def load_spec(path: str) -> dict:
     for k, v in ev.items():
         if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 10**9:
             raise ValueError(f"{path}: evaluation.{k} {v!r} must be an integer in [0, 1e9].")
-    out["evaluation"] = {k: int(ev.get(k, d)) for k, d in EVAL_KEYS.items()}
-    for section in ("env_kwargs", "train_env_kwargs", "hp"):
-        for k, v in out[section].items():
-            _check_sampler(f"{path}: {section}.{k}", v)
-    _check_settings(path, out)
-    return out
+    return {k: int(ev.get(k, d)) for k, d in EVAL_KEYS.items()}
 
 
 #: the most trials a sweep starts unless ``--max-trials`` says otherwise

@@ -123,6 +123,9 @@ def _project(rows, nrows, ylo, yhi, xlo0, xhi0, bounds, hint):
     ``x`` is kept within [xlo0, xhi0].  Returns ``(xlo, xhi)``; ``xlo > xhi`` when empty.
     ``bounds``: work space of shape (4, >= nrows + 1); ``hint`` (4 integers, updated): the
     pairs of bounds on ``y`` that were tightest on the previous call.
+
+    One compiled kernel, not split: called for every segment of every pass, it collects the
+    bounds, pairs them (Fourier-Motzkin) and keeps the tightest in one sweep over the rows.
     """
     xlo = xlo0
     xhi = xhi0

@@ -429,6 +429,50 @@ def solve_brachistochrone(
     :returns: :class:`BrachistochroneResult`; ``success=False`` if the end cannot be
         reached (e.g. friction too strong) or the optimizer failed.
     """
+    xa, ya, xb, yb, g, mu, c1, c2, n_seg = _checked_bead_args(start, end, g, segments, mu, drag_linear,
+                                                              drag_quadratic, substeps, tol, maxiter)
+    params = dict(start=(xa, ya), end=(xb, yb), grid=grid)
+    x = _grid(xa, xb, n_seg, grid)
+    N = x.size
+
+    def fail(msg, status=1):
+        nan = np.full(N, np.nan)
+        return BrachistochroneResult(math.inf, x, nan, nan, nan, nan[:-1], nan[:-1], False, status,
+                                     msg, g, mu, c1, c2, 0, params)
+
+    # Energy reachable without drag: the bead must stay below the friction-loss line.
+    ceiling = ya - mu * (x - xa)
+    if yb >= ceiling[-1]:
+        return fail(
+            f"the end is not reachable: with mu={mu} the bead released at rest at start can "
+            f"at best reach y < {ceiling[-1]:.6g} at x={xb} (end y={yb})."
+        )
+    opt = _BeadOptimization(x, xa, ya, xb, yb, g, mu, c1, c2, ceiling, tol, maxiter)
+    y0, warm = opt.start(start, end, segments, n_seg, grid)
+    res, T, E = opt.run(y0, warm)
+    chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * opt.scale)
+    if (not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
+        # The straight chute is admissible whenever the end is below the friction line (it
+        # is steeper than friction, and drag vanishes at rest): start again from there.
+        res, T, E = opt.run(chord)
+    if not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5:
+        return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
+    Y = np.concatenate([[ya], res.x, [yb]])
+    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2)
+    v = np.sqrt(np.maximum(E, 0.0))
+    t = np.concatenate([[0.0], np.cumsum(tau)])
+    heading = np.arctan2(np.diff(Y), np.diff(x))
+    ok = bool(res.success) or "REL_REDUCTION" in str(res.message)
+    msg = ("optimal path found" if ok else
+           f"optimizer stopped before converging ({res.message}): the path is admissible, its time "
+           "t_f is an upper bound of the optimum; raise maxiter or lower tol")
+    return BrachistochroneResult(float(t[-1]), x, Y, t, v, tau, heading, ok, 0 if ok else 3, msg,
+                                 g, mu, c1, c2, int(res.nit), params)
+
+
+def _checked_bead_args(start, end, g, segments, mu, drag_linear, drag_quadratic, substeps, tol, maxiter):
+    """:func:`solve_brachistochrone`'s arguments checked (a ``ValueError`` naming the value
+    otherwise): ``(xa, ya, xb, yb, g, mu, c1, c2, segments)``."""
     xa, ya = floats("start", start, (2,), "the point A (x, y)").tolist()
     xb, yb = floats("end", end, (2,), "the point B (x, y)").tolist()
     g = _finite("g", g)
@@ -449,123 +493,113 @@ def solve_brachistochrone(
         import warnings
 
         warnings.warn("solve_brachistochrone(substeps=...) has no effect: the segments with drag are "
-                      "solved in closed form; drop the argument.", DeprecationWarning, stacklevel=2)
+                      "solved in closed form; drop the argument.", DeprecationWarning, stacklevel=3)
     for name, v, lo in (("maxiter", maxiter, 1),):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ValueError(f"{name}={v!r} must be an integer >= {lo}.")
     if not (finite_real(tol) and tol > 0):
         raise ValueError(f"tol={tol!r} must be a positive number.")
-    params = dict(start=(xa, ya), end=(xb, yb), grid=grid)
-    x = _grid(xa, xb, n_seg, grid)
-    N = x.size
+    return xa, ya, xb, yb, g, mu, c1, c2, n_seg
 
-    def fail(msg, status=1):
-        nan = np.full(N, np.nan)
-        return BrachistochroneResult(math.inf, x, nan, nan, nan, nan[:-1], nan[:-1], False, status,
-                                     msg, g, mu, c1, c2, 0, params)
 
-    # Energy reachable without drag: the bead must stay below the friction-loss line.
-    ceiling = ya - mu * (x - xa)
-    if yb >= ceiling[-1]:
-        return fail(
-            f"the end is not reachable: with mu={mu} the bead released at rest at start can "
-            f"at best reach y < {ceiling[-1]:.6g} at x={xb} (end y={yb})."
-        )
-    scale = ya - ceiling[-1] + (ya - yb)
+class _BeadOptimization:
+    """The heights of the interior nodes as the unknowns of :func:`solve_brachistochrone`: the
+    time and its gradient (with drag, and drag-free for the preconditioner), the start, the
+    minimization and its convergence test.  ``ceiling``: the friction-loss line the bead must
+    stay below."""
 
-    def total(yi):
-        tau, E = _segment_times(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2)
+    def __init__(self, x, xa, ya, xb, yb, g, mu, c1, c2, ceiling, tol, maxiter):
+        self.x, self.xa, self.ya, self.xb, self.yb = x, xa, ya, xb, yb
+        self.g, self.mu, self.c1, self.c2 = g, mu, c1, c2
+        self.ceiling, self.tol, self.maxiter = ceiling, tol, maxiter
+        self.scale = ya - ceiling[-1] + (ya - yb)
+        self.h = 1e-30 * self.scale
+        self.margin = 1e-9 * self.scale
+        self.bounds = [(None, c - self.margin) for c in ceiling[1:-1]]
+
+    def _nodes(self, yi):
+        return np.concatenate([[self.ya], yi, [self.yb]])
+
+    def total(self, yi):
+        tau, E = _segment_times(self.x, self._nodes(yi), self.ya, self.g, self.mu, self.c1, self.c2)
         return tau.sum(), E
 
-    h = 1e-30 * scale
-
-    def fun(yi):
-        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, c1, c2, h)
+    def fun(self, yi):
+        T, grad = _time_and_gradient(self.x, self._nodes(yi), self.ya, self.g, self.mu, self.c1, self.c2, self.h)
         if grad is None:
             return 1e6, np.zeros(yi.size)
         return T, grad
 
-    # Start from the straight line, kept just under the reachable ceiling.
-    y0 = ya + (yb - ya) * (x - xa) / (xb - xa)
-    margin = 1e-9 * scale
-    bounds = [(None, c - margin) for c in ceiling[1:-1]]
-    y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * scale)
-    warm = False  # a start near the optimum (one preconditioner serves), or the chord (refresh it)
-    if n_seg > 160:  # fine grids start from the optimum of a grid 4x coarser (in sigma)
-        pre = solve_brachistochrone(start, end, g, max(40, n_seg // 4), mu, c1, c2, grid, tol=tol, maxiter=maxiter)
-        if pre.success:
-            sig_c = np.linspace(0.0, 1.0, pre.x.size)
-            sig_f = np.linspace(0.0, 1.0, N)
-            y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - margin)
-            warm = True
-    elif c1 > 0 or c2 > 0:  # start from the drag-free optimum, pulled towards the chord until admissible
-        pre = solve_brachistochrone(start, end, g, segments, mu, 0.0, 0.0, grid, tol=tol, maxiter=maxiter)
-        if pre.success:
-            chord = y0
-            for lam in (1.0, 0.5, 0.25, 0.125, 0.0):
-                y_try = chord + lam * (pre.y[1:-1] - chord)
-                T_try, E_try = total(y_try)
-                if np.isfinite(T_try) and np.all(E_try[1:] > 0):
-                    y0, warm = y_try, lam > 0.0
-                    break
-
-    def fun_free(yi):  # drag-free (friction kept): the preconditioner's objective
-        T, grad = _time_and_gradient(x, np.concatenate([[ya], yi, [yb]]), ya, g, mu, 0.0, 0.0, h)
+    def fun_free(self, yi):  # drag-free (friction kept): the preconditioner's objective
+        T, grad = _time_and_gradient(self.x, self._nodes(yi), self.ya, self.g, self.mu, 0.0, 0.0, self.h)
         if grad is None:
             return 1e6, np.zeros(yi.size)
         return T, grad
 
-    def converged(r, T):
+    def start(self, start, end, segments, n_seg, grid):
+        """``(y0, warm)``: the start of the minimization, the straight line kept just under the
+        reachable ceiling, or a start near the optimum (``warm``: one preconditioner serves):
+        on fine grids the optimum of a grid 4x coarser (in sigma), with drag the drag-free
+        optimum pulled towards the chord until admissible."""
+        x, xa, ya, xb, yb, ceiling = self.x, self.xa, self.ya, self.xb, self.yb, self.ceiling
+        N = x.size
+        y0 = ya + (yb - ya) * (x - xa) / (xb - xa)
+        y0 = np.minimum(y0[1:-1], ceiling[1:-1] - 1e-3 * self.scale)
+        warm = False
+        if n_seg > 160:
+            pre = solve_brachistochrone(start, end, self.g, max(40, n_seg // 4), self.mu, self.c1, self.c2, grid,
+                                        tol=self.tol, maxiter=self.maxiter)
+            if pre.success:
+                sig_c = np.linspace(0.0, 1.0, pre.x.size)
+                sig_f = np.linspace(0.0, 1.0, N)
+                y0 = np.minimum(CubicSpline(sig_c, pre.y)(sig_f)[1:-1], ceiling[1:-1] - self.margin)
+                warm = True
+        elif self.c1 > 0 or self.c2 > 0:
+            pre = solve_brachistochrone(start, end, self.g, segments, self.mu, 0.0, 0.0, grid, tol=self.tol,
+                                        maxiter=self.maxiter)
+            if pre.success:
+                chord = y0
+                for lam in (1.0, 0.5, 0.25, 0.125, 0.0):
+                    y_try = chord + lam * (pre.y[1:-1] - chord)
+                    T_try, E_try = self.total(y_try)
+                    if np.isfinite(T_try) and np.all(E_try[1:] > 0):
+                        y0, warm = y_try, lam > 0.0
+                        break
+        return y0, warm
+
+    def converged(self, r, T):
         """Whether ``r`` is optimal: L-BFGS-B says so, or its line search gave up where a Newton
         step would take less than ``tol`` of the time off (at the rounding level: on a workspace
         instance of the bead, 4.7e-17 of it, where the runs that converge end near 1e-14)."""
         if r.success or "REL_REDUCTION" in str(r.message):
             return True
-        if not np.all(r.x <= ceiling[1:-1] - margin):  # on a bound: the decrement does not apply
+        if not np.all(r.x <= self.ceiling[1:-1] - self.margin):  # on a bound: the decrement does not apply
             return False
-        dec = _newton_decrement(fun, fun_free, r.x)
-        if dec is not None and 0.0 <= dec <= tol * T:
+        dec = _newton_decrement(self.fun, self.fun_free, r.x)
+        if dec is not None and 0.0 <= dec <= self.tol * T:
             r.success = True
             r.message = (f"CONVERGENCE: NEWTON DECREMENT {dec / T:.1e} OF THE TIME <= TOL (the line search "
                          f"ended at the rounding level: {r.message})")
             return True
         return False
 
-    def run(y_start, warm=False):
-        # from a warm start the preconditioner at the start serves to the end; from the chord it
-        # does not (the Hessian changes along the way): plain L-BFGS-B there
-        r = _preconditioned_minimize(fun, fun_free, y_start, maxiter, tol) if warm else None
+    def run(self, y_start, warm=False):
+        """``(result, T, E)`` of the minimization from ``y_start``: from a warm start the
+        preconditioner at the start serves to the end; from the chord it does not (the Hessian
+        changes along the way): plain L-BFGS-B there."""
+        r = _preconditioned_minimize(self.fun, self.fun_free, y_start, self.maxiter, self.tol) if warm else None
         if r is not None:
-            out = (r,) + tuple(total(r.x))
-            if np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0) and np.all(r.x <= ceiling[1:-1] - margin):
-                if converged(r, out[1]):
+            out = (r,) + tuple(self.total(r.x))
+            if (np.isfinite(out[1]) and out[1] < 1e5 and np.all(out[2][1:] > 0)
+                    and np.all(r.x <= self.ceiling[1:-1] - self.margin)):
+                if self.converged(r, out[1]):
                     return out
                 y_start = r.x  # admissible but not converged (its line search gave up): go on plainly
         # no preconditioner (its Hessian not positive definite at the start), no admissible
         # result from it, or not converged: plain L-BFGS-B, with the ceiling as bounds
-        r = minimize(fun, y_start, jac=True, method="L-BFGS-B", bounds=bounds,
-                     options=dict(maxiter=maxiter, maxfun=4 * maxiter, ftol=tol, gtol=1e-12))
-        out = (r,) + tuple(total(r.x))
+        r = minimize(self.fun, y_start, jac=True, method="L-BFGS-B", bounds=self.bounds,
+                     options=dict(maxiter=self.maxiter, maxfun=4 * self.maxiter, ftol=self.tol, gtol=1e-12))
+        out = (r,) + tuple(self.total(r.x))
         if np.isfinite(out[1]) and out[1] < 1e5:
-            converged(r, out[1])
+            self.converged(r, out[1])
         return out
-
-    res, T, E = run(y0, warm)
-    chord = np.minimum((ya + (yb - ya) * (x - xa) / (xb - xa))[1:-1], ceiling[1:-1] - 1e-3 * scale)
-    if (not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5) and not np.array_equal(y0, chord):
-        # The straight chute is admissible whenever the end is below the friction line (it
-        # is steeper than friction, and drag vanishes at rest): start again from there.
-        res, T, E = run(chord)
-    if not np.isfinite(T) or T <= 0 or np.any(E[1:] <= 0) or T >= 1e5:
-        return fail(f"no admissible path found: the bead stops before the end ({res.message}).", 2)
-    Y = np.concatenate([[ya], res.x, [yb]])
-    tau, E = _segment_times(x, Y, ya, g, mu, c1, c2)
-    v = np.sqrt(np.maximum(E, 0.0))
-    t = np.concatenate([[0.0], np.cumsum(tau)])
-    heading = np.arctan2(np.diff(Y), np.diff(x))
-    ok = bool(res.success) or "REL_REDUCTION" in str(res.message)
-    msg = ("optimal path found" if ok else
-           f"optimizer stopped before converging ({res.message}): the path is admissible, its time "
-           "t_f is an upper bound of the optimum; raise maxiter or lower tol")
-    return BrachistochroneResult(float(t[-1]), x, Y, t, v, tau, heading, ok, 0 if ok else 3, msg,
-                                 g, mu, c1, c2, int(res.nit), params)

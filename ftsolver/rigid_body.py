@@ -459,7 +459,11 @@ def articulated_body(R, t, parent, kind, axis, mass, com, inertia, armature, qd,
     ``qdd`` of the forces ``tau`` at the rates ``qd`` into ``out``, the base accelerating at
     ``a0`` (minus gravity).  The other arguments are work space: ``X``, ``IA`` (nj, 6, 6),
     ``pA``, ``v``, ``c``, ``U``, ``acc`` (nj, 6), ``D``, ``u`` (nj,), ``tmp6`` (6,), ``tmp66``
-    (6, 6).  O(nj) where the Newton-Euler columns of the mass matrix are O(nj^2)."""
+    (6, 6).  O(nj) where the Newton-Euler columns of the mass matrix are O(nj^2).
+
+    One compiled kernel, not split: the algorithm's three sweeps (outward velocities,
+    inward articulated inertias, outward accelerations) share their work space, and each
+    sweep is a loop over the joints marked by a comment."""
     nj = kind.shape[0]
     S = np.zeros(6)
     for k in range(nj):  # velocities, velocity-product accelerations, the bodies' inertias and bias forces

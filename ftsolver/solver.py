@@ -907,6 +907,10 @@ def _passes(a, b, e, c, af, bf, ef, cf, lim, h, th, fine, w_start, W, node_lo, n
     velocity-linear terms are linearized at the previous pass's speeds, and the bounds are
     tightened only once that has settled.  Fills ``Kmin``, ``Kmax`` (the controllable
     sets), ``X`` and ``kappa`` (the motion); returns the passes' ``(status, node)``.
+
+    One compiled kernel, not split: the passes, the linearization and the tightening share
+    their state (the margins, the rows, the previous pass's speeds), which a split would hand
+    around in some 27 arguments per call; its phases are marked by comments.
     """
     m, J, n = a.shape
     x_lin = np.zeros((m, J))

@@ -16,6 +16,9 @@ import jax.numpy as jnp
 from ..two_link import (LINE_RATE_TIME, _AX, _AY, _BX, _BY, _G, _HI0, _HI1, _L1, _L2, _LEN, _LINE_TOL, _LO0,
                         _LO1, _M1, _M2, _POS_TOL, _QG0, _QG1, _VEL_TOL)
 
+INSTANCE_LINE_TOL = _LINE_TOL
+"""The column of the tube's half-width ``line_tol`` in an instance row (``params.instances.P``)."""
+
 
 def dynamics(q0, q1, w0, w1, m1, m2, l1, l2, g):
     """Mass matrix ``[[A, B], [B, F]]`` and bias torques ``(hP, hQ)`` of the 2R of point masses
