@@ -1,8 +1,8 @@
 """Every env x every policy against the optimum: ``python -m baselines.benchmark``.
 
 Policies: the oracle (the solver's control with feedback; in the arm's torque mode it
-re-plans from the current state every step), ``oracle-open`` (the arm's torque mode: 0.1's
-oracle, the plan's torques by the clock), the switching-curve law (mass only) and the
+re-plans from the current state every step), ``oracle-open`` (the arm's torque mode: the
+plan's torques by the clock, open loop), the switching-curve law (mass only) and the
 shipped PPO agents (``baselines/trained/``, where present: ``ppo``
 trained on the default instance, ``ppo-<variant>`` the others: ``ppo-random`` trained on
 randomized instances, ``ppo-mu0.3`` on the mass with mu = 0.3).  Each is

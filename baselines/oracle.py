@@ -65,16 +65,12 @@ def _deadbeat(sim, y, target, scale, a0, steps=2, iterations=4, full=False):
 
 
 # under noise the arm's feedback stays below the phase curve by this many times the action noise's
-# standard deviation (action units), as a fraction of the path speed (OraclePolicy._aim); in torque
-# mode 0, 0.1, 0.2, 0.4 arrived on 36, 38, 39, 40 of 40 workspace instances (mean time / t_opt
-# 1.125, 1.128, 1.139, 1.148)
+# standard deviation (action units), as a fraction of the path speed (_ArmController._aim); the
+# values tried are in the experiment log (docs/experiment-log.md, "The oracle under action noise")
 _BELOW = 0.4
 # under noise path control also keeps below the final braking curve with the lowest admissible
 # acceleration pulled in by this many times the noise, a share of the admissible interval
-# (OraclePolicy._noisy_braking): 0, 0.25, 0.4, 0.5, 0.6, 0.75, 1 lost 9.0, 8.8, -, 7.5, -, 8.2, 10.5 %
-# on workspace seeds 2000-2099 (success 97 % at 0, 99 % else); on the fresh seeds 3000-3099
-# 0 / 0.4 / 0.5 / 0.6 lost 8.1 / 6.5 / 5.9 / 6.1 % (workspace) and 7.6 / 6.5 / 6.1 / 6.1 % (chapter,
-# success 99 % at 0, 100 % else)
+# (_ArmController._noisy_braking; the experiment log has the values tried)
 _BRAKE_RESERVE = 0.5
 # standard normal quantiles at the midpoints of 32 equal-probability bins: the action noise's
 # draws for the expected success of a landing (deterministic, so the policy is)
@@ -333,146 +329,24 @@ class _PhaseCurve:
         return math.sqrt(float(np.interp(p, self.p, self.pd2)))
 
 
-class OraclePolicy:
-    """Plays the solver's optimal motion with feedback along it (phase-plane feedback).
+class _Controller:
+    """What the oracle's controllers share: the settings (``replan``, the reserve ``margin``,
+    ``auto``), the optimum's phase curve (cached per optimum), and the action noise as seen
+    from the steps it sent (each step's applied action recovered from the observed state
+    through the env's own step).  A subclass per system plays ``act(u)``, ``u`` the env
+    (unwrapped)."""
 
-    The optimum is turned into its phase-plane curve: the path speed as a function of
-    the path coordinate (for the mass, ``xd*(x)``; for the arm, ``sd*(s)`` on the line).
-    Every step the policy picks the action whose one-step prediction by the env's own
-    integrator lands on that curve; where the curve is out of reach it saturates (full
-    push below the curve, full braking above it): the optimal bang-bang, with its
-    switch found from the state rather than from the clock.  In the last two steps a
-    two-step deadbeat brings the system to rest at the goal.  In the arm's torque mode
-    it plays the optimal torques averaged over each step, with a terminal deadbeat
-    over the last three steps (six torques for the four joint states); the
-    brachistochrone bead steers towards the optimal path's point one step ahead.
-
-    It reads the env's physical state and parameters (``env.unwrapped``), so it drives
-    that one env; ``predict`` has SB3's signature.
-
-    With ``replan=True`` (default) the arm's torque mode re-plans at every step: the tip
-    is projected onto the line, the solver's moving-start solve gives the optimum from
-    there at the current path speed (``solve(..., start_speed=...)``), and the policy plays
-    its first step's averaged torques, braked just enough that the step does not end above
-    the plan's phase curve (:meth:`_onto_plan`); the terminal deadbeat aims at the re-planned
-    arrival.  (A PD correction of the distance to the line on top, through the mass
-    matrix, was tried and made it leave the line: the torques are saturated.)  The
-    phase-plane feedback of the mass and of path control already is that re-planning: from a state on the optimal curve the optimum is the
-    same curve, from below it full push until it is met.  ``replan=False`` keeps 0.1's
-    torque-mode oracle (the plan's torques by the clock) for comparison.
-
-    With a reserve (``margin`` > 0, or ``"auto"`` once the noise has shown itself) the torque
-    mode with ``replan`` tracks instead of re-planning (:meth:`_tracking`): path control's
-    phase-plane feedback onto the plan with the limits pulled in (aimed a little below it, by
-    ``_BELOW`` times the noise), played through computed torque with a PD across the line, and
-    near the end the step most likely to arrive under the noise.  The re-planned clock fell
-    behind under noise and overshot the end.
-
-    :param env: the environment (wrapped or not) that this policy drives.
-    :param replan: re-plan from the current state (arm torque mode; see above).
-    :param margin: a reserve for noisy actuators, a fraction of each actuator's range.  The
-        arm's torque mode (with ``replan``) plans with every torque limit pulled in by it and
-        spends the reserve on a feedback of the tip's distance to the line (a critically damped
-        PD through the mass matrix, natural frequency ``1 / (5 dt)``).  The mass plans its
-        braking with the braking limit pulled in (pushing is saturated either way), path
-        control with every limit pulled in, and their phase-plane feedback spends the reserve.
-        ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
-        policy has seen it this episode (each step's applied action recovered from the observed
-        state through the env's own step), fixed once 8 draws have shown it.  Path control
-        keeps no reserve in its plan under ``"auto"`` and aims below the exact optimum's curve
-        by ``_BELOW`` times the noise instead (:meth:`_aim`; with the plan's limits pulled in
-        as well it lost 6.5/8.2 % against 5.7/6.9 %), and below the final braking curve with
-        the braking pulled in by half the noise (:meth:`_noisy_braking`: a full brake loses 0.4
-        of the noise to clipping on average, and where the braking authority is a small share
-        of the interval the exact arc ran past the end).  The mass's final step also maximizes
-        the chance of arriving under that noise, and the bead (its goal: to pass within
-        ``pos_tol`` of B) zigzags off a little progress near B so that the step that passes B
-        starts close to it (:meth:`_bead_landing`).  Without noise the draws are rounding, the
-        reserve is 0 and the policy plays the exact optimum.  A number fixes the reserve from
-        the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise
-        ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
-        (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
-        21/62 % (path control, losing 6.2/7.5 %), 100/100 % against 16/30 % (the arm's torque
-        mode, losing 13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean),
-        98/97 % against 87/90 % (the bead, its landing).
-    """
-
-    def __init__(self, env, replan: bool = True, margin="auto"):
-        if not (margin == "auto" or (isinstance(margin, (int, float)) and not isinstance(margin, bool)
-                                     and math.isfinite(margin) and 0.0 <= margin < 0.5)):
-            raise ValueError(f"margin={margin!r}: 'auto' or a fraction of each actuator's range in [0, 0.5).")
-        if not isinstance(replan, (bool, np.bool_)):
-            raise ValueError(f"replan={replan!r}: True (re-plan from the state at every step) or False (play "
-                             "the optimum open loop).")
-        from envs.brachistochrone import BrachistochroneEnv
-        from envs.robot_path import RobotPathEnv
-        from envs.sliding_mass import SlidingMassEnv
-        from envs.two_link import TwoLinkLineEnv
-
-        u = getattr(env, "unwrapped", None)
-        if not isinstance(u, (SlidingMassEnv, TwoLinkLineEnv, BrachistochroneEnv, RobotPathEnv)):
-            raise ValueError(f"OraclePolicy(env={env!r}): the oracle knows the optimum of ftgym's envs only "
-                             "(SlidingMass, TwoLinkLine, Brachistochrone, RobotPath), not this one.")
-        self.env = env
-        self.replan = bool(replan)
-        self.auto = margin == "auto"
-        self.margin = 0.0 if self.auto else float(margin)
-        self._key = None
-        self._arrive = None  # the arm's committed arrival step (torque mode's terminal phase)
+    def __init__(self, env, replan: bool, margin: float, auto: bool):
+        self.env, self.replan, self.margin, self.auto = env, replan, margin, auto
+        self._key = self._c = None  # the optimum whose phase curve is cached (:meth:`_curve`), the curve
         self._sent, self._noise_draws = None, []  # the last state, action and time sent; the noise draws
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        u = self.env.unwrapped
-        from envs.brachistochrone import BrachistochroneEnv
-        from envs.robot_path import RobotPathEnv
-        from envs.sliding_mass import SlidingMassEnv
-        from envs.two_link import TwoLinkLineEnv
-
-        if isinstance(u, SlidingMassEnv):
-            a = self._mass(u)
-        elif isinstance(u, TwoLinkLineEnv):
-            a = self._arm(u)
-        elif isinstance(u, BrachistochroneEnv):
-            a = self._bead(u)
-        elif isinstance(u, RobotPathEnv):
-            a = self._robot(u)
-        else:
-            raise TypeError(f"OraclePolicy does not know {type(u).__name__}")
-        a = np.atleast_1d(np.asarray(a, np.float32))
-        return (a[None, :] if np.ndim(observation) > 1 else a), state
+        self._reserve = 0.0  # the reserve "auto" has settled on so far
 
     def _curve(self, u, make):
         ref = u.optimal()
         if self._key is not ref:
             self._key, self._c = ref, make(ref)
         return self._c
-
-    # ---- the mass: p = x sign(l)
-    def _mass(self, u):
-        sgn = 1.0 if u.distance > 0 else -1.0
-        noise = self._noise_estimate(u)
-        if self.auto:  # the reserve, once the noise has shown itself (and then fixed: one re-solve)
-            self._reserve = margin = self._auto_reserve(u, noise, getattr(self, "_reserve", 0.0))
-        else:
-            margin = self.margin
-
-        def make(ref):
-            if margin:  # the reserve on the braking side only: pushing is saturated anyway
-                from ftsolver import solve
-
-                lo, hi = (float(x) for x in u.system.force_limits)
-                r = margin * (hi - lo)
-                lim = (lo + r, hi) if sgn > 0 else (lo, hi - r)
-                ref = solve(replace(u.system, force_limits=lim), segments=400)
-                if not ref.success:  # no motion with the reserve: the exact optimum
-                    ref = u.optimal()
-            return _PhaseCurve(sgn * ref.q[:, 0], sgn * ref.qd[:, 0])
-
-        if getattr(self, "_curve_margin", None) != margin:
-            self._key, self._curve_margin = None, margin
-        a = _mass_feedback(u, self._curve(u, make), noise if self.auto else 0.0)
-        self._sent = (u.state.copy(), float(np.float32(a)), u.time)
-        return a
 
     def _noise_sd(self):
         """The RMS of the noise draws (the last 200), 0 below 5 draws or at rounding level."""
@@ -523,8 +397,72 @@ class OraclePolicy:
                 self._noise_draws.append(a - a0)
         return self._noise_sd()
 
+
+
+class _MassController(_Controller):
+    """SlidingMass: phase-plane feedback onto the optimum's curve ``xd*(x)``, braking with a
+    reserve under noise, and the final steps' deadbeat into the goal set.
+
+    The env's view it reads (``env.unwrapped``): ``distance``, ``optimal``, ``state``,
+    ``system``, ``time``."""
+
+    def __init__(self, env, replan: bool, margin: float, auto: bool):
+        super().__init__(env, replan, margin, auto)
+        self._curve_margin = None  # the reserve the cached braking curve was made with
+
+    # ---- the mass: p = x sign(l)
+    def act(self, u):
+        sgn = 1.0 if u.distance > 0 else -1.0
+        noise = self._noise_estimate(u)
+        if self.auto:  # the reserve, once the noise has shown itself (and then fixed: one re-solve)
+            self._reserve = margin = self._auto_reserve(u, noise, self._reserve)
+        else:
+            margin = self.margin
+
+        def make(ref):
+            if margin:  # the reserve on the braking side only: pushing is saturated anyway
+                from ftsolver import solve
+
+                lo, hi = (float(x) for x in u.system.force_limits)
+                r = margin * (hi - lo)
+                lim = (lo + r, hi) if sgn > 0 else (lo, hi - r)
+                ref = solve(replace(u.system, force_limits=lim), segments=400)
+                if not ref.success:  # no motion with the reserve: the exact optimum
+                    ref = u.optimal()
+            return _PhaseCurve(sgn * ref.q[:, 0], sgn * ref.qd[:, 0])
+
+        if self._curve_margin != margin:
+            self._key, self._curve_margin = None, margin
+        a = _mass_feedback(u, self._curve(u, make), noise if self.auto else 0.0)
+        self._sent = (u.state.copy(), float(np.float32(a)), u.time)
+        return a
+
+
+
+class _ArmController(_Controller):
+    """TwoLinkLine: torque mode (the optimal torques averaged over each step, re-planned from the
+    state, the terminal deadbeat; with a reserve, tracking through computed torque) and path
+    control (phase-plane feedback on ``sd*(s)``, aimed below it under noise).
+
+    The env's view it reads (``env.unwrapped``): ``action_to_force``,
+    ``actuator_limits``, ``arm``, ``control``, ``dt``, ``elbow``, ``end``,
+    ``extra_size``, ``force_to_action``, ``goal_dims``, ``optimal``, ``param_row``,
+    ``path_range``, ``path_state``, ``pos_tol``, ``q_goal``, ``sdd_interval``,
+    ``simulate``, ``simulate_path``, ``start``, ``state``, ``state_row``, ``time``,
+    ``transition``, ``vel_tol``."""
+
+    def __init__(self, env, replan: bool, margin: float, auto: bool):
+        super().__init__(env, replan, margin, auto)
+        self._arrive = None  # the committed arrival step (torque mode's terminal phase)
+        self._last = None  # the last plan and the time it was made (torque mode)
+        self._too_fast = False  # the last re-plan found the arm too fast to stop on the line
+        self._track = None  # (margin, phase curve) of the tracking plan (torque mode with a reserve)
+        self._reserve_key = None  # the optimum the reserve's plan was made for
+        self._edge_key = self._edge = None  # path control: the optimum and its phase curve aimed below
+        self._brake_key = self._brake = None  # path control: the optimum and its noisy braking curve
+
     # ---- the arm: p = s on the line
-    def _arm(self, u):
+    def act(self, u):
 
         curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
 
@@ -533,7 +471,7 @@ class OraclePolicy:
             y = np.array(u.path_state)
             noise = self._noise_estimate(u, lambda y0, a: _admissible_sd(u.simulate_path(float(y0[0]), float(y0[1]), a, u.dt)),
                                          float(y[1]), y[1] > 0.0 and y[0] < 1.0 - 1e-3)
-            if self.margin and getattr(self, "_reserve_key", None) is not u.optimal():
+            if self.margin and self._reserve_key is not u.optimal():
                 # a fixed reserve: the plan with the limits pulled in (under "auto" the aim below
                 # the exact optimum's curve spends the reserve instead, see _aim)
                 from ftsolver import solve
@@ -585,56 +523,6 @@ class OraclePolicy:
         self._sent = (u.state.copy(), np.float32(np.clip(a, -1.0, 1.0)).astype(float), u.time)
         return a
 
-    def _robot(self, u):
-        """RobotPath: path control's phase-plane feedback (:meth:`_robot_path`); in torque
-        control the same from the state projected onto the line, and the joint forces whose
-        one step (the env's own integrator) lands nearest, in position and rate, on the state
-        that path control's step would reach (a one-step deadbeat, Gauss-Newton): the arm is
-        brought back onto the line at every step."""
-        if u.control == "path":
-            return [self._robot_path(u, np.array(u.path_state))]
-        from envs.robot_path import line_terms
-
-        n, dq = u.n, u.dq
-        d2 = float(np.dot(dq, dq))
-        y = np.array([float(np.dot(u.q - u.q_start, dq)) / d2, float(np.dot(u.qd, dq)) / d2])
-        a_path = self._robot_path(u, y)
-        s1, sd1, _ = u.simulate_path(y[0], y[1], a_path, u.dt)
-        target = np.concatenate([u.q_start + s1 * dq, sd1 * dq])
-        lo_s, hi_s = u.sdd_interval(y[0], y[1])
-        if lo_s <= hi_s:  # the start: the forces path control applies at the start of its step
-            A, B, C = line_terms(float(y[0]), u.q_start, dq, *u._model)
-            f0 = A * (lo_s + 0.5 * (a_path + 1.0) * (hi_s - lo_s)) + B * y[1] ** 2 + C
-            a0 = u.force_to_action(f0, u.actuator_limits)
-        else:
-            a0 = np.zeros(n)
-
-        def sim(state, a):
-            q1, qd1 = u.simulate_torque(state[:n], state[n:], a, u.dt)
-            return np.concatenate([q1, qd1])
-
-        scale = np.concatenate([np.full(n, u.pos_tol), np.full(n, u.vel_tol)])
-        return _deadbeat(sim, np.concatenate([u.q, u.qd]), target, scale, a0, steps=1, iterations=3)
-
-    def _robot_path(self, u, y):
-        """The path-control action at the path state ``y = (s, sd)``: the phase-plane feedback
-        onto the optimum's ``sd*(s)`` (the step whose prediction by the env's own integrator
-        lands on it, saturated where it is out of reach), and near the end the shortest
-        deadbeat into the goal set at rest."""
-        curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
-
-        sim, sim_safe = _path_sims(u)
-        lo_s, _ = u.sdd_interval(y[0], y[1])
-        big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
-        if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
-            return float(_mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big)))
-        # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that
-        # lands on it from the solver's grid can end just above, where no force brakes enough
-        a = _land_on_curve(sim_safe, y, lambda p: (1.0 - _ROBOT_BELOW) * curve(p), 1.0)
-        while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
-            a = max(-1.0, a - 0.01)
-        return float(a)
-
     def _aim(self, u, curve, noise, whole=False):
         """The phase curve the arm's feedback lands on: a hair below ``curve`` (where it
         touches the maximum-velocity curve, landing on it with a held step can cross into the
@@ -651,7 +539,7 @@ class OraclePolicy:
         if whole:
             return lambda p: (f - 1e-3) * curve(p)
         key = u.optimal()
-        if getattr(self, "_edge_key", None) is not key:
+        if self._edge_key is not key:
             self._edge_key, self._edge = key, _PhaseCurve(key.s, key.sd)
         edge = self._edge
         if _BRAKE_RESERVE:
@@ -672,7 +560,7 @@ class OraclePolicy:
         maximum-velocity curve where it crosses it, instead of stopping there, changed no
         episode's outcome on seeds 2000-2099 and 3000-3099 and lost 0.01 points.)"""
         key = (u.optimal(), round(noise, 3))
-        if getattr(self, "_brake_key", None) == key:
+        if self._brake_key == key:
             return self._brake
         r = _BRAKE_RESERVE * noise
         tol_s = u.pos_tol / float(np.hypot(*(u.end - u.start)))
@@ -839,7 +727,7 @@ class OraclePolicy:
         if plan is not None:
             ref, t0 = plan, 0.0  # the plan starts now
             self._last = (plan, u.time)
-        elif self.replan and getattr(self, "_last", None) is not None and self._last[1] <= u.time:
+        elif self.replan and self._last is not None and self._last[1] <= u.time:
             ref, t0 = self._last[0], u.time - self._last[1]  # the last plan, by its own clock
         else:
             ref, t0 = u.optimal(), u.time
@@ -1010,8 +898,8 @@ class OraclePolicy:
         if not (0.0 <= s < 1.0 - 1e-4) or sd < 0.0:
             return None
         n = max(40, int(round(400 * (1.0 - s))))
-        # the reserve for the line feedback (a fallback to less of it, or none, was tried where
-        # the state is too fast for the reserve: it left the line more often)
+        # the plan keeps the whole reserve for the line feedback, also where the state is too
+        # fast for it (with less of the reserve there, the arm leaves the line more often)
         arm = pulled_in(u.arm, self.margin)
         try:
             # equally spaced at the full line's density: successive plans keep their nodes where
@@ -1061,8 +949,21 @@ class OraclePolicy:
         _, tau = braking(s0 + sd0 * h + 0.5 * sdd * h * h, max(sd0 + sdd * h, 0.0))
         return u.force_to_action(tau, u.actuator_limits)
 
+
+
+class _BeadController(_Controller):
+    """Brachistochrone: the heading towards the optimal path's point one step ahead; near B
+    under heading noise, the zigzag that makes the step passing B start close to it.
+
+    The env's view it reads (``env.unwrapped``): ``b``, ``c1``, ``c2``, ``dt``, ``g``,
+    ``max_time``, ``mu``, ``optimal``, ``pos_tol``, ``state``, ``time``."""
+
+    def __init__(self, env, replan: bool, margin: float, auto: bool):
+        super().__init__(env, replan, margin, auto)
+        self._zig_key, self._zig_side = None, 0.0  # the zigzag's last step (optimum, time) and its side
+
     # ---- the bead: pursuit of the optimal path one step ahead
-    def _bead(self, u):
+    def act(self, u):
         ref = u.optimal()
         x, y, v = u.state
         noise = self._bead_noise_estimate(u) if self.auto else 0.0
@@ -1132,7 +1033,7 @@ class OraclePolicy:
         # fixes this one's (re-chosen freely, two steps to the same side steer off the line and
         # lose next to no progress: on chapter seed 2024 the start distance of the last step
         # stayed at 0.96 of a step for ten steps, and it missed)
-        key = getattr(self, "_zig_key", None)
+        key = self._zig_key
         last = self._zig_side if key is not None and key[0] is u.optimal() and abs(key[1] + dt - u.time) < 1e-9 else 0.0
         sides = (1.0, -1.0) if last == 0.0 else (-last,)
         best, best_h = math.inf, h_plan
@@ -1175,6 +1076,162 @@ class OraclePolicy:
         dev = best_h - h_plan
         self._zig_key, self._zig_side = (u.optimal(), u.time), (math.copysign(1.0, dev) if abs(dev) > 1e-12 else 0.0)
         return best_h
+
+
+
+class _RobotController(_Controller):
+    """RobotPath: path control's phase-plane feedback; in torque mode the same from the state
+    projected onto the line, played through the joint forces.
+
+    The env's view it reads (``env.unwrapped``): ``_model``, ``actuator_limits``,
+    ``control``, ``dq``, ``dt``, ``force_to_action``, ``n``, ``path_state``,
+    ``pos_tol``, ``q``, ``q_start``, ``qd``, ``sdd_interval``, ``simulate_path``,
+    ``simulate_torque``, ``vel_tol``."""
+
+    def act(self, u):
+        """RobotPath: path control's phase-plane feedback (:meth:`_robot_path`); in torque
+        control the same from the state projected onto the line, and the joint forces whose
+        one step (the env's own integrator) lands nearest, in position and rate, on the state
+        that path control's step would reach (a one-step deadbeat, Gauss-Newton): the arm is
+        brought back onto the line at every step."""
+        if u.control == "path":
+            return [self._robot_path(u, np.array(u.path_state))]
+        from envs.robot_path import line_terms
+
+        n, dq = u.n, u.dq
+        d2 = float(np.dot(dq, dq))
+        y = np.array([float(np.dot(u.q - u.q_start, dq)) / d2, float(np.dot(u.qd, dq)) / d2])
+        a_path = self._robot_path(u, y)
+        s1, sd1, _ = u.simulate_path(y[0], y[1], a_path, u.dt)
+        target = np.concatenate([u.q_start + s1 * dq, sd1 * dq])
+        lo_s, hi_s = u.sdd_interval(y[0], y[1])
+        if lo_s <= hi_s:  # the start: the forces path control applies at the start of its step
+            A, B, C = line_terms(float(y[0]), u.q_start, dq, *u._model)
+            f0 = A * (lo_s + 0.5 * (a_path + 1.0) * (hi_s - lo_s)) + B * y[1] ** 2 + C
+            a0 = u.force_to_action(f0, u.actuator_limits)
+        else:
+            a0 = np.zeros(n)
+
+        def sim(state, a):
+            q1, qd1 = u.simulate_torque(state[:n], state[n:], a, u.dt)
+            return np.concatenate([q1, qd1])
+
+        scale = np.concatenate([np.full(n, u.pos_tol), np.full(n, u.vel_tol)])
+        return _deadbeat(sim, np.concatenate([u.q, u.qd]), target, scale, a0, steps=1, iterations=3)
+
+    def _robot_path(self, u, y):
+        """The path-control action at the path state ``y = (s, sd)``: the phase-plane feedback
+        onto the optimum's ``sd*(s)`` (the step whose prediction by the env's own integrator
+        lands on it, saturated where it is out of reach), and near the end the shortest
+        deadbeat into the goal set at rest."""
+        curve = self._curve(u, lambda ref: _PhaseCurve(ref.s, ref.sd))
+
+        sim, sim_safe = _path_sims(u)
+        lo_s, _ = u.sdd_interval(y[0], y[1])
+        big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
+        if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
+            return float(_mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big)))
+        # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that
+        # lands on it from the solver's grid can end just above, where no force brakes enough
+        a = _land_on_curve(sim_safe, y, lambda p: (1.0 - _ROBOT_BELOW) * curve(p), 1.0)
+        while a > -1.0 and not u.simulate_path(y[0], y[1], float(np.float32(a)), u.dt)[2]:
+            a = max(-1.0, a - 0.01)
+        return float(a)
+
+
+class OraclePolicy:
+    """Plays the solver's optimal motion with feedback along it (phase-plane feedback).
+
+    The optimum is turned into its phase-plane curve: the path speed as a function of
+    the path coordinate (for the mass, ``xd*(x)``; for the arm, ``sd*(s)`` on the line).
+    Every step the policy picks the action whose one-step prediction by the env's own
+    integrator lands on that curve; where the curve is out of reach it saturates (full
+    push below the curve, full braking above it): the optimal bang-bang, with its
+    switch found from the state rather than from the clock.  In the last two steps a
+    two-step deadbeat brings the system to rest at the goal.  In the arm's torque mode
+    it plays the optimal torques averaged over each step, with a terminal deadbeat
+    over the last three steps (six torques for the four joint states); the
+    brachistochrone bead steers towards the optimal path's point one step ahead.
+
+    It reads the env's physical state and parameters (``env.unwrapped``), so it drives
+    that one env; ``predict`` has SB3's signature.
+
+    With ``replan=True`` (default) the arm's torque mode re-plans at every step: the tip
+    is projected onto the line, the solver's moving-start solve gives the optimum from
+    there at the current path speed (``solve(..., start_speed=...)``), and the policy plays
+    its first step's averaged torques, braked just enough that the step does not end above
+    the plan's phase curve (:meth:`_onto_plan`); the terminal deadbeat aims at the re-planned
+    arrival.  (No PD of the distance to the line on top of it: the torques are saturated, and
+    such a correction makes the arm leave the line.)  The phase-plane feedback of the mass
+    and of path control already is that re-planning: from a state on the optimal curve the
+    optimum is the same curve, from below it full push until it is met.  ``replan=False``
+    plays the plan's torques by the clock, open loop, for comparison.
+
+    With a reserve (``margin`` > 0, or ``"auto"`` once the noise has shown itself) the torque
+    mode with ``replan`` tracks instead of re-planning (:meth:`_tracking`): path control's
+    phase-plane feedback onto the plan with the limits pulled in (aimed a little below it, by
+    ``_BELOW`` times the noise), played through computed torque with a PD across the line, and
+    near the end the step most likely to arrive under the noise.  The re-planned clock fell
+    behind under noise and overshot the end.
+
+    Each system has its controller (``controller``: :class:`_MassController`,
+    :class:`_ArmController`, :class:`_BeadController`, :class:`_RobotController`), each
+    documenting the attributes of the env it reads.
+
+    :param env: the environment (wrapped or not) that this policy drives.
+    :param replan: re-plan from the current state (arm torque mode; see above).
+    :param margin: a reserve for noisy actuators, a fraction of each actuator's range.  The
+        arm's torque mode (with ``replan``) plans with every torque limit pulled in by it and
+        spends the reserve on a feedback of the tip's distance to the line (a critically damped
+        PD through the mass matrix, natural frequency ``1 / (5 dt)``).  The mass plans its
+        braking with the braking limit pulled in (pushing is saturated either way), path
+        control with every limit pulled in, and their phase-plane feedback spends the reserve.
+        ``"auto"`` (default): the reserve is half the action noise's standard deviation as the
+        policy has seen it this episode (each step's applied action recovered from the observed
+        state through the env's own step), fixed once 8 draws have shown it.  Path control
+        keeps no reserve in its plan under ``"auto"`` and aims below the exact optimum's curve
+        by ``_BELOW`` times the noise instead (:meth:`_aim`; with the plan's limits pulled in
+        as well it lost 6.5/8.2 % against 5.7/6.9 %), and below the final braking curve with
+        the braking pulled in by half the noise (:meth:`_noisy_braking`: a full brake loses 0.4
+        of the noise to clipping on average, and where the braking authority is a small share
+        of the interval the exact arc ran past the end).  The mass's final step also maximizes
+        the chance of arriving under that noise, and the bead (its goal: to pass within
+        ``pos_tol`` of B) zigzags off a little progress near B so that the step that passes B
+        starts close to it (:meth:`_bead_landing`).  Without noise the draws are rounding, the
+        reserve is 0 and the policy plays the exact optimum.  A number fixes the reserve from
+        the first step; ``0`` is the exact optimum, blind to the noise.  Under 5 % action noise
+        ``results/oracle_noise.md`` has the numbers, ``"auto"`` against the exact ``0``
+        (chapter/workspace presets): success 100 % against 100 % (mass), 100/99 % against
+        21/62 % (path control, losing 6.2/7.5 %), 100/100 % against 16/30 % (the arm's torque
+        mode, losing 13/15 %; a fixed 0.05: 100/100 %, its plan about 6 % slower clean),
+        98/97 % against 87/90 % (the bead, its landing).
+    """
+
+    def __init__(self, env, replan: bool = True, margin="auto"):
+        if not (margin == "auto" or (isinstance(margin, (int, float)) and not isinstance(margin, bool)
+                                     and math.isfinite(margin) and 0.0 <= margin < 0.5)):
+            raise ValueError(f"margin={margin!r}: 'auto' or a fraction of each actuator's range in [0, 0.5).")
+        if not isinstance(replan, (bool, np.bool_)):
+            raise ValueError(f"replan={replan!r}: True (re-plan from the state at every step) or False (play "
+                             "the optimum open loop).")
+        from envs.brachistochrone import BrachistochroneEnv
+        from envs.robot_path import RobotPathEnv
+        from envs.sliding_mass import SlidingMassEnv
+        from envs.two_link import TwoLinkLineEnv
+
+        controllers = ((SlidingMassEnv, _MassController), (TwoLinkLineEnv, _ArmController),
+                       (BrachistochroneEnv, _BeadController), (RobotPathEnv, _RobotController))
+        u = getattr(env, "unwrapped", None)
+        kind = next((c for e, c in controllers if isinstance(u, e)), None)
+        if kind is None:
+            raise ValueError(f"OraclePolicy(env={env!r}): the oracle knows the optimum of ftgym's envs only "
+                             "(SlidingMass, TwoLinkLine, Brachistochrone, RobotPath), not this one.")
+        self.env = env
+        self.controller = kind(env, bool(replan), 0.0 if margin == "auto" else float(margin), margin == "auto")
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        a = np.atleast_1d(np.asarray(self.controller.act(self.env.unwrapped), np.float32))
+        return (a[None, :] if np.ndim(observation) > 1 else a), state
 
 
 class SwitchingCurvePolicy:

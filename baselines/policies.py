@@ -138,7 +138,7 @@ def load_trained(env_id: str, variant: str | None = None, algo: str = "ppo", *,
     (``baselines/trained/<env>[__<variant>][__<algo>]/``).  Variants: ``"chapter"`` and
     ``"workspace"``, the generalists trained on the task presets of that name (they see the
     instance's parameters: play them with ``task_distribution=...`` and
-    ``observe_params=True``; ``"random"``, ftgym 0.1's name of the chapter preset, loads the
+    ``observe_params=True``; ``"random"``, the chapter preset's deprecated name, loads the
     chapter agent with a deprecation warning);
     ``"mu0.3"`` (the mass with friction) and ``"path"`` (the arm's path control), trained on
     the instance in their ``env_kwargs``; ``"chapter_path"`` and ``"workspace_path"``, the
@@ -149,7 +149,7 @@ def load_trained(env_id: str, variant: str | None = None, algo: str = "ppo", *,
     >>> pol = load_trained("ftgym/SlidingMass-v0")   # doctest: +SKIP
     >>> action, _ = pol.predict(obs)                   # doctest: +SKIP
     """
-    if variant == "random" and folder is None:  # ftgym 0.1's name of the chapter preset
+    if variant == "random" and folder is None:  # the chapter preset's deprecated name
         import warnings
 
         warnings.warn('variant="random" is the chapter preset under its old name: use variant="chapter" (the '

@@ -5,7 +5,7 @@ SB3 saves and loads an agent with pickle (``model.save`` / ``PPO.load``); ftgym'
 constructor arguments, the algorithm's optimizer states and tensors, and its count of
 gradient updates.  SB3 exposes them only through these underscored members, which its own
 ``save`` uses.  They exist, with these meanings, in the releases the ``rl`` extra admits
-(``stable-baselines3>=2.3,<3``); ``tests/test_train.py`` checks each on the installed one, so
+(``stable-baselines3>=2.3,<3``); ``tests/baselines/test_train.py`` checks each on the installed one, so
 an upgrade that moves them fails there, by name, rather than in a user's run.
 """
 

@@ -174,7 +174,7 @@ class Setup:
     # the shaping's discount: a number in (0, 1] or "matched" (the algorithm's gamma).  The shaping
     # adds gamma_s Phi(s') - Phi(s); only with gamma_s the algorithm's discount does it telescope in
     # the discounted return and leave the optimal policy alone (Ng, Harada and Russell 1999).  With
-    # gamma_s = 1 (the historical default) and gamma < 1 it adds (1/gamma - 1) sum gamma^t Phi_t, a
+    # gamma_s = 1 (the default; every recipe shipped uses it) and gamma < 1 it adds (1/gamma - 1) sum gamma^t Phi_t, a
     # per-step cost on the goal errors, the rates among them: at gamma 0.98 and shaping 1 on the mass
     # about as large as the time cost itself, a premium on moving slowly.
     shaping_gamma: float | str = 1.0

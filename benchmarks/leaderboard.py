@@ -262,7 +262,7 @@ def statistics_from_scores(scores, spec):
             name = f"{env_id}|{preset}|{algo}"
             r_iqm, r_mean, succ = _interval({name: R}, iqm)[name], _interval({name: R}, mean)[name], \
                 _interval({name: S}, mean)[name]
-            t_succ, t_ratio = TARGETS[preset]  # issue 10's: success >=, mean time/t_opt <=
+            t_succ, t_ratio = TARGETS[preset]  # the preset's targets: success >=, mean time/t_opt <=
             steps = [r["training_steps"] for r in runs.get((env_id, str(preset), algo), []) if r["training_steps"]]
             rows.append({"env": env_id, "preset": preset, "algo": algo, "seeds": len(got), "episodes": int(R.size),
                          "iqm": r_iqm, "mean": r_mean, "success": succ,

@@ -2,7 +2,7 @@
 
 ``baselines.benchmark`` plays the oracle on reset seeds 1000-1099 of each preset, the seeds
 its fixes were checked on.  This plays it, clean, on ``--instances`` seeds from ``--seed``
-(default 90000, a range no session looked at before this script was written) of every env,
+(default 90000, a range nothing was tuned on) of every env,
 control and preset, and lists every episode that fails or arrives more than two steps after
 the optimum (the oracle's target: ``time <= t_opt + 2 dt``).
 

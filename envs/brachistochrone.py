@@ -237,7 +237,7 @@ class BrachistochroneEnv(MinimumTimeEnv):
         # No optimum is solved here (it is solved when asked for, by optimal()): every B below the
         # friction line is reachable whatever the drag, down the straight chute A-B already.  Its
         # slope beats friction (tan > mu), so the bead starts from rest, and drag, zero at rest,
-        # only caps the speed at a positive terminal value (tests/test_envs.py checks the chord
+        # only caps the speed at a positive terminal value (tests/envs/test_envs.py checks the chord
         # with solve_ivp on random workspace instances).
         self.state = np.array([0.0, 1.0, 0.0])  # x, y, signed speed along the last chute
         self._xyv = (0.0, 1.0, 0.0)

@@ -217,7 +217,7 @@ class SlidingMassEnv(MinimumTimeEnv):
         """Can the push hold the mass at rest anywhere on the way, against the spring and
         static friction (``k |d| < f_push - mu m g``)?  Then a slow enough motion is feasible,
         so the rest-to-rest problem has an optimum: the workspace preset's test of a draw
-        (no solve; tests/test_envs.py checks it against the solver on random draws)."""
+        (no solve; tests/envs/test_envs.py checks it against the solver on random draws)."""
         s = self.system
         push = s.force_limits[1] if s.distance > 0 else -s.force_limits[0]
         return bool(s.stiffness * abs(s.distance) < push - s.mu * s.mass * s.g)

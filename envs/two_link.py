@@ -397,7 +397,7 @@ class TwoLinkLineEnv(MinimumTimeEnv):
         """Can the arm hold every pose of the line at rest, each torque inside its limits by
         ``margin`` of the range?  Then a slow enough motion along it is feasible, so the
         rest-to-rest problem has an optimum: the workspace preset's test of a draw (1 ms;
-        tests/test_envs.py checks it against the solver on random draws)."""
+        tests/envs/test_envs.py checks it against the solver on random draws)."""
         q, _, _ = self.arm.line_geometry(self.start, self.end, np.linspace(0.0, 1.0, 1001), self.elbow)
         c = self.arm.bias_forces(q, np.zeros_like(q))
         lo, hi = self.actuator_limits[:, 0], self.actuator_limits[:, 1]

@@ -7,7 +7,7 @@ start and the largest deceleration backward from the end.  Here both are integra
 ``solve_ivp`` and the motion is timed by integrating it in time to their crossing.  Nothing
 is shared with :func:`ftsolver.solve` (no segments, no linearization, no LP, no
 certificate); it reaches damping (``b``), which toppra cannot hold.  Used by
-``tests/test_solver_general.py`` and ``benchmarks/phase_plane_truth.py``.
+``tests/solver/test_solver_general.py`` and ``benchmarks/phase_plane_truth.py``.
 
 A problem is a dict of plain numbers (:func:`draw`): ``I0, I1`` (inertia
 ``I0 (1 + I1 sin q)``), ``b`` (damping), ``k`` (quadratic drag), ``G`` (gravity), ``c``

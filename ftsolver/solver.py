@@ -1523,7 +1523,7 @@ def _prepared_grid(system, path, stencil, v0, v1, collocation) -> _Grid:
         # rest end (q' = 0 there: a clamped spline's): next to that rest the nodes must be
         # graded for second-order accuracy (see refine_near_rest); a path that is not gets
         # nodes added.  A clamped 2R spline at 200 segments: 2.4e-3 slow on equal nodes,
-        # 1.6e-4 graded (first order against second, tests/test_robot_paths.py)
+        # 1.6e-4 graded (first order against second, tests/solver/test_robot_paths.py)
         refined = refine_near_rest(grid.path, grid.geometry, start_rest=v0 == 0.0, end_rest=v1 == 0.0)
         if refined is not None:
             grid.add(refined)

@@ -1023,7 +1023,7 @@ def _line_xy(a0, a1, d0, d1, s):
 @njit(cache=True)
 def _line_nodes_kernel(a0, a1, d0, d1, s, l1, l2, sgn, min_sin_phi):
     """:meth:`TwoLinkArm.line`'s graded nodes in one compiled pass: the Python route's kernels
-    in its order on the same arithmetic, so the same nodes to the bit (``tests/test_kernels.py``).
+    in its order on the same arithmetic, so the same nodes to the bit (``tests/solver/test_kernels.py``).
     Returns ``(ok, s, q, xy)``; ``ok`` False where the Python route must say what is wrong
     (a point outside the workspace or a singular pose)."""
     P = s.shape[0]

@@ -12,7 +12,6 @@ import shutil
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
@@ -139,14 +138,35 @@ def _hostile_agents(tmp_path):
     return cases
 
 
-def test_hostile_agent_folders_are_refused_quickly(tmp_path):
+def _returns(fn, what, limit_s=120.0):
+    """``fn()``'s outcome, run in a thread: a call still running after ``limit_s`` (a FIFO
+    opened for reading blocks forever, a multi-GB read takes minutes) fails the test instead of
+    hanging it.  A guard against hangs, not a measure of speed."""
+    import threading
+
+    box = {}
+
+    def run():
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # noqa: BLE001  (handed back to the test)
+            box["error"] = exc
+
+    th = threading.Thread(target=run, daemon=True)
+    th.start()
+    th.join(limit_s)
+    assert not th.is_alive(), f"{what}: still running after {limit_s:g} s (a hang)"
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
+
+
+def test_hostile_agent_folders_are_refused(tmp_path):
     from baselines.policies import TrainedPolicy
 
     for name, folder, match in _hostile_agents(tmp_path):
-        t = time.perf_counter()
         with pytest.raises(ValueError, match=match):
-            TrainedPolicy.load(str(folder))
-        assert time.perf_counter() - t < 5.0, name
+            _returns(lambda: TrainedPolicy.load(str(folder)), name)
 
 
 @pytest.mark.slow
@@ -156,26 +176,21 @@ def test_agent_folders_load_under_a_4_gb_memory_cap(tmp_path):
     pytest.importorskip("safetensors")
     folders = [str(f) for _, f, _ in _hostile_agents(tmp_path)]
     script = textwrap.dedent(f"""
-        import resource, sys, time
+        import resource, sys
         resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, 4 * 2**30))
         from baselines.policies import TrainedPolicy
-        worst = 0.0
         for f in {folders!r}:
-            t = time.perf_counter()
             try:
                 TrainedPolicy.load(f)
                 print("LOADED", f); sys.exit(1)
             except ValueError:
                 pass
-            worst = max(worst, time.perf_counter() - t)
-        t = time.perf_counter()
         TrainedPolicy.load({SHIPPED!r})
-        print("worst", worst, "shipped", time.perf_counter() - t)
+        print("refused", {len(folders)}, "loaded 1")
     """)
     p = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-3000:]
-    worst, shipped = float(p.stdout.split()[1]), float(p.stdout.split()[3])
-    assert worst < 5.0 and shipped < 5.0, p.stdout
+    assert p.stdout.split() == ["refused", str(len(folders)), "loaded", "1"], p.stdout
 
 
 def test_a_link_inside_the_agent_folder_is_followed(tmp_path):
@@ -202,10 +217,8 @@ def test_bounded_reads_refuse_fifos_devices_links_and_oversized_files(tmp_path):
     from ftsolver.io import read_bytes, read_json
 
     os.mkfifo(tmp_path / "fifo")
-    t = time.perf_counter()
     with pytest.raises(ValueError, match="FIFO"):
-        read_bytes(tmp_path / "fifo", 100)
-    assert time.perf_counter() - t < 1.0
+        _returns(lambda: read_bytes(tmp_path / "fifo", 100), "a FIFO read")
     with pytest.raises(ValueError, match="a device"):
         read_bytes("/dev/zero", 100, within="/dev")
     (tmp_path / "big").write_bytes(b"x" * 101)

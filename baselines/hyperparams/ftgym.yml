@@ -1,7 +1,7 @@
 # ftgym's training extras per env, read by train.py on top of ppo.yml (same env keys):
 #   shaping       scale of the potential-based shaping of baselines.shaping (0: the env's -dt reward)
 #   shaping_kind  l1 | log
-#   shaping_gamma the shaping's discount: 1 (default, historical) or "matched" (the algorithm's gamma,
+#   shaping_gamma the shaping's discount: 1 (default; every recipe here) or "matched" (the algorithm's gamma,
 #                 the one that leaves the optimal policy unchanged; with 1 and gamma < 1 the shaping
 #                 charges the goal errors, the rates among them, per step: a premium on slowness)
 #   log_features  append sign(o) log(1 + |o| / tol) of the goal-relative observations

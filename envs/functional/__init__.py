@@ -5,7 +5,7 @@
 gymnax; ``params`` holds the instances the env draws from (a pool, see :func:`make`).  Each
 env is an independent JAX implementation of its Gymnasium env's physics, observation,
 success, failure and reward (``envs.functional.mass``, ``.two_link``, ``.bead``), over the
-same instance rows (the Gymnasium env's ``param_row()``); ``tests/test_functional.py`` holds
+same instance rows (the Gymnasium env's ``param_row()``); ``tests/envs/test_functional.py`` holds
 the two equal step for step in float64.  Run with ``jax.config.update("jax_enable_x64",
 True)`` for that precision (the default float32 steps the same equations at single
 precision).

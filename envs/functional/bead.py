@@ -4,7 +4,7 @@ chord, the arrival time found on it) and failure.
 
 An independent implementation of ``ftsolver.bead.bead_step`` and of the numba transition of
 ``envs.brachistochrone``, over the same instance row (g, mu, c1, c2, bx, by, |AB|, speed
-scale, pos_tol); ``tests/test_functional.py`` holds the two equal step for step (friction and
+scale, pos_tol); ``tests/envs/test_functional.py`` holds the two equal step for step (friction and
 drag on and off), float64, to rounding.
 """
 

@@ -5,7 +5,7 @@ An independent implementation of the model of ``ftsolver.mass`` (the numba one t
 Gymnasium env steps with): the propagator of the spring-damper is the matrix exponential of
 the augmented system (scaling and squaring of its Taylor series, in matrix form) where there
 is a spring and the closed form of the damper where there is none; the stop events are found by a bracketed Newton iteration on the exact
-velocity.  ``tests/test_functional.py`` holds the two equal on random states, forces and
+velocity.  ``tests/envs/test_functional.py`` holds the two equal on random states, forces and
 instances (friction, damping and spring on and off), float64, to rounding.
 """
 

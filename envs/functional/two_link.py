@@ -4,7 +4,7 @@ env's observation, success and failure, under torque control and under path cont
 An independent implementation of ``ftsolver.systems.two_link_terms``, of the numba transition
 of ``envs.two_link`` (``arm_transition``) and of its path control (``path_step`` on the path's
 table of TOPP coefficients, the joint state by the line's inverse kinematics), over the same
-instance row; ``tests/test_functional.py`` holds them equal step for step (random states,
+instance row; ``tests/envs/test_functional.py`` holds them equal step for step (random states,
 torques, arms and lines; ``observe_line`` and ``observe_bounds`` on and off; both controls),
 float64, to rounding.
 """

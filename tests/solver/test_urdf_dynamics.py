@@ -16,7 +16,7 @@ from ftsolver import from_urdf, solve  # noqa: E402
 from ftsolver.articulated import PinocchioSystem  # noqa: E402
 from ftsolver.systems import Path  # noqa: E402
 
-DATA = os.path.join(os.path.dirname(__file__), "data", "urdf")
+DATA = os.path.join(os.path.dirname(os.path.dirname(__file__)), "data", "urdf")
 ARMS = {"ur5": None, "panda": [f"panda_joint{i}" for i in range(1, 8)], "kinova_j2s6s200": None, "xarm7": None}
 
 

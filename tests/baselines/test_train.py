@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 pytest.importorskip("stable_baselines3")
 
 
@@ -482,7 +482,7 @@ def test_action_gain_is_played_as_trained(tmp_path):
 def test_matched_shaping_telescopes_in_the_discounted_return():
     """shaping_gamma = the algorithm's gamma: over an episode the discounted shaped return is
     the env's own minus Phi(s_0) plus gamma^T Phi(s_T), whatever the actions (Ng et al.'s
-    invariance); with the historical shaping_gamma = 1 it is not (the difference is a
+    invariance); with the default shaping_gamma = 1 it is not (the difference is a
     per-step cost on the goal errors)."""
     import numpy as np
 
@@ -513,8 +513,8 @@ def test_matched_shaping_telescopes_in_the_discounted_return():
     shaped, phi0, phiT, T2 = returns(1.0, g)
     assert T2 == T
     assert shaped == pytest.approx(raw - phi0 + g**T * phiT, rel=1e-5, abs=1e-6)
-    historical, phi0, phiT, _ = returns(1.0, 1.0)
-    assert abs(historical - (raw - phi0 + g**T * phiT)) > 1e-3
+    unmatched, phi0, phiT, _ = returns(1.0, 1.0)
+    assert abs(unmatched - (raw - phi0 + g**T * phiT)) > 1e-3
     assert split_hyperparams({"shaping_gamma": "matched"}, "ppo")[0].shaping_gamma == "matched"
     for bad in (0.0, 1.5, "0.9", True, float("nan")):
         with pytest.raises(ValueError, match="shaping_gamma="):

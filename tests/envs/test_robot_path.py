@@ -15,7 +15,7 @@ pin = pytest.importorskip("pinocchio")
 import envs  # noqa: E402,F401
 from envs.robot_path import RobotPathEnv  # noqa: E402
 
-DATA = os.path.join(os.path.dirname(__file__), "data", "urdf")
+DATA = os.path.join(os.path.dirname(os.path.dirname(__file__)), "data", "urdf")
 
 
 @pytest.mark.parametrize("control", ["torque", "path"])

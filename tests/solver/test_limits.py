@@ -13,7 +13,7 @@ import pytest
 from ftsolver import SlidingMass, from_urdf, solve
 from ftsolver.systems import Path
 
-DATA = os.path.join(os.path.dirname(__file__), "data", "urdf")
+DATA = os.path.join(os.path.dirname(os.path.dirname(__file__)), "data", "urdf")
 
 
 def _mass(m=2.0, F=10.0, D=5.0):

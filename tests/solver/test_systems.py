@@ -156,7 +156,7 @@ def test_imports_go_one_way():
     import ast
     import os
 
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     forbidden = {"ftsolver": ("envs", "baselines", "stable_baselines3", "train", "demo"),
                  "envs": ("baselines", "stable_baselines3", "train", "demo")}
     for pkg, bad in forbidden.items():

@@ -5,7 +5,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _episode(states, time, max_time=5.0, dt=0.01, pos=-2e-4, vel=0.0):

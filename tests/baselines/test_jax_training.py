@@ -22,7 +22,7 @@ from baselines.shaping import goal_spec  # noqa: E402
 from baselines.training import Setup, load_hyperparams, split_hyperparams  # noqa: E402
 from envs import functional  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _agent(algo, env_id="ftgym/SlidingMass-v0", log_feats=True, normalize=True, hp=None):
