@@ -6,7 +6,7 @@ Importing this package registers:
 * ``ftgym/TwoLinkLine-v0``   (:class:`envs.two_link.TwoLinkLineEnv`)
 * ``ftgym/Brachistochrone-v0`` (:class:`envs.brachistochrone.BrachistochroneEnv`)
 * ``ftgym/RobotPath-v0``     (:class:`envs.robot_path.RobotPathEnv`: a URDF arm; not among
-  ``ENV_IDS``, the benchmark's three, and without a native vector env yet)
+  ``ENV_IDS``, the benchmark's three)
 
 ``gym.make("envs:ftgym/SlidingMass-v0")`` imports and registers in one go;
 ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` gives the
@@ -36,9 +36,10 @@ for _id, (_entry, _vec, _steps) in _SPECS.items():
     if _id not in registry:
         register(id=_id, entry_point=_entry, vector_entry_point=_vec, max_episode_steps=_steps)
 
-# a URDF arm on a joint-space line (its own single env; not yet among ENV_IDS, the benchmark's three)
+# a URDF arm on a joint-space line (not among ENV_IDS, the benchmark's three)
 if "ftgym/RobotPath-v0" not in registry:
-    register(id="ftgym/RobotPath-v0", entry_point="envs.robot_path:RobotPathEnv", max_episode_steps=600)
+    register(id="ftgym/RobotPath-v0", entry_point="envs.robot_path:RobotPathEnv",
+             vector_entry_point="envs.vector:RobotPathVectorEnv", max_episode_steps=600)
 
 from .wrappers import ActionNoise  # noqa: E402
 

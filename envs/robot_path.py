@@ -285,9 +285,13 @@ class RobotPathEnv(MinimumTimeEnv):
     >>> round(env.unwrapped.optimal().t_f, 3)
     0.749
 
+    ``gym.make_vec("ftgym/RobotPath-v0", num_envs=N, vectorization_mode="vector_entry_point")``
+    is the native batched version on the analytic physics (:class:`envs.vector.RobotPathVectorEnv`:
+    one compiled call steps every row with the single env's own step function).
+
     ## Version History
     * v0: the joint-space line, analytic and MuJoCo physics, torque and path control, the
-      chapter and workspace presets.
+      chapter and workspace presets, the native vector env.
     """
 
     def __init__(self, urdf=None, joints=None, lock=None, force_limits=None, start=None, end=None, control="torque",
@@ -664,3 +668,54 @@ class RobotPathEnv(MinimumTimeEnv):
     def final_errors(self) -> dict:
         return {"position_error": float(np.abs(self.q - self.q_goal).max()),
                 "velocity_error": float(np.abs(self.qd).max())}
+
+
+# ---------------------------------------------------------------------- the batched steps
+@njit(cache=True)
+def torque_rows(Q, QD, A, LO, HI, dt, nsub, QA, DQ, QG, TUBE, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM,
+                INERTIA, gravity, armature, OBS, FAILED, SUCCESS):
+    """Torque mode's step on every row of a batch, each by :func:`torque_transition` (the single
+    env's step) with its own instance and payload (``MASS``, ``COM``, ``INERTIA`` per row):
+    ``Q, QD`` advanced in place, ``OBS`` the joint part of the observations.  Returns the first
+    row whose state became NaN or inf, -1 if none (the actions are finite: the caller checks)."""
+    bad = -1
+    for i in range(Q.shape[0]):
+        q, qd, _, obs, failed, success, finite = torque_transition(
+            Q[i], QD[i], A[i], LO[i], HI[i], dt, nsub, QA[i], DQ[i], QG[i], TUBE[i], PTOL[i], VTOL[i], parent, kind,
+            axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
+        Q[i], QD[i], OBS[i] = q, qd, obs
+        FAILED[i], SUCCESS[i] = failed, success
+        if not finite and bad < 0:
+            bad = i
+    return bad
+
+
+@njit(cache=True)
+def path_rows(SS, A, dt, nsub, QA, DQ, QG, LO, HI, TUBE, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM, INERTIA,
+              gravity, armature, OBS, FAILED, SUCCESS):
+    """Path mode's step on every row, each by :func:`line_path_step` as the single env steps:
+    ``SS`` (rows of ``(s, sd)``) advanced in place, ``OBS`` the observations before the
+    parameters (``(q - q_goal) / pi, qd / 10, s - 1, sd / 5``), failed where an interval was
+    empty or ``s`` left the line by more than the tube, success at the goal within the
+    tolerances."""
+    n = QA.shape[1]
+    for i in range(SS.shape[0]):
+        s, sd, ok = line_path_step(SS[i, 0], SS[i, 1], 0.5 * (A[i, 0] + 1.0), dt, nsub, QA[i], DQ[i], LO[i], HI[i],
+                                   parent, kind, axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
+        SS[i, 0], SS[i, 1] = s, sd
+        big = 0.0
+        for k in range(n):
+            big = max(big, abs(DQ[i, k]))
+        reach = TUBE[i] / big
+        failed = (not ok) or s < -reach or s > 1.0 + reach
+        success = not failed
+        for k in range(n):
+            q = QA[i, k] + s * DQ[i, k]
+            qd = sd * DQ[i, k]
+            if abs(q - QG[i, k]) > PTOL[i] or abs(qd) > VTOL[i]:
+                success = False
+            OBS[i, k] = (q - QG[i, k]) / math.pi
+            OBS[i, n + k] = qd / 10.0
+        OBS[i, 2 * n] = s - 1.0
+        OBS[i, 2 * n + 1] = sd / 5.0
+        FAILED[i], SUCCESS[i] = failed, success

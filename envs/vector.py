@@ -306,3 +306,145 @@ class TwoLinkLineVectorEnv(BatchedEnv):
 
 class BrachistochroneVectorEnv(BatchedEnv):
     single_cls = BrachistochroneEnv
+
+
+class RobotPathVectorEnv(VectorEnv):
+    """``ftgym/RobotPath-v0`` batched, on the analytic physics: every sub-env a
+    :class:`~envs.robot_path.RobotPathEnv` holding its instance (drawn as the single env
+    draws it, from ``seed + i``), and the batch stepped by one compiled call over the rows
+    (:func:`~envs.robot_path.torque_rows`, :func:`~envs.robot_path.path_rows`), each row by
+    the single env's own step function with its own line, limits and payload: the same
+    trajectories as the single envs.  Autoreset ``NEXT_STEP`` and the time limit as
+    :class:`BatchedEnv`'s."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs):
+        from .robot_path import RobotPathEnv
+
+        if (isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer))
+                or not 1 <= num_envs <= MAX_NUM_ENVS):
+            raise ValueError(f"num_envs={num_envs!r} must be an integer in [1, {MAX_NUM_ENVS}].")
+        if kwargs.get("physics", "analytic") != "analytic":
+            raise ValueError('the vector RobotPath steps the analytic model; use gym.make for physics="mujoco".')
+        kwargs.pop("render_mode", None)
+        self.num_envs = n = int(num_envs)
+        self.envs = [RobotPathEnv(**kwargs) for _ in range(n)]
+        e0 = self.envs[0]
+        self.control = e0.control
+        self.single_observation_space = e0.observation_space
+        self.single_action_space = e0.action_space
+        self.observation_space = batch_space(e0.observation_space, n)
+        self.action_space = batch_space(e0.action_space, n)
+        self.dt = e0.dt
+        self.max_episode_steps = max_episode_steps or int(round(e0.max_time / e0.dt))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.time = np.zeros(n)
+        self._needs_reset = np.zeros(n, dtype=bool)
+        nj, nb = e0.n, e0._model[5].shape[0]
+        self._shared = tuple(np.ascontiguousarray(x) for x in e0._model[:5])  # parent, kind, axis, rot, trans
+        self._gravity, self._armature = np.ascontiguousarray(e0._model[8]), np.ascontiguousarray(e0._model[9])
+        self.Q, self.QD = np.zeros((n, nj)), np.zeros((n, nj))
+        self.SS = np.zeros((n, 2))
+        self.QA, self.DQ, self.QG = np.zeros((n, nj)), np.zeros((n, nj)), np.zeros((n, nj))
+        self.LO, self.HI = np.zeros((n, nj)), np.zeros((n, nj))
+        self.TUBE, self.PTOL, self.VTOL = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.MASS, self.COM, self.INERTIA = np.zeros((n, nb)), np.zeros((n, nb, 3)), np.zeros((n, nb, 3, 3))
+        self.MAXT = np.zeros(n)
+        self._param_obs = np.zeros((n, len(e0._param_obs)))
+        self._O = np.zeros((n, 2 * nj + (2 if self.control == "path" else 0)))
+        for i in range(n):
+            self._gather(i)
+
+    def _gather(self, i):
+        """Sub-env ``i``'s instance and state (after its reset) into the batch."""
+        e = self.envs[i]
+        if any(a is not b and not np.array_equal(a, b) for a, b in zip(e._model[:5], self._shared)):
+            raise ValueError("the sub-envs' arms differ in their kinematics: one URDF and joint selection per "
+                             "vector env.")  # (a payload changes the masses alone)
+        self.Q[i], self.QD[i] = e.q, e.qd
+        self.SS[i] = (e.s, e.sd)
+        self.QA[i], self.DQ[i], self.QG[i] = e.q_start, e.dq, e.q_goal
+        self.LO[i], self.HI[i] = e._lo, e._hi
+        self.TUBE[i], self.PTOL[i], self.VTOL[i], self.MAXT[i] = e.tube, e.pos_tol, e.vel_tol, e.max_time
+        self.MASS[i], self.COM[i], self.INERTIA[i] = e._model[5], e._model[6], e._model[7]
+        self._param_obs[i] = e._param_obs
+
+    def reset(self, *, seed=None, options=None):
+        if options:
+            raise ValueError(f"options={options!r}: RobotPath's reset takes none.")
+        if seed is not None:
+            seeds = [seed + i for i in range(self.num_envs)] if np.isscalar(seed) else list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed={seed!r}: one integer, or a list of num_envs={self.num_envs} seeds.")
+        else:
+            seeds = [None] * self.num_envs
+        obs = []
+        for i, (e, s) in enumerate(zip(self.envs, seeds)):
+            o, _ = e.reset(seed=s)
+            obs.append(o)
+            self._gather(i)
+        self.steps[:] = 0
+        self.time[:] = 0.0
+        self._needs_reset[:] = False
+        return np.stack(obs), {}
+
+    def reset_at(self, i: int):
+        """Start a new episode in sub-env ``i`` now and return its first observation (it cancels
+        the autoreset that sub-env would get at its next step)."""
+        self._needs_reset[i] = False
+        return self._reset_one(i)
+
+    def cancel_autoresets(self):
+        """Forget the pending next-step autoresets (the caller resets the sub-envs itself)."""
+        self._needs_reset[:] = False
+
+    def _reset_one(self, i):
+        o, _ = self.envs[i].reset()
+        self._gather(i)
+        self.steps[i] = 0
+        self.time[i] = 0.0
+        return o
+
+    def step(self, actions):
+        from .robot_path import path_rows, torque_rows
+
+        a = np.asarray(actions, dtype=np.float64)
+        want = (self.num_envs,) + tuple(self.single_action_space.shape)
+        if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
+            raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
+        A = np.empty((self.num_envs, a.size // self.num_envs))
+        if not _clip_actions(np.ascontiguousarray(a).reshape(self.num_envs, -1), A):
+            raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
+        n = self.num_envs
+        failed, success = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+        e0 = self.envs[0]
+        model = (*self._shared, self.MASS, self.COM, self.INERTIA, self._gravity, self._armature)
+        if self.control == "torque":
+            bad = torque_rows(self.Q, self.QD, A, self.LO, self.HI, self.dt, e0.substeps, self.QA, self.DQ, self.QG,
+                              self.TUBE, self.PTOL, self.VTOL, *model, self._O, failed, success)
+            if bad >= 0:
+                raise ValueError(f"the state of sub-env {bad} became NaN or inf: the model's accelerations are too "
+                                 f"large for the step dt = {self.dt:g} s; pass a smaller dt or more substeps.")
+        else:
+            path_rows(self.SS, A, self.dt, e0.substeps, self.QA, self.DQ, self.QG, self.LO, self.HI, self.TUBE,
+                      self.PTOL, self.VTOL, *model, self._O, failed, success)
+        self.steps += 1
+        self.time = self.time + self.dt
+        reward = -self.dt - np.where(failed, self.MAXT - self.time, 0.0)
+        base = np.concatenate([self._O, self._param_obs], axis=1) if e0.observe_params else self._O
+        obs = base.astype(np.float32)
+        obs.clip(-OBS_BOUND, OBS_BOUND, out=obs)
+        terminated = success | failed
+        truncated = self.steps >= self.max_episode_steps
+        for i in np.nonzero(self._needs_reset)[0]:  # NEXT_STEP autoreset
+            obs[i] = self._reset_one(i)
+            reward[i] = 0.0
+            terminated[i] = truncated[i] = success[i] = False
+        self._needs_reset = terminated | truncated
+        info = {"time": self.time.copy(), "is_success": success.copy()}
+        return obs, reward, terminated, truncated, info
+
+    def optimal(self, i: int):
+        """Sub-env ``i``'s optimum (its instance's, from the solver)."""
+        return self.envs[i].optimal()

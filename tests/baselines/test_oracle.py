@@ -340,16 +340,21 @@ def test_the_bead_zigzag_alternates_once_under_way():
     from baselines.evaluate import run_episode
     from envs.wrappers import ActionNoise
 
-    class Spy(OraclePolicy):
-        def _bead_landing(self, u, h_plan, sigma):
-            h = super()._bead_landing(u, h_plan, sigma)
-            self.devs.append((u.time, h - h_plan))
+    def spied(pol):  # the bead controller's landing, its deviations from the plan's heading recorded
+        ctl, landing = pol.controller, pol.controller._bead_landing
+
+        def spy(u, h_plan, sigma):
+            h = landing(u, h_plan, sigma)
+            pol.devs.append((u.time, h - h_plan))
             return h
+
+        ctl._bead_landing = spy
+        pol.devs = []
+        return pol
 
     for seed in (2024, 2062, 2075, 2089):
         noisy = ActionNoise(gym.make("ftgym/Brachistochrone-v0", task_distribution="chapter"), 0.05)
-        pol = Spy(noisy)
-        pol.devs = []
+        pol = spied(OraclePolicy(noisy))
         ep = run_episode(noisy, pol, seed=seed)
         assert ep["is_success"], seed
         zig = [(t, d) for t, d in pol.devs if abs(d) > 1e-12]

@@ -352,3 +352,52 @@ def test_a_forked_child_steps_serially():
     assert vector.parallel_ok()
     with multiprocessing.get_context("fork").Pool(1) as pool:
         assert pool.map(_parallel_ok_in_child, [0]) == [False]
+
+
+@pytest.mark.parametrize("kw", [{}, {"control": "path"}, {"task_distribution": "chapter"},
+                                {"task_distribution": "workspace"}, {"task_distribution": "workspace", "control": "path"}])
+def test_the_robot_vector_env_equals_single_envs_step_for_step(kw):
+    """ftgym/RobotPath-v0 batched: every sub-env its own line (and payload, on the workspace),
+    observations, rewards, terminations and truncations equal to the single envs' through
+    the autoresets (random actions, and in path mode a full push that leaves the line)."""
+    n = 3
+    venv = gym.make_vec("ftgym/RobotPath-v0", num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    singles = [gym.make("ftgym/RobotPath-v0", **kw) for _ in range(n)]
+    obs, _ = venv.reset(seed=40)
+    assert np.array_equal(obs, np.stack([s.reset(seed=40 + i)[0] for i, s in enumerate(singles)]))
+    if kw.get("task_distribution") == "workspace":
+        assert len({float(s.unwrapped.payload) for s in singles}) == n  # each its own payload
+    rng = np.random.default_rng(1)
+    done, ends = [False] * n, 0
+    for t in range(250):
+        a = rng.uniform(-1.0, 1.0, venv.action_space.shape)
+        if kw.get("control") == "path":
+            a[0] = 1.0  # overshoots the end: a failure, then an autoreset
+        o, r, te, tr, _ = venv.step(a)
+        for i, s in enumerate(singles):
+            if done[i]:  # NEXT_STEP autoreset: the first observation, reward 0
+                first, _ = s.reset()
+                assert np.array_equal(o[i], first) and r[i] == 0.0 and not (te[i] or tr[i]), (t, i)
+                done[i] = False
+                continue
+            oi, ri, tei, tri, _ = s.step(a[i])
+            assert np.array_equal(o[i], oi) and r[i] == ri and (te[i], tr[i]) == (tei, tri), (t, i)
+            done[i] = tei or tri
+            ends += done[i]
+    assert ends >= 3
+
+
+def test_the_robot_vector_env_trains_through_the_sb3_adapter_and_refuses_what_it_lacks():
+    from stable_baselines3 import PPO
+
+    venv = gym.make_vec("ftgym/RobotPath-v0", num_envs=4, vectorization_mode="vector_entry_point",
+                        task_distribution="chapter")
+    model = PPO("MlpPolicy", SB3VecEnv(venv), n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(128)
+    assert model.num_timesteps >= 128
+    with pytest.raises(ValueError, match="analytic"):
+        gym.make_vec("ftgym/RobotPath-v0", num_envs=2, vectorization_mode="vector_entry_point", physics="mujoco")
+    with pytest.raises(ValueError, match="NaN or inf"):
+        venv.step(np.full(venv.action_space.shape, np.nan))
+    with pytest.raises(ValueError, match="expected"):
+        venv.step(np.zeros((3, 3)))
