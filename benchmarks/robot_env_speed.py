@@ -7,6 +7,8 @@ Steps: unwrapped envs, uniform random actions (seeded), resets included where an
 ends; rounds interleave the envs so that machine noise hits them alike; the best round
 counts.  RobotPath-v0 on Exercise 14's arm (3 joints) and on UR5 (6 joints, the vendored
 URDF) in torque control with the analytic and the MuJoCo physics, and in path control.
+The native vector env (``gym.make_vec``, 64 sub-envs, the chapter preset: every sub-env its
+own line) is timed the same way, in env steps per second over all sub-envs.
 Resets: a reset of the chapter preset (a draw and its optimum at 400 segments, until one is
 kept), the median over 20 seeds.  Writes ``results/robot_env_speed.md`` and ``.json``.
 """
@@ -36,6 +38,24 @@ CASES = {
 }
 
 
+VECTOR = {
+    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, torque, analytic": {"task_distribution": "chapter"},
+    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, path": {"task_distribution": "chapter", "control": "path"},
+}
+NUM_ENVS = 64
+
+
+def vector_rate(venv, steps, rng):
+    """Env steps per second of a vector env (its calls times its sub-envs), autoresets included."""
+    venv.reset(seed=0)
+    calls = max(1, steps // venv.num_envs)
+    acts = rng.uniform(-1, 1, (calls,) + venv.action_space.shape)
+    t = time.perf_counter()
+    for a in acts:
+        venv.step(a)
+    return calls * venv.num_envs / (time.perf_counter() - t)
+
+
 def rate(env, steps, rng):
     env.reset(seed=0)
     acts = rng.uniform(-1, 1, (steps,) + env.action_space.shape).astype(np.float32)
@@ -54,12 +74,18 @@ def main(argv=None):
     ap.add_argument("--load", default="", help="what else ran on the machine meanwhile (said in the table)")
     args = ap.parse_args(argv)
     made = {name: gym.make(i, **kw).unwrapped for name, (i, kw) in CASES.items()}
+    vec = {name: gym.make_vec("ftgym/RobotPath-v0", num_envs=NUM_ENVS, vectorization_mode="vector_entry_point", **kw)
+           for name, kw in VECTOR.items()}
     for env in made.values():  # compile and warm up
         rate(env, 200, np.random.default_rng(0))
-    best = {name: 0.0 for name in made}
+    for venv in vec.values():
+        vector_rate(venv, 10 * NUM_ENVS, np.random.default_rng(0))
+    best = {name: 0.0 for name in [*made, *vec]}
     for r in range(args.rounds):
         for name, env in made.items():
             best[name] = max(best[name], rate(env, args.steps, np.random.default_rng(r)))
+        for name, venv in vec.items():
+            best[name] = max(best[name], vector_rate(venv, 10 * args.steps, np.random.default_rng(r)))
         print("round", r, {k: round(v) for k, v in best.items()}, flush=True)
     reacher = best["Reacher-v5 (MuJoCo, 2 joints)"]
     chapter = gym.make("ftgym/RobotPath-v0", task_distribution="chapter").unwrapped
