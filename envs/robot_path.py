@@ -212,6 +212,39 @@ def mujoco_model(urdf_text: str, timestep: float):
     return model
 
 
+def mujoco_point_mass(model, body: int, base: tuple, mass: float, point) -> None:
+    """Body ``body`` of the MuJoCo ``model`` as its ``base`` inertial (``(mass, ipos, iquat,
+    inertia)``, MuJoCo's: the mass, the centre of mass and the principal axes in the body's
+    frame, the principal moments) with a point mass ``mass`` at ``point`` (the body's frame)
+    added: the combined centre of mass, and the inertia about it by the parallel-axis theorem,
+    diagonalized again into principal axes and moments.  In place; derived constants
+    recomputed (``mj_setConst``)."""
+    import mujoco
+
+    m0, c0, q0, d0 = base
+    p = np.asarray(point, float)
+    M = m0 + mass
+    c = (m0 * c0 + mass * p) / M
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, q0)
+    R = R.reshape(3, 3)
+
+    def shift(m, r):  # a mass m at r from the new centre: its inertia about the centre
+        return m * (float(r @ r) * np.eye(3) - np.outer(r, r))
+
+    I = R @ np.diag(d0) @ R.T + shift(m0, c0 - c) + shift(mass, p - c)
+    w, V = np.linalg.eigh(0.5 * (I + I.T))
+    if np.linalg.det(V) < 0:  # a rotation, not a reflection
+        V[:, 0] = -V[:, 0]
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(V).reshape(-1))
+    model.body_mass[body] = M
+    model.body_ipos[body] = c
+    model.body_iquat[body] = quat
+    model.body_inertia[body] = np.maximum(w, 1e-9 * max(float(w[-1]), 1e-12))
+    mujoco.mj_setConst(model, mujoco.MjData(model))
+
+
 class RobotPathEnv(MinimumTimeEnv):
     """
     ## Description
@@ -276,8 +309,9 @@ class RobotPathEnv(MinimumTimeEnv):
     arm from the front and from above, the optimal motion as a ghost), ``physics``
     (``"analytic"``, default, or ``"mujoco"``: the
     MuJoCo engine's compile of the same URDF, its RK4 at ``dt / substeps``, torque control only,
-    the whole URDF; see :func:`mujoco_model` for what is switched off; ``pip install
-    "ftgym[mujoco]"``).
+    the whole URDF, the workspace preset's payload given to the tool's body
+    (:func:`mujoco_point_mass`); see :func:`mujoco_model` for what is switched off; ``pip
+    install "ftgym[mujoco]"``).
 
     >>> import gymnasium as gym, envs
     >>> env = gym.make("ftgym/RobotPath-v0")
@@ -321,7 +355,7 @@ class RobotPathEnv(MinimumTimeEnv):
             raise ValueError(f'physics={physics!r}: "analytic" (RK4 on the solver\'s model) or "mujoco" (the MuJoCo '
                              "engine on the same URDF).")
         self.physics = physics
-        self._mj = None
+        self._mj = self._mj_body = None  # MuJoCo's model and data; the tool body's inertial as compiled
         if physics == "mujoco" and control != "torque":
             raise ValueError('physics="mujoco" simulates joint forces: use control="torque" (path control keeps the '
                              "arm on the line exactly, through the analytic model).")
@@ -339,9 +373,6 @@ class RobotPathEnv(MinimumTimeEnv):
                              "line).")
         if task_distribution == "chapter" and not default_arm:
             raise ValueError("task_distribution='chapter' is Exercise 14's arm: leave urdf, joints and lock out.")
-        if task_distribution == "workspace" and physics == "mujoco":
-            raise ValueError('task_distribution="workspace" draws payloads, which physics="mujoco" does not model '
-                             'yet: use physics="analytic".')
         self.preset = task_distribution
         pl = floats("payload", payload, (2,), "the (lowest, highest) payload at the tool [kg]")
         if not 0.0 <= pl[0] <= pl[1]:
@@ -389,6 +420,24 @@ class RobotPathEnv(MinimumTimeEnv):
             raise ValueError(f"MuJoCo's compile of {self.urdf!r} has the joints {names}, Pinocchio's {ours}: "
                              'physics="mujoco" needs the same joints in the same order.')
         return model, mujoco.MjData(model)
+
+    def _mujoco_payload(self, mass: float) -> None:
+        """The payload on MuJoCo's model: a point mass ``mass`` at the tool, in the body of the
+        tool's joint (:func:`mujoco_point_mass`; 0: the body as compiled)."""
+        model = self._mj[0]
+        j, point, _ = self.tool
+        body = int(model.jnt_bodyid[j - 1])  # MuJoCo's joints in Pinocchio's order (checked when made)
+        if self._mj_body is None:
+            self._mj_body = (float(model.body_mass[body]), model.body_ipos[body].copy(), model.body_iquat[body].copy(),
+                             model.body_inertia[body].copy())
+        if mass == 0.0:  # the body as compiled, exactly
+            import mujoco
+
+            m0, c0, q0, d0 = self._mj_body
+            model.body_mass[body], model.body_ipos[body], model.body_iquat[body], model.body_inertia[body] = m0, c0, q0, d0
+            mujoco.mj_setConst(model, mujoco.MjData(model))
+            return
+        mujoco_point_mass(model, body, self._mj_body, mass, point)
 
     def _mujoco_step(self, q, qd, tau):
         import mujoco
@@ -464,6 +513,8 @@ class RobotPathEnv(MinimumTimeEnv):
         from ftsolver.articulated import PinocchioSystem
 
         self.payload = float(mass)
+        if self._mj is not None:
+            self._mujoco_payload(float(mass))
         if mass == 0.0:
             self._use_system(self._base_system)
             return

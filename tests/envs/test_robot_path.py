@@ -191,6 +191,34 @@ def test_mujoco_and_the_analytic_physics_agree_along_the_optimal_motion(urdf, st
     assert k > 20
 
 
+@pytest.mark.parametrize("urdf, kw", [(None, {}), (os.path.join(DATA, "ur5.urdf"), {"start": np.zeros(6),
+                                                                                   "end": np.full(6, 0.5)})])
+def test_mujoco_and_the_analytic_physics_agree_with_a_payload(urdf, kw):
+    """The workspace preset on both physics: the same draws (lines and payloads), and the
+    optimum's averaged torques played by both keep their states within 1e-8 rad and 1e-7 rad/s
+    (MuJoCo's tool body given the point mass by the parallel-axis theorem, rediagonalized)."""
+    pytest.importorskip("mujoco")
+    kw = {"task_distribution": "workspace", **({} if urdf is None else {"urdf": urdf, **kw})}
+    an, mj = RobotPathEnv(**kw), RobotPathEnv(physics="mujoco", **kw)
+    for seed in (3, 4, 5):
+        an.reset(seed=seed)
+        mj.reset(seed=seed)
+        assert an.payload == mj.payload > 0.0 and np.array_equal(an.q_goal, mj.q_goal)
+        res = an.optimal()
+        for k in range(int(res.t_f / an.dt)):
+            tau = res.control(np.linspace(k * an.dt, (k + 1) * an.dt, 9)).mean(0)
+            a = an.force_to_action(tau, an.actuator_limits)
+            an.step(a)
+            mj.step(a)
+            assert np.abs(an.q - mj.q).max() <= 1e-8 and np.abs(an.qd - mj.qd).max() <= 1e-7, (seed, k)
+    # without a payload MuJoCo's body is the compiled one again, bit for bit
+    body = int(mj._mj[0].jnt_bodyid[mj.tool[0] - 1])
+    mj._set_payload(0.0)
+    fresh = RobotPathEnv(physics="mujoco", **{k: v for k, v in kw.items() if k != "task_distribution"})._mj[0]
+    assert np.array_equal(mj._mj[0].body_inertia[body], fresh.body_inertia[body])
+    assert np.array_equal(mj._mj[0].body_ipos[body], fresh.body_ipos[body])
+
+
 def test_mujoco_physics_refusals():
     pytest.importorskip("mujoco")
     with pytest.raises(ValueError, match="use control=\"torque\""):
@@ -280,7 +308,6 @@ def test_a_payload_is_the_urdf_with_a_payload_link():
     ({"task_distribution": "workspace", "payload": (-1.0, 1.0)}, "payload="),
     ({"tool": "flange"}, "tool="),
     ({"tool": "base"}, "fixed to the base"),
-    ({"task_distribution": "workspace", "physics": "mujoco"}, "does not model"),
 ])
 def test_workspace_refusals(kw, match):
     with pytest.raises(ValueError, match=match):
