@@ -203,7 +203,9 @@ def collect_scores(out, spec) -> dict:
     cells_out, runs = {}, {}
     for e in summary:
         s = e["settings"]
-        preset = s["env_kwargs"].get("task_distribution")
+        if not s.get("env"):  # a trial the sweep has not started (no settings of its own yet)
+            continue
+        preset = (s.get("env_kwargs") or {}).get("task_distribution")
         path = os.path.join(e["run"] or "", "test.json")
         key = "|".join((s["env"], str(preset), s["algo"]))
         runs.setdefault(key, []).append({"seed": s["seed"], "status": e["status"],
@@ -481,8 +483,13 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
                        "time_budget_s": stats.get("time_budget"), **stats,
                        "commands": [h["command"] for h in history] + [cmd], "history": history,
                        "retrained": retrained})
-    L = ["# Leaderboard: generalists against the optimum", "",
-         _commands_line(cmd, history),
+    n_runs = len(cells(spec)) * len(spec["algo"]) * len(spec["seeds"])
+    n_scored = sum(r["seeds"] for r in stats["rows"])
+    L = ["# Leaderboard: generalists against the optimum", ""]
+    if n_scored < n_runs:
+        L += [f"**Partial: {n_scored} of the sweep's {n_runs} runs are finished and scored** (the sweep goes on "
+              "by the same command; a cell's intervals are over the seeds it has so far).", ""]
+    L += [_commands_line(cmd, history),
          f"Machine: {machine()['cpus']} CPUs, no GPU; training and scoring took {wall_s / 60:.0f} min.  ",
          f"Each run: {_run_budget(stats, spec)}, the hyperparameters of `baselines/hyperparams/<algo>.yml` and "
          "`ftgym.yml`, the instance's parameters observed.  Scores on "
@@ -521,10 +528,14 @@ def write_results(stats, spec, cmd, wall_s, results=RESULTS, history=()):
               "| X, Y | P(X < Y) [95 % CI] |", "|---|---|"]
         for k, v in stats["probability_of_improvement"].items():
             L.append(f"| {k.upper().replace(',', ', ')} | {_fmt(v)} |")
-    L += ["", "Every episode's score is in `results/leaderboard_scores.json`: `.venv/bin/python -m benchmarks leaderboard "
-          "--stage stats --scores results/leaderboard_scores.json` recomputes this page from it, without the runs."]
-    L += ["", "Figures: `results/leaderboard_profiles.png` (the fraction of test episodes with "
-          "time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `results/leaderboard_cells.png` "
+    where = os.path.relpath(os.path.abspath(results), ROOT)
+    spec_arg = "" if os.path.abspath(spec.get("path", SPEC)) == os.path.abspath(SPEC) else \
+        f"--spec {os.path.relpath(spec['path'], ROOT)} "
+    L += ["", f"Every episode's score is in `{where}/leaderboard_scores.json`: `.venv/bin/python -m benchmarks "
+          f"leaderboard {spec_arg}--stage stats --scores {where}/leaderboard_scores.json"
+          f"{'' if where == 'results' else f' --results {where}'}` recomputes this page from it, without the runs."]
+    L += ["", f"Figures: `{where}/leaderboard_profiles.png` (the fraction of test episodes with "
+          f"time / t_opt <= x, per algorithm over all cells, with 95 % bands) and `{where}/leaderboard_cells.png` "
           "(IQM and success per cell with their intervals)."]
     with open(os.path.join(results, "leaderboard.md"), "w") as fh:
         fh.write("\n".join(L) + "\n")

@@ -438,3 +438,27 @@ def test_an_unfinished_sweep_leaves_the_statistics_alone(board, tmp_path_factory
         (out / "runs" / os.path.basename(e["run"]) / "report.json").write_text("{}")
     assert leaderboard.main(["--out", str(out), "--spec", str(spec_path), "--results", str(results)]) in (0, None)
     assert (results / "leaderboard_scores.json").exists() and "committed" not in (results / "leaderboard.md").read_text()
+
+
+def test_a_partial_board_says_so_and_skips_trials_not_started(board, tmp_path):
+    """The statistics of a sweep still running: its unstarted trials (Tune's entries without
+    settings) skipped, the header saying how many of the runs are in, the recompute command
+    naming the results folder it was written to."""
+    from benchmarks import leaderboard
+
+    out, spec, _ = board
+    summary = json.loads((out / "summary.json").read_text())
+    kept = [e for e in summary if not (e["settings"]["algo"] == "sac" and e["settings"]["seed"] >= 3)]
+    blank = {"env": None, "algo": None, "seed": None, "env_kwargs": None}
+    (out / "summary.json").write_text(json.dumps(kept + [{"settings": blank, "status": "done", "run": None}] * 2))
+    st = leaderboard.statistics(str(out), spec)
+    assert {r["algo"]: r["seeds"] for r in st["rows"]} == {"ppo": 5, "sac": 3}
+    res = tmp_path / "partial"
+    leaderboard.write_results(st, spec, "made up", 60.0, str(res))
+    md = (res / "leaderboard.md").read_text()
+    assert "**Partial: 8 of the sweep's 10 runs are finished and scored**" in md
+    assert f"--results {os.path.relpath(res, ROOT)}`" in md
+    full = leaderboard.statistics(str(out), spec)  # (the same runs) and a complete board: no such line
+    full["rows"] = [{**r, "seeds": 5} for r in full["rows"]]
+    leaderboard.write_results(full, spec, "made up", 60.0, str(res))
+    assert "Partial" not in (res / "leaderboard.md").read_text()
