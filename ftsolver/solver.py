@@ -211,7 +211,8 @@ class Result:
         as it arrives), shape (N, n).
     :param saturation: +1 on the high bound, -1 on the low bound, 0 inside, for the segment
         that starts at each node (the last node: the last segment), shape (N, n).
-    :param switches: the switching points, in time order.
+    :param _switches: the switching points in time order, or what computes them on first use (read
+        them as ``switches``).
     :param success: whether an admissible time-optimal motion was found and certified.
     :param status: 0 on success, otherwise why not: a :class:`Status` (an ``int`` equal to it,
         ``res.status == Status.START_TOO_FAST``).
