@@ -554,7 +554,7 @@ def make_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict, shaping: flo
              action_gain: float = 1.0, shaping_gamma: float = 1.0, failure_gamma: float | None = None):
     """The wrapper stack, top to bottom: VecNormalize(VecLogFeatures?(VecPotentialShaping(
     VecDiscreteActions? or VecActionGain?(VecMonitor(SB3VecEnv(native vector env, action_repeat)))))).  Path
-    control of the arm, and RobotPath-v0, have no native vector env: DummyVecEnv of
+    control of the arm and RobotPath-v0's MuJoCo physics have no native vector env: DummyVecEnv of
     Monitor-wrapped single envs there.  ``stall_end`` and ``failure_gamma`` (training envs only): see
     :class:`baselines.vec_env.SB3VecEnv`."""
     import gymnasium as gym

@@ -49,8 +49,8 @@ def test_smoke_writes_report_and_plots(tmp_path):
 
 @pytest.mark.slow
 def test_the_robot_env_trains_and_its_agent_acts_in_it(tmp_path):
-    """RobotPath-v0 (no native vector env: single envs) through train.py: the report against
-    its optimum, and the agent loads and acts in a fresh env."""
+    """RobotPath-v0 through train.py (on its native vector env): the report against its
+    optimum, and the agent loads and acts in a fresh env."""
     pytest.importorskip("pinocchio")
     import envs  # noqa: F401  (registers the ftgym ids)
     from baselines import load_trained
