@@ -37,6 +37,8 @@ CASES = [  # (env id, kwargs, also on random instances?)  mu is itself randomize
     ("ftgym/TwoLinkLine-v0", {}, True),
     ("ftgym/TwoLinkLine-v0", {"control": "path"}, True),
     ("ftgym/Brachistochrone-v0", {}, True),
+    ("ftgym/RobotPath-v0", {}, True),
+    ("ftgym/RobotPath-v0", {"control": "path"}, True),
 ]
 
 

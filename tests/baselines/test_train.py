@@ -15,8 +15,24 @@ pytest.importorskip("stable_baselines3")
 
 
 def run_train(*args):
-    p = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *args], cwd=ROOT,
-                       capture_output=True, text=True, timeout=600)
+    """``train.py ARGS`` in this process (``training.cli``, what train.py runs), its output
+    captured: ``(returncode, stdout, stderr)`` as a subprocess's.  The command line itself is
+    run as a subprocess by the tests of its exit codes."""
+    import contextlib
+    import io
+    from types import SimpleNamespace
+
+    from baselines.training import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    cwd = os.getcwd()
+    try:
+        os.chdir(ROOT)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = cli(["--no-progress", "--no-tensorboard", *args])
+    finally:
+        os.chdir(cwd)
+    p = SimpleNamespace(returncode=rc, stdout=out.getvalue(), stderr=err.getvalue())
     assert p.returncode == 0, p.stderr[-3000:]
     return p
 
@@ -199,7 +215,8 @@ def test_time_budget_stops_training_and_still_ships(tmp_path):
               "--eval-freq", "100000", "--eval-episodes", "1", "--checkpoint-freq", "100000")
     rep = json.loads((out / "report.json").read_text())
     assert rep["stopped_by_time_budget"] and rep["time_budget_s"] == 4
-    assert 0 < rep["training_steps"] < 10_000_000 and rep["wall_time_s"] < 30
+    # stopped by the budget, not the steps: the training time reached it
+    assert 0 < rep["training_steps"] < 10_000_000 and rep["wall_time_s"] >= 4.0
     assert (out / "policy.safetensors").exists()
 
 
@@ -220,11 +237,23 @@ def test_time_budget_stops_training_and_still_ships(tmp_path):
      "stall_end=10 needs a native vector env"),
     (["--hp", "failure_cost=cheap"], 'failure_cost=\'cheap\': need a number in (0, 1] or "lump" or "discounted"'),
 ])
+def test_algorithm_settings_are_checked(tmp_path, capsys, extra, message):
+    """The command line's refusals, in process (``training.cli``: exit code 2 and the message)."""
+    from baselines.training import cli
+
+    try:
+        rc = cli(["--timesteps", "100", "--out", str(tmp_path / "r"), *extra])
+    except SystemExit as exc:  # argparse's own refusals
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err, err[-2000:]
+
+
 @pytest.mark.slow
-def test_algorithm_settings_are_checked(tmp_path, extra, message):
-    p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--out", str(tmp_path / "r"), *extra],
+def test_train_py_exits_2_with_the_message():
+    p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--hp", "gamma=1.5"],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and message in p.stderr, p.stderr[-2000:]
+    assert p.returncode == 2 and "gamma=1.5: need a number in (0, 1]" in p.stderr, p.stderr[-2000:]
 
 
 @pytest.mark.parametrize("kind", ["l1", "log"])
