@@ -1081,32 +1081,30 @@ class _BeadController(_Controller):
 
 class _RobotController(_Controller):
     """RobotPath: path control's phase-plane feedback; in torque mode the same from the state
-    projected onto the line, played through the joint forces.
+    projected onto the path, played through the joint forces.
 
-    The env's view it reads (``env.unwrapped``): ``_model``, ``actuator_limits``,
-    ``control``, ``dq``, ``dt``, ``force_to_action``, ``n``, ``path_state``,
-    ``pos_tol``, ``q``, ``q_start``, ``qd``, ``sdd_interval``, ``simulate_path``,
-    ``simulate_torque``, ``vel_tol``."""
+    The env's view it reads (``env.unwrapped``): ``actuator_limits``, ``control``, ``dt``,
+    ``force_to_action``, ``n``, ``path_forces``, ``path_point``, ``path_state``, ``pos_tol``,
+    ``project``, ``q``, ``qd``, ``sdd_interval``, ``simulate_path``, ``simulate_torque``,
+    ``vel_tol``."""
 
     def act(self, u):
         """RobotPath: path control's phase-plane feedback (:meth:`_robot_path`); in torque
-        control the same from the state projected onto the line, and the joint forces whose
+        control the same from the state projected onto the path, and the joint forces whose
         one step (the env's own integrator) lands nearest, in position and rate, on the state
         that path control's step would reach (a one-step deadbeat, Gauss-Newton): the arm is
         brought back onto the line at every step."""
         if u.control == "path":
             return [self._robot_path(u, np.array(u.path_state))]
-        from envs.robot_path import line_terms
-
-        n, dq = u.n, u.dq
-        d2 = float(np.dot(dq, dq))
-        y = np.array([float(np.dot(u.q - u.q_start, dq)) / d2, float(np.dot(u.qd, dq)) / d2])
+        n = u.n
+        y = np.array(u.project(u.q, u.qd))
         a_path = self._robot_path(u, y)
         s1, sd1, _ = u.simulate_path(y[0], y[1], a_path, u.dt)
-        target = np.concatenate([u.q_start + s1 * dq, sd1 * dq])
+        q1, qs1, _ = u.path_point(s1)
+        target = np.concatenate([q1, sd1 * qs1])
         lo_s, hi_s = u.sdd_interval(y[0], y[1])
         if lo_s <= hi_s:  # the start: the forces path control applies at the start of its step
-            A, B, C = line_terms(float(y[0]), u.q_start, dq, *u._model)
+            A, B, C = u.path_forces(float(y[0]))
             f0 = A * (lo_s + 0.5 * (a_path + 1.0) * (hi_s - lo_s)) + B * y[1] ** 2 + C
             a0 = u.force_to_action(f0, u.actuator_limits)
         else:
@@ -1128,7 +1126,7 @@ class _RobotController(_Controller):
 
         sim, sim_safe = _path_sims(u)
         lo_s, _ = u.sdd_interval(y[0], y[1])
-        big = float(np.abs(u.dq).max())  # the joint that moves most: the goal set in path units
+        big = float(np.abs(u.path_point(1.0)[1]).max())  # the joint that moves most: the goal set in path units
         if y[1] <= 2 * u.dt * max(-lo_s, 1e-9) and 1.0 - y[0] < 0.05:
             return float(_mass_deadbeat(sim, y, 1.0, (u.pos_tol / big, u.vel_tol / big)))
         # a hair below the optimal curve: where it rides the maximum-velocity curve, a step that

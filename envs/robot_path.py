@@ -1,4 +1,4 @@
-"""ftgym/RobotPath-v0: a URDF arm moving rest to rest along a joint-space line, its optimum
+"""ftgym/RobotPath-v0: a URDF arm moving rest to rest along a joint-space path, its optimum
 known from the solver.
 
 The dynamics are the solver's own model of the URDF, compiled (``ftsolver.rigid_body``: the
@@ -21,6 +21,8 @@ from ftsolver.checks import floats
 from .base import OBS_BOUND, MinimumTimeEnv, box, count, draw_workspace_instance, positive
 
 SEGMENTS = 400
+MAX_WAYPOINTS = 32  # configurations a path goes through
+TUBE_POINTS = 32  # the tube's polyline: points per piece of a spline path
 """Segments of the solve that gives an instance's optimum."""
 
 # Exercise 14's arm: its data's |Q2| <= 100 N m cannot hold links 2 and 3 against gravity at its
@@ -67,7 +69,7 @@ def robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, i
 
 
 @njit(cache=True)
-def tube_distance(q, qa, dq):
+def segment_distance(q, qa, dq):
     """The largest joint's distance from ``q`` to the segment ``qa + s dq``, s in [0, 1], at the
     segment's point nearest in the metric that weighs every joint alike."""
     num = 0.0
@@ -83,12 +85,41 @@ def tube_distance(q, qa, dq):
 
 
 @njit(cache=True)
-def torque_transition(q, qd, a, lo, hi, dt, nsub, qa, dq, qg, tube, pos_tol, vel_tol, parent, kind, axis, rot,
+def tube_distance(q, P):
+    """The largest joint's distance from ``q`` to the polyline ``P`` (points, shape (K, n)): the
+    least :func:`segment_distance` over its segments (a line: its two ends; a spline: its
+    points at 32 per piece)."""
+    best = math.inf
+    for j in range(P.shape[0] - 1):
+        best = min(best, segment_distance(q, P[j], P[j + 1] - P[j]))
+    return best
+
+
+@njit(cache=True)
+def path_point(s, X, C):
+    """The path at ``s``: ``(q, q', q'')`` of the piecewise cubic with the breaks ``X`` (m + 1)
+    and the coefficients ``C`` (m, 4, n; ``q = C0 + u C1 + u^2 C2 + u^3 C3``, ``u = s - X_i``
+    on piece i), the end pieces extended beyond ``[X_0, X_m]``.  A line is one piece
+    ``(q_start, end - start, 0, 0)``."""
+    m = C.shape[0]
+    i = 0
+    while i < m - 1 and s >= X[i + 1]:
+        i += 1
+    u = s - X[i]
+    q = C[i, 0] + u * (C[i, 1] + u * (C[i, 2] + u * C[i, 3]))
+    qs = C[i, 1] + u * (2.0 * C[i, 2] + 3.0 * u * C[i, 3])
+    qss = 2.0 * C[i, 2] + 6.0 * u * C[i, 3]
+    return q, qs, qss
+
+
+@njit(cache=True)
+def torque_transition(q, qd, a, lo, hi, dt, nsub, P, qg, tube, pos_tol, vel_tol, parent, kind, axis, rot,
                       trans, mass, com, inertia, gravity, armature):
     """Torque mode's step in one call: the actions (clipped) onto the limits, :func:`robot_rk4`,
     then ``(q, qd, torques, observation, failed, success, finite)``: failed where the arm left
-    the tube, success at the goal within the tolerances, the observation's joint part, finite
-    False where an action or the state is NaN or inf (the caller raises)."""
+    the tube around the polyline ``P`` (:func:`tube_distance`), success at the goal within the
+    tolerances, the observation's joint part, finite False where an action or the state is NaN
+    or inf (the caller raises)."""
     n = q.shape[0]
     tau = np.empty(n)
     obs = np.empty(2 * n)
@@ -97,7 +128,7 @@ def torque_transition(q, qd, a, lo, hi, dt, nsub, qa, dq, qg, tube, pos_tol, vel
             return q, qd, tau, obs, False, False, False
         tau[k] = lo[k] + 0.5 * (min(max(a[k], -1.0), 1.0) + 1.0) * (hi[k] - lo[k])
     y, yd = robot_rk4(q, qd, tau, dt, nsub, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
-    failed = tube_distance(y, qa, dq) > tube
+    failed = tube_distance(y, P) > tube
     success = not failed
     finite = True
     for k in range(n):
@@ -111,29 +142,30 @@ def torque_transition(q, qd, a, lo, hi, dt, nsub, qa, dq, qg, tube, pos_tol, vel
 
 
 @njit(cache=True)
-def line_terms(s, qa, dq, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
-    """The forces along the joint-space line ``q = qa + s dq`` at ``s``: ``(a, b, c)`` with
-    ``force = a sdd + b sd^2 + c`` (``a = M dq``, ``b = C(q, dq) dq``, ``c = g(q)``)."""
-    nj = qa.shape[0]
+def path_terms(s, X, C, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
+    """The forces along the path (:func:`path_point`) at ``s``: ``(a, b, c)`` with
+    ``force = a sdd + b sd^2 + c`` (``a = M q'``, ``b = M q'' + C(q, q') q'``, ``c = g(q)``)."""
+    nj = C.shape[2]
     R, t = np.empty((nj, 3, 3)), np.empty((nj, 3))
     vel, acc, frc = np.empty((nj, 6)), np.empty((nj, 6)), np.empty((nj, 6))
     a, b, c = np.empty(nj), np.empty(nj), np.empty(nj)
-    q = qa + s * dq
+    q, qs, qss = path_point(s, X, C)
     placements(q, kind, axis, rot, trans, R, t)
     zero = np.zeros(nj)
     newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, zero, -gravity, acc, frc, c)
-    newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, dq, np.zeros(3), acc, frc, a)
-    newton_euler(R, t, parent, kind, axis, mass, com, inertia, dq, zero, np.zeros(3), vel, acc, frc, b)
+    newton_euler_at_rest(R, t, parent, kind, axis, mass, com, inertia, qs, np.zeros(3), acc, frc, a)
+    newton_euler(R, t, parent, kind, axis, mass, com, inertia, qs, qss, np.zeros(3), vel, acc, frc, b)
     for k in range(nj):
-        a[k] += armature[k] * dq[k]
+        a[k] += armature[k] * qs[k]
+        b[k] += armature[k] * qss[k]
     return a, b, c
 
 
 @njit(cache=True)
-def line_sdd_interval(s, sd, qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
+def path_sdd_interval(s, sd, X, C, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature):
     """The path accelerations at ``(s, sd)`` for which every joint force lies within its
     limits: ``(lowest, highest)`` (lowest > highest: none)."""
-    a, b, c = line_terms(s, qa, dq, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
+    a, b, c = path_terms(s, X, C, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
     lo_s, hi_s = -1e300, 1e300
     for k in range(a.shape[0]):
         rest = b[k] * sd * sd + c[k]
@@ -149,21 +181,21 @@ def line_sdd_interval(s, sd, qa, dq, lo, hi, parent, kind, axis, rot, trans, mas
 
 
 @njit(cache=True)
-def line_path_step(s, sd, frac, dt, nsub, qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia,
-                   gravity, armature):
+def path_step(s, sd, frac, dt, nsub, X, C, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia,
+              gravity, armature):
     """RK4 on ``(s, sd)`` with ``sdd = lo + frac (hi - lo)`` of the admissible interval at every
     stage: ``(s, sd, ok)``, ok False where an interval was empty."""
     h = dt / nsub
     ok = True
     for _ in range(nsub):
-        m = (qa, dq, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
-        l1, h1 = line_sdd_interval(s, sd, *m)
+        m = (X, C, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia, gravity, armature)
+        l1, h1 = path_sdd_interval(s, sd, *m)
         k1 = l1 + frac * (h1 - l1)
-        l2, h2 = line_sdd_interval(s + 0.5 * h * sd, sd + 0.5 * h * k1, *m)
+        l2, h2 = path_sdd_interval(s + 0.5 * h * sd, sd + 0.5 * h * k1, *m)
         k2 = l2 + frac * (h2 - l2)
-        l3, h3 = line_sdd_interval(s + 0.5 * h * (sd + 0.5 * h * k1), sd + 0.5 * h * k2, *m)
+        l3, h3 = path_sdd_interval(s + 0.5 * h * (sd + 0.5 * h * k1), sd + 0.5 * h * k2, *m)
         k3 = l3 + frac * (h3 - l3)
-        l4, h4 = line_sdd_interval(s + h * (sd + 0.5 * h * k2), sd + h * k3, *m)
+        l4, h4 = path_sdd_interval(s + h * (sd + 0.5 * h * k2), sd + h * k3, *m)
         k4 = l4 + frac * (h4 - l4)
         if l1 > h1 or l2 > h2 or l3 > h3 or l4 > h4:
             ok = False
@@ -249,8 +281,9 @@ class RobotPathEnv(MinimumTimeEnv):
     """
     ## Description
     A robot arm from a URDF file (default: Exercise 14's articulated RRR arm,
-    ``ftsolver/data/articulated_arm.urdf``) moves rest to rest along the straight line in joint
-    space from ``start`` to ``end``, as fast as its joint force limits allow (the URDF's
+    ``ftsolver/data/articulated_arm.urdf``) moves rest to rest along a path in joint space, the
+    straight line from ``start`` to ``end`` or the cubic spline through ``waypoints`` (not-a-knot,
+    the knots equally spaced in the path parameter), as fast as its joint force limits allow (the URDF's
     ``effort``; for the default arm |Q1| <= 180, |Q2| <= 300, |Q3| <= 150 N m, the solver
     demo's: the exercise's |Q2| <= 100 cannot hold the arm against gravity at its P2).  Every instance's optimum is the solver's (``optimal()``: ``ftsolver.solve`` at 400
     segments on the same model, the joint forces alone).  The model is the URDF's through
@@ -268,15 +301,16 @@ class RobotPathEnv(MinimumTimeEnv):
     ## Observation Space
     ``Box(-50, 50, float32)``: the joints minus their goal values over pi (n), the joint rates
     over 10 rad/s (n); in path mode also the path parameter minus 1 and its rate over 5 /s;
-    with ``observe_params`` (on with a task distribution) the line's start and end over pi (2 n)
-    and the payload over the highest of its range (1).
+    with ``observe_params`` (on with a task distribution) the path's configurations over pi (k n:
+    a line's start and end, a spline's k waypoints) and the payload over the highest of its
+    range (1).
 
     | index | observation | unit |
     |---|---|---|
     | 0 .. n-1 | ``q - q_goal`` | pi rad |
     | n .. 2n-1 | ``qd`` | 10 rad/s |
     | 2n, 2n+1 | path mode: ``s - 1``, ``sd`` | 1, 5 /s |
-    | then 2n+1 | with ``observe_params``: start and end (2 n), the payload (1) | pi rad; the payload range's top |
+    | then | with ``observe_params``: the path's k configurations (k n), the payload (1) | pi rad; the payload range's top |
 
     ## Rewards
     ``-dt`` per step; a failure ends the episode with the penalty ``-(max_time - time)``.
@@ -288,15 +322,17 @@ class RobotPathEnv(MinimumTimeEnv):
     Terminated with success when every joint is within ``pos_tol`` (1e-3 rad) of ``end`` and
     every joint rate within ``vel_tol`` (0.05 rad/s).  Terminated with failure when the arm
     leaves the tube of joint-space radius ``tube`` (0.05 rad, the largest joint's distance)
-    around the line segment (torque mode), or, in path mode, runs above the velocity limit
-    (no admissible force keeps it on the line) or past either end by more than ``tube`` of the
-    line's longest joint move.  Truncated by ``TimeLimit`` (600 steps, 3 s at dt 0.005).
+    around the path (torque mode; a spline's tube is around its polyline of 32 points per
+    piece), or, in path mode, runs above the velocity limit (no admissible force keeps it on the
+    path) or past either end by more than ``tube`` over the largest joint rate ``q'`` there.  Truncated by ``TimeLimit`` (600 steps, 3 s at dt 0.005).
 
     ## Arguments
     ``urdf`` (path of the URDF file), ``joints`` / ``lock`` (``ftsolver.from_urdf``'s: the
     joints that move, the others held), ``force_limits`` ((low, high) per joint), ``start``, ``end`` (joint positions, default Exercise
     14's P1 = (1.1, 0.8, 0.5) and P2 = (-1, 1, 0.35) elbow up, for the default arm; else
-    required), ``control``, ``dt`` (0.005 s), ``substeps`` (RK4 sub-steps per step, 4),
+    required), ``waypoints`` (a spline path: the configurations it passes, shape (k, n), k from 2
+    to 32, in place of ``start`` and ``end``; with a task distribution an integer k, the number
+    of configurations each draw has, 2 by default: a line), ``control``, ``dt`` (0.005 s), ``substeps`` (RK4 sub-steps per step, 4),
     ``tube``, ``pos_tol``, ``vel_tol``, ``task_distribution`` (``"chapter"``: the default arm's
     lines between random elbow-up configurations, ``q1`` in [-pi, pi], ``q2`` in [0.2, 1.4],
     ``q3`` in [-2.2, -0.4] rad, draws whose optimum fails or takes more than half of
@@ -324,12 +360,12 @@ class RobotPathEnv(MinimumTimeEnv):
     one compiled call steps every row with the single env's own step function).
 
     ## Version History
-    * v0: the joint-space line, analytic and MuJoCo physics, torque and path control, the
-      chapter and workspace presets, the native vector env.
+    * v0: joint-space lines and splines through waypoints, analytic and MuJoCo physics, torque
+      and path control, the chapter and workspace presets, the native vector env.
     """
 
     def __init__(self, urdf=None, joints=None, lock=None, force_limits=None, start=None, end=None, control="torque",
-                 dt=0.005,
+                 dt=0.005, waypoints=None,
                  substeps=4, tube=0.05, pos_tol=1e-3, vel_tol=0.05, task_distribution=None, observe_params=False,
                  max_time=3.0, goal_scale=1.0, physics="analytic", payload=(0.0, 2.0), tool=None, render_mode=None):
         super().__init__(dt, max_time, render_mode)
@@ -380,20 +416,13 @@ class RobotPathEnv(MinimumTimeEnv):
         self.payload_range = (float(pl[0]), float(pl[1]))
         self.payload = 0.0
         self.tool = self._tool_frame(tool)
-        if start is None or end is None:
-            if not default_arm:
-                raise ValueError("start= and end= (joint positions) are needed for an arm of your own.")
-            line = ArticulatedArm().line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments=2, grid="uniform")
-            start = line.nodes[0] if start is None else start
-            end = line.nodes[-1] if end is None else end
-        self._base = (floats("start", start, (n,), f"{n} joint positions [rad or m]"),
-                      floats("end", end, (n,), f"{n} joint positions [rad or m]"))
+        self._base = self._given_points(waypoints, start, end, default_arm)
         self.observe_params = self.preset is not None or bool(observe_params)
         self.goal_dims = self.position_dims = n
-        n_obs = 2 * n + (2 if control == "path" else 0) + (2 * n + 1 if self.observe_params else 0)
+        n_obs = 2 * n + (2 if control == "path" else 0) + (self.n_points * n + 1 if self.observe_params else 0)
         self.observation_space = box([-OBS_BOUND] * n_obs, [OBS_BOUND] * n_obs)
         self.action_space = box([-1.0] * (n if control == "torque" else 1), [1.0] * (n if control == "torque" else 1))
-        self._set_instance(*self._base)
+        self._set_instance(self._base)
         self.q, self.qd = self.q_start.copy(), np.zeros(n)
         self.s = self.sd = 0.0
         if self.preset is None:
@@ -403,6 +432,39 @@ class RobotPathEnv(MinimumTimeEnv):
             if res.t_f > self.max_time:
                 raise ValueError(f"the optimum of this line takes {res.t_f:.4g} s, more than max_time={max_time!r}; "
                                  "raise max_time.")
+
+    def _given_points(self, waypoints, start, end, default_arm):
+        """The configurations of the path given (a line's start and end, or the waypoints; with
+        a preset the first instance, before the draws replace it), and ``n_points`` (k)."""
+        n = self.n
+        if isinstance(waypoints, (int, np.integer)) and not isinstance(waypoints, bool):
+            self.n_points = count("waypoints", waypoints, 2, MAX_WAYPOINTS, "(configurations a preset draws per path)")
+            if self.preset is None:
+                raise ValueError(f"waypoints={waypoints!r}: a count is for a task_distribution's draws; for a fixed "
+                                 "path pass the configurations, an array of shape (k, n).")
+            points = None
+        elif waypoints is not None:
+            if start is not None or end is not None:
+                raise ValueError("waypoints= holds the path's start and end: leave start and end out.")
+            points = np.asarray(floats("waypoints", waypoints, None, "joint configurations, shape (k, n)"), float)
+            if points.ndim != 2 or points.shape[1] != n or not 2 <= points.shape[0] <= MAX_WAYPOINTS:
+                raise ValueError(f"waypoints of shape {points.shape}: (k, {n}) with 2 <= k <= {MAX_WAYPOINTS}.")
+            self.n_points = points.shape[0]
+        else:
+            self.n_points, points = 2, None
+        if points is None:
+            if start is None or end is None:
+                if not default_arm:
+                    raise ValueError("start= and end= (joint positions) are needed for an arm of your own.")
+                line = ArticulatedArm().line((1.1, 0.8, 0.5), (-1.0, 1.0, 0.35), "up", segments=2, grid="uniform")
+                start = line.nodes[0] if start is None else start
+                end = line.nodes[-1] if end is None else end
+            points = np.stack([floats("start", start, (n,), f"{n} joint positions [rad or m]"),
+                               floats("end", end, (n,), f"{n} joint positions [rad or m]")])
+            if self.n_points > 2 and self.preset is not None:  # the preset's draws replace it at reset
+                points = np.concatenate([points[:1], np.linspace(points[0], points[1], self.n_points)[1:-1],
+                                         points[1:]])
+        return points
 
     def _make_mujoco(self, joints, lock):
         try:
@@ -450,17 +512,70 @@ class RobotPathEnv(MinimumTimeEnv):
         return data.qpos.copy(), data.qvel.copy()
 
     # ------------------------------------------------------------------ instances
-    def _set_instance(self, start, end):
-        self.q_start, self.q_goal = np.asarray(start, float).copy(), np.asarray(end, float).copy()
-        self.dq = self.q_goal - self.q_start
-        if not np.abs(self.dq).max() > 0:
-            raise ValueError("start and end coincide: a zero-length line.")
+    def _set_instance(self, points):
+        """The path through the configurations ``points`` (k, n): the line from the first to the
+        last for k = 2, else the cubic spline through them (not-a-knot; knots equally spaced in
+        ``s``), as the kernels' piecewise cubic (``_X``, ``_C``) and the tube's polyline
+        (``_P``)."""
+        points = np.array(points, float)
+        self.waypoints = points
+        self.q_start, self.q_goal = points[0].copy(), points[-1].copy()
+        self.dq = self.q_goal - self.q_start  # the chord (a line's direction)
+        if not np.abs(np.diff(points, axis=0)).max() > 0:
+            raise ValueError("the path's configurations coincide: a zero-length path.")
+        if len(points) == 2:
+            if not np.abs(self.dq).max() > 0:
+                raise ValueError("start and end coincide: a zero-length line.")
+            self._spline = None
+            self._X = np.array([0.0, 1.0])
+            self._C = np.ascontiguousarray(np.stack([self.q_start, self.dq, np.zeros(self.n), np.zeros(self.n)])[None])
+            self._P = np.ascontiguousarray(np.stack([self.q_start, self.q_goal]))
+        else:
+            from scipy.interpolate import CubicSpline
+
+            cs = CubicSpline(np.linspace(0.0, 1.0, len(points)), points)
+            self._spline = cs
+            self._X = np.ascontiguousarray(cs.x, float)
+            self._C = np.ascontiguousarray(np.transpose(cs.c[::-1], (1, 0, 2)), float)  # (m, 4, n), lowest power first
+            self._P = np.ascontiguousarray(cs(np.linspace(0.0, 1.0, TUBE_POINTS * (len(points) - 1) + 1)))
+        # how far past its ends (in s) path mode may run: the tube over the joints' largest rate there
+        ends = [path_point(e, self._X, self._C)[1] for e in (0.0, 1.0)]
+        self._reach = tuple(self.tube / float(np.abs(qs).max()) if np.abs(qs).max() > 0 else math.inf for qs in ends)
         self._optimal = None
-        self._param_obs = np.concatenate([self.q_start / math.pi, self.q_goal / math.pi,
-                                          [self.payload / max(self.payload_range[1], 1e-9)]])
+        self._param_obs = np.concatenate([*(points / math.pi), [self.payload / max(self.payload_range[1], 1e-9)]])
+
+    def path_point(self, s: float):
+        """The path at ``s``: ``(q, q', q'')`` (joint positions and their derivatives in ``s``)."""
+        return path_point(float(s), self._X, self._C)
+
+    def path_forces(self, s: float):
+        """The joint forces along the path at ``s``: ``(a, b, c)`` with ``force = a sdd + b sd^2
+        + c`` (the model's, with the payload)."""
+        return path_terms(float(s), self._X, self._C, *self._model)
+
+    def project(self, q, qd) -> tuple[float, float]:
+        """The path state ``(s, sd)`` nearest the joint state ``(q, qd)``: for a line the
+        projection onto it, for a spline the nearest point of its polyline refined by Newton's
+        method on the distance, and the rate along the tangent there."""
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        if self._spline is None:
+            d2 = float(np.dot(self.dq, self.dq))
+            return float(np.dot(q - self.q_start, self.dq)) / d2, float(np.dot(qd, self.dq)) / d2
+        P = self._P
+        grid = np.linspace(0.0, 1.0, len(P))
+        j = int(np.argmin(np.linalg.norm(P - q, axis=1)))
+        s = float(grid[j])
+        for _ in range(4):  # minimize |q(s) - q|^2
+            p, ps, pss = path_point(s, self._X, self._C)
+            g, h = float(np.dot(p - q, ps)), float(np.dot(ps, ps) + np.dot(p - q, pss))
+            if h <= 0.0:
+                break
+            s = min(max(s - g / h, grid[max(j - 1, 0)]), grid[min(j + 1, len(grid) - 1)])
+        _, ps, _ = path_point(s, self._X, self._C)
+        return s, float(np.dot(qd, ps)) / float(np.dot(ps, ps))
 
     def path(self, segments: int = SEGMENTS) -> Path:
-        """The instance's line as the solver's path, with its exact geometry."""
+        """The instance's path (a line or the spline) as the solver's, with its exact geometry."""
         a, d = self.q_start, self.dq
         s = np.linspace(0.0, 1.0, segments + 1)
 
@@ -469,6 +584,8 @@ class RobotPathEnv(MinimumTimeEnv):
             return a + d * t[:, None], np.broadcast_to(d, (t.size, d.size)).copy(), np.zeros((t.size, d.size))
 
         geometry.smooth_between_breaks = True  # a line
+        if self._spline is not None:
+            return Path.from_spline(self._spline, segments)
         return Path(a + d * s[:, None], s, geometry=geometry)
 
     def _solve_optimal(self):
@@ -477,10 +594,11 @@ class RobotPathEnv(MinimumTimeEnv):
     def _draw_chapter(self):
         """A random elbow-up line of Exercise 14's arm that the limits can move (rejection)."""
         for _ in range(200):
-            ends = [np.array([self.np_random.uniform(*CHAPTER_RANGES[k]) for k in ("q1", "q2", "q3")]) for _ in (0, 1)]
-            if np.abs(ends[1] - ends[0]).max() < 0.2:
+            ends = [np.array([self.np_random.uniform(*CHAPTER_RANGES[k]) for k in ("q1", "q2", "q3")])
+                    for _ in range(self.n_points)]
+            if np.abs(ends[-1] - ends[0]).max() < 0.2:
                 continue
-            self._set_instance(*ends)
+            self._set_instance(ends)
             res = self.optimal()
             if res.success and res.t_f <= 0.5 * self.max_time:
                 return
@@ -537,7 +655,8 @@ class RobotPathEnv(MinimumTimeEnv):
     def _holds_statically(self, margin: float = 1e-3) -> bool:
         """Can the arm hold every pose of the line at rest, each force inside its limits by
         ``margin`` of the range (then a slow enough motion is feasible)?"""
-        q = self.q_start + np.linspace(0.0, 1.0, 101)[:, None] * self.dq
+        s = np.linspace(0.0, 1.0, 101)
+        q = self.q_start + s[:, None] * self.dq if self._spline is None else self._spline(s)
         g = self.system.tree.inverse_dynamics(q, np.zeros_like(q), np.zeros_like(q))
         lo, hi = self.actuator_limits[:, 0], self.actuator_limits[:, 1]
         m = margin * (hi - lo)
@@ -552,10 +671,10 @@ class RobotPathEnv(MinimumTimeEnv):
 
         def draw():
             self._set_payload(self.np_random.uniform(*self.payload_range) if self.payload_range[1] > 0 else 0.0)
-            ends = [self.np_random.uniform(lo, hi) for _ in (0, 1)]
-            drawn["far"] = bool(np.abs(ends[1] - ends[0]).max() >= 0.2)
+            ends = [self.np_random.uniform(lo, hi) for _ in range(self.n_points)]
+            drawn["far"] = bool(np.abs(ends[-1] - ends[0]).max() >= 0.2)
             if drawn["far"]:
-                self._set_instance(*ends)
+                self._set_instance(ends)
 
         def time_bound():
             res = self.optimal()
@@ -577,12 +696,12 @@ class RobotPathEnv(MinimumTimeEnv):
     # ------------------------------------------------------------------ physics
     def sdd_interval(self, s: float, sd: float) -> tuple[float, float]:
         """Path mode's admissible path accelerations at ``(s, sd)``."""
-        return line_sdd_interval(float(s), float(sd), self.q_start, self.dq, self._lo, self._hi, *self._model)
+        return path_sdd_interval(float(s), float(sd), self._X, self._C, self._lo, self._hi, *self._model)
 
     def simulate_path(self, s: float, sd: float, a: float, dt: float):
         """One path-mode step from ``(s, sd)`` under the action ``a``: ``(s, sd, ok)``."""
-        return line_path_step(float(s), float(sd), 0.5 * (float(a) + 1.0), float(dt), self.substeps, self.q_start,
-                              self.dq, self._lo, self._hi, *self._model)
+        return path_step(float(s), float(sd), 0.5 * (float(a) + 1.0), float(dt), self.substeps, self._X, self._C,
+                         self._lo, self._hi, *self._model)
 
     def simulate_torque(self, q, qd, a, dt: float):
         """One torque-mode step from ``(q, qd)`` under the actions ``a``: ``(q, qd)`` (the
@@ -602,8 +721,8 @@ class RobotPathEnv(MinimumTimeEnv):
         return np.concatenate([self.q, self.qd])
 
     def _tube_distance(self, q) -> float:
-        """The largest joint's distance from ``q`` to the line segment (:func:`tube_distance`)."""
-        return float(tube_distance(np.asarray(q, float), self.q_start, self.dq))
+        """The largest joint's distance from ``q`` to the path (:func:`tube_distance`)."""
+        return float(tube_distance(np.asarray(q, float), self._P))
 
     def _step(self, action):
         info_extra = {}
@@ -615,7 +734,7 @@ class RobotPathEnv(MinimumTimeEnv):
             else:
                 a = np.asarray(self._unit_action(action, self.n), float)
             q, qd, tau, obs, failed, success, finite = torque_transition(
-                self.q, self.qd, a, self._lo, self._hi, self.dt, self.substeps, self.q_start, self.dq, self.q_goal,
+                self.q, self.qd, a, self._lo, self._hi, self.dt, self.substeps, self._P, self.q_goal,
                 self.tube, self.pos_tol, self.vel_tol, *self._model)
             if not finite:
                 if not np.all(np.isfinite(a)):
@@ -631,20 +750,20 @@ class RobotPathEnv(MinimumTimeEnv):
             q, qd = self._mujoco_step(self.q, self.qd, tau)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 raise self.not_finite(np.concatenate([q, qd]))
-            failed = tube_distance(q, self.q_start, self.dq) > self.tube
+            failed = tube_distance(q, self._P) > self.tube
             self.q, self.qd = q, qd
             info_extra["torques"] = tau
         else:
             a = self._unit_action(action, 1)
             lo_s, hi_s = self.sdd_interval(self.s, self.sd)
             if lo_s <= hi_s:  # the forces as the step starts (the HUD's bars)
-                A, B, C = line_terms(float(self.s), self.q_start, self.dq, *self._model)
+                A, B, C = self.path_forces(self.s)
                 info_extra["torques"] = A * (lo_s + 0.5 * (float(a[0]) + 1.0) * (hi_s - lo_s)) + B * self.sd ** 2 + C
             s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
             self.s, self.sd = s, sd
-            self.q, self.qd = self.q_start + s * self.dq, sd * self.dq
-            reach = self.tube / float(np.abs(self.dq).max())
-            failed = (not ok) or s < -reach or s > 1.0 + reach
+            q, qs, _ = self.path_point(s)
+            self.q, self.qd = q, sd * qs
+            failed = (not ok) or s < -self._reach[0] or s > 1.0 + self._reach[1]
         self.time += self.dt
         if success is None:
             success = (not failed) and bool(np.abs(self.q - self.q_goal).max() <= self.pos_tol
@@ -723,16 +842,17 @@ class RobotPathEnv(MinimumTimeEnv):
 
 # ---------------------------------------------------------------------- the batched steps
 @njit(cache=True)
-def torque_rows(Q, QD, A, LO, HI, dt, nsub, QA, DQ, QG, TUBE, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM,
+def torque_rows(Q, QD, A, LO, HI, dt, nsub, P, QG, TUBE, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM,
                 INERTIA, gravity, armature, OBS, FAILED, SUCCESS):
     """Torque mode's step on every row of a batch, each by :func:`torque_transition` (the single
-    env's step) with its own instance and payload (``MASS``, ``COM``, ``INERTIA`` per row):
-    ``Q, QD`` advanced in place, ``OBS`` the joint part of the observations.  Returns the first
-    row whose state became NaN or inf, -1 if none (the actions are finite: the caller checks)."""
+    env's step) with its own instance (the tube's polyline ``P[i]``) and payload (``MASS``,
+    ``COM``, ``INERTIA`` per row): ``Q, QD`` advanced in place, ``OBS`` the joint part of the
+    observations.  Returns the first row whose state became NaN or inf, -1 if none (the actions
+    are finite: the caller checks)."""
     bad = -1
     for i in range(Q.shape[0]):
         q, qd, _, obs, failed, success, finite = torque_transition(
-            Q[i], QD[i], A[i], LO[i], HI[i], dt, nsub, QA[i], DQ[i], QG[i], TUBE[i], PTOL[i], VTOL[i], parent, kind,
+            Q[i], QD[i], A[i], LO[i], HI[i], dt, nsub, P[i], QG[i], TUBE[i], PTOL[i], VTOL[i], parent, kind,
             axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
         Q[i], QD[i], OBS[i] = q, qd, obs
         FAILED[i], SUCCESS[i] = failed, success
@@ -742,30 +862,26 @@ def torque_rows(Q, QD, A, LO, HI, dt, nsub, QA, DQ, QG, TUBE, PTOL, VTOL, parent
 
 
 @njit(cache=True)
-def path_rows(SS, A, dt, nsub, QA, DQ, QG, LO, HI, TUBE, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM, INERTIA,
+def path_rows(SS, A, dt, nsub, X, C, QG, REACH, LO, HI, PTOL, VTOL, parent, kind, axis, rot, trans, MASS, COM, INERTIA,
               gravity, armature, OBS, FAILED, SUCCESS):
-    """Path mode's step on every row, each by :func:`line_path_step` as the single env steps:
+    """Path mode's step on every row, each by :func:`path_step` as the single env steps:
     ``SS`` (rows of ``(s, sd)``) advanced in place, ``OBS`` the observations before the
     parameters (``(q - q_goal) / pi, qd / 10, s - 1, sd / 5``), failed where an interval was
-    empty or ``s`` left the line by more than the tube, success at the goal within the
-    tolerances."""
-    n = QA.shape[1]
+    empty or ``s`` ran past an end by more than its reach (``REACH[i]``: the start's, the end's),
+    success at the goal within the tolerances."""
+    n = QG.shape[1]
     for i in range(SS.shape[0]):
-        s, sd, ok = line_path_step(SS[i, 0], SS[i, 1], 0.5 * (A[i, 0] + 1.0), dt, nsub, QA[i], DQ[i], LO[i], HI[i],
-                                   parent, kind, axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
+        s, sd, ok = path_step(SS[i, 0], SS[i, 1], 0.5 * (A[i, 0] + 1.0), dt, nsub, X[i], C[i], LO[i], HI[i],
+                              parent, kind, axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
         SS[i, 0], SS[i, 1] = s, sd
-        big = 0.0
-        for k in range(n):
-            big = max(big, abs(DQ[i, k]))
-        reach = TUBE[i] / big
-        failed = (not ok) or s < -reach or s > 1.0 + reach
+        failed = (not ok) or s < -REACH[i, 0] or s > 1.0 + REACH[i, 1]
         success = not failed
+        q, qs, _ = path_point(s, X[i], C[i])
         for k in range(n):
-            q = QA[i, k] + s * DQ[i, k]
-            qd = sd * DQ[i, k]
-            if abs(q - QG[i, k]) > PTOL[i] or abs(qd) > VTOL[i]:
+            qd = sd * qs[k]
+            if abs(q[k] - QG[i, k]) > PTOL[i] or abs(qd) > VTOL[i]:
                 success = False
-            OBS[i, k] = (q - QG[i, k]) / math.pi
+            OBS[i, k] = (q[k] - QG[i, k]) / math.pi
             OBS[i, n + k] = qd / 10.0
         OBS[i, 2 * n] = s - 1.0
         OBS[i, 2 * n + 1] = sd / 5.0

@@ -346,7 +346,9 @@ class RobotPathVectorEnv(VectorEnv):
         self._gravity, self._armature = np.ascontiguousarray(e0._model[8]), np.ascontiguousarray(e0._model[9])
         self.Q, self.QD = np.zeros((n, nj)), np.zeros((n, nj))
         self.SS = np.zeros((n, 2))
-        self.QA, self.DQ, self.QG = np.zeros((n, nj)), np.zeros((n, nj)), np.zeros((n, nj))
+        self.X, self.C = np.zeros((n,) + e0._X.shape), np.zeros((n,) + e0._C.shape)  # the paths' pieces
+        self.P, self.REACH = np.zeros((n,) + e0._P.shape), np.zeros((n, 2))  # the tubes' polylines, the ends' reach
+        self.QG = np.zeros((n, nj))
         self.LO, self.HI = np.zeros((n, nj)), np.zeros((n, nj))
         self.TUBE, self.PTOL, self.VTOL = np.zeros(n), np.zeros(n), np.zeros(n)
         self.MASS, self.COM, self.INERTIA = np.zeros((n, nb)), np.zeros((n, nb, 3)), np.zeros((n, nb, 3, 3))
@@ -364,7 +366,7 @@ class RobotPathVectorEnv(VectorEnv):
                              "vector env.")  # (a payload changes the masses alone)
         self.Q[i], self.QD[i] = e.q, e.qd
         self.SS[i] = (e.s, e.sd)
-        self.QA[i], self.DQ[i], self.QG[i] = e.q_start, e.dq, e.q_goal
+        self.X[i], self.C[i], self.P[i], self.REACH[i], self.QG[i] = e._X, e._C, e._P, e._reach, e.q_goal
         self.LO[i], self.HI[i] = e._lo, e._hi
         self.TUBE[i], self.PTOL[i], self.VTOL[i], self.MAXT[i] = e.tube, e.pos_tol, e.vel_tol, e.max_time
         self.MASS[i], self.COM[i], self.INERTIA[i] = e._model[5], e._model[6], e._model[7]
@@ -421,13 +423,13 @@ class RobotPathVectorEnv(VectorEnv):
         e0 = self.envs[0]
         model = (*self._shared, self.MASS, self.COM, self.INERTIA, self._gravity, self._armature)
         if self.control == "torque":
-            bad = torque_rows(self.Q, self.QD, A, self.LO, self.HI, self.dt, e0.substeps, self.QA, self.DQ, self.QG,
+            bad = torque_rows(self.Q, self.QD, A, self.LO, self.HI, self.dt, e0.substeps, self.P, self.QG,
                               self.TUBE, self.PTOL, self.VTOL, *model, self._O, failed, success)
             if bad >= 0:
                 raise ValueError(f"the state of sub-env {bad} became NaN or inf: the model's accelerations are too "
                                  f"large for the step dt = {self.dt:g} s; pass a smaller dt or more substeps.")
         else:
-            path_rows(self.SS, A, self.dt, e0.substeps, self.QA, self.DQ, self.QG, self.LO, self.HI, self.TUBE,
+            path_rows(self.SS, A, self.dt, e0.substeps, self.X, self.C, self.QG, self.REACH, self.LO, self.HI,
                       self.PTOL, self.VTOL, *model, self._O, failed, success)
         self.steps += 1
         self.time = self.time + self.dt

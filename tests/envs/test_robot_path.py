@@ -325,3 +325,92 @@ def test_it_renders_the_arm_and_its_ghost():
     assert first.shape == later.shape == (400, 600, 3) and first.dtype == np.uint8
     assert (first != later).any()  # the arm moved
     env.close()
+
+
+W4 = np.array([[1.1, 0.8, 0.5], [0.3, 1.1, -0.2], [-0.4, 0.9, -1.0], [-1.0, 1.0, 0.35]])
+
+
+def test_a_spline_paths_forces_are_pinocchios_along_scipys_spline():
+    """A path through waypoints: its point, tangent and curvature are scipy's spline's, and the
+    forces ``a sdd + b sd^2 + c`` at random states are Pinocchio's RNEA along it (an
+    implementation of its own), at knots and between them; path mode's interval brackets them."""
+    from scipy.interpolate import CubicSpline
+
+    env = RobotPathEnv(waypoints=W4, control="path")
+    cs = CubicSpline(np.linspace(0, 1, 4), W4)
+    model, data, sys = env.system.model, env.system.data, env.system
+    rng = np.random.default_rng(3)
+    for s in [0.0, 1 / 3, 2 / 3, 1.0, *rng.uniform(0, 1, 12)]:
+        q, qs, qss = env.path_point(s)
+        np.testing.assert_allclose(q, cs(s), atol=1e-12)
+        np.testing.assert_allclose(qs, cs(s, 1), atol=1e-11)
+        np.testing.assert_allclose(qss, cs(s, 2), atol=1e-10)
+        sd, sdd = rng.uniform(0, 2), rng.uniform(-3, 3)
+        a, b, c = env.path_forces(s)
+        ref = pin.rnea(model, data, sys.configuration(q), sd * qs, sdd * qs + sd * sd * qss)
+        np.testing.assert_allclose(a * sdd + b * sd * sd + c, ref, rtol=1e-11, atol=1e-9)
+        lo, hi = env.sdd_interval(s, sd)
+        if lo <= hi:
+            for x in (lo, hi):
+                f = a * x + b * sd * sd + c
+                assert np.all(f >= env.actuator_limits[:, 0] - 1e-7) and np.all(f <= env.actuator_limits[:, 1] + 1e-7)
+    # the optimum is the solver's on the same spline (its knots declared as breaks)
+    res = env.optimal()
+    assert res.success and res.verify().passed
+    assert set(np.round(env.path().breaks, 12)) == {round(1 / 3, 12), round(2 / 3, 12)}
+
+
+@pytest.mark.parametrize("control", ["path", "torque"])
+@pytest.mark.parametrize("kw", [{"waypoints": W4}, {"task_distribution": "chapter", "waypoints": 4},
+                                {"task_distribution": "workspace", "waypoints": 3}])
+def test_the_oracle_arrives_on_spline_paths(control, kw):
+    """Splines through waypoints, fixed and drawn by the presets: the oracle arrives within
+    t_opt + 2 dt and never earlier than the goal set's 1 % allows; the checkers pass."""
+    from gymnasium.utils.env_checker import check_env
+
+    from baselines import OraclePolicy
+    from baselines.evaluate import run_episode
+
+    env = gym.make("ftgym/RobotPath-v0", control=control, **kw)
+    check_env(env.unwrapped)
+    pol = OraclePolicy(env)
+    seeds = range(1) if "task_distribution" not in kw else range(300, 306)
+    for seed in seeds:
+        ep = run_episode(env, pol, seed=seed)
+        assert ep["is_success"], seed
+        assert -0.01 * ep["t_opt"] <= ep["time"] - ep["t_opt"] <= 2.0 * env.unwrapped.dt + 1e-9, (seed, ep["time"],
+                                                                                                 ep["t_opt"])
+    if "task_distribution" in kw:
+        u = env.unwrapped
+        assert u.waypoints.shape == (kw["waypoints"], 3)
+        assert env.observation_space.shape == (2 * 3 + (2 if control == "path" else 0) + kw["waypoints"] * 3 + 1,)
+
+
+def test_spline_paths_batch_and_refuse_bad_waypoints():
+    n = 3
+    kw = {"task_distribution": "chapter", "waypoints": 4}
+    venv = gym.make_vec("ftgym/RobotPath-v0", num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    singles = [gym.make("ftgym/RobotPath-v0", **kw) for _ in range(n)]
+    obs, _ = venv.reset(seed=8)
+    assert np.array_equal(obs, np.stack([s.reset(seed=8 + i)[0] for i, s in enumerate(singles)]))
+    rng = np.random.default_rng(0)
+    done, ends = [False] * n, 0
+    for _ in range(80):
+        a = rng.uniform(-1, 1, venv.action_space.shape)
+        o, r, te, tr, _ = venv.step(a)
+        for i, s in enumerate(singles):
+            if done[i]:  # the vector env's NEXT_STEP autoreset
+                assert np.array_equal(o[i], s.reset()[0]) and r[i] == 0.0
+                done[i] = False
+                continue
+            oi, ri, tei, tri, _ = s.step(a[i])
+            assert np.array_equal(o[i], oi) and r[i] == ri and te[i] == tei
+            done[i] = tei or tri
+            ends += done[i]
+    assert ends >= 2
+    for bad, match in (({"waypoints": W4[:, :2]}, "waypoints of shape"), ({"waypoints": 4}, "a count is for"),
+                       ({"waypoints": W4, "start": W4[0]}, "leave start and end out"),
+                       ({"task_distribution": "chapter", "waypoints": 1}, "waypoints=1"),
+                       ({"waypoints": np.zeros((3, 3))}, "zero-length")):
+        with pytest.raises(ValueError, match=match):
+            RobotPathEnv(**bad)
