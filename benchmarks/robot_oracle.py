@@ -2,11 +2,11 @@
 
     .venv/bin/python -m benchmarks robot_oracle [--instances 100]
 
-``OraclePolicy`` in path control and in torque control (the analytic physics, and MuJoCo's
-on the presets without payloads) on the default line and on the first ``--instances``
-instances of the test split (``baselines.protocol``) of each preset: the chapter preset
-(Exercise 14's arm) and the workspace preset on Exercise 14's arm and on UR5 (the vendored
-URDF; lines across its joint limits, payloads of 0-2 kg).  Writes ``results/robot_oracle.md``
+``OraclePolicy`` in path control and in torque control (the analytic physics and MuJoCo's)
+on the default line and on the first ``--instances`` instances of the test split
+(``baselines.protocol``) of each preset: the chapter preset (Exercise 14's arm) and the
+workspace preset on Exercise 14's arm and on UR5 (the vendored URDF; lines across its joint
+limits, payloads of 0-2 kg), with lines and with splines through 4 drawn configurations.  Writes ``results/robot_oracle.md``
 and ``.json``.
 """
 
@@ -20,11 +20,13 @@ from benchmarks._common import RESULTS, ROOT, command, machine
 import numpy as np
 
 UR5 = {"urdf": os.path.join(ROOT, "tests", "data", "urdf", "ur5.urdf"), "start": [0.0] * 6, "end": [0.6] * 6}
+SPLINE = "splines through 4 configurations"
 CASES = [(arm, kw, preset, control, physics)
          for control, physics in (("path", "analytic"), ("torque", "analytic"), ("torque", "mujoco"))
          for arm, kw, preset in (("Exercise 14's arm", {}, None), ("Exercise 14's arm", {}, "chapter"),
-                                 ("Exercise 14's arm", {}, "workspace"), ("UR5", UR5, "workspace"))
-         if not (physics == "mujoco" and preset == "workspace")]  # (MuJoCo: no payloads yet)
+                                 ("Exercise 14's arm", {}, "workspace"), ("UR5", UR5, "workspace"),
+                                 (f"Exercise 14's arm, {SPLINE}", {"waypoints": 4}, "chapter"),
+                                 (f"UR5, {SPLINE}", {**UR5, "waypoints": 4}, "workspace"))]
 
 
 def main(argv=None):
