@@ -109,6 +109,20 @@ def _step_outcome(R, O, extra, with_extra, time, max_time, bound, obs, reward, s
 MAX_NUM_ENVS = 65536
 
 
+def checked_actions(actions, num_envs: int, single_space) -> np.ndarray:
+    """A batch of actions as float64 rows, clipped to [-1, 1]: a ``ValueError`` for a shape that
+    is not ``(num_envs, *action_shape)`` (or ``(num_envs,)`` for one action each) or for NaN or
+    inf."""
+    a = np.asarray(actions, dtype=np.float64)
+    want = (num_envs,) + tuple(single_space.shape)
+    if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
+        raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
+    out = np.empty((num_envs, a.size // num_envs))
+    if not _clip_actions(np.ascontiguousarray(a).reshape(num_envs, -1), out):
+        raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
+    return out
+
+
 class BatchedEnv(VectorEnv):
     """Any ftgym env batched: ``single_cls`` names the env; its ``transition`` steps the rows
     ``S`` (states) of the instances ``P`` (``param_row()`` of every sub-env)."""
@@ -238,14 +252,7 @@ class BatchedEnv(VectorEnv):
         return obs, reward, success | failed, success, t
 
     def _check_actions(self, actions):
-        a = np.asarray(actions, dtype=np.float64)
-        want = (self.num_envs,) + tuple(self.single_action_space.shape)
-        if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
-            raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
-        out = np.empty((self.num_envs, a.size // self.num_envs))
-        if not _clip_actions(np.ascontiguousarray(a).reshape(self.num_envs, -1), out):
-            raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
-        return out
+        return checked_actions(actions, self.num_envs, self.single_action_space)
 
     def step(self, actions):
         a = self._check_actions(actions)
@@ -411,13 +418,7 @@ class RobotPathVectorEnv(VectorEnv):
     def step(self, actions):
         from .robot_path import path_rows, torque_rows
 
-        a = np.asarray(actions, dtype=np.float64)
-        want = (self.num_envs,) + tuple(self.single_action_space.shape)
-        if a.shape != want and not (a.ndim == 1 and want[1:] == (1,) and a.shape == want[:1]):
-            raise ValueError(f"actions of shape {a.shape}: expected {want} (num_envs, *action_shape).")
-        A = np.empty((self.num_envs, a.size // self.num_envs))
-        if not _clip_actions(np.ascontiguousarray(a).reshape(self.num_envs, -1), A):
-            raise ValueError("actions contain NaN or inf; pass finite values in [-1, 1].")
+        A = checked_actions(actions, self.num_envs, self.single_action_space)
         n = self.num_envs
         failed, success = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
         e0 = self.envs[0]

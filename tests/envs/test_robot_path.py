@@ -179,16 +179,23 @@ def test_mujoco_and_the_analytic_physics_agree_along_the_optimal_motion(urdf, st
     pytest.importorskip("mujoco")
     kw = {} if urdf is None else {"urdf": urdf, "start": start, "end": end}
     an, mj = RobotPathEnv(**kw), RobotPathEnv(physics="mujoco", **kw)
-    an.reset(seed=0)
-    mj.reset(seed=0)
+    assert _play_the_optimum_in_both(an, mj, seed=0) > 20
+
+
+def _play_the_optimum_in_both(an, mj, seed):
+    """Reset both envs with ``seed`` and play the optimum's torques, averaged over each step, in
+    both: their states within 1e-8 rad and 1e-7 rad/s all along.  Returns the steps played."""
+    an.reset(seed=seed)
+    mj.reset(seed=seed)
     res = an.optimal()
-    for k in range(int(res.t_f / an.dt)):
+    steps = int(res.t_f / an.dt)
+    for k in range(steps):
         tau = res.control(np.linspace(k * an.dt, (k + 1) * an.dt, 9)).mean(0)
         a = an.force_to_action(tau, an.actuator_limits)
         an.step(a)
         mj.step(a)
-        assert np.abs(an.q - mj.q).max() <= 1e-8 and np.abs(an.qd - mj.qd).max() <= 1e-7, k
-    assert k > 20
+        assert np.abs(an.q - mj.q).max() <= 1e-8 and np.abs(an.qd - mj.qd).max() <= 1e-7, (seed, k)
+    return steps
 
 
 @pytest.mark.parametrize("urdf, kw", [(None, {}), (os.path.join(DATA, "ur5.urdf"), {"start": np.zeros(6),
@@ -201,16 +208,8 @@ def test_mujoco_and_the_analytic_physics_agree_with_a_payload(urdf, kw):
     kw = {"task_distribution": "workspace", **({} if urdf is None else {"urdf": urdf, **kw})}
     an, mj = RobotPathEnv(**kw), RobotPathEnv(physics="mujoco", **kw)
     for seed in (3, 4, 5):
-        an.reset(seed=seed)
-        mj.reset(seed=seed)
+        assert _play_the_optimum_in_both(an, mj, seed) > 20
         assert an.payload == mj.payload > 0.0 and np.array_equal(an.q_goal, mj.q_goal)
-        res = an.optimal()
-        for k in range(int(res.t_f / an.dt)):
-            tau = res.control(np.linspace(k * an.dt, (k + 1) * an.dt, 9)).mean(0)
-            a = an.force_to_action(tau, an.actuator_limits)
-            an.step(a)
-            mj.step(a)
-            assert np.abs(an.q - mj.q).max() <= 1e-8 and np.abs(an.qd - mj.qd).max() <= 1e-7, (seed, k)
     # without a payload MuJoCo's body is the compiled one again, bit for bit
     body = int(mj._mj[0].jnt_bodyid[mj.tool[0] - 1])
     mj._set_payload(0.0)
