@@ -109,6 +109,16 @@ def _step_outcome(R, O, extra, with_extra, time, max_time, bound, obs, reward, s
 MAX_NUM_ENVS = 65536
 
 
+def seed_list(seed, num_envs: int) -> list:
+    """The sub-envs' reset seeds: ``seed + i`` for one integer, the list itself, or None each."""
+    if seed is None:
+        return [None] * num_envs
+    seeds = [seed + i for i in range(num_envs)] if np.isscalar(seed) else list(seed)
+    if len(seeds) != num_envs:
+        raise ValueError(f"seed={seed!r}: one integer, or a list of num_envs={num_envs} seeds.")
+    return seeds
+
+
 def checked_actions(actions, num_envs: int, single_space) -> np.ndarray:
     """A batch of actions as float64 rows, clipped to [-1, 1]: a ``ValueError`` for a shape that
     is not ``(num_envs, *action_shape)`` (or ``(num_envs,)`` for one action each) or for NaN or
@@ -165,12 +175,7 @@ class BatchedEnv(VectorEnv):
         self._gather_all()
 
     def reset(self, *, seed=None, options=None):
-        if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if np.isscalar(seed) else list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed={seed!r}: one integer, or a list of num_envs={self.num_envs} seeds.")
-        else:
-            seeds = [None] * self.num_envs
+        seeds = seed_list(seed, self.num_envs)
         obs = []
         for i, (e, s) in enumerate(zip(self.envs, seeds)):
             o, _ = e.reset(seed=s, options=options)
@@ -382,12 +387,7 @@ class RobotPathVectorEnv(VectorEnv):
     def reset(self, *, seed=None, options=None):
         if options:
             raise ValueError(f"options={options!r}: RobotPath's reset takes none.")
-        if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if np.isscalar(seed) else list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed={seed!r}: one integer, or a list of num_envs={self.num_envs} seeds.")
-        else:
-            seeds = [None] * self.num_envs
+        seeds = seed_list(seed, self.num_envs)
         obs = []
         for i, (e, s) in enumerate(zip(self.envs, seeds)):
             o, _ = e.reset(seed=s)
