@@ -428,9 +428,9 @@ class RobotPathEnv(MinimumTimeEnv):
         if self.preset is None:
             res = self.optimal()
             if not res.success:
-                raise ValueError(f"this line has no admissible motion: {res.message}")
+                raise ValueError(f"this path has no admissible motion: {res.message}")
             if res.t_f > self.max_time:
-                raise ValueError(f"the optimum of this line takes {res.t_f:.4g} s, more than max_time={max_time!r}; "
+                raise ValueError(f"the optimum of this path takes {res.t_f:.4g} s, more than max_time={max_time!r}; "
                                  "raise max_time.")
 
     def _given_points(self, waypoints, start, end, default_arm):

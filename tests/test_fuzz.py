@@ -379,7 +379,7 @@ def test_a_urdf_robots_limits_take_any_value(key, value):
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(key=st.sampled_from(["start", "end", "control", "dt", "substeps", "tube", "pos_tol", "vel_tol",
                             "task_distribution", "max_time", "goal_scale", "physics", "payload", "tool",
-                            "force_limits", "observe_params"]), value=anything)
+                            "force_limits", "observe_params", "waypoints"]), value=anything)
 def test_the_robot_env_takes_any_constructor_argument(key, value):
     pytest.importorskip("pinocchio")
     from envs.robot_path import RobotPathEnv
@@ -389,5 +389,27 @@ def test_the_robot_env_takes_any_constructor_argument(key, value):
         return
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)
+    obs, r, term, trunc, info = env.step(env.action_space.sample())
+    assert np.isfinite(r) and env.observation_space.contains(obs)
+
+
+coordinate = st.one_of(st.floats(-4.0, 4.0), st.sampled_from([0.0, 1e-300, 1e300, float("nan"), float("inf")]))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(points=st.lists(st.tuples(coordinate, coordinate, coordinate), min_size=0, max_size=5),
+       control=st.sampled_from(["torque", "path"]))
+def test_the_robot_env_takes_any_waypoints(points, control):
+    """Any list of configurations as a spline path: an env that steps (its optimum found), or a
+    ``ValueError`` naming what is wrong; never a traceback from inside scipy or the kernels."""
+    pytest.importorskip("pinocchio")
+    from envs.robot_path import RobotPathEnv
+
+    env = settled(lambda: RobotPathEnv(waypoints=np.array(points, dtype=float).reshape(-1, 3) if points else points,
+                                       control=control))
+    if env is None:
+        return
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs) and np.isfinite(env.optimal().t_f)
     obs, r, term, trunc, info = env.step(env.action_space.sample())
     assert np.isfinite(r) and env.observation_space.contains(obs)
