@@ -123,7 +123,7 @@ def _path_sims(u):
 
     def sim_safe(y, a):
         s1, sd1, ok = u.simulate_path(float(y[0]), float(y[1]), a, u.dt)
-        return np.array([s1, sd1 if ok else 1e30])
+        return np.array([s1 if math.isfinite(s1) else float(y[0]), sd1 if ok else 1e30])
 
     return sim, sim_safe
 

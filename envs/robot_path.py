@@ -184,7 +184,9 @@ def path_sdd_interval(s, sd, X, C, lo, hi, parent, kind, axis, rot, trans, mass,
 def path_step(s, sd, frac, dt, nsub, X, C, lo, hi, parent, kind, axis, rot, trans, mass, com, inertia,
               gravity, armature):
     """RK4 on ``(s, sd)`` with ``sdd = lo + frac (hi - lo)`` of the admissible interval at every
-    stage: ``(s, sd, ok)``, ok False where an interval was empty."""
+    stage: ``(s, sd, ok)``, ok False where an interval was empty or the step overflowed (where
+    the joints barely move along the path, the interval is wide, and an extreme fraction of it
+    throws the state past any bound)."""
     h = dt / nsub
     ok = True
     for _ in range(nsub):
@@ -197,10 +199,12 @@ def path_step(s, sd, frac, dt, nsub, X, C, lo, hi, parent, kind, axis, rot, tran
         k3 = l3 + frac * (h3 - l3)
         l4, h4 = path_sdd_interval(s + h * (sd + 0.5 * h * k2), sd + h * k3, *m)
         k4 = l4 + frac * (h4 - l4)
-        if l1 > h1 or l2 > h2 or l3 > h3 or l4 > h4:
+        if not (l1 <= h1 and l2 <= h2 and l3 <= h3 and l4 <= h4):  # (NaN too: an overflow)
             ok = False
         s += h * (sd + h / 6.0 * (k1 + k2 + k3))
         sd += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if not (math.isfinite(s) and math.isfinite(sd)):  # a step past any bound: the state is lost
+        ok = False
     return s, sd, ok
 
 
@@ -760,6 +764,8 @@ class RobotPathEnv(MinimumTimeEnv):
                 A, B, C = self.path_forces(self.s)
                 info_extra["torques"] = A * (lo_s + 0.5 * (float(a[0]) + 1.0) * (hi_s - lo_s)) + B * self.sd ** 2 + C
             s, sd, ok = self.simulate_path(self.s, self.sd, float(a[0]), self.dt)
+            if not (math.isfinite(s) and math.isfinite(sd)):  # (ok is False) the episode fails where it was
+                s, sd = self.s, self.sd
             self.s, self.sd = s, sd
             q, qs, _ = self.path_point(s)
             self.q, self.qd = q, sd * qs
@@ -873,6 +879,8 @@ def path_rows(SS, A, dt, nsub, X, C, QG, REACH, LO, HI, PTOL, VTOL, parent, kind
     for i in range(SS.shape[0]):
         s, sd, ok = path_step(SS[i, 0], SS[i, 1], 0.5 * (A[i, 0] + 1.0), dt, nsub, X[i], C[i], LO[i], HI[i],
                               parent, kind, axis, rot, trans, MASS[i], COM[i], INERTIA[i], gravity, armature)
+        if not (math.isfinite(s) and math.isfinite(sd)):  # (ok is False) as the single env: where it was
+            s, sd = SS[i, 0], SS[i, 1]
         SS[i, 0], SS[i, 1] = s, sd
         failed = (not ok) or s < -REACH[i, 0] or s > 1.0 + REACH[i, 1]
         success = not failed

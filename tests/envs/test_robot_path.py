@@ -413,3 +413,19 @@ def test_spline_paths_batch_and_refuse_bad_waypoints():
                        ({"waypoints": np.zeros((3, 3))}, "zero-length")):
         with pytest.raises(ValueError, match=match):
             RobotPathEnv(**bad)
+
+
+def test_a_path_step_past_every_bound_fails_where_it_was():
+    """A path-mode step that overflows (a path speed far beyond any the forces admit, as an
+    extreme fraction of a wide interval can throw the state where the joints barely move):
+    ``ok`` False, the episode fails, and the state and observation stay finite: where the step
+    started."""
+    env = RobotPathEnv(waypoints=W4, control="path")
+    env.reset(seed=0)
+    s, sd, ok = env.simulate_path(0.5, 1e200, -1.0, env.dt)
+    assert not ok and not (np.isfinite(s) and np.isfinite(sd))
+    env.s, env.sd = 0.5, 1e200
+    obs, r, term, trunc, info = env.step(np.array([-1.0], np.float32))
+    assert term and not info["is_success"] and r == pytest.approx(-(env.max_time - env.time) - env.dt)
+    assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+    assert (env.s, env.sd) == (0.5, 1e200)
