@@ -42,6 +42,7 @@ def _agent(algo, env_id="ftgym/SlidingMass-v0", log_feats=True, normalize=True, 
     return env, fenv, params, agent, ts, cfg, goal
 
 
+@pytest.mark.slow  # compiles a rejax training program
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 def test_exported_agent_acts_as_in_jax(algo, tmp_path):
     from baselines.agent_io import save_agent
@@ -86,6 +87,7 @@ def test_ppo_networks_start_as_sb3s():
     assert all(leaf.dtype == jnp.float32 for leaf in jax.tree_util.tree_leaves((actor, critic)))
 
 
+@pytest.mark.slow  # compiles a rejax training program
 def test_ppo_iteration_is_rejaxs():
     """The iteration whose update loops carry the networks alone computes rejax's: the same
     random numbers, the same parameters and optimizer states, bit for bit, after two iterations."""
@@ -151,6 +153,7 @@ def test_settings_the_backend_lacks_are_refused():
     assert isinstance(setup, Setup)
 
 
+@pytest.mark.slow  # compiles a rejax training program
 def test_checkpoint_round_trip_and_refusals(tmp_path):
     env, fenv, params, agent, ts, cfg, goal = _agent("sac", log_feats=False)
     folder = str(tmp_path / "step_64")
