@@ -7,8 +7,8 @@ Steps: unwrapped envs, uniform random actions (seeded), resets included where an
 ends; rounds interleave the envs so that machine noise hits them alike; the best round
 counts.  RobotPath-v0 on Exercise 14's arm (3 joints) and on UR5 (6 joints, the vendored
 URDF) in torque control with the analytic and the MuJoCo physics, and in path control.
-The native vector env (``gym.make_vec``, 64 sub-envs, the chapter preset: every sub-env its
-own line) is timed the same way, in env steps per second over all sub-envs.
+The native vector env (``gym.make_vec``, 64 sub-envs on the same line as the single envs) is
+timed the same way, in env steps per second over all sub-envs.
 Resets: a reset of the chapter preset (a draw and its optimum at 400 segments, until one is
 kept), the median over 20 seeds.  Writes ``results/robot_env_speed.md`` and ``.json``.
 """
@@ -38,9 +38,9 @@ CASES = {
 }
 
 
-VECTOR = {
-    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, torque, analytic": {"task_distribution": "chapter"},
-    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, path": {"task_distribution": "chapter", "control": "path"},
+VECTOR = {  # the single envs' instance (a preset's resets would add a solve each: see the reset line)
+    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, torque, analytic": {},
+    "RobotPath-v0 vector (64 sub-envs), Exercise 14's arm, path": {"control": "path"},
 }
 NUM_ENVS = 64
 
