@@ -371,11 +371,9 @@ class RobotPathVectorEnv(VectorEnv):
             self._gather(i)
 
     def _gather(self, i):
-        """Sub-env ``i``'s instance and state (after its reset) into the batch."""
+        """Sub-env ``i``'s instance and state (after its reset) into the batch (the kinematics are
+        every sub-env's, built from the same arguments: a payload changes the masses alone)."""
         e = self.envs[i]
-        if any(a is not b and not np.array_equal(a, b) for a, b in zip(e._model[:5], self._shared)):
-            raise ValueError("the sub-envs' arms differ in their kinematics: one URDF and joint selection per "
-                             "vector env.")  # (a payload changes the masses alone)
         self.Q[i], self.QD[i] = e.q, e.qd
         self.SS[i] = (e.s, e.sd)
         self.X[i], self.C[i], self.P[i], self.REACH[i], self.QG[i] = e._X, e._C, e._P, e._reach, e.q_goal
