@@ -37,6 +37,12 @@ def run_train(*args):
     return p
 
 
+def train_py(*args, timeout=600):
+    """``train.py ARGS`` as a subprocess: the command line itself, its exit code and messages."""
+    return subprocess.run([sys.executable, "train.py", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
 def interrupt(out):
     """Make a finished run folder look interrupted after its last checkpoint: what a run killed
     before its final evaluation leaves (a finished run is never resumed: it is finished)."""
@@ -95,8 +101,7 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     for n in (2048, 4096):
         assert {p.name for p in (ck / f"step_{n}").iterdir()} == {
             "policy.safetensors", "agent.json", "optimizer.pt", "state.json"}
-    again = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *common, "--timesteps",
-                            "8192"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    again = train_py("--no-progress", "--no-tensorboard", *common, "--timesteps", "8192")
     assert again.returncode != 0 and "pass --resume to continue it" in again.stderr  # nothing overwritten
     # a truncated newest checkpoint: --resume says so and falls back to the previous one
     w = ck / "step_4096" / "policy.safetensors"
@@ -115,8 +120,7 @@ def test_a_finished_run_is_not_overwritten_without_force(tmp_path):
               "--eval-episodes", "1", "--checkpoint-freq", "100000"]
     run_train(*common, "--timesteps", "2048")
     before = (out / "report.json").read_text()
-    again = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", *common,
-                            "--timesteps", "2048"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    again = train_py("--no-progress", "--no-tensorboard", *common, "--timesteps", "2048")
     assert again.returncode != 0 and "--force to replace it" in again.stderr
     assert (out / "report.json").read_text() == before
     run_train(*common, "--timesteps", "2048", "--force", "--seed", "1")
@@ -126,13 +130,12 @@ def test_a_finished_run_is_not_overwritten_without_force(tmp_path):
 @pytest.mark.parametrize("flag,value", [("--timesteps", "0"), ("--timesteps", "-5"), ("--checkpoint-freq", "-1"),
                                         ("--eval-freq", "0"), ("--n-envs", "-2")])
 def test_numeric_options_are_validated(flag, value):
-    p = subprocess.run([sys.executable, "train.py", flag, value], cwd=ROOT, capture_output=True, text=True,
-                       timeout=120)
+    p = train_py(flag, value, timeout=120)
     assert p.returncode == 2 and f"{flag} {value}: must be >= " in p.stderr
 
 
 def test_args_help_lists_every_field():
-    p = subprocess.run([sys.executable, "train.py", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = train_py("--help", timeout=120)
     for flag in ("--env", "--algo", "--timesteps", "--seed", "--n-envs", "--config", "--out", "--resume",
                  "--env-kwargs", "--force", "--time-budget"):
         assert flag in p.stdout
@@ -251,8 +254,7 @@ def test_algorithm_settings_are_checked(tmp_path, capsys, extra, message):
 
 @pytest.mark.slow
 def test_train_py_exits_2_with_the_message():
-    p = subprocess.run([sys.executable, "train.py", "--timesteps", "100", "--hp", "gamma=1.5"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = train_py("--timesteps", "100", "--hp", "gamma=1.5", timeout=120)
     assert p.returncode == 2 and "gamma=1.5: need a number in (0, 1]" in p.stderr, p.stderr[-2000:]
 
 
@@ -616,9 +618,8 @@ def test_policy_kwargs_are_parsed_without_eval(tmp_path):
                 "dict(activation_fn=nn.Module)", "[1, 2]"):
         with pytest.raises(ValueError):
             parse_policy_kwargs(bad)
-    p = subprocess.run([sys.executable, "train.py", "--timesteps", "10", "--out", str(tmp_path / "r"), "--hp",
-                        f"policy_kwargs=__import__('os').system('touch {marker}') or dict()"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    p = train_py("--timesteps", "10", "--out", str(tmp_path / "r"), "--hp",
+                 f"policy_kwargs=__import__('os').system('touch {marker}') or dict()", timeout=300)
     assert p.returncode != 0 and "is not allowed" in p.stderr
     assert not marker.exists()
 
@@ -660,10 +661,9 @@ def test_init_starts_from_an_agent_and_refuses_one_that_does_not_fit(tmp_path):
     for algo, other, words in (("ppo", "ftgym__TwoLinkLine-v0", "would see other observations"),
                                ("ppo", "ftgym__SlidingMass-v0__chapter", "network does not fit"),
                                ("sac", "ftgym__SlidingMass-v0", "a ppo agent")):
-        bad = subprocess.run([sys.executable, "train.py", "--no-progress", "--no-tensorboard", "--env",
-                              "ftgym/SlidingMass-v0", "--algo", algo, "--timesteps", "256", "--out",
-                              str(tmp_path / f"bad_{algo}"), "--init", os.path.join(ROOT, "baselines", "trained", other)],
-                             cwd=ROOT, capture_output=True, text=True, timeout=600)
+        bad = train_py("--no-progress", "--no-tensorboard", "--env", "ftgym/SlidingMass-v0", "--algo", algo,
+                       "--timesteps", "256", "--out", str(tmp_path / f"bad_{algo}"),
+                       "--init", os.path.join(ROOT, "baselines", "trained", other))
         assert bad.returncode == 2 and words in bad.stderr, bad.stderr[-2000:]
 
 
